@@ -1,0 +1,111 @@
+"""Model configurations: the paper's sizes and a small CPU preset.
+
+Choices where the paper (Jin, Deng & Deng, MIG 2022, section 5) is ambiguous:
+
+* Encoder cell state. The paper says each encoder LSTM layer has 1024 units and
+  also that the recorded cell state c_|X| has 256 dimensions. An LSTM's cell
+  state has as many dimensions as its hidden state, so a 1024-unit LSTM has a
+  1024-dimensional cell state; we take the cell state of the top encoder layer
+  at the last frame (enc_hidden values, 1024 in `paper`) and read "256" as a
+  slip (256 is the FC output feeding the LSTM).
+* Transform unit for the cell state. "The cell state is also transformed to 132
+  dimensions through the transform unit": we use a second unit of the same
+  shape with its own weights (latent and cell state live in different spaces;
+  sharing weights would force one map onto both).
+* Last transform layer. The first three FC layers are followed by batch norm,
+  LeakyReLU(0.2) and dropout; the fourth (132) is linear. A LeakyReLU there
+  would bend the decoder's initial state and dropout would randomise it.
+* Dropout "keep probability 0.2" (TensorFlow's keep_prob) means p_drop = 0.8.
+  That is extreme with batch norm on 1024 units; we keep the paper's value in
+  `paper` and use p_drop = 0.2 in `small`, and say so in the metadata.
+* Decoder output. The decoder's 132 hidden units are the kinematics: the output
+  frame is y_t = (h_t + 1) / 2, mapping the LSTM's (-1, 1) range onto the [0, 1]
+  normalised kinematics without extra weights. y_t is the next step's input;
+  the first step's input is the transformed latent z_Y and both decoder layers
+  start from (h, c) = (z_Y, z_C).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields, replace
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    speech_dim: int = 33            # F0 + 32 MFCC per frame
+    marking_dim: int = 3            # one speaker-marking flag per interlocutor
+    motion_dim: int = 132           # 3 × 44 kinematic channels
+    frames: int = 120               # frames per window (generator output length)
+    fc_hidden: int = 1024           # encoder FC layer 1 width
+    fc_out: int = 256               # encoder FC layer 2 width (LSTM input)
+    enc_hidden: int = 1024          # encoder LSTM units per layer (latent size)
+    enc_layers: int = 2             # encoder LSTM layers
+    transform_hidden: int = 1024    # transform unit FC 1-3 width (layer 4 is motion_dim)
+    transform_layers: int = 4       # FC layers in each transform unit
+    dec_layers: int = 2             # decoder LSTM layers (each motion_dim units)
+    disc_hidden: int = 512          # discriminator LSTM units (1 layer)
+    dropout: float = 0.8            # p_drop (the paper's keep probability 0.2)
+    leaky_slope: float = 0.2        # LeakyReLU negative slope
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ModelConfig":
+        known = {f.name for f in fields(cls)}
+        unknown = set(d) - known
+        if unknown:
+            raise ValueError(f"unknown model config keys: {sorted(unknown)}; known: {sorted(known)}")
+        return cls(**d)
+
+
+PRESETS: dict[str, ModelConfig] = {
+    # The paper's sizes (section 5).
+    "paper": ModelConfig(),
+    # A CPU-sized generator: same structure, narrower layers. About 1.75 M
+    # parameters; trains on 2 cores in about an hour on the default corpus.
+    "small": ModelConfig(fc_hidden=512, fc_out=128, enc_hidden=256, transform_hidden=256,
+                         disc_hidden=128, dropout=0.2),
+    # For tests only: tiny and fast.
+    "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32,
+                        disc_hidden=16, dropout=0.1),
+}
+
+
+def preset(name: str, **overrides) -> ModelConfig:
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; choose one of {sorted(PRESETS)}")
+    cfg = PRESETS[name]
+    if overrides:
+        cfg = ModelConfig.from_dict({**cfg.to_dict(), **overrides})
+    return cfg
+
+
+def expected_generator_params(c: ModelConfig) -> int:
+    """Parameter count of the generator computed from the sizes alone."""
+    def lin(i, o):
+        return i * o + o
+
+    def bn(n):
+        return 2 * n
+
+    def lstm(i, h):  # PyTorch keeps two bias vectors per layer
+        return 4 * h * (i + h) + 8 * h
+
+    n = lin(c.speech_dim + c.marking_dim, c.fc_hidden) + bn(c.fc_hidden)
+    n += lin(c.fc_hidden, c.fc_out) + bn(c.fc_out)
+    n += lstm(c.fc_out, c.enc_hidden) + (c.enc_layers - 1) * lstm(c.enc_hidden, c.enc_hidden)
+    unit = lin(c.enc_hidden, c.transform_hidden) + bn(c.transform_hidden)
+    unit += (c.transform_layers - 2) * (lin(c.transform_hidden, c.transform_hidden) + bn(c.transform_hidden))
+    unit += lin(c.transform_hidden, c.motion_dim)
+    n += 2 * unit
+    n += c.dec_layers * lstm(c.motion_dim, c.motion_dim)
+    return n
+
+
+def expected_discriminator_params(c: ModelConfig) -> int:
+    i = c.motion_dim + c.marking_dim
+    return 4 * c.disc_hidden * (i + c.disc_hidden) + 8 * c.disc_hidden + c.disc_hidden + 1
+
+
+__all__ = ["ModelConfig", "PRESETS", "preset", "replace", "expected_generator_params",
+           "expected_discriminator_params"]

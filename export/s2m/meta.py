@@ -1,0 +1,87 @@
+"""Model metadata (<name>.json beside <name>.onnx): build and validate.
+
+The format is defined by contracts/model-meta.json; src/model/meta.ts validates
+the same fields in the browser.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import subprocess
+from pathlib import Path
+
+from . import contracts
+from .config import ModelConfig
+
+
+class MetadataError(ValueError):
+    pass
+
+
+def git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                             cwd=Path(__file__).parent, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True,
+                               cwd=Path(__file__).parent).stdout.strip()
+        return out + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def default_motion_range() -> tuple[list[float], list[float]]:
+    """Per-channel (min, max) degrees from the layout's joint limits, for all 132 channels."""
+    lo, hi = [], []
+    for j in contracts.load("motion-layout")["joints"]:
+        for a, b in j["limitsDeg"]:
+            lo.append(float(a))
+            hi.append(float(b))
+    n = contracts.load("motion-layout")["interlocutors"]
+    return lo * n, hi * n
+
+
+def build(*, name: str, preset: str, cfg: ModelConfig, trained: bool, feature_mean, feature_std,
+          motion_min, motion_max, training: dict, metrics: dict) -> dict:
+    mm = contracts.load("model-meta")
+    io = contracts.load("generator-io")
+    return {
+        "format": mm["format"],
+        "name": name,
+        "trained": trained,
+        "preset": preset,
+        "sizes": cfg.to_dict(),
+        "features": contracts.load("features"),
+        "featureStats": {"mean": [float(x) for x in feature_mean], "std": [float(x) for x in feature_std]},
+        "layout": {
+            "channels": contracts.all_channel_names(),
+            "eulerOrder": contracts.load("motion-layout")["eulerOrder"],
+            "units": contracts.load("motion-layout")["units"],
+        },
+        "motionRange": {"min": [float(x) for x in motion_min], "max": [float(x) for x in motion_max]},
+        "io": {k: io[k] for k in ("windowFrames", "inferenceHop", "inputs", "outputs")},
+        "post": dict((k, v) for k, v in mm["post"].items()),
+        "training": training,
+        "metrics": metrics,
+        "commit": git_commit(),
+        "createdAt": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def validate(meta: dict) -> None:
+    """Raise MetadataError naming the first problem."""
+    mm = contracts.load("model-meta")
+    if not isinstance(meta, dict):
+        raise MetadataError("model metadata is not a JSON object")
+    if meta.get("format") != mm["format"]:
+        raise MetadataError(f"unknown model format {meta.get('format')!r}; this code reads {mm['format']!r}")
+    missing = [k for k in mm["required"] if k not in meta]
+    if missing:
+        raise MetadataError(f"model metadata lacks {', '.join(missing)}")
+    if meta["layout"]["channels"] != contracts.all_channel_names():
+        raise MetadataError("the model's motion layout differs from contracts/motion-layout.json")
+    n_feat = len(contracts.load("features")["names"])
+    for k in ("mean", "std"):
+        if len(meta["featureStats"][k]) != n_feat:
+            raise MetadataError(f"featureStats.{k} has {len(meta['featureStats'][k])} values, expected {n_feat}")
+    for k in ("min", "max"):
+        if len(meta["motionRange"][k]) != contracts.MOTION_DIM:
+            raise MetadataError(f"motionRange.{k} has {len(meta['motionRange'][k])} values, expected {contracts.MOTION_DIM}")

@@ -1,0 +1,82 @@
+"""S2M-Net generator and discriminator (paper section 5). No I/O here.
+
+Shapes: B batch, T = 120 frames, S = 33 speech features, M = 3 marking flags,
+K = 132 kinematic channels.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from .config import ModelConfig
+
+
+def _fc_block(i: int, o: int, c: ModelConfig) -> nn.Sequential:
+    """FC → batch norm → LeakyReLU → dropout (the paper's block)."""
+    return nn.Sequential(nn.Linear(i, o), nn.BatchNorm1d(o), nn.LeakyReLU(c.leaky_slope), nn.Dropout(c.dropout))
+
+
+class TransformUnit(nn.Module):
+    """4 FC layers: enc_hidden → 1024 → 1024 → 1024 → 132 (last one linear)."""
+
+    def __init__(self, c: ModelConfig):
+        super().__init__()
+        widths = [c.enc_hidden] + [c.transform_hidden] * (c.transform_layers - 1)
+        blocks = [_fc_block(a, b, c) for a, b in zip(widths[:-1], widths[1:])]
+        self.net = nn.Sequential(*blocks, nn.Linear(widths[-1], c.motion_dim))
+
+    def forward(self, z: torch.Tensor) -> torch.Tensor:  # [B, H] → [B, K]
+        return self.net(z)
+
+
+class Generator(nn.Module):
+    def __init__(self, c: ModelConfig, use_transform: bool = True):
+        super().__init__()
+        self.c = c
+        self.use_transform = use_transform
+        self.fc = nn.Sequential(_fc_block(c.speech_dim + c.marking_dim, c.fc_hidden, c),
+                                _fc_block(c.fc_hidden, c.fc_out, c))
+        self.encoder = nn.LSTM(c.fc_out, c.enc_hidden, num_layers=c.enc_layers, batch_first=True)
+        if use_transform:
+            self.transform_h = TransformUnit(c)
+            self.transform_c = TransformUnit(c)
+        else:  # ablation (paper Fig. 5): a single linear projection to the decoder's size
+            self.transform_h = nn.Linear(c.enc_hidden, c.motion_dim)
+            self.transform_c = nn.Linear(c.enc_hidden, c.motion_dim)
+        # One single-layer LSTM per decoder layer, stepped one frame at a time
+        # (autoregressive); exported to ONNX as LSTM nodes unrolled over T.
+        self.decoder = nn.ModuleList(nn.LSTM(c.motion_dim, c.motion_dim, batch_first=True)
+                                     for _ in range(c.dec_layers))
+
+    def forward(self, speech: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
+        B, T, _ = speech.shape
+        x = torch.cat([speech, marking], dim=-1)                 # [B, T, S+M]
+        x = self.fc(x.reshape(B * T, -1)).reshape(B, T, -1)      # [B, T, fc_out]
+        _, (h, cell) = self.encoder(x)                           # h, cell: [L, B, H]
+        z_y = self.transform_h(h[-1])                            # [B, K]
+        z_c = self.transform_c(cell[-1])                         # [B, K]
+        states = [(z_y.unsqueeze(0), z_c.unsqueeze(0)) for _ in self.decoder]  # each [1, B, K]
+        step_in = z_y.unsqueeze(1)                               # [B, 1, K]
+        frames = []
+        for _ in range(self.c.frames):
+            out = step_in
+            for i, layer in enumerate(self.decoder):
+                out, states[i] = layer(out, states[i])           # out: [B, 1, K]
+            y = (out + 1.0) * 0.5                                # kinematics in (0, 1)
+            frames.append(y)
+            step_in = y
+        return torch.cat(frames, dim=1)                          # [B, T, K]
+
+
+class Discriminator(nn.Module):
+    """1-layer LSTM of 512 over kinematics ⊕ marking, FC, dropout → one logit."""
+
+    def __init__(self, c: ModelConfig):
+        super().__init__()
+        self.lstm = nn.LSTM(c.motion_dim + c.marking_dim, c.disc_hidden, batch_first=True)
+        self.fc = nn.Linear(c.disc_hidden, 1)
+        self.drop = nn.Dropout(c.dropout)
+
+    def forward(self, motion: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
+        _, (h, _) = self.lstm(torch.cat([motion, marking], dim=-1))  # h: [1, B, disc_hidden]
+        return self.drop(self.fc(h[-1])).squeeze(-1)                 # [B] logits

@@ -1,0 +1,75 @@
+"""Speech synthesis with eSpeak NG (the library and voices shipped by the PyPI
+package espeakng-loader), through ctypes. Used by the synthetic corpus and the
+test vectors: real synthesized speech, deterministic for the same inputs.
+"""
+from __future__ import annotations
+
+import ctypes
+import threading
+
+import numpy as np
+
+_AUDIO_OUTPUT_SYNCHRONOUS = 2
+_POS_CHARACTER = 1
+_ESPEAK_CHARS_UTF8 = 1
+_RATE, _VOLUME, _PITCH, _RANGE = 1, 2, 3, 4
+
+_CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int, ctypes.c_void_p)
+_lock = threading.Lock()
+_lib = None
+_rate = 0
+_chunks: list[np.ndarray] = []
+
+
+@_CALLBACK
+def _collect(wav, n, _events):
+    if n > 0 and wav:
+        _chunks.append(np.ctypeslib.as_array(wav, shape=(n,)).copy())
+    return 0
+
+
+def _load():
+    global _lib, _rate
+    if _lib is not None:
+        return _lib
+    import espeakng_loader
+
+    lib = ctypes.CDLL(espeakng_loader.get_library_path())
+    lib.espeak_Initialize.restype = ctypes.c_int
+    lib.espeak_Initialize.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
+    rate = lib.espeak_Initialize(_AUDIO_OUTPUT_SYNCHRONOUS, 0, espeakng_loader.get_data_path().encode(), 0)
+    if rate <= 0:
+        raise RuntimeError("eSpeak NG failed to initialise (espeakng-loader's data folder unreadable?)")
+    lib.espeak_SetSynthCallback(_collect)
+    lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
+    lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
+    lib.espeak_Synth.argtypes = [ctypes.c_char_p, ctypes.c_size_t, ctypes.c_uint, ctypes.c_int, ctypes.c_uint,
+                                 ctypes.c_uint, ctypes.c_void_p, ctypes.c_void_p]
+    _lib, _rate = lib, rate
+    return lib
+
+
+def sample_rate() -> int:
+    _load()
+    return _rate
+
+
+def synthesize(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50) -> tuple[np.ndarray, int]:
+    """Text → (float32 samples in [-1, 1], sample rate). voice: an eSpeak name such as 'en-us+m3'."""
+    with _lock:
+        lib = _load()
+        if lib.espeak_SetVoiceByName(voice.encode()) != 0:
+            raise ValueError(f"eSpeak NG has no voice {voice!r}")
+        lib.espeak_SetParameter(_RATE, int(rate_wpm), 0)
+        lib.espeak_SetParameter(_PITCH, int(pitch), 0)
+        lib.espeak_SetParameter(_RANGE, int(pitch_range), 0)
+        lib.espeak_SetParameter(_VOLUME, 100, 0)
+        _chunks.clear()
+        data = text.encode("utf-8") + b"\0"
+        err = lib.espeak_Synth(data, len(data), 0, _POS_CHARACTER, 0, _ESPEAK_CHARS_UTF8, None, None)
+        if err != 0:
+            raise RuntimeError(f"eSpeak NG synthesis failed (error {err})")
+        lib.espeak_Synchronize()
+        pcm = np.concatenate(_chunks) if _chunks else np.zeros(0, np.int16)
+        _chunks.clear()
+    return (pcm.astype(np.float32) / 32768.0), _rate

@@ -1,0 +1,111 @@
+"""Write the shared test vectors in tests/vectors/ (committed; both test suites read them).
+
+    python -m s2m.vectors
+
+* contracts.json — channel names, seat positions, frame counts and centres,
+  rasterised marking: what both languages must compute alike.
+* features/<case>.wav (float32, 16 kHz mono) + features/<case>.f32 (expected
+  [frames × 33] float32 features from s2m.features) + features/index.json.
+  Signals made here: tones, a chirp, noise, silence, clipped and DC-offset
+  speech-like signals, quiet speech near the RMS gate, eSpeak NG utterances.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import soundfile as sf
+
+from . import contracts, features, marking, tts
+from .audio import resample
+
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "tests" / "vectors"
+SR = features.SR
+
+
+def _speech_like(seconds: float, seed: int) -> np.ndarray:
+    """Voiced syllables with a moving F0 and formant-like harmonic weights, separated by pauses."""
+    rng = np.random.default_rng(seed)
+    x = np.zeros(int(seconds * SR))
+    t = 0.2
+    while t < seconds - 0.4:
+        dur = 0.12 + rng.random() * 0.25
+        f0 = 100 + rng.random() * 120
+        n = int(dur * SR)
+        u = np.arange(n) / n
+        f = f0 * (1 + 0.1 * np.sin(np.pi * u))
+        ph = np.cumsum(2 * np.pi * f / SR)
+        v = sum(np.sin(h * ph) * (math.exp(-((h * f0 - 700) ** 2) / 2e5) + 0.3 / h) for h in range(1, 13))
+        i0 = int(t * SR)
+        x[i0:i0 + n] += 0.25 * v * np.sin(np.pi * u) ** 2
+        t += dur + (0.5 + rng.random() * 0.5 if rng.random() < 0.2 else 0.04 + rng.random() * 0.1)
+    return x
+
+
+def _espeak(text: str, voice: str, pitch: int) -> np.ndarray:
+    y, sr = tts.synthesize(text, voice, 160, pitch)
+    return resample(y, sr, SR)
+
+
+def cases() -> dict[str, np.ndarray]:
+    t = np.arange(int(1.5 * SR)) / SR
+    rng = np.random.default_rng(42)
+    sp = _speech_like(3.0, 1)
+    return {
+        "tone220": 0.5 * np.sin(2 * np.pi * 220 * t),
+        "tone95_loud": 0.99 * np.sin(2 * np.pi * 95 * t),
+        "chirp80_400": 0.4 * np.sin(2 * np.pi * (80 * t + (400 - 80) / (2 * 1.5) * t * t)),
+        "noise": 0.2 * rng.standard_normal(t.size),
+        "silence": np.zeros(t.size),
+        "speechlike": sp,
+        "speechlike_clipped": np.clip(sp * 6.0, -1.0, 1.0),
+        "speechlike_dc": sp * 0.5 + 0.3,
+        "speechlike_quiet": sp * 0.012,
+        "espeak_male": _espeak("The meeting went well, and we should talk again next week.", "en-us+m3", 40),
+        "espeak_female": _espeak("Really? I thought it would take much longer than that.", "en-us+f3", 65),
+        "one_sample": np.array([0.5]),
+    }
+
+
+def contracts_vector() -> dict:
+    segs = [(0.0, 1.0, 0), (1.2, 2.05, 1), (2.1, 2.9, 2), (3.0, 9.9, 0)]
+    return {
+        "channelNames": contracts.all_channel_names(),
+        "seats": [list(p) for p in contracts.seat_positions()],
+        "frameCounts": [[n, sr, features.frame_count(n, sr)] for n, sr in [(1, 16000), (533, 16000), (534, 16000), (16000, 16000), (44100, 44100), (123457, 16000), (48000 * 7 + 5, 48000)]],
+        "frameCentres16k": features.frame_centres(50).tolist(),
+        "marking": {"segments": segs, "frames": 100, "flags": marking.rasterize(segs, 100).astype(int).tolist()},
+        "savgol": _savgol_vector(),
+    }
+
+
+def _savgol_vector() -> dict:
+    """scipy.signal.savgol_filter (mode 'interp') on a fixed noisy series, for src/post/savgol.ts."""
+    from scipy.signal import savgol_filter
+
+    rng = np.random.default_rng(5)
+    x = np.cumsum(rng.standard_normal((64, 3)), axis=0)
+    cases = [(9, 3), (5, 2), (11, 4), (31, 3)]
+    return {"x": x.tolist(), "cases": [{"window": w, "order": o, "y": savgol_filter(x, w, o, axis=0, mode="interp").tolist()} for w, o in cases]}
+
+
+def main() -> int:
+    (OUT / "features").mkdir(parents=True, exist_ok=True)
+    (OUT / "contracts.json").write_text(json.dumps(contracts_vector()) + "\n")
+    index = {}
+    for name, x in cases().items():
+        x = np.asarray(x, np.float32)
+        f = features.extract(x)
+        sf.write(OUT / "features" / f"{name}.wav", x, SR, subtype="FLOAT")
+        f.astype("<f4").tofile(OUT / "features" / f"{name}.f32")
+        index[name] = {"samples": int(x.size), "frames": int(f.shape[0]), "voiced": int((f[:, 0] > 0).sum())}
+        print(f"{name:20s} {x.size / SR:5.2f} s  {f.shape[0]:4d} frames  voiced {index[name]['voiced']}")
+    (OUT / "features" / "index.json").write_text(json.dumps(index, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,108 @@
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import soundfile as sf
+from scipy.signal import savgol_filter  # noqa: F401  (used by test_post)
+
+from s2m import audio, contracts, features, marking
+from s2m.vectors import contracts_vector
+
+VEC = Path(__file__).resolve().parents[2] / "tests" / "vectors"
+
+
+def test_committed_vectors_reproduce():
+    index = json.loads((VEC / "features" / "index.json").read_text())
+    assert len(index) >= 10
+    for name in index:
+        x, sr = sf.read(VEC / "features" / f"{name}.wav", dtype="float32")
+        assert sr == 16000
+        want = np.fromfile(VEC / "features" / f"{name}.f32", dtype="<f4").reshape(-1, 33)
+        got = features.extract(x)
+        assert got.shape == want.shape, name
+        assert np.abs(got[:, 1:] - want[:, 1:]).max() <= 1e-4, name
+        assert np.array_equal(got[:, 0] > 0, want[:, 0] > 0), name
+
+
+def test_contract_vector_is_current():
+    committed = json.loads((VEC / "contracts.json").read_text())
+    assert committed == json.loads(json.dumps(contracts_vector())), "run python -m s2m.vectors"
+
+
+def test_f0_of_tones():
+    t = np.arange(16000) / 16000
+    for f in (80, 150, 220, 440):
+        f0 = features.extract(0.5 * np.sin(2 * np.pi * f * t))[:, 0]
+        assert np.all(np.abs(f0[2:-2] - f) < 1.0), f
+
+
+def test_mfcc_matches_meyda_definition_by_hand():
+    """One frame computed step by step in float64 agrees with the float32-faithful path within 1e-3."""
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(512).astype(np.float32) * 0.1
+    n = 512
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / (n - 1))
+    p = np.abs(np.fft.fft(x * w))[: n // 2] ** 2
+    fb = features.mel_filterbank(40, 16000, 512)
+    e = np.log(fb @ p + 1)
+    k, j = np.arange(40)[:, None], np.arange(40)[None, :]
+    ref = 2 * (np.cos(np.pi / 40 * (j + 0.5) * k) @ e)[:32]
+    got = features.mfcc_frames(x[None, :])[0]
+    assert np.abs(got - ref).max() < 1e-3
+
+
+@pytest.mark.parametrize("bad", [np.array([np.nan, 0.1]), np.array([0.0, np.inf])])
+def test_nan_inf_rejected(bad):
+    with pytest.raises(features.AudioError, match="NaN or infinite"):
+        features.extract(np.concatenate([np.zeros(1000), bad]))
+
+
+def test_empty_rejected_and_one_sample_defined():
+    with pytest.raises(features.AudioError, match="empty"):
+        features.extract(np.zeros(0))
+    f = features.extract(np.array([0.5]))
+    assert f.shape == (1, 33) and np.all(np.isfinite(f))
+
+
+def test_all_zero_clipping_and_dc_are_defined():
+    z = features.extract(np.zeros(16000))
+    assert np.all(z[:, 0] == 0) and np.all(np.isfinite(z))
+    t = np.arange(16000) / 16000
+    tone = 0.5 * np.sin(2 * np.pi * 150 * t)
+    clipped = features.extract(np.clip(tone * 10, -1, 1))
+    assert np.all(np.abs(clipped[2:-2, 0] - 150) < 1.0)  # clipping keeps the period
+    dc = features.extract(np.full(16000, 0.4))
+    assert np.all(dc[:, 0] == 0)  # a constant is not voiced
+
+
+@pytest.mark.parametrize("sr,channels", [(8000, 1), (96000, 1), (44100, 2), (48000, 6)])
+def test_any_rate_and_channel_count(tmp_path, sr, channels):
+    t = np.arange(int(sr * 1.0)) / sr
+    x = np.stack([0.3 * np.sin(2 * np.pi * 200 * t)] * channels, axis=1)
+    p = tmp_path / "a.wav"
+    sf.write(p, x, sr)
+    y = audio.load(p)
+    assert abs(y.size - 16000) <= 1
+    f0 = features.extract(y)[:, 0]
+    assert np.all(np.abs(f0[2:-2] - 200) < 1.0)
+
+
+def test_unreadable_audio_names_the_file(tmp_path):
+    p = tmp_path / "notes.wav"
+    p.write_text("not audio")
+    with pytest.raises(features.AudioError, match="notes.wav"):
+        audio.load(p)
+
+
+def test_marking_raster():
+    m = marking.rasterize([(0.0, 1.0, 0), (1.0, 1.5, 2)], 60)
+    assert m[:30, 0].all() and not m[30:, 0].any()
+    assert m[30:45, 2].all() and not m[45:, 2].any()
+    assert marking.segments_from_frames(m) == [(0.0, 1.0, 0), (1.0, 1.5, 2)]
+
+
+def test_layout():
+    names = contracts.channel_names()
+    assert len(names) == 44 and names[:2] == ["gaze.yaw", "gaze.pitch"] and names[26] == "leftUpperArm.x"
+    assert contracts.MOTION_DIM == 132

@@ -1,0 +1,89 @@
+// Installs what the two commands need, only when it is missing or stale:
+// node modules (npm ci), the Python environment .venv with the s2m package,
+// Chromium for the browser tests. Dependency-free: runs before node_modules exist.
+import { createHash } from 'node:crypto';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { execFileSync, spawnSync } from 'node:child_process';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+export const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+const stamps = join(root, '.stamps');
+
+function hash(...files) {
+  const h = createHash('sha256');
+  for (const f of files) h.update(readFileSync(join(root, f)));
+  return h.digest('hex');
+}
+
+function fresh(name, digest) {
+  const p = join(stamps, name);
+  return existsSync(p) && readFileSync(p, 'utf8') === digest;
+}
+
+function stamp(name, digest) {
+  mkdirSync(stamps, { recursive: true });
+  writeFileSync(join(stamps, name), digest);
+}
+
+export function run(cmd, args, opts = {}) {
+  const r = spawnSync(cmd, args, { stdio: 'inherit', cwd: root, ...opts });
+  if (r.status !== 0) {
+    console.error(`\n${cmd} ${args.join(' ')} failed (exit ${r.status ?? r.signal}).`);
+    process.exit(r.status ?? 1);
+  }
+}
+
+export function ensureNode() {
+  const d = hash('package-lock.json');
+  if (existsSync(join(root, 'node_modules')) && fresh('node', d)) return;
+  console.log('› installing node modules (npm ci)…');
+  run('npm', ['ci', '--no-audit', '--no-fund']);
+  stamp('node', d);
+}
+
+export function ensurePython() {
+  const py = join(root, '.venv', 'bin', 'python');
+  const d = hash('export/pyproject.toml');
+  if (existsSync(py) && fresh('python', d)) return py;
+  const base = process.env.PYTHON ?? 'python3';
+  try {
+    const v = execFileSync(base, ['-c', 'import sys; print("%d.%d" % sys.version_info[:2])'], { encoding: 'utf8' }).trim();
+    const [maj, min] = v.split('.').map(Number);
+    if (maj !== 3 || min < 11) throw new Error(`Python ${v}`);
+  } catch (e) {
+    console.error(`Python 3.11 or newer is needed for the s2m package (found: ${e.message}). Install it or set PYTHON to its path.`);
+    process.exit(1);
+  }
+  console.log('› creating .venv and installing the s2m package (first run: torch brings ~5 GB, a few minutes)…');
+  if (!existsSync(py)) run(base, ['-m', 'venv', join(root, '.venv')]);
+  run(py, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', '-e', 'export[test]']);
+  stamp('python', d);
+  return py;
+}
+
+export function ensureChromium() {
+  const env = process.env.CHROMIUM_PATH;
+  if (env) {
+    if (!existsSync(env)) {
+      console.error(`CHROMIUM_PATH=${env} does not exist. Point it at a Chromium or Chrome binary.`);
+      process.exit(1);
+    }
+    return env;
+  }
+  const p = '/usr/bin/chromium';
+  if (existsSync(p)) return p;
+  const isRoot = typeof process.getuid === 'function' && process.getuid() === 0;
+  if (!isRoot) {
+    console.error('Chromium is needed for the browser tests and was not found at /usr/bin/chromium. Install it (sudo apt-get install chromium) or set CHROMIUM_PATH to a Chromium/Chrome binary.');
+    process.exit(1);
+  }
+  console.log('› installing Chromium (apt-get install chromium)…');
+  run('apt-get', ['update', '-qq']);
+  run('apt-get', ['install', '-y', '-qq', 'chromium'], { env: { ...process.env, DEBIAN_FRONTEND: 'noninteractive' } });
+  return p;
+}
+
+export function ensureOrtAssets() {
+  run(process.execPath, [join(root, 'scripts', 'copy-ort.mjs')]);
+}

@@ -1,0 +1,86 @@
+/**
+ * The shared contracts (contracts/*.json), read by the TypeScript side.
+ * The JSON files are the single source of truth; export/s2m/contracts.py reads
+ * the same files. Nothing here restates a number the JSON holds.
+ */
+import layoutJson from '../../contracts/motion-layout.json';
+import featuresJson from '../../contracts/features.json';
+import ioJson from '../../contracts/generator-io.json';
+import metaJson from '../../contracts/model-meta.json';
+
+export interface JointSpec {
+  name: string;
+  bones: string[];
+  axes: string[];
+  limitsDeg: [number, number][];
+}
+
+export const layout = layoutJson as unknown as {
+  fps: number;
+  interlocutors: number;
+  channelsPerInterlocutor: number;
+  eulerOrder: 'YXZ';
+  joints: JointSpec[];
+  armChannels: { start: number; end: number };
+  seats: { radius: number; azimuthDeg: number[] };
+};
+
+export interface FeatureConfig {
+  sampleRate: number;
+  fps: number;
+  names: string[];
+  mfcc: { bufferSize: number; melBands: number; numberOfMFCCCoefficients: number; windowingFunction: string };
+  f0: { bufferSize: number; threshold: number; fminHz: number; fmaxHz: number; rmsGate: number };
+}
+
+export const featureConfig = featuresJson as unknown as FeatureConfig;
+
+export const generatorIO = ioJson as unknown as {
+  windowFrames: number;
+  inferenceHop: number;
+  trainingHop: number;
+  inputs: { name: string; dtype: string; shape: (string | number)[] }[];
+  outputs: { name: string; dtype: string; shape: (string | number)[] }[];
+};
+
+export const metaFormat = metaJson as unknown as {
+  format: string;
+  required: string[];
+  post: { savgolWindow: number; savgolOrder: number; concatEpsilon: number; overlap: number };
+};
+
+export const FPS = layout.fps;
+export const PEOPLE = layout.interlocutors;
+export const CHANNELS = layout.channelsPerInterlocutor;
+export const MOTION_DIM = PEOPLE * CHANNELS;
+export const SPEECH_DIM = featureConfig.names.length;
+export const WINDOW = generatorIO.windowFrames;
+
+/** The 44 channel names of one interlocutor, e.g. 'gaze.yaw', 'head.x'. */
+export function channelNames(): string[] {
+  const names = layout.joints.flatMap((j) => j.axes.map((a) => `${j.name}.${a}`));
+  if (names.length !== CHANNELS) throw new Error('contracts/motion-layout.json: joints disagree with channelsPerInterlocutor');
+  return names;
+}
+
+/** The 132 channel names of a frame: 'p0.gaze.yaw' … 'p2.rightHand.z'. */
+export function allChannelNames(): string[] {
+  const per = channelNames();
+  return Array.from({ length: PEOPLE }, (_, p) => per.map((c) => `p${p}.${c}`)).flat();
+}
+
+/** World position [x, y, z] (metres) of seat p. */
+export function seatPosition(p: number): [number, number, number] {
+  const a = (layout.seats.azimuthDeg[p] * Math.PI) / 180;
+  return [layout.seats.radius * Math.sin(a), 0, layout.seats.radius * Math.cos(a)];
+}
+
+/** Index of the first channel of a joint inside one interlocutor's 44. */
+export function jointOffset(name: string): number {
+  let off = 0;
+  for (const j of layout.joints) {
+    if (j.name === name) return off;
+    off += j.axes.length;
+  }
+  throw new Error(`unknown joint ${name}`);
+}

@@ -1,0 +1,116 @@
+/**
+ * Page-side client of the feature and inference Workers: extract features,
+ * stream generator windows, assemble the motion clip as windows arrive.
+ */
+import { assembleMotion } from '../post/assemble';
+import type { ModelMeta } from '../model/meta';
+import type { MotionClip } from '../motion/clip';
+import { MOTION_DIM, WINDOW } from '../contracts';
+import type { FromFeatures, FromInference, ToFeatures, ToInference } from './protocol';
+
+export interface GenerateCallbacks {
+  /** Called after each batch with the motion assembled so far (frames covered) and progress. */
+  onPartial?: (clip: MotionClip, done: number, total: number) => void;
+}
+
+export class S2MClient {
+  meta: ModelMeta | null = null;
+  threads = 0;
+  private readonly inference: Worker;
+  private readonly features: Worker;
+  private nextId = 1;
+  private readonly inferenceListeners = new Set<(m: FromInference) => void>();
+
+  constructor() {
+    this.inference = new Worker(new URL('./inference.worker.ts', import.meta.url), { type: 'module' });
+    this.features = new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' });
+    this.inference.onmessage = (e: MessageEvent<FromInference>) => this.inferenceListeners.forEach((l) => l(e.data));
+  }
+
+  /** Load a model (URL stem without extension, e.g. 'models/s2m-small'). */
+  load(stem: string, baseUrl: string): Promise<ModelMeta> {
+    const abs = (p: string) => new URL(p, baseUrl).href;
+    const threads = globalThis.crossOriginIsolated ? Math.min(2, navigator.hardwareConcurrency || 1) : 1;
+    return new Promise((resolve, reject) => {
+      const l = (m: FromInference) => {
+        if (m.type === 'ready') {
+          this.inferenceListeners.delete(l);
+          this.meta = m.meta;
+          this.threads = m.threads;
+          resolve(m.meta);
+        } else if (m.type === 'error' && m.id === undefined) {
+          this.inferenceListeners.delete(l);
+          reject(new Error(m.message));
+        }
+      };
+      this.inferenceListeners.add(l);
+      this.post({ type: 'load', modelUrl: abs(`${stem}.onnx`), metaUrl: abs(`${stem}.json`), wasmPaths: abs('ort/'), numThreads: threads });
+    });
+  }
+
+  extractFeatures(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<{ frames: number; data: Float32Array; ms: number }> {
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.features.onmessage = (e: MessageEvent<FromFeatures>) => {
+        const m = e.data;
+        if (m.id !== id) return;
+        if (m.type === 'progress') onProgress?.(m.done, m.total);
+        else if (m.type === 'features') resolve({ frames: m.frames, data: m.data, ms: m.ms });
+        else reject(new Error(m.message));
+      };
+      const copy = samples.slice();
+      const msg: ToFeatures = { type: 'extract', id, samples: copy };
+      this.features.postMessage(msg, [copy.buffer]);
+    });
+  }
+
+  /** Generate motion for features [frames × 33] and marking [frames × 3]. Resolves with the whole clip. */
+  generate(features: Float32Array, marking: Float32Array, frames: number, cb: GenerateCallbacks = {}): { id: number; done: Promise<MotionClip> } {
+    const meta = this.meta;
+    if (!meta) throw new Error('Load a model first.');
+    const id = this.nextId++;
+    const chunks: Float32Array[] = [];
+    let received = 0;
+    const done = new Promise<MotionClip>((resolve, reject) => {
+      const l = (m: FromInference) => {
+        if (!('id' in m) || m.id !== id) return;
+        if (m.type === 'windows') {
+          chunks.push(m.data);
+          received += m.count;
+          const all = new Float32Array(received * WINDOW * MOTION_DIM);
+          let o = 0;
+          for (const c of chunks) {
+            all.set(c, o);
+            o += c.length;
+          }
+          const covered = Math.min(frames, (received - 1) * meta.io.inferenceHop + WINDOW);
+          const clip = assembleMotion(all, received, covered, meta);
+          cb.onPartial?.(clip, received, m.total);
+          if (received === m.total) {
+            this.inferenceListeners.delete(l);
+            resolve(clip);
+          }
+        } else if (m.type === 'cancelled') {
+          this.inferenceListeners.delete(l);
+          reject(new DOMException('Generation cancelled', 'AbortError'));
+        } else if (m.type === 'error') {
+          this.inferenceListeners.delete(l);
+          reject(new Error(m.message));
+        }
+      };
+      this.inferenceListeners.add(l);
+    });
+    const f = features.slice();
+    const mk = marking.slice();
+    this.post({ type: 'generate', id, features: f, frames, marking: mk }, [f.buffer, mk.buffer]);
+    return { id, done };
+  }
+
+  cancel(id: number): void {
+    this.post({ type: 'cancel', id });
+  }
+
+  private post(m: ToInference, transfer: Transferable[] = []): void {
+    this.inference.postMessage(m, transfer);
+  }
+}

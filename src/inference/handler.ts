@@ -1,0 +1,79 @@
+/**
+ * The inference Worker's logic, independent of the Worker global so that tests
+ * drive it directly: load a model + metadata, warm up, then turn normalised
+ * features + marking into generator windows, streamed to the page batch by
+ * batch (the first batch is a single window, so motion is playable early).
+ */
+import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { validateMeta, type ModelMeta } from '../model/meta';
+import { createGeneratorSession, type GeneratorSession } from './ort';
+import type { FromInference, ToInference } from './protocol';
+import { planWindows, sliceWindow } from './windows';
+
+export type Post = (msg: FromInference, transfer?: Transferable[]) => void;
+export type Fetcher = (url: string) => Promise<{ ok: boolean; status: number; arrayBuffer(): Promise<ArrayBuffer>; text(): Promise<string> }>;
+
+const BATCH = 8;
+
+export function createInferenceHandler(post: Post, fetcher: Fetcher) {
+  let session: GeneratorSession | null = null;
+  let meta: ModelMeta | null = null;
+  const cancelled = new Set<number>();
+
+  async function load(msg: Extract<ToInference, { type: 'load' }>): Promise<void> {
+    const metaRes = await fetcher(msg.metaUrl);
+    if (!metaRes.ok) throw new Error(`The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.export\`.`);
+    let raw: unknown;
+    try {
+      raw = JSON.parse(await metaRes.text());
+    } catch {
+      throw new Error(`The model metadata ${msg.metaUrl} is not valid JSON; re-export with \`python -m s2m.export\`.`);
+    }
+    meta = validateMeta(raw, msg.metaUrl);
+    const res = await fetcher(msg.modelUrl);
+    if (!res.ok) throw new Error(`The model ${msg.modelUrl} is missing (HTTP ${res.status}).`);
+    session = await createGeneratorSession(new Uint8Array(await res.arrayBuffer()), { numThreads: msg.numThreads, wasmPaths: msg.wasmPaths });
+    const t0 = performance.now();
+    await session.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1);
+    post({ type: 'ready', meta, threads: session.threads, warmupMs: performance.now() - t0 });
+  }
+
+  async function generate(msg: Extract<ToInference, { type: 'generate' }>): Promise<void> {
+    if (!session || !meta) throw new Error('The model is not loaded yet.');
+    const t0 = performance.now();
+    const { mean, std } = meta.featureStats;
+    const norm = new Float32Array(msg.features.length);
+    for (let i = 0; i < norm.length; i++) norm[i] = (msg.features[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
+    const starts = planWindows(msg.frames, WINDOW, meta.io.inferenceHop);
+    let w = 0;
+    while (w < starts.length) {
+      if (cancelled.delete(msg.id)) {
+        post({ type: 'cancelled', id: msg.id });
+        return;
+      }
+      const b = Math.min(w === 0 ? 1 : BATCH, starts.length - w);
+      const speech = new Float32Array(b * WINDOW * SPEECH_DIM);
+      const marking = new Float32Array(b * WINDOW * PEOPLE);
+      for (let i = 0; i < b; i++) {
+        sliceWindow(norm, msg.frames, SPEECH_DIM, starts[w + i], WINDOW, speech, i * WINDOW * SPEECH_DIM);
+        sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
+      }
+      const out = (await session.run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
+      post({ type: 'windows', id: msg.id, first: w, count: b, total: starts.length, data: out }, [out.buffer]);
+      w += b;
+      // Yield so that a 'cancel' message can be handled between batches.
+      await new Promise((r) => setTimeout(r, 0));
+    }
+    post({ type: 'done', id: msg.id, ms: performance.now() - t0, windows: starts.length });
+  }
+
+  return async function handle(msg: ToInference): Promise<void> {
+    try {
+      if (msg.type === 'load') await load(msg);
+      else if (msg.type === 'generate') await generate(msg);
+      else if (msg.type === 'cancel') cancelled.add(msg.id);
+    } catch (e) {
+      post({ type: 'error', id: 'id' in msg ? msg.id : undefined, message: (e as Error).message ?? String(e) });
+    }
+  };
+}

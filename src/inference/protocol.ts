@@ -1,0 +1,21 @@
+/** Typed messages between the page and the inference Worker. */
+import type { ModelMeta } from '../model/meta';
+
+export type ToInference =
+  | { type: 'load'; modelUrl: string; metaUrl: string; wasmPaths?: string; numThreads: number }
+  | { type: 'generate'; id: number; features: Float32Array; frames: number; marking: Float32Array }
+  | { type: 'cancel'; id: number };
+
+export type FromInference =
+  | { type: 'ready'; meta: ModelMeta; threads: number; warmupMs: number }
+  | { type: 'windows'; id: number; first: number; count: number; total: number; data: Float32Array }
+  | { type: 'done'; id: number; ms: number; windows: number }
+  | { type: 'cancelled'; id: number }
+  | { type: 'error'; id?: number; message: string };
+
+export type ToFeatures = { type: 'extract'; id: number; samples: Float32Array };
+
+export type FromFeatures =
+  | { type: 'progress'; id: number; done: number; total: number }
+  | { type: 'features'; id: number; frames: number; dim: number; data: Float32Array; ms: number }
+  | { type: 'error'; id: number; message: string };

@@ -1,0 +1,29 @@
+/** A motion clip: 132 channels (degrees) at 30 fps, with denormalisation and sampling. */
+import { CHANNELS, FPS, MOTION_DIM } from '../contracts';
+
+export interface MotionClip {
+  frames: number;
+  data: Float32Array; // [frames × 132] degrees
+}
+
+/** Model output in [0, 1] → degrees with the per-channel range of the model metadata. */
+export function denormalize(norm: Float32Array, min: ArrayLike<number>, max: ArrayLike<number>): Float32Array {
+  const out = new Float32Array(norm.length);
+  for (let i = 0; i < norm.length; i++) {
+    const c = i % MOTION_DIM;
+    out[i] = min[c] + norm[i] * (max[c] - min[c]);
+  }
+  return out;
+}
+
+/** Interlocutor p's 44 channels at time t (seconds), linearly interpolated between frames. */
+export function sampleClip(clip: MotionClip, p: number, t: number, out: Float32Array = new Float32Array(CHANNELS)): Float32Array {
+  const f = Math.max(0, Math.min(clip.frames - 1, t * FPS));
+  const k = Math.floor(f);
+  const k1 = Math.min(clip.frames - 1, k + 1);
+  const u = f - k;
+  const a = k * MOTION_DIM + p * CHANNELS;
+  const b = k1 * MOTION_DIM + p * CHANNELS;
+  for (let c = 0; c < CHANNELS; c++) out[c] = clip.data[a + c] * (1 - u) + clip.data[b + c] * u;
+  return out;
+}

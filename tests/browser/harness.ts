@@ -1,0 +1,97 @@
+/** Build + preview the app and launch headless Chromium (playwright-core). */
+import { existsSync, mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { chromium, type Browser, type Page } from 'playwright-core';
+import { build, preview, type PreviewServer } from 'vite';
+
+export const OUT = join(process.cwd(), 'test-output', 'browser');
+
+export function chromiumPath(): string {
+  const p = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+  if (!existsSync(p)) throw new Error(`Chromium not found at ${p}; install it (apt-get install chromium) or set CHROMIUM_PATH`);
+  return p;
+}
+
+export interface App {
+  url: string;
+  browser: Browser;
+  page: Page;
+  consoleErrors: string[];
+  close(): Promise<void>;
+}
+
+let built = false;
+
+export async function openApp(): Promise<App> {
+  mkdirSync(OUT, { recursive: true });
+  if (!built) {
+    await import('../../scripts/copy-ort.mjs');
+    await build({ configFile: 'vite.config.ts', logLevel: 'warn' });
+    built = true;
+  }
+  const server: PreviewServer = await preview({ configFile: 'vite.config.ts', preview: { port: 0, strictPort: false }, logLevel: 'warn' });
+  const url = server.resolvedUrls!.local[0];
+  const browser = await chromium.launch({
+    executablePath: chromiumPath(),
+    args: ['--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--autoplay-policy=no-user-gesture-required',
+      '--disable-background-networking', '--disable-component-update', '--no-first-run', '--disable-sync', '--disable-quic'],
+  });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  const consoleErrors: string[] = [];
+  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(url);
+  return {
+    url, browser, page, consoleErrors,
+    async close() {
+      await browser.close();
+      await new Promise<void>((r) => server.httpServer.close(() => r()));
+    },
+  };
+}
+
+/** A speech-like test signal: voiced syllables (harmonics of a moving F0 under formant-like weights) separated by pauses. */
+export function speechLike(seconds: number, sr: number, seed = 1): Float32Array {
+  const x = new Float32Array(Math.round(seconds * sr));
+  let s = seed;
+  const rnd = () => ((s = (s * 1103515245 + 12345) % 2147483648) / 2147483648);
+  let t = 0.3;
+  while (t < seconds - 0.4) {
+    const dur = 0.12 + rnd() * 0.25;
+    const f0 = 110 + rnd() * 90;
+    const i0 = Math.floor(t * sr);
+    const n = Math.floor(dur * sr);
+    let ph = 0;
+    for (let i = 0; i < n && i0 + i < x.length; i++) {
+      const u = i / n;
+      const f = f0 * (1 + 0.1 * Math.sin(Math.PI * u));
+      ph += (2 * Math.PI * f) / sr;
+      let v = 0;
+      for (let h = 1; h <= 12; h++) v += Math.sin(h * ph) * Math.exp(-((h * f - 700) ** 2) / 2e5) + 0.3 * Math.sin(h * ph) / h;
+      x[i0 + i] = 0.25 * v * Math.sin(Math.PI * u) ** 2;
+    }
+    t += dur + (rnd() < 0.2 ? 0.5 + rnd() * 0.6 : 0.04 + rnd() * 0.12);
+  }
+  return x;
+}
+
+/** 16-bit PCM WAV bytes of channels [ch][samples]. */
+export function wavBytes(channels: Float32Array[], sr: number): Buffer {
+  const n = channels[0].length;
+  const c = channels.length;
+  const buf = Buffer.alloc(44 + n * c * 2);
+  buf.write('RIFF', 0);
+  buf.writeUInt32LE(36 + n * c * 2, 4);
+  buf.write('WAVEfmt ', 8);
+  buf.writeUInt32LE(16, 16);
+  buf.writeUInt16LE(1, 20);
+  buf.writeUInt16LE(c, 22);
+  buf.writeUInt32LE(sr, 24);
+  buf.writeUInt32LE(sr * c * 2, 28);
+  buf.writeUInt16LE(c * 2, 32);
+  buf.writeUInt16LE(16, 34);
+  buf.write('data', 36);
+  buf.writeUInt32LE(n * c * 2, 40);
+  for (let i = 0; i < n; i++) for (let k = 0; k < c; k++) buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(channels[k][i] * 32767))), 44 + (i * c + k) * 2);
+  return buf;
+}

@@ -1,0 +1,70 @@
+/**
+ * The TypeScript features against the committed vectors made by the Python
+ * twin (python -m s2m.vectors): MFCC max |diff| ≤ 1e-4; F0 within 0.5 Hz on
+ * frames both call voiced; identical voicing on ≥ 99.5 % of all frames.
+ */
+import { readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import { extractFeatures, StreamingExtractor } from '../../src/features/extract';
+import { SPEECH_DIM } from '../../src/contracts';
+import { readWav } from './wav';
+
+const DIR = 'tests/vectors/features';
+const index = JSON.parse(readFileSync(`${DIR}/index.json`, 'utf8')) as Record<string, { samples: number; frames: number }>;
+
+function expected(name: string): Float32Array {
+  const b = readFileSync(`${DIR}/${name}.f32`);
+  return new Float32Array(b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength));
+}
+
+let totalFrames = 0;
+let agree = 0;
+
+describe('features equal the Python twin on the shared vectors', () => {
+  for (const name of Object.keys(index)) {
+    it(name, () => {
+      const { samples, sampleRate } = readWav(`${DIR}/${name}.wav`);
+      expect(sampleRate).toBe(16000);
+      const got = extractFeatures(samples);
+      const want = expected(name);
+      expect(got.frames).toBe(index[name].frames);
+      expect(got.data.length).toBe(want.length);
+      let mfccMax = 0;
+      let f0Max = 0;
+      for (let k = 0; k < got.frames; k++) {
+        for (let j = 1; j < SPEECH_DIM; j++) mfccMax = Math.max(mfccMax, Math.abs(got.data[k * SPEECH_DIM + j] - want[k * SPEECH_DIM + j]));
+        const a = got.data[k * SPEECH_DIM];
+        const b = want[k * SPEECH_DIM];
+        totalFrames++;
+        if ((a > 0) === (b > 0)) agree++;
+        if (a > 0 && b > 0) f0Max = Math.max(f0Max, Math.abs(a - b));
+      }
+      expect(mfccMax).toBeLessThanOrEqual(1e-4);
+      expect(f0Max).toBeLessThanOrEqual(0.5);
+    });
+  }
+  it('voicing decisions agree on ≥ 99.5 % of frames', () => {
+    expect(totalFrames).toBeGreaterThan(500);
+    expect(agree / totalFrames).toBeGreaterThanOrEqual(0.995);
+  });
+});
+
+describe('streaming extraction equals whole-file extraction', () => {
+  for (const chunk of [1, 37, 512, 533, 4096, 100_000]) {
+    it(`chunks of ${chunk} samples`, () => {
+      const { samples } = readWav(`${DIR}/espeak_female.wav`);
+      const whole = extractFeatures(samples);
+      const s = new StreamingExtractor();
+      const parts: Float32Array[] = [];
+      for (let i = 0; i < samples.length; i += chunk) parts.push(s.push(samples.subarray(i, i + chunk)).data);
+      parts.push(s.finish().data);
+      const all = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
+      let o = 0;
+      for (const p of parts) {
+        all.set(p, o);
+        o += p.length;
+      }
+      expect(all).toEqual(whole.data);
+    });
+  }
+});

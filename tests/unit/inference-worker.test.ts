@@ -1,0 +1,78 @@
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { readFile } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { resolve } from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
+import { createInferenceHandler, type Fetcher } from '../../src/inference/handler';
+import type { FromInference } from '../../src/inference/protocol';
+import { bundledModel } from './bundled';
+
+const fileFetcher: Fetcher = async (url) => {
+  try {
+    const buf = await readFile(resolve(url));
+    return { ok: true, status: 200, arrayBuffer: async () => buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength) as ArrayBuffer, text: async () => buf.toString('utf8') };
+  } catch {
+    return { ok: false, status: 404, arrayBuffer: async () => new ArrayBuffer(0), text: async () => '' };
+  }
+};
+
+function harness() {
+  const msgs: FromInference[] = [];
+  const handle = createInferenceHandler((m) => {
+    msgs.push(m);
+  }, fileFetcher);
+  return { msgs, handle };
+}
+
+describe('inference Worker protocol with the bundled model (onnxruntime-web WASM in Node)', () => {
+  it('loads, warms up, streams every window, and finishes', async () => {
+    const { onnx, json } = bundledModel();
+    const { msgs, handle } = harness();
+    await handle({ type: 'load', modelUrl: onnx, metaUrl: json, numThreads: 1 });
+    const ready = msgs.find((m) => m.type === 'ready');
+    expect(ready, JSON.stringify(msgs)).toBeTruthy();
+    const frames = 390; // exactly 4 windows: starts 0, 90, 180, 270 (270 + 120 = 390)
+    const features = new Float32Array(frames * SPEECH_DIM).map((_, i) => Math.sin(i * 0.01));
+    const marking = new Float32Array(frames * PEOPLE);
+    for (let k = 0; k < frames; k++) marking[k * PEOPLE + (k < 200 ? 0 : 2)] = 1;
+    await handle({ type: 'generate', id: 1, features, frames, marking });
+    const wins = msgs.filter((m): m is Extract<FromInference, { type: 'windows' }> => m.type === 'windows');
+    expect(wins[0].count).toBe(1); // first window alone: playable early
+    expect(wins.reduce((n, w) => n + w.count, 0)).toBe(4);
+    for (const w of wins) {
+      expect(w.data.length).toBe(w.count * WINDOW * MOTION_DIM);
+      for (const v of w.data) expect(v >= 0 && v <= 1).toBe(true);
+    }
+    expect(msgs.at(-1)?.type).toBe('done');
+  });
+
+  it('reports a missing metadata file and a truncated model clearly', async () => {
+    const { onnx } = bundledModel();
+    const { msgs, handle } = harness();
+    await handle({ type: 'load', modelUrl: onnx, metaUrl: 'public/models/nope.json', numThreads: 1 });
+    expect(msgs[0]).toMatchObject({ type: 'error' });
+    expect((msgs[0] as { message: string }).message).toMatch(/metadata .* is missing/);
+    const cut = join(mkdtempSync(join(tmpdir(), 's2m-')), 'cut.onnx');
+    writeFileSync(cut, readFileSync(onnx).subarray(0, 100_000));
+    await handle({ type: 'load', modelUrl: cut, metaUrl: bundledModel().json, numThreads: 1 });
+    expect(msgs[1]).toMatchObject({ type: 'error' });
+    expect((msgs[1] as { message: string }).message).toMatch(/could not be loaded.*truncated/);
+  });
+
+  it('refuses metadata of an unknown format or another layout', async () => {
+    const { onnx, json } = bundledModel();
+    const dir = mkdtempSync(join(tmpdir(), 's2m-'));
+    const meta = JSON.parse(readFileSync(json, 'utf8'));
+    const bad1 = join(dir, 'f.json');
+    writeFileSync(bad1, JSON.stringify({ ...meta, format: 's2m-model/99' }));
+    const bad2 = join(dir, 'l.json');
+    writeFileSync(bad2, JSON.stringify({ ...meta, layout: { ...meta.layout, channels: [...meta.layout.channels].reverse() } }));
+    const { msgs, handle } = harness();
+    await handle({ type: 'load', modelUrl: onnx, metaUrl: bad1, numThreads: 1 });
+    await handle({ type: 'load', modelUrl: onnx, metaUrl: bad2, numThreads: 1 });
+    expect((msgs[0] as { message: string }).message).toMatch(/format "s2m-model\/99"/);
+    expect((msgs[1] as { message: string }).message).toMatch(/motion layout differs/);
+  });
+});

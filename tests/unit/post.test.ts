@@ -1,0 +1,75 @@
+import { readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import { savgol } from '../../src/post/savgol';
+import { concatenate, concatPair } from '../../src/post/concat';
+import { planWindows, plannedLength, sliceWindow } from '../../src/inference/windows';
+
+const vec = JSON.parse(readFileSync('tests/vectors/contracts.json', 'utf8')).savgol;
+
+describe('Savitzky–Golay equals scipy.signal.savgol_filter (mode interp)', () => {
+  const x = new Float64Array(vec.x.flat());
+  const frames = vec.x.length;
+  for (const c of vec.cases) {
+    it(`window ${c.window}, order ${c.order}`, () => {
+      const y = savgol(new Float32Array(x), frames, 3, c.window, c.order);
+      const want = c.y.flat();
+      let err = 0;
+      for (let i = 0; i < want.length; i++) err = Math.max(err, Math.abs(y[i] - want[i]));
+      expect(err).toBeLessThan(1e-4); // float32 storage of inputs/outputs
+    });
+  }
+  it('a series shorter than the window is returned unchanged; bad parameters are refused', () => {
+    const x = new Float32Array([1, 2, 3]);
+    expect(Array.from(savgol(x, 3, 1, 9, 3))).toEqual([1, 2, 3]);
+    expect(() => savgol(new Float32Array(20), 20, 1, 8, 3)).toThrow(/odd/);
+    expect(() => savgol(new Float32Array(20), 20, 1, 5, 5)).toThrow(/less than the window/);
+  });
+});
+
+describe('Algorithm 1 (concatenation)', () => {
+  const series = (frames: number, f: (t: number) => number) => ({ frames, channels: 1, data: Float32Array.from({ length: frames }, (_, t) => f(t)) });
+  it('keeps the timeline: two windows of 120 with overlap 30 give 210 frames', () => {
+    const j = concatPair(series(120, (t) => t), series(120, (t) => t + 90), 30, 5e-4);
+    expect(j.frames).toBe(210);
+    // Identical overlap: joined is exactly the ramp, every frame at its time.
+    for (let t = 0; t < 210; t++) expect(j.data[t]).toBeCloseTo(t, 5);
+  });
+  it('cuts at the least-different frame and blends toward it', () => {
+    // seq1 is constant 0; seq2 rises from 1 at its start to 0 at its frame 20, then stays 0.
+    const a = series(120, () => 0);
+    const b = series(120, (t) => Math.max(0, 1 - t / 20));
+    const j = concatPair(a, b, 30, 1e9); // huge ε: offset = minFrame
+    expect(j.frames).toBe(210);
+    for (let t = 0; t < 210; t++) expect(j.data[t]).toBeCloseTo(0, 6); // never shows seq2's jump
+    const j2 = concatPair(a, series(120, () => 1), 30, 5e-4); // every overlap frame differs by 1
+    // minFrame 0, minDis 1 → offset 0: switches at the overlap start
+    expect(j2.data[89]).toBe(0);
+    expect(j2.data[90]).toBe(1);
+  });
+  it('joins many windows to (n − 1)·90 + 120 frames', () => {
+    const ws = Array.from({ length: 5 }, (_, i) => series(120, (t) => i * 90 + t));
+    expect(concatenate(ws, 30, 5e-4).frames).toBe(4 * 90 + 120);
+  });
+});
+
+describe('window planning', () => {
+  it('covers the recording with windows every 90 frames', () => {
+    expect(planWindows(1, 120, 90)).toEqual([0]);
+    expect(planWindows(120, 120, 90)).toEqual([0]);
+    expect(planWindows(121, 120, 90)).toEqual([0, 90]);
+    expect(planWindows(390, 120, 90)).toEqual([0, 90, 180, 270]);
+    for (const n of [1, 57, 120, 300, 6427]) {
+      const s = planWindows(n, 120, 90);
+      expect(plannedLength(s, 120)).toBeGreaterThanOrEqual(n);
+      if (n <= 120) expect(s).toEqual([0]);
+      else expect(plannedLength(s, 120) - n).toBeLessThan(90); // no window more than needed
+    }
+    expect(() => planWindows(0, 120, 90)).toThrow();
+  });
+  it('pads the last window with zeros', () => {
+    const src = Float32Array.from({ length: 10 * 2 }, (_, i) => i + 1);
+    const out = new Float32Array(4 * 2).fill(-1);
+    sliceWindow(src, 10, 2, 8, 4, out);
+    expect(Array.from(out)).toEqual([17, 18, 19, 20, 0, 0, 0, 0]);
+  });
+});

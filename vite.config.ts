@@ -1,0 +1,21 @@
+import { defineConfig, defaultClientConditions } from 'vite';
+
+// COOP/COEP make the page cross-origin isolated, so onnxruntime-web can run
+// two WASM threads (SharedArrayBuffer). Static hosts must send them too.
+const isolation = {
+  'Cross-Origin-Opener-Policy': 'same-origin',
+  'Cross-Origin-Embedder-Policy': 'require-corp',
+};
+
+export default defineConfig({
+  root: 'web',
+  publicDir: '../public',
+  base: './',
+  // ORT's own wasm + glue are served from public/ort/ (scripts/copy-ort.mjs);
+  // this condition picks the ORT build that does not embed a second copy.
+  resolve: { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] },
+  worker: { format: 'es' },
+  build: { outDir: '../dist', emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 2000 },
+  server: { headers: isolation, port: 5173 },
+  preview: { headers: isolation, port: 4173 },
+});
