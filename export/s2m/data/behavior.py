@@ -1,0 +1,365 @@
+"""The rule-based three-party behavior model that animates the synthetic corpus.
+
+Input: who speaks when (turns, at 30 fps) and each interlocutor's own speech
+(energy envelope). Output: the 44 channels of every interlocutor per frame, in
+the layout of contracts/motion-layout.json (degrees, Euler YXZ on the T-pose;
+x > 0 bends forward / looks down, y > 0 turns to the character's left).
+
+Rules, and where they come from:
+
+* Listeners orient gaze, head and (a little) torso to the speaker, computed
+  from the seat geometry; they react to a new speaker after a short lag, some
+  anticipate the turn change (Vertegaal et al. 2001: listeners look at the
+  speaker most of the time; Jokinen et al. 2009: gaze at turn transitions).
+* Gaze is shared between eyes and head: the head takes about 2/3 of a shift
+  and lags; the eyes lead and counter-rotate (Freedman & Sparks 1997; Ma &
+  Deng 2009). Saccades are fast, with micro-saccades in fixations (Lee,
+  Badler & Badler 2002, "Eyes Alive").
+* Listeners glance away now and then and occasionally at the other listener
+  (Argyle & Cook 1976: listeners look more than speakers but not constantly).
+* Back-channel nods at the speaker's pauses (Ward & Tsukahara 2000; Duncan 1972).
+* The speaker averts gaze at utterance starts and looks at a listener near the
+  end of the turn, at the one who speaks next (Kendon 1967); in between the
+  gaze alternates between the two listeners.
+* The speaker's beat gestures: gesture phrases with preparation, strokes whose
+  apex lands on the energy peaks of their own speech, holds, and retraction to a
+  rest pose in pauses (McNeill 1992; Kendon 2004; Leonard & Cummins 2011 on
+  beat/prosody alignment); the head nods lightly on emphasised peaks (Graf et
+  al. 2002; Busso et al. 2007).
+* Everyone sways and breathes (postural sway ~0.1–0.3 Hz; breathing 12–18/min).
+
+All joint values are clipped to the layout's joint limits.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import find_peaks, lfilter, lfilter_zi
+
+from .. import contracts
+
+FPS = contracts.FPS
+
+
+@dataclass(frozen=True)
+class BehaviorConfig:
+    listener_lag_s: tuple[float, float] = (0.15, 0.5)    # reaction to a new speaker
+    anticipate_prob: float = 0.3                          # listener looks at the next speaker before they start
+    aversion_rate_hz: float = 0.06                        # listener glances away, per second of listening
+    aversion_dur_s: tuple[float, float] = (0.4, 1.1)
+    other_listener_rate_hz: float = 0.03                  # listener glances at the other listener
+    nod_prob: float = 0.5                                 # a listener nods at a speaker pause
+    pause_min_s: float = 0.2                              # a silence this long inside a turn is a pause
+    speaker_avert_prob: float = 0.75                      # speaker averts at an utterance start
+    speaker_avert_s: tuple[float, float] = (0.5, 1.2)
+    speaker_dwell_s: tuple[float, float] = (1.2, 3.5)     # speaker's gaze dwell on one listener
+    yield_gaze_s: float = 0.9                             # speaker looks at the next speaker before yielding
+    head_share: float = 0.62                              # share of a gaze shift taken by head + neck
+    body_share: float = 0.12                              # share taken by the torso
+    beat_prominence_db: float = 6.0                       # energy peak prominence that makes a beat
+    beat_min_gap_s: float = 0.28
+    phrase_gap_s: float = 0.9                             # beats closer than this belong to one gesture phrase
+    posture_shift_rate_hz: float = 0.012                  # listeners' occasional arm posture changes
+
+
+def _smooth(x: np.ndarray, tau_s: float) -> np.ndarray:
+    """Critically damped second-order smoothing (two first-order lags) along axis 0."""
+    a = 1.0 - math.exp(-1.0 / (FPS * tau_s))
+    b, den = [a], [1.0, -(1.0 - a)]
+    zi = lfilter_zi(b, den)
+    y = x
+    for _ in range(2):
+        y = lfilter(b, den, y, axis=0, zi=zi * y[0])[0] if y.ndim == 1 else np.stack(
+            [lfilter(b, den, y[:, i], zi=zi * y[0, i])[0] for i in range(y.shape[1])], axis=1)
+    return y
+
+
+def seat_yaw_table() -> np.ndarray:
+    """[3, 3] yaw (degrees) at which seat p sees seat q, relative to p's forward (to the centre)."""
+    pos = np.array(contracts.seat_positions())
+    out = np.zeros((3, 3))
+    for p in range(3):
+        fwd = -pos[p] / np.linalg.norm(pos[p])
+        left = np.array([fwd[2], 0.0, -fwd[0]])  # local +X in world (root rotated by azimuth + 180°)
+        for q in range(3):
+            if p != q:
+                d = pos[q] - pos[p]
+                out[p, q] = math.degrees(math.atan2(d @ left, d @ fwd))
+    return out
+
+
+def _limits() -> tuple[np.ndarray, np.ndarray]:
+    lim = np.array([ab for j in contracts.load("motion-layout")["joints"] for ab in j["limitsDeg"]], np.float64)
+    return lim[:, 0], lim[:, 1]
+
+
+class _Channels:
+    """Index helper: C['head.y'] → channel index within 44."""
+
+    def __init__(self):
+        self.names = contracts.channel_names()
+        self.idx = {n: i for i, n in enumerate(self.names)}
+
+    def __getitem__(self, k: str) -> int:
+        return self.idx[k]
+
+
+CH = _Channels()
+
+
+def energy_db(x16k: np.ndarray, frames: int) -> np.ndarray:
+    """Per-frame RMS (dB) of one interlocutor's own track over 1024-sample windows."""
+    from ..features import _frames, frame_centres
+
+    fr = _frames(np.asarray(x16k, np.float32), frame_centres(frames), 1024).astype(np.float64)
+    rms = np.sqrt((fr * fr).mean(axis=1))
+    return 20 * np.log10(rms + 1e-5)
+
+
+def find_beats(edb: np.ndarray, speaking: np.ndarray, cfg: BehaviorConfig) -> np.ndarray:
+    """Frames of beat apexes: prominent peaks of the smoothed energy while speaking."""
+    e = _smooth(edb, 0.025)
+    peaks, _ = find_peaks(e, prominence=cfg.beat_prominence_db, distance=max(1, int(cfg.beat_min_gap_s * FPS)))
+    return peaks[speaking[peaks] > 0.5]
+
+
+def _turns(marking: np.ndarray) -> list[tuple[int, int, int]]:
+    """(start, end, who) frame ranges of each speaker's turn (marking runs)."""
+    out = []
+    for p in range(marking.shape[1]):
+        m = np.concatenate([[0], (marking[:, p] > 0.5).astype(np.int8), [0]])
+        d = np.diff(m)
+        out += [(int(a), int(b), p) for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0])]
+    return sorted(out)
+
+
+def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: BehaviorConfig = BehaviorConfig(),
+             turn_pauses: list[list[tuple[int, int]]] | None = None) -> tuple[np.ndarray, dict]:
+    """marking [F, 3]; energies: per-interlocutor energy (dB) [F]; → motion [F, 132] degrees, events.
+
+    turn_pauses: for each interlocutor, (start, end) frames of the pauses inside
+    their turns (silences between sentences); derived from energy if omitted.
+    """
+    rng = np.random.default_rng(seed)
+    F = marking.shape[0]
+    t = np.arange(F) / FPS
+    yaw_to = seat_yaw_table()
+    turns = _turns(marking)
+    # speaker at each frame (−1 in gaps), and the last/next speaker around gaps
+    spk = np.full(F, -1)
+    for a, b, p in turns:
+        spk[a:b] = p
+    last = spk.copy()
+    for k in range(1, F):
+        if last[k] < 0:
+            last[k] = last[k - 1]
+    nxt = spk.copy()
+    for k in range(F - 2, -1, -1):
+        if nxt[k] < 0:
+            nxt[k] = nxt[k + 1]
+    lo, hi = _limits()
+    motion = np.zeros((F, 3, 44))
+    events = {"beats": [], "nods": [], "phrases": []}
+
+    for p in range(3):
+        others = [q for q in range(3) if q != p]
+        centre = float(np.mean([yaw_to[p, q] for q in others]))
+        tgt_yaw = np.zeros(F)
+        tgt_pitch = np.zeros(F)
+        # ---- gaze targets
+        k = 0
+        # As a listener: attend to the current (or last) speaker, with lag / anticipation.
+        attend = np.where(last >= 0, last, others[0])
+        attend = np.where(attend == p, -1, attend)
+        # lag: shift every change of attended speaker by a random delay (or an anticipation)
+        shifted = attend.copy()
+        changes = np.nonzero(np.diff(attend) != 0)[0] + 1
+        for c in changes:
+            if attend[c] < 0:
+                continue
+            if rng.random() < cfg.anticipate_prob:
+                d = -int(rng.uniform(0.1, 0.35) * FPS)
+            else:
+                d = int(rng.uniform(*cfg.listener_lag_s) * FPS)
+            a, b = (c, min(F, c + d)) if d > 0 else (max(0, c + d), c)
+            shifted[a:b] = attend[c - 1] if d > 0 else attend[c]
+        for q in others:
+            tgt_yaw[shifted == q] = yaw_to[p, q]
+        listening = spk != p
+        # listener aversions and glances at the other listener
+        k = 0
+        while k < F:
+            k += int(rng.exponential(1.0 / cfg.aversion_rate_hz) * FPS) + 1
+            if k >= F or not listening[k]:
+                continue
+            n = int(rng.uniform(*cfg.aversion_dur_s) * FPS)
+            tgt_yaw[k:k + n] = tgt_yaw[k] + rng.choice([-1, 1]) * rng.uniform(12, 25)
+            tgt_pitch[k:k + n] = rng.uniform(4, 12)
+        k = 0
+        while k < F:
+            k += int(rng.exponential(1.0 / cfg.other_listener_rate_hz) * FPS) + 1
+            if k >= F or not listening[k] or spk[k] < 0:
+                continue
+            other = [q for q in others if q != spk[k]]
+            n = int(rng.uniform(0.5, 1.4) * FPS)
+            tgt_yaw[k:k + n] = yaw_to[p, other[0]]
+        # As the speaker: avert at the start, alternate, look at the next speaker at the end.
+        my_turns = [(a, b) for a, b, q in turns if q == p]
+        for a, b in my_turns:
+            k = a
+            if rng.random() < cfg.speaker_avert_prob:
+                n = int(rng.uniform(*cfg.speaker_avert_s) * FPS)
+                tgt_yaw[a:min(b, a + n)] = centre + rng.choice([-1, 1]) * rng.uniform(14, 26)
+                tgt_pitch[a:min(b, a + n)] = rng.uniform(5, 12)
+                k = a + n
+            who = int(rng.integers(2))
+            while k < b:
+                n = int(rng.uniform(*cfg.speaker_dwell_s) * FPS)
+                tgt_yaw[k:min(b, k + n)] = yaw_to[p, others[who]]
+                tgt_pitch[k:min(b, k + n)] = rng.uniform(-2, 3)
+                who = 1 - who
+                k += n
+            nx = nxt[min(F - 1, b)] if b < F else -1
+            if nx >= 0 and nx != p:
+                y0 = max(a, b - int(cfg.yield_gaze_s * FPS))
+                tgt_yaw[y0:b] = yaw_to[p, nx]
+                tgt_pitch[y0:b] = 0.0
+        # micro-saccades (eyes only)
+        micro = np.zeros((F, 2))
+        k = 0
+        while k < F:
+            n = int(rng.uniform(0.3, 0.9) * FPS)
+            micro[k:k + n] = rng.normal(0, 1.2, 2)
+            k += n
+
+        m = motion[:, p, :]
+        # ---- gaze chain: eyes lead, head + neck follow, torso a little
+        eye_t = _smooth(tgt_yaw, 0.03)
+        head_chain = _smooth(tgt_yaw * cfg.head_share, 0.2)
+        body = _smooth(tgt_yaw * cfg.body_share, 0.6)
+        m[:, CH["head.y"]] = head_chain * 0.65
+        m[:, CH["neck.y"]] = head_chain * 0.35
+        m[:, CH["upperChest.y"]] = body * 0.4
+        m[:, CH["chest.y"]] = body * 0.35
+        m[:, CH["spine.y"]] = body * 0.25
+        m[:, CH["gaze.yaw"]] = eye_t - head_chain - body + micro[:, 0]
+        pitch_eye = _smooth(tgt_pitch, 0.03)
+        pitch_head = _smooth(tgt_pitch * 0.5, 0.2)
+        m[:, CH["head.x"]] += pitch_head * 0.7
+        m[:, CH["neck.x"]] += pitch_head * 0.3
+        m[:, CH["gaze.pitch"]] = pitch_eye - pitch_head + micro[:, 1]
+
+        # ---- sway, breathing, slow head drift (everyone)
+        ph = rng.uniform(0, 2 * np.pi, 6)
+        fr = rng.uniform(0.1, 0.28, 3)
+        breath = rng.uniform(0.22, 0.3)
+        m[:, CH["spine.x"]] += 1.2 * np.sin(2 * np.pi * fr[0] * t + ph[0]) + 0.8
+        m[:, CH["spine.z"]] += 1.0 * np.sin(2 * np.pi * fr[1] * t + ph[1])
+        m[:, CH["hips.z"]] += 0.6 * np.sin(2 * np.pi * fr[2] * t + ph[2])
+        m[:, CH["chest.x"]] += -0.9 * np.sin(2 * np.pi * breath * t + ph[3])
+        for side, s in (("left", 1), ("right", -1)):
+            m[:, CH[f"{side}Shoulder.z"]] += s * 0.7 * np.sin(2 * np.pi * breath * t + ph[3])
+        drift = _smooth(rng.normal(0, 1, (F, 3)), 0.8) * np.array([3.0, 3.0, 2.5])
+        m[:, CH["head.x"]] += drift[:, 0]
+        m[:, CH["head.y"]] += drift[:, 1]
+        m[:, CH["head.z"]] += drift[:, 2]
+
+        # ---- arms: rest pose, listeners' posture shifts
+        rest = np.zeros((F, 44))
+        pose_kind = np.zeros(F, int)
+        k = 0
+        kind = int(rng.integers(3))
+        while k < F:
+            n = int(rng.exponential(1.0 / cfg.posture_shift_rate_hz) * FPS) + 5 * FPS
+            pose_kind[k:k + n] = kind
+            kind = (kind + 1 + int(rng.integers(2))) % 3
+            k += n
+        for side, s in (("left", 1), ("right", -1)):
+            rest[:, CH[f"{side}UpperArm.z"]] = -s * 74.0
+            rest[:, CH[f"{side}UpperArm.x"]] = np.select([pose_kind == 1, pose_kind == 2], [-14.0, -6.0], -3.0)
+            rest[:, CH[f"{side}LowerArm.y"]] = -s * np.select([pose_kind == 1, pose_kind == 2], [70.0, 35.0], 12.0)
+            rest[:, CH[f"{side}UpperArm.y"]] = s * np.select([pose_kind == 1], [8.0], 0.0)
+            rest[:, CH[f"{side}Hand.z"]] = s * np.select([pose_kind == 1], [15.0], 3.0)
+        # speaking: gesture phrases around beats
+        speaking = (spk == p).astype(float)
+        edb = energies[p]
+        beats = find_beats(edb, speaking, cfg)
+        gest = rest.copy()
+        in_phrase = np.zeros(F)
+        pulses = np.zeros((F, 44))
+        phrases = []
+        for bt in beats:
+            if phrases and bt - phrases[-1][-1] < cfg.phrase_gap_s * FPS:
+                phrases[-1].append(bt)
+            else:
+                phrases.append([bt])
+        for ph_beats in phrases:
+            a = max(0, ph_beats[0] - int(0.4 * FPS))
+            b = min(F, ph_beats[-1] + int(0.35 * FPS))
+            hands = rng.choice(["right", "both", "left"], p=[0.5, 0.3, 0.2])
+            sides = {"right": [("right", -1)], "left": [("left", 1)], "both": [("left", 1), ("right", -1)]}[hands]
+            amp = rng.uniform(0.7, 1.2)
+            in_phrase[a:b] = 1
+            events["phrases"].append([p, a / FPS, b / FPS, str(hands)])
+            for side, s in sides:
+                gest[a:b, CH[f"{side}UpperArm.x"]] = -rng.uniform(18, 38) * amp
+                gest[a:b, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(52, 64)
+                gest[a:b, CH[f"{side}UpperArm.y"]] = s * rng.uniform(-8, 14)
+                gest[a:b, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(55, 90) * amp
+                gest[a:b, CH[f"{side}LowerArm.x"]] = s * rng.uniform(-20, 10)
+                gest[a:b, CH[f"{side}Hand.x"]] = rng.uniform(-15, 10)
+                gest[a:b, CH[f"{side}Hand.z"]] = s * rng.uniform(-10, 20)
+            for bt in ph_beats:
+                events["beats"].append([p, bt / FPS])
+                sig = rng.uniform(0.06, 0.09) * FPS
+                g = np.exp(-0.5 * ((np.arange(F) - bt) / sig) ** 2)
+                a_st = rng.uniform(9, 16) * amp
+                for side, s in sides:
+                    # stroke: forearm and hand drop to the apex at the beat, then rebound
+                    pulses[:, CH[f"{side}LowerArm.y"]] += s * a_st * g
+                    pulses[:, CH[f"{side}Hand.x"]] += 0.8 * a_st * g
+                    pulses[:, CH[f"{side}UpperArm.x"]] += 0.3 * a_st * g
+                if rng.random() < 0.5:
+                    pulses[:, CH["head.x"]] += rng.uniform(2.5, 5.0) * g
+        w = _smooth(in_phrase, 0.16)[:, None]
+        arms = (1 - w) * _smooth(rest, 0.5) + w * _smooth(gest, 0.12)
+        arm_cols = [CH[n] for n in contracts.channel_names() if n.split(".")[0].endswith(("UpperArm", "LowerArm", "Hand"))]
+        m[:, arm_cols] += arms[:, arm_cols]
+        # small fidgets of the hands and forearms (everyone)
+        m[:, arm_cols] += _smooth(rng.normal(0, 1, (F, len(arm_cols))), 0.35) * 2.5
+        m += pulses
+        # speaker leans in a little
+        m[:, CH["spine.x"]] += _smooth(speaking * 2.0, 0.6)
+
+        # ---- back-channel nods at the speaker's pauses (as a listener)
+        pauses = []
+        for q in others:
+            qp = turn_pauses[q] if turn_pauses is not None else _pauses_from_energy(energies[q], marking[:, q], cfg)
+            pauses += qp
+        for a, b in pauses:
+            if rng.random() < cfg.nod_prob:
+                k0 = a + int(rng.uniform(0.05, 0.3) * FPS)
+                amp = rng.uniform(5, 11)
+                n_nods = 1 + int(rng.random() < 0.35)
+                period = rng.uniform(0.38, 0.55) * FPS
+                kk = np.arange(F) - k0
+                shape = np.where((kk >= 0) & (kk < n_nods * period), 0.5 * (1 - np.cos(2 * np.pi * kk / period)), 0.0)
+                m[:, CH["head.x"]] += amp * shape
+                m[:, CH["neck.x"]] += 0.3 * amp * shape
+                events["nods"].append([p, k0 / FPS])
+        np.clip(m, lo, hi, out=m)
+    return motion.reshape(F, 132).astype(np.float32), events
+
+
+def _pauses_from_energy(edb: np.ndarray, marked: np.ndarray, cfg: BehaviorConfig) -> list[tuple[int, int]]:
+    """(start, end) frames of silences ≥ pause_min inside the marked speech of one interlocutor."""
+    quiet = (edb < edb.max() - 35) & (marked > 0.5)
+    m = np.concatenate([[0], quiet.astype(np.int8), [0]])
+    d = np.diff(m)
+    out = []
+    for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0]):
+        if b - a >= cfg.pause_min_s * FPS:
+            out.append((int(a), int(b)))
+    return out

@@ -1,0 +1,123 @@
+"""Sessions → training samples, as the paper's section 4.
+
+    python -m s2m.data.build [--sessions data/sessions] [--out data/samples] [--hop 10] [--test-fraction 0.1]
+
+Per frame: 33 speech features (s2m.features on the mixed audio), 3 marking
+flags, 132 kinematic channels. Samples are 120-frame windows starting every
+`hop` frames (hop 10: 110 frames shared with the next, the paper's Fig. 3).
+
+Split: the last `test-fraction` of every session (a contiguous block of time)
+is the test split. Windows lie wholly on one side; the windows that would
+straddle the boundary are dropped, so no test frame is ever seen in training.
+Kinematics are min–max normalised to [0, 1] per channel with the training
+frames' range; features are z-scored with the training frames' mean and std
+(both stored in stats.json and later in the model metadata).
+
+Output (memory-mappable .npy): <split>/speech.npy [N, 33], marking.npy [N, 3],
+motion.npy [N, 132] (normalised), starts.npy (window start rows), plus
+stats.json. Written to <out>.part and renamed when complete; features are
+cached per session (features-<config hash>.npy), so reruns are cheap and
+give identical files.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from .. import contracts, features
+from .sessions import list_sessions, load_session
+
+REPO = Path(__file__).resolve().parents[3]
+T = contracts.WINDOW
+
+
+def _feature_cache(folder: Path, audio: np.ndarray) -> np.ndarray:
+    key = hashlib.sha1(json.dumps(contracts.load("features"), sort_keys=True).encode()).hexdigest()[:10]
+    path = folder / f"features-{key}.npy"
+    if path.exists():
+        f = np.load(path)
+        if f.shape[0] == features.frame_count(audio.size):
+            return f
+    f = features.extract(audio)
+    tmp = path.with_name(path.name + ".part.npy")
+    np.save(tmp, f)
+    tmp.replace(path)
+    return f
+
+
+def split_starts(frames: int, test_fraction: float, hop: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """Window starts of the train and test blocks of one session, and the boundary frame."""
+    boundary = int(round(frames * (1.0 - test_fraction)))
+    train = np.arange(0, boundary - T + 1, hop)
+    test = np.arange(boundary, frames - T + 1, hop)
+    return train, test, boundary
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m s2m.data.build", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sessions", type=Path, default=REPO / "data" / "sessions")
+    ap.add_argument("--out", type=Path, default=REPO / "data" / "samples")
+    ap.add_argument("--hop", type=int, default=10)
+    ap.add_argument("--test-fraction", type=float, default=0.1)
+    a = ap.parse_args(argv)
+    t0 = time.time()
+    folders = list_sessions(a.sessions)
+    parts = {"train": [], "test": []}
+    summary = []
+    for folder in tqdm(folders, desc="sessions", unit="session", file=sys.stdout):
+        s = load_session(folder)
+        f = _feature_cache(folder, s.audio)
+        n = f.shape[0]
+        tr, te, boundary = split_starts(n, a.test_fraction, a.hop)
+        parts["train"].append((f[:boundary], s.marking[:boundary], s.motion[:boundary], tr))
+        parts["test"].append((f[boundary:], s.marking[boundary:], s.motion[boundary:], te - boundary))
+        summary.append({"session": s.name, "frames": n, "train_windows": int(tr.size), "test_windows": int(te.size)})
+    cat = lambda k, split: np.concatenate([p[k] for p in parts[split]])  # noqa: E731
+    train_f, train_m = cat(0, "train"), cat(2, "train")
+    fmean, fstd = train_f.mean(0), train_f.std(0)
+    fstd = np.where(fstd > 1e-6, fstd, 1.0)
+    mmin, mmax = train_m.min(0), train_m.max(0)
+    span = np.where(mmax - mmin > 1e-6, mmax - mmin, 1.0)
+    tmp = a.out.with_name(a.out.name + ".part")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    counts = {}
+    for split in ("train", "test"):
+        d = tmp / split
+        d.mkdir(parents=True)
+        offs, starts = 0, []
+        for feats, mark, mot, st in parts[split]:
+            starts.append(st + offs)
+            offs += feats.shape[0]
+        np.save(d / "speech.npy", ((cat(0, split) - fmean) / fstd).astype(np.float32))
+        np.save(d / "marking.npy", cat(1, split).astype(np.float32))
+        np.save(d / "motion.npy", np.clip((cat(2, split) - mmin) / span, 0.0, 1.0).astype(np.float32))
+        np.save(d / "starts.npy", np.concatenate(starts).astype(np.int64))
+        counts[split] = {"frames": int(offs), "windows": int(sum(x.size for x in starts))}
+    stats = {"feature_mean": fmean.tolist(), "feature_std": fstd.tolist(), "motion_min": mmin.tolist(), "motion_max": mmax.tolist(),
+             "window": T, "hop": a.hop, "test_fraction": a.test_fraction, "sessions": summary, "counts": counts,
+             "source": str(a.sessions.name)}
+    (tmp / "stats.json").write_text(json.dumps(stats, indent=1))
+    if a.out.exists():
+        shutil.rmtree(a.out)
+    tmp.rename(a.out)
+    names = contracts.all_channel_names()
+    print(f"{len(folders)} sessions, {counts['train']['frames'] + counts['test']['frames']} frames "
+          f"({(counts['train']['frames'] + counts['test']['frames']) / contracts.FPS / 60:.1f} min); "
+          f"samples: train {counts['train']['windows']}, test {counts['test']['windows']} (window {T}, hop {a.hop})")
+    widest = np.argsort(-(mmax - mmin))[:6]
+    print("widest channel ranges (deg): " + ", ".join(f"{names[i]} [{mmin[i]:.0f}, {mmax[i]:.0f}]" for i in widest))
+    print(f"wrote {a.out} in {time.time() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

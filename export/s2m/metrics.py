@@ -1,0 +1,101 @@
+"""Motion metrics shared by the corpus tests and the evaluation report.
+
+All take motion [F, 132] in degrees and marking [F, 3].
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import linalg
+
+from . import contracts
+
+_names = contracts.channel_names()
+_YAW_CHAIN = [_names.index(n) for n in ("hips.y", "spine.y", "chest.y", "upperChest.y", "neck.y", "head.y", "gaze.yaw")]
+ARM = np.arange(contracts.load("motion-layout")["armChannels"]["start"], contracts.load("motion-layout")["armChannels"]["end"])
+
+
+def seat_yaw() -> np.ndarray:
+    from .data.behavior import seat_yaw_table
+
+    return seat_yaw_table()
+
+
+def gaze_yaw(motion: np.ndarray, p: int) -> np.ndarray:
+    """Approximate horizontal gaze direction of p relative to its forward: the sum of the yaw chain (torso, neck, head, eyes)."""
+    return motion[:, [44 * p + i for i in _YAW_CHAIN]].sum(axis=1)
+
+
+def single_speaker(marking: np.ndarray) -> np.ndarray:
+    """[F] index of the only marked speaker, −1 where none or several are marked."""
+    one = marking.sum(axis=1) == 1
+    return np.where(one, marking.argmax(axis=1), -1)
+
+
+def gaze_at_speaker_rate(motion: np.ndarray, marking: np.ndarray, tol_deg: float = 15.0) -> float:
+    """Share of (listener, frame) pairs, over frames with one speaker, where the listener's gaze is within tol of the speaker."""
+    yaw_to = seat_yaw()
+    s = single_speaker(marking)
+    hits, n = 0, 0
+    for p in range(3):
+        for q in range(3):
+            if p == q:
+                continue
+            k = s == q
+            hits += int((np.abs(gaze_yaw(motion[k], p) - yaw_to[p, q]) < tol_deg).sum())
+            n += int(k.sum())
+    return hits / max(1, n)
+
+
+def arm_speed2(motion: np.ndarray, p: int) -> np.ndarray:
+    """[F−1] squared arm velocity (deg/frame)² of interlocutor p."""
+    return (np.diff(motion[:, 44 * p + ARM], axis=0) ** 2).sum(axis=1)
+
+
+def speaker_listener_energy_ratio(motion: np.ndarray, marking: np.ndarray) -> float:
+    """Mean arm motion energy of whoever speaks / mean of the listeners, over frames with one speaker."""
+    s = single_speaker(marking)[1:]
+    sp, li = [], []
+    for p in range(3):
+        e = arm_speed2(motion, p)
+        sp.append(e[s == p])
+        li.append(e[(s >= 0) & (s != p)])
+    return float(np.concatenate(sp).mean() / max(1e-12, np.concatenate(li).mean()))
+
+
+def kinematic_beats(motion: np.ndarray, p: int, min_speed2: float | None = None) -> np.ndarray:
+    """Frames of local minima of p's arm speed that follow real motion (the apex/stop of a stroke)."""
+    v = arm_speed2(motion, p)
+    thr = np.percentile(v, 75) if min_speed2 is None else min_speed2
+    k = np.arange(2, v.size - 2)
+    is_min = (v[k] < v[k - 1]) & (v[k] <= v[k + 1])
+    strong = np.maximum(v[k - 2], v[k + 2]) > thr
+    return k[is_min & strong] + 1
+
+
+def beat_alignment(motion: np.ndarray, marking: np.ndarray, audio_beats: list[tuple[int, int]], sigma: float = 3.0,
+                   shuffles: int = 20, seed: int = 0) -> tuple[float, float]:
+    """BeatAlign-style score (Li et al. 2021): mean over audio beats (p, frame) of exp(−d²/2σ²), d the distance to
+    p's nearest kinematic beat. Returns (score, chance), chance from kinematic beats shifted by random offsets."""
+    rng = np.random.default_rng(seed)
+    kb = [kinematic_beats(motion, p) for p in range(3)]
+    F = motion.shape[0]
+
+    def score(beats):
+        vals = []
+        for p, f in audio_beats:
+            if beats[p].size:
+                vals.append(np.exp(-np.min(np.abs(beats[p] - f)) ** 2 / (2 * sigma ** 2)))
+        return float(np.mean(vals)) if vals else 0.0
+
+    real = score(kb)
+    chance = np.mean([score([(b + rng.integers(15, 60)) % F for b in kb]) for _ in range(shuffles)])
+    return real, float(chance)
+
+
+def frechet(a: np.ndarray, b: np.ndarray) -> float:
+    """Fréchet distance between Gaussians fitted to two sets of vectors [N, D]."""
+    mu1, mu2 = a.mean(0), b.mean(0)
+    s1, s2 = np.cov(a, rowvar=False), np.cov(b, rowvar=False)
+    covmean, _ = linalg.sqrtm(s1 @ s2, disp=False)
+    covmean = covmean.real
+    return float(((mu1 - mu2) ** 2).sum() + np.trace(s1 + s2 - 2 * covmean))
