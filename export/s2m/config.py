@@ -23,6 +23,12 @@ Choices where the paper (Jin, Deng & Deng, MIG 2022, section 5) is ambiguous:
   normalised kinematics without extra weights. y_t is the next step's input;
   the first step's input is the transformed latent z_Y and both decoder layers
   start from (h, c) = (z_Y, z_C).
+* Decoder context (dec_context, our addition). With only the previous frame as
+  input, the autoregressive decoder forgets its initial state within a few
+  frames: trained on our corpus for 2 epochs its output varied by 2e-4 across
+  inputs (it learnt the mean pose only). Concatenating z_Y to the previous
+  frame at every step (the usual seq2seq context vector) keeps the speech and
+  marking in reach of every frame. dec_context=False is the paper's decoder.
 """
 from __future__ import annotations
 
@@ -45,6 +51,7 @@ class ModelConfig:
     disc_hidden: int = 512          # discriminator LSTM units (1 layer)
     dropout: float = 0.8            # p_drop (the paper's keep probability 0.2)
     leaky_slope: float = 0.2        # LeakyReLU negative slope
+    dec_context: bool = True        # feed the transformed latent z_Y to the first decoder layer at every step (see below)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -61,9 +68,10 @@ class ModelConfig:
 PRESETS: dict[str, ModelConfig] = {
     # The paper's sizes (section 5).
     "paper": ModelConfig(),
-    # A CPU-sized generator: same structure, narrower layers. About 1.75 M
-    # parameters; trains on 2 cores in about an hour on the default corpus.
-    "small": ModelConfig(fc_hidden=512, fc_out=128, enc_hidden=256, transform_hidden=256,
+    # A CPU-sized generator: same structure, narrower layers (the decoder keeps
+    # the paper's 2 × 132). Sized so that the default corpus trains for ~60
+    # epochs in about 80 minutes on 2 CPU cores.
+    "small": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
                          disc_hidden=128, dropout=0.2),
     # For tests only: tiny and fast.
     "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32,
@@ -98,7 +106,7 @@ def expected_generator_params(c: ModelConfig) -> int:
     unit += (c.transform_layers - 2) * (lin(c.transform_hidden, c.transform_hidden) + bn(c.transform_hidden))
     unit += lin(c.transform_hidden, c.motion_dim)
     n += 2 * unit
-    n += c.dec_layers * lstm(c.motion_dim, c.motion_dim)
+    n += lstm(c.motion_dim * (2 if c.dec_context else 1), c.motion_dim) + (c.dec_layers - 1) * lstm(c.motion_dim, c.motion_dim)
     return n
 
 

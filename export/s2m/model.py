@@ -45,8 +45,8 @@ class Generator(nn.Module):
             self.transform_c = nn.Linear(c.enc_hidden, c.motion_dim)
         # One single-layer LSTM per decoder layer, stepped one frame at a time
         # (autoregressive); exported to ONNX as LSTM nodes unrolled over T.
-        self.decoder = nn.ModuleList(nn.LSTM(c.motion_dim, c.motion_dim, batch_first=True)
-                                     for _ in range(c.dec_layers))
+        dec_in = [c.motion_dim * (2 if c.dec_context else 1)] + [c.motion_dim] * (c.dec_layers - 1)
+        self.decoder = nn.ModuleList(nn.LSTM(i, c.motion_dim, batch_first=True) for i in dec_in)
 
     def forward(self, speech: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
         B, T, _ = speech.shape
@@ -57,15 +57,34 @@ class Generator(nn.Module):
         z_c = self.transform_c(cell[-1])                         # [B, K]
         states = [(z_y.unsqueeze(0), z_c.unsqueeze(0)) for _ in self.decoder]  # each [1, B, K]
         step_in = z_y.unsqueeze(1)                               # [B, 1, K]
+        if not torch.onnx.is_in_onnx_export():
+            return self._decode_cells(z_y, z_c)
         frames = []
+        ctx = z_y.unsqueeze(1)                                   # [B, 1, K]
         for _ in range(self.c.frames):
-            out = step_in
+            out = torch.cat([step_in, ctx], dim=-1) if self.c.dec_context else step_in
             for i, layer in enumerate(self.decoder):
                 out, states[i] = layer(out, states[i])           # out: [B, 1, K]
             y = (out + 1.0) * 0.5                                # kinematics in (0, 1)
             frames.append(y)
             step_in = y
         return torch.cat(frames, dim=1)                          # [B, T, K]
+
+    def _decode_cells(self, z_y: torch.Tensor, z_c: torch.Tensor) -> torch.Tensor:
+        """The same decoder through torch.lstm_cell on the modules' own weights
+        (faster in training; the export path above gives ONNX LSTM nodes)."""
+        states = [(z_y, z_c) for _ in self.decoder]              # each ([B, K], [B, K])
+        x = z_y
+        frames = []
+        for _ in range(self.c.frames):
+            if self.c.dec_context:
+                x = torch.cat([x, z_y], dim=-1)                  # [B, 2K]
+            for i, l in enumerate(self.decoder):
+                states[i] = torch.lstm_cell(x, states[i], l.weight_ih_l0, l.weight_hh_l0, l.bias_ih_l0, l.bias_hh_l0)
+                x = states[i][0]
+            x = (x + 1.0) * 0.5                                  # [B, K] kinematics in (0, 1)
+            frames.append(x)
+        return torch.stack(frames, dim=1)                        # [B, T, K]
 
 
 class Discriminator(nn.Module):

@@ -92,6 +92,30 @@ def _savgol_vector() -> dict:
     return {"x": x.tolist(), "cases": [{"window": w, "order": o, "y": savgol_filter(x, w, o, axis=0, mode="interp").tolist()} for w, o in cases]}
 
 
+def pipeline_case() -> None:
+    """A committed generation case: audio + marking + the bundled model's motion from s2m.generate (degrees)."""
+    from .generate import generate
+
+    d = OUT / "pipeline"
+    d.mkdir(parents=True, exist_ok=True)
+    parts = [_espeak("So what did you think of the concert last night?", "en-us+m3", 45), np.zeros(int(0.4 * SR)),
+             _espeak("Honestly, it was far too loud for me, but the band was great.", "en-us+m1", 38), np.zeros(int(0.3 * SR)),
+             _espeak("I agree, and the second half was much better than the first.", "en-us+m7", 52)]
+    bounds, t = [], 0.0
+    for i, p in enumerate(parts):
+        if i % 2 == 0:
+            bounds.append((t, t + p.size / SR, i // 2))
+        t += p.size / SR
+    x = np.concatenate(parts).astype(np.float32)
+    sf.write(d / "audio.wav", x, SR, subtype="FLOAT")
+    (d / "labels.txt").write_text("".join(f"{a:.6f}\t{b:.6f}\tP{w + 1}\n" for a, b, w in bounds))
+    name = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
+    motion = generate(x, marking.rasterize(bounds, features.frame_count(x.size)), REPO / "public/models" / name)
+    motion.astype("<f4").tofile(d / "expected.f32")
+    (d / "case.json").write_text(json.dumps({"model": name, "frames": int(motion.shape[0]), "segments": bounds}, indent=1) + "\n")
+    print(f"pipeline case: {x.size / SR:.1f} s, {motion.shape[0]} frames, model {name}")
+
+
 def main() -> int:
     (OUT / "features").mkdir(parents=True, exist_ok=True)
     (OUT / "contracts.json").write_text(json.dumps(contracts_vector()) + "\n")
@@ -104,6 +128,7 @@ def main() -> int:
         index[name] = {"samples": int(x.size), "frames": int(f.shape[0]), "voiced": int((f[:, 0] > 0).sum())}
         print(f"{name:20s} {x.size / SR:5.2f} s  {f.shape[0]:4d} frames  voiced {index[name]['voiced']}")
     (OUT / "features" / "index.json").write_text(json.dumps(index, indent=1) + "\n")
+    pipeline_case()
     return 0
 
 

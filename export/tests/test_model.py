@@ -30,8 +30,11 @@ def test_paper_parameter_count():
     assert n_params(d) == expected_discriminator_params(c)
     # By hand: FC 36→1024 (+BN) 39,936; FC 1024→256 (+BN) 262,912; LSTM 256→1024
     # 5,251,072; LSTM 1024→1024 8,396,800; two transform units 1024→1024→1024→1024→132
-    # (+BN) 2 × 3,290,244; decoder LSTMs 132→132 2 × 140,448.
-    assert n_params(g) == 20_812_104
+    # (+BN) 2 × 3,290,244; decoder LSTMs (132 + 132 context)→132 210,144 and 132→132 140,448.
+    assert n_params(g) == 20_881_800
+    # The paper's decoder without the context input: 20,812,104.
+    assert n_params(Generator(preset("paper", dec_context=False))) == 20_812_104
+    assert expected_generator_params(preset("paper", dec_context=False)) == 20_812_104
     # Discriminator: LSTM 135→512 1,327,104 + FC 512→1 513.
     assert n_params(d) == 1_329_665
 

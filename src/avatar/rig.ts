@@ -7,39 +7,16 @@
 import * as THREE from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 
+import skeletonJson from '../../contracts/skeleton.json';
+
 interface BoneSpec {
   name: string;
   parent: string | null;
-  at: [number, number, number]; // offset from the parent, metres
+  offset: [number, number, number]; // from the parent, metres
 }
 
-const L = (name: string) => `left${name}`;
-const R = (name: string) => `right${name}`;
-
-/** The skeleton: VRM humanoid bone names, T-pose offsets. */
-export const BONES: BoneSpec[] = [
-  { name: 'hips', parent: null, at: [0, 0.95, 0] },
-  { name: 'spine', parent: 'hips', at: [0, 0.1, 0] },
-  { name: 'chest', parent: 'spine', at: [0, 0.12, 0] },
-  { name: 'upperChest', parent: 'chest', at: [0, 0.12, 0] },
-  { name: 'neck', parent: 'upperChest', at: [0, 0.14, 0] },
-  { name: 'head', parent: 'neck', at: [0, 0.08, 0] },
-  { name: L('Eye'), parent: 'head', at: [0.034, 0.075, 0.078] },
-  { name: R('Eye'), parent: 'head', at: [-0.034, 0.075, 0.078] },
-  ...(['left', 'right'] as const).flatMap((side) => {
-    const s = side === 'left' ? 1 : -1;
-    const n = (b: string) => `${side}${b}`;
-    return [
-      { name: n('Shoulder'), parent: 'upperChest', at: [0.03 * s, 0.1, 0] as [number, number, number] },
-      { name: n('UpperArm'), parent: n('Shoulder'), at: [0.14 * s, 0, 0] as [number, number, number] },
-      { name: n('LowerArm'), parent: n('UpperArm'), at: [0.27 * s, 0, 0] as [number, number, number] },
-      { name: n('Hand'), parent: n('LowerArm'), at: [0.25 * s, 0, 0] as [number, number, number] },
-      { name: n('UpperLeg'), parent: 'hips', at: [0.09 * s, -0.05, 0] as [number, number, number] },
-      { name: n('LowerLeg'), parent: n('UpperLeg'), at: [0, -0.43, 0] as [number, number, number] },
-      { name: n('Foot'), parent: n('LowerLeg'), at: [0, -0.42, 0] as [number, number, number] },
-    ];
-  }),
-];
+/** The skeleton (contracts/skeleton.json, shared with the BVH exporter): VRM humanoid bone names, T-pose offsets. */
+export const BONES = skeletonJson.bones as BoneSpec[];
 
 export interface Avatar {
   root: THREE.Group;
@@ -69,10 +46,10 @@ export function buildAvatar(color: THREE.ColorRepresentation): Avatar {
   for (const spec of BONES) {
     const bone = new THREE.Bone();
     bone.name = spec.name;
-    bone.position.set(...spec.at);
+    bone.position.set(...spec.offset);
     bones.set(spec.name, bone);
     const base = spec.parent ? world.get(spec.parent)! : new THREE.Vector3();
-    world.set(spec.name, base.clone().add(new THREE.Vector3(...spec.at)));
+    world.set(spec.name, base.clone().add(new THREE.Vector3(...spec.offset)));
     if (spec.parent) bones.get(spec.parent)!.add(bone);
   }
   const body = new THREE.Color(color);

@@ -1,4 +1,5 @@
 /** Build + preview the app and launch headless Chromium (playwright-core). */
+import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium, type Browser, type Page } from 'playwright-core';
@@ -25,7 +26,7 @@ let built = false;
 export async function openApp(): Promise<App> {
   mkdirSync(OUT, { recursive: true });
   if (!built) {
-    await import('../../scripts/copy-ort.mjs');
+    execFileSync(process.execPath, ['scripts/copy-ort.mjs']);
     await build({ configFile: 'vite.config.ts', logLevel: 'warn' });
     built = true;
   }

@@ -85,7 +85,11 @@ def main(argv=None) -> int:
     fmean, fstd = train_f.mean(0), train_f.std(0)
     fstd = np.where(fstd > 1e-6, fstd, 1.0)
     mmin, mmax = train_m.min(0), train_m.max(0)
-    span = np.where(mmax - mmin > 1e-6, mmax - mmin, 1.0)
+    # A channel that never moves in training would map to 0, which the decoder's
+    # (h + 1)/2 output cannot reach; centre it at 0.5 with a 1° span instead.
+    flat = mmax - mmin <= 1e-6
+    mmin, mmax = np.where(flat, mmin - 0.5, mmin), np.where(flat, mmax + 0.5, mmax)
+    span = mmax - mmin
     tmp = a.out.with_name(a.out.name + ".part")
     if tmp.exists():
         shutil.rmtree(tmp)

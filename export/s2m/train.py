@@ -1,0 +1,276 @@
+"""Train S2M-Net with the paper's recipe (section 7).
+
+    python -m s2m.train [--config run.json] [--preset small] [--epochs 60] [--out runs/small] [--resume] ...
+    torchrun --nproc_per_node 2 -m s2m.train ...        (DistributedDataParallel; gloo on CPU, nccl on GPU)
+
+Every TrainConfig field is a flag of the same name; a config file (JSON) sets
+fields too (flags win); unknown keys are refused. Adam (0.9, 0.999); the
+learning rate stays at `lr` for `const_epochs` epochs, then decays linearly to 0
+at `epochs`; batches of `batch` windows drawn at random; batch norm and dropout
+only in training. Writes <out>/metrics.csv, <out>/loss.png, checkpoints
+<out>/ckpt.pt every `checkpoint_every` steps (and at the end) with the config,
+the data statistics, the commit and all RNG states, so --resume continues the
+exact run.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from . import losses
+from .config import preset as get_preset
+from .dataset import Windows
+from .meta import git_commit
+from .model import Discriminator, Generator
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    preset: str = "small"              # model size preset (s2m.config.PRESETS)
+    data: str = "data/samples"         # folder written by s2m.data.build
+    out: str = "runs/small"            # run folder: checkpoints, metrics, plots
+    epochs: int = 60                   # total epochs (the paper: 1000)
+    const_epochs: int = 30             # epochs at the full learning rate before the linear decay (the paper: 40)
+    batch: int = 128                   # windows per step (per process under DDP: batch / world size)
+    lr: float = 5e-4                   # Adam learning rate for G and D
+    beta1: float = 0.9
+    beta2: float = 0.999
+    lambda_k: float = 300.0            # weight of the kinematics loss
+    lambda_s: float = 1.0              # weight of the velocity loss
+    alpha: float = 5.0                 # w on the speaker's arm channels (Eq. 2)
+    alpha_s: float = 10.0              # ws on the speaker's arm channels (Eq. 3)
+    loss: str = "ours"                 # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
+    use_transform: bool = True         # False: the ablation without the transform unit
+    seed: int = 0
+    checkpoint_every: int = 200        # steps between checkpoints
+    log_every: int = 10                # steps between metrics rows
+    snapshot_epochs: str = ""          # comma-separated epochs at which to keep a copy ckpt-e<N>.pt (ablation comparisons)
+    max_steps: int = 0                 # stop after this many steps (0: no limit; for tests)
+    max_minutes: float = 0.0           # stop (and checkpoint) after this wall time (0: no limit)
+    threads: int = 0                   # torch CPU threads (0: all cores / world size)
+    device: str = "auto"               # 'auto' | 'cpu' | 'cuda'
+
+    @classmethod
+    def from_sources(cls, file: str | None, overrides: dict) -> "TrainConfig":
+        known = {f.name for f in fields(cls)}
+        d = {}
+        if file:
+            d = json.loads(Path(file).read_text())
+            bad = set(d) - known
+            if bad:
+                raise SystemExit(f"{file}: unknown config keys {sorted(bad)}; known: {sorted(known)}")
+        d.update({k: v for k, v in overrides.items() if v is not None})
+        if d.get("loss", "ours") not in ("ours", "rl", "vanilla"):
+            raise SystemExit(f"loss must be 'ours', 'rl' or 'vanilla', got {d['loss']!r}")
+        return cls(**d)
+
+
+def lr_factor(epoch: float, cfg: TrainConfig) -> float:
+    if epoch < cfg.const_epochs:
+        return 1.0
+    return max(0.0, 1.0 - (epoch - cfg.const_epochs) / max(1e-9, cfg.epochs - cfg.const_epochs))
+
+
+def _parse(argv):
+    ap = argparse.ArgumentParser(prog="python -m s2m.train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", help="JSON file of TrainConfig fields")
+    ap.add_argument("--resume", action="store_true", help="continue from <out>/ckpt.pt")
+    for f in fields(TrainConfig):
+        kind = {bool: lambda s: s.lower() in ("1", "true", "yes"), int: int, float: float, str: str}[type(f.default)]
+        ap.add_argument(f"--{f.name}", type=kind, default=None)
+    a = ap.parse_args(argv)
+    over = {f.name: getattr(a, f.name) for f in fields(TrainConfig)}
+    return TrainConfig.from_sources(a.config, over), a.resume
+
+
+class Run:
+    def __init__(self, cfg: TrainConfig):
+        self.cfg = cfg
+        self.world = int(os.environ.get("WORLD_SIZE", "1"))
+        self.rank = int(os.environ.get("RANK", "0"))
+        use_cuda = cfg.device == "cuda" or (cfg.device == "auto" and torch.cuda.is_available())
+        self.device = torch.device(f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if use_cuda else "cpu")
+        if self.world > 1:
+            torch.distributed.init_process_group("nccl" if use_cuda else "gloo")
+        torch.set_num_threads(cfg.threads or max(1, (os.cpu_count() or 1) // self.world))
+        torch.manual_seed(cfg.seed)
+        self.data = Windows(REPO / cfg.data if not os.path.isabs(cfg.data) else cfg.data, "train")
+        self.mcfg = get_preset(cfg.preset)
+        self.G = Generator(self.mcfg, use_transform=cfg.use_transform).to(self.device)
+        self.D = Discriminator(self.mcfg).to(self.device)
+        self.gm, self.dm = self.G, self.D
+        if self.world > 1:
+            from torch.nn.parallel import DistributedDataParallel as DDP
+
+            self.G, self.D = DDP(self.G), DDP(self.D)
+        betas = (cfg.beta1, cfg.beta2)
+        self.optG = torch.optim.Adam(self.G.parameters(), lr=cfg.lr, betas=betas)
+        self.optD = torch.optim.Adam(self.D.parameters(), lr=cfg.lr, betas=betas)
+        self.rng = np.random.default_rng([cfg.seed, self.rank])
+        self.step = 0
+        self.per_rank = max(1, cfg.batch // self.world)
+        self.steps_per_epoch = max(1, math.ceil(len(self.data) / cfg.batch))
+        self.out = REPO / cfg.out if not os.path.isabs(cfg.out) else Path(cfg.out)
+
+    # ------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        return {
+            "config": {"model": self.mcfg.to_dict(), "preset": self.cfg.preset, "use_transform": self.cfg.use_transform,
+                       "train": dataclasses.asdict(self.cfg)},
+            "generator": self.gm.state_dict(), "discriminator": self.dm.state_dict(),
+            "optG": self.optG.state_dict(), "optD": self.optD.state_dict(), "step": self.step,
+            "rng": {"torch": torch.get_rng_state(), "numpy": self.rng.bit_generator.state},
+            "data": {k: self.data.stats[k] for k in ("feature_mean", "feature_std", "motion_min", "motion_max")},
+            "data_summary": {k: self.data.stats[k] for k in ("counts", "hop", "window", "source")},
+            "commit": git_commit(),
+        }
+
+    def save(self) -> None:
+        if self.rank != 0:
+            return
+        self.out.mkdir(parents=True, exist_ok=True)
+        tmp = self.out / "ckpt.pt.part"
+        torch.save(self.state(), tmp)
+        tmp.replace(self.out / "ckpt.pt")
+
+    def load(self) -> None:
+        ck = torch.load(self.out / "ckpt.pt", map_location=self.device, weights_only=False)
+        self.gm.load_state_dict(ck["generator"])
+        self.dm.load_state_dict(ck["discriminator"])
+        self.optG.load_state_dict(ck["optG"])
+        self.optD.load_state_dict(ck["optD"])
+        self.step = ck["step"]
+        torch.set_rng_state(ck["rng"]["torch"])
+        if self.rank == 0:
+            self.rng.bit_generator.state = ck["rng"]["numpy"]
+
+    # ------------------------------------------------------------ one step
+    def train_step(self) -> dict:
+        cfg = self.cfg
+        f = lr_factor(self.step / self.steps_per_epoch, cfg)
+        for opt in (self.optG, self.optD):
+            for g in opt.param_groups:
+                g["lr"] = cfg.lr * f
+        idx = self.rng.integers(0, len(self.data), self.per_rank)
+        speech, marking, y = (t.to(self.device) for t in self.data.batch(idx))
+        self.G.train()
+        self.D.train()
+        y_hat = self.G(speech, marking)
+        # discriminator
+        self.optD.zero_grad(set_to_none=True)
+        d_loss = losses.adversarial(self.D(y, marking), True) + losses.adversarial(self.D(y_hat.detach(), marking), False)
+        d_loss.backward()
+        self.optD.step()
+        # generator
+        self.optG.zero_grad(set_to_none=True)
+        adv = losses.adversarial(self.D(y_hat, marking), True)
+        a, a_s = (cfg.alpha, cfg.alpha_s) if cfg.loss == "ours" else (1.0, 1.0)
+        lk = losses.kinematics_loss(y, y_hat, marking, a)
+        ls = losses.velocity_loss(y, y_hat, marking, a_s)
+        g_loss = adv if cfg.loss == "vanilla" else adv + cfg.lambda_k * lk + cfg.lambda_s * ls
+        g_loss.backward()
+        self.optG.step()
+        self.step += 1
+        with torch.no_grad():
+            l2 = float(((y - y_hat) ** 2).mean())
+        return {"step": self.step, "epoch": self.step / self.steps_per_epoch, "lr": cfg.lr * f, "loss_d": float(d_loss),
+                "loss_g_adv": float(adv), "loss_k": float(lk), "loss_s": float(ls), "loss_g": float(g_loss), "l2": l2}
+
+
+def plot_curves(csv_path: Path, png: Path, title: str = "") -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = list(csv.DictReader(open(csv_path)))
+    if not rows:
+        return
+    ep = [float(r["epoch"]) for r in rows]
+    fig, ax = plt.subplots(1, 3, figsize=(13, 3.4))
+    for k, a in zip(("loss_g_adv", "loss_d", "l2"), ax):
+        a.plot(ep, [float(r[k]) for r in rows], lw=0.8)
+        a.set_xlabel("epoch")
+        a.set_title({"loss_g_adv": "generator adversarial loss", "loss_d": "discriminator loss", "l2": "L2 kinematics distance (train batch)"}[k])
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
+def train(cfg: TrainConfig, resume: bool = False) -> Path:
+    run = Run(cfg)
+    if resume and (run.out / "ckpt.pt").exists():
+        run.load()
+    total = cfg.epochs * run.steps_per_epoch
+    if cfg.max_steps:
+        total = min(total, cfg.max_steps)
+    if run.rank == 0:
+        run.out.mkdir(parents=True, exist_ok=True)
+        (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+    log_path = run.out / "metrics.csv"
+    writer, fh = None, None
+    if run.rank == 0:
+        new = not (resume and log_path.exists())
+        fh = open(log_path, "w" if new else "a", newline="")
+    t0 = time.time()
+    bar = tqdm(total=total, initial=run.step, desc=f"train {cfg.preset}", unit="step", file=sys.stdout, disable=run.rank != 0,
+               mininterval=2.0)
+    try:
+        while run.step < total:
+            m = run.train_step()
+            bar.update(1)
+            if run.rank == 0 and (run.step % cfg.log_every == 0 or run.step == total):
+                m["wall_s"] = time.time() - t0
+                if writer is None:
+                    writer = csv.DictWriter(fh, fieldnames=list(m))
+                    if fh.tell() == 0:
+                        writer.writeheader()
+                writer.writerow(m)
+                fh.flush()
+                bar.set_postfix(d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}")
+            if run.step % cfg.checkpoint_every == 0:
+                run.save()
+            if run.rank == 0 and cfg.snapshot_epochs and run.step % run.steps_per_epoch == 0:
+                e = run.step // run.steps_per_epoch
+                if str(e) in cfg.snapshot_epochs.split(","):
+                    torch.save(run.state(), run.out / f"ckpt-e{e}.pt")
+            if cfg.max_minutes and time.time() - t0 > cfg.max_minutes * 60:
+                tqdm.write(f"time budget of {cfg.max_minutes} min reached at step {run.step}")
+                break
+    finally:
+        bar.close()
+        run.save()
+        if fh:
+            fh.close()
+        if run.rank == 0 and log_path.exists():
+            plot_curves(log_path, run.out / "loss.png", f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}")
+        if run.world > 1:
+            torch.distributed.destroy_process_group()
+    if run.rank == 0:
+        print(f"trained {run.step} steps ({run.step / run.steps_per_epoch:.2f} epochs) in {(time.time() - t0) / 60:.1f} min → {run.out / 'ckpt.pt'}")
+    return run.out / "ckpt.pt"
+
+
+def main(argv=None) -> int:
+    cfg, resume = _parse(argv)
+    train(cfg, resume)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,167 @@
+import csv
+import hashlib
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from s2m import contracts, metrics
+from s2m.data import bvh
+from s2m.data.sessions import load_session, read_marking_csv, SessionError
+from s2m.marking import rasterize
+
+
+def _session(root, i=0):
+    d = root / "sessions" / f"session{i:02d}"
+    mo = np.load(d / "motion.npy")
+    segs = read_marking_csv(d / "marking.csv")
+    ev = json.loads((d / "events.json").read_text())
+    return d, mo, rasterize(segs, mo.shape[0]), segs, ev
+
+
+def test_turns_never_overlap_and_voices_differ(quick_corpus):
+    for i in (0, 1):
+        d, mo, mk, segs, _ = _session(quick_corpus, i)
+        assert mk.sum(axis=1).max() == 1, "two speakers at once"
+        assert len({s[2] for s in segs}) >= 2
+        info = json.loads((d / "session.json").read_text())
+        assert len({v["voice"] for v in info["voices"]}) == 3
+    assert json.loads((quick_corpus / "sessions/session00/session.json").read_text())["female"] is False
+    assert json.loads((quick_corpus / "sessions/session01/session.json").read_text())["female"] is True
+
+
+def test_behavior_as_documented(quick_corpus):
+    rates, ratios = [], []
+    for i in (0, 1):
+        _, mo, mk, _, ev = _session(quick_corpus, i)
+        rates.append(metrics.gaze_at_speaker_rate(mo, mk))
+        ratios.append(metrics.speaker_listener_energy_ratio(mo, mk))
+        beats = [(p, int(round(t * 30))) for p, t in ev["beats"]]
+        score, chance = metrics.beat_alignment(mo, mk, beats)
+        print(f"session {i}: gaze-at-speaker {rates[-1]:.3f}, speaker/listener arm energy {ratios[-1]:.1f}, "
+              f"beat alignment {score:.3f} vs chance {chance:.3f}, nods {len(ev['nods'])}")
+        assert score > chance + 0.15
+        assert len(ev["nods"]) > 0
+    assert min(rates) > 0.6
+    assert min(ratios) > 2.0
+
+
+def test_joint_limits_respected(quick_corpus):
+    lim = np.array([ab for j in contracts.load("motion-layout")["joints"] for ab in j["limitsDeg"]] * 3)
+    _, mo, _, _, _ = _session(quick_corpus)
+    assert np.all(mo >= lim[:, 0] - 1e-4) and np.all(mo <= lim[:, 1] + 1e-4)
+
+
+def test_rerun_is_identical(quick_corpus, tmp_path):
+    subprocess.run([sys.executable, "-m", "s2m.data.synth", "--quick", "--out", str(tmp_path)], check=True, capture_output=True)
+    for f in ("motion.npy", "mix.wav", "marking.csv"):
+        a = hashlib.sha1((quick_corpus / "sessions/session00" / f).read_bytes()).hexdigest()
+        b = hashlib.sha1((tmp_path / "session00" / f).read_bytes()).hexdigest()
+        assert a == b, f
+
+
+def test_samples_counts_ranges_and_split(quick_corpus):
+    st = json.loads((quick_corpus / "samples/stats.json").read_text())
+    for split in ("train", "test"):
+        d = quick_corpus / "samples" / split
+        sp, mk, mo, starts = (np.load(d / f"{n}.npy") for n in ("speech", "marking", "motion", "starts"))
+        assert sp.shape[1] == 33 and mk.shape[1] == 3 and mo.shape[1] == 132
+        assert sp.shape[0] == mk.shape[0] == mo.shape[0] == st["counts"][split]["frames"]
+        assert starts.size == st["counts"][split]["windows"] > 0
+        assert starts.max() + 120 <= sp.shape[0]
+        assert mo.min() >= 0.0 and mo.max() <= 1.0
+        if split == "train":
+            assert np.allclose(mo.min(0)[np.array(st["motion_max"]) > np.array(st["motion_min"])], 0.0)
+            assert np.allclose(sp.mean(0), 0.0, atol=1e-3)
+        assert np.all(np.diff(starts)[np.diff(starts) > 0] >= 1)
+    # separation: every window of a split lies inside one session's block of that split
+    for s in st["sessions"]:
+        n = s["frames"]
+        boundary = int(round(n * 0.75))
+        assert s["train_windows"] == len(range(0, boundary - 120 + 1, 10))
+        assert s["test_windows"] == len(range(boundary, n - 120 + 1, 10))
+
+
+def test_bvh_round_trip_within_half_degree(quick_corpus, tmp_path):
+    _, mo, _, _, _ = _session(quick_corpus)
+    for p in range(3):
+        path = tmp_path / f"p{p}.bvh"
+        bvh.write_bvh(mo[:, 44 * p:44 * p + 44], path)
+        back = bvh.to_layout(bvh.read_bvh(path), path)
+        assert np.abs(back - mo[:, 44 * p:44 * p + 44]).max() < 0.5
+
+
+@pytest.mark.parametrize("text,msg", [
+    ("ROOT hips\n", "starts with HIERARCHY"),
+    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0\n", "CHANNELS says 3"),
+    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.03\n0 0 0\n0 x 0\n", ":11: non-numeric"),
+    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0 0 0\n", "has 4 values"),
+    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\nMOTION\n", "not closed"),
+])
+def test_malformed_bvh_names_file_and_line(tmp_path, text, msg):
+    p = tmp_path / "bad.bvh"
+    p.write_text(text)
+    with pytest.raises(bvh.BVHError, match=msg) as e:
+        bvh.read_bvh(p)
+    assert "bad.bvh:" in str(e.value)
+
+
+def _import_folder(quick_corpus, tmp_path, drop=(), mutate=None):
+    d, mo, _, _, _ = _session(quick_corpus)
+    src = tmp_path / "rec"
+    src.mkdir()
+    for p in range(3):
+        bvh.write_bvh(mo[:, 44 * p:44 * p + 44], src / f"p{p}.bvh")
+        (src / f"p{p}.wav").write_bytes((d / f"p{p}.wav").read_bytes())
+    (src / "marking.csv").write_text((d / "marking.csv").read_text())
+    for f in drop:
+        (src / f).unlink()
+    if mutate:
+        mutate(src)
+    return src, mo
+
+
+def test_import_recovers_the_session(quick_corpus, tmp_path):
+    from s2m.data.importer import import_session
+    src, mo = _import_folder(quick_corpus, tmp_path)
+    import_session(src, tmp_path / "out")
+    s = load_session(tmp_path / "out")
+    assert np.abs(s.motion - mo[: s.motion.shape[0]]).max() < 0.5
+
+
+def test_import_marks_speakers_by_voice_activity(quick_corpus, tmp_path):
+    from s2m.data.importer import import_session
+    src, mo = _import_folder(quick_corpus, tmp_path, drop=("marking.csv",))
+    import_session(src, tmp_path / "out")
+    got = load_session(tmp_path / "out").marking
+    _, _, want, _, _ = _session(quick_corpus)
+    agree = (got.argmax(1) == want.argmax(1))[(want.sum(1) > 0) & (got.sum(1) > 0)].mean()
+    assert agree > 0.95
+
+
+@pytest.mark.parametrize("case,msg", [
+    ("overlap", "overlap"), ("short_motion", "motion lasts"), ("missing_joint", "not found"), ("bad_audio", "cannot read audio"),
+    ("past_end", "outside the audio"),
+])
+def test_import_bad_input(quick_corpus, tmp_path, case, msg):
+    from s2m.data.importer import import_session
+    from s2m import features
+
+    def mutate(src):
+        if case == "overlap":
+            (src / "marking.csv").write_text("start,end,speaker\n0,5,0\n4,8,1\n")
+        elif case == "short_motion":
+            b = bvh.read_bvh(src / "p1.bvh")
+            bvh.write_bvh(np.zeros((b.data.shape[0] // 2, 44)), src / "p1.bvh")
+        elif case == "missing_joint":
+            (src / "p2.bvh").write_text((src / "p2.bvh").read_text().replace("leftLowerArm", "lElbowThing"))
+        elif case == "bad_audio":
+            (src / "p0.wav").write_text("not audio")
+        elif case == "past_end":
+            (src / "marking.csv").write_text("start,end,speaker\n0,5,0\n30,400,1\n")
+    src, _ = _import_folder(quick_corpus, tmp_path, mutate=mutate)
+    with pytest.raises((SessionError, bvh.BVHError, features.AudioError), match=msg):
+        import_session(src, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
