@@ -15,7 +15,13 @@ export default defineConfig({
   // this condition picks the ORT build that does not embed a second copy.
   resolve: { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] },
   worker: { format: 'es' },
-  build: { outDir: '../dist', emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 2000 },
+  build: {
+    outDir: '../dist',
+    emptyOutDir: true,
+    target: 'es2022',
+    chunkSizeWarningLimit: 2000,
+    rollupOptions: { input: { main: 'web/index.html', bench: 'web/bench.html' } },
+  },
   server: { headers: isolation, port: 5173 },
   preview: { headers: isolation, port: 4173 },
 });

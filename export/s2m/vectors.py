@@ -116,6 +116,25 @@ def pipeline_case() -> None:
     print(f"pipeline case: {x.size / SR:.1f} s, {motion.shape[0]} frames, model {name}")
 
 
+def resample_case() -> None:
+    """A 44.1 kHz stereo speech file and its features through the Python loader (mean of channels, resample_poly)."""
+    from .audio import load
+
+    d = OUT / "resample"
+    d.mkdir(parents=True, exist_ok=True)
+    parts = []
+    for text, voice, pitch in [("Could you pass me the salt, please?", "en-us+f3", 65), ("Sure, here you go.", "en-us+m3", 45),
+                               ("We should leave before the traffic gets bad.", "en+m2", 50)]:
+        y, sr = tts.synthesize(text, voice, 160, pitch)
+        parts += [resample(y, sr, 44100), np.zeros(int(0.3 * 44100), np.float32)]
+    x = np.concatenate(parts)
+    stereo = np.stack([x, 0.85 * np.roll(x, 3)], axis=1)
+    sf.write(d / "speech44k_stereo.wav", stereo, 44100, subtype="PCM_16")
+    f = features.extract(load(d / "speech44k_stereo.wav"))
+    f.astype("<f4").tofile(d / "python_features.f32")
+    print(f"resample case: {x.size / 44100:.1f} s at 44.1 kHz stereo, {f.shape[0]} frames")
+
+
 def main() -> int:
     (OUT / "features").mkdir(parents=True, exist_ok=True)
     (OUT / "contracts.json").write_text(json.dumps(contracts_vector()) + "\n")
@@ -128,6 +147,7 @@ def main() -> int:
         index[name] = {"samples": int(x.size), "frames": int(f.shape[0]), "voiced": int((f[:, 0] > 0).sum())}
         print(f"{name:20s} {x.size / SR:5.2f} s  {f.shape[0]:4d} frames  voiced {index[name]['voiced']}")
     (OUT / "features" / "index.json").write_text(json.dumps(index, indent=1) + "\n")
+    resample_case()
     pipeline_case()
     return 0
 

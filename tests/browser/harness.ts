@@ -23,7 +23,7 @@ export interface App {
 
 let built = false;
 
-export async function openApp(): Promise<App> {
+export async function openApp(path = ''): Promise<App> {
   mkdirSync(OUT, { recursive: true });
   if (!built) {
     execFileSync(process.execPath, ['scripts/copy-ort.mjs']);
@@ -41,7 +41,7 @@ export async function openApp(): Promise<App> {
   const consoleErrors: string[] = [];
   page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
-  await page.goto(url);
+  await page.goto(url + path);
   return {
     url, browser, page, consoleErrors,
     async close() {

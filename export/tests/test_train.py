@@ -1,0 +1,75 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from s2m.train import TrainConfig, lr_factor, train
+
+
+def _cfg(corpus, out, **kw):
+    base = dict(preset="tiny", data=str(corpus / "samples"), out=str(out), batch=16, epochs=2, const_epochs=1,
+                checkpoint_every=1000, log_every=1, threads=1, seed=3)
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+def test_a_few_steps_lower_the_loss(quick_corpus, tmp_path):
+    train(_cfg(quick_corpus, tmp_path, max_steps=30, loss="rl", lr=2e-3))
+    rows = [l.split(",") for l in (tmp_path / "metrics.csv").read_text().splitlines()]
+    col = rows[0].index("loss_k")
+    k = [float(r[col]) for r in rows[1:]]
+    assert np.mean(k[-5:]) < np.mean(k[:5])
+    assert (tmp_path / "loss.png").exists()
+
+
+def test_resume_reaches_the_same_state(quick_corpus, tmp_path):
+    train(_cfg(quick_corpus, tmp_path / "a", max_steps=6))
+    train(_cfg(quick_corpus, tmp_path / "b", max_steps=3))
+    train(_cfg(quick_corpus, tmp_path / "b", max_steps=6), resume=True)
+    a = torch.load(tmp_path / "a/ckpt.pt", weights_only=False)
+    b = torch.load(tmp_path / "b/ckpt.pt", weights_only=False)
+    assert a["step"] == b["step"] == 6
+    for k in a["generator"]:
+        assert torch.equal(a["generator"][k], b["generator"][k]), k
+
+
+def test_config_rejects_unknown_keys(tmp_path):
+    p = tmp_path / "c.json"
+    p.write_text(json.dumps({"epochs": 3, "learning_rate": 1}))
+    with pytest.raises(SystemExit, match="unknown config keys"):
+        TrainConfig.from_sources(str(p), {})
+    r = subprocess.run([sys.executable, "-m", "s2m.train", "--epoch", "3x"], capture_output=True, text=True)
+    assert r.returncode != 0
+
+
+def test_learning_rate_schedule():
+    c = TrainConfig(epochs=100, const_epochs=40)
+    assert lr_factor(0, c) == lr_factor(39.9, c) == 1.0
+    assert lr_factor(70, c) == pytest.approx(0.5)
+    assert lr_factor(100, c) == 0.0
+
+
+def test_ddp_two_processes_gloo(quick_corpus, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2", "-m", "s2m.train",
+                        "--preset", "tiny", "--data", str(quick_corpus / "samples"), "--out", str(tmp_path / "ddp"), "--batch", "16",
+                        "--max_steps", "4", "--threads", "1", "--device", "cpu"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    ck = torch.load(tmp_path / "ddp/ckpt.pt", weights_only=False)
+    assert ck["step"] == 4
+
+
+def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
+    train(_cfg(quick_corpus, tmp_path / "run", max_steps=4))
+    from s2m.evaluate import main
+    assert main(["--checkpoint", str(tmp_path / "run/ckpt.pt"), "--data", str(quick_corpus / "samples"),
+                 "--sessions", str(quick_corpus / "sessions"), "--out", str(tmp_path / "report"),
+                 "--ablation", f"again={tmp_path / 'run/ckpt.pt'}"]) == 0
+    m = json.loads((tmp_path / "report/metrics.json").read_text())
+    assert len(m["methods"]) == 5
+    for name, vals in m["methods"].items():
+        for k, v in vals.items():
+            assert np.isfinite(v), (name, k)
+    assert (tmp_path / "report/README.md").exists()
