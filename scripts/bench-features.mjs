@@ -2,7 +2,7 @@
 // meyda) in headless Chromium for the paper's Table 1 lengths (97.1, 145.1,
 // 214.2 s), on speech made from the committed eSpeak NG test utterances.
 // Prints a table; a benchmark, not a test (this machine is shared and noisy).
-import { readFileSync } from 'node:fs';
+import { speechSamples } from './speech.mjs';
 import { join } from 'node:path';
 import { ensureChromium, ensureNode, ensureOrtAssets, root, run } from './setup.mjs';
 
@@ -13,33 +13,6 @@ run('npx', ['vite', 'build', '--logLevel', 'warn']);
 const { preview } = await import('vite');
 const { chromium: pw } = await import('playwright-core');
 
-function readWavF32(path) {
-  const b = readFileSync(path);
-  let off = 12;
-  while (off < b.length) {
-    const id = b.toString('ascii', off, off + 4);
-    const size = b.readUInt32LE(off + 4);
-    if (id === 'data') return new Float32Array(b.buffer.slice(b.byteOffset + off + 8, b.byteOffset + off + 8 + size));
-    off += 8 + size + (size & 1);
-  }
-  throw new Error(`${path}: no data`);
-}
-
-const dir = join(root, 'tests', 'vectors', 'features');
-const utterances = ['espeak_male', 'espeak_female'].map((n) => readWavF32(join(dir, `${n}.wav`)));
-function speech(seconds) {
-  const n = Math.round(seconds * 16000);
-  const x = new Float32Array(n);
-  let o = 0;
-  let i = 0;
-  while (o < n) {
-    const u = utterances[i++ % utterances.length];
-    x.set(u.subarray(0, Math.min(u.length, n - o)), o);
-    o += u.length + 4800; // 0.3 s pause
-  }
-  return x;
-}
-
 const server = await preview({ configFile: join(root, 'vite.config.ts'), preview: { port: 0 }, logLevel: 'warn' });
 const url = server.resolvedUrls.local[0];
 const browser = await pw.launch({ executablePath: chromium, args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--no-first-run'] });
@@ -47,7 +20,7 @@ const page = await browser.newPage();
 const lengths = [97.1, 145.1, 214.2];
 await page.route('**/bench-audio/*', (route) => {
   const s = Number(route.request().url().split('/').pop());
-  route.fulfill({ status: 200, contentType: 'application/octet-stream', body: Buffer.from(speech(s).buffer) });
+  route.fulfill({ status: 200, contentType: 'application/octet-stream', body: Buffer.from(speechSamples(s).buffer) });
 });
 await page.goto(`${url}bench.html`);
 await page.waitForFunction(() => window.__bench);

@@ -47,3 +47,43 @@ async function decodeAndExtract(url: string, name: string) {
 }
 
 (window as unknown as { __bench: unknown }).__bench = { features, decodeAndExtract };
+
+/** The whole pipeline as the app runs it (Workers), stage by stage, for the audio at url. */
+async function pipeline(audioUrl: string, modelStem: string) {
+  const { S2MClient } = await import('../src/inference/client');
+  const { WindowCache } = await import('../src/inference/window-cache');
+  const { rasterizeMarking } = await import('../src/motion/marking');
+  const { assembleMotion } = await import('../src/post/assemble');
+  const client = new S2MClient();
+  const meta = await client.load(modelStem, document.baseURI);
+  const bytes = await (await fetch(audioUrl)).arrayBuffer();
+  const t0 = performance.now();
+  const audio = await decodeAudio(bytes, 'bench.wav');
+  const t1 = performance.now();
+  const f = await client.extractFeatures(audio.mono16k);
+  const t2 = performance.now();
+  const segs = [];
+  for (let s = 0, w = 0; s < audio.duration; s += 5, w = (w + 1) % 3) segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
+  const marking = rasterizeMarking(segs, f.frames);
+  const cache = new WindowCache(f.frames, meta.io.inferenceHop);
+  let first = 0;
+  const job = client.generate(f.data, marking, f.frames, cache, { onPartial: () => (first ||= performance.now()) });
+  const clip = await job.done;
+  const t3 = performance.now();
+  const { starts, keys } = cache.plan(marking);
+  const all = cache.leading(starts, keys);
+  const p0 = performance.now();
+  assembleMotion(all.data, all.count, f.frames, meta);
+  const postMs = performance.now() - p0;
+  let memory: number | null = null;
+  const m = performance as unknown as { measureUserAgentSpecificMemory?: () => Promise<{ bytes: number }> };
+  if (m.measureUserAgentSpecificMemory) {
+    memory = await Promise.race([m.measureUserAgentSpecificMemory().then((r) => r.bytes), new Promise<null>((r) => setTimeout(() => r(null), 30000))]);
+  }
+  return {
+    seconds: audio.duration, frames: clip.frames, windows: job.total, threads: client.threads, decodeMs: t1 - t0, featuresMs: t2 - t1,
+    inferenceMs: t3 - t2 - postMs, postMs, firstPlayableMs: first - t2, totalMs: t3 - t0, memoryBytes: memory, model: meta.name,
+  };
+}
+
+(window as unknown as { __bench: Record<string, unknown> }).__bench.pipeline = pipeline;

@@ -8,6 +8,7 @@ import { frameCount } from '../src/features/framing';
 import { describeModel } from '../src/model/meta';
 import { FPS, WINDOW, featureConfig } from '../src/contracts';
 import type { MotionClip } from '../src/motion/clip';
+import { WindowCache } from '../src/inference/window-cache';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const stageCanvas = $<HTMLCanvasElement>('stage');
@@ -27,6 +28,7 @@ let features: { frames: number; data: Float32Array } | null = null;
 let clip: MotionClip | null = null;
 let segments: Segment[] = [];
 let running: number | null = null;
+let cache: WindowCache | null = null;
 
 function say(text: string, kind: 'error' | 'warn' | 'info' = 'info'): void {
   const p = document.createElement('p');
@@ -98,6 +100,7 @@ fileInput.addEventListener('change', async () => {
     const f = await client.extractFeatures(decoded.mono16k, (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`));
     audio = decoded;
     features = f;
+    cache = null;
     clip = null;
     stage.setMotion(null, null);
     if (player.src) URL.revokeObjectURL(player.src);
@@ -133,13 +136,15 @@ genBtn.addEventListener('click', async () => {
   const t0 = performance.now();
   let first = 0;
   setProgress(0, 'Generating motion…');
-  const job = client.generate(features.data, marking, features.frames, {
+  cache ??= new WindowCache(features.frames, client.meta!.io.inferenceHop);
+  const job = client.generate(features.data, marking, features.frames, cache, {
     onPartial: (c, done, total) => {
       if (!first) first = performance.now() - t0;
       clip = c;
       stage.setMotion(c, marking);
       setProgress(done / total, `Generating motion… window ${done} of ${total}`);
     },
+    onProgress: (done, total) => setProgress(done / total, `Generating motion… window ${done} of ${total}`),
   });
   running = job.id;
   cancelBtn.hidden = false;
@@ -147,7 +152,8 @@ genBtn.addEventListener('click', async () => {
   try {
     clip = await job.done;
     stage.setMotion(clip, marking);
-    setProgress(null, `Motion ready: ${clip.frames} frames in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`);
+    const which = job.computed === job.total ? `${job.total} windows` : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`;
+    setProgress(null, `Motion ready: ${clip.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`);
   } catch (e) {
     setProgress(null, (e as Error).name === 'AbortError' ? 'Generation cancelled.' : '');
     if ((e as Error).name !== 'AbortError') say((e as Error).message, 'error');

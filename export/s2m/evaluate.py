@@ -115,6 +115,8 @@ def evaluate_method(gen, blocks, lo, hi) -> dict:
         res["vel_gt"].append(np.diff(deg, axis=0))
         res["acc"].append(float(np.abs(np.diff(deg_hat, 2, axis=0)).mean()))
         res["jerk"].append(float(np.abs(np.diff(deg_hat, 3, axis=0)).mean()))
+        res.setdefault("acc_gt", []).append(float(np.abs(np.diff(deg, 2, axis=0)).mean()))
+        res.setdefault("jerk_gt", []).append(float(np.abs(np.diff(deg, 3, axis=0)).mean()))
         res["gaze"].append(metrics.gaze_at_speaker_rate(deg_hat, mk))
         res["gaze_gt"].append(metrics.gaze_at_speaker_rate(deg, mk))
         res["ratio"].append(metrics.speaker_listener_energy_ratio(deg_hat, mk))
@@ -134,6 +136,8 @@ def evaluate_method(gen, blocks, lo, hi) -> dict:
         "fd_vel": metrics.frechet(V, Vg),
         "acc_deg": float(np.mean(res["acc"])),
         "jerk_deg": float(np.mean(res["jerk"])),
+        "acc_deg_gt": float(np.mean(res["acc_gt"])),
+        "jerk_deg_gt": float(np.mean(res["jerk_gt"])),
         "gaze_at_speaker": float(np.mean(res["gaze"])),
         "gaze_at_speaker_gt": float(np.mean(res["gaze_gt"])),
         "energy_ratio": float(np.mean(res["ratio"])),
@@ -268,6 +272,7 @@ def main(argv=None) -> int:
              "| method | " + " | ".join(r[1] for r in ROWS) + " |", "|---" * (len(ROWS) + 1) + "|",
              "| ground truth | " + " | ".join(
                  {"gaze_at_speaker": f"{gt['gaze_at_speaker_gt']:.3f}", "energy_ratio": f"{gt['energy_ratio_gt']:.1f}",
+                 "acc_deg": f"{gt['acc_deg_gt']:.3f}", "jerk_deg": f"{gt['jerk_deg_gt']:.3f}",
                   "beat_align": f"{gt.get('beat_align_gt', float('nan')):.3f} (chance {gt.get('beat_align_chance', float('nan')):.3f})"}.get(k, "0" if k in ("l2", "vel_l1_deg", "fd_pose", "fd_vel") else "—")
                  for k, _, _ in ROWS) + " |"]
     for name, r in clean.items():

@@ -63,6 +63,10 @@ def main(argv=None) -> int:
     ap.add_argument("--name", help="file stem (default s2m-<preset>[-untrained])")
     ap.add_argument("--out", type=Path, default=REPO / "public" / "models")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.evaluate, stored in the metadata")
+    ap.add_argument("--data-description", default="the project's synthetic three-party corpus (python -m s2m.data.synth: "
+                    "eSpeak NG speech, rule-based behavior model), 10 sessions, 92 min",
+                    help="what the model was trained on, in words (shown in the app)")
     a = ap.parse_args(argv)
 
     if a.checkpoint:
@@ -72,7 +76,16 @@ def main(argv=None) -> int:
         gen.load_state_dict(ck["generator"])
         stats = ck["data"]
         trained, preset_name = True, ck["config"].get("preset", a.preset)
-        training, metrics = ck.get("training", {}), ck.get("metrics", {})
+        csv_path = a.checkpoint.parent / "metrics.csv"
+        wall = None
+        if csv_path.exists():
+            last = csv_path.read_text().strip().splitlines()[-1].split(",")
+            wall = float(last[-1])
+        tcfg = ck["config"].get("train", {})
+        training = {"data": a.data_description, "samples": ck.get("data_summary", {}), "steps": ck["step"],
+                    "epochs": round(ck["step"] / max(1, -(-ck["data_summary"]["counts"]["train"]["windows"] // tcfg.get("batch", 128))), 2),
+                    "wallMinutes": None if wall is None else round(wall / 60, 1), "config": tcfg, "machine": "2 CPU cores"}
+        metrics = json.loads(a.metrics.read_text())["methods"] if a.metrics else {}
         fmean, fstd, mmin, mmax = stats["feature_mean"], stats["feature_std"], stats["motion_min"], stats["motion_max"]
     else:
         torch.manual_seed(a.seed)

@@ -7,10 +7,13 @@ import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import { MOTION_DIM, WINDOW } from '../contracts';
 import type { FromFeatures, FromInference, ToFeatures, ToInference } from './protocol';
+import type { WindowCache } from './window-cache';
 
 export interface GenerateCallbacks {
   /** Called after each batch with the motion assembled so far (frames covered) and progress. */
   onPartial?: (clip: MotionClip, done: number, total: number) => void;
+  /** Called after batches that did not re-assemble the clip. */
+  onProgress?: (done: number, total: number) => void;
 }
 
 export class S2MClient {
@@ -64,32 +67,45 @@ export class S2MClient {
     });
   }
 
-  /** Generate motion for features [frames × 33] and marking [frames × 3]. Resolves with the whole clip. */
-  generate(features: Float32Array, marking: Float32Array, frames: number, cb: GenerateCallbacks = {}): { id: number; done: Promise<MotionClip> } {
+  /**
+   * Generate motion for features [frames × 33] and marking [frames × 3].
+   * Windows already computed for this recording with the same marking are
+   * reused (pass the same `cache` again after editing the marking).
+   */
+  generate(features: Float32Array, marking: Float32Array, frames: number, cache: WindowCache, cb: GenerateCallbacks = {}): { id: number; computed: number; total: number; done: Promise<MotionClip> } {
     const meta = this.meta;
     if (!meta) throw new Error('Load a model first.');
     const id = this.nextId++;
-    const chunks: Float32Array[] = [];
+    const { starts, missing, keys } = cache.plan(marking);
+    const partial = () => {
+      const { data, count } = cache.leading(starts, keys);
+      const covered = Math.min(frames, (count - 1) * meta.io.inferenceHop + WINDOW);
+      return { clip: assembleMotion(data, count, covered, meta), count };
+    };
+    if (missing.length === 0) {
+      const { clip } = partial();
+      cb.onPartial?.(clip, starts.length, starts.length);
+      return { id, computed: 0, total: starts.length, done: Promise.resolve(clip) };
+    }
     let received = 0;
+    let lastPartial = -Infinity;
     const done = new Promise<MotionClip>((resolve, reject) => {
       const l = (m: FromInference) => {
         if (!('id' in m) || m.id !== id) return;
         if (m.type === 'windows') {
-          chunks.push(m.data);
+          m.starts.forEach((s, i) => cache.put(s, keys.get(s)!, m.data.slice(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM)));
           received += m.count;
-          const all = new Float32Array(received * WINDOW * MOTION_DIM);
-          let o = 0;
-          for (const c of chunks) {
-            all.set(c, o);
-            o += c.length;
-          }
-          const covered = Math.min(frames, (received - 1) * meta.io.inferenceHop + WINDOW);
-          const clip = assembleMotion(all, received, covered, meta);
-          cb.onPartial?.(clip, received, m.total);
-          if (received === m.total) {
-            this.inferenceListeners.delete(l);
-            resolve(clip);
-          }
+          const last = received === missing.length;
+          // Re-assemble for playback at most every 250 ms (and at the end): each assembly is O(length).
+          if (last || performance.now() - lastPartial > 250) {
+            const { clip, count } = partial();
+            lastPartial = performance.now();
+            if (count > 0) cb.onPartial?.(clip, received, missing.length);
+            if (last) {
+              this.inferenceListeners.delete(l);
+              resolve(clip);
+            }
+          } else cb.onProgress?.(received, missing.length);
         } else if (m.type === 'cancelled') {
           this.inferenceListeners.delete(l);
           reject(new DOMException('Generation cancelled', 'AbortError'));
@@ -102,8 +118,8 @@ export class S2MClient {
     });
     const f = features.slice();
     const mk = marking.slice();
-    this.post({ type: 'generate', id, features: f, frames, marking: mk }, [f.buffer, mk.buffer]);
-    return { id, done };
+    this.post({ type: 'generate', id, features: f, frames, marking: mk, starts: missing }, [f.buffer, mk.buffer]);
+    return { id, computed: missing.length, total: starts.length, done };
   }
 
   cancel(id: number): void {

@@ -44,7 +44,8 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
     const { mean, std } = meta.featureStats;
     const norm = new Float32Array(msg.features.length);
     for (let i = 0; i < norm.length; i++) norm[i] = (msg.features[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
-    const starts = planWindows(msg.frames, WINDOW, meta.io.inferenceHop);
+    // All windows, or only those the page asks for (the rest are cached there).
+    const starts = msg.starts ?? planWindows(msg.frames, WINDOW, meta.io.inferenceHop);
     let w = 0;
     while (w < starts.length) {
       if (cancelled.delete(msg.id)) {
@@ -59,7 +60,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
         sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
       }
       const out = (await session.run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
-      post({ type: 'windows', id: msg.id, first: w, count: b, total: starts.length, data: out }, [out.buffer]);
+      post({ type: 'windows', id: msg.id, first: w, count: b, total: starts.length, starts: starts.slice(w, w + b), data: out }, [out.buffer]);
       w += b;
       // Yield so that a 'cancel' message can be handled between batches.
       await new Promise((r) => setTimeout(r, 0));

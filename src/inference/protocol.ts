@@ -3,12 +3,12 @@ import type { ModelMeta } from '../model/meta';
 
 export type ToInference =
   | { type: 'load'; modelUrl: string; metaUrl: string; wasmPaths?: string; numThreads: number }
-  | { type: 'generate'; id: number; features: Float32Array; frames: number; marking: Float32Array }
+  | { type: 'generate'; id: number; features: Float32Array; frames: number; marking: Float32Array; starts?: number[] }
   | { type: 'cancel'; id: number };
 
 export type FromInference =
   | { type: 'ready'; meta: ModelMeta; threads: number; warmupMs: number }
-  | { type: 'windows'; id: number; first: number; count: number; total: number; data: Float32Array }
+  | { type: 'windows'; id: number; first: number; count: number; total: number; starts: number[]; data: Float32Array }
   | { type: 'done'; id: number; ms: number; windows: number }
   | { type: 'cancelled'; id: number }
   | { type: 'error'; id?: number; message: string };

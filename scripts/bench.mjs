@@ -1,0 +1,64 @@
+// `npm run bench`: the whole browser pipeline (decode, features, inference,
+// post-processing) in headless Chromium for the paper's Table 1 lengths, side
+// by side with native onnxruntime (Python) on this machine and the paper's
+// totals; then the paper-size preset (an untrained export, for timing) and a
+// 60-minute recording's peak memory. A benchmark that prints numbers, not a test.
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, run } from './setup.mjs';
+import { speechWav } from './speech.mjs';
+
+ensureNode();
+ensureOrtAssets();
+const py = ensurePython();
+const chromium = ensureChromium();
+const tmp = join(root, 'test-output', 'bench');
+mkdirSync(tmp, { recursive: true });
+const bundled = JSON.parse(readFileSync(join(root, 'public/models/manifest.json'), 'utf8')).default;
+const quick = process.argv.includes('--quick');
+console.log('› exporting an untrained paper-size generator for timing…');
+execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], { stdio: 'inherit', cwd: root });
+run('npx', ['vite', 'build', '--logLevel', 'warn']);
+const { preview } = await import('vite');
+const { chromium: pw } = await import('playwright-core');
+const server = await preview({ configFile: join(root, 'vite.config.ts'), preview: { port: 0 }, logLevel: 'warn' });
+const url = server.resolvedUrls.local[0];
+const browser = await pw.launch({ executablePath: chromium, args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--no-first-run', '--enable-precise-memory-info'] });
+
+const PAPER = { 97.1: 0.151, 145.1: 0.235, 214.2: 0.355 };
+const lengths = quick ? [97.1] : [97.1, 145.1, 214.2];
+
+async function browserRun(stem, seconds) {
+  const page = await browser.newPage();
+  await page.route('**/bench-audio/*', (r) => r.fulfill({ status: 200, body: speechWav(Number(r.request().url().split('/').pop())) }));
+  await page.route('**/bench-model/*', (r) => r.fulfill({ status: 200, body: readFileSync(join(tmp, r.request().url().split('/').pop())) }));
+  await page.goto(`${url}bench.html`);
+  await page.waitForFunction(() => window.__bench?.pipeline);
+  const res = await page.evaluate(([a, m]) => window.__bench.pipeline(a, m), [`${url}bench-audio/${seconds}`, stem]);
+  await page.close();
+  return res;
+}
+
+function nativeRun(model, secs) {
+  return JSON.parse(execFileSync(py, ['-m', 's2m.bench', '--model', model, '--seconds', ...secs.map(String)], { cwd: root, encoding: 'utf8' }));
+}
+
+for (const [label, stem, model] of [[`bundled (${bundled})`, `models/${bundled}`, join(root, 'public/models', bundled)], ['paper preset (untrained, timing only)', `${url}bench-model/paper-timing`, join(tmp, 'paper-timing')]]) {
+  const native = nativeRun(model, lengths);
+  console.log(`\n${label}, headless Chromium (onnxruntime-web WASM) vs native onnxruntime, this machine:`);
+  console.log('| audio (s) | windows | decode | features | inference | post | total (ms) | paper total | ×paper | first playable | native inference | WASM/native |');
+  console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
+  for (let i = 0; i < lengths.length; i++) {
+    const s = lengths[i];
+    const r = await browserRun(stem, s);
+    const n = native[i];
+    console.log(`| ${s} | ${r.windows} | ${r.decodeMs.toFixed(0)} | ${r.featuresMs.toFixed(0)} | ${r.inferenceMs.toFixed(0)} | ${r.postMs.toFixed(0)} | ${r.totalMs.toFixed(0)} | ${(PAPER[s] * 1000).toFixed(0)} | ${(r.totalMs / (PAPER[s] * 1000)).toFixed(2)} | ${r.firstPlayableMs.toFixed(0)} | ${n.inference_ms.toFixed(0)} | ${(r.inferenceMs / n.inference_ms).toFixed(2)} |`);
+  }
+}
+if (!quick) {
+  const r = await browserRun(`models/${bundled}`, 3600);
+  console.log(`\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? (r.memoryBytes / 2 ** 20).toFixed(0) + ' MiB' : 'unavailable'}; motion itself ${(r.frames * 132 * 4 / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(r.frames / 30 * 16000 * 4 / 2 ** 20).toFixed(0)} MiB`);
+}
+await browser.close();
+server.httpServer.close();
