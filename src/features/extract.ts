@@ -48,6 +48,22 @@ class FrameComputer {
   }
 }
 
+/**
+ * Frames [k0, k1) of a recording of `total` samples, from `x` = samples
+ * [offset, offset + x.length) of it (enough to cover those frames' windows:
+ * see sampleRange). Lets several Workers share one recording.
+ */
+export function extractFrameRange(x: Float32Array, offset: number, total: number, k0: number, k1: number, cfg: FeatureConfig = featureConfig): FeatureMatrix {
+  checkFinite(x, offset, cfg.sampleRate);
+  const fc = new FrameComputer(cfg);
+  const end = Math.min(k1, frameCount(total, cfg.sampleRate));
+  const n = Math.max(0, end - k0);
+  const data = new Float32Array(n * fc.dim);
+  // Samples past the recording's end are zeros; x may stop earlier than the last window.
+  for (let i = 0; i < n; i++) fc.compute(x, offset, k0 + i, data, i);
+  return { frames: n, dim: fc.dim, data };
+}
+
 /** Whole-signal extraction: mono samples at cfg.sampleRate → [frames × 33]. */
 export function extractFeatures(
   x: Float32Array,

@@ -1,5 +1,5 @@
 /** Frame timing shared by every feature (contracts/features.json, DESIGN "Time base"). */
-import { FPS } from '../contracts';
+import { featureConfig, FPS, type FeatureConfig } from '../contracts';
 
 /** Frames of a recording of n samples at rate sr: floor(n·30/sr) + 1. */
 export function frameCount(n: number, sr: number): number {
@@ -20,4 +20,10 @@ export function windowAt(x: Float32Array, centre: number, out: Float32Array, off
   out.fill(0);
   if (hi > lo) out.set(x.subarray(start + lo, start + hi), lo);
   return out;
+}
+
+/** The sample range [a, b) that frames [k0, k1) of a recording of `total` samples read. */
+export function sampleRange(total: number, k0: number, k1: number, cfg: FeatureConfig = featureConfig): [number, number] {
+  const half = Math.max(cfg.f0.bufferSize, cfg.mfcc.bufferSize) >> 1;
+  return [Math.max(0, frameCentre(k0, cfg.sampleRate) - half), Math.min(total, frameCentre(Math.max(k0, k1 - 1), cfg.sampleRate) + half)];
 }

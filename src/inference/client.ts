@@ -5,7 +5,8 @@
 import { assembleMotion } from '../post/assemble';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
-import { MOTION_DIM, WINDOW } from '../contracts';
+import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
+import { frameCount, sampleRange } from '../features/framing';
 import type { FromFeatures, FromInference, ToFeatures, ToInference } from './protocol';
 import type { WindowCache } from './window-cache';
 
@@ -20,13 +21,15 @@ export class S2MClient {
   meta: ModelMeta | null = null;
   threads = 0;
   private readonly inference: Worker;
-  private readonly features: Worker;
+  private readonly features: Worker[];
   private nextId = 1;
   private readonly inferenceListeners = new Set<(m: FromInference) => void>();
 
   constructor() {
     this.inference = new Worker(new URL('./inference.worker.ts', import.meta.url), { type: 'module' });
-    this.features = new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' });
+    // Features are computed by one Worker per core (up to 2), each on its share of the frames.
+    const n = Math.max(1, Math.min(2, globalThis.navigator?.hardwareConcurrency ?? 1));
+    this.features = Array.from({ length: n }, () => new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' }));
     this.inference.onmessage = (e: MessageEvent<FromInference>) => this.inferenceListeners.forEach((l) => l(e.data));
   }
 
@@ -51,20 +54,39 @@ export class S2MClient {
     });
   }
 
-  extractFeatures(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<{ frames: number; data: Float32Array; ms: number }> {
-    const id = this.nextId++;
-    return new Promise((resolve, reject) => {
-      this.features.onmessage = (e: MessageEvent<FromFeatures>) => {
-        const m = e.data;
-        if (m.id !== id) return;
-        if (m.type === 'progress') onProgress?.(m.done, m.total);
-        else if (m.type === 'features') resolve({ frames: m.frames, data: m.data, ms: m.ms });
-        else reject(new Error(m.message));
-      };
-      const copy = samples.slice();
-      const msg: ToFeatures = { type: 'extract', id, samples: copy };
-      this.features.postMessage(msg, [copy.buffer]);
-    });
+  async extractFeatures(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<{ frames: number; data: Float32Array; ms: number }> {
+    const t0 = performance.now();
+    if (samples.length === 0) throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
+    const frames = frameCount(samples.length, featureConfig.sampleRate);
+    const per = Math.ceil(frames / this.features.length);
+    const done = new Array(this.features.length).fill(0);
+    const parts = await Promise.all(this.features.map((w, i) => {
+      const k0 = i * per;
+      const k1 = Math.min(frames, k0 + per);
+      const id = this.nextId++;
+      const [a, b] = sampleRange(samples.length, k0, k1);
+      return new Promise<Float32Array>((resolve, reject) => {
+        w.onmessage = (e: MessageEvent<FromFeatures>) => {
+          const m = e.data;
+          if (m.id !== id) return;
+          if (m.type === 'progress') {
+            done[i] = m.done;
+            onProgress?.(done.reduce((x, y) => x + y, 0), frames);
+          } else if (m.type === 'features') resolve(m.data);
+          else reject(new Error(m.message));
+        };
+        const slice = samples.slice(a, b);
+        const msg: ToFeatures = { type: 'extract', id, samples: slice, offset: a, total: samples.length, k0, k1 };
+        w.postMessage(msg, [slice.buffer]);
+      });
+    }));
+    const data = new Float32Array(frames * SPEECH_DIM);
+    let o = 0;
+    for (const p of parts) {
+      data.set(p, o);
+      o += p.length;
+    }
+    return { frames, data, ms: performance.now() - t0 };
   }
 
   /**

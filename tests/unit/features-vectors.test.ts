@@ -5,7 +5,8 @@
  */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { extractFeatures, StreamingExtractor } from '../../src/features/extract';
+import { extractFeatures, extractFrameRange, StreamingExtractor } from '../../src/features/extract';
+import { sampleRange } from '../../src/features/framing';
 import { SPEECH_DIM } from '../../src/contracts';
 import { readWav } from './wav';
 
@@ -67,4 +68,23 @@ describe('streaming extraction equals whole-file extraction', () => {
       expect(all).toEqual(whole.data);
     });
   }
+});
+
+describe('frame ranges (one per Worker) equal whole-file extraction', () => {
+  it('split in 3 at arbitrary frames', () => {
+    const { samples } = readWav(`${DIR}/espeak_male.wav`);
+    const whole = extractFeatures(samples);
+    const cuts = [0, 17, 61, whole.frames];
+    const parts = cuts.slice(0, -1).map((k0, i) => {
+      const [a, b] = sampleRange(samples.length, k0, cuts[i + 1]);
+      return extractFrameRange(samples.slice(a, b), a, samples.length, k0, cuts[i + 1]).data;
+    });
+    const all = new Float32Array(whole.data.length);
+    let o = 0;
+    for (const p of parts) {
+      all.set(p, o);
+      o += p.length;
+    }
+    expect(all).toEqual(whole.data);
+  });
 });
