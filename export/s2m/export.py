@@ -63,6 +63,7 @@ def main(argv=None) -> int:
     ap.add_argument("--name", help="file stem (default s2m-<preset>[-untrained])")
     ap.add_argument("--out", type=Path, default=REPO / "public" / "models")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--make-default", action="store_true", help="name this model in <out>/manifest.json as the app's default")
     ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.evaluate, stored in the metadata")
     ap.add_argument("--data-description", default="the project's synthetic three-party corpus (python -m s2m.data.synth: "
                     "eSpeak NG speech, rule-based behavior model), 10 sessions, 92 min",
@@ -113,6 +114,8 @@ def main(argv=None) -> int:
     meta.validate(md)
     tmp.replace(onnx_path)
     json_path.write_text(json.dumps(md, indent=1) + "\n", encoding="utf-8")
+    if a.make_default:
+        (a.out / "manifest.json").write_text(json.dumps({"default": name}) + "\n")
     size = onnx_path.stat().st_size / 1e6
     print(f"wrote {onnx_path} ({size:.1f} MB) and {json_path.name}; parity vs torch {err:.1e}")
     return 0

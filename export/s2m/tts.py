@@ -58,6 +58,8 @@ def synthesize(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int 
     """Text → (float32 samples in [-1, 1], sample rate). voice: an eSpeak name such as 'en-us+m3'."""
     with _lock:
         lib = _load()
+        # eSpeak NG seeds libc's rand() from the clock (breath/flutter noise of some voices): reseed for repeatable output.
+        ctypes.CDLL(None).srand(1)
         if lib.espeak_SetVoiceByName(voice.encode()) != 0:
             raise ValueError(f"eSpeak NG has no voice {voice!r}")
         lib.espeak_SetParameter(_RATE, int(rate_wpm), 0)
@@ -73,3 +75,16 @@ def synthesize(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int 
         pcm = np.concatenate(_chunks) if _chunks else np.zeros(0, np.int16)
         _chunks.clear()
     return (pcm.astype(np.float32) / 32768.0), _rate
+
+
+def _fresh(args):
+    return synthesize(*args)
+
+
+def synthesize_fresh(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50) -> tuple[np.ndarray, int]:
+    """synthesize() in a new process: eSpeak NG keeps state between calls (a second call with another voice can
+    differ from run to run), and a fresh process makes the result depend on the arguments only."""
+    import multiprocessing as mp
+
+    with mp.get_context("spawn").Pool(1) as pool:
+        return pool.apply(_fresh, ((text, voice, rate_wpm, pitch, pitch_range),))

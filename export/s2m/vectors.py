@@ -26,6 +26,15 @@ OUT = REPO / "tests" / "vectors"
 SR = features.SR
 
 
+def write_f32_wav(path: Path, x: np.ndarray, sr: int = SR) -> None:
+    """Mono float32 WAV with a plain header (libsndfile adds a PEAK chunk with a timestamp, so its files differ on every run)."""
+    data = np.asarray(x, "<f4").tobytes()
+    head = b"RIFF" + (36 + len(data)).to_bytes(4, "little") + b"WAVEfmt " + (16).to_bytes(4, "little")
+    head += (3).to_bytes(2, "little") + (1).to_bytes(2, "little") + sr.to_bytes(4, "little") + (sr * 4).to_bytes(4, "little")
+    head += (4).to_bytes(2, "little") + (32).to_bytes(2, "little") + b"data" + len(data).to_bytes(4, "little")
+    Path(path).write_bytes(head + data)
+
+
 def _speech_like(seconds: float, seed: int) -> np.ndarray:
     """Voiced syllables with a moving F0 and formant-like harmonic weights, separated by pauses."""
     rng = np.random.default_rng(seed)
@@ -46,7 +55,7 @@ def _speech_like(seconds: float, seed: int) -> np.ndarray:
 
 
 def _espeak(text: str, voice: str, pitch: int) -> np.ndarray:
-    y, sr = tts.synthesize(text, voice, 160, pitch)
+    y, sr = tts.synthesize_fresh(text, voice, 160, pitch)
     return resample(y, sr, SR)
 
 
@@ -107,7 +116,7 @@ def pipeline_case() -> None:
             bounds.append((t, t + p.size / SR, i // 2))
         t += p.size / SR
     x = np.concatenate(parts).astype(np.float32)
-    sf.write(d / "audio.wav", x, SR, subtype="FLOAT")
+    write_f32_wav(d / "audio.wav", x)
     (d / "labels.txt").write_text("".join(f"{a:.6f}\t{b:.6f}\tP{w + 1}\n" for a, b, w in bounds))
     name = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
     motion = generate(x, marking.rasterize(bounds, features.frame_count(x.size)), REPO / "public/models" / name)
@@ -125,7 +134,7 @@ def resample_case() -> None:
     parts = []
     for text, voice, pitch in [("Could you pass me the salt, please?", "en-us+f3", 65), ("Sure, here you go.", "en-us+m3", 45),
                                ("We should leave before the traffic gets bad.", "en+m2", 50)]:
-        y, sr = tts.synthesize(text, voice, 160, pitch)
+        y, sr = tts.synthesize_fresh(text, voice, 160, pitch)
         parts += [resample(y, sr, 44100), np.zeros(int(0.3 * 44100), np.float32)]
     x = np.concatenate(parts)
     stereo = np.stack([x, 0.85 * np.roll(x, 3)], axis=1)
@@ -142,7 +151,7 @@ def main() -> int:
     for name, x in cases().items():
         x = np.asarray(x, np.float32)
         f = features.extract(x)
-        sf.write(OUT / "features" / f"{name}.wav", x, SR, subtype="FLOAT")
+        write_f32_wav(OUT / "features" / f"{name}.wav", x)
         f.astype("<f4").tofile(OUT / "features" / f"{name}.f32")
         index[name] = {"samples": int(x.size), "frames": int(f.shape[0]), "voiced": int((f[:, 0] > 0).sum())}
         print(f"{name:20s} {x.size / SR:5.2f} s  {f.shape[0]:4d} frames  voiced {index[name]['voiced']}")
