@@ -51,7 +51,13 @@ for (const [label, stem, model] of [[`bundled (${bundled})`, `models/${bundled}`
   console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (let i = 0; i < lengths.length; i++) {
     const s = lengths[i];
-    const r = await browserRun(stem, s);
+    let r;
+    try {
+      r = await browserRun(stem, s);
+    } catch (e) {
+      console.log(`| ${s} | failed in the browser: ${String(e.message).split('\n')[0]} | | | | | | | | | ${native[i].inference_ms.toFixed(0)} | |`);
+      continue;
+    }
     const n = native[i];
     console.log(`| ${s} | ${r.windows} | ${r.decodeMs.toFixed(0)} | ${r.featuresMs.toFixed(0)} | ${r.inferenceMs.toFixed(0)} | ${r.postMs.toFixed(0)} | ${r.totalMs.toFixed(0)} | ${(PAPER[s] * 1000).toFixed(0)} | ${(r.totalMs / (PAPER[s] * 1000)).toFixed(2)} | ${r.firstPlayableMs.toFixed(0)} | ${n.inference_ms.toFixed(0)} | ${(r.inferenceMs / n.inference_ms).toFixed(2)} |`);
   }

@@ -40,7 +40,7 @@ async function decodeAndExtract(url: string, name: string) {
   try {
     const d = await decodeAudio(bytes, name);
     const f = extractFeatures(d.mono16k);
-    return { ok: true, channels: d.buffer.numberOfChannels, sampleRate: d.buffer.sampleRate, samples16k: d.mono16k.length, frames: f.frames, features: Array.from(f.data) };
+    return { ok: true, channels: d.buffer.numberOfChannels, sampleRate: d.sourceRate, samples16k: d.mono16k.length, frames: f.frames, features: Array.from(f.data) };
   } catch (e) {
     return { ok: false, error: (e as Error).message };
   }

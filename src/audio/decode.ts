@@ -1,8 +1,9 @@
 /**
- * Any file Chromium decodes → the original AudioBuffer (for playback) and mono
- * 16 kHz samples (for features): channels averaged (the contract's "mean of
- * channels", not the Web Audio speaker downmix), then resampled by an
- * OfflineAudioContext.
+ * Any file Chromium decodes → mono 16 kHz samples (for features). The file is
+ * decoded straight at 16 kHz (decodeAudioData resamples every channel to the
+ * context's rate), then the channels are averaged — the contract's "mean of
+ * channels", not the Web Audio speaker downmix; both steps are linear, so the
+ * order does not matter. Playback uses the file itself (an <audio> element).
  */
 import { featureConfig } from '../contracts';
 
@@ -15,6 +16,15 @@ export interface DecodedAudio {
   mono16k: Float32Array;
   duration: number;
   peak: number;
+  /** The file's own sample rate where the container says it (WAV), else the decoded rate. */
+  sourceRate: number;
+}
+
+/** The sample rate in a WAV header, or null for other containers. */
+function sourceRate(bytes: ArrayBuffer): number | null {
+  const v = new DataView(bytes);
+  if (bytes.byteLength < 28 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645) return null;
+  return v.getUint32(24, true);
 }
 
 export function mixToMono(buf: AudioBuffer): Float32Array {
@@ -43,7 +53,7 @@ export async function resampleMono(mono: Float32Array, fromRate: number, toRate 
 
 export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise<DecodedAudio> {
   if (bytes.byteLength === 0) throw new AudioDecodeError(`"${fileName}" is empty (0 bytes). Choose a recording that has sound in it.`);
-  const ctx = new OfflineAudioContext(1, 1, 44100);
+  const ctx = new OfflineAudioContext(1, 1, featureConfig.sampleRate);
   let buffer: AudioBuffer;
   try {
     buffer = await ctx.decodeAudioData(bytes.slice(0));
@@ -54,5 +64,6 @@ export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise
   const mono = mixToMono(buffer);
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
-  return { buffer, mono16k: await resampleMono(mono, buffer.sampleRate), duration: buffer.duration, peak };
+  const mono16k = buffer.sampleRate === featureConfig.sampleRate ? mono : await resampleMono(mono, buffer.sampleRate);
+  return { buffer, mono16k, duration: buffer.duration, peak, sourceRate: sourceRate(bytes) ?? buffer.sampleRate };
 }
