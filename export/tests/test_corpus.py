@@ -73,7 +73,9 @@ def test_samples_counts_ranges_and_split(quick_corpus):
         assert starts.max() + 120 <= sp.shape[0]
         assert mo.min() >= 0.0 and mo.max() <= 1.0
         if split == "train":
-            assert np.allclose(mo.min(0)[np.array(st["motion_max"]) > np.array(st["motion_min"])], 0.0)
+            moving = np.array(st["motion_max"]) - np.array(st["motion_min"]) > 1.0 + 1e-6  # flat channels get a 1° span centred at 0.5
+            assert np.allclose(mo.min(0)[moving], 0.0)
+            assert np.allclose(mo[:, ~moving], 0.5)
             assert np.allclose(sp.mean(0), 0.0, atol=1e-3)
         assert np.all(np.diff(starts)[np.diff(starts) > 0] >= 1)
     # separation: every window of a split lies inside one session's block of that split
