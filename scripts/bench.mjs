@@ -3,8 +3,8 @@
 // by side with native onnxruntime (Python) on this machine and the paper's
 // totals; then the paper-size preset (an untrained export, for timing) and a
 // 60-minute recording's peak memory. A benchmark that prints numbers, not a test.
-import { execFileSync } from 'node:child_process';
-import { mkdirSync, readFileSync } from 'node:fs';
+import { execFileSync, execSync } from 'node:child_process';
+import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, run } from './setup.mjs';
 import { speechWav } from './speech.mjs';
@@ -17,8 +17,11 @@ const tmp = join(root, 'test-output', 'bench');
 mkdirSync(tmp, { recursive: true });
 const bundled = JSON.parse(readFileSync(join(root, 'public/models/manifest.json'), 'utf8')).default;
 const quick = process.argv.includes('--quick');
-console.log('› exporting an untrained paper-size generator for timing…');
-execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], { stdio: 'inherit', cwd: root });
+const longOnly = process.argv.includes('--long-only'); // only the 60-minute memory run
+if (!longOnly) {
+  console.log('› exporting an untrained paper-size generator for timing…');
+  execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], { stdio: 'inherit', cwd: root });
+}
 run('npx', ['vite', 'build', '--logLevel', 'warn']);
 const { preview } = await import('vite');
 const { chromium: pw } = await import('playwright-core');
@@ -29,13 +32,19 @@ const browser = await pw.launch({ executablePath: chromium, args: ['--no-sandbox
 const PAPER = { 97.1: 0.151, 145.1: 0.235, 214.2: 0.355 };
 const lengths = quick ? [97.1] : [97.1, 145.1, 214.2];
 
+// Large inputs are served by the preview server itself (dist/bench-data/): a
+// Playwright route with a body of ~100 MB closes the page.
+const data = join(root, 'dist', 'bench-data');
+mkdirSync(data, { recursive: true });
+if (!longOnly) for (const f of ['paper-timing.onnx', 'paper-timing.json']) copyFileSync(join(tmp, f), join(data, f));
+
 async function browserRun(stem, seconds) {
+  const wav = join(data, `${seconds}.wav`);
+  if (!existsSync(wav)) writeFileSync(wav, speechWav(seconds));
   const page = await browser.newPage();
-  await page.route('**/bench-audio/*', (r) => r.fulfill({ status: 200, body: speechWav(Number(r.request().url().split('/').pop())) }));
-  await page.route('**/bench-model/*', (r) => r.fulfill({ status: 200, body: readFileSync(join(tmp, r.request().url().split('/').pop())) }));
   await page.goto(`${url}bench.html`);
   await page.waitForFunction(() => window.__bench?.pipeline);
-  const res = await page.evaluate(([a, m]) => window.__bench.pipeline(a, m), [`${url}bench-audio/${seconds}`, stem]);
+  const res = await page.evaluate(([a, m]) => window.__bench.pipeline(a, m), [`${url}bench-data/${seconds}.wav`, stem]);
   await page.close();
   return res;
 }
@@ -44,7 +53,7 @@ function nativeRun(model, secs) {
   return JSON.parse(execFileSync(py, ['-m', 's2m.bench', '--model', model, '--seconds', ...secs.map(String)], { cwd: root, encoding: 'utf8' }));
 }
 
-for (const [label, stem, model] of [[`bundled (${bundled})`, `models/${bundled}`, join(root, 'public/models', bundled)], ['paper preset (untrained, timing only)', `${url}bench-model/paper-timing`, join(tmp, 'paper-timing')]]) {
+for (const [label, stem, model] of longOnly ? [] : [[`bundled (${bundled})`, `models/${bundled}`, join(root, 'public/models', bundled)], ['paper preset (untrained, timing only)', 'bench-data/paper-timing', join(tmp, 'paper-timing')]]) {
   const native = nativeRun(model, lengths);
   console.log(`\n${label}, headless Chromium (onnxruntime-web WASM) vs native onnxruntime, this machine:`);
   console.log('| audio (s) | windows | decode | features | inference | post | total (ms) | paper total | ×paper | first playable | native inference | WASM/native |');
@@ -62,8 +71,23 @@ for (const [label, stem, model] of [[`bundled (${bundled})`, `models/${bundled}`
     console.log(`| ${s} | ${r.windows} | ${r.decodeMs.toFixed(0)} | ${r.featuresMs.toFixed(0)} | ${r.inferenceMs.toFixed(0)} | ${r.postMs.toFixed(0)} | ${r.totalMs.toFixed(0)} | ${(PAPER[s] * 1000).toFixed(0)} | ${(r.totalMs / (PAPER[s] * 1000)).toFixed(2)} | ${r.firstPlayableMs.toFixed(0)} | ${n.inference_ms.toFixed(0)} | ${(r.inferenceMs / n.inference_ms).toFixed(2)} |`);
   }
 }
+/** Resident memory of all Chromium processes (browser, renderer, Workers' threads, GPU), MiB. */
+function chromiumRssMiB() {
+  try {
+    const out = execSync('ps -eo rss=,comm=', { encoding: 'utf8' });
+    return out.split('\n').filter((l) => /chrom/i.test(l)).reduce((n, l) => n + Number(l.trim().split(/\s+/)[0] || 0), 0) / 1024;
+  } catch {
+    return NaN;
+  }
+}
+
 if (!quick) {
+  let peak = 0;
+  const idle = chromiumRssMiB();
+  const timer = setInterval(() => (peak = Math.max(peak, chromiumRssMiB())), 250);
   const r = await browserRun(`models/${bundled}`, 3600);
+  clearInterval(timer);
+  console.log(`\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`);
   console.log(`\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? (r.memoryBytes / 2 ** 20).toFixed(0) + ' MiB' : 'unavailable'}; motion itself ${(r.frames * 132 * 4 / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(r.frames / 30 * 16000 * 4 / 2 ** 20).toFixed(0)} MiB`);
 }
 await browser.close();

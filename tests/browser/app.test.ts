@@ -68,6 +68,14 @@ describe('the app end to end (built, served by vite preview, headless Chromium)'
     // Pixels differ between the two times too.
     const pix = (t: number) => app.page.evaluate((t) => { (window as any).__s2m.renderAt(t); return (document.getElementById('stage') as HTMLCanvasElement).toDataURL(); }, t);
     expect(await pix(1.0)).not.toBe(await pix(8.0));
+    // Editing the marking regenerates only the windows it touches.
+    await dragOnLane(1, 0.47, 0.49);
+    await app.page.click('#generate');
+    await app.page.waitForFunction(() => /windows regenerated/.test(document.getElementById('status')!.textContent!), null, { timeout: 60_000 });
+    const status = (await app.page.textContent('#status'))!;
+    const [, k, n] = status.match(/(\d+) of (\d+) windows regenerated/)!;
+    expect(Number(k)).toBeGreaterThan(0);
+    expect(Number(k)).toBeLessThan(Number(n));
     expect(app.consoleErrors).toEqual([]);
   });
 
