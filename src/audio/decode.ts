@@ -28,27 +28,14 @@ function sourceRate(bytes: ArrayBuffer): number | null {
 }
 
 export function mixToMono(buf: AudioBuffer): Float32Array {
+  if (buf.numberOfChannels === 1) return buf.getChannelData(0); // no copy for mono files
   const out = new Float32Array(buf.length);
   for (let c = 0; c < buf.numberOfChannels; c++) {
     const d = buf.getChannelData(c);
     for (let i = 0; i < d.length; i++) out[i] += d[i];
   }
-  if (buf.numberOfChannels > 1) for (let i = 0; i < out.length; i++) out[i] /= buf.numberOfChannels;
+  for (let i = 0; i < out.length; i++) out[i] /= buf.numberOfChannels;
   return out;
-}
-
-export async function resampleMono(mono: Float32Array, fromRate: number, toRate = featureConfig.sampleRate): Promise<Float32Array> {
-  if (fromRate === toRate) return mono.slice();
-  const n = Math.max(1, Math.round((mono.length * toRate) / fromRate));
-  const ctx = new OfflineAudioContext(1, n, toRate);
-  const src = ctx.createBuffer(1, mono.length, fromRate);
-  src.copyToChannel(mono as Float32Array<ArrayBuffer>, 0);
-  const node = ctx.createBufferSource();
-  node.buffer = src;
-  node.connect(ctx.destination);
-  node.start();
-  const rendered = await ctx.startRendering();
-  return rendered.getChannelData(0).slice();
 }
 
 export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise<DecodedAudio> {
@@ -64,6 +51,6 @@ export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise
   const mono = mixToMono(buffer);
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
-  const mono16k = buffer.sampleRate === featureConfig.sampleRate ? mono : await resampleMono(mono, buffer.sampleRate);
-  return { buffer, mono16k, duration: buffer.duration, peak, sourceRate: sourceRate(bytes) ?? buffer.sampleRate };
+  // decodeAudioData has resampled every channel to the context's rate (16 kHz).
+  return { buffer, mono16k: mono, duration: buffer.duration, peak, sourceRate: sourceRate(bytes) ?? buffer.sampleRate };
 }
