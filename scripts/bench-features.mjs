@@ -3,19 +3,12 @@
 // 214.2 s), on speech made from the committed eSpeak NG test utterances.
 // Prints a table; a benchmark, not a test (this machine is shared and noisy).
 import { speechSamples } from './speech.mjs';
-import { join } from 'node:path';
-import { ensureChromium, ensureNode, ensureOrtAssets, root, run } from './setup.mjs';
+import { ensureChromium, ensureNode, ensureOrtAssets, root, serveAndLaunch } from './setup.mjs';
 
 ensureNode();
 ensureOrtAssets();
 const chromium = ensureChromium();
-run('npx', ['vite', 'build', '--logLevel', 'warn']);
-const { preview } = await import('vite');
-const { chromium: pw } = await import('playwright-core');
-
-const server = await preview({ configFile: join(root, 'vite.config.ts'), preview: { port: 0 }, logLevel: 'warn' });
-const url = server.resolvedUrls.local[0];
-const browser = await pw.launch({ executablePath: chromium, args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--no-first-run'] });
+const { url, browser, close } = await serveAndLaunch(chromium);
 const page = await browser.newPage();
 const lengths = [97.1, 145.1, 214.2];
 await page.route('**/bench-audio/*', (route) => {
@@ -32,5 +25,4 @@ for (const s of lengths) {
   console.log(`| ${r.seconds.toFixed(1)} | ${r.frames} | ${r.ms.toFixed(0)} | ${(r.ms / r.seconds).toFixed(2)} | ${r.f0Ms.toFixed(0)} | ${r.mfccMs.toFixed(0)} |`);
 }
 console.log('\ngoal: ≤ 150 ms for 214.2 s on 2 cores');
-await browser.close();
-server.httpServer.close();
+await close();

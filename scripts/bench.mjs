@@ -6,7 +6,7 @@
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, run } from './setup.mjs';
+import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, serveAndLaunch } from './setup.mjs';
 import { speechWav } from './speech.mjs';
 
 ensureNode();
@@ -22,12 +22,7 @@ if (!longOnly) {
   console.log('› exporting an untrained paper-size generator for timing…');
   execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], { stdio: 'inherit', cwd: root });
 }
-run('npx', ['vite', 'build', '--logLevel', 'warn']);
-const { preview } = await import('vite');
-const { chromium: pw } = await import('playwright-core');
-const server = await preview({ configFile: join(root, 'vite.config.ts'), preview: { port: 0 }, logLevel: 'warn' });
-const url = server.resolvedUrls.local[0];
-const browser = await pw.launch({ executablePath: chromium, args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--no-first-run', '--enable-precise-memory-info'] });
+const { url, browser, close } = await serveAndLaunch(chromium);
 
 const PAPER = { 97.1: 0.151, 145.1: 0.235, 214.2: 0.355 };
 const lengths = quick ? [97.1] : [97.1, 145.1, 214.2];
@@ -90,5 +85,4 @@ if (!quick) {
   console.log(`\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`);
   console.log(`\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? (r.memoryBytes / 2 ** 20).toFixed(0) + ' MiB' : 'unavailable'}; motion itself ${(r.frames * 132 * 4 / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(r.frames / 30 * 16000 * 4 / 2 ** 20).toFixed(0)} MiB`);
 }
-await browser.close();
-server.httpServer.close();
+await close();

@@ -87,3 +87,16 @@ export function ensureChromium() {
 export function ensureOrtAssets() {
   run(process.execPath, [join(root, 'scripts', 'copy-ort.mjs')]);
 }
+
+/** Build the app, serve it with `vite preview` and launch headless Chromium (for the benchmark scripts). */
+export async function serveAndLaunch(chromium) {
+  run('npx', ['vite', 'build', '--logLevel', 'warn']);
+  const { preview } = await import('vite');
+  const { chromium: pw } = await import('playwright-core');
+  const server = await preview({ configFile: join(root, 'vite.config.ts'), preview: { port: 0 }, logLevel: 'warn' });
+  const browser = await pw.launch({
+    executablePath: chromium,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--no-first-run'],
+  });
+  return { url: server.resolvedUrls.local[0], browser, close: async () => { await browser.close(); server.httpServer.close(); } };
+}

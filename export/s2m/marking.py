@@ -27,12 +27,17 @@ def rasterize(segments, frames: int) -> np.ndarray:
     return out
 
 
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) index ranges where a boolean array is true."""
+    d = np.diff(np.concatenate([[0], np.asarray(mask, bool).astype(np.int8), [0]]))
+    return [(int(a), int(b)) for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0])]
+
+
+def frame_runs(marking: np.ndarray) -> list[tuple[int, int, int]]:
+    """[frames, 3] flags → (start, end, who) frame ranges of every marked run, in time order."""
+    return sorted((a, b, p) for p in range(marking.shape[1]) for a, b in true_runs(marking[:, p] > 0.5))
+
+
 def segments_from_frames(marking: np.ndarray) -> list[tuple[float, float, int]]:
     """[frames, 3] flags → segments (start, end, who) in seconds, in time order."""
-    segs = []
-    for p in range(marking.shape[1]):
-        m = np.concatenate([[0], (marking[:, p] > 0.5).astype(np.int8), [0]])
-        d = np.diff(m)
-        for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0]):
-            segs.append((a / contracts.FPS, b / contracts.FPS, p))
-    return sorted(segs)
+    return [(a / contracts.FPS, b / contracts.FPS, p) for a, b, p in frame_runs(marking)]

@@ -39,6 +39,7 @@ import numpy as np
 from scipy.signal import find_peaks, lfilter, lfilter_zi
 
 from .. import contracts
+from ..marking import frame_runs, true_runs
 
 FPS = contracts.FPS
 
@@ -125,16 +126,6 @@ def find_beats(edb: np.ndarray, speaking: np.ndarray, cfg: BehaviorConfig) -> np
     return peaks[speaking[peaks] > 0.5]
 
 
-def _turns(marking: np.ndarray) -> list[tuple[int, int, int]]:
-    """(start, end, who) frame ranges of each speaker's turn (marking runs)."""
-    out = []
-    for p in range(marking.shape[1]):
-        m = np.concatenate([[0], (marking[:, p] > 0.5).astype(np.int8), [0]])
-        d = np.diff(m)
-        out += [(int(a), int(b), p) for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0])]
-    return sorted(out)
-
-
 def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: BehaviorConfig = BehaviorConfig(),
              turn_pauses: list[list[tuple[int, int]]] | None = None) -> tuple[np.ndarray, dict]:
     """marking [F, 3]; energies: per-interlocutor energy (dB) [F]; → motion [F, 132] degrees, events.
@@ -146,7 +137,7 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
     F = marking.shape[0]
     t = np.arange(F) / FPS
     yaw_to = seat_yaw_table()
-    turns = _turns(marking)
+    turns = frame_runs(marking)
     # speaker at each frame (−1 in gaps), and the last/next speaker around gaps
     spk = np.full(F, -1)
     for a, b, p in turns:
@@ -356,10 +347,4 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
 def _pauses_from_energy(edb: np.ndarray, marked: np.ndarray, cfg: BehaviorConfig) -> list[tuple[int, int]]:
     """(start, end) frames of silences ≥ pause_min inside the marked speech of one interlocutor."""
     quiet = (edb < edb.max() - 35) & (marked > 0.5)
-    m = np.concatenate([[0], quiet.astype(np.int8), [0]])
-    d = np.diff(m)
-    out = []
-    for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0]):
-        if b - a >= cfg.pause_min_s * FPS:
-            out.append((int(a), int(b)))
-    return out
+    return [(a, b) for a, b in true_runs(quiet) if b - a >= cfg.pause_min_s * FPS]

@@ -28,9 +28,10 @@ import soundfile as sf
 from .. import contracts, features
 from ..audio import load as load_audio
 from ..generate import read_labels
+from ..marking import true_runs
 from .behavior import energy_db
 from .bvh import BVHError, read_bvh, to_layout
-from .sessions import SessionError, check_no_overlap
+from .sessions import SessionError, check_no_overlap, write_marking_csv
 
 REPO = Path(__file__).resolve().parents[3]
 FPS = contracts.FPS
@@ -53,18 +54,7 @@ def vad_marking(tracks: list[np.ndarray], frames: int, hangover_s: float = 0.3) 
             if quiet > hangover_s * FPS:
                 cur = -1
         who[k] = cur
-    segs, k = [], 0
-    while k < frames:
-        if who[k] < 0:
-            k += 1
-            continue
-        j = k
-        while j < frames and who[j] == who[k]:
-            j += 1
-        if j - k >= 3:
-            segs.append((k / FPS, j / FPS, int(who[k])))
-        k = j
-    return segs
+    return sorted((a / FPS, b / FPS, p) for p in range(len(tracks)) for a, b in true_runs(who == p) if b - a >= 3)
 
 
 def _resample_motion(m: np.ndarray, fps_in: float, frames: int) -> np.ndarray:
@@ -138,11 +128,7 @@ def import_session(src: Path, out: Path) -> dict:
         shutil.rmtree(tmp)
     tmp.mkdir(parents=True)
     sf.write(tmp / "mix.wav", mix, features.SR, subtype="PCM_16")
-    with open(tmp / "marking.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["start", "end", "speaker"])
-        for a, b_, q in segs:
-            w.writerow([f"{a:.4f}", f"{b_:.4f}", q])
+    write_marking_csv(tmp / "marking.csv", segs)
     np.save(tmp / "motion.npy", np.concatenate(parts, axis=1))
     info = {"source": src.name, "seconds": seconds, "frames": frames, "turns": len(segs), "imported": True}
     (tmp / "session.json").write_text(json.dumps(info, indent=1))

@@ -44,6 +44,15 @@ def read_marking_csv(path: Path) -> list[tuple[float, float, int]]:
     return segs
 
 
+def write_marking_csv(path: Path, segs) -> None:
+    """Segments (start, end, speaker) → CSV 'start,end,speaker' (the format read_marking_csv reads)."""
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["start", "end", "speaker"])
+        for a, b, q in segs:
+            w.writerow([f"{a:.4f}", f"{b:.4f}", q])
+
+
 def check_no_overlap(segs, path: Path) -> None:
     s = sorted(segs)
     for (a0, b0, w0), (a1, b1, w1) in zip(s, s[1:]):

@@ -13,7 +13,6 @@ Reruns with the same seed give identical files.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import multiprocessing as mp
 import shutil
@@ -29,6 +28,7 @@ from .. import contracts, features
 from ..audio import resample
 from ..marking import rasterize
 from . import behavior
+from .sessions import write_marking_csv
 from .language import sentence
 
 REPO = Path(__file__).resolve().parents[3]
@@ -110,11 +110,7 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
     sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
     for q in range(3):
         sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
-    with open(out / "marking.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["start", "end", "speaker"])
-        for a, b, q in segs:
-            w.writerow([f"{a:.4f}", f"{b:.4f}", q])
+    write_marking_csv(out / "marking.csv", segs)
     np.save(out / "motion.npy", motion)
     (out / "events.json").write_text(json.dumps(events))
     info = {"index": idx, "seed": seed, "seconds": mix.size / SR, "frames": frames, "female": female, "voices": voices,
