@@ -1,34 +1,56 @@
-/** The editor page: load audio, mark speakers, generate, watch three avatars. */
-import { Stage, PERSON_COLORS, type CameraPreset } from '../src/stage/stage';
+/** The editor page: load audio, mark speakers, generate, watch, export; autosaved. */
+import { Stage, PERSON_COLORS, CAMERA_PRESETS, type CameraPreset } from '../src/stage/stage';
 import { Timeline } from '../src/timeline/timeline';
 import { S2MClient } from '../src/inference/client';
 import { decodeAudio, type DecodedAudio } from '../src/audio/decode';
+import { encodeWav, mixTracks } from '../src/audio/wav';
 import { checkSegments, overlapSeconds, rasterizeMarking, type Segment } from '../src/motion/marking';
 import { frameCount } from '../src/features/framing';
 import { describeModel } from '../src/model/meta';
-import { FPS, WINDOW, featureConfig } from '../src/contracts';
+import { FPS, PEOPLE, WINDOW, featureConfig } from '../src/contracts';
 import type { MotionClip } from '../src/motion/clip';
 import { WindowCache } from '../src/inference/window-cache';
+import { formatAudacity, formatCsv, parseLabels } from '../src/timeline/labels';
+import { writeBvh } from '../src/export/bvh';
+import { channelsCsv, channelsJson } from '../src/export/channels';
+import { decodeProject, emptyProject, encodeProject, type Project, type StoredFile } from '../src/project/project';
+import { ProjectStore } from '../src/project/store';
+import { proceduralAvatar } from '../src/avatar/avatar';
+import { loadVrmAvatar } from '../src/avatar/vrm';
+import { BONES } from '../src/avatar/rig';
+import { VadClient } from '../src/vad/client';
+import { download, recordWebm } from './recorder';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const stageCanvas = $<HTMLCanvasElement>('stage');
 const player = $<HTMLAudioElement>('player');
-const fileInput = $<HTMLInputElement>('file');
 const genBtn = $<HTMLButtonElement>('generate');
 const cancelBtn = $<HTMLButtonElement>('cancel');
+const playBtn = $<HTMLButtonElement>('play');
 const progress = $<HTMLProgressElement>('progress');
 const statusEl = $('status');
 const messages = $('messages');
 const badge = $('model-badge');
+const saveState = $('save-state');
 
 const stage = new Stage(stageCanvas);
 const client = new S2MClient();
+const store = new ProjectStore();
+const vad = new VadClient(document.baseURI);
+
+/** The open project: what is autosaved and exported. */
+let project: Project = emptyProject();
 let audio: DecodedAudio | null = null;
 let features: { frames: number; data: Float32Array } | null = null;
 let clip: MotionClip | null = null;
-let segments: Segment[] = [];
+let clipMarking: Float32Array | null = null;
 let running: number | null = null;
 let cache: WindowCache | null = null;
+let busy: AbortController | null = null;
+let restoring = true;
+let modelReady: Promise<void>;
+
+// ---------------------------------------------------------------- messages, progress
 
 function say(text: string, kind: 'error' | 'warn' | 'info' = 'info'): void {
   const p = document.createElement('p');
@@ -44,36 +66,110 @@ function setProgress(v: number | null, label = ''): void {
   if (v !== null) progress.value = v;
   statusEl.textContent = label;
 }
+const fmtTime = (t: number) => `${Math.floor(t / 60)}:${(t % 60).toFixed(1).padStart(4, '0')}`;
+
+// ---------------------------------------------------------------- autosave
+
+const pending = new Set<'audio' | 'motion' | 'avatars' | 'doc'>();
+let saveTimer = 0;
+let saveFailed = false;
+function persist(...parts: Array<'audio' | 'motion' | 'avatars' | 'doc'>): void {
+  if (restoring) return;
+  parts.forEach((p) => pending.add(p));
+  clearTimeout(saveTimer);
+  saveTimer = window.setTimeout(flushSave, 300);
+}
+async function flushSave(): Promise<void> {
+  const parts = [...pending];
+  pending.clear();
+  if (!parts.length) return;
+  project.view = { ...project.view, time: player.currentTime || 0, zoom: timeline.view.zoom, scroll: timeline.view.scroll };
+  try {
+    await store.save(project, parts);
+    saveState.textContent = `saved ${new Date().toLocaleTimeString()}`;
+    saveState.classList.remove('error');
+    if (saveFailed) say('Autosave works again: your work is saved in this browser.', 'info');
+    saveFailed = false;
+  } catch (e) {
+    parts.forEach((p) => pending.add(p)); // retry with the next change
+    saveState.textContent = 'not saved';
+    saveState.classList.add('error');
+    if (!saveFailed) say((e as Error).message, 'error');
+    saveFailed = true;
+  }
+}
+window.addEventListener('pagehide', () => void flushSave());
+
+// ---------------------------------------------------------------- timeline
 
 const timeline = new Timeline($<HTMLCanvasElement>('timeline'), {
   colors: PERSON_COLORS,
   onChange: (s) => {
-    segments = s;
-    if (audio) {
-      const over = overlapSeconds(s, frameCount(audio.mono16k.length, featureConfig.sampleRate));
-      if (over > 0) say(`${over.toFixed(2)} s are marked for two people at once. The model assumes one speaker at a time; overlapping frames are passed on as marked.`, 'warn');
-    }
-    refreshButtons();
+    project.segments = s;
+    markingChanged();
+    persist('doc');
   },
   onSeek: (t) => {
     player.currentTime = t;
   },
+  onLoop: (range) => {
+    project.view.loop = range;
+    showLoop();
+    persist('doc');
+  },
+  onView: () => persist('doc'),
+  clock: () => ({ time: player.currentTime, playing: !player.paused }),
 });
+
+function markingChanged(): void {
+  const over = timeline.editor.overlaps();
+  $('resolve').hidden = over.length === 0;
+  $<HTMLButtonElement>('undo').disabled = !timeline.editor.canUndo;
+  $<HTMLButtonElement>('redo').disabled = !timeline.editor.canRedo;
+  const warn = messages.querySelector('.overlap');
+  if (over.length && audio) {
+    const secs = overlapSeconds(project.segments, frameCount(audio.mono16k.length, featureConfig.sampleRate));
+    const text = `${secs.toFixed(2)} s are marked for two people at once (hatched red). The model assumes one speaker at a time: generating passes both flags on as marked; "Resolve overlaps" gives the floor to whoever started later.`;
+    if (warn) warn.textContent = text;
+    else {
+      say(text, 'warn');
+      messages.lastElementChild!.classList.add('overlap');
+    }
+  } else warn?.remove();
+  refreshButtons();
+}
+
+function showLoop(): void {
+  const l = project.view.loop;
+  timeline.setLoop(l);
+  $('loop-state').textContent = l ? `loop ${fmtTime(l[0])}–${fmtTime(l[1])} (L clears)` : '';
+}
 
 function refreshButtons(): void {
   genBtn.disabled = !audio || !features || !client.meta || running !== null;
+  playBtn.disabled = !audio;
 }
+
+// ---------------------------------------------------------------- layout
 
 function resize(): void {
   const r = stageCanvas.getBoundingClientRect();
   stage.resize(Math.max(320, Math.round(r.width)), Math.max(180, Math.round(r.height)));
   const tl = $<HTMLCanvasElement>('timeline');
   tl.width = Math.max(600, Math.round(tl.getBoundingClientRect().width));
-  if (audio) timeline.setAudio(audio.mono16k, audio.duration);
-  else timeline.draw();
+  timeline.draw();
 }
 window.addEventListener('resize', resize);
-document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.addEventListener('click', () => stage.setCamera(b.dataset.cam as CameraPreset)));
+
+function setCamera(c: CameraPreset): void {
+  stage.setCamera(c);
+  project.view.camera = c;
+  document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.setAttribute('aria-pressed', String(b.dataset.cam === c)));
+  persist('doc');
+}
+document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.addEventListener('click', () => setCamera(b.dataset.cam as CameraPreset)));
+
+// ---------------------------------------------------------------- model
 
 async function loadModel(): Promise<void> {
   try {
@@ -89,59 +185,147 @@ async function loadModel(): Promise<void> {
   refreshButtons();
 }
 
-fileInput.addEventListener('change', async () => {
-  const file = fileInput.files?.[0];
-  if (!file) return;
-  clearMessages();
+// ---------------------------------------------------------------- audio
+
+/** Make `file` the project's recording: decode, features, waveform. Throws with a readable message; nothing changes then. */
+async function openAudio(file: StoredFile): Promise<void> {
   setProgress(0, `Decoding ${file.name}…`);
+  const decoded = await decodeAudio(file.bytes, file.name);
+  setProgress(0, 'Extracting speech features…');
+  const f = await client.extractFeatures(decoded.mono16k, (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`));
+  audio = decoded;
+  features = f;
+  cache = null;
+  project.audio = file;
+  if (player.src) URL.revokeObjectURL(player.src);
+  player.src = URL.createObjectURL(new Blob([file.bytes], { type: file.type || 'audio/*' }));
+  timeline.setAudio(decoded.mono16k, decoded.duration);
+  setProgress(null, `${file.name}: ${fmtTime(decoded.duration)}, ${f.frames} frames; features in ${f.ms.toFixed(0)} ms.`);
+  if (decoded.peak < 1e-3) say('The recording is silent (its peak is below −60 dBFS). The avatars can only listen; check the file or the microphone.', 'warn');
+  if (f.frames < WINDOW) say(`The recording is ${decoded.duration.toFixed(1)} s, shorter than one generator window (${(WINDOW / FPS).toFixed(0)} s); it is padded with silence and the motion trimmed to its length.`, 'warn');
+  refreshButtons();
+}
+
+function setClip(c: MotionClip | null, marking: Float32Array | null): void {
+  clip = c;
+  clipMarking = marking;
+  stage.setMotion(c, marking);
+}
+
+async function fileOf(f: File): Promise<StoredFile> {
+  return { name: f.name, type: f.type, bytes: await f.arrayBuffer() };
+}
+
+$<HTMLInputElement>('file').addEventListener('change', async (ev) => {
+  const input = ev.target as HTMLInputElement;
+  const f = input.files?.[0];
+  input.value = '';
+  if (!f) return;
+  clearMessages();
   try {
-    const decoded = await decodeAudio(await file.arrayBuffer(), file.name);
-    setProgress(0, 'Extracting speech features…');
-    const f = await client.extractFeatures(decoded.mono16k, (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`));
-    audio = decoded;
-    features = f;
-    cache = null;
-    clip = null;
-    stage.setMotion(null, null);
-    if (player.src) URL.revokeObjectURL(player.src);
-    player.src = URL.createObjectURL(file);
-    timeline.setAudio(decoded.mono16k, decoded.duration);
-    timeline.setSegments([]);
-    segments = [];
-    setProgress(null, `${file.name}: ${decoded.duration.toFixed(1)} s, ${f.frames} frames; features in ${f.ms.toFixed(0)} ms.`);
-    if (decoded.peak < 1e-3) say('The recording is silent (its peak is below −60 dBFS). The avatars can only listen; check the file or the microphone.', 'warn');
-    if (f.frames < WINDOW) say(`The recording is ${decoded.duration.toFixed(1)} s, shorter than one generator window (${(WINDOW / FPS).toFixed(0)} s); it is padded with silence and the motion trimmed to its length.`, 'warn');
-    say('Now mark who speaks when: drag on the lane of each speaker in the timeline, then press Generate.');
+    await openAudio(await fileOf(f));
+    timeline.setSegments([], false);
+    setClip(null, null);
+    project.motion = null;
+    project.view.loop = null;
+    showLoop();
+    $('sample-about').hidden = true;
+    persist('audio', 'motion', 'doc');
+    say('Now mark who speaks when (hold 1, 2 or 3 while it plays, or drag on a lane), or import labels, then press Generate.');
   } catch (e) {
     setProgress(null, '');
-    say((e as Error).message, 'error');
+    say(`${(e as Error).message} Your current project is unchanged.`, 'error');
   }
-  refreshButtons();
 });
 
-genBtn.addEventListener('click', async () => {
-  if (!audio || !features) return;
+// ---------------------------------------------------------------- marking: labels, VAD
+
+$<HTMLInputElement>('labels').addEventListener('change', async (ev) => {
+  const input = ev.target as HTMLInputElement;
+  const f = input.files?.[0];
+  input.value = '';
+  if (!f) return;
   clearMessages();
-  if (segments.length === 0) {
-    say('No speaker is marked yet. Drag on a lane of the timeline to mark when each person speaks, then press Generate again.', 'error');
-    return;
+  if (!audio) return say('Open the recording first, then import its labels.', 'error');
+  try {
+    const segs = parseLabels(await f.text(), f.name, audio.duration);
+    timeline.setSegments(segs, true);
+    say(`Imported ${segs.length} segments from ${f.name} (Undo takes it back).`);
+  } catch (e) {
+    say((e as Error).message, 'error');
   }
+});
+
+$<HTMLInputElement>('per-person').addEventListener('change', async (ev) => {
+  const input = ev.target as HTMLInputElement;
+  const files = [...(input.files ?? [])];
+  input.value = '';
+  if (!files.length) return;
+  clearMessages();
+  if (files.length > PEOPLE) return say(`Choose at most ${PEOPLE} recordings, one per interlocutor (P1, P2, P3 in the order of their names); you chose ${files.length}.`, 'error');
+  files.sort((a, b) => a.name.localeCompare(b.name, undefined, { numeric: true }));
+  try {
+    const tracks: DecodedAudio[] = [];
+    for (const [i, f] of files.entries()) {
+      setProgress(i / files.length, `Decoding ${f.name}…`);
+      tracks.push(await decodeAudio(await f.arrayBuffer(), f.name));
+    }
+    if (!audio) {
+      const mix = mixTracks(tracks.map((t) => t.mono16k));
+      await openAudio({ name: 'per-person mix.wav', type: 'audio/wav', bytes: encodeWav(mix, featureConfig.sampleRate) });
+      setClip(null, null);
+      project.motion = null;
+      persist('audio', 'motion');
+      say(`No recording was open: the ${files.length} recordings were mixed into one.`);
+    } else if (tracks.some((t) => Math.abs(t.duration - audio!.duration) > 1)) say('The per-person recordings differ in length from the open recording by more than 1 s; check they belong to it.', 'warn');
+    const segs: Segment[] = [];
+    for (const [i, t] of tracks.entries()) {
+      const found = await vad.segments(t.mono16k, i, (d, n) => setProgress((i + d / n) / tracks.length, `Finding speech in ${files[i].name} (Silero VAD)…`));
+      segs.push(...found);
+    }
+    timeline.setSegments(segs, true);
+    setProgress(null, `Marked ${segs.length} turns by voice activity: ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}. Check them, then press Generate.`);
+  } catch (e) {
+    setProgress(null, '');
+    say(`${(e as Error).message} Your marking is unchanged.`, 'error');
+  }
+});
+
+$('resolve').addEventListener('click', () => {
+  const n = timeline.editor.resolveOverlaps();
+  say(`Resolved ${n} overlap${n === 1 ? '' : 's'}: the later speaker takes the floor (Undo takes it back).`);
+});
+$('undo').addEventListener('click', () => timeline.editor.undo());
+$('redo').addEventListener('click', () => timeline.editor.redo());
+$<HTMLInputElement>('snap').addEventListener('change', (e) => {
+  const on = (e.target as HTMLInputElement).checked;
+  timeline.editor.snapStep = on ? 0.1 : 0;
+  timeline.editor.snapTolerance = on ? 0.08 : 0;
+});
+$('zoom-in').addEventListener('click', () => timeline.zoomBy(0.5, player.currentTime));
+$('zoom-out').addEventListener('click', () => timeline.zoomBy(2, player.currentTime));
+
+// ---------------------------------------------------------------- generate
+
+async function generate(): Promise<void> {
+  if (!audio || !features || !client.meta) return;
+  clearMessages();
+  const segments = project.segments;
+  if (segments.length === 0) return say('No speaker is marked yet. Hold 1, 2 or 3 while it plays, drag on a lane, or import labels, then press Generate again.', 'error');
   try {
     checkSegments(segments, audio.duration);
   } catch (e) {
-    say((e as Error).message, 'error');
-    return;
+    return say((e as Error).message, 'error');
   }
   const marking = rasterizeMarking(segments, features.frames);
   const t0 = performance.now();
   let first = 0;
   setProgress(0, 'Generating motion…');
-  cache ??= new WindowCache(features.frames, client.meta!.io.inferenceHop);
+  cache ??= new WindowCache(features.frames, client.meta.io.inferenceHop);
   const job = client.generate(features.data, marking, features.frames, cache, {
     onPartial: (c, done, total) => {
       if (!first) first = performance.now() - t0;
-      clip = c;
-      stage.setMotion(c, marking);
+      setClip(c, marking);
       setProgress(done / total, `Generating motion… window ${done} of ${total}`);
     },
     onProgress: (done, total) => setProgress(done / total, `Generating motion… window ${done} of ${total}`),
@@ -150,10 +334,12 @@ genBtn.addEventListener('click', async () => {
   cancelBtn.hidden = false;
   refreshButtons();
   try {
-    clip = await job.done;
-    stage.setMotion(clip, marking);
+    const c = await job.done;
+    setClip(c, marking);
+    project.motion = { frames: c.frames, data: c.data, model: client.meta.name, trained: client.meta.trained };
+    persist('motion');
     const which = job.computed === job.total ? `${job.total} windows` : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`;
-    setProgress(null, `Motion ready: ${clip.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`);
+    setProgress(null, `Motion ready: ${c.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`);
   } catch (e) {
     setProgress(null, (e as Error).name === 'AbortError' ? 'Generation cancelled.' : '');
     if ((e as Error).name !== 'AbortError') say((e as Error).message, 'error');
@@ -162,28 +348,294 @@ genBtn.addEventListener('click', async () => {
     cancelBtn.hidden = true;
     refreshButtons();
   }
-});
+}
+genBtn.addEventListener('click', () => void generate());
 cancelBtn.addEventListener('click', () => running !== null && client.cancel(running));
+
+// ---------------------------------------------------------------- playback
+
+function togglePlay(): void {
+  if (!audio) return;
+  if (player.paused) void player.play();
+  else player.pause();
+}
+playBtn.addEventListener('click', togglePlay);
+player.addEventListener('play', () => (playBtn.textContent = '❚❚ Pause'));
+player.addEventListener('pause', () => {
+  playBtn.textContent = '▶ Play';
+  persist('doc');
+});
+player.addEventListener('seeked', () => persist('doc'));
+$<HTMLSelectElement>('speed').addEventListener('change', (e) => {
+  const v = Number((e.target as HTMLSelectElement).value);
+  player.playbackRate = v;
+  player.preservesPitch = true;
+  project.view.speed = v;
+  persist('doc');
+});
+document.addEventListener('keydown', (e) => {
+  const t = e.target as HTMLElement;
+  if (t.matches('input, select, textarea')) return;
+  if (e.key === ' ' && !(t instanceof HTMLButtonElement)) {
+    e.preventDefault();
+    togglePlay();
+  }
+});
+
+// ---------------------------------------------------------------- avatars
+
+function seatList(): void {
+  const list = $('seat-list');
+  list.replaceChildren();
+  for (let p = 0; p < PEOPLE; p++) {
+    const row = document.createElement('div');
+    row.className = 'seat';
+    const dot = document.createElement('span');
+    dot.className = 'dot';
+    dot.style.background = `#${PERSON_COLORS[p].toString(16).padStart(6, '0')}`;
+    const name = document.createElement('span');
+    name.textContent = `P${p + 1}: ${stage.avatars[p].label}`;
+    name.id = `seat-label-${p}`;
+    const pick = document.createElement('label');
+    pick.className = 'button';
+    pick.textContent = 'VRM…';
+    const input = document.createElement('input');
+    input.type = 'file';
+    input.accept = '.vrm,.glb,model/gltf-binary';
+    input.id = `vrm-${p}`;
+    input.addEventListener('change', async () => {
+      const f = input.files?.[0];
+      input.value = '';
+      if (!f) return;
+      clearMessages();
+      await setAvatar(p, { kind: 'vrm', file: await fileOf(f) });
+    });
+    pick.append(input);
+    const reset = document.createElement('button');
+    reset.textContent = 'Built-in';
+    reset.addEventListener('click', () => void setAvatar(p, { kind: 'procedural' }));
+    row.append(dot, name, pick, reset);
+    list.append(row);
+  }
+}
+
+async function setAvatar(p: number, choice: Project['avatars'][number]): Promise<void> {
+  try {
+    if (choice.kind === 'vrm') {
+      setProgress(0, `Loading ${choice.file.name}…`);
+      stage.setAvatar(p, await loadVrmAvatar(choice.file.bytes, choice.file.name));
+      setProgress(null, `P${p + 1} is now ${stage.avatars[p].label}.`);
+    } else stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
+    project.avatars[p] = choice;
+    persist('avatars');
+  } catch (e) {
+    setProgress(null, '');
+    say((e as Error).message, 'error');
+  }
+  seatList();
+}
+
+// ---------------------------------------------------------------- export
+
+const stem = () => (project.audio?.name ?? 's2m').replace(/\.[^.]+$/, '');
+function textBlob(s: string, type: string): Blob {
+  return new Blob([s], { type });
+}
+
+async function exportAs(kind: string): Promise<void> {
+  clearMessages();
+  try {
+    if (kind === 'bvh') {
+      for (let p = 0; p < PEOPLE; p++) download(textBlob(writeBvh(clip!, p), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
+      say('Exported 3 BVH files (centimetres, Y up). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01.');
+    } else if (kind === 'csv') download(textBlob(channelsCsv(clip), 'text/csv'), `${stem()}-motion.csv`);
+    else if (kind === 'json') download(textBlob(channelsJson(clip, { model: project.motion?.model, trained: project.motion?.trained }), 'application/json'), `${stem()}-motion.json`);
+    else if (kind === 'labels') download(textBlob(formatAudacity(project.segments), 'text/plain'), `${stem()}-labels.txt`);
+    else if (kind === 'labels-csv') download(textBlob(formatCsv(project.segments), 'text/csv'), `${stem()}-labels.csv`);
+    else if (kind === 'project') {
+      project.view = { ...project.view, time: player.currentTime, ...timeline.view };
+      download(encodeProject(project), `${stem()}.s2m`);
+    } else if (kind === 'png') download(await stage.screenshot(), `${stem()}-${fmtTime(player.currentTime).replace(/[:.]/g, '-')}.png`);
+    else if (kind === 'webm') await exportVideo();
+  } catch (e) {
+    say((e as Error).message, 'error');
+  }
+}
+document.querySelectorAll<HTMLButtonElement>('[data-export]').forEach((b) =>
+  b.addEventListener('click', () => {
+    ($('export-menu') as HTMLDetailsElement).open = false;
+    void exportAs(b.dataset.export!);
+  }),
+);
+
+async function exportVideo(): Promise<void> {
+  if (!clip || !audio) throw new Error('There is no motion to record yet: generate motion first (press Generate), then export the video.');
+  const [from, to] = project.view.loop ?? [0, audio.duration];
+  busy = new AbortController();
+  $('stop-job').hidden = false;
+  try {
+    const blob = await recordWebm(stageCanvas, player, from, to, (f) => setProgress(f, `Recording video ${fmtTime(from)}–${fmtTime(to)} in real time… ${Math.round(100 * f)}%`), busy.signal);
+    download(blob, `${stem()}.webm`);
+    setProgress(null, `Video exported: ${(to - from).toFixed(1)} s, ${(blob.size / 1e6).toFixed(1)} MB.`);
+  } catch (e) {
+    setProgress(null, '');
+    if ((e as Error).name !== 'AbortError') throw e;
+  } finally {
+    busy = null;
+    $('stop-job').hidden = true;
+  }
+}
+$('stop-job').addEventListener('click', () => busy?.abort());
+
+// ---------------------------------------------------------------- projects: open, restore, new, sample
+
+async function applyProject(p: Project, how: string): Promise<void> {
+  const prevRestoring = restoring;
+  restoring = true;
+  try {
+    if (p.audio) await openAudio(p.audio);
+    else {
+      audio = null;
+      features = null;
+    }
+    project = { ...p, view: { ...p.view } };
+    timeline.setSegments(p.segments, false);
+    if (p.motion && features) {
+      setClip({ frames: p.motion.frames, data: p.motion.data }, rasterizeMarking(p.segments, features.frames));
+    } else setClip(null, null);
+    for (let i = 0; i < PEOPLE; i++) if (p.avatars[i].kind === 'vrm') await setAvatar(i, p.avatars[i]);
+    setCamera((CAMERA_PRESETS as readonly string[]).includes(p.view.camera) ? (p.view.camera as CameraPreset) : 'overview');
+    timeline.setView(p.view.zoom, p.view.scroll);
+    player.playbackRate = p.view.speed;
+    $<HTMLSelectElement>('speed').value = String(p.view.speed);
+    showLoop();
+    if (audio) player.currentTime = Math.min(p.view.time, audio.duration);
+    timeline.setPlayhead(player.currentTime);
+    markingChanged();
+    setProgress(null, how);
+  } finally {
+    restoring = prevRestoring;
+  }
+}
+
+$<HTMLInputElement>('project').addEventListener('change', async (ev) => {
+  const input = ev.target as HTMLInputElement;
+  const f = input.files?.[0];
+  input.value = '';
+  if (!f) return;
+  clearMessages();
+  try {
+    const p = decodeProject(await f.arrayBuffer(), f.name);
+    await applyProject(p, `Opened ${f.name}.`);
+    $('sample-about').hidden = true;
+    persist('audio', 'motion', 'avatars', 'doc');
+  } catch (e) {
+    setProgress(null, '');
+    say((e as Error).message, 'error');
+  }
+});
+
+$('new').addEventListener('click', async () => {
+  if (!confirm('Start a new project? The open recording, marking and motion are removed from this browser (export a project file first to keep them).')) return;
+  await store.clear().catch(() => {});
+  for (let p = 0; p < PEOPLE; p++) if (project.avatars[p].kind !== 'procedural') stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
+  project = emptyProject();
+  audio = null;
+  features = null;
+  cache = null;
+  player.removeAttribute('src');
+  player.load();
+  timeline.setAudio(new Float32Array(0), 0);
+  timeline.setSegments([], false);
+  setClip(null, null);
+  showLoop();
+  seatList();
+  clearMessages();
+  $('sample-about').hidden = true;
+  setProgress(null, 'New project. Open an audio file (or per-person recordings) to begin.');
+  refreshButtons();
+  persist('audio', 'motion', 'avatars', 'doc');
+});
+
+async function openSample(): Promise<void> {
+  clearMessages();
+  setProgress(0, 'Loading the sample conversation…');
+  const [audioRes, labelsRes, infoRes] = await Promise.all(['samples/conversation.ogg', 'samples/conversation.txt', 'samples/sample.json'].map((u) => fetch(u)));
+  if (!audioRes.ok || !labelsRes.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
+  const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
+  await openAudio({ name: 'sample conversation.ogg', type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
+  timeline.setSegments(parseLabels(await labelsRes.text(), 'conversation.txt', audio!.duration), false);
+  setClip(null, null);
+  project.motion = null;
+  project.view.loop = null;
+  showLoop();
+  const about = $('sample-about');
+  about.hidden = false;
+  about.textContent = `Sample: ${info?.what ?? 'a three-party conversation synthesized by the project.'} Its marking is the true turn plan.`;
+  await modelReady;
+  if (client.meta) await generate();
+  persist('audio', 'motion', 'doc');
+  say('This is the sample conversation, made by the project. Press Play (or Space) to watch; open your own recording with "Open audio".');
+}
+$('sample').addEventListener('click', () => void openSample().catch((e) => say((e as Error).message, 'error')));
+
+// ---------------------------------------------------------------- frame loop
 
 window.addEventListener('error', (e) => say(`Unexpected error: ${e.message}`, 'error'));
 window.addEventListener('unhandledrejection', (e) => say(`Unexpected error: ${(e.reason as Error)?.message ?? e.reason}`, 'error'));
 
 let lastT = -1;
+const clockEl = $('clock');
 function frame(): void {
-  const t = player.currentTime;
+  let t = player.currentTime;
+  const loop = project.view.loop;
+  if (loop && !player.paused && !busy && t >= loop[1]) {
+    player.currentTime = loop[0];
+    t = loop[0];
+  }
   stage.render(t);
   if (t !== lastT) timeline.setPlayhead(t);
+  const clockText = `${fmtTime(t)} / ${fmtTime(audio?.duration ?? 0)}`;
+  if (clockEl.textContent !== clockText) clockEl.textContent = clockText;
   lastT = t;
   requestAnimationFrame(frame);
 }
 
 /** A small read-only hook for the browser tests and for embedding developers. */
 (window as unknown as { __s2m: unknown }).__s2m = {
-  state: () => ({ model: client.meta?.name ?? null, trained: client.meta?.trained ?? null, frames: features?.frames ?? 0, motionFrames: clip?.frames ?? 0, segments: segments.length, threads: client.threads, isolated: globalThis.crossOriginIsolated }),
-  boneRotations: (p: number) => [...stage.avatars[p].bones.entries()].map(([n, b]) => [n, b.quaternion.toArray()]),
+  state: () => ({
+    model: client.meta?.name ?? null, trained: client.meta?.trained ?? null, frames: features?.frames ?? 0, motionFrames: clip?.frames ?? 0,
+    segments: project.segments.map((s) => ({ ...s })), threads: client.threads, isolated: globalThis.crossOriginIsolated,
+    audio: project.audio?.name ?? null, duration: audio?.duration ?? 0, loop: project.view.loop, speed: project.view.speed, camera: project.view.camera,
+    avatars: stage.avatars.map((a) => a.label), saved: saveState.textContent, busy: running !== null || !!busy, restoring,
+  }),
+  boneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),
   renderAt: (t: number) => stage.render(t),
+  motionAt: (k: number) => (clip ? Array.from(clip.data.subarray(k * 132, (k + 1) * 132)) : null),
+  flushSave,
 };
 
-resize();
-requestAnimationFrame(frame);
-void loadModel();
+async function start(): Promise<void> {
+  resize();
+  seatList();
+  requestAnimationFrame(frame);
+  modelReady = loadModel();
+  let saved: Project | null = null;
+  try {
+    saved = await store.load();
+  } catch (e) {
+    say(`Your saved work could not be read (${(e as Error).message}); starting with the sample.`, 'warn');
+  }
+  try {
+    if (saved) await applyProject(saved, `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`);
+    restoring = false;
+    if (!saved) await openSample();
+  } catch (e) {
+    setProgress(null, '');
+    say((e as Error).message, 'error');
+  } finally {
+    restoring = false;
+    document.body.dataset.ready = 'true';
+  }
+}
+void start();

@@ -6,25 +6,29 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { CHANNELS, PEOPLE, seatPosition, layout } from '../contracts';
-import { buildAvatar, type Avatar } from '../avatar/rig';
-import { applyPose } from '../avatar/driver';
+import { proceduralAvatar, type StageAvatar } from '../avatar/avatar';
 import { sampleClip, type MotionClip } from '../motion/clip';
 
 /** The paper's colours: red, green, yellow. */
 export const PERSON_COLORS = [0xd9534f, 0x4caf50, 0xf2c230];
 
-export type CameraPreset = 'overview' | 'p0' | 'p1' | 'p2';
+/** overview; `shoulderN`: over N's shoulder toward the other two; `closeN`: N's face. */
+export const CAMERA_PRESETS = ['overview', 'shoulder0', 'shoulder1', 'shoulder2', 'close0', 'close1', 'close2'] as const;
+export type CameraPreset = (typeof CAMERA_PRESETS)[number];
 
 export class Stage {
   readonly renderer: THREE.WebGLRenderer;
   readonly scene = new THREE.Scene();
   readonly camera = new THREE.PerspectiveCamera(40, 16 / 9, 0.05, 50);
-  readonly avatars: Avatar[] = [];
-  private readonly controls: OrbitControls;
+  readonly avatars: StageAvatar[] = [];
+  readonly controls: OrbitControls;
+  camera_: CameraPreset = 'overview';
+  private readonly seats: THREE.Group[] = [];
   private readonly markers: THREE.Mesh[] = [];
   private clip: MotionClip | null = null;
   private marking: Float32Array | null = null;
   private readonly pose = new Float32Array(CHANNELS);
+  private lastRender = performance.now();
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -37,39 +41,67 @@ export class Stage {
     sun.castShadow = true;
     sun.shadow.mapSize.set(1024, 1024);
     this.scene.add(sun);
+    const rim = new THREE.DirectionalLight(0x9fb8ff, 0.8);
+    rim.position.set(-3, 2.5, -3);
+    this.scene.add(rim);
     const floor = new THREE.Mesh(new THREE.CircleGeometry(3, 48), new THREE.MeshStandardMaterial({ color: 0x39414f, roughness: 0.9 }));
     floor.rotation.x = -Math.PI / 2;
     floor.receiveShadow = true;
     this.scene.add(floor);
     for (let p = 0; p < PEOPLE; p++) {
-      const a = buildAvatar(PERSON_COLORS[p]);
+      const seat = new THREE.Group();
       const [x, y, z] = seatPosition(p);
-      a.root.position.set(x, y, z);
-      a.root.rotation.y = ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180; // face the centre
-      this.scene.add(a.root);
-      this.avatars.push(a);
+      seat.position.set(x, y, z);
+      seat.rotation.y = ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180; // face the centre
+      this.scene.add(seat);
+      this.seats.push(seat);
+      const ring = new THREE.Mesh(new THREE.RingGeometry(0.3, 0.34, 40), new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p], transparent: true, opacity: 0.6 }));
+      ring.rotation.x = -Math.PI / 2;
+      ring.position.y = 0.005;
+      seat.add(ring);
       const m = new THREE.Mesh(new THREE.ConeGeometry(0.05, 0.1, 16), new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p] }));
       m.rotation.x = Math.PI;
-      m.position.set(x, 1.85, z);
+      m.position.set(x, 1.9, z);
       m.visible = false;
       this.scene.add(m);
       this.markers.push(m);
+      this.avatars.push(proceduralAvatar(PERSON_COLORS[p]));
+      seat.add(this.avatars[p].root);
     }
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.target.set(0, 1.2, 0);
     this.setCamera('overview');
   }
 
+  /** Put an avatar on seat p (the previous one is disposed). */
+  setAvatar(p: number, avatar: StageAvatar): void {
+    const old = this.avatars[p];
+    this.seats[p].remove(old.root);
+    old.dispose();
+    this.avatars[p] = avatar;
+    this.seats[p].add(avatar.root);
+  }
+
   setCamera(preset: CameraPreset): void {
+    this.camera_ = preset;
     if (preset === 'overview') {
-      this.camera.position.set(0, 2.1, 3.2);
+      this.camera.position.set(0, 2.25, 3.9);
       this.controls.target.set(0, 1.2, 0);
     } else {
-      const p = Number(preset.slice(1));
+      const p = Number(preset.slice(-1));
       const [x, , z] = seatPosition(p);
-      // In front of p's face, looking back at it.
-      this.camera.position.set(x * 0.2, 1.55, z * 0.2);
-      this.controls.target.set(x, 1.5, z);
+      if (preset.startsWith('close')) {
+        // In front of p's face, looking back at it.
+        this.camera.position.set(x * 0.35, 1.6, z * 0.35);
+        this.controls.target.set(x, 1.5, z);
+      } else {
+        // Behind and above p's shoulder, looking at the middle of the other two.
+        const len = Math.hypot(x, z) || 1;
+        const side = new THREE.Vector3(-z / len, 0, x / len).multiplyScalar(0.25);
+        this.camera.position.set(x * 1.55 + side.x, 1.75, z * 1.55 + side.z);
+        const others = [0, 1, 2].filter((q) => q !== p).map((q) => seatPosition(q));
+        this.controls.target.set((others[0][0] + others[1][0]) / 2, 1.35, (others[0][2] + others[1][2]) / 2);
+      }
     }
     this.controls.update();
   }
@@ -87,12 +119,21 @@ export class Stage {
 
   /** Pose everyone for time t (seconds) and draw. */
   render(t: number): void {
+    const now = performance.now();
+    const dt = Math.min(0.1, (now - this.lastRender) / 1000);
+    this.lastRender = now;
     const k = Math.floor(t * layout.fps);
     for (let p = 0; p < PEOPLE; p++) {
       const a = this.avatars[p];
-      if (this.clip && this.clip.frames > 0) applyPose((n) => a.bones.get(n), sampleClip(this.clip, p, t, this.pose));
+      if (this.clip && this.clip.frames > 0) a.pose(sampleClip(this.clip, p, t, this.pose));
+      a.update(dt);
       this.markers[p].visible = !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
     }
     this.renderer.render(this.scene, this.camera);
+  }
+
+  /** The current frame as a PNG. */
+  screenshot(): Promise<Blob> {
+    return new Promise((resolve, reject) => this.canvas.toBlob((b) => (b ? resolve(b) : reject(new Error('The stage could not be captured.'))), 'image/png'));
   }
 }

@@ -1,0 +1,34 @@
+/** What the stage needs of an avatar, procedural or VRM: a root to place, a pose from 44 channels, a per-frame update. */
+import type * as THREE from 'three';
+import { applyPose } from './driver';
+import { buildAvatar } from './rig';
+
+export interface StageAvatar {
+  kind: 'procedural' | 'vrm';
+  /** Shown in the page: "built-in" or the VRM's title and file name. */
+  label: string;
+  root: THREE.Object3D;
+  /** Set the pose from one interlocutor's 44 channels (degrees). */
+  pose(ch: ArrayLike<number>): void;
+  update(dt: number): void;
+  /** A humanoid bone by its VRM name (for tests and tools), or null. */
+  bone(name: string): THREE.Object3D | null;
+  dispose(): void;
+}
+
+export function proceduralAvatar(color: number): StageAvatar {
+  const a = buildAvatar(color);
+  const lookup = (n: string) => a.bones.get(n) ?? null;
+  return {
+    kind: 'procedural',
+    label: 'built-in',
+    root: a.root,
+    pose: (ch) => applyPose(lookup, ch),
+    update: () => {},
+    bone: lookup,
+    dispose: () => {
+      a.mesh.geometry.dispose();
+      (a.mesh.material as THREE.Material).dispose();
+    },
+  };
+}

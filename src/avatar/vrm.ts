@@ -1,0 +1,67 @@
+/**
+ * Bring your own avatar: a VRM file (0.x or 1.0) loaded with @pixiv/three-vrm
+ * and driven by the same driver as the built-in avatar, through the VRM's
+ * normalised humanoid bones (VRM 1.0 bone names, T-pose rest, facing +Z).
+ * VRM 0.x models are turned to face +Z (`VRMUtils.rotateVRM0`) and their
+ * rotations mirrored (x, z negated); gaze goes to the VRM's lookAt when it has one.
+ */
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { VRMLoaderPlugin, VRMUtils, type VRM } from '@pixiv/three-vrm';
+import { applyPose } from './driver';
+import type { StageAvatar } from './avatar';
+
+/** Bones the motion needs and every VRM must have (VRM 1.0 humanoid spec, required set ∩ our channels). */
+export const REQUIRED_BONES = ['hips', 'spine', 'head', 'leftUpperArm', 'leftLowerArm', 'leftHand', 'rightUpperArm', 'rightLowerArm', 'rightHand'] as const;
+
+export class AvatarError extends Error {
+  override name = 'AvatarError';
+}
+
+export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promise<StageAvatar> {
+  const loader = new GLTFLoader();
+  loader.register((parser) => new VRMLoaderPlugin(parser));
+  let vrm: VRM | undefined;
+  try {
+    const gltf = await loader.parseAsync(bytes, '');
+    vrm = gltf.userData.vrm as VRM | undefined;
+  } catch (e) {
+    throw new AvatarError(`${fileName} could not be read as glTF/VRM (${(e as Error).message ?? e}). Choose a .vrm file (VRM 0.x or 1.0, e.g. exported from VRoid Studio); the avatar on this seat is unchanged.`);
+  }
+  if (!vrm) throw new AvatarError(`${fileName} is a glTF file but not a VRM (it has no VRM humanoid). Convert it to VRM (e.g. with the UniVRM or VRM Add-on for Blender); the avatar on this seat is unchanged.`);
+  const missing = REQUIRED_BONES.filter((b) => !vrm!.humanoid.getNormalizedBoneNode(b));
+  if (missing.length) throw new AvatarError(`${fileName} is missing humanoid bones the motion drives: ${missing.join(', ')}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`);
+  const v0 = vrm.meta?.metaVersion === '0';
+  if (v0) VRMUtils.rotateVRM0(vrm);
+  VRMUtils.removeUnnecessaryVertices(vrm.scene);
+  vrm.scene.traverse((o) => {
+    if ((o as THREE.Mesh).isMesh) {
+      o.castShadow = true;
+      o.frustumCulled = false;
+    }
+  });
+  const lookAt = vrm.lookAt;
+  if (lookAt) lookAt.target = null;
+  const root = new THREE.Group();
+  root.add(vrm.scene);
+  const lookup = (n: string) => vrm!.humanoid.getNormalizedBoneNode(n as Parameters<VRM['humanoid']['getNormalizedBoneNode']>[0]);
+  const title = (vrm.meta as { name?: string; title?: string } | undefined);
+  return {
+    kind: 'vrm',
+    label: `${title?.name ?? title?.title ?? 'VRM'} (${fileName}, VRM ${v0 ? '0.x' : '1.0'})`,
+    root,
+    pose: (ch) =>
+      applyPose(lookup, ch, {
+        mirrorZ: v0,
+        gaze: lookAt
+          ? (yaw, pitch) => {
+              lookAt.yaw = yaw;
+              lookAt.pitch = pitch;
+            }
+          : undefined,
+      }),
+    update: (dt) => vrm!.update(dt),
+    bone: (n) => lookup(n) ?? null,
+    dispose: () => VRMUtils.deepDispose(vrm!.scene),
+  };
+}

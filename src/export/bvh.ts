@@ -1,0 +1,72 @@
+/**
+ * One interlocutor's motion as BVH on the avatar skeleton (contracts/skeleton.json),
+ * the TypeScript twin of export/s2m/data/bvh.py `write_bvh`: centimetres, +Y up,
+ * facing +Z, every joint 'Yrotation Xrotation Zrotation' (BVH composes listed
+ * rotations left to right, R = Ry·Rx·Rz = three.js Euler 'YXZ', so the layout's
+ * degrees are written unchanged). Blender: File ▸ Import ▸ Motion Capture (.bvh),
+ * scale 0.01 for metres.
+ */
+import { CHANNELS, FPS, layout, MOTION_DIM } from '../contracts';
+import type { MotionClip } from '../motion/clip';
+import skeletonJson from '../../contracts/skeleton.json';
+
+interface BoneSpec {
+  name: string;
+  parent: string | null;
+  offset: [number, number, number];
+}
+const BONES = skeletonJson.bones as BoneSpec[];
+
+export class ExportError extends Error {
+  override name = 'ExportError';
+}
+
+/** Channel index (within one interlocutor's 44) of each bone's x/y/z, or gaze yaw/pitch for the eyes. */
+function boneChannels(): Map<string, { kind: 'xyz' | 'gaze'; at: number }> {
+  const m = new Map<string, { kind: 'xyz' | 'gaze'; at: number }>();
+  let off = 0;
+  for (const j of layout.joints) {
+    for (const b of j.bones) m.set(b, { kind: j.name === 'gaze' ? 'gaze' : 'xyz', at: off });
+    off += j.axes.length;
+  }
+  return m;
+}
+
+const f4 = (v: number) => (Math.abs(v) < 5e-5 ? '0.0000' : v.toFixed(4));
+
+export function writeBvh(clip: MotionClip, person: number): string {
+  if (!clip || clip.frames === 0) throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
+  const children = new Map<string | null, BoneSpec[]>();
+  for (const b of BONES) children.set(b.parent, [...(children.get(b.parent) ?? []), b]);
+  const lines = ['HIERARCHY'];
+  const order: BoneSpec[] = [];
+  const emit = (b: BoneSpec, depth: number) => {
+    const pad = '  '.repeat(depth);
+    lines.push(`${pad}${b.parent === null ? 'ROOT' : 'JOINT'} ${b.name}`, `${pad}{`);
+    lines.push(`${pad}  OFFSET ${b.offset.map((v) => f4(100 * v)).join(' ')}`);
+    lines.push(`${pad}  CHANNELS ${b.parent === null ? '6 Xposition Yposition Zposition' : '3'} Yrotation Xrotation Zrotation`);
+    order.push(b);
+    const kids = children.get(b.name) ?? [];
+    for (const c of kids) emit(c, depth + 1);
+    if (kids.length === 0) lines.push(`${pad}  End Site`, `${pad}  {`, `${pad}    OFFSET 0.0000 ${b.name.endsWith('Foot') ? '-' : ''}5.0000 0.0000`, `${pad}  }`);
+    lines.push(`${pad}}`);
+  };
+  emit(children.get(null)![0], 0);
+  const map = boneChannels();
+  lines.push('MOTION', `Frames: ${clip.frames}`, `Frame Time: ${(1 / FPS).toFixed(8)}`);
+  const root = BONES[0].offset.map((v) => f4(100 * v)).join(' ');
+  const row: string[] = [];
+  for (let k = 0; k < clip.frames; k++) {
+    const base = k * MOTION_DIM + person * CHANNELS;
+    row.length = 0;
+    row.push(root);
+    for (const b of order) {
+      const c = map.get(b.name);
+      if (!c) row.push('0.0000 0.0000 0.0000');
+      else if (c.kind === 'gaze') row.push(`${f4(clip.data[base + c.at])} ${f4(clip.data[base + c.at + 1])} 0.0000`);
+      else row.push(`${f4(clip.data[base + c.at + 1])} ${f4(clip.data[base + c.at])} ${f4(clip.data[base + c.at + 2])}`);
+    }
+    lines.push(row.join(' '));
+  }
+  return lines.join('\n') + '\n';
+}

@@ -1,0 +1,114 @@
+/**
+ * A project: the audio file as loaded, the speaker marking, the generated
+ * motion, the avatar chosen for each seat and the view. One format serves the
+ * autosave (src/project/store.ts) and the project file the user downloads
+ * (*.s2m): the magic "S2MPROJ1", a little-endian uint32 JSON length, the JSON
+ * (binary parts replaced by {offset, length} into what follows), the bytes.
+ */
+import { MOTION_DIM, PEOPLE } from '../contracts';
+import type { Segment } from '../motion/marking';
+
+export interface StoredFile {
+  name: string;
+  type: string;
+  bytes: ArrayBuffer;
+}
+
+export type AvatarChoice = { kind: 'procedural' } | { kind: 'vrm'; file: StoredFile };
+
+export interface ProjectView {
+  camera: string;
+  time: number;
+  speed: number;
+  loop: [number, number] | null;
+  zoom: number; // seconds visible in the timeline (0 = whole recording)
+  scroll: number; // seconds at the left edge
+}
+
+export interface Project {
+  audio: StoredFile | null;
+  segments: Segment[];
+  motion: { frames: number; data: Float32Array; model: string; trained: boolean } | null;
+  avatars: AvatarChoice[];
+  view: ProjectView;
+}
+
+export const DEFAULT_VIEW: ProjectView = { camera: 'overview', time: 0, speed: 1, loop: null, zoom: 0, scroll: 0 };
+
+export function emptyProject(): Project {
+  return { audio: null, segments: [], motion: null, avatars: Array.from({ length: PEOPLE }, () => ({ kind: 'procedural' as const })), view: { ...DEFAULT_VIEW } };
+}
+
+export class ProjectError extends Error {
+  override name = 'ProjectError';
+}
+
+const MAGIC = 'S2MPROJ1';
+
+interface Ref {
+  offset: number;
+  length: number;
+}
+
+export function encodeProject(p: Project): Blob {
+  const parts: ArrayBuffer[] = [];
+  let offset = 0;
+  const ref = (b: ArrayBuffer): Ref => {
+    parts.push(b);
+    const r = { offset, length: b.byteLength };
+    offset += b.byteLength;
+    return r;
+  };
+  const file = (f: StoredFile) => ({ name: f.name, type: f.type, bytes: ref(f.bytes) });
+  const json = {
+    format: 's2m-project/1',
+    audio: p.audio ? file(p.audio) : null,
+    segments: p.segments,
+    motion: p.motion ? { frames: p.motion.frames, model: p.motion.model, trained: p.motion.trained, data: ref(p.motion.data.slice().buffer) } : null,
+    avatars: p.avatars.map((a) => (a.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' })),
+    view: p.view,
+  };
+  const text = new TextEncoder().encode(JSON.stringify(json));
+  const head = new Uint8Array(12);
+  head.set(new TextEncoder().encode(MAGIC));
+  new DataView(head.buffer).setUint32(8, text.length, true);
+  return new Blob([head, text, ...parts], { type: 'application/x-s2m-project' });
+}
+
+export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): Project {
+  const bad = (why: string) => new ProjectError(`${fileName} is not a usable S2M-Net project (${why}). Open a .s2m file saved by "Export ▸ Project"; your current work is unchanged.`);
+  if (buf.byteLength < 12 || new TextDecoder().decode(new Uint8Array(buf, 0, 8)) !== MAGIC) throw bad('it does not start with S2MPROJ1');
+  const n = new DataView(buf).getUint32(8, true);
+  if (12 + n > buf.byteLength) throw bad('it is truncated');
+  let j: any; // eslint-disable-line @typescript-eslint/no-explicit-any
+  try {
+    j = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 12, n)));
+  } catch {
+    throw bad('its header is not JSON');
+  }
+  if (j?.format !== 's2m-project/1') throw bad(`unknown format ${JSON.stringify(j?.format)}`);
+  const base = 12 + n;
+  const bytes = (r: Ref): ArrayBuffer => {
+    if (!r || !Number.isInteger(r.offset) || !Number.isInteger(r.length) || base + r.offset + r.length > buf.byteLength) throw bad('it is truncated');
+    return buf.slice(base + r.offset, base + r.offset + r.length);
+  };
+  const file = (f: { name: string; type: string; bytes: Ref }): StoredFile => ({ name: String(f.name), type: String(f.type ?? ''), bytes: bytes(f.bytes) });
+  let motion: Project['motion'] = null;
+  if (j.motion) {
+    const data = new Float32Array(bytes(j.motion.data));
+    if (data.length !== j.motion.frames * MOTION_DIM) throw bad('its motion has the wrong size');
+    motion = { frames: j.motion.frames, data, model: String(j.motion.model), trained: !!j.motion.trained };
+  }
+  if (!Array.isArray(j.segments)) throw bad('it has no marking');
+  const avatars: AvatarChoice[] = Array.from({ length: PEOPLE }, (_, i) => {
+    const a = j.avatars?.[i];
+    return a?.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' };
+  });
+  return {
+    audio: j.audio ? file(j.audio) : null,
+    segments: j.segments.map((s: Segment) => ({ start: Number(s.start), end: Number(s.end), who: Number(s.who) })),
+    motion,
+    avatars,
+    view: { ...DEFAULT_VIEW, ...(j.view ?? {}) },
+  };
+}

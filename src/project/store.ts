@@ -1,0 +1,92 @@
+/**
+ * Autosave in IndexedDB. The project is stored in parts (audio, motion, each
+ * avatar, the document of marking + view) so that moving a segment writes a
+ * few hundred bytes, not the recording again. Nothing is deleted except by
+ * `clear()` (the page's explicit "New project"). A failed write (quota, private
+ * mode) raises StoreError with what to do; the work in memory is untouched.
+ */
+import { PEOPLE } from '../contracts';
+import { emptyProject, type AvatarChoice, type Project, type StoredFile } from './project';
+
+const DB = 's2m-net-web';
+const STORE = 'autosave';
+
+export class StoreError extends Error {
+  override name = 'StoreError';
+}
+
+function open(): Promise<IDBDatabase> {
+  return new Promise((resolve, reject) => {
+    const req = indexedDB.open(DB, 1);
+    req.onupgradeneeded = () => req.result.createObjectStore(STORE);
+    req.onsuccess = () => resolve(req.result);
+    req.onerror = () => reject(req.error);
+  });
+}
+
+function explain(e: unknown): StoreError {
+  const err = e as DOMException;
+  if (err?.name === 'QuotaExceededError')
+    return new StoreError('Autosave failed: the browser\'s storage for this site is full. Your work is still open here; save it with Export ▸ Project, or free space (site settings) and it will be saved again on the next change.');
+  return new StoreError(`Autosave failed (${err?.name ?? 'error'}: ${err?.message ?? e}). Your work is still open here; save it with Export ▸ Project.`);
+}
+
+export class ProjectStore {
+  private db: Promise<IDBDatabase> | null = null;
+
+  private async tx<T>(mode: IDBTransactionMode, run: (s: IDBObjectStore) => IDBRequest<T> | void): Promise<T | undefined> {
+    this.db ??= open();
+    const db = await this.db;
+    return new Promise<T | undefined>((resolve, reject) => {
+      let t: IDBTransaction;
+      let req: IDBRequest<T> | void;
+      try {
+        t = db.transaction(STORE, mode);
+        req = run(t.objectStore(STORE));
+      } catch (e) {
+        reject(explain(e));
+        return;
+      }
+      t.oncomplete = () => resolve(req ? req.result : undefined);
+      t.onerror = () => reject(explain(t.error));
+      t.onabort = () => reject(explain(t.error));
+    });
+  }
+
+  /** Write the parts named (all when omitted). */
+  async save(p: Project, parts: Array<'audio' | 'motion' | 'avatars' | 'doc'> = ['audio', 'motion', 'avatars', 'doc']): Promise<void> {
+    await this.tx('readwrite', (s) => {
+      if (parts.includes('audio')) s.put(p.audio, 'audio');
+      if (parts.includes('motion')) s.put(p.motion, 'motion');
+      if (parts.includes('avatars')) p.avatars.forEach((a, i) => s.put(a, `avatar${i}`));
+      if (parts.includes('doc')) s.put({ segments: p.segments, view: p.view, savedAt: new Date().toISOString() }, 'doc');
+    });
+  }
+
+  /** The saved project, or null when nothing was ever saved (first visit). */
+  async load(): Promise<Project | null> {
+    const all = new Map<string, unknown>();
+    await this.tx('readonly', (s) => {
+      const req = s.openCursor();
+      req.onsuccess = () => {
+        const c = req.result;
+        if (!c) return;
+        all.set(String(c.key), c.value);
+        c.continue();
+      };
+    });
+    const doc = all.get('doc') as { segments: Project['segments']; view: Project['view'] } | undefined;
+    if (!doc) return null;
+    const p = emptyProject();
+    p.audio = (all.get('audio') as StoredFile | null) ?? null;
+    p.motion = (all.get('motion') as Project['motion']) ?? null;
+    p.avatars = Array.from({ length: PEOPLE }, (_, i) => (all.get(`avatar${i}`) as AvatarChoice) ?? { kind: 'procedural' });
+    p.segments = doc.segments ?? [];
+    p.view = { ...p.view, ...doc.view };
+    return p;
+  }
+
+  async clear(): Promise<void> {
+    await this.tx('readwrite', (s) => s.clear());
+  }
+}
