@@ -25,10 +25,9 @@ export interface TimelineOptions {
   clock: () => { time: number; playing: boolean };
 }
 
-const WAVE_H = 52;
-const LANE_H = 30;
-const LABEL_W = 30;
-const SCROLL_H = 8;
+/** Canvas layout in canvas pixels (the tests use it to aim the mouse). */
+export const TIMELINE_LAYOUT = { waveHeight: 52, laneHeight: 30, labelWidth: 30, scrollHeight: 8 };
+const { waveHeight: WAVE_H, laneHeight: LANE_H, labelWidth: LABEL_W, scrollHeight: SCROLL_H } = TIMELINE_LAYOUT;
 const EDGE_PX = 6;
 const BLOCK = 256; // samples per waveform peak block
 const hex = (c: number) => `#${c.toString(16).padStart(6, '0')}`;

@@ -1,7 +1,7 @@
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { openApp, OUT, speechLike, wavBytes, type App } from './harness';
+import { dragOnLane as drag, openApp, OUT, speechLike, wavBytes, type App } from './harness';
 
 let app: App;
 beforeAll(async () => {
@@ -9,23 +9,14 @@ beforeAll(async () => {
 });
 afterAll(async () => app?.close());
 
-type State = { model: string | null; trained: boolean | null; frames: number; motionFrames: number; segments: number; threads: number; isolated: boolean };
+type State = { model: string | null; trained: boolean | null; frames: number; motionFrames: number; segments: unknown[]; threads: number; isolated: boolean };
 const state = () => app.page.evaluate(() => (window as unknown as { __s2m: { state(): State } }).__s2m.state());
 
 async function upload(name: string, bytes: Buffer): Promise<void> {
   await app.page.setInputFiles('#file', { name, mimeType: 'audio/wav', buffer: bytes });
 }
 
-async function dragOnLane(lane: number, fromFrac: number, toFrac: number): Promise<void> {
-  const box = (await app.page.locator('#timeline').boundingBox())!;
-  const y = box.y + ((48 + lane * 30 + 15) / 138) * box.height;
-  const x = (f: number) => box.x + (28 / 1200) * box.width + f * box.width * (1 - 28 / 1200);
-  await app.page.mouse.move(x(fromFrac), y);
-  await app.page.mouse.down();
-  await app.page.mouse.move(x((fromFrac + toFrac) / 2), y, { steps: 4 });
-  await app.page.mouse.move(x(toFrac), y, { steps: 4 });
-  await app.page.mouse.up();
-}
+const dragOnLane = (lane: number, a: number, b: number) => drag(app.page, lane, a, b);
 
 describe('the app end to end (built, served by vite preview, headless Chromium)', () => {
   it('loads the bundled model, labelled as it is, cross-origin isolated with 2 threads', async () => {
@@ -43,11 +34,11 @@ describe('the app end to end (built, served by vite preview, headless Chromium)'
     const mono = speechLike(12, sr, 7);
     const right = mono.map((v) => v * 0.8);
     await upload('conversation.wav', wavBytes([mono, right], sr));
-    await app.page.waitForFunction(() => (window as any).__s2m.state().frames > 0, null, { timeout: 60_000 });
+    await app.page.waitForFunction(() => (window as any).__s2m.state().audio === 'conversation.wav' && (window as any).__s2m.state().frames > 0, null, { timeout: 60_000 });
     expect((await state()).frames).toBe(Math.floor((Math.round(12 * 16000) * 30) / 16000) + 1);
     await dragOnLane(0, 0.02, 0.45);
     await dragOnLane(2, 0.5, 0.95);
-    expect((await state()).segments).toBe(2);
+    expect((await state()).segments).toHaveLength(2);
     await app.page.click('#generate');
     await app.page.waitForFunction(() => (window as any).__s2m.state().motionFrames > 0 && /Motion ready/.test(document.getElementById('status')!.textContent!), null, { timeout: 120_000 });
     expect((await state()).motionFrames).toBe((await state()).frames);

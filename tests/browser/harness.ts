@@ -4,6 +4,7 @@ import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { build, preview, type PreviewServer } from 'vite';
+import { TIMELINE_LAYOUT as TL } from '../../src/timeline/timeline';
 
 export const OUT = join(process.cwd(), 'test-output', 'browser');
 
@@ -41,7 +42,9 @@ export async function openApp(path = ''): Promise<App> {
   const consoleErrors: string[] = [];
   page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  page.on('dialog', (d) => void d.accept());
   await page.goto(url + path);
+  await waitReady(page);
   return {
     url, browser, page, consoleErrors,
     async close() {
@@ -49,6 +52,32 @@ export async function openApp(path = ''): Promise<App> {
       await new Promise<void>((r) => server.httpServer.close(() => r()));
     },
   };
+}
+
+/** Wait until the page has restored its work or opened the sample (and generated it). */
+export async function waitReady(page: Page): Promise<void> {
+  await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 120_000 });
+}
+
+/** Page-space point of time fraction f (of the whole recording, unzoomed) on a timeline lane (-1 = waveform). */
+export async function timelinePoint(page: Page, lane: number, f: number): Promise<{ x: number; y: number }> {
+  const box = (await page.locator('#timeline').boundingBox())!;
+  const { w, h } = await page.evaluate(() => { const c = document.getElementById('timeline') as HTMLCanvasElement; return { w: c.width, h: c.height }; });
+  const cy = lane < 0 ? TL.waveHeight / 2 : TL.waveHeight + lane * TL.laneHeight + TL.laneHeight / 2;
+  const cx = TL.labelWidth + f * (w - TL.labelWidth);
+  return { x: box.x + (cx * box.width) / w, y: box.y + (cy * box.height) / h };
+}
+
+export async function dragOnLane(page: Page, lane: number, fromFrac: number, toFrac: number, shift = false): Promise<void> {
+  const a = await timelinePoint(page, lane, fromFrac);
+  const b = await timelinePoint(page, lane, toFrac);
+  if (shift) await page.keyboard.down('Shift');
+  await page.mouse.move(a.x, a.y);
+  await page.mouse.down();
+  await page.mouse.move((a.x + b.x) / 2, a.y, { steps: 4 });
+  await page.mouse.move(b.x, b.y, { steps: 4 });
+  await page.mouse.up();
+  if (shift) await page.keyboard.up('Shift');
 }
 
 /** A speech-like test signal: voiced syllables (harmonics of a moving F0 under formant-like weights) separated by pauses. */

@@ -1,0 +1,80 @@
+import * as THREE from 'three';
+import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
+import { describe, expect, it } from 'vitest';
+import { CHANNELS, layout, MOTION_DIM } from '../../src/contracts';
+import { ExportError, writeBvh } from '../../src/export/bvh';
+import { channelsCsv, channelsJson } from '../../src/export/channels';
+import { BONES } from '../../src/avatar/rig';
+
+/** A motion with every channel moving inside its joint limits. */
+function motion(frames: number) {
+  const data = new Float32Array(frames * MOTION_DIM);
+  for (let k = 0; k < frames; k++)
+    for (let p = 0; p < 3; p++) {
+      let c = 0;
+      for (const j of layout.joints)
+        for (const [lo, hi] of j.limitsDeg) {
+          const u = 0.5 + 0.45 * Math.sin(0.13 * k + 0.7 * c + p);
+          data[k * MOTION_DIM + p * CHANNELS + c] = lo + u * (hi - lo);
+          c++;
+        }
+    }
+  return { frames, data };
+}
+
+const D2R = Math.PI / 180;
+
+describe('BVH export', () => {
+  it('parses back with three.js BVHLoader to the same rotations (≤ 0.5°)', () => {
+    const clip = motion(45);
+    for (let p = 0; p < 3; p++) {
+      const bvh = new BVHLoader().parse(writeBvh(clip, p));
+      expect(bvh.skeleton.bones.map((b) => b.name).filter((n) => !n.startsWith('ENDSITE'))).toEqual(expect.arrayContaining(BONES.map((b) => b.name)));
+      // BVHLoader's clip: one quaternion track per joint, a key per frame
+      const track = (name: string) => bvh.clip.tracks.find((t) => t.name === `${name}.quaternion`)!;
+      expect(track('head').times).toHaveLength(45);
+      let worst = 0;
+      for (const k of [0, 7, 22, 44]) {
+        let off = 0;
+        for (const j of layout.joints) {
+          const ch = clip.data.subarray(k * MOTION_DIM + p * CHANNELS + off, k * MOTION_DIM + p * CHANNELS + off + j.axes.length);
+          const e = j.name === 'gaze' ? new THREE.Euler(ch[1] * D2R, ch[0] * D2R, 0, 'YXZ') : new THREE.Euler(ch[0] * D2R, ch[1] * D2R, ch[2] * D2R, 'YXZ');
+          const want = new THREE.Quaternion().setFromEuler(e);
+          for (const name of j.bones) {
+            const got = new THREE.Quaternion().fromArray(track(name).values, 4 * k);
+            worst = Math.max(worst, (got.angleTo(want) * 180) / Math.PI);
+          }
+          off += j.axes.length;
+        }
+      }
+      expect(worst).toBeLessThan(0.5);
+    }
+  });
+
+  it('writes the skeleton in centimetres with 6 root channels and 3 per joint', () => {
+    const text = writeBvh(motion(3), 0);
+    expect(text).toMatch(/^HIERARCHY\nROOT hips\n\{\n {2}OFFSET 0.0000 95.0000 0.0000\n {2}CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation/);
+    expect(text).toMatch(/Frames: 3\nFrame Time: 0.03333333\n/);
+    const rows = text.trim().split('\n').slice(-3);
+    expect(rows.every((r) => r.split(' ').length === 3 + 3 * BONES.length)).toBe(true);
+  });
+
+  it('refuses an empty motion with what to do', () => {
+    expect(() => writeBvh({ frames: 0, data: new Float32Array(0) }, 0)).toThrow(ExportError);
+    expect(() => writeBvh({ frames: 0, data: new Float32Array(0) }, 0)).toThrow(/generate motion first/);
+    expect(() => channelsCsv(null)).toThrow(/generate motion first/);
+  });
+
+  it('CSV and JSON carry every channel of every frame', () => {
+    const clip = motion(4);
+    const csv = channelsCsv(clip).trim().split('\n');
+    expect(csv).toHaveLength(5);
+    expect(csv[0].split(',')).toHaveLength(1 + MOTION_DIM);
+    expect(csv[0].startsWith('time,p0.gaze.yaw,p0.gaze.pitch,p0.head.x')).toBe(true);
+    expect(Number(csv[2].split(',')[5])).toBeCloseTo(clip.data[MOTION_DIM + 4], 3);
+    const j = JSON.parse(channelsJson(clip, { model: 'm' }));
+    expect(j.frames).toHaveLength(4);
+    expect(j.frames[3][131]).toBeCloseTo(clip.data[3 * MOTION_DIM + 131], 3);
+    expect(j.model).toBe('m');
+  });
+});

@@ -1,0 +1,40 @@
+import { describe, expect, it } from 'vitest';
+import { decodeProject, emptyProject, encodeProject, ProjectError } from '../../src/project/project';
+import { MOTION_DIM } from '../../src/contracts';
+import { encodeWav, mixTracks } from '../../src/audio/wav';
+
+describe('project files', () => {
+  it('round-trip audio, marking, motion, avatars and view', async () => {
+    const p = emptyProject();
+    p.audio = { name: 'talk.wav', type: 'audio/wav', bytes: encodeWav(new Float32Array([0, 0.5, -0.5, 1]), 16000) };
+    p.segments = [{ start: 0.1, end: 0.9, who: 2 }];
+    const data = Float32Array.from({ length: 3 * MOTION_DIM }, (_, i) => Math.sin(i));
+    p.motion = { frames: 3, data, model: 's2m-small', trained: true };
+    p.avatars[1] = { kind: 'vrm', file: { name: 'me.vrm', type: '', bytes: new Uint8Array([7, 8, 9]).buffer } };
+    p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3 };
+    const back = decodeProject(await encodeProject(p).arrayBuffer());
+    expect(back.segments).toEqual(p.segments);
+    expect(back.view).toEqual(p.view);
+    expect(Array.from(back.motion!.data)).toEqual(Array.from(data));
+    expect(back.motion!.model).toBe('s2m-small');
+    expect(new Uint8Array(back.audio!.bytes)).toEqual(new Uint8Array(p.audio.bytes));
+    expect(back.avatars[0]).toEqual({ kind: 'procedural' });
+    expect(back.avatars[1].kind === 'vrm' && Array.from(new Uint8Array(back.avatars[1].file.bytes))).toEqual([7, 8, 9]);
+  });
+
+  it('refuses files that are not projects or are cut short, naming the file', async () => {
+    expect(() => decodeProject(new TextEncoder().encode('hello world, not a project').buffer, 'x.s2m')).toThrow(/x.s2m is not a usable S2M-Net project \(it does not start with S2MPROJ1\)/);
+    const p = emptyProject();
+    p.audio = { name: 'a.wav', type: 'audio/wav', bytes: new ArrayBuffer(1000) };
+    const full = await encodeProject(p).arrayBuffer();
+    expect(() => decodeProject(full.slice(0, full.byteLength - 10), 'y.s2m')).toThrow(ProjectError);
+    expect(() => decodeProject(full.slice(0, full.byteLength - 10), 'y.s2m')).toThrow(/truncated/);
+  });
+
+  it('mixes per-person tracks without clipping', () => {
+    const m = mixTracks([new Float32Array([0.8, 0.1]), new Float32Array([0.8, 0.1, 0.3])]);
+    expect(m.length).toBe(3);
+    expect(Math.max(...m)).toBeCloseTo(1, 6);
+    expect(m[2]).toBeCloseTo(0.3 / 1.6, 6);
+  });
+});
