@@ -610,6 +610,7 @@ function frame(): void {
     avatars: stage.avatars.map((a) => a.label), saved: saveState.textContent, busy: running !== null || !!busy, restoring,
   }),
   boneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),
+  rawBoneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].rawBone(b.name)?.quaternion.toArray() ?? null]),
   renderAt: (t: number) => stage.render(t),
   motionAt: (k: number) => (clip ? Array.from(clip.data.subarray(k * 132, (k + 1) * 132)) : null),
   flushSave,

@@ -13,6 +13,8 @@ export interface StageAvatar {
   update(dt: number): void;
   /** A humanoid bone by its VRM name (for tests and tools), or null. */
   bone(name: string): THREE.Object3D | null;
+  /** The node that is rendered for that bone (a VRM's raw bone; the same node for the built-in avatar). */
+  rawBone(name: string): THREE.Object3D | null;
   dispose(): void;
 }
 
@@ -26,6 +28,7 @@ export function proceduralAvatar(color: number): StageAvatar {
     pose: (ch) => applyPose(lookup, ch),
     update: () => {},
     bone: lookup,
+    rawBone: lookup,
     dispose: () => {
       a.mesh.geometry.dispose();
       (a.mesh.material as THREE.Material).dispose();

@@ -26,6 +26,8 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
     const gltf = await loader.parseAsync(bytes, '');
     vrm = gltf.userData.vrm as VRM | undefined;
   } catch (e) {
+    const missing = /required but not exist: (.*)$/.exec((e as Error).message ?? '');
+    if (missing) throw new AvatarError(`${fileName} is missing humanoid bones every VRM must have: ${missing[1]}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`);
     throw new AvatarError(`${fileName} could not be read as glTF/VRM (${(e as Error).message ?? e}). Choose a .vrm file (VRM 0.x or 1.0, e.g. exported from VRoid Studio); the avatar on this seat is unchanged.`);
   }
   if (!vrm) throw new AvatarError(`${fileName} is a glTF file but not a VRM (it has no VRM humanoid). Convert it to VRM (e.g. with the UniVRM or VRM Add-on for Blender); the avatar on this seat is unchanged.`);
@@ -62,6 +64,7 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
       }),
     update: (dt) => vrm!.update(dt),
     bone: (n) => lookup(n) ?? null,
+    rawBone: (n) => vrm!.humanoid.getRawBoneNode(n as Parameters<VRM['humanoid']['getRawBoneNode']>[0]) ?? null,
     dispose: () => VRMUtils.deepDispose(vrm!.scene),
   };
 }
