@@ -43,7 +43,6 @@ let project: Project = emptyProject();
 let audio: DecodedAudio | null = null;
 let features: { frames: number; data: Float32Array } | null = null;
 let clip: MotionClip | null = null;
-let clipMarking: Float32Array | null = null;
 let running: number | null = null;
 let cache: WindowCache | null = null;
 let busy: AbortController | null = null;
@@ -121,7 +120,12 @@ const timeline = new Timeline($<HTMLCanvasElement>('timeline'), {
   clock: () => ({ time: player.currentTime, playing: !player.paused }),
 });
 
+const sameSegments = (a: Segment[] | undefined, b: Segment[]) => !!a && JSON.stringify(a) === JSON.stringify(b);
+
 function markingChanged(): void {
+  const stale = !!clip && !sameSegments(project.motion?.segments, project.segments);
+  genBtn.textContent = stale ? 'Update motion (marking changed)' : 'Generate motion';
+  genBtn.classList.toggle('stale', stale);
   const over = timeline.editor.overlaps();
   $('resolve').hidden = over.length === 0;
   $<HTMLButtonElement>('undo').disabled = !timeline.editor.canUndo;
@@ -208,8 +212,8 @@ async function openAudio(file: StoredFile): Promise<void> {
 
 function setClip(c: MotionClip | null, marking: Float32Array | null): void {
   clip = c;
-  clipMarking = marking;
   stage.setMotion(c, marking);
+  markingChanged();
 }
 
 async function fileOf(f: File): Promise<StoredFile> {
@@ -336,7 +340,8 @@ async function generate(): Promise<void> {
   try {
     const c = await job.done;
     setClip(c, marking);
-    project.motion = { frames: c.frames, data: c.data, model: client.meta.name, trained: client.meta.trained };
+    project.motion = { frames: c.frames, data: c.data, model: client.meta.name, trained: client.meta.trained, segments };
+    markingChanged();
     persist('motion');
     const which = job.computed === job.total ? `${job.total} windows` : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`;
     setProgress(null, `Motion ready: ${c.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`);

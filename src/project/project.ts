@@ -28,7 +28,8 @@ export interface ProjectView {
 export interface Project {
   audio: StoredFile | null;
   segments: Segment[];
-  motion: { frames: number; data: Float32Array; model: string; trained: boolean } | null;
+  /** The generated motion and the marking it was generated from. */
+  motion: { frames: number; data: Float32Array; model: string; trained: boolean; segments?: Segment[] } | null;
   avatars: AvatarChoice[];
   view: ProjectView;
 }
@@ -64,7 +65,7 @@ export function encodeProject(p: Project): Blob {
     format: 's2m-project/1',
     audio: p.audio ? file(p.audio) : null,
     segments: p.segments,
-    motion: p.motion ? { frames: p.motion.frames, model: p.motion.model, trained: p.motion.trained, data: ref(p.motion.data.slice().buffer) } : null,
+    motion: p.motion ? { frames: p.motion.frames, model: p.motion.model, trained: p.motion.trained, segments: p.motion.segments, data: ref(p.motion.data.slice().buffer) } : null,
     avatars: p.avatars.map((a) => (a.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' })),
     view: p.view,
   };
@@ -97,7 +98,7 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
   if (j.motion) {
     const data = new Float32Array(bytes(j.motion.data));
     if (data.length !== j.motion.frames * MOTION_DIM) throw bad('its motion has the wrong size');
-    motion = { frames: j.motion.frames, data, model: String(j.motion.model), trained: !!j.motion.trained };
+    motion = { frames: j.motion.frames, data, model: String(j.motion.model), trained: !!j.motion.trained, segments: Array.isArray(j.motion.segments) ? j.motion.segments : undefined };
   }
   if (!Array.isArray(j.segments)) throw bad('it has no marking');
   const avatars: AvatarChoice[] = Array.from({ length: PEOPLE }, (_, i) => {

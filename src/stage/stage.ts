@@ -97,8 +97,8 @@ export class Stage {
       } else {
         // Behind and above p's shoulder, looking at the middle of the other two.
         const len = Math.hypot(x, z) || 1;
-        const side = new THREE.Vector3(-z / len, 0, x / len).multiplyScalar(0.25);
-        this.camera.position.set(x * 1.55 + side.x, 1.75, z * 1.55 + side.z);
+        const side = new THREE.Vector3(-z / len, 0, x / len).multiplyScalar(0.55);
+        this.camera.position.set(x * 2.0 + side.x, 1.95, z * 2.0 + side.z);
         const others = [0, 1, 2].filter((q) => q !== p).map((q) => seatPosition(q));
         this.controls.target.set((others[0][0] + others[1][0]) / 2, 1.35, (others[0][2] + others[1][2]) / 2);
       }
@@ -127,7 +127,7 @@ export class Stage {
       const a = this.avatars[p];
       if (this.clip && this.clip.frames > 0) a.pose(sampleClip(this.clip, p, t, this.pose));
       a.update(dt);
-      this.markers[p].visible = !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
+      this.markers[p].visible = this.camera_ !== `shoulder${p}` && !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
     }
     this.renderer.render(this.scene, this.camera);
   }

@@ -43,10 +43,16 @@ describe('the app end to end (built, served by vite preview, headless Chromium)'
     await app.page.waitForFunction(() => (window as any).__s2m.state().motionFrames > 0 && /Motion ready/.test(document.getElementById('status')!.textContent!), null, { timeout: 120_000 });
     expect((await state()).motionFrames).toBe((await state()).frames);
     const rotAt = (t: number) => app.page.evaluate((t) => { const h = (window as any).__s2m; h.renderAt(t); return [0, 1, 2].map((p) => h.boneRotations(p)); }, t);
+    const seekAndShoot = (t: number, file: string) => app.page.evaluate(async (t) => {
+      const p = document.getElementById('player') as HTMLAudioElement;
+      p.currentTime = t;
+      await new Promise((r) => p.addEventListener('seeked', r, { once: true }));
+      await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+    }, t).then(() => app.page.screenshot({ path: join(OUT, file) }));
     const a = await rotAt(1.0);
-    await app.page.screenshot({ path: join(OUT, 'app-t1.png') });
+    await seekAndShoot(1.0, 'app-t1.png');
     const b = await rotAt(8.0);
-    await app.page.screenshot({ path: join(OUT, 'app-t8.png') });
+    await seekAndShoot(8.0, 'app-t8.png');
     let moved = 0;
     for (let p = 0; p < 3; p++) {
       for (let i = 0; i < a[p].length; i++) {
