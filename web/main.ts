@@ -60,9 +60,11 @@ function say(text: string, kind: 'error' | 'warn' | 'info' = 'info'): void {
 function clearMessages(): void {
   messages.replaceChildren();
 }
+/** v in [0, 1]; -1 = under way, length unknown; null = idle. */
 function setProgress(v: number | null, label = ''): void {
   progress.hidden = v === null;
-  if (v !== null) progress.value = v;
+  if (v !== null && v < 0) progress.removeAttribute('value');
+  else if (v !== null) progress.value = v;
   statusEl.textContent = label;
 }
 const fmtTime = (t: number) => `${Math.floor(t / 60)}:${(t % 60).toFixed(1).padStart(4, '0')}`;
@@ -193,7 +195,7 @@ async function loadModel(): Promise<void> {
 
 /** Make `file` the project's recording: decode, features, waveform. Throws with a readable message; nothing changes then. */
 async function openAudio(file: StoredFile): Promise<void> {
-  setProgress(0, `Decoding ${file.name}…`);
+  setProgress(-1, `Decoding ${file.name}…`);
   const decoded = await decodeAudio(file.bytes, file.name);
   setProgress(0, 'Extracting speech features…');
   const f = await client.extractFeatures(decoded.mono16k, (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`));
@@ -427,7 +429,7 @@ function seatList(): void {
 async function setAvatar(p: number, choice: Project['avatars'][number]): Promise<void> {
   try {
     if (choice.kind === 'vrm') {
-      setProgress(0, `Loading ${choice.file.name}…`);
+      setProgress(-1, `Loading ${choice.file.name}…`);
       stage.setAvatar(p, await loadVrmAvatar(choice.file.bytes, choice.file.name));
       setProgress(null, `P${p + 1} is now ${stage.avatars[p].label}.`);
     } else stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
@@ -466,9 +468,12 @@ async function exportAs(kind: string): Promise<void> {
     say((e as Error).message, 'error');
   }
 }
+const exportMenu = $('export-menu') as HTMLDetailsElement;
+document.addEventListener('keydown', (e) => e.key === 'Escape' && exportMenu.open && ((exportMenu.open = false), exportMenu.querySelector('summary')!.focus()));
+document.addEventListener('pointerdown', (e) => exportMenu.open && !exportMenu.contains(e.target as Node) && (exportMenu.open = false));
 document.querySelectorAll<HTMLButtonElement>('[data-export]').forEach((b) =>
   b.addEventListener('click', () => {
-    ($('export-menu') as HTMLDetailsElement).open = false;
+    exportMenu.open = false;
     void exportAs(b.dataset.export!);
   }),
 );
@@ -564,7 +569,7 @@ $('new').addEventListener('click', async () => {
 
 async function openSample(): Promise<void> {
   clearMessages();
-  setProgress(0, 'Loading the sample conversation…');
+  setProgress(-1, 'Loading the sample conversation…');
   const [audioRes, labelsRes, infoRes] = await Promise.all(['samples/conversation.ogg', 'samples/conversation.txt', 'samples/sample.json'].map((u) => fetch(u)));
   if (!audioRes.ok || !labelsRes.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
   const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;

@@ -44,7 +44,7 @@ export async function openApp(path = ''): Promise<App> {
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
   page.on('dialog', (d) => void d.accept());
   await page.goto(url + path);
-  await waitReady(page);
+  if (path === '' || path.startsWith('?') || path.startsWith('index')) await waitReady(page);
   return {
     url, browser, page, consoleErrors,
     async close() {

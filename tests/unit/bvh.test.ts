@@ -1,3 +1,7 @@
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import * as THREE from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { describe, expect, it } from 'vitest';
@@ -49,6 +53,20 @@ describe('BVH export', () => {
       }
       expect(worst).toBeLessThan(0.5);
     }
+  });
+
+  // An independent reader: the project's Python importer (scipy rotations), which users run on exported BVH to train.
+  it.skipIf(!existsSync('.venv/bin/python'))('reads back through the Python BVH importer to the same 44 channels (≤ 0.5°)', () => {
+    const clip = motion(30);
+    const dir = mkdtempSync(join(tmpdir(), 's2m-bvh-'));
+    const file = join(dir, 'p2.bvh');
+    writeFileSync(file, writeBvh(clip, 1));
+    const code = 'import sys, json\nfrom pathlib import Path\nfrom s2m.data.bvh import read_bvh, to_layout\np = Path(sys.argv[1])\nprint(json.dumps(to_layout(read_bvh(p), p).tolist()))';
+    const back = JSON.parse(execFileSync('.venv/bin/python', ['-c', code, file], { encoding: 'utf8' })) as number[][];
+    expect(back).toHaveLength(30);
+    let worst = 0;
+    back.forEach((row, k) => row.forEach((v, c) => (worst = Math.max(worst, Math.abs(v - clip.data[k * MOTION_DIM + CHANNELS + c])))));
+    expect(worst).toBeLessThan(0.5);
   });
 
   it('writes the skeleton in centimetres with 6 root channels and 3 per joint', () => {
