@@ -16,7 +16,6 @@ import { channelsCsv, channelsJson } from '../src/export/channels';
 import { decodeProject, emptyProject, encodeProject, type Project, type StoredFile } from '../src/project/project';
 import { ProjectStore } from '../src/project/store';
 import { proceduralAvatar } from '../src/avatar/avatar';
-import { loadVrmAvatar } from '../src/avatar/vrm';
 import { BONES } from '../src/avatar/rig';
 import { VadClient } from '../src/vad/client';
 import { download, recordWebm } from './recorder';
@@ -122,7 +121,8 @@ const timeline = new Timeline($<HTMLCanvasElement>('timeline'), {
   clock: () => ({ time: player.currentTime, playing: !player.paused }),
 });
 
-const sameSegments = (a: Segment[] | undefined, b: Segment[]) => !!a && JSON.stringify(a) === JSON.stringify(b);
+const sameSegments = (a: Segment[] | null | undefined, b: Segment[]) =>
+  !!a && a.length === b.length && a.every((s, i) => Math.abs(s.start - b[i].start) < 1e-9 && Math.abs(s.end - b[i].end) < 1e-9 && s.who === b[i].who);
 
 function markingChanged(): void {
   const stale = !!clip && !sameSegments(project.motion?.segments, project.segments);
@@ -218,6 +218,15 @@ function setClip(c: MotionClip | null, marking: Float32Array | null): void {
   markingChanged();
 }
 
+/** True when replacing the project would throw away marking the user made (the untouched sample does not count). */
+function hasUserWork(): boolean {
+  if (!project.audio || project.segments.length === 0) return false;
+  return !(project.audio.name === SAMPLE_NAME && sameSegments(sampleSegments, project.segments));
+}
+function mayReplace(what: string): boolean {
+  return !hasUserWork() || confirm(`${what} replaces the open project (${project.audio!.name}, ${project.segments.length} marked segments). Export ▸ Project first to keep it. Continue?`);
+}
+
 async function fileOf(f: File): Promise<StoredFile> {
   return { name: f.name, type: f.type, bytes: await f.arrayBuffer() };
 }
@@ -226,7 +235,7 @@ $<HTMLInputElement>('file').addEventListener('change', async (ev) => {
   const input = ev.target as HTMLInputElement;
   const f = input.files?.[0];
   input.value = '';
-  if (!f) return;
+  if (!f || !mayReplace(`Opening ${f.name}`)) return;
   clearMessages();
   try {
     await openAudio(await fileOf(f));
@@ -430,6 +439,7 @@ async function setAvatar(p: number, choice: Project['avatars'][number]): Promise
   try {
     if (choice.kind === 'vrm') {
       setProgress(-1, `Loading ${choice.file.name}…`);
+      const { loadVrmAvatar } = await import('../src/avatar/vrm'); // three-vrm loads only when a VRM is used
       stage.setAvatar(p, await loadVrmAvatar(choice.file.bytes, choice.file.name));
       setProgress(null, `P${p + 1} is now ${stage.avatars[p].label}.`);
     } else stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
@@ -453,8 +463,8 @@ async function exportAs(kind: string): Promise<void> {
   clearMessages();
   try {
     if (kind === 'bvh') {
-      for (let p = 0; p < PEOPLE; p++) download(textBlob(writeBvh(clip!, p), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
-      say('Exported 3 BVH files (centimetres, Y up). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01.');
+      for (let p = 0; p < PEOPLE; p++) download(textBlob(writeBvh(clip!, p, { atSeat: true }), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
+      say('Exported 3 BVH files (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01.');
     } else if (kind === 'csv') download(textBlob(channelsCsv(clip), 'text/csv'), `${stem()}-motion.csv`);
     else if (kind === 'json') download(textBlob(channelsJson(clip, { model: project.motion?.model, trained: project.motion?.trained }), 'application/json'), `${stem()}-motion.json`);
     else if (kind === 'labels') download(textBlob(formatAudacity(project.segments), 'text/plain'), `${stem()}-labels.txt`);
@@ -532,7 +542,7 @@ $<HTMLInputElement>('project').addEventListener('change', async (ev) => {
   const input = ev.target as HTMLInputElement;
   const f = input.files?.[0];
   input.value = '';
-  if (!f) return;
+  if (!f || !mayReplace(`Opening ${f.name}`)) return;
   clearMessages();
   try {
     const p = decodeProject(await f.arrayBuffer(), f.name);
@@ -567,14 +577,18 @@ $('new').addEventListener('click', async () => {
   persist('audio', 'motion', 'avatars', 'doc');
 });
 
+const SAMPLE_NAME = 'sample conversation.ogg';
+let sampleSegments: Segment[] | null = null;
+
 async function openSample(): Promise<void> {
   clearMessages();
   setProgress(-1, 'Loading the sample conversation…');
   const [audioRes, labelsRes, infoRes] = await Promise.all(['samples/conversation.ogg', 'samples/conversation.txt', 'samples/sample.json'].map((u) => fetch(u)));
   if (!audioRes.ok || !labelsRes.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
   const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
-  await openAudio({ name: 'sample conversation.ogg', type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
+  await openAudio({ name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
   timeline.setSegments(parseLabels(await labelsRes.text(), 'conversation.txt', audio!.duration), false);
+  sampleSegments = project.segments; // untouched, it is not the user's work
   setClip(null, null);
   project.motion = null;
   project.view.loop = null;
@@ -587,7 +601,7 @@ async function openSample(): Promise<void> {
   persist('audio', 'motion', 'doc');
   say('This is the sample conversation, made by the project. Press Play (or Space) to watch; open your own recording with "Open audio".');
 }
-$('sample').addEventListener('click', () => void openSample().catch((e) => say((e as Error).message, 'error')));
+$('sample').addEventListener('click', () => mayReplace('Opening the sample') && void openSample().catch((e) => say((e as Error).message, 'error')));
 
 // ---------------------------------------------------------------- frame loop
 
@@ -631,6 +645,10 @@ async function start(): Promise<void> {
   seatList();
   requestAnimationFrame(frame);
   modelReady = loadModel();
+  fetch('samples/conversation.txt')
+    .then((r) => (r.ok ? r.text() : Promise.reject()))
+    .then((t) => (sampleSegments ??= parseLabels(t)))
+    .catch(() => {});
   let saved: Project | null = null;
   try {
     saved = await store.load();

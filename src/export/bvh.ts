@@ -5,8 +5,15 @@
  * rotations left to right, R = Ry·Rx·Rz = three.js Euler 'YXZ', so the layout's
  * degrees are written unchanged). Blender: File ▸ Import ▸ Motion Capture (.bvh),
  * scale 0.01 for metres.
+ *
+ * `atSeat` (the app's default) places the root at the interlocutor's seat and
+ * turns it to face the centre, as on the stage, so the three files imported
+ * together stand in the conversation: root position = seat + hip height, root
+ * Yrotation = hips yaw + seat facing (Ry(θ)·Ry(y)·Rx·Rz = Ry(θ + y)·Rx·Rz).
+ * Without it every root is at the origin facing +Z and all channels are the
+ * layout's own values (what export/s2m/data/bvh.py writes and reads).
  */
-import { CHANNELS, FPS, layout, MOTION_DIM } from '../contracts';
+import { CHANNELS, FPS, layout, MOTION_DIM, seatPosition } from '../contracts';
 import type { MotionClip } from '../motion/clip';
 import skeletonJson from '../../contracts/skeleton.json';
 
@@ -34,7 +41,7 @@ function boneChannels(): Map<string, { kind: 'xyz' | 'gaze'; at: number }> {
 
 const f4 = (v: number) => (Math.abs(v) < 5e-5 ? '0.0000' : v.toFixed(4));
 
-export function writeBvh(clip: MotionClip, person: number): string {
+export function writeBvh(clip: MotionClip, person: number, opts: { atSeat?: boolean } = {}): string {
   if (!clip || clip.frames === 0) throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
   const children = new Map<string | null, BoneSpec[]>();
   for (const b of BONES) children.set(b.parent, [...(children.get(b.parent) ?? []), b]);
@@ -43,7 +50,8 @@ export function writeBvh(clip: MotionClip, person: number): string {
   const emit = (b: BoneSpec, depth: number) => {
     const pad = '  '.repeat(depth);
     lines.push(`${pad}${b.parent === null ? 'ROOT' : 'JOINT'} ${b.name}`, `${pad}{`);
-    lines.push(`${pad}  OFFSET ${b.offset.map((v) => f4(100 * v)).join(' ')}`);
+    // The root's OFFSET is 0 and its position channels absolute (as in CMU/Mixamo files): readers disagree on adding the two.
+    lines.push(`${pad}  OFFSET ${b.parent === null ? '0.0000 0.0000 0.0000' : b.offset.map((v) => f4(100 * v)).join(' ')}`);
     lines.push(`${pad}  CHANNELS ${b.parent === null ? '6 Xposition Yposition Zposition' : '3'} Yrotation Xrotation Zrotation`);
     order.push(b);
     const kids = children.get(b.name) ?? [];
@@ -54,7 +62,9 @@ export function writeBvh(clip: MotionClip, person: number): string {
   emit(children.get(null)![0], 0);
   const map = boneChannels();
   lines.push('MOTION', `Frames: ${clip.frames}`, `Frame Time: ${(1 / FPS).toFixed(8)}`);
-  const root = BONES[0].offset.map((v) => f4(100 * v)).join(' ');
+  const seat = opts.atSeat ? seatPosition(person) : [0, 0, 0];
+  const facing = opts.atSeat ? layout.seats.azimuthDeg[person] + 180 : 0;
+  const root = BONES[0].offset.map((v, i) => f4(100 * (v + seat[i]))).join(' ');
   const row: string[] = [];
   for (let k = 0; k < clip.frames; k++) {
     const base = k * MOTION_DIM + person * CHANNELS;
@@ -64,7 +74,10 @@ export function writeBvh(clip: MotionClip, person: number): string {
       const c = map.get(b.name);
       if (!c) row.push('0.0000 0.0000 0.0000');
       else if (c.kind === 'gaze') row.push(`${f4(clip.data[base + c.at])} ${f4(clip.data[base + c.at + 1])} 0.0000`);
-      else row.push(`${f4(clip.data[base + c.at + 1])} ${f4(clip.data[base + c.at])} ${f4(clip.data[base + c.at + 2])}`);
+      else {
+        const yaw = clip.data[base + c.at + 1] + (b.parent === null ? facing : 0);
+        row.push(`${f4(yaw)} ${f4(clip.data[base + c.at])} ${f4(clip.data[base + c.at + 2])}`);
+      }
     }
     lines.push(row.join(' '));
   }

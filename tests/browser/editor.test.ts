@@ -328,6 +328,22 @@ describe('the editor (headless Chromium)', () => {
     expect((await S()).audio).toBe('sample conversation.ogg');
   });
 
+  it('opening another recording over marked work asks first, and "no" keeps everything', async () => {
+    const page = app.page;
+    const before = await S();
+    expect(before.segments.length).toBeGreaterThan(0);
+    app.acceptDialogs = false;
+    const n = app.dialogs.length;
+    await page.setInputFiles('#file', { name: 'other.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(3, 16000, 2)], 16000) });
+    await page.waitForTimeout(300);
+    expect(app.dialogs.length).toBe(n + 1);
+    expect(app.dialogs.at(-1)).toMatch(/replaces the open project \(sample conversation.ogg, \d+ marked segments\)/);
+    const after = await S();
+    expect(after.audio).toBe(before.audio);
+    expect(after.segments).toEqual(before.segments);
+    app.acceptDialogs = true;
+  });
+
   it('exporting before there is motion says what to do', async () => {
     const page = app.page;
     await page.setInputFiles('#file', { name: 'fresh.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(5, 16000, 9)], 16000) });

@@ -19,6 +19,9 @@ export interface App {
   browser: Browser;
   page: Page;
   consoleErrors: string[];
+  /** How confirm() dialogs are answered (accept by default); `dialogs` counts them. */
+  acceptDialogs: boolean;
+  dialogs: string[];
   close(): Promise<void>;
 }
 
@@ -42,11 +45,22 @@ export async function openApp(path = ''): Promise<App> {
   const consoleErrors: string[] = [];
   page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
-  page.on('dialog', (d) => void d.accept());
+  const control = { acceptDialogs: true, dialogs: [] as string[] };
+  page.on('dialog', (d) => {
+    control.dialogs.push(d.message());
+    void (control.acceptDialogs ? d.accept() : d.dismiss());
+  });
   await page.goto(url + path);
   if (path === '' || path.startsWith('?') || path.startsWith('index')) await waitReady(page);
   return {
     url, browser, page, consoleErrors,
+    get acceptDialogs() {
+      return control.acceptDialogs;
+    },
+    set acceptDialogs(v: boolean) {
+      control.acceptDialogs = v;
+    },
+    dialogs: control.dialogs,
     async close() {
       await browser.close();
       await new Promise<void>((r) => server.httpServer.close(() => r()));

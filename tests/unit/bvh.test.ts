@@ -5,7 +5,7 @@ import { join } from 'node:path';
 import * as THREE from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { describe, expect, it } from 'vitest';
-import { CHANNELS, layout, MOTION_DIM } from '../../src/contracts';
+import { CHANNELS, layout, MOTION_DIM, seatPosition } from '../../src/contracts';
 import { ExportError, writeBvh } from '../../src/export/bvh';
 import { channelsCsv, channelsJson } from '../../src/export/channels';
 import { BONES } from '../../src/avatar/rig';
@@ -69,9 +69,28 @@ describe('BVH export', () => {
     expect(worst).toBeLessThan(0.5);
   });
 
+  it('at the seats: roots stand where the stage puts them, turned to the centre, the rest unchanged', () => {
+    const clip = motion(10);
+    for (let p = 0; p < 3; p++) {
+      const plain = new BVHLoader().parse(writeBvh(clip, p)).clip.tracks;
+      const placed = new BVHLoader().parse(writeBvh(clip, p, { atSeat: true })).clip.tracks;
+      const pos = placed.find((t) => t.name === 'hips.position')!.values;
+      const [x, , z] = seatPosition(p);
+      expect([pos[0], pos[1], pos[2]].map((v) => Math.round(v * 100) / 100)).toEqual([Math.round(x * 1e4) / 100, 95, Math.round(z * 1e4) / 100]);
+      const facing = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180);
+      for (const k of [0, 9]) {
+        const want = facing.clone().multiply(new THREE.Quaternion().fromArray(plain.find((t) => t.name === 'hips.quaternion')!.values, 4 * k));
+        const got = new THREE.Quaternion().fromArray(placed.find((t) => t.name === 'hips.quaternion')!.values, 4 * k);
+        expect((got.angleTo(want) * 180) / Math.PI).toBeLessThan(0.1); // float32 tracks: acos near 1 resolves ~0.03°
+      }
+      const head = (tr: THREE.KeyframeTrack[]) => Array.from(tr.find((t) => t.name === 'head.quaternion')!.values);
+      expect(head(placed)).toEqual(head(plain));
+    }
+  });
+
   it('writes the skeleton in centimetres with 6 root channels and 3 per joint', () => {
     const text = writeBvh(motion(3), 0);
-    expect(text).toMatch(/^HIERARCHY\nROOT hips\n\{\n {2}OFFSET 0.0000 95.0000 0.0000\n {2}CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation/);
+    expect(text).toMatch(/^HIERARCHY\nROOT hips\n\{\n {2}OFFSET 0.0000 0.0000 0.0000\n {2}CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation/);
     expect(text).toMatch(/Frames: 3\nFrame Time: 0.03333333\n/);
     const rows = text.trim().split('\n').slice(-3);
     expect(rows.every((r) => r.split(' ').length === 3 + 3 * BONES.length)).toBe(true);

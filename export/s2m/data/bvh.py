@@ -175,7 +175,9 @@ def write_bvh(motion44: np.ndarray, path: Path, fps: int = contracts.FPS) -> Non
         pad = "  " * depth
         out.append(f"{pad}{'ROOT' if b['parent'] is None else 'JOINT'} {b['name']}")
         out.append(pad + "{")
-        out.append(f"{pad}  OFFSET {' '.join(f'{100 * v:.4f}' for v in b['offset'])}")
+        # root OFFSET 0, absolute root position channels (as CMU/Mixamo files; readers disagree on adding the two)
+        off = [0.0, 0.0, 0.0] if b["parent"] is None else b["offset"]
+        out.append(f"{pad}  OFFSET {' '.join(f'{100 * v:.4f}' for v in off)}")
         out.append(f"{pad}  CHANNELS {'6 Xposition Yposition Zposition' if b['parent'] is None else '3'} Yrotation Xrotation Zrotation")
         order.append(b["name"])
         kids = children.get(b["name"], [])
