@@ -631,7 +631,7 @@ function frame(): void {
     model: client.meta?.name ?? null, trained: client.meta?.trained ?? null, frames: features?.frames ?? 0, motionFrames: clip?.frames ?? 0,
     segments: project.segments.map((s) => ({ ...s })), threads: client.threads, isolated: globalThis.crossOriginIsolated,
     audio: project.audio?.name ?? null, duration: audio?.duration ?? 0, loop: project.view.loop, speed: project.view.speed, camera: project.view.camera,
-    avatars: stage.avatars.map((a) => a.label), saved: saveState.textContent, busy: running !== null || !!busy, restoring,
+    avatars: stage.avatars.map((a) => a.label), saved: saveState.textContent, view: timeline.view, overlaps: timeline.editor.overlaps().length, busy: running !== null || !!busy, restoring,
   }),
   boneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),
   rawBoneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].rawBone(b.name)?.quaternion.toArray() ?? null]),

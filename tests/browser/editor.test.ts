@@ -14,12 +14,12 @@ import { dragOnLane, openApp, OUT, speechLike, timelinePoint, waitReady, wavByte
 import { buildVrm } from './vrm-fixture';
 import { webmDuration } from '../../src/export/webm';
 import { parseLabels } from '../../src/timeline/labels';
-import { CHANNELS, layout } from '../../src/contracts';
+import { CHANNELS, layout, seatPosition } from '../../src/contracts';
 
 interface Seg { start: number; end: number; who: number }
 interface State {
   model: string | null; frames: number; motionFrames: number; segments: Seg[]; audio: string | null; duration: number;
-  loop: [number, number] | null; camera: string; avatars: string[]; saved: string; busy: boolean;
+  loop: [number, number] | null; camera: string; avatars: string[]; saved: string; busy: boolean; view: { zoom: number; scroll: number }; overlaps: number;
 }
 
 let app: App;
@@ -86,6 +86,47 @@ describe('the editor (headless Chromium)', () => {
     expect(t).toBeGreaterThan(0.6);
     await shot('sample');
     expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('playback at 0.5×, a loop range, zoom, and overlapping speakers warned and resolved', async () => {
+    const page = app.page;
+    const player = () => page.evaluate(() => { const p = document.getElementById('player') as HTMLAudioElement; return { t: p.currentTime, paused: p.paused, rate: p.playbackRate }; });
+    await page.selectOption('#speed', '0.5');
+    expect((await player()).rate).toBe(0.5);
+    // loop 10 %–16 % of the sample (3.5–5.5 s) by Shift+drag on the waveform, then play through its end
+    await dragOnLane(page, -1, 0.1, 0.16, true);
+    const loop = (await S()).loop!;
+    expect(loop[1] - loop[0]).toBeGreaterThan(1.5);
+    await page.evaluate((t) => ((document.getElementById('player') as HTMLAudioElement).currentTime = t), loop[1] - 0.3);
+    await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).play());
+    const t0 = Date.now();
+    await page.waitForFunction(([a, b]) => { const t = (document.getElementById('player') as HTMLAudioElement).currentTime; return t >= a && t < b - 0.5; }, loop, { timeout: 15_000 });
+    const wall = (Date.now() - t0) / 1000;
+    expect(wall).toBeGreaterThan(0.3 / 0.5 - 0.2); // 0.3 s of audio at half speed took ≥ 0.4 s
+    await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).pause());
+    await page.focus('#timeline');
+    await page.keyboard.press('l');
+    expect((await S()).loop).toBeNull();
+    await page.selectOption('#speed', '1');
+    // zoom with the keyboard, back to all with 0
+    await page.keyboard.press('+');
+    await page.keyboard.press('+');
+    const v = (await S()).view;
+    expect(v.zoom).toBeCloseTo((await S()).duration / 4, 1);
+    await page.keyboard.press('0');
+    expect((await S()).view.zoom).toBe(0);
+    // an overlap: P3 marked inside P2's first turn
+    await dragOnLane(page, 2, 0.1, 0.2);
+    expect((await S()).overlaps).toBe(1);
+    await waitText('#messages', /marked for two people at once/);
+    expect(await page.isVisible('#resolve')).toBe(true);
+    await page.click('#resolve');
+    const s = await S();
+    expect(s.overlaps).toBe(0);
+    expect(s.segments.filter((x) => x.who === 1).length).toBe(3); // P2's turn split around P3's
+    await page.click('#undo');
+    await page.click('#undo');
+    expect((await S()).segments).toHaveLength(4);
   });
 
   it('full flow: load, mark by mouse and keyboard, generate, export BVH/CSV/project/WebM, reload and find it all', async () => {
@@ -157,6 +198,8 @@ describe('the editor (headless Chromium)', () => {
         for (const j of layout.joints) {
           const c = motion[fi].slice(off, off + j.axes.length).map((v) => (v * Math.PI) / 180);
           const want = new THREE.Quaternion().setFromEuler(j.name === 'gaze' ? new THREE.Euler(c[1], c[0], 0, 'YXZ') : new THREE.Euler(c[0], c[1], c[2], 'YXZ'));
+          // the root is turned to face the centre from its seat (writeBvh atSeat)
+          if (j.name === 'hips') want.premultiply(new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180));
           for (const b of j.bones) {
             const tr = bvh.clip.tracks.find((t) => t.name === `${b}.quaternion`)!;
             worst = Math.max(worst, (new THREE.Quaternion().fromArray(tr.values, 4 * k).angleTo(want) * 180) / Math.PI);
@@ -166,6 +209,9 @@ describe('the editor (headless Chromium)', () => {
       });
     }
     expect(worst).toBeLessThan(0.5);
+    const p2 = new BVHLoader().parse((await bytesOf(bvhs.find((d) => d.suggestedFilename() === 'mine-P2.bvh')!)).toString('utf8'));
+    const [sx, , sz] = seatPosition(1);
+    expect(Array.from(p2.clip.tracks.find((t) => t.name === 'hips.position')!.values.slice(0, 3)).map((v) => Math.round(v))).toEqual([Math.round(sx * 100), 95, Math.round(sz * 100)]);
     // CSV
     const [csv] = await exportItem('csv');
     const rows = (await bytesOf(csv)).toString('utf8').trim().split('\n');
