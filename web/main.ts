@@ -294,12 +294,15 @@ $<HTMLInputElement>('per-person').addEventListener('change', async (ev) => {
       say(`No recording was open: the ${files.length} recordings were mixed into one.`);
     } else if (tracks.some((t) => Math.abs(t.duration - audio!.duration) > 1)) say('The per-person recordings differ in length from the open recording by more than 1 s; check they belong to it.', 'warn');
     const segs: Segment[] = [];
+    const t0 = performance.now();
     for (const [i, t] of tracks.entries()) {
       const found = await vad.segments(t.mono16k, i, (d, n) => setProgress((i + d / n) / tracks.length, `Finding speech in ${files[i].name} (Silero VAD)…`));
       segs.push(...found);
     }
     timeline.setSegments(segs, true);
-    setProgress(null, `Marked ${segs.length} turns by voice activity: ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}. Check them, then press Generate.`);
+    const secs = tracks.reduce((n, t) => n + t.duration, 0);
+    const ms = performance.now() - t0;
+    setProgress(null, `Marked ${segs.length} turns by voice activity in ${(ms / 1000).toFixed(1)} s (${(secs / (ms / 1000)).toFixed(0)}× real time): ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}. Check them, then press Generate.`);
   } catch (e) {
     setProgress(null, '');
     say(`${(e as Error).message} Your marking is unchanged.`, 'error');

@@ -345,7 +345,7 @@ describe('the editor (headless Chromium)', () => {
       if (prev && s.start - prev.end < 0.7) prev.end = s.end;
       else truth.push({ ...s });
     }
-    writeFileSync(join(OUT, 'vad-marking.json'), JSON.stringify({ truth, found }, null, 1));
+    writeFileSync(join(OUT, 'vad-marking.json'), JSON.stringify({ truth, found, status: await page.textContent('#status') }, null, 1));
     expect(found.map((s) => s.who)).toEqual(truth.map((s) => s.who));
     const err = found.flatMap((s, i) => [Math.abs(s.start - truth[i].start), Math.abs(s.end - truth[i].end)]);
     expect(Math.max(...err)).toBeLessThan(0.15);
