@@ -293,12 +293,9 @@ $<HTMLInputElement>('per-person').addEventListener('change', async (ev) => {
       persist('audio', 'motion');
       say(`No recording was open: the ${files.length} recordings were mixed into one.`);
     } else if (tracks.some((t) => Math.abs(t.duration - audio!.duration) > 1)) say('The per-person recordings differ in length from the open recording by more than 1 s; check they belong to it.', 'warn');
-    const segs: Segment[] = [];
     const t0 = performance.now();
-    for (const [i, t] of tracks.entries()) {
-      const found = await vad.segments(t.mono16k, i, (d, n) => setProgress((i + d / n) / tracks.length, `Finding speech in ${files[i].name} (Silero VAD)…`));
-      segs.push(...found);
-    }
+    setProgress(0, 'Finding who speaks (Silero VAD)…');
+    const segs = await vad.turns(tracks.map((t) => t.mono16k), (f) => setProgress(f, `Finding who speaks (Silero VAD)… ${Math.round(100 * f)}%`));
     timeline.setSegments(segs, true);
     const secs = tracks.reduce((n, t) => n + t.duration, 0);
     const ms = performance.now() - t0;
