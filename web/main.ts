@@ -464,7 +464,7 @@ async function exportAs(kind: string): Promise<void> {
   try {
     if (kind === 'bvh') {
       for (let p = 0; p < PEOPLE; p++) download(textBlob(writeBvh(clip!, p, { atSeat: true }), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
-      say('Exported 3 BVH files (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01.');
+      say('Exported 3 BVH files (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01, tick Update Scene FPS.');
     } else if (kind === 'csv') download(textBlob(channelsCsv(clip), 'text/csv'), `${stem()}-motion.csv`);
     else if (kind === 'json') download(textBlob(channelsJson(clip, { model: project.motion?.model, trained: project.motion?.trained }), 'application/json'), `${stem()}-motion.json`);
     else if (kind === 'labels') download(textBlob(formatAudacity(project.segments), 'text/plain'), `${stem()}-labels.txt`);
