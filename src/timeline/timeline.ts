@@ -8,7 +8,8 @@
  * the selection (Alt: one frame), Shift+←/→ its end, Alt+Shift+←/→ its start,
  * ↑/↓ move it to another lane, Delete removes it, Tab / Shift+Tab select the
  * next / previous segment, Ctrl+Z / Ctrl+Shift+Z (Ctrl+Y) undo / redo,
- * +/− zoom, 0 shows everything, S toggles snapping, L clears the loop.
+ * +/− zoom, 0 shows everything, S toggles snapping, [ and ] set the loop's
+ * in and out points at the playhead, L clears the loop.
  * Editing goes through SegmentEditor (src/timeline/edit.ts).
  */
 import { FPS, PEOPLE } from '../contracts';
@@ -287,6 +288,16 @@ export class Timeline {
       ed.snapStep = ed.snapStep > 0 ? 0 : 0.1;
       ed.snapTolerance = ed.snapStep > 0 ? 0.08 : 0;
       this.draw();
+    } else if (k === '[' || k === ']') {
+      // loop in / out points at the playhead
+      const t = this.opts.clock().time;
+      const [a, b] = this.loop ?? [0, this.duration];
+      const range: [number, number] = k === '[' ? [t, b > t ? b : this.duration] : [a < t ? a : 0, t];
+      if (range[1] - range[0] >= 0.2) {
+        this.loop = range;
+        this.opts.onLoop(range);
+        this.draw();
+      }
     } else if (k === 'l' || k === 'L') {
       this.loop = null;
       this.opts.onLoop(null);

@@ -107,6 +107,13 @@ describe('the editor (headless Chromium)', () => {
     await page.focus('#timeline');
     await page.keyboard.press('l');
     expect((await S()).loop).toBeNull();
+    // the same by keyboard: [ and ] at the playhead
+    await page.evaluate(() => ((document.getElementById('player') as HTMLAudioElement).currentTime = 2));
+    await page.keyboard.press('[');
+    await page.evaluate(() => ((document.getElementById('player') as HTMLAudioElement).currentTime = 3.5));
+    await page.keyboard.press(']');
+    expect((await S()).loop).toEqual([2, 3.5]);
+    await page.keyboard.press('l');
     await page.selectOption('#speed', '1');
     // zoom with the keyboard, back to all with 0
     await page.keyboard.press('+');
