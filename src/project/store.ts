@@ -36,7 +36,13 @@ export class ProjectStore {
 
   private async tx<T>(mode: IDBTransactionMode, run: (s: IDBObjectStore) => IDBRequest<T> | void): Promise<T | undefined> {
     this.db ??= open();
-    const db = await this.db;
+    let db: IDBDatabase;
+    try {
+      db = await this.db;
+    } catch (e) {
+      this.db = null; // try to open again next time (storage may have been freed or re-enabled)
+      throw explain(e);
+    }
     return new Promise<T | undefined>((resolve, reject) => {
       let t: IDBTransaction;
       let req: IDBRequest<T> | void;
