@@ -8,7 +8,7 @@ import { checkSegments, overlapSeconds, rasterizeMarking, type Segment } from '.
 import { frameCount } from '../src/features/framing';
 import { describeModel } from '../src/model/meta';
 import { FPS, PEOPLE, WINDOW, featureConfig } from '../src/contracts';
-import type { MotionClip } from '../src/motion/clip';
+import { sampleClip, type MotionClip } from '../src/motion/clip';
 import { WindowCache } from '../src/inference/window-cache';
 import { formatAudacity, formatCsv, parseLabels } from '../src/timeline/labels';
 import { writeBvh } from '../src/export/bvh';
@@ -174,6 +174,13 @@ function setCamera(c: CameraPreset): void {
   persist('doc');
 }
 document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.addEventListener('click', () => setCamera(b.dataset.cam as CameraPreset)));
+function setGaze(on: boolean): void {
+  stage.showGaze = on;
+  project.view.gaze = on;
+  $<HTMLInputElement>('show-gaze').checked = on;
+  persist('doc');
+}
+$<HTMLInputElement>('show-gaze').addEventListener('change', (e) => setGaze((e.target as HTMLInputElement).checked));
 
 // ---------------------------------------------------------------- model
 
@@ -526,6 +533,7 @@ async function applyProject(p: Project, how: string): Promise<void> {
     for (let i = 0; i < PEOPLE; i++) if (p.avatars[i].kind === 'vrm') await setAvatar(i, p.avatars[i]);
     setCamera((CAMERA_PRESETS as readonly string[]).includes(p.view.camera) ? (p.view.camera as CameraPreset) : 'overview');
     timeline.setView(p.view.zoom, p.view.scroll);
+    setGaze(!!p.view.gaze);
     player.playbackRate = p.view.speed;
     $<HTMLSelectElement>('speed').value = String(p.view.speed);
     showLoop();
@@ -636,6 +644,12 @@ function frame(): void {
   boneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),
   rawBoneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].rawBone(b.name)?.quaternion.toArray() ?? null]),
   renderAt: (t: number) => stage.render(t),
+  /** World-space gaze of p at time t: origin and unit direction. */
+  gazeAt: (p: number, t: number) => {
+    if (!clip) return null;
+    const r = stage.gazeRay(p, sampleClip(clip, p, t));
+    return { origin: r.origin.toArray(), dir: r.dir.toArray() };
+  },
   motionAt: (k: number) => (clip ? Array.from(clip.data.subarray(k * 132, (k + 1) * 132)) : null),
   flushSave,
 };

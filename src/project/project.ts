@@ -23,6 +23,7 @@ export interface ProjectView {
   loop: [number, number] | null;
   zoom: number; // seconds visible in the timeline (0 = whole recording)
   scroll: number; // seconds at the left edge
+  gaze: boolean; // gaze arrows shown
 }
 
 export interface Project {
@@ -34,7 +35,7 @@ export interface Project {
   view: ProjectView;
 }
 
-export const DEFAULT_VIEW: ProjectView = { camera: 'overview', time: 0, speed: 1, loop: null, zoom: 0, scroll: 0 };
+export const DEFAULT_VIEW: ProjectView = { camera: 'overview', time: 0, speed: 1, loop: null, zoom: 0, scroll: 0, gaze: false };
 
 export function emptyProject(): Project {
   return { audio: null, segments: [], motion: null, avatars: Array.from({ length: PEOPLE }, () => ({ kind: 'procedural' as const })), view: { ...DEFAULT_VIEW } };

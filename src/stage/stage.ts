@@ -5,8 +5,9 @@
  */
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { CHANNELS, PEOPLE, seatPosition, layout } from '../contracts';
+import { CHANNELS, PEOPLE, seatPosition, layout, jointOffset } from '../contracts';
 import { proceduralAvatar, type StageAvatar } from '../avatar/avatar';
+import { BONES } from '../avatar/rig';
 import { sampleClip, type MotionClip } from '../motion/clip';
 
 /** The paper's colours: red, green, yellow. */
@@ -15,6 +16,15 @@ export const PERSON_COLORS = [0xd9534f, 0x4caf50, 0xf2c230];
 /** overview; `shoulderN`: over N's shoulder toward the other two; `closeN`: N's face. */
 export const CAMERA_PRESETS = ['overview', 'shoulder0', 'shoulder1', 'shoulder2', 'close0', 'close1', 'close2'] as const;
 export type CameraPreset = (typeof CAMERA_PRESETS)[number];
+
+const D2R = Math.PI / 180;
+const Y_AXIS = new THREE.Vector3(0, 1, 0);
+const tmpQ = new THREE.Quaternion();
+const tmpE = new THREE.Euler();
+/** The chain from the floor to the head, with each joint's offset from its parent (contracts/skeleton.json). */
+const offsetOf = (n: string) => new THREE.Vector3(...BONES.find((b) => b.name === n)!.offset);
+const GAZE_CHAIN: [string, THREE.Vector3][] = ['hips', 'spine', 'chest', 'upperChest', 'neck', 'head'].map((n) => [n, offsetOf(n)]);
+const EYES = offsetOf('leftEye').add(offsetOf('rightEye')).multiplyScalar(0.5);
 
 export class Stage {
   readonly renderer: THREE.WebGLRenderer;
@@ -29,6 +39,9 @@ export class Stage {
   private marking: Float32Array | null = null;
   private readonly pose = new Float32Array(CHANNELS);
   private lastRender = performance.now();
+  private readonly gazeArrows: THREE.ArrowHelper[] = [];
+  /** Show where each interlocutor looks (an arrow from between the eyes). */
+  showGaze = false;
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -65,6 +78,10 @@ export class Stage {
       m.visible = false;
       this.scene.add(m);
       this.markers.push(m);
+      const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.9, PERSON_COLORS[p], 0.07, 0.035);
+      arrow.visible = false;
+      this.scene.add(arrow);
+      this.gazeArrows.push(arrow);
       this.avatars.push(proceduralAvatar(PERSON_COLORS[p]));
       seat.add(this.avatars[p].root);
     }
@@ -127,9 +144,40 @@ export class Stage {
       const a = this.avatars[p];
       if (this.clip && this.clip.frames > 0) a.pose(sampleClip(this.clip, p, t, this.pose));
       a.update(dt);
+      this.updateGaze(p);
       this.markers[p].visible = this.camera_ !== `shoulder${p}` && !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
     }
     this.renderer.render(this.scene, this.camera);
+  }
+
+  /**
+   * Gaze of p in world space, from the channels alone (so the same for every
+   * avatar): seat facing · hips · spine · chest · upperChest · neck · head ·
+   * eyes (yaw, pitch), applied to +Z; the origin between the eyes.
+   */
+  gazeRay(p: number, ch: ArrayLike<number> = this.pose): { origin: THREE.Vector3; dir: THREE.Vector3 } {
+    const q = new THREE.Quaternion().setFromAxisAngle(Y_AXIS, ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180);
+    const seat = new THREE.Vector3(...seatPosition(p));
+    const origin = seat.clone();
+    let parentQ = q.clone();
+    for (const [name, offset] of GAZE_CHAIN) {
+      const o = jointOffset(name);
+      origin.add(offset.clone().applyQuaternion(parentQ));
+      parentQ = parentQ.multiply(tmpQ.setFromEuler(tmpE.set(ch[o] * D2R, ch[o + 1] * D2R, ch[o + 2] * D2R, 'YXZ')));
+    }
+    origin.add(EYES.clone().applyQuaternion(parentQ));
+    const g = jointOffset('gaze');
+    const eyes = tmpQ.setFromEuler(tmpE.set(ch[g + 1] * D2R, ch[g] * D2R, 0, 'YXZ'));
+    return { origin, dir: new THREE.Vector3(0, 0, 1).applyQuaternion(parentQ.multiply(eyes)) };
+  }
+
+  private updateGaze(p: number): void {
+    const arrow = this.gazeArrows[p];
+    arrow.visible = this.showGaze && !!this.clip;
+    if (!arrow.visible) return;
+    const { origin, dir } = this.gazeRay(p);
+    arrow.position.copy(origin);
+    arrow.setDirection(dir);
   }
 
   /** The current frame as a PNG. */

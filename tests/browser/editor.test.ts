@@ -84,6 +84,28 @@ describe('the editor (headless Chromium)', () => {
     await app.page.click('#play');
     const t = await app.page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).currentTime);
     expect(t).toBeGreaterThan(0.6);
+    // Gaze: the listeners look at whoever speaks (world-space rays from the stage's forward kinematics).
+    const angles = await app.page.evaluate(() => {
+      const h = (window as any).__s2m; // eslint-disable-line @typescript-eslint/no-explicit-any
+      const out: number[] = [];
+      for (const seg of h.state().segments as Seg[])
+        for (let t = seg.start + 0.5; t < seg.end - 0.2; t += 0.5) {
+          const at = h.gazeAt(seg.who, t).origin as number[];
+          for (let q = 0; q < 3; q++) {
+            if (q === seg.who) continue;
+            const g = h.gazeAt(q, t) as { origin: number[]; dir: number[] };
+            const v = at.map((x, i) => x - g.origin[i]);
+            const cos = v.reduce((n, x, i) => n + x * g.dir[i], 0) / Math.hypot(...v);
+            out.push((Math.acos(Math.min(1, cos)) * 180) / Math.PI);
+          }
+        }
+      return out;
+    });
+    const within = angles.filter((a) => a < 15).length / angles.length;
+    writeFileSync(join(OUT, 'gaze-at-speaker.json'), JSON.stringify({ within15: within, n: angles.length }));
+    expect(angles.length).toBeGreaterThan(50);
+    expect(within).toBeGreaterThan(0.8);
+    await app.page.check('#show-gaze');
     await shot('sample');
     expect(app.consoleErrors).toEqual([]);
   });

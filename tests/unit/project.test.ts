@@ -11,7 +11,7 @@ describe('project files', () => {
     const data = Float32Array.from({ length: 3 * MOTION_DIM }, (_, i) => Math.sin(i));
     p.motion = { frames: 3, data, model: 's2m-small', trained: true };
     p.avatars[1] = { kind: 'vrm', file: { name: 'me.vrm', type: '', bytes: new Uint8Array([7, 8, 9]).buffer } };
-    p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3 };
+    p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3, gaze: true };
     const back = decodeProject(await encodeProject(p).arrayBuffer());
     expect(back.segments).toEqual(p.segments);
     expect(back.view).toEqual(p.view);
