@@ -19,6 +19,8 @@ import { proceduralAvatar } from '../src/avatar/avatar';
 import { BONES } from '../src/avatar/rig';
 import { VadClient } from '../src/vad/client';
 import { download, recordWebm } from './recorder';
+import { setWebmDuration } from '../src/export/webm';
+import { MicRecorder } from './mic';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const stageCanvas = $<HTMLCanvasElement>('stage');
@@ -257,6 +259,54 @@ $<HTMLInputElement>('file').addEventListener('change', async (ev) => {
   } catch (e) {
     setProgress(null, '');
     say(`${(e as Error).message} Your current project is unchanged.`, 'error');
+  }
+});
+
+// ---------------------------------------------------------------- recording from the microphone
+
+const mic = new MicRecorder();
+const recordBtn = $<HTMLButtonElement>('record');
+let micTimer = 0;
+recordBtn.addEventListener('click', async () => {
+  if (!mic.recording) {
+    if (!mayReplace('Recording a new conversation')) return;
+    clearMessages();
+    try {
+      await mic.start();
+    } catch (e) {
+      return say((e as Error).message, 'error');
+    }
+    recordBtn.textContent = '■ Stop recording';
+    recordBtn.classList.add('recording');
+    micTimer = window.setInterval(() => {
+      const who = mic.speaking.map((p) => `P${p + 1}`).join(' + ');
+      setProgress(-1, `Recording… ${fmtTime(mic.elapsed)}${who ? ` — marking ${who}` : ' — hold 1, 2 or 3 to mark who speaks'}`);
+    }, 200);
+    return;
+  }
+  clearInterval(micTimer);
+  recordBtn.textContent = '● Record';
+  recordBtn.classList.remove('recording');
+  try {
+    const r = await mic.stop();
+    if (r.type.includes('webm')) {
+      // MediaRecorder leaves the duration out; write it so the player can seek (decoded length, not the wall clock)
+      const d = await decodeAudio(r.bytes, 'the recording');
+      r.bytes = setWebmDuration(new Uint8Array(r.bytes), d.duration).slice().buffer;
+    }
+    const name = `recording ${new Date().toISOString().slice(0, 19).replace('T', ' ').replace(/:/g, '-')}.${r.type.includes('ogg') ? 'ogg' : r.type.includes('mp4') ? 'm4a' : 'webm'}`;
+    await openAudio({ name, type: r.type, bytes: r.bytes });
+    timeline.setSegments(r.segments, false);
+    setClip(null, null);
+    project.motion = null;
+    project.view.loop = null;
+    showLoop();
+    $('sample-about').hidden = true;
+    persist('audio', 'motion', 'doc');
+    say(r.segments.length ? `Recorded ${r.seconds.toFixed(1)} s with ${r.segments.length} marked segments; check them, then press Generate.` : `Recorded ${r.seconds.toFixed(1)} s. Now mark who speaks, then press Generate.`);
+  } catch (e) {
+    setProgress(null, '');
+    say(`The recording could not be opened: ${(e as Error).message}`, 'error');
   }
 });
 

@@ -419,6 +419,34 @@ describe('the editor (headless Chromium)', () => {
     app.acceptDialogs = true;
   });
 
+  it('records from the microphone, marking live with 1/2/3 while recording', async () => {
+    const page = app.page;
+    await page.click('#record');
+    await waitText('#status', /Recording…/);
+    await page.waitForTimeout(800);
+    await page.keyboard.down('1');
+    await page.waitForTimeout(1000);
+    await page.keyboard.up('1');
+    await page.keyboard.down('3');
+    await page.waitForTimeout(700);
+    await page.keyboard.up('3');
+    await page.waitForTimeout(300);
+    await page.click('#record');
+    await page.waitForFunction(() => /^recording /.test((window as any).__s2m.state().audio ?? ''), null, { timeout: 30_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
+    const s = await S();
+    expect(s.duration).toBeGreaterThan(2.3);
+    expect(s.duration).toBeLessThan(6);
+    expect(s.segments.map((x) => x.who)).toEqual([0, 2]);
+    expect(s.segments[0].end - s.segments[0].start).toBeGreaterThan(0.7);
+    expect(s.segments[1].start).toBeGreaterThan(s.segments[0].end - 0.05);
+    expect(s.frames).toBeGreaterThan(60);
+    // the fake microphone plays speech-like sound: the recording is not silent
+    expect(await messages()).not.toMatch(/silent/);
+    // seekable: the duration is in the file
+    await page.waitForFunction(() => (document.getElementById('player') as HTMLAudioElement).readyState >= 1, null, { timeout: 10_000 });
+    expect(await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).duration)).toBeCloseTo(s.duration, 1);
+  });
+
   it('exporting before there is motion says what to do', async () => {
     const page = app.page;
     await page.setInputFiles('#file', { name: 'fresh.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(5, 16000, 9)], 16000) });

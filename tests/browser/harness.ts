@@ -1,6 +1,6 @@
 /** Build + preview the app and launch headless Chromium (playwright-core). */
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync } from 'node:fs';
+import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { build, preview, type PreviewServer } from 'vite';
@@ -34,12 +34,16 @@ export async function openApp(path = ''): Promise<App> {
     await build({ configFile: 'vite.config.ts', logLevel: 'warn' });
     built = true;
   }
+  // a fake microphone that plays a speech-like WAV once (then silence)
+  const mic = join(OUT, 'fake-mic.wav');
+  writeFileSync(mic, wavBytes([Float32Array.from([...speechLike(6, 48000, 4), ...new Float32Array(48000 * 4)])], 48000));
   const server: PreviewServer = await preview({ configFile: 'vite.config.ts', preview: { port: 0, strictPort: false }, logLevel: 'warn' });
   const url = server.resolvedUrls!.local[0];
   const browser = await chromium.launch({
     executablePath: chromiumPath(),
     args: ['--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--autoplay-policy=no-user-gesture-required',
-      '--disable-background-networking', '--disable-component-update', '--no-first-run', '--disable-sync', '--disable-quic'],
+      '--disable-background-networking', '--disable-component-update', '--no-first-run', '--disable-sync', '--disable-quic',
+      '--use-fake-ui-for-media-stream', '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${mic}%noloop`],
   });
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const consoleErrors: string[] = [];
