@@ -169,9 +169,14 @@ function resize(): void {
 }
 window.addEventListener('resize', resize);
 
+stage.controls.addEventListener('end', () => {
+  project.view.orbit = { position: stage.camera.position.toArray() as [number, number, number], target: stage.controls.target.toArray() as [number, number, number] };
+  persist('doc');
+});
 function setCamera(c: CameraPreset): void {
   stage.setCamera(c);
   project.view.camera = c;
+  project.view.orbit = null;
   document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.setAttribute('aria-pressed', String(b.dataset.cam === c)));
   persist('doc');
 }
@@ -581,7 +586,14 @@ async function applyProject(p: Project, how: string): Promise<void> {
       setClip({ frames: p.motion.frames, data: p.motion.data }, rasterizeMarking(p.segments, features.frames));
     } else setClip(null, null);
     for (let i = 0; i < PEOPLE; i++) if (p.avatars[i].kind === 'vrm') await setAvatar(i, p.avatars[i]);
+    const orbit = p.view.orbit;
     setCamera((CAMERA_PRESETS as readonly string[]).includes(p.view.camera) ? (p.view.camera as CameraPreset) : 'overview');
+    if (orbit) {
+      stage.camera.position.fromArray(orbit.position);
+      stage.controls.target.fromArray(orbit.target);
+      stage.controls.update();
+      project.view.orbit = orbit;
+    }
     timeline.setView(p.view.zoom, p.view.scroll);
     setGaze(!!p.view.gaze);
     player.playbackRate = p.view.speed;
@@ -689,6 +701,7 @@ function frame(): void {
     model: client.meta?.name ?? null, trained: client.meta?.trained ?? null, frames: features?.frames ?? 0, motionFrames: clip?.frames ?? 0,
     segments: project.segments.map((s) => ({ ...s })), threads: client.threads, isolated: globalThis.crossOriginIsolated,
     audio: project.audio?.name ?? null, duration: audio?.duration ?? 0, loop: project.view.loop, speed: project.view.speed, camera: project.view.camera,
+    cameraPosition: stage.camera.position.toArray().map((v) => Math.round(v * 1000) / 1000),
     avatars: stage.avatars.map((a) => a.label), saved: saveState.textContent, view: timeline.view, overlaps: timeline.editor.overlaps().length, busy: running !== null || !!busy, restoring,
   }),
   boneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),

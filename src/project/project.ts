@@ -24,6 +24,8 @@ export interface ProjectView {
   zoom: number; // seconds visible in the timeline (0 = whole recording)
   scroll: number; // seconds at the left edge
   gaze: boolean; // gaze arrows shown
+  /** The camera as the user left it (after orbiting), or null for the preset's. */
+  orbit?: { position: [number, number, number]; target: [number, number, number] } | null;
 }
 
 export interface Project {

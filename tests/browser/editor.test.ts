@@ -19,7 +19,7 @@ import { CHANNELS, layout, seatPosition } from '../../src/contracts';
 interface Seg { start: number; end: number; who: number }
 interface State {
   model: string | null; frames: number; motionFrames: number; segments: Seg[]; audio: string | null; duration: number;
-  loop: [number, number] | null; camera: string; avatars: string[]; saved: string; busy: boolean; view: { zoom: number; scroll: number }; overlaps: number;
+  loop: [number, number] | null; camera: string; avatars: string[]; saved: string; busy: boolean; view: { zoom: number; scroll: number }; overlaps: number; cameraPosition: number[];
 }
 
 let app: App;
@@ -268,8 +268,15 @@ describe('the editor (headless Chromium)', () => {
     expect(video.duration).toBeCloseTo(dur, 1);
     expect(video.at).toBeGreaterThan(0.2);
     expect(video.w).toBeGreaterThan(300);
-    // project file
+    // project file; the camera orbited away from its preset
     await page.click('[data-cam="shoulder1"]');
+    const preset = (await S()).cameraPosition;
+    const box = (await page.locator('#stage').boundingBox())!;
+    await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width * 0.62, box.y + box.height * 0.45, { steps: 5 });
+    await page.mouse.up();
+    expect((await S()).cameraPosition).not.toEqual(preset);
     const [proj] = await exportItem('project');
     const projPath = join(OUT, 'editor-project.s2m');
     writeFileSync(projPath, await bytesOf(proj));
@@ -286,6 +293,7 @@ describe('the editor (headless Chromium)', () => {
     expect(after.motionFrames).toBe(before.motionFrames);
     expect(after.loop).toEqual(before.loop);
     expect(after.camera).toBe('shoulder1');
+    expect(after.cameraPosition).toEqual(before.cameraPosition);
     expect(await page.textContent('#status')).toMatch(/Restored your work \(mine.wav\)/);
     expect(await page.evaluate(() => (window as any).__s2m.motionAt(200))).toEqual(motion[2]); // eslint-disable-line @typescript-eslint/no-explicit-any
     await shot('restored');
