@@ -245,21 +245,33 @@ async function fileOf(f: File): Promise<StoredFile> {
   return { name: f.name, type: f.type, bytes: await f.arrayBuffer() };
 }
 
-$<HTMLInputElement>('file').addEventListener('change', async (ev) => {
-  const input = ev.target as HTMLInputElement;
-  const f = input.files?.[0];
-  input.value = '';
-  if (!f || !mayReplace(`Opening ${f.name}`)) return;
+/** Call `use` with the files picked in input #id, then reset the input (so the same file can be picked again). */
+function onFiles(id: string, use: (files: File[]) => Promise<void> | void): void {
+  $<HTMLInputElement>(id).addEventListener('change', (ev) => {
+    const input = ev.target as HTMLInputElement;
+    const files = [...(input.files ?? [])];
+    input.value = '';
+    if (files.length) void use(files);
+  });
+}
+
+/** A new recording is open: `segments` (or none), no motion, no loop. */
+function freshProject(segments: Segment[]): void {
+  timeline.setSegments(segments, false);
+  setClip(null, null);
+  project.motion = null;
+  project.view.loop = null;
+  showLoop();
+  $('sample-about').hidden = true;
+  persist('audio', 'motion', 'doc');
+}
+
+onFiles('file', async ([f]) => {
+  if (!mayReplace(`Opening ${f.name}`)) return;
   clearMessages();
   try {
     await openAudio(await fileOf(f));
-    timeline.setSegments([], false);
-    setClip(null, null);
-    project.motion = null;
-    project.view.loop = null;
-    showLoop();
-    $('sample-about').hidden = true;
-    persist('audio', 'motion', 'doc');
+    freshProject([]);
     say('Now mark who speaks when (hold 1, 2 or 3 while it plays, or drag on a lane), or import labels, then press Generate.');
   } catch (e) {
     setProgress(null, '');
@@ -301,13 +313,7 @@ recordBtn.addEventListener('click', async () => {
     }
     const name = `recording ${new Date().toISOString().slice(0, 19).replace('T', ' ').replace(/:/g, '-')}.${r.type.includes('ogg') ? 'ogg' : r.type.includes('mp4') ? 'm4a' : 'webm'}`;
     await openAudio({ name, type: r.type, bytes: r.bytes });
-    timeline.setSegments(r.segments, false);
-    setClip(null, null);
-    project.motion = null;
-    project.view.loop = null;
-    showLoop();
-    $('sample-about').hidden = true;
-    persist('audio', 'motion', 'doc');
+    freshProject(r.segments);
     say(r.segments.length ? `Recorded ${r.seconds.toFixed(1)} s with ${r.segments.length} marked segments; check them, then press Generate.` : `Recorded ${r.seconds.toFixed(1)} s. Now mark who speaks, then press Generate.`);
   } catch (e) {
     setProgress(null, '');
@@ -317,11 +323,7 @@ recordBtn.addEventListener('click', async () => {
 
 // ---------------------------------------------------------------- marking: labels, VAD
 
-$<HTMLInputElement>('labels').addEventListener('change', async (ev) => {
-  const input = ev.target as HTMLInputElement;
-  const f = input.files?.[0];
-  input.value = '';
-  if (!f) return;
+onFiles('labels', async ([f]) => {
   clearMessages();
   if (!audio) return say('Open the recording first, then import its labels.', 'error');
   try {
@@ -333,11 +335,7 @@ $<HTMLInputElement>('labels').addEventListener('change', async (ev) => {
   }
 });
 
-$<HTMLInputElement>('per-person').addEventListener('change', async (ev) => {
-  const input = ev.target as HTMLInputElement;
-  const files = [...(input.files ?? [])];
-  input.value = '';
-  if (!files.length) return;
+onFiles('per-person', async (files) => {
   clearMessages();
   if (files.length > PEOPLE) return say(`Choose at most ${PEOPLE} recordings, one per interlocutor (P1, P2, P3 in the order of their names); you chose ${files.length}.`, 'error');
   files.sort((a, b) => a.name.localeCompare(b.name, undefined, { numeric: true }));
@@ -608,11 +606,8 @@ async function applyProject(p: Project, how: string): Promise<void> {
   }
 }
 
-$<HTMLInputElement>('project').addEventListener('change', async (ev) => {
-  const input = ev.target as HTMLInputElement;
-  const f = input.files?.[0];
-  input.value = '';
-  if (!f || !mayReplace(`Opening ${f.name}`)) return;
+onFiles('project', async ([f]) => {
+  if (!mayReplace(`Opening ${f.name}`)) return;
   clearMessages();
   try {
     const p = decodeProject(await f.arrayBuffer(), f.name);

@@ -24,13 +24,18 @@ export class ModelLoadError extends Error {
 
 let configuredThreads: number | null = null;
 
-export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOptions): Promise<GeneratorSession> {
-  // ORT reads env.wasm once, at its first session; keep the first setting.
+/** ORT reads env.wasm once, at its first session; keep the first setting. */
+function configure(opts: SessionOptions): number {
   if (configuredThreads === null) {
     ort.env.wasm.numThreads = opts.numThreads;
     if (opts.wasmPaths) ort.env.wasm.wasmPaths = opts.wasmPaths;
     configuredThreads = opts.numThreads;
   }
+  return configuredThreads;
+}
+
+export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOptions): Promise<GeneratorSession> {
+  const threads = configure(opts);
   let session: ort.InferenceSession;
   try {
     session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
@@ -44,7 +49,7 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
   }
   if (!session.outputNames.includes(outName)) throw new ModelLoadError(`The model has no output named "${outName}".`);
   return {
-    threads: configuredThreads,
+    threads,
     async run(speech, marking, batch) {
       const feeds = {
         [inSpeech]: new ort.Tensor('float32', speech, [batch, WINDOW, SPEECH_DIM]),
@@ -71,11 +76,7 @@ export const VAD_FRAME = 512;
 const VAD_CONTEXT = 64;
 
 export async function createVadSession(bytes: Uint8Array, opts: SessionOptions): Promise<VadSession> {
-  if (configuredThreads === null) {
-    ort.env.wasm.numThreads = opts.numThreads;
-    if (opts.wasmPaths) ort.env.wasm.wasmPaths = opts.wasmPaths;
-    configuredThreads = opts.numThreads;
-  }
+  configure(opts);
   let session: ort.InferenceSession;
   try {
     session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
