@@ -196,6 +196,7 @@ async function loadModel(): Promise<void> {
     const manifest = (await (await fetch('models/manifest.json')).json()) as { default: string };
     const meta = await client.load(`models/${manifest.default}`, document.baseURI);
     badge.textContent = meta.trained ? `model: ${meta.name}` : `untrained model: ${meta.name}`;
+    badge.title = describeModel(meta);
     badge.classList.toggle('untrained', !meta.trained);
     $('model-about').textContent = `${describeModel(meta)}. Inference runs in your browser (onnxruntime-web, WASM, ${client.threads} thread${client.threads === 1 ? '' : 's'}).`;
   } catch (e) {

@@ -54,3 +54,4 @@ export function describeModel(meta: ModelMeta): string {
   if (!meta.trained) return `${meta.name} — untrained model (random weights): the motion is not learned from data`;
   return `${meta.name} — trained on ${meta.training.data ?? 'unknown data'}`;
 }
+

@@ -25,7 +25,11 @@ describe('the app end to end (built, served by vite preview, headless Chromium)'
     expect(s.isolated).toBe(true);
     expect(s.threads).toBe(2);
     const badge = await app.page.textContent('#model-badge');
-    if (s.trained) expect(badge).not.toMatch(/untrained/);
+    if (s.trained) {
+      expect(badge).not.toMatch(/untrained/);
+      expect(await app.page.textContent('#model-about')).toMatch(/s2m-small — trained on the project's synthetic three-party corpus/);
+      expect(await app.page.locator('#model-about').isVisible()).toBe(true);
+    }
     else expect(badge).toMatch(/untrained model/);
   });
 

@@ -329,7 +329,18 @@ describe('the editor (headless Chromium)', () => {
       expect(movedBones(a[0], b[0])).toBeGreaterThan(8);
       expect(movedBones(a[2], b[2])).toBeGreaterThan(8);
     }
+    // a VRM with a skinned mesh is drawn, and the drawing follows the motion
+    await page.setInputFiles('#vrm-1', { name: 'boxes.vrm', mimeType: 'model/gltf-binary', buffer: buildVrm('1.0', { mesh: true }) });
+    await waitText('#seat-label-1', /boxes.vrm/);
+    await page.click('[data-cam="close1"]');
+    const pix = (t: number) => page.evaluate((t) => { (window as any).__s2m.renderAt(t); return (document.getElementById('stage') as HTMLCanvasElement).toDataURL(); }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
+    const withMesh = await pix(4.0);
+    expect(await pix(9.0)).not.toBe(withMesh);
     await shot('vrm');
+    await page.click('#seat-list .seat:nth-child(2) button');
+    await waitText('#seat-label-1', /built-in/);
+    expect(await pix(4.0)).not.toBe(withMesh);
+    await page.click('[data-cam="overview"]');
     // bad files
     await page.setInputFiles('#vrm-1', { name: 'broken.vrm', mimeType: 'model/gltf-binary', buffer: Buffer.from('definitely not a glb') });
     await waitText('#messages', /broken.vrm could not be read as glTF\/VRM.*unchanged/);

@@ -83,7 +83,10 @@ export async function timelinePoint(page: Page, lane: number, f: number): Promis
   const { w, h } = await page.evaluate(() => { const c = document.getElementById('timeline') as HTMLCanvasElement; return { w: c.width, h: c.height }; });
   const cy = lane < 0 ? TL.waveHeight / 2 : TL.waveHeight + lane * TL.laneHeight + TL.laneHeight / 2;
   const cx = TL.labelWidth + f * (w - TL.labelWidth);
-  return { x: box.x + (cx * box.width) / w, y: box.y + (cy * box.height) / h };
+  const pt = { x: box.x + (cx * box.width) / w, y: box.y + (cy * box.height) / h };
+  const hit = await page.evaluate(({ x, y }) => document.elementFromPoint(x, y)?.id ?? null, pt);
+  if (hit !== 'timeline') throw new Error(`the timeline is covered at (${pt.x.toFixed(0)}, ${pt.y.toFixed(0)}) by #${hit}: the page layout hides it`);
+  return pt;
 }
 
 export async function dragOnLane(page: Page, lane: number, fromFrac: number, toFrac: number, shift = false): Promise<void> {
