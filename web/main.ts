@@ -526,6 +526,12 @@ async function exportAs(kind: string): Promise<void> {
     if (kind === 'bvh') {
       for (let p = 0; p < PEOPLE; p++) download(textBlob(writeBvh(clip!, p, { atSeat: true }), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
       say('Exported 3 BVH files (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01, tick Update Scene FPS.');
+    } else if (kind === 'glb') {
+      setProgress(-1, 'Writing the glTF scene…');
+      const { writeGlb } = await import('../src/export/gltf');
+      const glb = await writeGlb(clip!, PERSON_COLORS);
+      download(new Blob([glb], { type: 'model/gltf-binary' }), `${stem()}.glb`);
+      setProgress(null, `Exported ${stem()}.glb: the three built-in avatars at their seats with one animation "conversation" (${(glb.byteLength / 1e6).toFixed(1)} MB).`);
     } else if (kind === 'csv') download(textBlob(channelsCsv(clip), 'text/csv'), `${stem()}-motion.csv`);
     else if (kind === 'json') download(textBlob(channelsJson(clip, { model: project.motion?.model, trained: project.motion?.trained }), 'application/json'), `${stem()}-motion.json`);
     else if (kind === 'labels') download(textBlob(formatAudacity(project.segments), 'text/plain'), `${stem()}-labels.txt`);

@@ -8,6 +8,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as THREE from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import type { Download, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { dragOnLane, openApp, OUT, speechLike, timelinePoint, waitReady, wavBytes, type App } from './harness';
@@ -241,6 +242,15 @@ describe('the editor (headless Chromium)', () => {
     const p2 = new BVHLoader().parse((await bytesOf(bvhs.find((d) => d.suggestedFilename() === 'mine-P2.bvh')!)).toString('utf8'));
     const [sx, , sz] = seatPosition(1);
     expect(Array.from(p2.clip.tracks.find((t) => t.name === 'hips.position')!.values.slice(0, 3)).map((v) => Math.round(v))).toEqual([Math.round(sx * 100), 95, Math.round(sz * 100)]);
+    // glTF: three skinned avatars and one clip with a key per frame
+    const [glbDl] = await exportItem('glb');
+    const glbBytes = await bytesOf(glbDl);
+    writeFileSync(join(OUT, 'editor-export.glb'), glbBytes);
+    const gltf = await new GLTFLoader().parseAsync(glbBytes.buffer.slice(glbBytes.byteOffset, glbBytes.byteOffset + glbBytes.length), '');
+    let skinned = 0;
+    gltf.scene.traverse((o) => (skinned += (o as THREE.SkinnedMesh).isSkinnedMesh ? 1 : 0));
+    expect(skinned).toBe(3);
+    expect(gltf.animations[0].tracks.find((t) => t.name === 'P2_head.quaternion')!.times).toHaveLength(s.frames);
     // CSV
     const [csv] = await exportItem('csv');
     const rows = (await bytesOf(csv)).toString('utf8').trim().split('\n');
@@ -470,7 +480,7 @@ describe('the editor (headless Chromium)', () => {
     const page = app.page;
     await page.setInputFiles('#file', { name: 'fresh.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(5, 16000, 9)], 16000) });
     await page.waitForFunction(() => (window as any).__s2m.state().audio === 'fresh.wav', null, { timeout: 60_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
-    for (const kind of ['bvh', 'csv', 'webm']) {
+    for (const kind of ['bvh', 'glb', 'csv', 'webm']) {
       await page.click('#export-menu summary');
       await page.click(`[data-export="${kind}"]`);
       await waitText('#messages', /generate motion first/);

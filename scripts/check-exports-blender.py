@@ -1,7 +1,7 @@
-"""Import exported BVH files into Blender (headless, the `bpy` wheel) and check them.
+"""Import the app's exports into Blender (headless, the `bpy` wheel) and check them.
 
     python -m venv /tmp/bpy && /tmp/bpy/bin/pip install bpy==4.2.0
-    /tmp/bpy/bin/python scripts/check-bvh-blender.py motion-P1.bvh motion-P2.bvh motion-P3.bvh
+    /tmp/bpy/bin/python scripts/check-exports-blender.py talk-P1.bvh talk-P2.bvh talk-P3.bvh [talk.glb]
 
 Not part of `npm test` (bpy is a 400 MB wheel). For every file: Blender's
 importer must create an armature with every joint and a frame per BVH frame;
@@ -9,6 +9,10 @@ then the world position of every joint, read from Blender's pose at a few
 frames, must equal our own forward kinematics of the file (BVH semantics:
 child = parent · T(offset) · Ry·Rx·Rz in the listed channel order) mapped to
 Blender's Z-up axes. Prints the worst difference in BVH units (cm).
+
+With the .glb of the same motion (Export ▸ Scene as glTF), Blender's glTF
+importer must give three armatures whose joints P1_head … stand where the
+BVH files' joints stand at the same times (glTF in metres, BVH in cm).
 """
 import sys
 
@@ -80,7 +84,7 @@ def world_positions(joints, row):
 def main(paths) -> int:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     worst = 0.0
-    for path in paths:
+    for path in [p for p in paths if p.endswith(".bvh")]:
         joints, values = parse(path)
         before = set(bpy.data.objects.keys())
         bpy.ops.import_anim.bvh(filepath=path, global_scale=1.0, frame_start=1, use_fps_scale=False, update_scene_fps=True,
@@ -99,7 +103,34 @@ def main(paths) -> int:
                 worst = max(worst, ((arm.matrix_world @ arm.pose.bones[n].head) - Vector((x, -z, y))).length)
         print(f"{path}: {len(names)} joints, {len(values)} frames at {bpy.context.scene.render.fps} fps")
     print(f"worst joint position difference, Blender vs forward kinematics: {worst:.4f} cm")
-    return 0 if worst < 0.1 else 1
+    ok = worst < 0.1
+    glbs = [p for p in paths if p.endswith(".glb")]
+    if glbs:
+        ok &= check_glb(glbs[0], [p for p in paths if p.endswith(".bvh")])
+    return 0 if ok else 1
+
+
+def check_glb(glb: str, bvhs) -> bool:
+    """Joints of the glTF import against the BVH imports of the same motion, at the same times."""
+    scene = bpy.context.scene
+    bvh_arms = [o for o in bpy.data.objects if o.type == "ARMATURE"]
+    before = set(bpy.data.objects.keys())
+    bpy.ops.import_scene.gltf(filepath=glb)
+    new = [bpy.data.objects[n] for n in set(bpy.data.objects.keys()) - before]
+    gl_arms = [o for o in new if o.type == "ARMATURE"]
+    assert len(gl_arms) == 3, f"{glb}: {len(gl_arms)} armatures, expected 3"
+    worst = 0.0
+    for t in (0.0, 2.0, 5.0):
+        scene.frame_set(round(t * scene.render.fps) + 1)  # the BVH actions start at frame 1, the glTF ones at 0: same time below
+        bvh_pos = {(i, b.name): (a.matrix_world @ b.head) / 100 for i, a in enumerate(bvh_arms) for b in a.pose.bones}
+        scene.frame_set(round(t * scene.render.fps))
+        for a in gl_arms:
+            for b in a.pose.bones:
+                p, name = int(b.name[1]) - 1, b.name[3:]
+                if (p, name) in bvh_pos:
+                    worst = max(worst, ((a.matrix_world @ b.head) - bvh_pos[(p, name)]).length)
+    print(f"{glb}: 3 armatures; worst joint position difference, glTF vs BVH import: {100 * worst:.4f} cm")
+    return worst < 0.005
 
 
 if __name__ == "__main__":

@@ -1,0 +1,73 @@
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { describe, expect, it } from 'vitest';
+import { CHANNELS, layout, MOTION_DIM } from '../../src/contracts';
+import { ExportError } from '../../src/export/bvh';
+import { writeGlb } from '../../src/export/gltf';
+
+function motion(frames: number) {
+  const data = new Float32Array(frames * MOTION_DIM);
+  for (let k = 0; k < frames; k++)
+    for (let p = 0; p < 3; p++) {
+      let c = 0;
+      for (const j of layout.joints)
+        for (const [lo, hi] of j.limitsDeg) data[k * MOTION_DIM + p * CHANNELS + c] = lo + (0.5 + 0.45 * Math.sin(0.11 * k + 0.9 * c++ + p)) * (hi - lo);
+    }
+  return { frames, data };
+}
+const D2R = Math.PI / 180;
+
+// GLTFExporter reads its Blob parts with FileReader, which Node lacks; the browser has it.
+if (typeof globalThis.FileReader === 'undefined') {
+  (globalThis as any).FileReader = class { // eslint-disable-line @typescript-eslint/no-explicit-any
+    result: ArrayBuffer | string | null = null;
+    onload: (() => void) | null = null;
+    onloadend: (() => void) | null = null;
+    readAsArrayBuffer(b: Blob) {
+      void b.arrayBuffer().then((r) => ((this.result = r), this.onload?.(), this.onloadend?.()));
+    }
+    readAsDataURL(b: Blob) {
+      void b.arrayBuffer().then((r) => ((this.result = `data:${b.type};base64,${Buffer.from(r).toString('base64')}`), this.onload?.(), this.onloadend?.()));
+    }
+  };
+}
+
+describe('glTF export', () => {
+  it('loads back (three GLTFLoader) with three skinned avatars and one clip whose keys are the channels (≤ 0.5°)', async () => {
+    const clip = motion(40);
+    const glb = await writeGlb(clip, [0xff0000, 0x00ff00, 0x0000ff]);
+    expect(new TextDecoder().decode(new Uint8Array(glb, 0, 4))).toBe('glTF');
+    const gltf = await new GLTFLoader().parseAsync(glb, '');
+    const skinned: THREE.SkinnedMesh[] = [];
+    gltf.scene.traverse((o) => (o as THREE.SkinnedMesh).isSkinnedMesh && skinned.push(o as THREE.SkinnedMesh));
+    expect(skinned).toHaveLength(3);
+    expect(gltf.animations).toHaveLength(1);
+    const anim = gltf.animations[0];
+    expect(anim.name).toBe('conversation');
+    expect(anim.duration).toBeCloseTo(39 / 30, 5);
+    let worst = 0;
+    for (let p = 0; p < 3; p++) {
+      let off = 0;
+      for (const j of layout.joints) {
+        for (const b of j.bones) {
+          const tr = anim.tracks.find((t) => t.name === `P${p + 1}_${b}.quaternion`)!;
+          expect(tr.times).toHaveLength(40);
+          for (const k of [0, 13, 39]) {
+            const ch = clip.data.subarray(k * MOTION_DIM + p * CHANNELS + off);
+            const want = new THREE.Quaternion().setFromEuler(j.name === 'gaze' ? new THREE.Euler(ch[1] * D2R, ch[0] * D2R, 0, 'YXZ') : new THREE.Euler(ch[0] * D2R, ch[1] * D2R, ch[2] * D2R, 'YXZ'));
+            worst = Math.max(worst, (new THREE.Quaternion().fromArray(tr.values, 4 * k).angleTo(want) * 180) / Math.PI);
+          }
+        }
+        off += j.axes.length;
+      }
+    }
+    expect(worst).toBeLessThan(0.5);
+    // the avatars stand at their seats
+    const p2 = gltf.scene.getObjectByName('P2')!;
+    expect(p2.position.z).toBeCloseTo(-0.9, 3);
+  });
+
+  it('refuses an empty motion', async () => {
+    await expect(writeGlb({ frames: 0, data: new Float32Array(0) }, [0, 0, 0])).rejects.toThrow(ExportError);
+  });
+});
