@@ -1,6 +1,7 @@
 /** The editor page: load audio, mark speakers, generate, watch, export; autosaved. */
 import { Stage, PERSON_COLORS, CAMERA_PRESETS, type CameraPreset } from '../src/stage/stage';
 import { Timeline } from '../src/timeline/timeline';
+import { sameSegments } from '../src/timeline/edit';
 import { S2MClient } from '../src/inference/client';
 import { decodeAudio, type DecodedAudio } from '../src/audio/decode';
 import { encodeWav, mixTracks } from '../src/audio/wav';
@@ -18,7 +19,8 @@ import { ProjectStore } from '../src/project/store';
 import { proceduralAvatar } from '../src/avatar/avatar';
 import { BONES } from '../src/avatar/rig';
 import { VadClient } from '../src/vad/client';
-import { download, recordWebm } from './recorder';
+import { recordWebm } from './recorder';
+import { download } from './download';
 import { setWebmDuration } from '../src/export/webm';
 import { MicRecorder } from './mic';
 
@@ -123,8 +125,6 @@ const timeline = new Timeline($<HTMLCanvasElement>('timeline'), {
   clock: () => ({ time: player.currentTime, playing: !player.paused }),
 });
 
-const sameSegments = (a: Segment[] | null | undefined, b: Segment[]) =>
-  !!a && a.length === b.length && a.every((s, i) => Math.abs(s.start - b[i].start) < 1e-9 && Math.abs(s.end - b[i].end) < 1e-9 && s.who === b[i].who);
 
 function markingChanged(): void {
   const stale = !!clip && !sameSegments(project.motion?.segments, project.segments);
@@ -650,21 +650,25 @@ $('new').addEventListener('click', async () => {
 });
 
 const SAMPLE_NAME = 'sample conversation.ogg';
+/** The sample's true marking: fetched once, for opening the sample and for telling it apart from the user's work. */
 let sampleSegments: Segment[] | null = null;
+let sampleLabelsText: Promise<string> | null = null;
+const sampleLabels = () =>
+  (sampleLabelsText ??= fetch('samples/conversation.txt').then((r) => {
+    if (!r.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
+    return r.text();
+  }));
 
 async function openSample(): Promise<void> {
   clearMessages();
   setProgress(-1, 'Loading the sample conversation…');
-  const [audioRes, labelsRes, infoRes] = await Promise.all(['samples/conversation.ogg', 'samples/conversation.txt', 'samples/sample.json'].map((u) => fetch(u)));
-  if (!audioRes.ok || !labelsRes.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
+  const [audioRes, infoRes] = await Promise.all(['samples/conversation.ogg', 'samples/sample.json'].map((u) => fetch(u)));
+  const labels = await sampleLabels();
+  if (!audioRes.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
   const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
   await openAudio({ name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
-  timeline.setSegments(parseLabels(await labelsRes.text(), 'conversation.txt', audio!.duration), false);
+  freshProject(parseLabels(labels, 'conversation.txt', audio!.duration));
   sampleSegments = project.segments; // untouched, it is not the user's work
-  setClip(null, null);
-  project.motion = null;
-  project.view.loop = null;
-  showLoop();
   const about = $('sample-about');
   about.hidden = false;
   about.textContent = `Sample: ${info?.what ?? 'a three-party conversation synthesized by the project.'} Its marking is the true turn plan.`;
@@ -724,10 +728,9 @@ async function start(): Promise<void> {
   seatList();
   requestAnimationFrame(frame);
   modelReady = loadModel();
-  fetch('samples/conversation.txt')
-    .then((r) => (r.ok ? r.text() : Promise.reject()))
+  sampleLabels()
     .then((t) => (sampleSegments ??= parseLabels(t)))
-    .catch(() => {});
+    .catch(() => {}); // without the sample, every marking counts as the user's work
   let saved: Project | null = null;
   try {
     saved = await store.load();

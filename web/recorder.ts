@@ -63,13 +63,3 @@ export async function recordWebm(canvas: HTMLCanvasElement, player: HTMLAudioEle
   const bytes = new Uint8Array(await new Blob(chunks).arrayBuffer());
   return new Blob([setWebmDuration(bytes, to - from) as BlobPart], { type: 'video/webm' });
 }
-
-export function download(blob: Blob, name: string): void {
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(blob);
-  a.download = name;
-  document.body.append(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(a.href), 60_000);
-}

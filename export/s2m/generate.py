@@ -44,6 +44,11 @@ def read_labels(path: Path) -> list[tuple[float, float, int]]:
     return segs
 
 
+def write_labels(path: Path, segs, digits: int = 4) -> None:
+    """Segments (start, end, speaker 0-2) → an Audacity label track 'start<TAB>end<TAB>P1' (what read_labels reads)."""
+    Path(path).write_text("".join(f"{a:.{digits}f}\t{b:.{digits}f}\tP{q + 1}\n" for a, b, q in segs))
+
+
 def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.ndarray:
     import onnxruntime as ort
 

@@ -28,6 +28,7 @@ import soundfile as sf
 
 from .data.sessions import read_marking_csv
 from .data.synth import render_session
+from .generate import write_labels
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -35,11 +36,6 @@ REPO = Path(__file__).resolve().parents[2]
 def _render(args):
     seed, seconds, female, out = args
     return render_session(0, seed, seconds, female, Path(out))
-
-
-def write_labels(path: Path, segs) -> None:
-    """Audacity label track: start<TAB>end<TAB>label, label P1/P2/P3."""
-    path.write_text("".join(f"{a:.4f}\t{b:.4f}\tP{q + 1}\n" for a, b, q in segs))
 
 
 def main(argv=None) -> int:

@@ -20,6 +20,7 @@ import soundfile as sf
 
 from . import contracts, features, marking, tts
 from .audio import resample
+from .generate import write_labels
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "tests" / "vectors"
@@ -117,7 +118,7 @@ def pipeline_case() -> None:
         t += p.size / SR
     x = np.concatenate(parts).astype(np.float32)
     write_f32_wav(d / "audio.wav", x)
-    (d / "labels.txt").write_text("".join(f"{a:.6f}\t{b:.6f}\tP{w + 1}\n" for a, b, w in bounds))
+    write_labels(d / "labels.txt", bounds, digits=6)
     name = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
     motion = generate(x, marking.rasterize(bounds, features.frame_count(x.size)), REPO / "public/models" / name)
     motion.astype("<f4").tofile(d / "expected.f32")

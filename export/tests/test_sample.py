@@ -5,16 +5,9 @@ from pathlib import Path
 import soundfile as sf
 
 from s2m import sample
+from s2m.generate import read_labels
 
 SAMPLES = Path(__file__).resolve().parents[2] / "public" / "samples"
-
-
-def read_labels(path: Path):
-    out = []
-    for line in path.read_text().splitlines():
-        a, b, who = line.split("\t")
-        out.append((float(a), float(b), int(who[1:]) - 1))
-    return out
 
 
 def test_committed_sample_is_consistent():

@@ -16,6 +16,7 @@
 import { CHANNELS, FPS, layout, MOTION_DIM, seatPosition } from '../contracts';
 import type { MotionClip } from '../motion/clip';
 import skeletonJson from '../../contracts/skeleton.json';
+import { requireMotion } from './require-motion';
 
 interface BoneSpec {
   name: string;
@@ -23,10 +24,6 @@ interface BoneSpec {
   offset: [number, number, number];
 }
 const BONES = skeletonJson.bones as BoneSpec[];
-
-export class ExportError extends Error {
-  override name = 'ExportError';
-}
 
 /** Channel index (within one interlocutor's 44) of each bone's x/y/z, or gaze yaw/pitch for the eyes. */
 function boneChannels(): Map<string, { kind: 'xyz' | 'gaze'; at: number }> {
@@ -42,7 +39,7 @@ function boneChannels(): Map<string, { kind: 'xyz' | 'gaze'; at: number }> {
 const f4 = (v: number) => (Math.abs(v) < 5e-5 ? '0.0000' : v.toFixed(4));
 
 export function writeBvh(clip: MotionClip, person: number, opts: { atSeat?: boolean } = {}): string {
-  if (!clip || clip.frames === 0) throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
+  requireMotion(clip);
   const children = new Map<string | null, BoneSpec[]>();
   for (const b of BONES) children.set(b.parent, [...(children.get(b.parent) ?? []), b]);
   const lines = ['HIERARCHY'];

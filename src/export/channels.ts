@@ -1,15 +1,10 @@
 /** The 132 motion channels as CSV (a header of channel names, one row per 30 fps frame) or JSON. */
 import { allChannelNames, FPS, MOTION_DIM } from '../contracts';
 import type { MotionClip } from '../motion/clip';
-import { ExportError } from './bvh';
-
-function need(clip: MotionClip | null): MotionClip {
-  if (!clip || clip.frames === 0) throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
-  return clip;
-}
+import { requireMotion } from './require-motion';
 
 export function channelsCsv(clip: MotionClip | null): string {
-  const c = need(clip);
+  const c = requireMotion(clip);
   const out = ['time,' + allChannelNames().join(',')];
   for (let k = 0; k < c.frames; k++) {
     const row = [(k / FPS).toFixed(4)];
@@ -20,7 +15,7 @@ export function channelsCsv(clip: MotionClip | null): string {
 }
 
 export function channelsJson(clip: MotionClip | null, extra: Record<string, unknown> = {}): string {
-  const c = need(clip);
+  const c = requireMotion(clip);
   const frames: number[][] = [];
   for (let k = 0; k < c.frames; k++) frames.push(Array.from(c.data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM), (v) => Math.round(v * 1e4) / 1e4));
   return JSON.stringify({ format: 's2m-motion/1', fps: FPS, units: 'degrees', channels: allChannelNames(), frames, ...extra });

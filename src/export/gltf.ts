@@ -12,12 +12,12 @@ import { CHANNELS, FPS, layout, MOTION_DIM, PEOPLE, seatPosition } from '../cont
 import type { MotionClip } from '../motion/clip';
 import { applyPose } from '../avatar/driver';
 import { buildAvatar } from '../avatar/rig';
-import { ExportError } from './bvh';
+import { requireMotion } from './require-motion';
 
 const DRIVEN = [...new Set(layout.joints.flatMap((j) => j.bones))];
 
 export function conversationScene(clip: MotionClip, colors: number[]): { scene: THREE.Scene; animation: THREE.AnimationClip } {
-  if (!clip || clip.frames === 0) throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
+  requireMotion(clip);
   const scene = new THREE.Scene();
   const tracks: THREE.KeyframeTrack[] = [];
   const times = Float32Array.from({ length: clip.frames }, (_, k) => k / FPS);

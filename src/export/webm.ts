@@ -61,100 +61,83 @@ function readUint(b: Uint8Array, p: number, n: number): number {
   return v;
 }
 
+interface Element {
+  id: number;
+  start: number; // first byte of the id
+  data: number; // first byte of the payload
+  end: number; // one past the payload (Infinity-sized elements: the end of the file)
+  unknown: boolean;
+}
+
+/** The elements in bytes [from, to) of `b`, in order (an unknown-size element is the last). */
+function* elements(b: Uint8Array, from: number, to: number): Generator<Element> {
+  for (let p = from; p < to; ) {
+    const el = readId(b, p);
+    const sz = readSize(b, p + el.length);
+    const data = p + el.length + sz.length;
+    const end = sz.unknown ? b.length : data + sz.value;
+    yield { id: el.id, start: p, data, end, unknown: sz.unknown };
+    if (sz.unknown) return;
+    p = end;
+  }
+}
+
+/** The Segment and its Info element, or a WebmError saying which is missing. */
+function locate(b: Uint8Array): { segment: Element; info: Element } {
+  const [header, segment] = [...elements(b, 0, b.length)];
+  if (header?.id !== 0x1a45dfa3) throw new WebmError('not a WebM/Matroska file (no EBML header)');
+  if (segment?.id !== ID_SEGMENT) throw new WebmError('no Segment after the EBML header');
+  for (const el of elements(b, segment.data, segment.end)) if (el.id === ID_INFO) return { segment, info: el };
+  throw new WebmError('no Segment Info element found');
+}
+
 /** Returns a copy of the WebM with its duration set (seconds). */
 export function setWebmDuration(webm: Uint8Array, seconds: number): Uint8Array {
-  let p = 0;
-  const hdr = readId(webm, p);
-  if (hdr.id !== 0x1a45dfa3) throw new WebmError('not a WebM/Matroska file (no EBML header)');
-  const hs = readSize(webm, p + hdr.length);
-  p += hdr.length + hs.length + hs.value;
-  const seg = readId(webm, p);
-  if (seg.id !== ID_SEGMENT) throw new WebmError('no Segment after the EBML header');
-  const segSizeAt = p + seg.length;
-  const segSize = readSize(webm, segSizeAt);
-  const segData = segSizeAt + segSize.length;
-  let q = segData;
-  while (q < webm.length) {
-    const el = readId(webm, q);
-    const sz = readSize(webm, q + el.length);
-    const data = q + el.length + sz.length;
-    if (el.id === ID_INFO) {
-      let scale = 1_000_000;
-      let r = data;
-      const end = data + sz.value;
-      const kept: Uint8Array[] = [];
-      while (r < end) {
-        const c = readId(webm, r);
-        const cs = readSize(webm, r + c.length);
-        const next = r + c.length + cs.length + cs.value;
-        if (c.id === ID_TIMECODE_SCALE) scale = readUint(webm, r + c.length + cs.length, cs.value);
-        if (c.id !== ID_DURATION) kept.push(webm.subarray(r, next));
-        r = next;
-      }
-      const dur = new Uint8Array(11);
-      dur.set([0x44, 0x89, 0x88]);
-      new DataView(dur.buffer).setFloat64(3, (seconds * 1e9) / scale);
-      const body = kept.reduce((n, k) => n + k.length, 0) + dur.length;
-      const info = new Uint8Array(4 + 8 + body);
-      info.set([0x15, 0x49, 0xa9, 0x66]);
-      info.set(size8(body), 4);
-      let o = 12;
-      for (const k of kept) {
-        info.set(k, o);
-        o += k.length;
-      }
-      info.set(dur, o);
-      const before = webm.subarray(segData, q);
-      const after = webm.subarray(data + sz.value);
-      const segBody = before.length + info.length + after.length;
-      const head = webm.subarray(0, segSizeAt);
-      const segSizeBytes = segSize.unknown ? webm.subarray(segSizeAt, segData) : size8(segBody);
-      const out = new Uint8Array(head.length + segSizeBytes.length + segBody);
-      let w = 0;
-      for (const part of [head, segSizeBytes, before, info, after]) {
-        out.set(part, w);
-        w += part.length;
-      }
-      return out;
-    }
-    if (sz.unknown) break;
-    q = data + sz.value;
+  const { segment, info } = locate(webm);
+  let scale = 1_000_000;
+  const kept: Uint8Array[] = [];
+  for (const c of elements(webm, info.data, info.end)) {
+    if (c.id === ID_TIMECODE_SCALE) scale = readUint(webm, c.data, c.end - c.data);
+    if (c.id !== ID_DURATION) kept.push(webm.subarray(c.start, c.end));
   }
-  throw new WebmError('no Segment Info element found');
+  const dur = new Uint8Array(11);
+  dur.set([0x44, 0x89, 0x88]);
+  new DataView(dur.buffer).setFloat64(3, (seconds * 1e9) / scale);
+  const body = kept.reduce((n, k) => n + k.length, 0) + dur.length;
+  const newInfo = new Uint8Array(4 + 8 + body);
+  newInfo.set([0x15, 0x49, 0xa9, 0x66]);
+  newInfo.set(size8(body), 4);
+  let o = 12;
+  for (const k of [...kept, dur]) {
+    newInfo.set(k, o);
+    o += k.length;
+  }
+  const before = webm.subarray(segment.data, info.start);
+  const after = webm.subarray(info.end);
+  const segBody = before.length + newInfo.length + after.length;
+  const sizeAt = segment.start + 4; // the Segment id is 4 bytes
+  const segSize = segment.unknown ? webm.subarray(sizeAt, segment.data) : size8(segBody);
+  const parts = [webm.subarray(0, sizeAt), segSize, before, newInfo, after];
+  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
+  let w = 0;
+  for (const part of parts) {
+    out.set(part, w);
+    w += part.length;
+  }
+  return out;
 }
 
 /** The Duration stored in a WebM (seconds), or null: for tests and checks. */
 export function webmDuration(webm: Uint8Array): number | null {
-  const i = findInfo(webm);
-  if (!i) return null;
+  const { info } = locate(webm);
   let scale = 1_000_000;
   let dur: number | null = null;
-  for (let r = i.data; r < i.end; ) {
-    const c = readId(webm, r);
-    const cs = readSize(webm, r + c.length);
-    const at = r + c.length + cs.length;
-    if (c.id === ID_TIMECODE_SCALE) scale = readUint(webm, at, cs.value);
-    if (c.id === ID_DURATION) dur = cs.value === 8 ? new DataView(webm.buffer, webm.byteOffset + at, 8).getFloat64(0) : new DataView(webm.buffer, webm.byteOffset + at, 4).getFloat32(0);
-    r = at + cs.value;
+  for (const c of elements(webm, info.data, info.end)) {
+    if (c.id === ID_TIMECODE_SCALE) scale = readUint(webm, c.data, c.end - c.data);
+    if (c.id === ID_DURATION) {
+      const v = new DataView(webm.buffer, webm.byteOffset + c.data, c.end - c.data);
+      dur = c.end - c.data === 8 ? v.getFloat64(0) : v.getFloat32(0);
+    }
   }
   return dur === null ? null : (dur * scale) / 1e9;
-}
-
-function findInfo(webm: Uint8Array): { data: number; end: number } | null {
-  const hdr = readId(webm, 0);
-  const hs = readSize(webm, hdr.length);
-  let p = hdr.length + hs.length + hs.value;
-  const seg = readId(webm, p);
-  if (seg.id !== ID_SEGMENT) return null;
-  const ss = readSize(webm, p + seg.length);
-  p += seg.length + ss.length;
-  while (p < webm.length) {
-    const el = readId(webm, p);
-    const sz = readSize(webm, p + el.length);
-    const data = p + el.length + sz.length;
-    if (el.id === ID_INFO) return { data, end: data + sz.value };
-    if (sz.unknown) return null;
-    p = data + sz.value;
-  }
-  return null;
 }

@@ -32,7 +32,8 @@ export class Stage {
   readonly camera = new THREE.PerspectiveCamera(40, 16 / 9, 0.05, 50);
   readonly avatars: StageAvatar[] = [];
   readonly controls: OrbitControls;
-  camera_: CameraPreset = 'overview';
+  /** The last preset chosen (the camera may have been orbited since). */
+  preset: CameraPreset = 'overview';
   private readonly seats: THREE.Group[] = [];
   private readonly markers: THREE.Mesh[] = [];
   private clip: MotionClip | null = null;
@@ -100,7 +101,7 @@ export class Stage {
   }
 
   setCamera(preset: CameraPreset): void {
-    this.camera_ = preset;
+    this.preset = preset;
     if (preset === 'overview') {
       this.camera.position.set(0, 2.25, 3.9);
       this.controls.target.set(0, 1.2, 0);
@@ -145,7 +146,7 @@ export class Stage {
       if (this.clip && this.clip.frames > 0) a.pose(sampleClip(this.clip, p, t, this.pose));
       a.update(dt);
       this.updateGaze(p);
-      this.markers[p].visible = this.camera_ !== `shoulder${p}` && !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
+      this.markers[p].visible = this.preset !== `shoulder${p}` && !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
     }
     this.renderer.render(this.scene, this.camera);
   }

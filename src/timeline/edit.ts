@@ -25,7 +25,9 @@ export interface Overlap {
 }
 
 const copy = (s: Segment[]) => s.map((x) => ({ ...x }));
-const same = (a: Segment[], b: Segment[]) => a.length === b.length && a.every((s, i) => s.start === b[i].start && s.end === b[i].end && s.who === b[i].who);
+/** The same segments in the same order (times within 1 ns). */
+export const sameSegments = (a: Segment[] | null | undefined, b: Segment[]): boolean =>
+  !!a && a.length === b.length && a.every((s, i) => Math.abs(s.start - b[i].start) < 1e-9 && Math.abs(s.end - b[i].end) < 1e-9 && s.who === b[i].who);
 
 export class SegmentEditor {
   private segs: Segment[] = [];
@@ -116,7 +118,7 @@ export class SegmentEditor {
     const before = this.gesture;
     this.gesture = null;
     this.segs = this.normalize(this.segs);
-    if (!same(before, this.segs)) {
+    if (!sameSegments(before, this.segs)) {
       this.undos.push(before);
       this.redos = [];
     }

@@ -13,6 +13,7 @@ import type { Download, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { dragOnLane, openApp, OUT, speechLike, timelinePoint, waitReady, wavBytes, type App } from './harness';
 import { buildVrm } from './vrm-fixture';
+import { jointQuaternion } from '../unit/motion-fixture';
 import { webmDuration } from '../../src/export/webm';
 import { parseLabels } from '../../src/timeline/labels';
 import { CHANNELS, layout, seatPosition } from '../../src/contracts';
@@ -226,8 +227,7 @@ describe('the editor (headless Chromium)', () => {
       frames.forEach((k, fi) => {
         let off = p * CHANNELS;
         for (const j of layout.joints) {
-          const c = motion[fi].slice(off, off + j.axes.length).map((v) => (v * Math.PI) / 180);
-          const want = new THREE.Quaternion().setFromEuler(j.name === 'gaze' ? new THREE.Euler(c[1], c[0], 0, 'YXZ') : new THREE.Euler(c[0], c[1], c[2], 'YXZ'));
+          const want = jointQuaternion(j.name, motion[fi].slice(off, off + j.axes.length));
           // the root is turned to face the centre from its seat (writeBvh atSeat)
           if (j.name === 'hips') want.premultiply(new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180));
           for (const b of j.bones) {

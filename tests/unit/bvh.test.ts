@@ -6,27 +6,12 @@ import * as THREE from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { describe, expect, it } from 'vitest';
 import { CHANNELS, layout, MOTION_DIM, seatPosition } from '../../src/contracts';
-import { ExportError, writeBvh } from '../../src/export/bvh';
+import { writeBvh } from '../../src/export/bvh';
+import { ExportError } from '../../src/export/require-motion';
 import { channelsCsv, channelsJson } from '../../src/export/channels';
 import { BONES } from '../../src/avatar/rig';
+import { jointQuaternion, movingMotion as motion } from './motion-fixture';
 
-/** A motion with every channel moving inside its joint limits. */
-function motion(frames: number) {
-  const data = new Float32Array(frames * MOTION_DIM);
-  for (let k = 0; k < frames; k++)
-    for (let p = 0; p < 3; p++) {
-      let c = 0;
-      for (const j of layout.joints)
-        for (const [lo, hi] of j.limitsDeg) {
-          const u = 0.5 + 0.45 * Math.sin(0.13 * k + 0.7 * c + p);
-          data[k * MOTION_DIM + p * CHANNELS + c] = lo + u * (hi - lo);
-          c++;
-        }
-    }
-  return { frames, data };
-}
-
-const D2R = Math.PI / 180;
 
 describe('BVH export', () => {
   it('parses back with three.js BVHLoader to the same rotations (≤ 0.5°)', () => {
@@ -42,8 +27,7 @@ describe('BVH export', () => {
         let off = 0;
         for (const j of layout.joints) {
           const ch = clip.data.subarray(k * MOTION_DIM + p * CHANNELS + off, k * MOTION_DIM + p * CHANNELS + off + j.axes.length);
-          const e = j.name === 'gaze' ? new THREE.Euler(ch[1] * D2R, ch[0] * D2R, 0, 'YXZ') : new THREE.Euler(ch[0] * D2R, ch[1] * D2R, ch[2] * D2R, 'YXZ');
-          const want = new THREE.Quaternion().setFromEuler(e);
+          const want = jointQuaternion(j.name, ch);
           for (const name of j.bones) {
             const got = new THREE.Quaternion().fromArray(track(name).values, 4 * k);
             worst = Math.max(worst, (got.angleTo(want) * 180) / Math.PI);

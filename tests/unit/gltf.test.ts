@@ -2,20 +2,9 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { describe, expect, it } from 'vitest';
 import { CHANNELS, layout, MOTION_DIM } from '../../src/contracts';
-import { ExportError } from '../../src/export/bvh';
+import { ExportError } from '../../src/export/require-motion';
 import { writeGlb } from '../../src/export/gltf';
-
-function motion(frames: number) {
-  const data = new Float32Array(frames * MOTION_DIM);
-  for (let k = 0; k < frames; k++)
-    for (let p = 0; p < 3; p++) {
-      let c = 0;
-      for (const j of layout.joints)
-        for (const [lo, hi] of j.limitsDeg) data[k * MOTION_DIM + p * CHANNELS + c] = lo + (0.5 + 0.45 * Math.sin(0.11 * k + 0.9 * c++ + p)) * (hi - lo);
-    }
-  return { frames, data };
-}
-const D2R = Math.PI / 180;
+import { jointQuaternion, movingMotion as motion } from './motion-fixture';
 
 // GLTFExporter reads its Blob parts with FileReader, which Node lacks; the browser has it.
 if (typeof globalThis.FileReader === 'undefined') {
@@ -54,7 +43,7 @@ describe('glTF export', () => {
           expect(tr.times).toHaveLength(40);
           for (const k of [0, 13, 39]) {
             const ch = clip.data.subarray(k * MOTION_DIM + p * CHANNELS + off);
-            const want = new THREE.Quaternion().setFromEuler(j.name === 'gaze' ? new THREE.Euler(ch[1] * D2R, ch[0] * D2R, 0, 'YXZ') : new THREE.Euler(ch[0] * D2R, ch[1] * D2R, ch[2] * D2R, 'YXZ'));
+            const want = jointQuaternion(j.name, ch);
             worst = Math.max(worst, (new THREE.Quaternion().fromArray(tr.values, 4 * k).angleTo(want) * 180) / Math.PI);
           }
         }
