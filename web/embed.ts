@@ -18,7 +18,8 @@ const status = document.getElementById('status')!;
 async function main(): Promise<void> {
   // 1. the generator (ONNX + metadata) in a Worker
   const client = new S2MClient();
-  const meta = await client.load('models/s2m-small', document.baseURI);
+  const { default: model } = (await (await fetch('models/manifest.json')).json()) as { default: string };
+  const meta = await client.load(`models/${model}`, document.baseURI);
   // 2. a recording and who speaks when (seconds; who = 0, 1, 2)
   const bytes = await (await fetch('samples/conversation.ogg')).arrayBuffer();
   const segments: Segment[] = parseLabels(await (await fetch('samples/conversation.txt')).text());

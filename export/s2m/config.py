@@ -29,6 +29,17 @@ Choices where the paper (Jin, Deng & Deng, MIG 2022, section 5) is ambiguous:
   inputs (it learnt the mean pose only). Concatenating z_Y to the previous
   frame at every step (the usual seq2seq context vector) keeps the speech and
   marking in reach of every frame. dec_context=False is the paper's decoder.
+* Frame context (frame_context, lookahead; our addition, preset `small-frames`).
+  Even with dec_context the decoder sees one vector per window: the speech
+  reaches frame t only through the window summary, so the beat timing is lost
+  and the arms settle into a pose per window (issue 11's diagnosis,
+  docs/results/diagnosis.md). With frame_context > 0 the first decoder layer
+  also receives, at step t, a linear projection of the encoder's top-layer
+  output at frame min(t + lookahead, T − 1): the speech up to a few frames ahead
+  of the pose it drives (strokes anticipate their apex). Batchable as before.
+* Discriminator conditioning (disc_speech, our addition): the paper's
+  discriminator sees kinematics + marking; with disc_speech it also sees the
+  speech features, so it can tell motion that ignores the speech from real.
 """
 from __future__ import annotations
 
@@ -37,6 +48,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 @dataclass(frozen=True)
 class ModelConfig:
+    arch: str = "s2m"               # 's2m' (the paper's generator) | 'jin2019' (separate speaker and listener models)
     speech_dim: int = 33            # F0 + 32 MFCC per frame
     marking_dim: int = 3            # one speaker-marking flag per interlocutor
     motion_dim: int = 132           # 3 × 44 kinematic channels
@@ -52,6 +64,9 @@ class ModelConfig:
     dropout: float = 0.8            # p_drop (the paper's keep probability 0.2)
     leaky_slope: float = 0.2        # LeakyReLU negative slope
     dec_context: bool = True        # feed the transformed latent z_Y to the first decoder layer at every step (see below)
+    frame_context: int = 0          # width of the per-frame encoder projection fed to the decoder (0: off, the paper)
+    lookahead: int = 0              # frames ahead of step t whose encoder output the decoder sees (with frame_context)
+    disc_speech: bool = False       # the discriminator also sees the speech features (the paper: marking only)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -73,6 +88,15 @@ PRESETS: dict[str, ModelConfig] = {
     # epochs in about 80 minutes on 2 CPU cores.
     "small": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
                          disc_hidden=128, dropout=0.2),
+    # `small` with per-frame speech context in the decoder (6 frames ahead) and a
+    # speech-conditioned discriminator: issue 11's fix for still arms and seams.
+    "small-frames": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
+                                disc_hidden=128, dropout=0.2, frame_context=64, lookahead=6, disc_speech=True),
+    # The comparison baseline in the style of Jin et al. 2019 (s2m.jin2019): a speaker
+    # model and a separate listener model per interlocutor, each a `small`-width
+    # seq2seq over 44 channels, composed by the marking.
+    "jin2019": ModelConfig(arch="jin2019", fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
+                           disc_hidden=128, dropout=0.2),
     # For tests only: tiny and fast.
     "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32,
                         disc_hidden=16, dropout=0.1),
@@ -90,6 +114,8 @@ def preset(name: str, **overrides) -> ModelConfig:
 
 def expected_generator_params(c: ModelConfig) -> int:
     """Parameter count of the generator computed from the sizes alone."""
+    if c.arch == "jin2019":
+        return 2 * expected_generator_params(replace(c, arch="s2m", motion_dim=c.motion_dim // 3))
     def lin(i, o):
         return i * o + o
 
@@ -106,12 +132,15 @@ def expected_generator_params(c: ModelConfig) -> int:
     unit += (c.transform_layers - 2) * (lin(c.transform_hidden, c.transform_hidden) + bn(c.transform_hidden))
     unit += lin(c.transform_hidden, c.motion_dim)
     n += 2 * unit
-    n += lstm(c.motion_dim * (2 if c.dec_context else 1), c.motion_dim) + (c.dec_layers - 1) * lstm(c.motion_dim, c.motion_dim)
+    dec_in = c.motion_dim * (2 if c.dec_context else 1) + c.frame_context
+    n += lstm(dec_in, c.motion_dim) + (c.dec_layers - 1) * lstm(c.motion_dim, c.motion_dim)
+    if c.frame_context:
+        n += lin(c.enc_hidden, c.frame_context)
     return n
 
 
 def expected_discriminator_params(c: ModelConfig) -> int:
-    i = c.motion_dim + c.marking_dim
+    i = c.motion_dim + c.marking_dim + (c.speech_dim if c.disc_speech else 0)
     return 4 * c.disc_hidden * (i + c.disc_hidden) + 8 * c.disc_hidden + c.disc_hidden + 1
 
 

@@ -17,12 +17,12 @@ import torch
 
 from . import contracts, meta
 from .config import ModelConfig, preset
-from .model import Generator
+from .model import load_generator, make_generator
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def export_onnx(gen: Generator, path: Path, opset: int = 17) -> None:
+def export_onnx(gen: torch.nn.Module, path: Path, opset: int = 17) -> None:
     gen.eval()
     io = contracts.load("generator-io")
     T = io["windowFrames"]
@@ -37,7 +37,7 @@ def export_onnx(gen: Generator, path: Path, opset: int = 17) -> None:
         )
 
 
-def check_parity(gen: Generator, path: Path, batch_sizes=(1, 3, 5), seed: int = 0) -> float:
+def check_parity(gen: torch.nn.Module, path: Path, batch_sizes=(1, 3, 5), seed: int = 0) -> float:
     """Max |onnxruntime − torch| over random inputs at batch sizes other than the export's (2)."""
     import onnxruntime as ort
 
@@ -65,17 +65,22 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--make-default", action="store_true", help="name this model in <out>/manifest.json as the app's default")
     ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.evaluate, stored in the metadata")
-    ap.add_argument("--data-description", default="the project's synthetic three-party corpus (python -m s2m.data.synth: "
-                    "eSpeak NG speech, rule-based behavior model), 10 sessions, 92 min",
-                    help="what the model was trained on, in words (shown in the app)")
+    ap.add_argument("--data-description", help="what the model was trained on, in words (shown in the app); default: "
+                    "the synthetic corpus, with the sessions and minutes the checkpoint's data summary records")
+    ap.add_argument("--machine", default="unstated", help="what it was trained on, e.g. '2 CPU cores' (stored as given)")
     a = ap.parse_args(argv)
 
     if a.checkpoint:
         ck = torch.load(a.checkpoint, map_location="cpu", weights_only=False)
         cfg = ModelConfig.from_dict(ck["config"]["model"])
-        gen = Generator(cfg, use_transform=ck["config"].get("use_transform", True))
-        gen.load_state_dict(ck["generator"])
+        gen = load_generator(ck)
         stats = ck["data"]
+        summ = ck.get("data_summary", {})
+        frames = sum(v.get("frames", 0) for v in summ.get("counts", {}).values())
+        desc = a.data_description or (
+            "the project's synthetic three-party corpus (python -m s2m.data.synth: eSpeak NG speech, rule-based "
+            f"behavior model); {frames / contracts.FPS / 60:.0f} min in all, trained on the "
+            f"{summ.get('counts', {}).get('train', {}).get('frames', 0) / contracts.FPS / 60:.0f}-min training split")
         trained, preset_name = True, ck["config"].get("preset", a.preset)
         csv_path = a.checkpoint.parent / "metrics.csv"
         wall = None
@@ -83,15 +88,22 @@ def main(argv=None) -> int:
             last = csv_path.read_text().strip().splitlines()[-1].split(",")
             wall = float(last[-1])
         tcfg = ck["config"].get("train", {})
-        training = {"data": a.data_description, "samples": ck.get("data_summary", {}), "steps": ck["step"],
+        training = {"data": desc, "samples": ck.get("data_summary", {}), "steps": ck["step"],
                     "epochs": round(ck["step"] / max(1, -(-ck["data_summary"]["counts"]["train"]["windows"] // tcfg.get("batch", 128))), 2),
-                    "wallMinutes": None if wall is None else round(wall / 60, 1), "config": tcfg, "machine": "2 CPU cores"}
-        metrics = json.loads(a.metrics.read_text())["methods"] if a.metrics else {}
+                    "wallMinutes": None if wall is None else round(wall / 60, 1), "config": tcfg, "machine": a.machine,
+                    "selected": ck.get("val")}
+        metrics = {}
+        if a.metrics:  # s2m.evaluate's metrics.json: this model's row (its first), the ground truth, the references
+            ev = json.loads(a.metrics.read_text())
+            metrics = {"test": ev["methods"][ev["first"]], "groundTruth": ev["ground_truth"], "tolerance": ev["tolerance"],
+                       "others": {k: {m: v[m] for m in ("l2", "fd_pose", "fd_vel", "energy_ratio") if m in v}
+                                  for k, v in ev["methods"].items() if k != ev["first"]},
+                       "testFrames": ev["test_frames"], "command": "python -m s2m.evaluate --model <this model>"}
         fmean, fstd, mmin, mmax = stats["feature_mean"], stats["feature_std"], stats["motion_min"], stats["motion_max"]
     else:
         torch.manual_seed(a.seed)
         cfg = preset(a.preset)
-        gen = Generator(cfg)
+        gen = make_generator(cfg)
         trained, preset_name = False, a.preset
         training = {"data": "none: untrained export of the real architecture (random weights, seed %d)" % a.seed}
         metrics = {}

@@ -99,3 +99,64 @@ def frechet(a: np.ndarray, b: np.ndarray) -> float:
     s1, s2 = np.cov(a, rowvar=False) + eye, np.cov(b, rowvar=False) + eye
     covmean = np.asarray(linalg.sqrtm(s1 @ s2)).real
     return float(((mu1 - mu2) ** 2).sum() + np.trace(s1 + s2 - 2 * covmean))
+
+
+def per_interlocutor_ratio(motion: np.ndarray, marking: np.ndarray) -> list[float]:
+    """For each p: p's mean arm energy while p speaks / while p listens (frames with one speaker); nan if either is absent."""
+    s = single_speaker(marking)[1:]
+    out = []
+    for p in range(3):
+        e = arm_speed2(motion, p)
+        sp, li = e[s == p], e[(s >= 0) & (s != p)]
+        out.append(float(sp.mean() / max(1e-12, li.mean())) if sp.size and li.size else float("nan"))
+    return out
+
+
+def seam_energy_share(motion: np.ndarray, starts, radius: int = 5) -> tuple[float, float]:
+    """(share of all arm energy within ±radius frames of a window seam, share of frames there); seams: starts > 0."""
+    F = motion.shape[0]
+    near = np.zeros(F - 1, bool)
+    for s in starts:
+        if s > 0:
+            near[max(0, s - radius - 1):min(F - 1, s + radius)] = True
+    e = sum(arm_speed2(motion, p) for p in range(3))
+    return float(e[near].sum() / max(1e-12, e.sum())), float(near.mean())
+
+
+def arm_acceleration(motion: np.ndarray, p: int) -> np.ndarray:
+    """[F] magnitude of p's arm acceleration (deg/frame²), smoothed with a Gaussian of σ = 2 frames."""
+    from scipy.ndimage import gaussian_filter1d
+
+    x = motion[:, 44 * p + ARM].astype(np.float64)
+    return gaussian_filter1d(np.sqrt((np.gradient(np.gradient(x, axis=0), axis=0) ** 2).sum(axis=1)), 2.0)
+
+
+def speech_motion_correlation(motion: np.ndarray, marking: np.ndarray, energy: np.ndarray, max_lag: int = 15,
+                              shift: int = 0) -> tuple[float, int]:
+    """Best-lag Pearson correlation (lags 0…max_lag, motion after speech) of the speaker's arm acceleration with
+    their own speech energy (dB, Gaussian σ = 1.5 frames), pooled over interlocutors, over frames where they speak.
+
+    Why acceleration: a stroke's apex, which the behaviour model (and McNeill's beats) put on the energy peak, is
+    where the arm reverses — speed is lowest there and acceleration highest — so speed correlates with energy only
+    weakly even on the ground truth (about 0.1), acceleration clearly (about 0.3). shift > 0 rolls the motion by
+    that many frames first (the chance level). Returns (correlation, lag).
+    """
+    from scipy.ndimage import gaussian_filter1d
+
+    F = motion.shape[0]
+    best, best_lag = -1.0, 0
+    for lag in range(max_lag + 1):
+        xs, ys = [], []
+        for p in range(3):
+            acc = np.roll(arm_acceleration(motion, p), shift)
+            e = gaussian_filter1d(energy[:, p].astype(np.float64), 1.5)
+            sp = marking[:, p] > 0.5
+            m = sp[:F - lag] & sp[lag:]
+            xs.append(e[:F - lag][m])
+            ys.append(acc[lag:][m])
+        x, y = np.concatenate(xs), np.concatenate(ys)
+        if x.size > 2 and x.std() > 0 and y.std() > 0:
+            r = float(np.corrcoef(x, y)[0, 1])
+            if r > best:
+                best, best_lag = r, lag
+    return (best, best_lag) if best > -1.0 else (float("nan"), 0)  # nan: no motion (or no speech) to correlate

@@ -10,7 +10,14 @@ at `epochs`; batches of `batch` windows drawn at random; batch norm and dropout
 only in training. Writes <out>/metrics.csv, <out>/loss.png, checkpoints
 <out>/ckpt.pt every `checkpoint_every` steps (and at the end) with the config,
 the data statistics, the commit and all RNG states, so --resume continues the
-exact run.
+exact run. Every `val_every` steps the generator runs the app's pipeline on the
+validation split (s2m.selection): scores go to <out>/val.csv and the best
+checkpoint under the selection criterion is kept as <out>/best.pt.
+
+`overlap_weight` > 0 adds an overlap-consistency term: half of each batch are
+windows whose successor (the window 90 frames later, as the app places them)
+is the other half, and the two predictions of the 30 shared frames are pulled
+together (mean squared difference, normalised units).
 """
 from __future__ import annotations
 
@@ -29,11 +36,12 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from . import losses
+from . import contracts, losses, selection
 from .config import preset as get_preset
 from .dataset import Windows
 from .meta import git_commit
-from .model import Discriminator, Generator
+from .model import Discriminator, make_generator
+from .splits import SplitError, load_blocks
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -55,6 +63,8 @@ class TrainConfig:
     alpha_s: float = 10.0              # ws on the speaker's arm channels (Eq. 3)
     loss: str = "ours"                 # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
     use_transform: bool = True         # False: the ablation without the transform unit
+    overlap_weight: float = 0.0        # weight of the overlap-consistency term between successive windows (0: off, the paper)
+    val_every: int = 100               # steps between validation runs (0: none); best.pt keeps the best by s2m.selection
     seed: int = 0
     checkpoint_every: int = 200        # steps between checkpoints
     log_every: int = 10                # steps between metrics rows
@@ -110,7 +120,7 @@ class Run:
         torch.manual_seed(cfg.seed)
         self.data = Windows(REPO / cfg.data if not os.path.isabs(cfg.data) else cfg.data, "train")
         self.mcfg = get_preset(cfg.preset)
-        self.G = Generator(self.mcfg, use_transform=cfg.use_transform).to(self.device)
+        self.G = make_generator(self.mcfg, use_transform=cfg.use_transform).to(self.device)
         self.D = Discriminator(self.mcfg).to(self.device)
         self.gm, self.dm = self.G, self.D
         if self.world > 1:
@@ -125,6 +135,21 @@ class Run:
         self.per_rank = max(1, cfg.batch // self.world)
         self.steps_per_epoch = max(1, math.ceil(len(self.data) / cfg.batch))
         self.out = REPO / cfg.out if not os.path.isabs(cfg.out) else Path(cfg.out)
+        hop = selection.IO["inferenceHop"]
+        nxt = np.searchsorted(self.data.starts, self.data.starts + hop)
+        ok = (nxt < len(self.data)) & (self.data.starts[np.minimum(nxt, len(self.data) - 1)] == self.data.starts + hop)
+        self.pairs = (np.nonzero(ok)[0], nxt[ok])          # windows with a successor 90 frames later, and it
+        self.val, self.val_ref, self.best = None, None, float("inf")
+        if cfg.val_every:
+            root = REPO / cfg.data if not os.path.isabs(cfg.data) else Path(cfg.data)
+            try:
+                self.val, _ = load_blocks(root, "val")
+            except SplitError as e:
+                raise SystemExit(f"{e}\n(or train without validation: --val_every 0)") from None
+            st = self.data.stats
+            self.lo, self.hi = np.asarray(st["motion_min"], np.float32), np.asarray(st["motion_max"], np.float32)
+            mean = np.asarray(self.data.motion).mean(0).astype(np.float32)
+            self.val_ref = selection.mean_pose_reference(self.val, mean, self.lo, self.hi)
 
     # ------------------------------------------------------------ checkpoints
     def state(self) -> dict:
@@ -132,10 +157,10 @@ class Run:
             "config": {"model": self.mcfg.to_dict(), "preset": self.cfg.preset, "use_transform": self.cfg.use_transform,
                        "train": dataclasses.asdict(self.cfg)},
             "generator": self.gm.state_dict(), "discriminator": self.dm.state_dict(),
-            "optG": self.optG.state_dict(), "optD": self.optD.state_dict(), "step": self.step,
+            "optG": self.optG.state_dict(), "optD": self.optD.state_dict(), "step": self.step, "best": self.best,
             "rng": {"torch": torch.get_rng_state(), "numpy": self.rng.bit_generator.state},
             "data": {k: self.data.stats[k] for k in ("feature_mean", "feature_std", "motion_min", "motion_max")},
-            "data_summary": {k: self.data.stats[k] for k in ("counts", "hop", "window", "source")},
+            "data_summary": {k: self.data.stats.get(k) for k in ("counts", "hop", "window", "source", "digest")},
             "commit": git_commit(),
         }
 
@@ -154,6 +179,7 @@ class Run:
         self.optG.load_state_dict(ck["optG"])
         self.optD.load_state_dict(ck["optD"])
         self.step = ck["step"]
+        self.best = ck.get("best", float("inf"))
         torch.set_rng_state(ck["rng"]["torch"])
         if self.rank == 0:
             self.rng.bit_generator.state = ck["rng"]["numpy"]
@@ -165,30 +191,62 @@ class Run:
         for opt in (self.optG, self.optD):
             for g in opt.param_groups:
                 g["lr"] = cfg.lr * f
-        idx = self.rng.integers(0, len(self.data), self.per_rank)
+        half = self.per_rank // 2
+        if cfg.overlap_weight > 0 and half and self.pairs[0].size:
+            j = self.rng.integers(0, self.pairs[0].size, half)
+            idx = np.concatenate([self.pairs[0][j], self.pairs[1][j]])  # [first windows; their successors]
+        else:
+            idx = self.rng.integers(0, len(self.data), self.per_rank)
         speech, marking, y = (t.to(self.device) for t in self.data.batch(idx))
         self.G.train()
         self.D.train()
         y_hat = self.G(speech, marking)
         # discriminator
         self.optD.zero_grad(set_to_none=True)
-        d_loss = losses.adversarial(self.D(y, marking), True) + losses.adversarial(self.D(y_hat.detach(), marking), False)
+        d_loss = (losses.adversarial(self.D(y, marking, speech), True)
+                  + losses.adversarial(self.D(y_hat.detach(), marking, speech), False))
         d_loss.backward()
         self.optD.step()
         # generator
         self.optG.zero_grad(set_to_none=True)
-        adv = losses.adversarial(self.D(y_hat, marking), True)
+        adv = losses.adversarial(self.D(y_hat, marking, speech), True)
         a, a_s = (cfg.alpha, cfg.alpha_s) if cfg.loss == "ours" else (1.0, 1.0)
         lk = losses.kinematics_loss(y, y_hat, marking, a)
         ls = losses.velocity_loss(y, y_hat, marking, a_s)
         g_loss = adv if cfg.loss == "vanilla" else adv + cfg.lambda_k * lk + cfg.lambda_s * ls
+        lo_ = torch.zeros(())
+        if cfg.overlap_weight > 0 and idx.size == 2 * half:
+            ov = contracts.WINDOW - selection.IO["inferenceHop"]
+            lo_ = ((y_hat[:half, -ov:] - y_hat[half:, :ov]) ** 2).mean()          # shared frames of successive windows
+            g_loss = g_loss + cfg.overlap_weight * lo_
         g_loss.backward()
         self.optG.step()
         self.step += 1
         with torch.no_grad():
             l2 = float(((y - y_hat) ** 2).mean())
         return {"step": self.step, "epoch": self.step / self.steps_per_epoch, "lr": cfg.lr * f, "loss_d": float(d_loss),
-                "loss_g_adv": float(adv), "loss_k": float(lk), "loss_s": float(ls), "loss_g": float(g_loss), "l2": l2}
+                "loss_g_adv": float(adv), "loss_k": float(lk), "loss_s": float(ls), "loss_o": float(lo_.detach()), "loss_g": float(g_loss),
+                "l2": l2}
+
+    def validate(self) -> dict:
+        """Scores of the current generator on the validation split; keeps best.pt."""
+        g = self.gm
+        g.eval()
+
+        def gen(s, m):
+            with torch.no_grad():
+                return g(torch.from_numpy(s).to(self.device), torch.from_numpy(m).to(self.device)).cpu().numpy()
+        sc = selection.scores(selection.generate_blocks(gen, self.val), self.val, self.lo, self.hi)
+        sc["criterion"] = selection.criterion(sc, self.val_ref)
+        sc["step"] = self.step
+        if sc["criterion"] < self.best and self.rank == 0:
+            self.best = sc["criterion"]
+            st = self.state()
+            st["val"] = sc
+            tmp = self.out / "best.pt.part"
+            torch.save(st, tmp)
+            tmp.replace(self.out / "best.pt")
+        return sc
 
 
 def plot_curves(csv_path: Path, png: Path, title: str = "") -> None:
@@ -245,6 +303,17 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
                 bar.set_postfix(d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}")
             if run.step % cfg.checkpoint_every == 0:
                 run.save()
+            if run.val is not None and run.rank == 0 and (run.step % cfg.val_every == 0 or run.step == total):
+                v = run.validate()
+                new = not (run.out / "val.csv").exists()
+                with open(run.out / "val.csv", "a", newline="") as vf:
+                    w = csv.DictWriter(vf, fieldnames=["step", "epoch", "l2", "fd_pose", "fd_vel", "energy_ratio", "criterion"])
+                    if new:
+                        w.writeheader()
+                    w.writerow({**v, "epoch": run.step / run.steps_per_epoch})
+                tqdm.write(f"val @{run.step}: L2 {v['l2']:.4f} (mean pose {run.val_ref['l2']:.4f}), FD poses {v['fd_pose']:.0f}, "
+                           f"FD vel {v['fd_vel']:.2f}, arm ratio {v['energy_ratio']:.2f}, criterion {v['criterion']:.3f}"
+                           + (" *best*" if v["criterion"] <= run.best else ""))
             if run.rank == 0 and cfg.snapshot_epochs and run.step % run.steps_per_epoch == 0:
                 e = run.step // run.steps_per_epoch
                 if str(e) in cfg.snapshot_epochs.split(","):

@@ -19,6 +19,7 @@ _lock = threading.Lock()
 _lib = None
 _rate = 0
 _chunks: list[np.ndarray] = []
+_spoke = False  # set once this process has synthesized (its eSpeak state is no longer the initial one)
 
 
 @_CALLBACK
@@ -56,8 +57,10 @@ def sample_rate() -> int:
 
 def synthesize(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50) -> tuple[np.ndarray, int]:
     """Text → (float32 samples in [-1, 1], sample rate). voice: an eSpeak name such as 'en-us+m3'."""
+    global _spoke
     with _lock:
         lib = _load()
+        _spoke = True
         # eSpeak NG seeds libc's rand() from the clock (breath/flutter noise of some voices): reseed for repeatable output.
         ctypes.CDLL(None).srand(1)
         if lib.espeak_SetVoiceByName(voice.encode()) != 0:
@@ -79,6 +82,48 @@ def synthesize(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int 
 
 def _fresh(args):
     return synthesize(*args)
+
+
+def synthesize_isolated(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50,
+                        pitch_range: int = 50) -> tuple[np.ndarray, int]:
+    """synthesize() in a child forked from a process whose eSpeak NG was initialised but has never spoken.
+
+    eSpeak NG keeps state between calls (the voice before changes the next utterance), so a corpus synthesized
+    in one process depends on the order of its utterances. Each fork starts from the same pristine state, so
+    the samples depend on the arguments only — as synthesize_fresh, at a fork's cost (~ms) instead of a spawn's.
+    POSIX only; the caller must not have called synthesize() itself in this process.
+    """
+    import os
+
+    if _spoke:
+        raise RuntimeError("synthesize_isolated: this process already used eSpeak NG directly; its state is no longer pristine")
+    _load()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child: speak once, send the int16 samples, exit without running the parent's cleanup
+        code = 0
+        try:
+            os.close(r)
+            try:
+                y, _ = synthesize(text, voice, rate_wpm, pitch, pitch_range)
+                data = np.round(y * 32768.0).astype("<i2").tobytes()
+            except Exception as e:  # the parent raises it with the child's message
+                data, code = str(e).encode(), 3
+            with os.fdopen(w, "wb") as fh:
+                fh.write(len(data).to_bytes(8, "little") + data)
+        except BaseException:
+            code = 1
+        os._exit(code)
+    os.close(w)
+    with os.fdopen(r, "rb") as fh:
+        buf = fh.read()
+    _, status = os.waitpid(pid, 0)
+    n = int.from_bytes(buf[:8], "little") if len(buf) >= 8 else -1
+    if os.waitstatus_to_exitcode(status) == 3:
+        raise ValueError(buf[8:].decode(errors="replace"))
+    if status != 0 or n != len(buf) - 8:
+        raise RuntimeError(f"eSpeak NG failed in the isolated child for voice {voice!r} (status {status})")
+    return np.frombuffer(buf[8:], "<i2").astype(np.float32) / 32768.0, _rate
 
 
 def synthesize_fresh(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50) -> tuple[np.ndarray, int]:

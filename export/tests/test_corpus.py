@@ -48,6 +48,33 @@ def test_behavior_as_documented(quick_corpus):
     assert min(ratios) > 2.0
 
 
+def test_listeners_move_their_arms(quick_corpus):
+    """Listeners have self-adaptors and posture shifts: their arms move, though less than the speaker's."""
+    for i in (0, 1):
+        _, mo, mk, _, ev = _session(quick_corpus, i)
+        s = metrics.single_speaker(mk)[1:]
+        li = np.concatenate([metrics.arm_speed2(mo, p)[(s >= 0) & (s != p)] for p in range(3)])
+        assert np.percentile(li, 99) > 4.0, "listeners' arms never move faster than 2°/frame"
+        assert len(ev["adaptors"]) > 0
+        kinds = {ph[4] for ph in ev["phrases"]}
+        assert "beat" in kinds
+
+
+def test_espeak_isolated_synthesis_does_not_depend_on_what_was_said_before():
+    from s2m import tts
+
+    code = ("import sys, hashlib; from s2m import tts\n"
+            "seq = sys.argv[1:]\n"
+            "for v in seq: y, _ = tts.synthesize_isolated('Well, I think so too.', v, 170, 50, 60)\n"
+            "print(hashlib.sha1(y.tobytes()).hexdigest())")
+    after_other = subprocess.run([sys.executable, "-c", code, "en-us+f3", "en+m4", "en-us+m1"], capture_output=True,
+                                 text=True, check=True).stdout
+    alone = subprocess.run([sys.executable, "-c", code, "en-us+m1"], capture_output=True, text=True, check=True).stdout
+    assert after_other == alone
+    fresh, _ = tts.synthesize_fresh("Well, I think so too.", "en-us+m1", 170, 50, 60)
+    assert hashlib.sha1(fresh.tobytes()).hexdigest() == alone.strip()
+
+
 def test_joint_limits_respected(quick_corpus):
     lim = np.array([ab for j in contracts.load("motion-layout")["joints"] for ab in j["limitsDeg"]] * 3)
     _, mo, _, _, _ = _session(quick_corpus)
@@ -64,7 +91,12 @@ def test_rerun_is_identical(quick_corpus, tmp_path):
 
 def test_samples_counts_ranges_and_split(quick_corpus):
     st = json.loads((quick_corpus / "samples/stats.json").read_text())
-    for split in ("train", "test"):
+    assert set(st["blocks"]) == {"train", "val", "test"}
+    for i, sess in enumerate(st["sessions"]):  # blocks tile each session in time order: train, val, test
+        b = [next(x for x in st["blocks"][k] if x["session"] == sess["session"]) for k in ("train", "val", "test")]
+        assert b[0]["first"] == 0 and b[0]["frames"] == b[1]["first"] and b[1]["first"] + b[1]["frames"] == b[2]["first"]
+        assert b[2]["first"] + b[2]["frames"] == sess["frames"]
+    for split in ("train", "val", "test"):
         d = quick_corpus / "samples" / split
         sp, mk, mo, starts = (np.load(d / f"{n}.npy") for n in ("speech", "marking", "motion", "starts"))
         assert sp.shape[1] == 33 and mk.shape[1] == 3 and mo.shape[1] == 132

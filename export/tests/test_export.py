@@ -6,8 +6,40 @@ import onnxruntime as ort
 import torch
 
 from s2m import contracts, export, meta
-from s2m.config import PRESETS
-from s2m.model import Generator
+import pytest
+
+from s2m.config import PRESETS, preset
+from s2m.model import Generator, make_generator
+
+TINY = dict(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1)
+
+
+@pytest.mark.parametrize("variant", ["paper-decoder", "frames", "jin2019"])
+def test_export_parity_of_each_architecture(tmp_path, variant):
+    """The variants (per-frame context with lookahead, separate speaker/listener models) export as plain LSTM graphs
+    with the app's inputs and outputs, equal to torch at batch sizes other than the export's."""
+    cfg = {"paper-decoder": preset("tiny", dec_context=False),
+           "frames": preset("tiny", frame_context=8, lookahead=6, disc_speech=True),
+           "jin2019": preset("jin2019", **TINY)}[variant]
+    torch.manual_seed(5)
+    g = make_generator(cfg).eval()
+    path = tmp_path / "g.onnx"
+    export.export_onnx(g, path)
+    graph = onnx.load(str(path)).graph
+    assert "LSTM" in {n.op_type for n in graph.node} and "Loop" not in {n.op_type for n in graph.node}
+    assert [i.name for i in graph.input] == ["speech", "marking"]
+    assert export.check_parity(g, path, batch_sizes=(1, 4)) <= 1e-5
+
+
+def test_frame_context_sees_the_speech_ahead():
+    """With frame_context, the speech at frame k reaches the decoder input of step k − lookahead directly."""
+    torch.manual_seed(1)
+    g = make_generator(preset("tiny", frame_context=8, lookahead=6)).eval()
+    s, m = torch.randn(1, 120, 33), torch.zeros(1, 120, 3)
+    x = g.fc(torch.cat([s, m], -1).reshape(120, -1)).reshape(1, 120, -1)
+    enc, _ = g.encoder(x)
+    f = g.frame_proj(enc.index_select(1, g.ahead))
+    assert torch.equal(f[0, 10], g.frame_proj(enc[0, 16])) and torch.equal(f[0, 119], g.frame_proj(enc[0, 119]))
 
 
 def test_export_parity_at_other_batch_sizes(tmp_path):

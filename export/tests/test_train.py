@@ -61,15 +61,42 @@ def test_ddp_two_processes_gloo(quick_corpus, tmp_path):
     assert ck["step"] == 4
 
 
+def test_validation_keeps_the_best_checkpoint(quick_corpus, tmp_path):
+    train(_cfg(quick_corpus, tmp_path, max_steps=6, val_every=3, overlap_weight=300.0))
+    rows = (tmp_path / "val.csv").read_text().splitlines()
+    assert rows[0].startswith("step,epoch,l2,fd_pose,fd_vel,energy_ratio,criterion") and len(rows) == 3
+    best = torch.load(tmp_path / "best.pt", weights_only=False)
+    crit = [float(r.split(",")[-1]) for r in rows[1:]]
+    assert best["val"]["criterion"] == pytest.approx(min(crit))
+    m = (tmp_path / "metrics.csv").read_text().splitlines()
+    col = m[0].split(",").index("loss_o")
+    assert all(float(r.split(",")[col]) > 0 for r in m[1:])  # the overlap term is active
+
+
+def test_selection_criterion_prefers_distribution_over_stillness():
+    from s2m.selection import criterion
+
+    ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
+    still = {"l2": 0.025, "fd_pose": 90.0, "fd_vel": 9.5}
+    moving = {"l2": 0.028, "fd_pose": 40.0, "fd_vel": 4.0}
+    noise = {"l2": 0.05, "fd_pose": 10.0, "fd_vel": 1.0}
+    assert criterion(moving, ref) < criterion(still, ref) < criterion(noise, ref)
+
+
 def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
     train(_cfg(quick_corpus, tmp_path / "run", max_steps=4))
     from s2m.evaluate import main
-    assert main(["--checkpoint", str(tmp_path / "run/ckpt.pt"), "--data", str(quick_corpus / "samples"),
+    assert main(["--checkpoint", f"ours={tmp_path / 'run/ckpt.pt'}", "--data", str(quick_corpus / "samples"),
                  "--sessions", str(quick_corpus / "sessions"), "--out", str(tmp_path / "report"),
-                 "--ablation", f"again={tmp_path / 'run/ckpt.pt'}"]) == 0
+                 "--checkpoint", f"again={tmp_path / 'run/best.pt'}"]) == 0
     m = json.loads((tmp_path / "report/metrics.json").read_text())
     assert len(m["methods"]) == 5
     for name, vals in m["methods"].items():
         for k, v in vals.items():
-            assert np.isfinite(v), (name, k)
-    assert (tmp_path / "report/README.md").exists()
+            for x in np.ravel(list(v.values()) if isinstance(v, dict) else v):
+                assert np.isfinite(x), (name, k)
+    gt = m["ground_truth"]
+    assert gt["beat_align"] > gt["beat_align_chance"] and gt["speech_corr"] > gt["speech_corr_chance"]
+    assert 0 < m["methods"]["ours"]["seam_frames"] < 0.3
+    text = (tmp_path / "report/README.md").read_text()
+    assert "| goal (issue 11) |" in text and "not met" in text  # 4 steps meet no goal, and the report says so

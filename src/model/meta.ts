@@ -49,9 +49,25 @@ export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta
   return meta;
 }
 
-/** What to show the user about the model: name, and "untrained" plainly when it is. */
+type TestRow = { energy_ratio?: number; beat_align?: number; beat_align_chance?: number };
+
+/** How the model scores on its held-out test split (s2m.evaluate, stored by s2m.export), in words; '' if unknown. */
+export function describeScores(meta: ModelMeta): string {
+  const m = meta.metrics as { test?: TestRow; groundTruth?: TestRow };
+  const t = m?.test;
+  const g = m?.groundTruth;
+  if (!t || typeof t.energy_ratio !== 'number' || !g || typeof g.energy_ratio !== 'number') return '';
+  let s = `held-out test: speakers' arms move ${t.energy_ratio.toFixed(1)}× their listeners' (ground truth ${g.energy_ratio.toFixed(1)}×)`;
+  if (typeof t.beat_align === 'number' && typeof t.beat_align_chance === 'number' && typeof g.beat_align === 'number') {
+    s += `; beat alignment ${t.beat_align.toFixed(2)} (chance ${t.beat_align_chance.toFixed(2)}, ground truth ${g.beat_align.toFixed(2)})`;
+  }
+  return s;
+}
+
+/** What to show the user about the model: name, what trained it and how it scores; "untrained" plainly when it is. */
 export function describeModel(meta: ModelMeta): string {
   if (!meta.trained) return `${meta.name} — untrained model (random weights): the motion is not learned from data`;
-  return `${meta.name} — trained on ${meta.training.data ?? 'unknown data'}`;
+  const scores = describeScores(meta);
+  return `${meta.name} — trained on ${meta.training.data ?? 'unknown data'}${scores ? `; ${scores}` : ''}`;
 }
 

@@ -27,7 +27,9 @@ describe('the app end to end (built, served by vite preview, headless Chromium)'
     const badge = await app.page.textContent('#model-badge');
     if (s.trained) {
       expect(badge).not.toMatch(/untrained/);
-      expect(await app.page.textContent('#model-about')).toMatch(/s2m-small — trained on the project's synthetic three-party corpus/);
+      const about = await app.page.textContent('#model-about');
+      expect(about).toMatch(/ — trained on the project's synthetic three-party corpus/);
+      expect(about).toMatch(/held-out test: speakers' arms move [\d.]+× their listeners'/);
       expect(await app.page.locator('#model-about').isVisible()).toBe(true);
     }
     else expect(badge).toMatch(/untrained model/);

@@ -1,4 +1,5 @@
 /** The embedding example (web/embed.html) works as documented in the README. */
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, expect, it } from 'vitest';
 import { openApp, OUT, type App } from './harness';
@@ -11,7 +12,8 @@ afterAll(async () => app?.close());
 
 it('generates motion for the sample and animates the stage with the audio', async () => {
   await app.page.waitForFunction(() => (window as any).__embed?.frames > 0, null, { timeout: 120_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
-  expect(await app.page.textContent('#status')).toMatch(/^1037 frames of motion from s2m-small \(trained\)/);
+  const { default: model } = JSON.parse(readFileSync('public/models/manifest.json', 'utf8')) as { default: string };
+  expect(await app.page.textContent('#status')).toContain(`1037 frames of motion from ${model} (trained)`);
   const pixels = (t: number) => app.page.evaluate((t) => { (window as any).__embed.stage.render(t); return (document.getElementById('stage') as HTMLCanvasElement).toDataURL(); }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
   expect(await pixels(2)).not.toBe(await pixels(12));
   await app.page.screenshot({ path: join(OUT, 'embed.png') });

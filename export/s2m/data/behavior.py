@@ -21,11 +21,12 @@ Rules, and where they come from:
 * The speaker averts gaze at utterance starts and looks at a listener near the
   end of the turn, at the one who speaks next (Kendon 1967); in between the
   gaze alternates between the two listeners.
-* The speaker's beat gestures: gesture phrases with preparation, strokes whose
-  apex lands on the energy peaks of their own speech, holds, and retraction to a
-  rest pose in pauses (McNeill 1992; Kendon 2004; Leonard & Cummins 2011 on
-  beat/prosody alignment); the head nods lightly on emphasised peaks (Graf et
-  al. 2002; Busso et al. 2007).
+* Arms and hands (s2m.data.gestures, with its sources): the speaker's gesture
+  phrases (beats on the energy peaks of their own speech, post-stroke holds,
+  deictic/interactive gestures toward the addressee), everyone's rest postures
+  and posture shifts, listeners' self-adaptors; the head nods lightly on
+  emphasised peaks (Graf et al. 2002; Busso et al. 2007).
+* Back-channel nods carry into the shoulders and chest.
 * Everyone sways and breathes (postural sway ~0.1–0.3 Hz; breathing 12–18/min).
 
 All joint values are clipped to the layout's joint limits.
@@ -36,10 +37,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks, lfilter, lfilter_zi
+from scipy.signal import find_peaks
 
 from .. import contracts
 from ..marking import frame_runs, true_runs
+from . import gestures
+from .smoothing import smooth
 
 FPS = contracts.FPS
 
@@ -61,20 +64,7 @@ class BehaviorConfig:
     body_share: float = 0.12                              # share taken by the torso
     beat_prominence_db: float = 6.0                       # energy peak prominence that makes a beat
     beat_min_gap_s: float = 0.28
-    phrase_gap_s: float = 0.9                             # beats closer than this belong to one gesture phrase
-    posture_shift_rate_hz: float = 0.012                  # listeners' occasional arm posture changes
-
-
-def _smooth(x: np.ndarray, tau_s: float) -> np.ndarray:
-    """Critically damped second-order smoothing (two first-order lags) along axis 0."""
-    a = 1.0 - math.exp(-1.0 / (FPS * tau_s))
-    b, den = [a], [1.0, -(1.0 - a)]
-    zi = lfilter_zi(b, den)
-    y = x
-    for _ in range(2):
-        y = lfilter(b, den, y, axis=0, zi=zi * y[0])[0] if y.ndim == 1 else np.stack(
-            [lfilter(b, den, y[:, i], zi=zi * y[0, i])[0] for i in range(y.shape[1])], axis=1)
-    return y
+    gestures: gestures.GestureConfig = gestures.GestureConfig()  # arms and hands (s2m.data.gestures)
 
 
 def seat_yaw_table() -> np.ndarray:
@@ -121,7 +111,7 @@ def energy_db(x16k: np.ndarray, frames: int) -> np.ndarray:
 
 def find_beats(edb: np.ndarray, speaking: np.ndarray, cfg: BehaviorConfig) -> np.ndarray:
     """Frames of beat apexes: prominent peaks of the smoothed energy while speaking."""
-    e = _smooth(edb, 0.025)
+    e = smooth(edb, 0.025)
     peaks, _ = find_peaks(e, prominence=cfg.beat_prominence_db, distance=max(1, int(cfg.beat_min_gap_s * FPS)))
     return peaks[speaking[peaks] > 0.5]
 
@@ -153,6 +143,7 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
     lo, hi = _limits()
     motion = np.zeros((F, 3, 44))
     events = {"beats": [], "nods": [], "phrases": []}
+    turn_starts = np.array([a for a, _, _ in turns], int)
 
     for p in range(3):
         others = [q for q in range(3) if q != p]
@@ -227,17 +218,17 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
 
         m = motion[:, p, :]
         # ---- gaze chain: eyes lead, head + neck follow, torso a little
-        eye_t = _smooth(tgt_yaw, 0.03)
-        head_chain = _smooth(tgt_yaw * cfg.head_share, 0.2)
-        body = _smooth(tgt_yaw * cfg.body_share, 0.6)
+        eye_t = smooth(tgt_yaw, 0.03)
+        head_chain = smooth(tgt_yaw * cfg.head_share, 0.2)
+        body = smooth(tgt_yaw * cfg.body_share, 0.6)
         m[:, CH["head.y"]] = head_chain * 0.65
         m[:, CH["neck.y"]] = head_chain * 0.35
         m[:, CH["upperChest.y"]] = body * 0.4
         m[:, CH["chest.y"]] = body * 0.35
         m[:, CH["spine.y"]] = body * 0.25
         m[:, CH["gaze.yaw"]] = eye_t - head_chain - body + micro[:, 0]
-        pitch_eye = _smooth(tgt_pitch, 0.03)
-        pitch_head = _smooth(tgt_pitch * 0.5, 0.2)
+        pitch_eye = smooth(tgt_pitch, 0.03)
+        pitch_head = smooth(tgt_pitch * 0.5, 0.2)
         m[:, CH["head.x"]] += pitch_head * 0.7
         m[:, CH["neck.x"]] += pitch_head * 0.3
         m[:, CH["gaze.pitch"]] = pitch_eye - pitch_head + micro[:, 1]
@@ -252,77 +243,20 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
         m[:, CH["chest.x"]] += -0.9 * np.sin(2 * np.pi * breath * t + ph[3])
         for side, s in (("left", 1), ("right", -1)):
             m[:, CH[f"{side}Shoulder.z"]] += s * 0.7 * np.sin(2 * np.pi * breath * t + ph[3])
-        drift = _smooth(rng.normal(0, 1, (F, 3)), 0.8) * np.array([3.0, 3.0, 2.5])
+        drift = smooth(rng.normal(0, 1, (F, 3)), 0.8) * np.array([3.0, 3.0, 2.5])
         m[:, CH["head.x"]] += drift[:, 0]
         m[:, CH["head.y"]] += drift[:, 1]
         m[:, CH["head.z"]] += drift[:, 2]
 
-        # ---- arms: rest pose, listeners' posture shifts
-        rest = np.zeros((F, 44))
-        pose_kind = np.zeros(F, int)
-        k = 0
-        kind = int(rng.integers(3))
-        while k < F:
-            n = int(rng.exponential(1.0 / cfg.posture_shift_rate_hz) * FPS) + 5 * FPS
-            pose_kind[k:k + n] = kind
-            kind = (kind + 1 + int(rng.integers(2))) % 3
-            k += n
-        for side, s in (("left", 1), ("right", -1)):
-            rest[:, CH[f"{side}UpperArm.z"]] = -s * 74.0
-            rest[:, CH[f"{side}UpperArm.x"]] = np.select([pose_kind == 1, pose_kind == 2], [-14.0, -6.0], -3.0)
-            rest[:, CH[f"{side}LowerArm.y"]] = -s * np.select([pose_kind == 1, pose_kind == 2], [70.0, 35.0], 12.0)
-            rest[:, CH[f"{side}UpperArm.y"]] = s * np.select([pose_kind == 1], [8.0], 0.0)
-            rest[:, CH[f"{side}Hand.z"]] = s * np.select([pose_kind == 1], [15.0], 3.0)
-        # speaking: gesture phrases around beats
+        # ---- arms and hands (s2m.data.gestures): rest postures, shifts, self-adaptors, gesture phrases
         speaking = (spk == p).astype(float)
-        edb = energies[p]
-        beats = find_beats(edb, speaking, cfg)
-        gest = rest.copy()
-        in_phrase = np.zeros(F)
-        pulses = np.zeros((F, 44))
-        phrases = []
-        for bt in beats:
-            if phrases and bt - phrases[-1][-1] < cfg.phrase_gap_s * FPS:
-                phrases[-1].append(bt)
-            else:
-                phrases.append([bt])
-        for ph_beats in phrases:
-            a = max(0, ph_beats[0] - int(0.4 * FPS))
-            b = min(F, ph_beats[-1] + int(0.35 * FPS))
-            hands = rng.choice(["right", "both", "left"], p=[0.5, 0.3, 0.2])
-            sides = {"right": [("right", -1)], "left": [("left", 1)], "both": [("left", 1), ("right", -1)]}[hands]
-            amp = rng.uniform(0.7, 1.2)
-            in_phrase[a:b] = 1
-            events["phrases"].append([p, a / FPS, b / FPS, str(hands)])
-            for side, s in sides:
-                gest[a:b, CH[f"{side}UpperArm.x"]] = -rng.uniform(18, 38) * amp
-                gest[a:b, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(52, 64)
-                gest[a:b, CH[f"{side}UpperArm.y"]] = s * rng.uniform(-8, 14)
-                gest[a:b, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(55, 90) * amp
-                gest[a:b, CH[f"{side}LowerArm.x"]] = s * rng.uniform(-20, 10)
-                gest[a:b, CH[f"{side}Hand.x"]] = rng.uniform(-15, 10)
-                gest[a:b, CH[f"{side}Hand.z"]] = s * rng.uniform(-10, 20)
-            for bt in ph_beats:
-                events["beats"].append([p, bt / FPS])
-                sig = rng.uniform(0.06, 0.09) * FPS
-                g = np.exp(-0.5 * ((np.arange(F) - bt) / sig) ** 2)
-                a_st = rng.uniform(9, 16) * amp
-                for side, s in sides:
-                    # stroke: forearm and hand drop to the apex at the beat, then rebound
-                    pulses[:, CH[f"{side}LowerArm.y"]] += s * a_st * g
-                    pulses[:, CH[f"{side}Hand.x"]] += 0.8 * a_st * g
-                    pulses[:, CH[f"{side}UpperArm.x"]] += 0.3 * a_st * g
-                if rng.random() < 0.5:
-                    pulses[:, CH["head.x"]] += rng.uniform(2.5, 5.0) * g
-        w = _smooth(in_phrase, 0.16)[:, None]
-        arms = (1 - w) * _smooth(rest, 0.5) + w * _smooth(gest, 0.12)
-        arm_cols = [CH[n] for n in contracts.channel_names() if n.split(".")[0].endswith(("UpperArm", "LowerArm", "Hand"))]
-        m[:, arm_cols] += arms[:, arm_cols]
-        # small fidgets of the hands and forearms (everyone)
-        m[:, arm_cols] += _smooth(rng.normal(0, 1, (F, len(arm_cols))), 0.35) * 2.5
+        beats = find_beats(energies[p], speaking, cfg)
+        pose, pulses = gestures.arms(p, F, speaking, beats, smooth(tgt_yaw, 0.3), turn_starts, rng, events, CH, cfg.gestures)
+        arm_cols = gestures.arm_columns()
+        m[:, arm_cols] += pose[:, arm_cols]
         m += pulses
         # speaker leans in a little
-        m[:, CH["spine.x"]] += _smooth(speaking * 2.0, 0.6)
+        m[:, CH["spine.x"]] += smooth(speaking * 2.0, 0.6)
 
         # ---- back-channel nods at the speaker's pauses (as a listener)
         pauses = []
@@ -339,6 +273,11 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
                 shape = np.where((kk >= 0) & (kk < n_nods * period), 0.5 * (1 - np.cos(2 * np.pi * kk / period)), 0.0)
                 m[:, CH["head.x"]] += amp * shape
                 m[:, CH["neck.x"]] += 0.3 * amp * shape
+                # the nod carries into the upper body: shoulders lift and the chest follows a little
+                lift = smooth(shape, 0.08) * rng.uniform(0.25, 0.45) * amp
+                for side, sgn in (("left", 1), ("right", -1)):
+                    m[:, CH[f"{side}Shoulder.z"]] += sgn * lift
+                m[:, CH["upperChest.x"]] += 0.25 * amp * smooth(shape, 0.1)
                 events["nods"].append([p, k0 / FPS])
         np.clip(m, lo, hi, out=m)
     return motion.reshape(F, 132).astype(np.float32), events

@@ -1,14 +1,17 @@
 """Sessions → training samples, as the paper's section 4.
 
-    python -m s2m.data.build [--sessions data/sessions] [--out data/samples] [--hop 10] [--test-fraction 0.1]
+    python -m s2m.data.build [--sessions data/sessions] [--out data/samples] [--hop 10] [--test-fraction 0.1] [--val-fraction 0.1]
 
 Per frame: 33 speech features (s2m.features on the mixed audio), 3 marking
 flags, 132 kinematic channels. Samples are 120-frame windows starting every
 `hop` frames (hop 10: 110 frames shared with the next, the paper's Fig. 3).
 
 Split: the last `test-fraction` of every session (a contiguous block of time)
-is the test split. Windows lie wholly on one side; the windows that would
-straddle the boundary are dropped, so no test frame is ever seen in training.
+is the test split, the `val-fraction` before it the validation split (for
+checkpoint selection), the rest training. Windows lie wholly inside one block;
+the windows that would straddle a boundary are dropped, so no validation or
+test frame is ever seen in training. stats.json lists every block
+(session, first frame in the session, frames, first row in the split's arrays).
 Kinematics are min–max normalised to [0, 1] per channel with the training
 frames' range; features are z-scored with the training frames' mean and std
 (both stored in stats.json and later in the model metadata).
@@ -53,12 +56,31 @@ def _feature_cache(folder: Path, audio: np.ndarray) -> np.ndarray:
     return f
 
 
-def split_starts(frames: int, test_fraction: float, hop: int) -> tuple[np.ndarray, np.ndarray, int]:
-    """Window starts of the train and test blocks of one session, and the boundary frame."""
-    boundary = int(round(frames * (1.0 - test_fraction)))
-    train = np.arange(0, boundary - T + 1, hop)
-    test = np.arange(boundary, frames - T + 1, hop)
-    return train, test, boundary
+SPLITS = ("train", "val", "test")
+
+
+def corpus_digest(folders) -> str:
+    """SHA-256 over every session's audio, marking and motion bytes (what a model was trained on, to the byte)."""
+    h = hashlib.sha256()
+    for folder in folders:
+        for name in ("mix.wav", "p0.wav", "p1.wav", "p2.wav", "marking.csv", "motion.npy"):
+            f = Path(folder) / name
+            if f.exists():
+                h.update(f"{Path(folder).name}/{name}\0".encode())
+                h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def split_bounds(frames: int, test_fraction: float, val_fraction: float) -> dict[str, tuple[int, int]]:
+    """[first, end) frames of the train, val and test blocks of one session (val may be empty)."""
+    b_test = int(round(frames * (1.0 - test_fraction)))
+    b_val = int(round(frames * (1.0 - test_fraction - val_fraction)))
+    return {"train": (0, b_val), "val": (b_val, b_test), "test": (b_test, frames)}
+
+
+def block_starts(a: int, b: int, hop: int) -> np.ndarray:
+    """Window starts (relative to a) of the windows lying wholly in [a, b)."""
+    return np.arange(0, b - a - T + 1, hop)
 
 
 def main(argv=None) -> int:
@@ -67,19 +89,25 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "data" / "samples")
     ap.add_argument("--hop", type=int, default=10)
     ap.add_argument("--test-fraction", type=float, default=0.1)
+    ap.add_argument("--val-fraction", type=float, default=0.1, help="validation block before the test block (0: none)")
     a = ap.parse_args(argv)
+    if not (0 < a.test_fraction < 1 and 0 <= a.val_fraction < 1 and a.test_fraction + a.val_fraction < 0.9):
+        raise SystemExit("need 0 < --test-fraction, 0 ≤ --val-fraction and test + val < 0.9 (training keeps the rest)")
     t0 = time.time()
     folders = list_sessions(a.sessions)
-    parts = {"train": [], "test": []}
+    parts = {k: [] for k in SPLITS}
     summary = []
     for folder in tqdm(folders, desc="sessions", unit="session", file=sys.stdout):
         s = load_session(folder)
         f = _feature_cache(folder, s.audio)
         n = f.shape[0]
-        tr, te, boundary = split_starts(n, a.test_fraction, a.hop)
-        parts["train"].append((f[:boundary], s.marking[:boundary], s.motion[:boundary], tr))
-        parts["test"].append((f[boundary:], s.marking[boundary:], s.motion[boundary:], te - boundary))
-        summary.append({"session": s.name, "frames": n, "train_windows": int(tr.size), "test_windows": int(te.size)})
+        bounds = split_bounds(n, a.test_fraction, a.val_fraction)
+        row = {"session": s.name, "frames": n}
+        for split, (lo_, hi_) in bounds.items():
+            st = block_starts(lo_, hi_, a.hop)
+            parts[split].append((f[lo_:hi_], s.marking[lo_:hi_], s.motion[lo_:hi_], st, s.name, lo_))
+            row[f"{split}_windows"] = int(st.size)
+        summary.append(row)
     cat = lambda k, split: np.concatenate([p[k] for p in parts[split]])  # noqa: E731
     train_f, train_m = cat(0, "train"), cat(2, "train")
     fmean, fstd = train_f.mean(0), train_f.std(0)
@@ -93,13 +121,14 @@ def main(argv=None) -> int:
     tmp = a.out.with_name(a.out.name + ".part")
     if tmp.exists():
         shutil.rmtree(tmp)
-    counts = {}
-    for split in ("train", "test"):
+    counts, blocks = {}, {}
+    for split in SPLITS:
         d = tmp / split
         d.mkdir(parents=True)
-        offs, starts = 0, []
-        for feats, mark, mot, st in parts[split]:
+        offs, starts, blocks[split] = 0, [], []
+        for feats, mark, mot, st, name, first in parts[split]:
             starts.append(st + offs)
+            blocks[split].append({"session": name, "first": int(first), "frames": int(feats.shape[0]), "row": int(offs)})
             offs += feats.shape[0]
         np.save(d / "speech.npy", ((cat(0, split) - fmean) / fstd).astype(np.float32))
         np.save(d / "marking.npy", cat(1, split).astype(np.float32))
@@ -107,18 +136,20 @@ def main(argv=None) -> int:
         np.save(d / "starts.npy", np.concatenate(starts).astype(np.int64))
         counts[split] = {"frames": int(offs), "windows": int(sum(x.size for x in starts))}
     stats = {"feature_mean": fmean.tolist(), "feature_std": fstd.tolist(), "motion_min": mmin.tolist(), "motion_max": mmax.tolist(),
-             "window": T, "hop": a.hop, "test_fraction": a.test_fraction, "sessions": summary, "counts": counts,
-             "source": str(a.sessions.name)}
+             "window": T, "hop": a.hop, "test_fraction": a.test_fraction, "val_fraction": a.val_fraction,
+             "sessions": summary, "blocks": blocks, "counts": counts, "source": str(a.sessions.name),
+             "features": contracts.load("features"), "digest": corpus_digest(folders)}
     (tmp / "stats.json").write_text(json.dumps(stats, indent=1))
     if a.out.exists():
         shutil.rmtree(a.out)
     tmp.rename(a.out)
+    total = sum(c["frames"] for c in counts.values())
     names = contracts.all_channel_names()
-    print(f"{len(folders)} sessions, {counts['train']['frames'] + counts['test']['frames']} frames "
-          f"({(counts['train']['frames'] + counts['test']['frames']) / contracts.FPS / 60:.1f} min); "
-          f"samples: train {counts['train']['windows']}, test {counts['test']['windows']} (window {T}, hop {a.hop})")
+    print(f"{len(folders)} sessions, {total} frames ({total / contracts.FPS / 60:.1f} min); samples: "
+          + ", ".join(f"{k} {counts[k]['windows']}" for k in SPLITS) + f" (window {T}, hop {a.hop})")
     widest = np.argsort(-(mmax - mmin))[:6]
     print("widest channel ranges (deg): " + ", ".join(f"{names[i]} [{mmin[i]:.0f}, {mmax[i]:.0f}]" for i in widest))
+    print(f"corpus digest {stats['digest']}")
     print(f"wrote {a.out} in {time.time() - t0:.0f} s")
     return 0
 

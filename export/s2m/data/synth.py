@@ -81,7 +81,7 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
         start = pos
         v = voices[turn["who"]]
         for j, text in enumerate(turn["sentences"]):
-            y, sr = tts.synthesize(text, v["voice"], v["rate"], v["pitch"], v["range"])
+            y, sr = tts.synthesize_isolated(text, v["voice"], v["rate"], v["pitch"], v["range"])
             y = resample(y, sr, SR)
             nz = np.nonzero(np.abs(y) > 1e-4)[0]
             y = y[nz[0]:nz[-1] + 1] if nz.size else y
