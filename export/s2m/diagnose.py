@@ -70,6 +70,11 @@ def probe(g, S, M, beat) -> dict:
         X = enc[:, lag:].reshape(-1, enc.shape[-1])
         out[f"per_frame_lag{lag}"] = _ridge_r2(X, beat[:, :T - lag].reshape(-1))
     out["window_summary"] = _ridge_r2(h, beat)   # h_T → the whole 120-frame beat train
+    # reference: the raw speech features of frames t−6 … t+6 (what any per-frame context could offer at best, linearly)
+    sp = S.numpy()
+    idx = np.clip(np.arange(T)[:, None] + np.arange(-6, 7)[None, :], 0, T - 1)          # [T, 13]
+    X = sp[:, idx].reshape(sp.shape[0] * T, -1)                                         # [B·T, 13·33]
+    out["raw_features_pm6"] = _ridge_r2(X, beat.reshape(-1))
     return out
 
 
@@ -154,6 +159,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "results")
     a = ap.parse_args(argv)
     torch.manual_seed(0)
+    torch.set_num_threads(1)
     blocks, _ = load_blocks(a.data, "val", a.sessions)
     S, M, Y, beat = val_windows(blocks)
     train = Windows(a.data, "train")

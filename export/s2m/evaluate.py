@@ -167,6 +167,8 @@ def main(argv=None) -> int:
     ap.add_argument("--sessions", type=Path, default=REPO / "data" / "sessions")
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "results")
     ap.add_argument("--no-baselines", action="store_true")
+    ap.add_argument("--runs", action="append", default=[], metavar="LABEL=RUN_FOLDER",
+                    help="training runs whose validation curves (val.csv) to plot")
     ap.add_argument("--check", action="store_true", help="compare the first model with the metrics in its metadata")
     a = ap.parse_args(argv)
     if not a.model and not a.checkpoint:
@@ -204,7 +206,8 @@ def main(argv=None) -> int:
         print(f"  {k}: L2 {results[k]['l2']:.4f}, FD poses {results[k]['fd_pose']:.0f}, FD vel {results[k]['fd_vel']:.2f}, "
               f"arm ratio {results[k]['energy_ratio']:.2f} ({time.time() - t0:.0f} s)")
     first = next(iter(methods))
-    summary = report.write(a.out, results, sources, blocks, stats, first, time.time() - t0)
+    runs = dict(r.split("=", 1) for r in a.runs)
+    summary = report.write(a.out, results, sources, blocks, stats, first, time.time() - t0, runs)
     print(f"evaluated {len(methods)} methods in {time.time() - t0:.0f} s → {a.out}")
     if a.check:
         md = sources[first].get("meta", {})

@@ -67,6 +67,8 @@ def main(argv=None) -> int:
     ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.evaluate, stored in the metadata")
     ap.add_argument("--data-description", help="what the model was trained on, in words (shown in the app); default: "
                     "the synthetic corpus, with the sessions and minutes the checkpoint's data summary records")
+    ap.add_argument("--data", type=Path, default=REPO / "data" / "samples",
+                    help="the corpus samples the checkpoint was trained on (for its digest, when the checkpoint lacks it)")
     ap.add_argument("--machine", default="unstated", help="what it was trained on, e.g. '2 CPU cores' (stored as given)")
     a = ap.parse_args(argv)
 
@@ -75,7 +77,12 @@ def main(argv=None) -> int:
         cfg = ModelConfig.from_dict(ck["config"]["model"])
         gen = load_generator(ck)
         stats = ck["data"]
-        summ = ck.get("data_summary", {})
+        summ = dict(ck.get("data_summary", {}))
+        st_path = a.data / "stats.json"
+        if not summ.get("digest") and st_path.exists():
+            st = json.loads(st_path.read_text())
+            if st.get("motion_min") == stats["motion_min"] and st.get("feature_mean") == stats["feature_mean"]:
+                summ["digest"] = st.get("digest")  # same statistics: the corpus this checkpoint was trained on
         frames = sum(v.get("frames", 0) for v in summ.get("counts", {}).values())
         desc = a.data_description or (
             "the project's synthetic three-party corpus (python -m s2m.data.synth: eSpeak NG speech, rule-based "
@@ -88,7 +95,7 @@ def main(argv=None) -> int:
             last = csv_path.read_text().strip().splitlines()[-1].split(",")
             wall = float(last[-1])
         tcfg = ck["config"].get("train", {})
-        training = {"data": desc, "samples": ck.get("data_summary", {}), "steps": ck["step"],
+        training = {"data": desc, "samples": summ, "steps": ck["step"],
                     "epochs": round(ck["step"] / max(1, -(-ck["data_summary"]["counts"]["train"]["windows"] // tcfg.get("batch", 128))), 2),
                     "wallMinutes": None if wall is None else round(wall / 60, 1), "config": tcfg, "machine": a.machine,
                     "selected": ck.get("val")}

@@ -31,10 +31,10 @@ class SpeakerListener(nn.Module):
         self.listener = Generator(sub, use_transform)
 
     def forward(self, speech: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
-        B, T, P = marking.shape
+        _, T, P = marking.shape
         rot = torch.cat([marking[..., [(p + i) % P for i in range(P)]] for p in range(P)], dim=0)   # [P·B, T, P]
         sp = speech.repeat(P, 1, 1)                                                               # [P·B, T, S]
         ys, yl = self.speaker(sp, rot), self.listener(sp, rot)                                    # [P·B, T, 44] each
         w = rot[..., :1]                                                                          # p's own flag
         y = w * ys + (1.0 - w) * yl                                                               # [P·B, T, 44]
-        return torch.cat(torch.split(y, B, dim=0), dim=-1)                                        # [B, T, 132]
+        return y.reshape(P, -1, T, self.per).permute(1, 2, 0, 3).flatten(2)                      # [B, T, P·44]

@@ -120,7 +120,9 @@ def seam_energy_share(motion: np.ndarray, starts, radius: int = 5) -> tuple[floa
         if s > 0:
             near[max(0, s - radius - 1):min(F - 1, s + radius)] = True
     e = sum(arm_speed2(motion, p) for p in range(3))
-    return float(e[near].sum() / max(1e-12, e.sum())), float(near.mean())
+    if e.sum() < 1e-9:  # arms that never move have no energy to share out
+        return float("nan"), float(near.mean())
+    return float(e[near].sum() / e.sum()), float(near.mean())
 
 
 def arm_acceleration(motion: np.ndarray, p: int) -> np.ndarray:

@@ -85,7 +85,7 @@ def goals(results: dict, first: str) -> list[str]:
              f"{r['beat_align']:.3f} (chance {r['beat_align_chance']:.3f}; ground truth {g['beat_align']:.3f})")
         goal("speech–arm correlation ≥ half the ground truth's", r["speech_corr"] >= 0.5 * g["speech_corr"],
              f"{r['speech_corr']:.3f} vs ground truth {g['speech_corr']:.3f} (chance {r['speech_corr_chance']:.3f})")
-    goal("seam energy share ≤ 1.5× the share of seam frames", r["seam_share"] <= 1.5 * r["seam_frames"],
+    goal("seam energy share ≤ 1.5× the share of seam frames", bool(r["seam_share"] <= 1.5 * r["seam_frames"]),
          f"{r['seam_share']:.3f} vs {r['seam_frames']:.3f} of the frames (ground truth {g['seam_share']:.3f})")
     if mean:
         goal("L2 below the mean-pose baseline", r["l2"] < mean["l2"], f"{r['l2']:.4f} vs {mean['l2']:.4f}")
@@ -145,10 +145,43 @@ def plot_speaker(out: Path, results: dict, blocks, lo, hi) -> str | None:
     return "speaker-arms-vs-energy.png"
 
 
-def write(out: Path, results: dict, sources: dict, blocks, stats: dict, first: str, seconds: float) -> dict:
+def plot_runs(out: Path, runs: dict) -> str | None:
+    """Validation curves of training runs (<run>/val.csv): the selection criterion, arm energy ratio, FD of velocities."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = {k: Path(v) / "val.csv" for k, v in runs.items() if (Path(v) / "val.csv").exists()}
+    if not runs:
+        return None
+    fig, ax = plt.subplots(1, 3, figsize=(13, 3.4))
+    for label, f in runs.items():
+        rows = list(csv.DictReader(open(f)))
+        step = [int(float(r["step"])) for r in rows]
+        for a, k in zip(ax, ("criterion", "energy_ratio", "fd_vel")):
+            v = [float(r[k]) for r in rows]
+            ok = [(x, y) for x, y in zip(step, v) if y < 1e5]
+            a.plot([x for x, _ in ok], [y for _, y in ok], lw=1, label=label)
+    for a, t in zip(ax, ("selection criterion (lower is better)", "speaker/listener arm energy", "Fréchet distance, velocities")):
+        a.set_title(t, fontsize=9)
+        a.set_xlabel("training step (128 windows)")
+    ax[0].legend(fontsize=7)
+    fig.suptitle("Validation split during training")
+    fig.tight_layout()
+    fig.savefig(out / "validation-curves.png", dpi=110)
+    plt.close(fig)
+    return "validation-curves.png"
+
+
+def write(out: Path, results: dict, sources: dict, blocks, stats: dict, first: str, seconds: float,
+          runs: dict | None = None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     png = plot_speaker(out, results, blocks, lo, hi)
+    curves = plot_runs(out, runs or {})
     clean = {k: {m: v for m, v in r.items() if not m.startswith("_")} for k, r in results.items()}
     frames = int(sum(b.speech.shape[0] for b in blocks))
     src = {k: {kk: vv for kk, vv in v.items() if kk != "meta"} for k, v in sources.items()}
@@ -161,8 +194,9 @@ def write(out: Path, results: dict, sources: dict, blocks, stats: dict, first: s
              "the app does (windows 120 / hop 90, Algorithm 1, Savitzky–Golay). Models: "
              + "; ".join(f"**{k}** ({v.get('model') or v.get('checkpoint')})" for k, v in src.items()) + ".", "",
              *goals(results, first), "", *tables(results, first), ""]
-    if png:
-        lines.append(f"![{png}]({png})")
+    for f in (png, curves):
+        if f:
+            lines.append(f"![{f}]({f})")
     (out / "README.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[4:]))
     return summary

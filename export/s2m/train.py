@@ -49,6 +49,7 @@ REPO = Path(__file__).resolve().parents[2]
 @dataclass(frozen=True)
 class TrainConfig:
     preset: str = "small"              # model size preset (s2m.config.PRESETS)
+    model_overrides: str = ""          # JSON object of ModelConfig fields overriding the preset, e.g. '{"lookahead": 15}'
     data: str = "data/samples"         # folder written by s2m.data.build
     out: str = "runs/small"            # run folder: checkpoints, metrics, plots
     epochs: int = 60                   # total epochs (the paper: 1000)
@@ -119,7 +120,7 @@ class Run:
         torch.set_num_threads(cfg.threads or max(1, (os.cpu_count() or 1) // self.world))
         torch.manual_seed(cfg.seed)
         self.data = Windows(REPO / cfg.data if not os.path.isabs(cfg.data) else cfg.data, "train")
-        self.mcfg = get_preset(cfg.preset)
+        self.mcfg = get_preset(cfg.preset, **(json.loads(cfg.model_overrides) if cfg.model_overrides else {}))
         self.G = make_generator(self.mcfg, use_transform=cfg.use_transform).to(self.device)
         self.D = Discriminator(self.mcfg).to(self.device)
         self.gm, self.dm = self.G, self.D

@@ -39,7 +39,9 @@ def test_frame_context_sees_the_speech_ahead():
     x = g.fc(torch.cat([s, m], -1).reshape(120, -1)).reshape(1, 120, -1)
     enc, _ = g.encoder(x)
     f = g.frame_proj(enc.index_select(1, g.ahead))
-    assert torch.equal(f[0, 10], g.frame_proj(enc[0, 16])) and torch.equal(f[0, 119], g.frame_proj(enc[0, 119]))
+    assert torch.allclose(f[0, 10], g.frame_proj(enc[0, 16]), atol=1e-6)
+    assert torch.allclose(f[0, 119], g.frame_proj(enc[0, 119]), atol=1e-6)
+    assert not torch.allclose(f[0, 10], g.frame_proj(enc[0, 10]), atol=1e-3)
 
 
 def test_export_parity_at_other_batch_sizes(tmp_path):

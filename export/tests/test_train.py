@@ -91,10 +91,18 @@ def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
                  "--checkpoint", f"again={tmp_path / 'run/best.pt'}"]) == 0
     m = json.loads((tmp_path / "report/metrics.json").read_text())
     assert len(m["methods"]) == 5
+    # nan is allowed only where it means "not defined": an interlocutor who never speaks in this short test split,
+    # and a correlation of motion that does not move (the mean pose)
+    maybe_nan = {"ratio_per", "ratio_per_gt"}
     for name, vals in m["methods"].items():
         for k, v in vals.items():
-            for x in np.ravel(list(v.values()) if isinstance(v, dict) else v):
-                assert np.isfinite(x), (name, k)
+            xs = np.ravel(list(v.values()) if isinstance(v, dict) else v).astype(float)
+            if "mean pose" in name and k in ("speech_corr", "speech_corr_chance", "seam_share"):
+                assert np.isnan(xs).all(), (name, k)  # a still pose has no correlation, and says so
+            elif k in maybe_nan:
+                assert np.isfinite(xs).any(), (name, k)
+            else:
+                assert np.isfinite(xs).all(), (name, k)
     gt = m["ground_truth"]
     assert gt["beat_align"] > gt["beat_align_chance"] and gt["speech_corr"] > gt["speech_corr_chance"]
     assert 0 < m["methods"]["ours"]["seam_frames"] < 0.3
