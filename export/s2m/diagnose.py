@@ -178,7 +178,35 @@ def main(argv=None) -> int:
         print(f"## {label} (step {ck['step']})\n{json.dumps(r, indent=1)}")
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "diagnosis.json").write_text(json.dumps(out, indent=1))
+    print("\n".join(markdown(out)))
     return 0
+
+
+def markdown(out: dict) -> list[str]:
+    """The four measurements as Markdown tables (pasted into docs/results/diagnosis.md)."""
+    L = ["| model (step) | R² per-frame encoder output, lag 0 | lag 6 | window summary h_T | raw features ±6 frames |",
+         "|---|---|---|---|---|"]
+    for k, r in out.items():
+        if "probe_r2" in r:
+            p = r["probe_r2"]
+            L.append(f"| {k} ({r['step']}) | {p['per_frame_lag0']:.3f} | {p['per_frame_lag6']:.3f} | {p['window_summary']:.3f} | "
+                     f"{p['raw_features_pm6']:.3f} |")
+    L += ["", "| model | L2 free-running | L2 teacher-forced | speakers' arm speed² free | teacher-forced | ground truth |",
+          "|---|---|---|---|---|---|"]
+    for k, r in out.items():
+        if "decoder" in r:
+            d = r["decoder"]
+            L.append(f"| {k} | {d['free']['l2']:.4f} | {d['teacher']['l2']:.4f} | {d['free']['speaker_arm_speed2']:.2e} | "
+                     f"{d['teacher']['speaker_arm_speed2']:.2e} | {d['ground_truth_speaker_arm_speed2']:.2e} |")
+    terms = list(next(iter(out.values()))["gradients"])
+    L += ["", "| model | " + " | ".join(f"{t} share (norm)" for t in terms) + " |", "|---" * (len(terms) + 1) + "|"]
+    for k, r in out.items():
+        L.append(f"| {k} | " + " | ".join(f"{r['gradients'][t]['share']:.2%} ({r['gradients'][t]['grad_norm']:.3g})"
+                                          for t in terms) + " |")
+    L += ["", "| model | MSE of successive windows on their 30 shared frames (normalised) | arms only |", "|---|---|---|"]
+    for k, r in out.items():
+        L.append(f"| {k} | {r['overlap']['mse_shared_frames']:.5f} | {r['overlap']['mse_shared_frames_arms']:.5f} |")
+    return L
 
 
 if __name__ == "__main__":

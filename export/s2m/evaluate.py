@@ -18,6 +18,7 @@ import argparse
 import json
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -97,9 +98,9 @@ def perturbations(blocks, stats) -> dict:
             "reversed": [b.speech[::-1].copy() for b in blocks]}
 
 
-def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None) -> dict:
+def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post: dict | None = None) -> dict:
     span = hi - lo
-    outs = generate_blocks(gen, blocks)
+    outs = generate_blocks(gen, blocks, post)
     res: dict[str, list] = {}
     P, Pg, V, Vg = [], [], [], []
     beats_cfg = BehaviorConfig()
@@ -130,14 +131,16 @@ def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None) -> dict:
                     d, b.marking, b.energy, shift=int(rng.integers(60, max(61, d.shape[0] - 60))))[0] for _ in range(3)])))
         res.setdefault("l2", []).append(float(((y - b.motion) ** 2).mean()))
         res.setdefault("vel_l1_deg", []).append(float(np.abs(np.diff(deg_hat, axis=0) - np.diff(deg, axis=0)).mean()))
-    out = {k: (np.nanmean(np.asarray(v, float), axis=0).tolist() if k.startswith("ratio_per") else float(np.mean(v)))
-           for k, v in res.items()}
+    with warnings.catch_warnings():  # an interlocutor who never speaks in the split has no ratio (nan), not an error
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out = {k: (np.nanmean(np.asarray(v, float), axis=0).tolist() if k.startswith("ratio_per") else float(np.mean(v)))
+               for k, v in res.items()}
     out["fd_pose"] = metrics.frechet(np.concatenate(P), np.concatenate(Pg))
     out["fd_vel"] = metrics.frechet(np.concatenate(V), np.concatenate(Vg))
     if perturbed:
         for name, speech in perturbed.items():
             alt = generate_blocks(gen, [type(b)(b.session, b.first, s, b.marking, b.motion, b.energy)
-                                        for b, s in zip(blocks, speech)])
+                                        for b, s in zip(blocks, speech)], post)
             out[f"change_{name}"] = speech_change(outs, alt, blocks, span)
     out["_first_block"] = (P[0], Pg[0])
     return out
@@ -181,7 +184,7 @@ def main(argv=None) -> int:
             label, path = spec.split("=", 1) if "=" in spec else (None, spec)
             gen, md = onnx_method(Path(path), stats)
             label = label or md["name"]
-            methods[label], sources[label] = gen, {"model": str(path), "meta": md}
+            methods[label], sources[label] = gen, {"model": str(path), "meta": md, "post": md["post"]}
         for spec in a.checkpoint:
             label, path = spec.split("=", 1) if "=" in spec else (Path(spec).parent.name, spec)
             if not Path(path).exists():
@@ -202,7 +205,7 @@ def main(argv=None) -> int:
                         "baseline: nearest neighbour (speech)": b.nearest_speech})
     results = {}
     for i, (k, g) in enumerate(methods.items()):
-        results[k] = evaluate_method(g, blocks, lo, hi, perturbed if i < n_models else None)
+        results[k] = evaluate_method(g, blocks, lo, hi, perturbed if i < n_models else None, sources.get(k, {}).get("post"))
         print(f"  {k}: L2 {results[k]['l2']:.4f}, FD poses {results[k]['fd_pose']:.0f}, FD vel {results[k]['fd_vel']:.2f}, "
               f"arm ratio {results[k]['energy_ratio']:.2f} ({time.time() - t0:.0f} s)")
     first = next(iter(methods))

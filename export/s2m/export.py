@@ -69,6 +69,8 @@ def main(argv=None) -> int:
                     "the synthetic corpus, with the sessions and minutes the checkpoint's data summary records")
     ap.add_argument("--data", type=Path, default=REPO / "data" / "samples",
                     help="the corpus samples the checkpoint was trained on (for its digest, when the checkpoint lacks it)")
+    ap.add_argument("--join", choices=["algorithm1", "crossfade"], default="algorithm1",
+                    help="how the app joins windows: the paper's Algorithm 1 (default) or the crossfade (s2m.post)")
     ap.add_argument("--machine", default="unstated", help="what it was trained on, e.g. '2 CPU cores' (stored as given)")
     a = ap.parse_args(argv)
 
@@ -130,6 +132,7 @@ def main(argv=None) -> int:
     md = meta.build(name=name, preset=preset_name, cfg=cfg, trained=trained, feature_mean=fmean,
                     feature_std=fstd, motion_min=mmin, motion_max=mmax, training=training, metrics=metrics)
     md["exportParityMaxAbs"] = err
+    md["post"]["join"] = a.join
     meta.validate(md)
     tmp.replace(onnx_path)
     json_path.write_text(json.dumps(md, indent=1) + "\n", encoding="utf-8")

@@ -36,13 +36,27 @@ def join_into(out: np.ndarray, start: int, win: np.ndarray, overlap: int, eps: f
     return min_frame, offset, min_dis
 
 
-def concatenate(windows: np.ndarray, overlap: int, eps: float) -> np.ndarray:
+def crossfade_into(out: np.ndarray, start: int, win: np.ndarray, overlap: int) -> None:
+    """The crossfade join (metadata post.join 'crossfade'; twin of src/post/concat.ts crossfadeInto):
+    out[start + j] = a + (b − a)·(j + 1)/(overlap + 1) over the shared frames, then the window's own."""
+    u = (np.arange(overlap, dtype=np.float64) + 1) / (overlap + 1)
+    a = out[start:start + overlap].astype(np.float64)
+    out[start:start + overlap] = (a + (win[:overlap].astype(np.float64) - a) * u[:, None]).astype(np.float32)
+    out[start + overlap:start + win.shape[0]] = win[overlap:]
+
+
+def concatenate(windows: np.ndarray, overlap: int, eps: float, join: str = "algorithm1") -> np.ndarray:
     """windows [n, W, C] (consecutive windows overlap by `overlap`) → [(n−1)(W−overlap)+W, C]."""
+    if join not in ("algorithm1", "crossfade"):
+        raise ValueError(f"unknown join {join!r}; known: 'algorithm1', 'crossfade'")
     n, W, C = windows.shape
     out = np.zeros(((n - 1) * (W - overlap) + W, C), np.float32)
     out[:W] = windows[0]
     for i in range(1, n):
-        join_into(out, i * (W - overlap), windows[i], overlap, eps)
+        if join == "crossfade":
+            crossfade_into(out, i * (W - overlap), windows[i], overlap)
+        else:
+            join_into(out, i * (W - overlap), windows[i], overlap, eps)
     return out
 
 
@@ -51,7 +65,8 @@ def assemble(windows: np.ndarray, frames: int, post: dict, channels_per: int = 4
     n, W, K = windows.shape
     parts = []
     for p in range(K // channels_per):
-        j = concatenate(windows[:, :, p * channels_per:(p + 1) * channels_per], post["overlap"], post["concatEpsilon"])
+        j = concatenate(windows[:, :, p * channels_per:(p + 1) * channels_per], post["overlap"], post["concatEpsilon"],
+                        post.get("join", "algorithm1"))
         if j.shape[0] >= post["savgolWindow"]:
             j = savgol_filter(j.astype(np.float64), post["savgolWindow"], post["savgolOrder"], axis=0, mode="interp").astype(np.float32)
         parts.append(j)

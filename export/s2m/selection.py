@@ -23,9 +23,11 @@ NORM_MD = {"io": {"windowFrames": contracts.WINDOW, "inferenceHop": IO["inferenc
            "motionRange": {"min": [0.0] * contracts.MOTION_DIM, "max": [1.0] * contracts.MOTION_DIM}}
 
 
-def generate_blocks(gen, blocks) -> list[np.ndarray]:
-    """The app's pipeline (windows 120/90, Algorithm 1, Savitzky–Golay) on each block → normalised motion [F, 132]."""
-    return [run_windows(gen, b.speech, b.marking, NORM_MD) for b in blocks]
+def generate_blocks(gen, blocks, post: dict | None = None) -> list[np.ndarray]:
+    """The app's pipeline (windows 120/90, the join, Savitzky–Golay) on each block → normalised motion [F, 132].
+    post: the model's post-processing (its metadata's `post`); default the contract's (Algorithm 1)."""
+    md = NORM_MD if post is None else {**NORM_MD, "post": post}
+    return [run_windows(gen, b.speech, b.marking, md) for b in blocks]
 
 
 def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> dict:

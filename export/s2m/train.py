@@ -225,8 +225,8 @@ class Run:
         self.step += 1
         with torch.no_grad():
             l2 = float(((y - y_hat) ** 2).mean())
-        return {"step": self.step, "epoch": self.step / self.steps_per_epoch, "lr": cfg.lr * f, "loss_d": float(d_loss),
-                "loss_g_adv": float(adv), "loss_k": float(lk), "loss_s": float(ls), "loss_o": float(lo_.detach()), "loss_g": float(g_loss),
+        return {"step": self.step, "epoch": self.step / self.steps_per_epoch, "lr": cfg.lr * f, "loss_d": d_loss.item(),
+                "loss_g_adv": adv.item(), "loss_k": lk.item(), "loss_s": ls.item(), "loss_o": lo_.item(), "loss_g": g_loss.item(),
                 "l2": l2}
 
     def validate(self) -> dict:

@@ -89,7 +89,19 @@ def contracts_vector() -> dict:
         "frameCentres16k": features.frame_centres(50).tolist(),
         "marking": {"segments": segs, "frames": 100, "flags": marking.rasterize(segs, 100).astype(int).tolist()},
         "savgol": _savgol_vector(),
+        "joins": _join_vector(),
     }
+
+
+def _join_vector() -> dict:
+    """Both joins of s2m.post on fixed windows (steady offsets between windows, as the models make), for src/post/concat.ts."""
+    from . import post
+
+    rng = np.random.default_rng(11)
+    w = (np.cumsum(rng.standard_normal((4, 120, 5)), axis=1) * 0.01 + rng.uniform(0, 1, (4, 1, 5))).astype(np.float32)
+    return {"windows": w.tolist(), "overlap": 30, "epsilon": 5e-4,
+            "algorithm1": post.concatenate(w, 30, 5e-4, "algorithm1").tolist(),
+            "crossfade": post.concatenate(w, 30, 5e-4, "crossfade").tolist()}
 
 
 def _savgol_vector() -> dict:

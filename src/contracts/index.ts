@@ -46,7 +46,7 @@ export const generatorIO = ioJson as unknown as {
 export const metaFormat = metaJson as unknown as {
   format: string;
   required: string[];
-  post: { savgolWindow: number; savgolOrder: number; concatEpsilon: number; overlap: number };
+  post: { savgolWindow: number; savgolOrder: number; concatEpsilon: number; overlap: number; join?: 'algorithm1' | 'crossfade' };
 };
 
 export const FPS = layout.fps;

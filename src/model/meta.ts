@@ -12,7 +12,7 @@ export interface ModelMeta {
   layout: { channels: string[]; eulerOrder: string; units: string };
   motionRange: { min: number[]; max: number[] };
   io: { windowFrames: number; inferenceHop: number };
-  post: { savgolWindow: number; savgolOrder: number; concatEpsilon: number; overlap: number };
+  post: { savgolWindow: number; savgolOrder: number; concatEpsilon: number; overlap: number; join?: 'algorithm1' | 'crossfade' };
   training: Record<string, unknown> & { data?: string };
   metrics: Record<string, unknown>;
   commit: string;

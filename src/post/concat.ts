@@ -59,13 +59,37 @@ export function joinInto(out: Float32Array, C: number, start: number, win: Float
   return { minFrame, offset, minDis };
 }
 
+/**
+ * The crossfade join (our variant, metadata `post.join: "crossfade"`): over the
+ * `overlap` shared frames, out[start + j] = a + (b − a)·(j + 1)/(overlap + 1)
+ * with a the motion so far and b the new window; then the window's own frames.
+ * Where successive windows disagree by a steady offset (issue 11: every
+ * window settles on its own pose), Algorithm 1 jumps at its least-different
+ * frame, which is usually one of the window's first; the crossfade spreads the
+ * difference over the whole overlap. Twin: export/s2m/post.py `crossfade_into`.
+ */
+export function crossfadeInto(out: Float32Array, C: number, start: number, win: Float32Array, overlap: number): void {
+  const W = win.length / C;
+  for (let j = 0; j < overlap; j++) {
+    const u = (j + 1) / (overlap + 1);
+    for (let c = 0; c < C; c++) {
+      const a = out[(start + j) * C + c];
+      out[(start + j) * C + c] = a + (win[j * C + c] - a) * u;
+    }
+  }
+  out.set(win.subarray(overlap * C, W * C), (start + overlap) * C);
+}
+
+/** How windows are joined: the paper's Algorithm 1, or the crossfade. */
+export type JoinMode = 'algorithm1' | 'crossfade';
+
 /** Join two sequences (Algorithm 1's Frame_Concat). */
 export function concatPair(seq1: Series, seq2: Series, overlap: number, epsilon: number): Series {
   return concatenate([seq1, seq2], overlap, epsilon);
 }
 
 /** Join a list of windows left to right; window i starts where the previous ends minus `overlap`. */
-export function concatenate(windows: Series[], overlap: number, epsilon: number): Series {
+export function concatenate(windows: Series[], overlap: number, epsilon: number, join: JoinMode = 'algorithm1'): Series {
   if (windows.length === 0) throw new Error('concatenate: no windows');
   const C = windows[0].channels;
   for (const w of windows) {
@@ -77,7 +101,8 @@ export function concatenate(windows: Series[], overlap: number, epsilon: number)
   out.set(windows[0].data);
   let end = windows[0].frames;
   for (let i = 1; i < windows.length; i++) {
-    joinInto(out, C, end - overlap, windows[i].data, overlap, epsilon);
+    if (join === 'crossfade') crossfadeInto(out, C, end - overlap, windows[i].data, overlap);
+    else joinInto(out, C, end - overlap, windows[i].data, overlap, epsilon);
     end += windows[i].frames - overlap;
   }
   return { frames, channels: C, data: out };

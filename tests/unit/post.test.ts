@@ -73,3 +73,28 @@ describe('window planning', () => {
     expect(Array.from(out)).toEqual([17, 18, 19, 20, 0, 0, 0, 0]);
   });
 });
+
+describe('both joins equal their Python twins (s2m.post) on the shared vector', () => {
+  const j = JSON.parse(readFileSync('tests/vectors/contracts.json', 'utf8')).joins as {
+    windows: number[][][]; overlap: number; epsilon: number; algorithm1: number[][]; crossfade: number[][];
+  };
+  const series = j.windows.map((w) => ({ frames: w.length, channels: w[0].length, data: new Float32Array(w.flat()) }));
+  for (const mode of ['algorithm1', 'crossfade'] as const) {
+    it(mode, () => {
+      const out = concatenate(series, j.overlap, j.epsilon, mode);
+      const want = j[mode].flat();
+      expect(out.frames).toBe(j[mode].length);
+      let worst = 0;
+      for (let i = 0; i < want.length; i++) worst = Math.max(worst, Math.abs(out.data[i] - want[i]));
+      expect(worst).toBeLessThanOrEqual(1e-6);
+    });
+  }
+
+  it('the crossfade spreads a steady offset over the overlap instead of jumping', () => {
+    const a = { frames: 120, channels: 1, data: new Float32Array(120).fill(0) };
+    const b = { frames: 120, channels: 1, data: new Float32Array(120).fill(1) };
+    const steps = (s: { data: Float32Array }) => Math.max(...Array.from(s.data).slice(1).map((v, i) => Math.abs(v - s.data[i])));
+    expect(steps(concatenate([a, b], 30, 5e-4, 'crossfade'))).toBeCloseTo(1 / 31, 6);
+    expect(steps(concatenate([a, b], 30, 5e-4, 'algorithm1'))).toBeGreaterThan(0.2);
+  });
+});

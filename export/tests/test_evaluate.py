@@ -1,0 +1,68 @@
+"""python -m s2m.evaluate on exported models: reproducible numbers, and bad input refused with the fix named."""
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from s2m import export
+from s2m.evaluate import main as evaluate
+from s2m.train import TrainConfig, train
+
+
+@pytest.fixture(scope="module")
+def model(quick_corpus, tmp_path_factory):
+    """A tiny model trained a few steps on the quick corpus, exported with its evaluation in the metadata."""
+    d = tmp_path_factory.mktemp("model")
+    train(TrainConfig(preset="tiny", data=str(quick_corpus / "samples"), out=str(d / "run"), batch=16, max_steps=4,
+                      threads=1, val_every=2, log_every=1))
+    args = ["--data", str(quick_corpus / "samples"), "--sessions", str(quick_corpus / "sessions")]
+    assert export.main(["--checkpoint", str(d / "run/best.pt"), "--out", str(d), "--name", "m",
+                        "--data", str(quick_corpus / "samples")]) == 0
+    assert evaluate(["--model", str(d / "m.onnx"), "--out", str(d / "ev"), *args]) == 0
+    assert export.main(["--checkpoint", str(d / "run/best.pt"), "--out", str(d), "--name", "m", "--metrics",
+                        str(d / "ev/metrics.json"), "--data", str(quick_corpus / "samples")]) == 0
+    return d / "m.onnx", args
+
+
+def test_shipped_numbers_reproduce_from_the_onnx_model_alone(model, tmp_path):
+    onnx, args = model
+    md = json.loads(onnx.with_suffix(".json").read_text())
+    assert md["metrics"]["test"]["l2"] > 0 and "groundTruth" in md["metrics"]
+    assert md["training"]["samples"]["digest"]
+    assert evaluate(["--model", str(onnx), "--out", str(tmp_path), "--check", *args]) == 0
+
+
+def test_check_fails_on_a_different_corpus(model, quick_corpus, tmp_path):
+    onnx, args = model
+    data = tmp_path / "samples"
+    shutil.copytree(quick_corpus / "samples", data)
+    st = json.loads((data / "stats.json").read_text())
+    st["digest"] = "0" * 64
+    (data / "stats.json").write_text(json.dumps(st))
+    assert evaluate(["--model", str(onnx), "--out", str(tmp_path / "ev"), "--check", "--data", str(data),
+                     "--sessions", str(quick_corpus / "sessions")]) == 1
+
+
+def test_bad_inputs_name_the_fix(model, quick_corpus, tmp_path, capsys):
+    onnx, args = model
+    assert evaluate(["--model", str(onnx), "--data", str(tmp_path / "nothing"), "--out", str(tmp_path / "o")]) == 2
+    assert "python -m s2m.data.synth && python -m s2m.data.build" in capsys.readouterr().err
+    md = json.loads(onnx.with_suffix(".json").read_text())
+    bad = tmp_path / "bad"
+    shutil.copy(onnx, bad.with_suffix(".onnx"))
+    bad.with_suffix(".json").write_text(json.dumps({**md, "layout": {**md["layout"], "channels": md["layout"]["channels"][::-1]}}))
+    assert evaluate(["--model", str(bad.with_suffix(".onnx")), "--out", str(tmp_path / "o"), *args]) == 2
+    assert "motion layout differs" in capsys.readouterr().err
+    bad.with_suffix(".json").write_text(json.dumps({**md, "features": {**md["features"], "melBands": 26}}))
+    assert evaluate(["--model", str(bad.with_suffix(".onnx")), "--out", str(tmp_path / "o"), *args]) == 2
+    assert "feature configuration differs from the corpus's in ['melBands']" in capsys.readouterr().err
+    assert evaluate(["--model", str(tmp_path / "missing.onnx"), "--out", str(tmp_path / "o"), *args]) == 2
+    assert "must both exist" in capsys.readouterr().err
+    data = tmp_path / "samples"
+    shutil.copytree(quick_corpus / "samples", data)
+    st = json.loads((data / "stats.json").read_text())
+    st["blocks"]["test"] = []
+    (data / "stats.json").write_text(json.dumps(st))
+    assert evaluate(["--model", str(onnx), "--data", str(data), "--out", str(tmp_path / "o")]) == 2
+    assert "the test split is empty" in capsys.readouterr().err
