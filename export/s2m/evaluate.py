@@ -98,9 +98,9 @@ def perturbations(blocks, stats) -> dict:
             "reversed": [b.speech[::-1].copy() for b in blocks]}
 
 
-def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post: dict | None = None) -> dict:
+def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None) -> dict:
     span = hi - lo
-    outs = generate_blocks(gen, blocks, post)
+    outs = generate_blocks(gen, blocks, post_cfg)
     res: dict[str, list] = {}
     P, Pg, V, Vg = [], [], [], []
     beats_cfg = BehaviorConfig()
@@ -140,7 +140,7 @@ def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post: dict | No
     if perturbed:
         for name, speech in perturbed.items():
             alt = generate_blocks(gen, [type(b)(b.session, b.first, s, b.marking, b.motion, b.energy)
-                                        for b, s in zip(blocks, speech)], post)
+                                        for b, s in zip(blocks, speech)], post_cfg)
             out[f"change_{name}"] = speech_change(outs, alt, blocks, span)
     out["_first_block"] = (P[0], Pg[0])
     return out

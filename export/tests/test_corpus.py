@@ -113,9 +113,10 @@ def test_samples_counts_ranges_and_split(quick_corpus):
     # separation: every window of a split lies inside one session's block of that split
     for s in st["sessions"]:
         n = s["frames"]
-        boundary = int(round(n * 0.75))
-        assert s["train_windows"] == len(range(0, boundary - 120 + 1, 10))
-        assert s["test_windows"] == len(range(boundary, n - 120 + 1, 10))
+        b_val, b_test = int(round(n * (1 - 0.25 - 0.1))), int(round(n * 0.75))  # conftest: --test-fraction 0.25, val 0.1
+        assert s["train_windows"] == len(range(0, b_val - 120 + 1, 10))
+        assert s["val_windows"] == len(range(b_val, b_test - 120 + 1, 10))
+        assert s["test_windows"] == len(range(b_test, n - 120 + 1, 10))
 
 
 def test_bvh_round_trip_within_half_degree(quick_corpus, tmp_path):

@@ -13,7 +13,11 @@ afterAll(async () => app?.close());
 it('generates motion for the sample and animates the stage with the audio', async () => {
   await app.page.waitForFunction(() => (window as any).__embed?.frames > 0, null, { timeout: 120_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
   const { default: model } = JSON.parse(readFileSync('public/models/manifest.json', 'utf8')) as { default: string };
-  expect(await app.page.textContent('#status')).toContain(`1037 frames of motion from ${model} (trained)`);
+  const { seconds } = JSON.parse(readFileSync('public/samples/sample.json', 'utf8')) as { seconds: number };
+  const m = /^(\d+) frames of motion from (\S+) \(trained\)/.exec((await app.page.textContent('#status')) ?? '');
+  expect(m?.[2]).toBe(model);
+  expect(Math.abs(Number(m?.[1]) - seconds * 30)).toBeLessThanOrEqual(1.5); // one frame per 1/30 s of the sample
+
   const pixels = (t: number) => app.page.evaluate((t) => { (window as any).__embed.stage.render(t); return (document.getElementById('stage') as HTMLCanvasElement).toDataURL(); }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
   expect(await pixels(2)).not.toBe(await pixels(12));
   await app.page.screenshot({ path: join(OUT, 'embed.png') });
