@@ -191,7 +191,8 @@ def write(out: Path, results: dict, sources: dict, blocks, stats: dict, first: s
     lines = ["# Evaluation on the held-out synthetic test split", "",
              f"Written by `python -m s2m.evaluate`. Test: the last 10 % of each of {len(blocks)} sessions, {frames} frames "
              f"({frames / contracts.FPS / 60:.1f} min), never used for training or checkpoint selection, generated as "
-             "the app does (windows 120 / hop 90, Algorithm 1, Savitzky–Golay). Models: "
+             "the app does (windows 120 / hop 90, each model's join — exported models as their metadata says, checkpoints "
+             "the paper's Algorithm 1 — then Savitzky–Golay). Models: "
              + "; ".join(f"**{k}** ({v.get('model') or v.get('checkpoint')})" for k, v in src.items()) + ".", "",
              *goals(results, first), "", *tables(results, first), ""]
     for f in (png, curves):
