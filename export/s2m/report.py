@@ -9,8 +9,10 @@ import numpy as np
 
 from . import contracts, metrics
 
-# --check: |ours − stored| ≤ ABS + REL·|stored| for every number (same corpus bytes, ONNX vs torch ~1e-6).
-TOLERANCE = {"rel": 0.01, "abs": 1e-4}
+# --check: |ours − stored| ≤ ABS + REL·|stored| for every number. On the corpus the model was trained on (same
+# digest) the numbers agree to ~1e-6; a corpus regenerated elsewhere differs in its female-voice sessions (eSpeak NG,
+# see s2m.tts.synthesize_isolated), which moved the numbers by up to 3.5 % when measured, hence 5 %.
+TOLERANCE = {"rel": 0.05, "abs": 1e-3}
 CHECKED = ("l2", "vel_l1_deg", "fd_pose", "fd_vel", "gaze_at_speaker", "energy_ratio", "beat_align", "speech_corr",
            "seam_share")
 

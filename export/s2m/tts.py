@@ -90,8 +90,12 @@ def synthesize_isolated(text: str, voice: str = "en-us", rate_wpm: int = 165, pi
 
     eSpeak NG keeps state between calls (the voice before changes the next utterance), so a corpus synthesized
     in one process depends on the order of its utterances. Each fork starts from the same pristine state, so
-    the samples depend on the arguments only — as synthesize_fresh, at a fork's cost (~ms) instead of a spawn's.
-    POSIX only; the caller must not have called synthesize() itself in this process.
+    within one process the samples depend on the arguments only, at a fork's cost (~ms) instead of a spawn's.
+    Measured limit: the male variants (m1–m7) give the same bytes in every process, the female variants
+    (f2, f3, f5) differ slightly from one process to the next (state eSpeak NG reads that a fork does not
+    reset), so corpus sessions with female voices are not byte-identical across runs; s2m.evaluate --check
+    therefore compares the numbers within a tolerance. POSIX only; the caller must not have called
+    synthesize() itself in this process.
     """
     import os
 

@@ -61,6 +61,8 @@ def test_listeners_move_their_arms(quick_corpus):
 
 
 def test_espeak_isolated_synthesis_does_not_depend_on_what_was_said_before():
+    """Male variants: the same bytes whatever was said before and in whichever process (female variants differ
+    slightly between processes; see s2m.tts.synthesize_isolated)."""
     from s2m import tts
 
     code = ("import sys, hashlib; from s2m import tts\n"

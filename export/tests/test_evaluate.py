@@ -33,15 +33,17 @@ def test_shipped_numbers_reproduce_from_the_onnx_model_alone(model, tmp_path):
     assert evaluate(["--model", str(onnx), "--out", str(tmp_path), "--check", *args]) == 0
 
 
-def test_check_fails_on_a_different_corpus(model, quick_corpus, tmp_path):
+def test_check_fails_when_the_numbers_differ(model, quick_corpus, tmp_path, capsys):
     onnx, args = model
-    data = tmp_path / "samples"
-    shutil.copytree(quick_corpus / "samples", data)
-    st = json.loads((data / "stats.json").read_text())
-    st["digest"] = "0" * 64
-    (data / "stats.json").write_text(json.dumps(st))
-    assert evaluate(["--model", str(onnx), "--out", str(tmp_path / "ev"), "--check", "--data", str(data),
-                     "--sessions", str(quick_corpus / "sessions")]) == 1
+    md = json.loads(onnx.with_suffix(".json").read_text())
+    md["metrics"]["test"]["l2"] *= 1.2  # as if the corpus (or the model) were another
+    md["training"]["samples"]["digest"] = "0" * 64
+    other = tmp_path / "m"
+    shutil.copy(onnx, other.with_suffix(".onnx"))
+    other.with_suffix(".json").write_text(json.dumps(md))
+    assert evaluate(["--model", str(other.with_suffix(".onnx")), "--out", str(tmp_path / "ev"), "--check", *args]) == 1
+    out = capsys.readouterr().out
+    assert "not byte-identical" in out and "check FAILED" in out and "l2:" in out
 
 
 def test_bad_inputs_name_the_fix(model, quick_corpus, tmp_path, capsys):
