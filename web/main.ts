@@ -1,4 +1,10 @@
-/** The editor page: load audio, mark speakers, generate, watch, export; autosaved. */
+/**
+ * The editor page: load audio, mark speakers, generate, watch, export; autosaved.
+ *
+ * Over 400 lines, knowingly for now: splitting it into one module per panel with a thin wiring main.ts is
+ * issue 12 ("Shape"), which owns that refactor and its browser-test coverage; issue 11 left this page alone
+ * apart from the model label so that the gesture change stays reviewable on its own.
+ */
 import { Stage, PERSON_COLORS, CAMERA_PRESETS, type CameraPreset } from '../src/stage/stage';
 import { Timeline } from '../src/timeline/timeline';
 import { sameSegments } from '../src/timeline/edit';

@@ -34,3 +34,9 @@ class Windows:
         return (torch.from_numpy(np.ascontiguousarray(self.speech[rows])),
                 torch.from_numpy(np.ascontiguousarray(self.marking[rows])),
                 torch.from_numpy(np.ascontiguousarray(self.motion[rows])))
+
+    def successor_pairs(self, hop: int) -> tuple[np.ndarray, np.ndarray]:
+        """(i, j): window j starts `hop` frames after window i in the same block (as the app places windows)."""
+        nxt = np.searchsorted(self.starts, self.starts + hop)
+        ok = (nxt < len(self)) & (self.starts[np.minimum(nxt, len(self) - 1)] == self.starts + hop)
+        return np.nonzero(ok)[0], nxt[ok]

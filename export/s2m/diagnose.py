@@ -78,23 +78,22 @@ def probe(g, S, M, beat) -> dict:
     return out
 
 
+def _speaker_arm_speed2(y: np.ndarray, marking: np.ndarray) -> float:
+    """Mean squared arm speed (normalised units per frame) of whoever is marked as speaking; y [B, T, 132]."""
+    v = [(np.diff(y[..., 44 * p + metrics.ARM], axis=1) ** 2).sum(-1)[marking[:, 1:, p] > 0.5] for p in range(3)]
+    return float(np.concatenate(v).mean())
+
+
 def free_vs_teacher(g, S, M, Y) -> dict:
     arm = np.concatenate([44 * p + metrics.ARM for p in range(3)])
+    y_true, m = Y.numpy(), M.numpy()
     res = {}
     with torch.no_grad():
         for name, kw in (("free", {}), ("teacher", {"teacher": Y})):
-            y = g(S, M, **kw).numpy() if hasattr(g, "_decode_cells") else g(S, M).numpy()
-            sp2 = []
-            for p in range(3):
-                v = (np.diff(y[..., 44 * p + metrics.ARM], axis=1) ** 2).sum(-1)      # [B, T-1]
-                sp2.append(v[M.numpy()[:, 1:, p] > 0.5])
-            res[name] = {"l2": float(((y - Y.numpy()) ** 2).mean()), "l2_arms": float(((y - Y.numpy())[..., arm] ** 2).mean()),
-                         "speaker_arm_speed2": float(np.concatenate(sp2).mean())}
-    v = []
-    for p in range(3):
-        d = (np.diff(Y.numpy()[..., 44 * p + metrics.ARM], axis=1) ** 2).sum(-1)
-        v.append(d[M.numpy()[:, 1:, p] > 0.5])
-    res["ground_truth_speaker_arm_speed2"] = float(np.concatenate(v).mean())
+            y = g(S, M, **kw).numpy()
+            res[name] = {"l2": float(((y - y_true) ** 2).mean()), "l2_arms": float(((y - y_true)[..., arm] ** 2).mean()),
+                         "speaker_arm_speed2": _speaker_arm_speed2(y, m)}
+    res["ground_truth_speaker_arm_speed2"] = _speaker_arm_speed2(y_true, m)
     return res
 
 
@@ -110,10 +109,7 @@ def gradient_shares(ck, g, data: Windows, batches: int = 4, seed: int = 0) -> di
     rng = np.random.default_rng(seed)
     params = [p for p in g.parameters() if p.requires_grad]
     norms = {"adversarial": [], "kinematics (λk·Lk)": [], "velocity (λs·Ls)": [], "overlap (λo·Lo)": []}
-    hop = HOP
-    nxt = np.searchsorted(data.starts, data.starts + hop)
-    ok = (nxt < len(data)) & (data.starts[np.minimum(nxt, len(data) - 1)] == data.starts + hop)
-    first, second = np.nonzero(ok)[0], nxt[ok]
+    first, second = data.successor_pairs(HOP)
     for _ in range(batches):
         j = rng.integers(0, first.size, 32)
         s, m, y = data.batch(np.concatenate([first[j], second[j]]))
@@ -184,28 +180,22 @@ def main(argv=None) -> int:
 
 def markdown(out: dict) -> list[str]:
     """The four measurements as Markdown tables (pasted into docs/results/diagnosis.md)."""
-    L = ["| model (step) | R² per-frame encoder output, lag 0 | lag 6 | window summary h_T | raw features ±6 frames |",
-         "|---|---|---|---|---|"]
-    for k, r in out.items():
-        if "probe_r2" in r:
-            p = r["probe_r2"]
-            L.append(f"| {k} ({r['step']}) | {p['per_frame_lag0']:.3f} | {p['per_frame_lag6']:.3f} | {p['window_summary']:.3f} | "
-                     f"{p['raw_features_pm6']:.3f} |")
-    L += ["", "| model | L2 free-running | L2 teacher-forced | speakers' arm speed² free | teacher-forced | ground truth |",
-          "|---|---|---|---|---|---|"]
-    for k, r in out.items():
-        if "decoder" in r:
-            d = r["decoder"]
-            L.append(f"| {k} | {d['free']['l2']:.4f} | {d['teacher']['l2']:.4f} | {d['free']['speaker_arm_speed2']:.2e} | "
-                     f"{d['teacher']['speaker_arm_speed2']:.2e} | {d['ground_truth_speaker_arm_speed2']:.2e} |")
+    def table(head: str, key: str, cells, label=lambda k, r: k) -> list[str]:
+        rows = [f"| {label(k, r)} | " + " | ".join(cells(r[key])) + " |" for k, r in out.items() if key in r]
+        return [head, "|---" * (head.count("|") - 1) + "|", *rows, ""]
+
+    L = table("| model (step) | R² per-frame encoder output, lag 0 | lag 6 | window summary h_T | raw features ±6 frames |",
+              "probe_r2", lambda p: [f"{p['per_frame_lag0']:.3f}", f"{p['per_frame_lag6']:.3f}", f"{p['window_summary']:.3f}",
+                                     f"{p['raw_features_pm6']:.3f}"], label=lambda k, r: f"{k} ({r['step']})")
+    L += table("| model | L2 free-running | L2 teacher-forced | speakers' arm speed² free | teacher-forced | ground truth |",
+               "decoder", lambda d: [f"{d['free']['l2']:.4f}", f"{d['teacher']['l2']:.4f}",
+                                        f"{d['free']['speaker_arm_speed2']:.2e}", f"{d['teacher']['speaker_arm_speed2']:.2e}",
+                                        f"{d['ground_truth_speaker_arm_speed2']:.2e}"])
     terms = list(next(iter(out.values()))["gradients"])
-    L += ["", "| model | " + " | ".join(f"{t} share (norm)" for t in terms) + " |", "|---" * (len(terms) + 1) + "|"]
-    for k, r in out.items():
-        L.append(f"| {k} | " + " | ".join(f"{r['gradients'][t]['share']:.2%} ({r['gradients'][t]['grad_norm']:.3g})"
-                                          for t in terms) + " |")
-    L += ["", "| model | MSE of successive windows on their 30 shared frames (normalised) | arms only |", "|---|---|---|"]
-    for k, r in out.items():
-        L.append(f"| {k} | {r['overlap']['mse_shared_frames']:.5f} | {r['overlap']['mse_shared_frames_arms']:.5f} |")
+    L += table("| model | " + " | ".join(f"{t} share (norm)" for t in terms) + " |", "gradients",
+               lambda gr: [f"{gr[t]['share']:.2%} ({gr[t]['grad_norm']:.3g})" for t in terms])
+    L += table("| model | MSE of successive windows on their 30 shared frames (normalised) | arms only |", "overlap",
+               lambda o: [f"{o['mse_shared_frames']:.5f}", f"{o['mse_shared_frames_arms']:.5f}"])
     return L
 
 

@@ -98,7 +98,9 @@ def perturbations(blocks, stats) -> dict:
             "reversed": [b.speech[::-1].copy() for b in blocks]}
 
 
-def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None) -> dict:
+def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None,
+                    with_gt: bool = False) -> dict:
+    """A method's numbers; with_gt also the ground truth's own (fields ending in _gt; the same for every method)."""
     span = hi - lo
     outs = generate_blocks(gen, blocks, post_cfg)
     res: dict[str, list] = {}
@@ -108,7 +110,7 @@ def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict 
         deg_hat, deg = lo + y * span, lo + b.motion * span
         starts = post.plan_windows(b.speech.shape[0], T, HOP)
         P.append(deg_hat), Pg.append(deg), V.append(np.diff(deg_hat, axis=0)), Vg.append(np.diff(deg, axis=0))
-        for tag, d in (("", deg_hat), ("_gt", deg)):
+        for tag, d in (("", deg_hat), ("_gt", deg)) if with_gt else (("", deg_hat),):
             add = lambda k, v: res.setdefault(k + tag, []).append(v)  # noqa: E731
             add("acc_deg", float(np.abs(np.diff(d, 2, axis=0)).mean()))
             add("jerk_deg", float(np.abs(np.diff(d, 3, axis=0)).mean()))
@@ -205,7 +207,8 @@ def main(argv=None) -> int:
                         "baseline: nearest neighbour (speech)": b.nearest_speech})
     results = {}
     for i, (k, g) in enumerate(methods.items()):
-        results[k] = evaluate_method(g, blocks, lo, hi, perturbed if i < n_models else None, sources.get(k, {}).get("post"))
+        results[k] = evaluate_method(g, blocks, lo, hi, perturbed if i < n_models else None, sources.get(k, {}).get("post"),
+                                     with_gt=i == 0)
         print(f"  {k}: L2 {results[k]['l2']:.4f}, FD poses {results[k]['fd_pose']:.0f}, FD vel {results[k]['fd_vel']:.2f}, "
               f"arm ratio {results[k]['energy_ratio']:.2f} ({time.time() - t0:.0f} s)")
     first = next(iter(methods))

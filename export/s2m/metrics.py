@@ -146,13 +146,13 @@ def speech_motion_correlation(motion: np.ndarray, marking: np.ndarray, energy: n
     from scipy.ndimage import gaussian_filter1d
 
     F = motion.shape[0]
+    accs = [np.roll(arm_acceleration(motion, p), shift) for p in range(3)]
+    energies = [gaussian_filter1d(energy[:, p].astype(np.float64), 1.5) for p in range(3)]
+    speaking = [marking[:, p] > 0.5 for p in range(3)]
     best, best_lag = -1.0, 0
     for lag in range(max_lag + 1):
         xs, ys = [], []
-        for p in range(3):
-            acc = np.roll(arm_acceleration(motion, p), shift)
-            e = gaussian_filter1d(energy[:, p].astype(np.float64), 1.5)
-            sp = marking[:, p] > 0.5
+        for acc, e, sp in zip(accs, energies, speaking):
             m = sp[:F - lag] & sp[lag:]
             xs.append(e[:F - lag][m])
             ys.append(acc[lag:][m])

@@ -26,7 +26,7 @@ def _f(v, k=""):
 
 
 def _gt(r: dict) -> dict:
-    """The ground truth's own row, from the _gt fields every method carries."""
+    """The ground truth's own row, from the _gt fields the first method carries (evaluate_method with_gt)."""
     g = {k[:-3]: v for k, v in r.items() if k.endswith("_gt")}
     g.update(l2=0.0, vel_l1_deg=0.0, fd_pose=0.0, fd_vel=0.0)
     return g

@@ -136,10 +136,7 @@ class Run:
         self.per_rank = max(1, cfg.batch // self.world)
         self.steps_per_epoch = max(1, math.ceil(len(self.data) / cfg.batch))
         self.out = REPO / cfg.out if not os.path.isabs(cfg.out) else Path(cfg.out)
-        hop = selection.IO["inferenceHop"]
-        nxt = np.searchsorted(self.data.starts, self.data.starts + hop)
-        ok = (nxt < len(self.data)) & (self.data.starts[np.minimum(nxt, len(self.data) - 1)] == self.data.starts + hop)
-        self.pairs = (np.nonzero(ok)[0], nxt[ok])          # windows with a successor 90 frames later, and it
+        self.pairs = self.data.successor_pairs(selection.IO["inferenceHop"])  # windows with a successor 90 frames later
         self.val, self.val_ref, self.best = None, None, float("inf")
         if cfg.val_every:
             root = REPO / cfg.data if not os.path.isabs(cfg.data) else Path(cfg.data)

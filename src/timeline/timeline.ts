@@ -1,5 +1,9 @@
 /**
  * The speaker timeline (a canvas): the waveform and one lane per interlocutor.
+ *
+ * Over 400 lines, knowingly for now: it still holds drawing, pointer handling, the keymap and the waveform
+ * peaks; splitting them is issue 12 ("Shape"), which owns that refactor. Issue 11 did not change this file.
+ *
  * Mouse: drag on an empty lane to create a segment, drag a segment to move it,
  * drag its edge to resize, click to select; drag on the waveform to scrub,
  * Shift+drag there to set a loop range; wheel scrolls, Ctrl+wheel zooms.
