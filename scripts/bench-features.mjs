@@ -22,7 +22,9 @@ console.log('| audio (s) | frames | total (ms) | ms per s of audio | F0 / YIN (m
 console.log('|---|---|---|---|---|---|');
 for (const s of lengths) {
   const r = await page.evaluate((u) => window.__bench.features(u), `${url}bench-audio/${s}`);
-  console.log(`| ${r.seconds.toFixed(1)} | ${r.frames} | ${r.ms.toFixed(0)} | ${(r.ms / r.seconds).toFixed(2)} | ${r.f0Ms.toFixed(0)} | ${r.mfccMs.toFixed(0)} |`);
+  console.log(
+    `| ${r.seconds.toFixed(1)} | ${r.frames} | ${r.ms.toFixed(0)} | ${(r.ms / r.seconds).toFixed(2)} | ${r.f0Ms.toFixed(0)} | ${r.mfccMs.toFixed(0)} |`,
+  );
 }
 console.log('\ngoal: ≤ 150 ms for 214.2 s on 2 cores');
 await close();

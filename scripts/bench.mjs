@@ -20,7 +20,10 @@ const quick = process.argv.includes('--quick');
 const longOnly = process.argv.includes('--long-only'); // only the 60-minute memory run
 if (!longOnly) {
   console.log('› exporting an untrained paper-size generator for timing…');
-  execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], { stdio: 'inherit', cwd: root });
+  execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], {
+    stdio: 'inherit',
+    cwd: root,
+  });
 }
 const { url, browser, close } = await serveAndLaunch(chromium);
 
@@ -45,13 +48,25 @@ async function browserRun(stem, seconds) {
 }
 
 function nativeRun(model, secs) {
-  return JSON.parse(execFileSync(py, ['-m', 's2m.bench', '--model', model, '--seconds', ...secs.map(String)], { cwd: root, encoding: 'utf8' }));
+  return JSON.parse(
+    execFileSync(py, ['-m', 's2m.bench', '--model', model, '--seconds', ...secs.map(String)], {
+      cwd: root,
+      encoding: 'utf8',
+    }),
+  );
 }
 
-for (const [label, stem, model] of longOnly ? [] : [[`bundled (${bundled})`, `models/${bundled}`, join(root, 'public/models', bundled)], ['paper preset (untrained, timing only)', 'bench-data/paper-timing', join(tmp, 'paper-timing')]]) {
+for (const [label, stem, model] of longOnly
+  ? []
+  : [
+      [`bundled (${bundled})`, `models/${bundled}`, join(root, 'public/models', bundled)],
+      ['paper preset (untrained, timing only)', 'bench-data/paper-timing', join(tmp, 'paper-timing')],
+    ]) {
   const native = nativeRun(model, lengths);
   console.log(`\n${label}, headless Chromium (onnxruntime-web WASM) vs native onnxruntime, this machine:`);
-  console.log('| audio (s) | windows | decode | features | inference | post | total (ms) | paper total | ×paper | first playable | native inference | WASM/native |');
+  console.log(
+    '| audio (s) | windows | decode | features | inference | post | total (ms) | paper total | ×paper | first playable | native inference | WASM/native |',
+  );
   console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (let i = 0; i < lengths.length; i++) {
     const s = lengths[i];
@@ -59,18 +74,27 @@ for (const [label, stem, model] of longOnly ? [] : [[`bundled (${bundled})`, `mo
     try {
       r = await browserRun(stem, s);
     } catch (e) {
-      console.log(`| ${s} | failed in the browser: ${String(e.message).split('\n')[0]} | | | | | | | | | ${native[i].inference_ms.toFixed(0)} | |`);
+      console.log(
+        `| ${s} | failed in the browser: ${String(e.message).split('\n')[0]} | | | | | | | | | ${native[i].inference_ms.toFixed(0)} | |`,
+      );
       continue;
     }
     const n = native[i];
-    console.log(`| ${s} | ${r.windows} | ${r.decodeMs.toFixed(0)} | ${r.featuresMs.toFixed(0)} | ${r.inferenceMs.toFixed(0)} | ${r.postMs.toFixed(0)} | ${r.totalMs.toFixed(0)} | ${(PAPER[s] * 1000).toFixed(0)} | ${(r.totalMs / (PAPER[s] * 1000)).toFixed(2)} | ${r.firstPlayableMs.toFixed(0)} | ${n.inference_ms.toFixed(0)} | ${(r.inferenceMs / n.inference_ms).toFixed(2)} |`);
+    console.log(
+      `| ${s} | ${r.windows} | ${r.decodeMs.toFixed(0)} | ${r.featuresMs.toFixed(0)} | ${r.inferenceMs.toFixed(0)} | ${r.postMs.toFixed(0)} | ${r.totalMs.toFixed(0)} | ${(PAPER[s] * 1000).toFixed(0)} | ${(r.totalMs / (PAPER[s] * 1000)).toFixed(2)} | ${r.firstPlayableMs.toFixed(0)} | ${n.inference_ms.toFixed(0)} | ${(r.inferenceMs / n.inference_ms).toFixed(2)} |`,
+    );
   }
 }
 /** Resident memory of all Chromium processes (browser, renderer, Workers' threads, GPU), MiB. */
 function chromiumRssMiB() {
   try {
     const out = execSync('ps -eo rss=,comm=', { encoding: 'utf8' });
-    return out.split('\n').filter((l) => /chrom/i.test(l)).reduce((n, l) => n + Number(l.trim().split(/\s+/)[0] || 0), 0) / 1024;
+    return (
+      out
+        .split('\n')
+        .filter((l) => /chrom/i.test(l))
+        .reduce((n, l) => n + Number(l.trim().split(/\s+/)[0] || 0), 0) / 1024
+    );
   } catch {
     return NaN;
   }
@@ -82,7 +106,11 @@ if (!quick) {
   const timer = setInterval(() => (peak = Math.max(peak, chromiumRssMiB())), 250);
   const r = await browserRun(`models/${bundled}`, 3600);
   clearInterval(timer);
-  console.log(`\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`);
-  console.log(`\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? (r.memoryBytes / 2 ** 20).toFixed(0) + ' MiB' : 'unavailable'}; motion itself ${(r.frames * 132 * 4 / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(r.frames / 30 * 16000 * 4 / 2 ** 20).toFixed(0)} MiB`);
+  console.log(
+    `\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`,
+  );
+  console.log(
+    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? (r.memoryBytes / 2 ** 20).toFixed(0) + ' MiB' : 'unavailable'}; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB`,
+  );
 }
 await close();

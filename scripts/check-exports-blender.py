@@ -14,6 +14,7 @@ With the .glb of the same motion (Export ▸ Scene as glTF), Blender's glTF
 importer must give three armatures whose joints P1_head … stand where the
 BVH files' joints stand at the same times (glTF in metres, BVH in cm).
 """
+
 import sys
 
 import bpy
@@ -24,8 +25,11 @@ from mathutils import Vector
 def rot(axis: str, deg: float) -> np.ndarray:
     a = np.radians(deg)
     c, s = np.cos(a), np.sin(a)
-    return {"X": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]), "Y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
-            "Z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[axis]
+    return {
+        "X": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
+        "Y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+        "Z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
+    }[axis]
 
 
 def parse(path: str):
@@ -34,7 +38,13 @@ def parse(path: str):
     while tok[i] != "MOTION":
         t = tok[i]
         if t in ("ROOT", "JOINT"):
-            joints.append({"name": tok[i + 1], "parent": stack[-1] if stack else -1, "channels": []})
+            joints.append(
+                {
+                    "name": tok[i + 1],
+                    "parent": stack[-1] if stack else -1,
+                    "channels": [],
+                }
+            )
             i += 2
         elif t == "End":
             joints.append({"name": None, "parent": stack[-1], "channels": []})
@@ -46,16 +56,16 @@ def parse(path: str):
             stack.pop()
             i += 1
         elif t == "OFFSET":
-            joints[-1]["offset"] = np.array([float(v) for v in tok[i + 1:i + 4]])
+            joints[-1]["offset"] = np.array([float(v) for v in tok[i + 1 : i + 4]])
             i += 4
         elif t == "CHANNELS":
             n = int(tok[i + 1])
-            joints[-1]["channels"] = tok[i + 2:i + 2 + n]
+            joints[-1]["channels"] = tok[i + 2 : i + 2 + n]
             i += 2 + n
         else:
             i += 1
     frames = int(tok[i + 2])
-    values = np.array([float(v) for v in tok[i + 6:]]).reshape(frames, -1)
+    values = np.array([float(v) for v in tok[i + 6 :]]).reshape(frames, -1)
     return joints, values
 
 
@@ -87,20 +97,34 @@ def main(paths) -> int:
     for path in [p for p in paths if p.endswith(".bvh")]:
         joints, values = parse(path)
         before = set(bpy.data.objects.keys())
-        bpy.ops.import_anim.bvh(filepath=path, global_scale=1.0, frame_start=1, use_fps_scale=False, update_scene_fps=True,
-                                update_scene_duration=True, rotate_mode="NATIVE", axis_forward="-Z", axis_up="Y")
+        bpy.ops.import_anim.bvh(
+            filepath=path,
+            global_scale=1.0,
+            frame_start=1,
+            use_fps_scale=False,
+            update_scene_fps=True,
+            update_scene_duration=True,
+            rotate_mode="NATIVE",
+            axis_forward="-Z",
+            axis_up="Y",
+        )
         arm = bpy.data.objects[(set(bpy.data.objects.keys()) - before).pop()]
         names = [j["name"] for j in joints if j["name"]]
         missing = [n for n in names if n not in arm.pose.bones]
         first, last = arm.animation_data.action.frame_range
         assert not missing, f"{path}: Blender dropped joints {missing}"
-        assert int(last - first + 1) == len(values), f"{path}: {int(last - first + 1)} frames in Blender, {len(values)} in the file"
+        assert int(last - first + 1) == len(values), (
+            f"{path}: {int(last - first + 1)} frames in Blender, {len(values)} in the file"
+        )
         for k in np.linspace(0, len(values) - 1, 5).astype(int):
             bpy.context.scene.frame_set(int(k) + 1)
             want = world_positions(joints, values[k])
             for n in names:
                 x, y, z = want[n]
-                worst = max(worst, ((arm.matrix_world @ arm.pose.bones[n].head) - Vector((x, -z, y))).length)
+                worst = max(
+                    worst,
+                    ((arm.matrix_world @ arm.pose.bones[n].head) - Vector((x, -z, y))).length,
+                )
         print(f"{path}: {len(names)} joints, {len(values)} frames at {bpy.context.scene.render.fps} fps")
     print(f"worst joint position difference, Blender vs forward kinematics: {worst:.4f} cm")
     ok = worst < 0.1
@@ -121,7 +145,9 @@ def check_glb(glb: str, bvhs) -> bool:
     assert len(gl_arms) == 3, f"{glb}: {len(gl_arms)} armatures, expected 3"
     worst = 0.0
     for t in (0.0, 2.0, 5.0):
-        scene.frame_set(round(t * scene.render.fps) + 1)  # the BVH actions start at frame 1, the glTF ones at 0: same time below
+        scene.frame_set(
+            round(t * scene.render.fps) + 1
+        )  # the BVH actions start at frame 1, the glTF ones at 0: same time below
         bvh_pos = {(i, b.name): (a.matrix_world @ b.head) / 100 for i, a in enumerate(bvh_arms) for b in a.pose.bones}
         scene.frame_set(round(t * scene.render.fps))
         for a in gl_arms:

@@ -48,11 +48,15 @@ export function ensurePython() {
   if (existsSync(py) && fresh('python', d)) return py;
   const base = process.env.PYTHON ?? 'python3';
   try {
-    const v = execFileSync(base, ['-c', 'import sys; print("%d.%d" % sys.version_info[:2])'], { encoding: 'utf8' }).trim();
+    const v = execFileSync(base, ['-c', 'import sys; print("%d.%d" % sys.version_info[:2])'], {
+      encoding: 'utf8',
+    }).trim();
     const [maj, min] = v.split('.').map(Number);
     if (maj !== 3 || min < 11) throw new Error(`Python ${v}`);
   } catch (e) {
-    console.error(`Python 3.11 or newer is needed for the s2m package (found: ${e.message}). Install it or set PYTHON to its path.`);
+    console.error(
+      `Python 3.11 or newer is needed for the s2m package (found: ${e.message}). Install it or set PYTHON to its path.`,
+    );
     process.exit(1);
   }
   console.log('› creating .venv and installing the s2m package (first run: torch brings ~5 GB, a few minutes)…');
@@ -75,7 +79,9 @@ export function ensureChromium() {
   if (existsSync(p)) return p;
   const isRoot = typeof process.getuid === 'function' && process.getuid() === 0;
   if (!isRoot) {
-    console.error('Chromium is needed for the browser tests and was not found at /usr/bin/chromium. Install it (sudo apt-get install chromium) or set CHROMIUM_PATH to a Chromium/Chrome binary.');
+    console.error(
+      'Chromium is needed for the browser tests and was not found at /usr/bin/chromium. Install it (sudo apt-get install chromium) or set CHROMIUM_PATH to a Chromium/Chrome binary.',
+    );
     process.exit(1);
   }
   console.log('› installing Chromium (apt-get install chromium)…');
@@ -96,7 +102,20 @@ export async function serveAndLaunch(chromium) {
   const server = await preview({ configFile: join(root, 'vite.config.ts'), preview: { port: 0 }, logLevel: 'warn' });
   const browser = await pw.launch({
     executablePath: chromium,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--no-first-run'],
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--no-first-run',
+    ],
   });
-  return { url: server.resolvedUrls.local[0], browser, close: async () => { await browser.close(); server.httpServer.close(); } };
+  return {
+    url: server.resolvedUrls.local[0],
+    browser,
+    close: async () => {
+      await browser.close();
+      server.httpServer.close();
+    },
+  };
 }

@@ -19,7 +19,9 @@ function readWavF32(path) {
 let utterances = null;
 
 export function speechSamples(seconds) {
-  utterances ??= ['espeak_male', 'espeak_female'].map((n) => readWavF32(join(root, 'tests', 'vectors', 'features', `${n}.wav`)));
+  utterances ??= ['espeak_male', 'espeak_female'].map((n) =>
+    readWavF32(join(root, 'tests', 'vectors', 'features', `${n}.wav`)),
+  );
   const n = Math.round(seconds * 16000);
   const x = new Float32Array(n);
   for (let o = 0, i = 0; o < n; i++) {
@@ -45,6 +47,7 @@ export function speechWav(seconds) {
   buf.writeUInt16LE(16, 34);
   buf.write('data', 36);
   buf.writeUInt32LE(x.length * 2, 40);
-  for (let i = 0; i < x.length; i++) buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(x[i] * 32767))), 44 + 2 * i);
+  for (let i = 0; i < x.length; i++)
+    buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(x[i] * 32767))), 44 + 2 * i);
   return buf;
 }

@@ -14,5 +14,7 @@ const step = (name, cmd, args, env = {}) => {
 step('Python tests (pytest)', py, ['-m', 'pytest', '-q', 'export/tests']);
 step('TypeScript typecheck', 'npx', ['tsc', '--noEmit', '-p', 'tsconfig.json']);
 step('TypeScript unit tests (vitest)', 'npx', ['vitest', 'run', '--config', 'vitest.config.ts']);
-step('Browser tests (headless Chromium)', 'npx', ['vitest', 'run', '--config', 'vitest.browser.config.ts'], { CHROMIUM_PATH: chromium });
+step('Browser tests (headless Chromium)', 'npx', ['vitest', 'run', '--config', 'vitest.browser.config.ts'], {
+  CHROMIUM_PATH: chromium,
+});
 console.log(`\nall tests passed in ${((Date.now() - t0) / 1000).toFixed(0)} s`);

@@ -40,7 +40,14 @@ async function decodeAndExtract(url: string, name: string) {
   try {
     const d = await decodeAudio(bytes, name);
     const f = extractFeatures(d.mono16k);
-    return { ok: true, channels: d.buffer.numberOfChannels, sampleRate: d.sourceRate, samples16k: d.mono16k.length, frames: f.frames, features: Array.from(f.data) };
+    return {
+      ok: true,
+      channels: d.buffer.numberOfChannels,
+      sampleRate: d.sourceRate,
+      samples16k: d.mono16k.length,
+      frames: f.frames,
+      features: Array.from(f.data),
+    };
   } catch (e) {
     return { ok: false, error: (e as Error).message };
   }
@@ -63,7 +70,8 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const f = await client.extractFeatures(audio.mono16k);
   const t2 = performance.now();
   const segs = [];
-  for (let s = 0, w = 0; s < audio.duration; s += 5, w = (w + 1) % 3) segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
+  for (let s = 0, w = 0; s < audio.duration; s += 5, w = (w + 1) % 3)
+    segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
   const marking = rasterizeMarking(segs, f.frames);
   const cache = new WindowCache(f.frames, meta.io.inferenceHop);
   let first = 0;
@@ -78,11 +86,24 @@ async function pipeline(audioUrl: string, modelStem: string) {
   let memory: number | null = null;
   const m = performance as unknown as { measureUserAgentSpecificMemory?: () => Promise<{ bytes: number }> };
   if (m.measureUserAgentSpecificMemory) {
-    memory = await Promise.race([m.measureUserAgentSpecificMemory().then((r) => r.bytes), new Promise<null>((r) => setTimeout(() => r(null), 30000))]);
+    memory = await Promise.race([
+      m.measureUserAgentSpecificMemory().then((r) => r.bytes),
+      new Promise<null>((r) => setTimeout(() => r(null), 30000)),
+    ]);
   }
   return {
-    seconds: audio.duration, frames: clip.frames, windows: job.total, threads: client.threads, decodeMs: t1 - t0, featuresMs: t2 - t1,
-    inferenceMs: t3 - t2 - postMs, postMs, firstPlayableMs: first - t2, totalMs: t3 - t0, memoryBytes: memory, model: meta.name,
+    seconds: audio.duration,
+    frames: clip.frames,
+    windows: job.total,
+    threads: client.threads,
+    decodeMs: t1 - t0,
+    featuresMs: t2 - t1,
+    inferenceMs: t3 - t2 - postMs,
+    postMs,
+    firstPlayableMs: first - t2,
+    totalMs: t3 - t0,
+    memoryBytes: memory,
+    model: meta.name,
   };
 }
 

@@ -18,8 +18,8 @@ import { FPS, PEOPLE, WINDOW, featureConfig } from '../src/contracts';
 import { sampleClip, type MotionClip } from '../src/motion/clip';
 import { WindowCache } from '../src/inference/window-cache';
 import { formatAudacity, formatCsv, parseLabels } from '../src/timeline/labels';
-import { writeBvh } from '../src/export/bvh';
-import { channelsCsv, channelsJson } from '../src/export/channels';
+import { writeBvh } from '../src/formats/bvh';
+import { channelsCsv, channelsJson } from '../src/formats/channels';
 import { decodeProject, emptyProject, encodeProject, type Project, type StoredFile } from '../src/project/project';
 import { ProjectStore } from '../src/project/store';
 import { proceduralAvatar } from '../src/avatar/avatar';
@@ -27,7 +27,7 @@ import { BONES } from '../src/avatar/rig';
 import { VadClient } from '../src/vad/client';
 import { recordWebm } from './recorder';
 import { download } from './download';
-import { setWebmDuration } from '../src/export/webm';
+import { setWebmDuration } from '../src/formats/webm';
 import { MicRecorder } from './mic';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -93,7 +93,12 @@ async function flushSave(): Promise<void> {
   const parts = [...pending];
   pending.clear();
   if (!parts.length) return;
-  project.view = { ...project.view, time: player.currentTime || 0, zoom: timeline.view.zoom, scroll: timeline.view.scroll };
+  project.view = {
+    ...project.view,
+    time: player.currentTime || 0,
+    zoom: timeline.view.zoom,
+    scroll: timeline.view.scroll,
+  };
   try {
     await store.save(project, parts);
     saveState.textContent = `saved ${new Date().toLocaleTimeString()}`;
@@ -130,7 +135,6 @@ const timeline = new Timeline($<HTMLCanvasElement>('timeline'), {
   onView: () => persist('doc'),
   clock: () => ({ time: player.currentTime, playing: !player.paused }),
 });
-
 
 function markingChanged(): void {
   const stale = !!clip && !sameSegments(project.motion?.segments, project.segments);
@@ -176,17 +180,24 @@ function resize(): void {
 window.addEventListener('resize', resize);
 
 stage.controls.addEventListener('end', () => {
-  project.view.orbit = { position: stage.camera.position.toArray() as [number, number, number], target: stage.controls.target.toArray() as [number, number, number] };
+  project.view.orbit = {
+    position: stage.camera.position.toArray() as [number, number, number],
+    target: stage.controls.target.toArray() as [number, number, number],
+  };
   persist('doc');
 });
 function setCamera(c: CameraPreset): void {
   stage.setCamera(c);
   project.view.camera = c;
   project.view.orbit = null;
-  document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.setAttribute('aria-pressed', String(b.dataset.cam === c)));
+  document
+    .querySelectorAll<HTMLButtonElement>('.cams button')
+    .forEach((b) => b.setAttribute('aria-pressed', String(b.dataset.cam === c)));
   persist('doc');
 }
-document.querySelectorAll<HTMLButtonElement>('.cams button').forEach((b) => b.addEventListener('click', () => setCamera(b.dataset.cam as CameraPreset)));
+document
+  .querySelectorAll<HTMLButtonElement>('.cams button')
+  .forEach((b) => b.addEventListener('click', () => setCamera(b.dataset.cam as CameraPreset)));
 function setGaze(on: boolean): void {
   stage.showGaze = on;
   project.view.gaze = on;
@@ -204,7 +215,8 @@ async function loadModel(): Promise<void> {
     badge.textContent = meta.trained ? `model: ${meta.name}` : `untrained model: ${meta.name}`;
     badge.title = describeModel(meta);
     badge.classList.toggle('untrained', !meta.trained);
-    $('model-about').textContent = `${describeModel(meta)}. Inference runs in your browser (onnxruntime-web, WASM, ${client.threads} thread${client.threads === 1 ? '' : 's'}).`;
+    $('model-about').textContent =
+      `${describeModel(meta)}. Inference runs in your browser (onnxruntime-web, WASM, ${client.threads} thread${client.threads === 1 ? '' : 's'}).`;
   } catch (e) {
     badge.textContent = 'model failed to load';
     say(`The model could not be loaded: ${(e as Error).message}`, 'error');
@@ -219,7 +231,9 @@ async function openAudio(file: StoredFile): Promise<void> {
   setProgress(-1, `Decoding ${file.name}…`);
   const decoded = await decodeAudio(file.bytes, file.name);
   setProgress(0, 'Extracting speech features…');
-  const f = await client.extractFeatures(decoded.mono16k, (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`));
+  const f = await client.extractFeatures(decoded.mono16k, (d, t) =>
+    setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
+  );
   audio = decoded;
   features = f;
   cache = null;
@@ -227,9 +241,20 @@ async function openAudio(file: StoredFile): Promise<void> {
   if (player.src) URL.revokeObjectURL(player.src);
   player.src = URL.createObjectURL(new Blob([file.bytes], { type: file.type || 'audio/*' }));
   timeline.setAudio(decoded.mono16k, decoded.duration);
-  setProgress(null, `${file.name}: ${fmtTime(decoded.duration)}, ${f.frames} frames; features in ${f.ms.toFixed(0)} ms.`);
-  if (decoded.peak < 1e-3) say('The recording is silent (its peak is below −60 dBFS). The avatars can only listen; check the file or the microphone.', 'warn');
-  if (f.frames < WINDOW) say(`The recording is ${decoded.duration.toFixed(1)} s, shorter than one generator window (${(WINDOW / FPS).toFixed(0)} s); it is padded with silence and the motion trimmed to its length.`, 'warn');
+  setProgress(
+    null,
+    `${file.name}: ${fmtTime(decoded.duration)}, ${f.frames} frames; features in ${f.ms.toFixed(0)} ms.`,
+  );
+  if (decoded.peak < 1e-3)
+    say(
+      'The recording is silent (its peak is below −60 dBFS). The avatars can only listen; check the file or the microphone.',
+      'warn',
+    );
+  if (f.frames < WINDOW)
+    say(
+      `The recording is ${decoded.duration.toFixed(1)} s, shorter than one generator window (${(WINDOW / FPS).toFixed(0)} s); it is padded with silence and the motion trimmed to its length.`,
+      'warn',
+    );
   refreshButtons();
 }
 
@@ -245,7 +270,12 @@ function hasUserWork(): boolean {
   return !(project.audio.name === SAMPLE_NAME && sameSegments(sampleSegments, project.segments));
 }
 function mayReplace(what: string): boolean {
-  return !hasUserWork() || confirm(`${what} replaces the open project (${project.audio!.name}, ${project.segments.length} marked segments). Export ▸ Project first to keep it. Continue?`);
+  return (
+    !hasUserWork() ||
+    confirm(
+      `${what} replaces the open project (${project.audio!.name}, ${project.segments.length} marked segments). Export ▸ Project first to keep it. Continue?`,
+    )
+  );
 }
 
 async function fileOf(f: File): Promise<StoredFile> {
@@ -279,7 +309,9 @@ onFiles('file', async ([f]) => {
   try {
     await openAudio(await fileOf(f));
     freshProject([]);
-    say('Now mark who speaks when (hold 1, 2 or 3 while it plays, or drag on a lane), or import labels, then press Generate.');
+    say(
+      'Now mark who speaks when (hold 1, 2 or 3 while it plays, or drag on a lane), or import labels, then press Generate.',
+    );
   } catch (e) {
     setProgress(null, '');
     say(`${(e as Error).message} Your current project is unchanged.`, 'error');
@@ -304,7 +336,10 @@ recordBtn.addEventListener('click', async () => {
     recordBtn.classList.add('recording');
     micTimer = window.setInterval(() => {
       const who = mic.speaking.map((p) => `P${p + 1}`).join(' + ');
-      setProgress(-1, `Recording… ${fmtTime(mic.elapsed)}${who ? ` — marking ${who}` : ' — hold 1, 2 or 3 to mark who speaks'}`);
+      setProgress(
+        -1,
+        `Recording… ${fmtTime(mic.elapsed)}${who ? ` — marking ${who}` : ' — hold 1, 2 or 3 to mark who speaks'}`,
+      );
     }, 200);
     return;
   }
@@ -321,7 +356,11 @@ recordBtn.addEventListener('click', async () => {
     const name = `recording ${new Date().toISOString().slice(0, 19).replace('T', ' ').replace(/:/g, '-')}.${r.type.includes('ogg') ? 'ogg' : r.type.includes('mp4') ? 'm4a' : 'webm'}`;
     await openAudio({ name, type: r.type, bytes: r.bytes });
     freshProject(r.segments);
-    say(r.segments.length ? `Recorded ${r.seconds.toFixed(1)} s with ${r.segments.length} marked segments; check them, then press Generate.` : `Recorded ${r.seconds.toFixed(1)} s. Now mark who speaks, then press Generate.`);
+    say(
+      r.segments.length
+        ? `Recorded ${r.seconds.toFixed(1)} s with ${r.segments.length} marked segments; check them, then press Generate.`
+        : `Recorded ${r.seconds.toFixed(1)} s. Now mark who speaks, then press Generate.`,
+    );
   } catch (e) {
     setProgress(null, '');
     say(`The recording could not be opened: ${(e as Error).message}`, 'error');
@@ -344,7 +383,11 @@ onFiles('labels', async ([f]) => {
 
 onFiles('per-person', async (files) => {
   clearMessages();
-  if (files.length > PEOPLE) return say(`Choose at most ${PEOPLE} recordings, one per interlocutor (P1, P2, P3 in the order of their names); you chose ${files.length}.`, 'error');
+  if (files.length > PEOPLE)
+    return say(
+      `Choose at most ${PEOPLE} recordings, one per interlocutor (P1, P2, P3 in the order of their names); you chose ${files.length}.`,
+      'error',
+    );
   files.sort((a, b) => a.name.localeCompare(b.name, undefined, { numeric: true }));
   try {
     const tracks: DecodedAudio[] = [];
@@ -354,19 +397,33 @@ onFiles('per-person', async (files) => {
     }
     if (!audio) {
       const mix = mixTracks(tracks.map((t) => t.mono16k));
-      await openAudio({ name: 'per-person mix.wav', type: 'audio/wav', bytes: encodeWav(mix, featureConfig.sampleRate) });
+      await openAudio({
+        name: 'per-person mix.wav',
+        type: 'audio/wav',
+        bytes: encodeWav(mix, featureConfig.sampleRate),
+      });
       setClip(null, null);
       project.motion = null;
       persist('audio', 'motion');
       say(`No recording was open: the ${files.length} recordings were mixed into one.`);
-    } else if (tracks.some((t) => Math.abs(t.duration - audio!.duration) > 1)) say('The per-person recordings differ in length from the open recording by more than 1 s; check they belong to it.', 'warn');
+    } else if (tracks.some((t) => Math.abs(t.duration - audio!.duration) > 1))
+      say(
+        'The per-person recordings differ in length from the open recording by more than 1 s; check they belong to it.',
+        'warn',
+      );
     const t0 = performance.now();
     setProgress(0, 'Finding who speaks (Silero VAD)…');
-    const segs = await vad.turns(tracks.map((t) => t.mono16k), (f) => setProgress(f, `Finding who speaks (Silero VAD)… ${Math.round(100 * f)}%`));
+    const segs = await vad.turns(
+      tracks.map((t) => t.mono16k),
+      (f) => setProgress(f, `Finding who speaks (Silero VAD)… ${Math.round(100 * f)}%`),
+    );
     timeline.setSegments(segs, true);
     const secs = tracks.reduce((n, t) => n + t.duration, 0);
     const ms = performance.now() - t0;
-    setProgress(null, `Marked ${segs.length} turns by voice activity in ${(ms / 1000).toFixed(1)} s (${(secs / (ms / 1000)).toFixed(0)}× real time): ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}. Check them, then press Generate.`);
+    setProgress(
+      null,
+      `Marked ${segs.length} turns by voice activity in ${(ms / 1000).toFixed(1)} s (${(secs / (ms / 1000)).toFixed(0)}× real time): ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}. Check them, then press Generate.`,
+    );
   } catch (e) {
     setProgress(null, '');
     say(`${(e as Error).message} Your marking is unchanged.`, 'error');
@@ -393,7 +450,11 @@ async function generate(): Promise<void> {
   if (!audio || !features || !client.meta) return;
   clearMessages();
   const segments = project.segments;
-  if (segments.length === 0) return say('No speaker is marked yet. Hold 1, 2 or 3 while it plays, drag on a lane, or import labels, then press Generate again.', 'error');
+  if (segments.length === 0)
+    return say(
+      'No speaker is marked yet. Hold 1, 2 or 3 while it plays, drag on a lane, or import labels, then press Generate again.',
+      'error',
+    );
   try {
     checkSegments(segments, audio.duration);
   } catch (e) {
@@ -418,11 +479,23 @@ async function generate(): Promise<void> {
   try {
     const c = await job.done;
     setClip(c, marking);
-    project.motion = { frames: c.frames, data: c.data, model: client.meta.name, trained: client.meta.trained, segments };
+    project.motion = {
+      frames: c.frames,
+      data: c.data,
+      model: client.meta.name,
+      trained: client.meta.trained,
+      segments,
+    };
     markingChanged();
     persist('motion');
-    const which = job.computed === job.total ? `${job.total} windows` : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`;
-    setProgress(null, `Motion ready: ${c.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`);
+    const which =
+      job.computed === job.total
+        ? `${job.total} windows`
+        : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`;
+    setProgress(
+      null,
+      `Motion ready: ${c.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`,
+    );
   } catch (e) {
     setProgress(null, (e as Error).name === 'AbortError' ? 'Generation cancelled.' : '');
     if ((e as Error).name !== 'AbortError') say((e as Error).message, 'error');
@@ -530,30 +603,52 @@ async function exportAs(kind: string): Promise<void> {
   clearMessages();
   try {
     if (kind === 'bvh') {
-      for (let p = 0; p < PEOPLE; p++) download(textBlob(writeBvh(clip!, p, { atSeat: true }), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
-      say('Exported 3 BVH files (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01, tick Update Scene FPS.');
+      for (let p = 0; p < PEOPLE; p++)
+        download(textBlob(writeBvh(clip!, p, { atSeat: true }), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
+      say(
+        'Exported 3 BVH files (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01, tick Update Scene FPS.',
+      );
     } else if (kind === 'glb') {
       setProgress(-1, 'Writing the glTF scene…');
-      const { writeGlb } = await import('../src/export/gltf');
+      const { writeGlb } = await import('../src/formats/gltf');
       const glb = await writeGlb(clip!, PERSON_COLORS);
       download(new Blob([glb], { type: 'model/gltf-binary' }), `${stem()}.glb`);
-      setProgress(null, `Exported ${stem()}.glb: the three built-in avatars at their seats with one animation "conversation" (${(glb.byteLength / 1e6).toFixed(1)} MB).`);
+      setProgress(
+        null,
+        `Exported ${stem()}.glb: the three built-in avatars at their seats with one animation "conversation" (${(glb.byteLength / 1e6).toFixed(1)} MB).`,
+      );
     } else if (kind === 'csv') download(textBlob(channelsCsv(clip), 'text/csv'), `${stem()}-motion.csv`);
-    else if (kind === 'json') download(textBlob(channelsJson(clip, { model: project.motion?.model, trained: project.motion?.trained }), 'application/json'), `${stem()}-motion.json`);
-    else if (kind === 'labels') download(textBlob(formatAudacity(project.segments), 'text/plain'), `${stem()}-labels.txt`);
+    else if (kind === 'json')
+      download(
+        textBlob(
+          channelsJson(clip, { model: project.motion?.model, trained: project.motion?.trained }),
+          'application/json',
+        ),
+        `${stem()}-motion.json`,
+      );
+    else if (kind === 'labels')
+      download(textBlob(formatAudacity(project.segments), 'text/plain'), `${stem()}-labels.txt`);
     else if (kind === 'labels-csv') download(textBlob(formatCsv(project.segments), 'text/csv'), `${stem()}-labels.csv`);
     else if (kind === 'project') {
       project.view = { ...project.view, time: player.currentTime, ...timeline.view };
       download(encodeProject(project), `${stem()}.s2m`);
-    } else if (kind === 'png') download(await stage.screenshot(), `${stem()}-${fmtTime(player.currentTime).replace(/[:.]/g, '-')}.png`);
+    } else if (kind === 'png')
+      download(await stage.screenshot(), `${stem()}-${fmtTime(player.currentTime).replace(/[:.]/g, '-')}.png`);
     else if (kind === 'webm') await exportVideo();
   } catch (e) {
     say((e as Error).message, 'error');
   }
 }
 const exportMenu = $('export-menu') as HTMLDetailsElement;
-document.addEventListener('keydown', (e) => e.key === 'Escape' && exportMenu.open && ((exportMenu.open = false), exportMenu.querySelector('summary')!.focus()));
-document.addEventListener('pointerdown', (e) => exportMenu.open && !exportMenu.contains(e.target as Node) && (exportMenu.open = false));
+document.addEventListener(
+  'keydown',
+  (e) =>
+    e.key === 'Escape' && exportMenu.open && ((exportMenu.open = false), exportMenu.querySelector('summary')!.focus()),
+);
+document.addEventListener(
+  'pointerdown',
+  (e) => exportMenu.open && !exportMenu.contains(e.target as Node) && (exportMenu.open = false),
+);
 document.querySelectorAll<HTMLButtonElement>('[data-export]').forEach((b) =>
   b.addEventListener('click', () => {
     exportMenu.open = false;
@@ -562,12 +657,20 @@ document.querySelectorAll<HTMLButtonElement>('[data-export]').forEach((b) =>
 );
 
 async function exportVideo(): Promise<void> {
-  if (!clip || !audio) throw new Error('There is no motion to record yet: generate motion first (press Generate), then export the video.');
+  if (!clip || !audio)
+    throw new Error('There is no motion to record yet: generate motion first (press Generate), then export the video.');
   const [from, to] = project.view.loop ?? [0, audio.duration];
   busy = new AbortController();
   $('stop-job').hidden = false;
   try {
-    const blob = await recordWebm(stageCanvas, player, from, to, (f) => setProgress(f, `Recording video ${fmtTime(from)}–${fmtTime(to)} in real time… ${Math.round(100 * f)}%`), busy.signal);
+    const blob = await recordWebm(
+      stageCanvas,
+      player,
+      from,
+      to,
+      (f) => setProgress(f, `Recording video ${fmtTime(from)}–${fmtTime(to)} in real time… ${Math.round(100 * f)}%`),
+      busy.signal,
+    );
     download(blob, `${stem()}.webm`);
     setProgress(null, `Video exported: ${(to - from).toFixed(1)} s, ${(blob.size / 1e6).toFixed(1)} MB.`);
   } catch (e) {
@@ -598,7 +701,9 @@ async function applyProject(p: Project, how: string): Promise<void> {
     } else setClip(null, null);
     for (let i = 0; i < PEOPLE; i++) if (p.avatars[i].kind === 'vrm') await setAvatar(i, p.avatars[i]);
     const orbit = p.view.orbit;
-    setCamera((CAMERA_PRESETS as readonly string[]).includes(p.view.camera) ? (p.view.camera as CameraPreset) : 'overview');
+    setCamera(
+      (CAMERA_PRESETS as readonly string[]).includes(p.view.camera) ? (p.view.camera as CameraPreset) : 'overview',
+    );
     if (orbit) {
       stage.camera.position.fromArray(orbit.position);
       stage.controls.target.fromArray(orbit.target);
@@ -634,9 +739,15 @@ onFiles('project', async ([f]) => {
 });
 
 $('new').addEventListener('click', async () => {
-  if (!confirm('Start a new project? The open recording, marking and motion are removed from this browser (export a project file first to keep them).')) return;
+  if (
+    !confirm(
+      'Start a new project? The open recording, marking and motion are removed from this browser (export a project file first to keep them).',
+    )
+  )
+    return;
   await store.clear().catch(() => {});
-  for (let p = 0; p < PEOPLE; p++) if (project.avatars[p].kind !== 'procedural') stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
+  for (let p = 0; p < PEOPLE; p++)
+    if (project.avatars[p].kind !== 'procedural') stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
   project = emptyProject();
   audio = null;
   features = null;
@@ -661,16 +772,24 @@ let sampleSegments: Segment[] | null = null;
 let sampleLabelsText: Promise<string> | null = null;
 const sampleLabels = () =>
   (sampleLabelsText ??= fetch('samples/conversation.txt').then((r) => {
-    if (!r.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
+    if (!r.ok)
+      throw new Error(
+        'The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.',
+      );
     return r.text();
   }));
 
 async function openSample(): Promise<void> {
   clearMessages();
   setProgress(-1, 'Loading the sample conversation…');
-  const [audioRes, infoRes] = await Promise.all(['samples/conversation.ogg', 'samples/sample.json'].map((u) => fetch(u)));
+  const [audioRes, infoRes] = await Promise.all(
+    ['samples/conversation.ogg', 'samples/sample.json'].map((u) => fetch(u)),
+  );
   const labels = await sampleLabels();
-  if (!audioRes.ok) throw new Error('The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.');
+  if (!audioRes.ok)
+    throw new Error(
+      'The sample conversation is missing from this build (public/samples/); regenerate it with `python -m s2m.sample`.',
+    );
   const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
   await openAudio({ name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
   freshProject(parseLabels(labels, 'conversation.txt', audio!.duration));
@@ -681,14 +800,21 @@ async function openSample(): Promise<void> {
   await modelReady;
   if (client.meta) await generate();
   persist('audio', 'motion', 'doc');
-  say('This is the sample conversation, made by the project. Press Play (or Space) to watch; open your own recording with "Open audio".');
+  say(
+    'This is the sample conversation, made by the project. Press Play (or Space) to watch; open your own recording with "Open audio".',
+  );
 }
-$('sample').addEventListener('click', () => mayReplace('Opening the sample') && void openSample().catch((e) => say((e as Error).message, 'error')));
+$('sample').addEventListener(
+  'click',
+  () => mayReplace('Opening the sample') && void openSample().catch((e) => say((e as Error).message, 'error')),
+);
 
 // ---------------------------------------------------------------- frame loop
 
 window.addEventListener('error', (e) => say(`Unexpected error: ${e.message}`, 'error'));
-window.addEventListener('unhandledrejection', (e) => say(`Unexpected error: ${(e.reason as Error)?.message ?? e.reason}`, 'error'));
+window.addEventListener('unhandledrejection', (e) =>
+  say(`Unexpected error: ${(e.reason as Error)?.message ?? e.reason}`, 'error'),
+);
 
 let lastT = -1;
 const clockEl = $('clock');
@@ -710,14 +836,29 @@ function frame(): void {
 /** A small read-only hook for the browser tests and for embedding developers. */
 (window as unknown as { __s2m: unknown }).__s2m = {
   state: () => ({
-    model: client.meta?.name ?? null, trained: client.meta?.trained ?? null, frames: features?.frames ?? 0, motionFrames: clip?.frames ?? 0,
-    segments: project.segments.map((s) => ({ ...s })), threads: client.threads, isolated: globalThis.crossOriginIsolated,
-    audio: project.audio?.name ?? null, duration: audio?.duration ?? 0, loop: project.view.loop, speed: project.view.speed, camera: project.view.camera,
+    model: client.meta?.name ?? null,
+    trained: client.meta?.trained ?? null,
+    frames: features?.frames ?? 0,
+    motionFrames: clip?.frames ?? 0,
+    segments: project.segments.map((s) => ({ ...s })),
+    threads: client.threads,
+    isolated: globalThis.crossOriginIsolated,
+    audio: project.audio?.name ?? null,
+    duration: audio?.duration ?? 0,
+    loop: project.view.loop,
+    speed: project.view.speed,
+    camera: project.view.camera,
     cameraPosition: stage.camera.position.toArray().map((v) => Math.round(v * 1000) / 1000),
-    avatars: stage.avatars.map((a) => a.label), saved: saveState.textContent, view: timeline.view, overlaps: timeline.editor.overlaps().length, busy: running !== null || !!busy, restoring,
+    avatars: stage.avatars.map((a) => a.label),
+    saved: saveState.textContent,
+    view: timeline.view,
+    overlaps: timeline.editor.overlaps().length,
+    busy: running !== null || !!busy,
+    restoring,
   }),
   boneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),
-  rawBoneRotations: (p: number) => BONES.map((b) => [b.name, stage.avatars[p].rawBone(b.name)?.quaternion.toArray() ?? null]),
+  rawBoneRotations: (p: number) =>
+    BONES.map((b) => [b.name, stage.avatars[p].rawBone(b.name)?.quaternion.toArray() ?? null]),
   renderAt: (t: number) => stage.render(t),
   /** World-space gaze of p at time t: origin and unit direction. */
   gazeAt: (p: number, t: number) => {
@@ -744,7 +885,8 @@ async function start(): Promise<void> {
     say(`Your saved work could not be read (${(e as Error).message}); starting with the sample.`, 'warn');
   }
   try {
-    if (saved) await applyProject(saved, `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`);
+    if (saved)
+      await applyProject(saved, `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`);
     restoring = false;
     if (!saved) await openSample();
   } catch (e) {

@@ -33,14 +33,28 @@ export class MicRecorder {
   }
 
   async start(): Promise<void> {
-    if (!navigator.mediaDevices?.getUserMedia) throw new Error('This browser cannot record audio here (no microphone access; the page must be served over https or from localhost).');
+    if (!navigator.mediaDevices?.getUserMedia)
+      throw new Error(
+        'This browser cannot record audio here (no microphone access; the page must be served over https or from localhost).',
+      );
     try {
-      this.stream = await navigator.mediaDevices.getUserMedia({ audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false } });
+      this.stream = await navigator.mediaDevices.getUserMedia({
+        audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false },
+      });
     } catch (e) {
       const name = (e as DOMException).name;
-      throw new Error(name === 'NotAllowedError' ? 'Microphone access was denied. Allow it for this site (the camera/microphone icon in the address bar) and press Record again.' : name === 'NotFoundError' ? 'No microphone was found. Connect one and press Record again.' : `The microphone could not be opened (${name}: ${(e as Error).message}).`);
+      throw new Error(
+        name === 'NotAllowedError'
+          ? 'Microphone access was denied. Allow it for this site (the camera/microphone icon in the address bar) and press Record again.'
+          : name === 'NotFoundError'
+            ? 'No microphone was found. Connect one and press Record again.'
+            : `The microphone could not be opened (${name}: ${(e as Error).message}).`,
+      );
     }
-    const mime = ['audio/webm;codecs=opus', 'audio/ogg;codecs=opus', 'audio/webm', 'audio/mp4'].find((m) => MediaRecorder.isTypeSupported(m)) ?? '';
+    const mime =
+      ['audio/webm;codecs=opus', 'audio/ogg;codecs=opus', 'audio/webm', 'audio/mp4'].find((m) =>
+        MediaRecorder.isTypeSupported(m),
+      ) ?? '';
     this.rec = new MediaRecorder(this.stream, mime ? { mimeType: mime } : undefined);
     this.chunks = [];
     this.segs = [];

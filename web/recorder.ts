@@ -4,7 +4,7 @@
  * real time over [from, to]; the duration is written into the file afterwards
  * (MediaRecorder leaves it out, so players could not seek).
  */
-import { setWebmDuration } from '../src/export/webm';
+import { setWebmDuration } from '../src/formats/webm';
 
 let graph: { ctx: AudioContext; dest: MediaStreamAudioDestinationNode } | null = null;
 
@@ -22,12 +22,26 @@ function audioGraph(player: HTMLAudioElement) {
 
 export function webmMime(): string | null {
   if (typeof MediaRecorder === 'undefined') return null;
-  return ['video/webm;codecs=vp9,opus', 'video/webm;codecs=vp8,opus', 'video/webm'].find((m) => MediaRecorder.isTypeSupported(m)) ?? null;
+  return (
+    ['video/webm;codecs=vp9,opus', 'video/webm;codecs=vp8,opus', 'video/webm'].find((m) =>
+      MediaRecorder.isTypeSupported(m),
+    ) ?? null
+  );
 }
 
-export async function recordWebm(canvas: HTMLCanvasElement, player: HTMLAudioElement, from: number, to: number, onProgress: (f: number) => void, signal: AbortSignal): Promise<Blob> {
+export async function recordWebm(
+  canvas: HTMLCanvasElement,
+  player: HTMLAudioElement,
+  from: number,
+  to: number,
+  onProgress: (f: number) => void,
+  signal: AbortSignal,
+): Promise<Blob> {
   const mime = webmMime();
-  if (!mime) throw new Error('This browser cannot record WebM video (no MediaRecorder with VP8/VP9). Use Chrome, Edge or Firefox.');
+  if (!mime)
+    throw new Error(
+      'This browser cannot record WebM video (no MediaRecorder with VP8/VP9). Use Chrome, Edge or Firefox.',
+    );
   const { ctx, dest } = audioGraph(player);
   await ctx.resume();
   const stream = canvas.captureStream(30);

@@ -4,6 +4,7 @@ Mono is the mean of the channels (the contract). Resampling is polyphase
 (scipy.signal.resample_poly, Kaiser window β = 5.0, the rate ratio reduced by
 gcd), the documented counterpart of the browser's OfflineAudioContext.
 """
+
 from __future__ import annotations
 
 from math import gcd

@@ -3,6 +3,7 @@
 Each is a generator function gen(speech [B, 120, 33], marking [B, 120, 3]) → normalised motion [B, 120, 132],
 built from the training split only.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -21,8 +22,8 @@ class Baselines:
         sub = train.starts[:: max(1, len(train) // 4000)]
         rows = sub[:, None] + np.arange(T)[None, :]
         self.sub = sub
-        self.sp = np.asarray(train.speech)[rows].reshape(len(sub), -1)            # [N, T·33]
-        self.mk = np.asarray(train.marking)[rows]                                  # [N, T, 3]
+        self.sp = np.asarray(train.speech)[rows].reshape(len(sub), -1)  # [N, T·33]
+        self.mk = np.asarray(train.marking)[rows]  # [N, T, 3]
 
     def mean_pose(self, s, m):
         return np.broadcast_to(self.mean, (s.shape[0], T, 132)).copy()
@@ -41,5 +42,5 @@ class Baselines:
 
     def nearest_speech(self, s, m):
         q = s.reshape(s.shape[0], -1)
-        d = (q ** 2).sum(1)[:, None] - 2 * q @ self.sp.T + (self.sp ** 2).sum(1)[None, :]
+        d = (q**2).sum(1)[:, None] - 2 * q @ self.sp.T + (self.sp**2).sum(1)[None, :]
         return np.stack([self._clip(int(i)) for i in d.argmin(1)])

@@ -5,6 +5,7 @@
 Prints JSON: per length, the generator time for its windows (batches of 8, as
 the browser Worker) and the Python post-processing time, on this machine.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -14,7 +15,7 @@ import time
 import numpy as np
 
 from . import contracts, post
-from .features import frame_count, SR
+from .features import SR, frame_count
 
 
 def main(argv=None) -> int:
@@ -42,12 +43,14 @@ def main(argv=None) -> int:
         best = 1e9
         for _ in range(3):
             t0 = time.perf_counter()
-            outs = [sess.run(None, {"speech": sp[i:i + 8], "marking": mk[i:i + 8]})[0] for i in range(0, n, 8)]
+            outs = [sess.run(None, {"speech": sp[i : i + 8], "marking": mk[i : i + 8]})[0] for i in range(0, n, 8)]
             best = min(best, time.perf_counter() - t0)
         w = np.concatenate(outs)
         t0 = time.perf_counter()
         post.assemble(w, frames, md["post"])
-        rows.append({"seconds": s, "windows": n, "inference_ms": best * 1e3, "post_ms": (time.perf_counter() - t0) * 1e3})
+        rows.append(
+            {"seconds": s, "windows": n, "inference_ms": best * 1e3, "post_ms": (time.perf_counter() - t0) * 1e3}
+        )
     print(json.dumps(rows))
     return 0
 

@@ -41,6 +41,7 @@ Choices where the paper (Jin, Deng & Deng, MIG 2022, section 5) is ambiguous:
   discriminator sees kinematics + marking; with disc_speech it also sees the
   speech features, so it can tell motion that ignores the speech from real.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
@@ -48,31 +49,31 @@ from dataclasses import asdict, dataclass, fields, replace
 
 @dataclass(frozen=True)
 class ModelConfig:
-    arch: str = "s2m"               # 's2m' (the paper's generator) | 'jin2019' (separate speaker and listener models)
-    speech_dim: int = 33            # F0 + 32 MFCC per frame
-    marking_dim: int = 3            # one speaker-marking flag per interlocutor
-    motion_dim: int = 132           # 3 × 44 kinematic channels
-    frames: int = 120               # frames per window (generator output length)
-    fc_hidden: int = 1024           # encoder FC layer 1 width
-    fc_out: int = 256               # encoder FC layer 2 width (LSTM input)
-    enc_hidden: int = 1024          # encoder LSTM units per layer (latent size)
-    enc_layers: int = 2             # encoder LSTM layers
-    transform_hidden: int = 1024    # transform unit FC 1-3 width (layer 4 is motion_dim)
-    transform_layers: int = 4       # FC layers in each transform unit
-    dec_layers: int = 2             # decoder LSTM layers (each motion_dim units)
-    disc_hidden: int = 512          # discriminator LSTM units (1 layer)
-    dropout: float = 0.8            # p_drop (the paper's keep probability 0.2)
-    leaky_slope: float = 0.2        # LeakyReLU negative slope
-    dec_context: bool = True        # feed the transformed latent z_Y to the first decoder layer at every step (see below)
-    frame_context: int = 0          # width of the per-frame encoder projection fed to the decoder (0: off, the paper)
-    lookahead: int = 0              # frames ahead of step t whose encoder output the decoder sees (with frame_context)
-    disc_speech: bool = False       # the discriminator also sees the speech features (the paper: marking only)
+    arch: str = "s2m"  # 's2m' (the paper's generator) | 'jin2019' (separate speaker and listener models)
+    speech_dim: int = 33  # F0 + 32 MFCC per frame
+    marking_dim: int = 3  # one speaker-marking flag per interlocutor
+    motion_dim: int = 132  # 3 × 44 kinematic channels
+    frames: int = 120  # frames per window (generator output length)
+    fc_hidden: int = 1024  # encoder FC layer 1 width
+    fc_out: int = 256  # encoder FC layer 2 width (LSTM input)
+    enc_hidden: int = 1024  # encoder LSTM units per layer (latent size)
+    enc_layers: int = 2  # encoder LSTM layers
+    transform_hidden: int = 1024  # transform unit FC 1-3 width (layer 4 is motion_dim)
+    transform_layers: int = 4  # FC layers in each transform unit
+    dec_layers: int = 2  # decoder LSTM layers (each motion_dim units)
+    disc_hidden: int = 512  # discriminator LSTM units (1 layer)
+    dropout: float = 0.8  # p_drop (the paper's keep probability 0.2)
+    leaky_slope: float = 0.2  # LeakyReLU negative slope
+    dec_context: bool = True  # feed the transformed latent z_Y to the first decoder layer at every step (see below)
+    frame_context: int = 0  # width of the per-frame encoder projection fed to the decoder (0: off, the paper)
+    lookahead: int = 0  # frames ahead of step t whose encoder output the decoder sees (with frame_context)
+    disc_speech: bool = False  # the discriminator also sees the speech features (the paper: marking only)
 
     def to_dict(self) -> dict:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, d: dict) -> "ModelConfig":
+    def from_dict(cls, d: dict) -> ModelConfig:
         known = {f.name for f in fields(cls)}
         unknown = set(d) - known
         if unknown:
@@ -86,20 +87,28 @@ PRESETS: dict[str, ModelConfig] = {
     # A CPU-sized generator: same structure, narrower layers (the decoder keeps
     # the paper's 2 × 132). Sized so that the default corpus trains for ~60
     # epochs in about 80 minutes on 2 CPU cores.
-    "small": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
-                         disc_hidden=128, dropout=0.2),
+    "small": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256, disc_hidden=128, dropout=0.2),
     # `small` with per-frame speech context in the decoder (6 frames ahead) and a
     # speech-conditioned discriminator: issue 11's fix for still arms and seams.
-    "small-frames": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
-                                disc_hidden=128, dropout=0.2, frame_context=64, lookahead=6, disc_speech=True),
+    "small-frames": ModelConfig(
+        fc_hidden=256,
+        fc_out=128,
+        enc_hidden=128,
+        transform_hidden=256,
+        disc_hidden=128,
+        dropout=0.2,
+        frame_context=64,
+        lookahead=6,
+        disc_speech=True,
+    ),
     # The comparison baseline in the style of Jin et al. 2019 (s2m.jin2019): a speaker
     # model and a separate listener model per interlocutor, each a `small`-width
     # seq2seq over 44 channels, composed by the marking.
-    "jin2019": ModelConfig(arch="jin2019", fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256,
-                           disc_hidden=128, dropout=0.2),
+    "jin2019": ModelConfig(
+        arch="jin2019", fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256, disc_hidden=128, dropout=0.2
+    ),
     # For tests only: tiny and fast.
-    "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32,
-                        disc_hidden=16, dropout=0.1),
+    "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1),
 }
 
 
@@ -116,6 +125,7 @@ def expected_generator_params(c: ModelConfig) -> int:
     """Parameter count of the generator computed from the sizes alone."""
     if c.arch == "jin2019":
         return 2 * expected_generator_params(replace(c, arch="s2m", motion_dim=c.motion_dim // 3))
+
     def lin(i, o):
         return i * o + o
 
@@ -144,5 +154,4 @@ def expected_discriminator_params(c: ModelConfig) -> int:
     return 4 * c.disc_hidden * (i + c.disc_hidden) + 8 * c.disc_hidden + c.disc_hidden + 1
 
 
-__all__ = ["ModelConfig", "PRESETS", "preset", "replace", "expected_generator_params",
-           "expected_discriminator_params"]
+__all__ = ["ModelConfig", "PRESETS", "preset", "replace", "expected_generator_params", "expected_discriminator_params"]

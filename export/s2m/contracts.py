@@ -3,11 +3,12 @@
 The JSON files are the single source of truth; src/contracts/index.ts reads the
 same files. Nothing here restates a number that the JSON holds.
 """
+
 from __future__ import annotations
 
 import json
 import os
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 
@@ -27,7 +28,7 @@ def contracts_dir() -> Path:
     return path
 
 
-@lru_cache(maxsize=None)
+@cache
 def load(name: str) -> dict:
     """One contract file by stem: 'motion-layout', 'features', 'generator-io', 'model-meta'."""
     with open(contracts_dir() / f"{name}.json", encoding="utf-8") as f:
@@ -59,8 +60,8 @@ def seat_positions() -> list[tuple[float, float, float]]:
     ]
 
 
-WINDOW = load("generator-io")["windowFrames"]          # frames per generator window (120)
-SPEECH_DIM = len(load("features")["names"])            # 33
-MARKING_DIM = load("motion-layout")["interlocutors"]   # 3
+WINDOW = load("generator-io")["windowFrames"]  # frames per generator window (120)
+SPEECH_DIM = len(load("features")["names"])  # 33
+MARKING_DIM = load("motion-layout")["interlocutors"]  # 3
 MOTION_DIM = MARKING_DIM * load("motion-layout")["channelsPerInterlocutor"]  # 132
 FPS = load("motion-layout")["fps"]

@@ -1,4 +1,5 @@
 """Training samples as built by s2m.data.build: memory-mapped frames + window starts."""
+
 from __future__ import annotations
 
 import json
@@ -30,10 +31,12 @@ class Windows:
 
     def batch(self, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Windows idx → speech [B, T, 33], marking [B, T, 3], motion [B, T, 132]."""
-        rows = self.starts[idx][:, None] + np.arange(T)[None, :]        # [B, T]
-        return (torch.from_numpy(np.ascontiguousarray(self.speech[rows])),
-                torch.from_numpy(np.ascontiguousarray(self.marking[rows])),
-                torch.from_numpy(np.ascontiguousarray(self.motion[rows])))
+        rows = self.starts[idx][:, None] + np.arange(T)[None, :]  # [B, T]
+        return (
+            torch.from_numpy(np.ascontiguousarray(self.speech[rows])),
+            torch.from_numpy(np.ascontiguousarray(self.marking[rows])),
+            torch.from_numpy(np.ascontiguousarray(self.motion[rows])),
+        )
 
     def successor_pairs(self, hop: int) -> tuple[np.ndarray, np.ndarray]:
         """(i, j): window j starts `hop` frames after window i in the same block (as the app places windows)."""

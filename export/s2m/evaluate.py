@@ -12,6 +12,7 @@ and plots. --check compares the first model's numbers with those stored in its
 metadata and exits 1 when one differs by more than the tolerance
 (s2m.report.TOLERANCE), e.g. on a corpus that is not the one it was trained on.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -56,9 +57,13 @@ def onnx_method(path: Path, stats: dict):
         raise EvalError(f"{stem}.json: {e}") from None
     corpus_features = stats.get("features", contracts.load("features"))
     if md["features"] != corpus_features:
-        diff = sorted(k for k in set(md["features"]) | set(corpus_features) if md["features"].get(k) != corpus_features.get(k))
-        raise EvalError(f"{stem}: its feature configuration differs from the corpus's in {diff}; rebuild the corpus "
-                        "with the model's contracts/features.json or evaluate a model trained on this corpus")
+        diff = sorted(
+            k for k in set(md["features"]) | set(corpus_features) if md["features"].get(k) != corpus_features.get(k)
+        )
+        raise EvalError(
+            f"{stem}: its feature configuration differs from the corpus's in {diff}; rebuild the corpus "
+            "with the model's contracts/features.json or evaluate a model trained on this corpus"
+        )
     sess = ort.InferenceSession(f"{stem}.onnx", providers=["CPUExecutionProvider"])
     cm, cs = np.asarray(stats["feature_mean"], np.float32), np.asarray(stats["feature_std"], np.float32)
     mm, ms = np.asarray(md["featureStats"]["mean"], np.float32), np.asarray(md["featureStats"]["std"], np.float32)
@@ -66,9 +71,10 @@ def onnx_method(path: Path, stats: dict):
     mlo, mhi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
 
     def gen(s, m):
-        x = ((s * cs + cm - mm) / ms).astype(np.float32)                    # corpus z-scores → the model's
+        x = ((s * cs + cm - mm) / ms).astype(np.float32)  # corpus z-scores → the model's
         y = sess.run(["motion"], {"speech": x, "marking": m})[0]
         return ((mlo + y * (mhi - mlo) - clo) / (chi - clo)).astype(np.float32)  # the model's range → the corpus's
+
     return gen, md
 
 
@@ -84,6 +90,7 @@ def checkpoint_method(path: Path):
     def gen(s, m):
         with torch.no_grad():
             return g(torch.from_numpy(s), torch.from_numpy(m)).numpy()
+
     return gen, ck
 
 
@@ -94,12 +101,15 @@ def perturbations(blocks, stats) -> dict:
 
     f0 = features.extract(np.zeros(features.SR, np.float32))[0]
     sil = ((f0 - np.asarray(stats["feature_mean"])) / np.asarray(stats["feature_std"])).astype(np.float32)
-    return {"silence": [np.broadcast_to(sil, b.speech.shape).copy() for b in blocks],
-            "reversed": [b.speech[::-1].copy() for b in blocks]}
+    return {
+        "silence": [np.broadcast_to(sil, b.speech.shape).copy() for b in blocks],
+        "reversed": [b.speech[::-1].copy() for b in blocks],
+    }
 
 
-def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None,
-                    with_gt: bool = False) -> dict:
+def evaluate_method(
+    gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None, with_gt: bool = False
+) -> dict:
     """A method's numbers; with_gt also the ground truth's own (fields ending in _gt; the same for every method)."""
     span = hi - lo
     outs = generate_blocks(gen, blocks, post_cfg)
@@ -129,20 +139,36 @@ def evaluate_method(gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict 
                 add("speech_corr", r)
                 add("speech_corr_lag", lag)
                 rng = np.random.default_rng(0)
-                add("speech_corr_chance", float(np.mean([metrics.speech_motion_correlation(
-                    d, b.marking, b.energy, shift=int(rng.integers(60, max(61, d.shape[0] - 60))))[0] for _ in range(3)])))
+                add(
+                    "speech_corr_chance",
+                    float(
+                        np.mean(
+                            [
+                                metrics.speech_motion_correlation(
+                                    d, b.marking, b.energy, shift=int(rng.integers(60, max(61, d.shape[0] - 60)))
+                                )[0]
+                                for _ in range(3)
+                            ]
+                        )
+                    ),
+                )
         res.setdefault("l2", []).append(float(((y - b.motion) ** 2).mean()))
         res.setdefault("vel_l1_deg", []).append(float(np.abs(np.diff(deg_hat, axis=0) - np.diff(deg, axis=0)).mean()))
     with warnings.catch_warnings():  # an interlocutor who never speaks in the split has no ratio (nan), not an error
         warnings.simplefilter("ignore", RuntimeWarning)
-        out = {k: (np.nanmean(np.asarray(v, float), axis=0).tolist() if k.startswith("ratio_per") else float(np.mean(v)))
-               for k, v in res.items()}
+        out = {
+            k: (np.nanmean(np.asarray(v, float), axis=0).tolist() if k.startswith("ratio_per") else float(np.mean(v)))
+            for k, v in res.items()
+        }
     out["fd_pose"] = metrics.frechet(np.concatenate(P), np.concatenate(Pg))
     out["fd_vel"] = metrics.frechet(np.concatenate(V), np.concatenate(Vg))
     if perturbed:
         for name, speech in perturbed.items():
-            alt = generate_blocks(gen, [type(b)(b.session, b.first, s, b.marking, b.motion, b.energy)
-                                        for b, s in zip(blocks, speech)], post_cfg)
+            alt = generate_blocks(
+                gen,
+                [type(b)(b.session, b.first, s, b.marking, b.motion, b.energy) for b, s in zip(blocks, speech)],
+                post_cfg,
+            )
             out[f"change_{name}"] = speech_change(outs, alt, blocks, span)
     out["_first_block"] = (P[0], Pg[0])
     return out
@@ -165,15 +191,22 @@ def speech_change(outs, alt, blocks, span) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.evaluate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.evaluate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--model", action="append", default=[], metavar="[LABEL=]MODEL.onnx")
     ap.add_argument("--checkpoint", action="append", default=[], metavar="[LABEL=]CKPT.pt")
     ap.add_argument("--data", type=Path, default=REPO / "data" / "samples")
     ap.add_argument("--sessions", type=Path, default=REPO / "data" / "sessions")
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "results")
     ap.add_argument("--no-baselines", action="store_true")
-    ap.add_argument("--runs", action="append", default=[], metavar="LABEL=RUN_FOLDER",
-                    help="training runs whose validation curves (val.csv) to plot")
+    ap.add_argument(
+        "--runs",
+        action="append",
+        default=[],
+        metavar="LABEL=RUN_FOLDER",
+        help="training runs whose validation curves (val.csv) to plot",
+    )
     ap.add_argument("--check", action="store_true", help="compare the first model with the metrics in its metadata")
     a = ap.parse_args(argv)
     if not a.model and not a.checkpoint:
@@ -197,20 +230,30 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     if any(b.energy is None for b in blocks):
-        print(f"note: {a.sessions} lacks the sessions' per-person audio; BeatAlign and the speech correlation are skipped")
+        print(
+            f"note: {a.sessions} lacks the sessions' per-person audio; BeatAlign and the speech correlation are skipped"
+        )
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     perturbed = perturbations(blocks, stats)
     n_models = len(methods)
     if not a.no_baselines:
         b = Baselines(Windows(a.data, "train"))
-        methods.update({"baseline: mean pose": b.mean_pose, "baseline: random clip, same marking": b.random_same_marking,
-                        "baseline: nearest neighbour (speech)": b.nearest_speech})
+        methods.update(
+            {
+                "baseline: mean pose": b.mean_pose,
+                "baseline: random clip, same marking": b.random_same_marking,
+                "baseline: nearest neighbour (speech)": b.nearest_speech,
+            }
+        )
     results = {}
     for i, (k, g) in enumerate(methods.items()):
-        results[k] = evaluate_method(g, blocks, lo, hi, perturbed if i < n_models else None, sources.get(k, {}).get("post"),
-                                     with_gt=i == 0)
-        print(f"  {k}: L2 {results[k]['l2']:.4f}, FD poses {results[k]['fd_pose']:.0f}, FD vel {results[k]['fd_vel']:.2f}, "
-              f"arm ratio {results[k]['energy_ratio']:.2f} ({time.time() - t0:.0f} s)")
+        results[k] = evaluate_method(
+            g, blocks, lo, hi, perturbed if i < n_models else None, sources.get(k, {}).get("post"), with_gt=i == 0
+        )
+        print(
+            f"  {k}: L2 {results[k]['l2']:.4f}, FD poses {results[k]['fd_pose']:.0f}, FD vel {results[k]['fd_vel']:.2f}, "
+            f"arm ratio {results[k]['energy_ratio']:.2f} ({time.time() - t0:.0f} s)"
+        )
     first = next(iter(methods))
     runs = dict(r.split("=", 1) for r in a.runs)
     summary = report.write(a.out, results, sources, blocks, stats, first, time.time() - t0, runs)
@@ -219,9 +262,11 @@ def main(argv=None) -> int:
         md = sources[first].get("meta", {})
         want = md.get("training", {}).get("samples", {}).get("digest")
         if want and want != stats.get("digest"):
-            print(f"note: this corpus (digest {stats.get('digest')[:12]}…) is not byte-identical to the one {first} was "
-                  f"trained on ({want[:12]}…): eSpeak NG's female voices differ slightly between runs (s2m.tts); "
-                  "comparing the numbers within the tolerance")
+            print(
+                f"note: this corpus (digest {stats.get('digest')[:12]}…) is not byte-identical to the one {first} was "
+                f"trained on ({want[:12]}…): eSpeak NG's female voices differ slightly between runs (s2m.tts); "
+                "comparing the numbers within the tolerance"
+            )
         return report.check(summary["methods"][first], md.get("metrics", {}))
     return 0
 

@@ -5,6 +5,7 @@
 Without --checkpoint the export is an *untrained* model of the real
 architecture (seeded), and its metadata says trained: false.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,8 +33,14 @@ def export_onnx(gen: torch.nn.Module, path: Path, opset: int = 17) -> None:
     names_out = [o["name"] for o in io["outputs"]]
     with torch.no_grad():
         torch.onnx.export(
-            gen, (speech, marking), str(path), input_names=names_in, output_names=names_out,
-            dynamic_axes={n: {0: "B"} for n in names_in + names_out}, opset_version=opset, dynamo=False,
+            gen,
+            (speech, marking),
+            str(path),
+            input_names=names_in,
+            output_names=names_out,
+            dynamic_axes={n: {0: "B"} for n in names_in + names_out},
+            opset_version=opset,
+            dynamo=False,
         )
 
 
@@ -56,22 +63,38 @@ def check_parity(gen: torch.nn.Module, path: Path, batch_sizes=(1, 3, 5), seed: 
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.export", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.export", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--preset", default="small")
     ap.add_argument("--checkpoint", type=Path, help="a training checkpoint; omit for an untrained export")
     ap.add_argument("--name", help="file stem (default s2m-<preset>[-untrained])")
     ap.add_argument("--out", type=Path, default=REPO / "public" / "models")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--make-default", action="store_true", help="name this model in <out>/manifest.json as the app's default")
+    ap.add_argument(
+        "--make-default", action="store_true", help="name this model in <out>/manifest.json as the app's default"
+    )
     ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.evaluate, stored in the metadata")
-    ap.add_argument("--data-description", help="what the model was trained on, in words (shown in the app); default: "
-                    "the synthetic corpus, with the sessions and minutes the checkpoint's data summary records")
-    ap.add_argument("--data", type=Path, default=REPO / "data" / "samples",
-                    help="the corpus samples the checkpoint was trained on (for its digest, when the checkpoint lacks it)")
-    ap.add_argument("--join", choices=["algorithm1", "crossfade"], default="algorithm1",
-                    help="how the app joins windows: the paper's Algorithm 1 (default) or the crossfade (s2m.post)")
-    ap.add_argument("--machine", default="unstated", help="what it was trained on, e.g. '2 CPU cores' (stored as given)")
+    ap.add_argument(
+        "--data-description",
+        help="what the model was trained on, in words (shown in the app); default: "
+        "the synthetic corpus, with the sessions and minutes the checkpoint's data summary records",
+    )
+    ap.add_argument(
+        "--data",
+        type=Path,
+        default=REPO / "data" / "samples",
+        help="the corpus samples the checkpoint was trained on (for its digest, when the checkpoint lacks it)",
+    )
+    ap.add_argument(
+        "--join",
+        choices=["algorithm1", "crossfade"],
+        default="algorithm1",
+        help="how the app joins windows: the paper's Algorithm 1 (default) or the crossfade (s2m.post)",
+    )
+    ap.add_argument(
+        "--machine", default="unstated", help="what it was trained on, e.g. '2 CPU cores' (stored as given)"
+    )
     a = ap.parse_args(argv)
 
     if a.checkpoint:
@@ -89,7 +112,8 @@ def main(argv=None) -> int:
         desc = a.data_description or (
             "the project's synthetic three-party corpus (python -m s2m.data.synth: eSpeak NG speech, rule-based "
             f"behavior model); {frames / contracts.FPS / 60:.0f} min in all, trained on the "
-            f"{summ.get('counts', {}).get('train', {}).get('frames', 0) / contracts.FPS / 60:.0f}-min training split")
+            f"{summ.get('counts', {}).get('train', {}).get('frames', 0) / contracts.FPS / 60:.0f}-min training split"
+        )
         trained, preset_name = True, ck["config"].get("preset", a.preset)
         csv_path = a.checkpoint.parent / "metrics.csv"
         wall = None
@@ -97,17 +121,33 @@ def main(argv=None) -> int:
             last = csv_path.read_text().strip().splitlines()[-1].split(",")
             wall = float(last[-1])
         tcfg = ck["config"].get("train", {})
-        training = {"data": desc, "samples": summ, "steps": ck["step"],
-                    "epochs": round(ck["step"] / max(1, -(-ck["data_summary"]["counts"]["train"]["windows"] // tcfg.get("batch", 128))), 2),
-                    "wallMinutes": None if wall is None else round(wall / 60, 1), "config": tcfg, "machine": a.machine,
-                    "selected": ck.get("val")}
+        training = {
+            "data": desc,
+            "samples": summ,
+            "steps": ck["step"],
+            "epochs": round(
+                ck["step"] / max(1, -(-ck["data_summary"]["counts"]["train"]["windows"] // tcfg.get("batch", 128))), 2
+            ),
+            "wallMinutes": None if wall is None else round(wall / 60, 1),
+            "config": tcfg,
+            "machine": a.machine,
+            "selected": ck.get("val"),
+        }
         metrics = {}
         if a.metrics:  # s2m.evaluate's metrics.json: this model's row (its first), the ground truth, the references
             ev = json.loads(a.metrics.read_text())
-            metrics = {"test": ev["methods"][ev["first"]], "groundTruth": ev["ground_truth"], "tolerance": ev["tolerance"],
-                       "others": {k: {m: v[m] for m in ("l2", "fd_pose", "fd_vel", "energy_ratio") if m in v}
-                                  for k, v in ev["methods"].items() if k != ev["first"]},
-                       "testFrames": ev["test_frames"], "command": "python -m s2m.evaluate --model <this model>"}
+            metrics = {
+                "test": ev["methods"][ev["first"]],
+                "groundTruth": ev["ground_truth"],
+                "tolerance": ev["tolerance"],
+                "others": {
+                    k: {m: v[m] for m in ("l2", "fd_pose", "fd_vel", "energy_ratio") if m in v}
+                    for k, v in ev["methods"].items()
+                    if k != ev["first"]
+                },
+                "testFrames": ev["test_frames"],
+                "command": "python -m s2m.evaluate --model <this model>",
+            }
         fmean, fstd, mmin, mmax = stats["feature_mean"], stats["feature_std"], stats["motion_min"], stats["motion_max"]
     else:
         torch.manual_seed(a.seed)
@@ -129,8 +169,18 @@ def main(argv=None) -> int:
         tmp.unlink()
         print(f"error: onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written", file=sys.stderr)
         return 1
-    md = meta.build(name=name, preset=preset_name, cfg=cfg, trained=trained, feature_mean=fmean,
-                    feature_std=fstd, motion_min=mmin, motion_max=mmax, training=training, metrics=metrics)
+    md = meta.build(
+        name=name,
+        preset=preset_name,
+        cfg=cfg,
+        trained=trained,
+        feature_mean=fmean,
+        feature_std=fstd,
+        motion_min=mmin,
+        motion_max=mmax,
+        training=training,
+        metrics=metrics,
+    )
     md["exportParityMaxAbs"] = err
     md["post"]["join"] = a.join
     meta.validate(md)

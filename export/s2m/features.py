@@ -18,6 +18,7 @@ The numpy twin of src/features/. Definitions (contracts/features.json):
   local minimum, parabolic interpolation; 0 (unvoiced) when no lag passes the
   threshold or the window's RMS is below the gate.
 """
+
 from __future__ import annotations
 
 import math
@@ -39,6 +40,7 @@ class AudioError(ValueError):
 
 # ---------------------------------------------------------------- framing
 
+
 def frame_count(n_samples: int, sr: int = SR) -> int:
     return (n_samples * FPS) // sr + 1
 
@@ -52,11 +54,12 @@ def _frames(x: np.ndarray, centres: np.ndarray, size: int) -> np.ndarray:
     """[F, size] windows [c − size/2, c + size/2) with zeros outside x."""
     half = size // 2
     pad = np.concatenate([np.zeros(half, x.dtype), x, np.zeros(half, x.dtype)])
-    idx = centres[:, None] + np.arange(size)[None, :]   # shifted by +half for the padding
+    idx = centres[:, None] + np.arange(size)[None, :]  # shifted by +half for the padding
     return pad[idx]
 
 
 # ---------------------------------------------------------------- MFCC (meyda 5.6.3)
+
 
 @lru_cache(maxsize=4)
 def mel_filterbank(n_filters: int, sr: int, n: int) -> np.ndarray:
@@ -96,16 +99,17 @@ def mfcc_frames(frames: np.ndarray) -> np.ndarray:
     windowed = frames.astype(np.float32).astype(np.float64) * _hann32(n).astype(np.float64)
     spec = np.fft.fft(windowed, axis=1)[:, : n // 2]
     amp = np.abs(spec).astype(np.float32)
-    power = (amp.astype(np.float64) ** 2).astype(np.float32)                      # [F, N/2]
-    fb = mel_filterbank(bands, SR, n)                                             # [bands, N/2]
+    power = (amp.astype(np.float64) ** 2).astype(np.float32)  # [F, N/2]
+    fb = mel_filterbank(bands, SR, n)  # [bands, N/2]
     filtered = (fb[None, :, :] * power.astype(np.float64)[:, None, :]).astype(np.float32)  # [F, bands, N/2]
-    sums = np.cumsum(filtered, axis=2, dtype=np.float32)[:, :, -1]                # sequential float32 sum
+    sums = np.cumsum(filtered, axis=2, dtype=np.float32)[:, :, -1]  # sequential float32 sum
     logged = np.log(sums.astype(np.float64) + 1.0).astype(np.float32).astype(np.float64)
     # meyda's dct: scale 2 · Σ_n x_n cos(π/N (n + ½) k), summed left to right in float64
     return 2.0 * (logged @ _dct_matrix(bands).T)[:, :n_mfcc]
 
 
 # ---------------------------------------------------------------- F0 (YIN)
+
 
 def _yin_lags() -> tuple[int, int]:
     c = CFG["f0"]
@@ -125,7 +129,7 @@ def yin_difference(frames: np.ndarray) -> np.ndarray:
     a = frames[:, :w]
     d = np.empty((frames.shape[0], tau_max + 1))
     for t in range(1, tau_max + 2):
-        diff = a - frames[:, t:t + w]
+        diff = a - frames[:, t : t + w]
         d[:, t - 1] = np.einsum("ij,ij->i", diff, diff)
     return d
 
@@ -137,7 +141,7 @@ def yin_pick(d: np.ndarray) -> float:
     taus = np.arange(1, d.shape[0] + 1)
     cm = np.cumsum(d)
     dn = np.where(cm > 0, d * taus / np.where(cm > 0, cm, 1.0), 1.0)  # d'(τ) = dn[τ − 1]
-    below = np.nonzero(dn[tau_min - 1:tau_max] < c["threshold"])[0]
+    below = np.nonzero(dn[tau_min - 1 : tau_max] < c["threshold"])[0]
     if below.size == 0:
         return 0.0
     tau = tau_min + int(below[0])
@@ -155,14 +159,15 @@ def f0_frames(frames: np.ndarray) -> np.ndarray:
     rms = np.sqrt(np.mean(x * x, axis=1))
     out = np.zeros(x.shape[0])
     voiced = np.nonzero(rms >= CFG["f0"]["rmsGate"])[0]
-    for lo in range(0, voiced.size, 2048):                    # bounded memory on long recordings
-        idx = voiced[lo:lo + 2048]
+    for lo in range(0, voiced.size, 2048):  # bounded memory on long recordings
+        idx = voiced[lo : lo + 2048]
         d = yin_difference(x[idx])
         out[idx] = [yin_pick(row) for row in d]
     return out
 
 
 # ---------------------------------------------------------------- whole signal
+
 
 def check_signal(x: np.ndarray) -> np.ndarray:
     x = np.asarray(x)

@@ -8,6 +8,7 @@ Writes motion [frames, 132] in degrees (float32). The steps are the browser's:
 features → z-score → windows of 120 every 90 (last padded) → generator →
 Algorithm 1 per interlocutor → Savitzky–Golay → trim → denormalise.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import contracts, features, meta as meta_mod, post
+from . import contracts, features, post
+from . import meta as meta_mod
 from .audio import load as load_audio
 from .marking import rasterize
 
@@ -71,7 +73,7 @@ def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: i
     m = np.concatenate([marking, np.zeros((pad, marking.shape[1]), np.float32)])
     outs = []
     for i in range(0, len(starts), batch):
-        idx = np.array(starts[i:i + batch])[:, None] + np.arange(T)
+        idx = np.array(starts[i : i + batch])[:, None] + np.arange(T)
         outs.append(gen(s[idx].astype(np.float32), m[idx].astype(np.float32)))
     norm = post.assemble(np.concatenate(outs), frames, md["post"])
     lo, hi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
@@ -79,7 +81,9 @@ def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: i
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.generate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.generate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("audio", type=Path)
     ap.add_argument("--marking", type=Path, required=True)
     ap.add_argument("--model", type=Path, help="model path without extension (default: the bundled model)")
@@ -93,7 +97,9 @@ def main(argv=None) -> int:
     frames = features.frame_count(x.size)
     motion = generate(x, rasterize(read_labels(a.marking), frames), stem)
     np.save(a.out, motion)
-    print(f"wrote {a.out}: {motion.shape[0]} frames × {motion.shape[1]} channels ({motion.shape[0] / contracts.FPS:.1f} s)")
+    print(
+        f"wrote {a.out}: {motion.shape[0]} frames × {motion.shape[1]} channels ({motion.shape[0] / contracts.FPS:.1f} s)"
+    )
     return 0
 
 

@@ -9,6 +9,7 @@
   difference (weights of the later frame).
 * Adversarial: the non-saturating cGAN loss with logits (BCE).
 """
+
 from __future__ import annotations
 
 import torch
@@ -23,9 +24,9 @@ def channel_weights(marking: torch.Tensor, alpha: float) -> torch.Tensor:
     """marking [B, T, 3] → weights [B, T, 132]: α on the speaking interlocutor's arm channels."""
     B, T, P = marking.shape
     arm = torch.zeros(contracts.MOTION_DIM // P)
-    arm[_ARM["start"]:_ARM["end"]] = 1.0
-    per = marking.unsqueeze(-1) * arm                              # [B, T, 3, 44]
-    return (1.0 + (alpha - 1.0) * per).reshape(B, T, P * 44)       # [B, T, 132]
+    arm[_ARM["start"] : _ARM["end"]] = 1.0
+    per = marking.unsqueeze(-1) * arm  # [B, T, 3, 44]
+    return (1.0 + (alpha - 1.0) * per).reshape(B, T, P * 44)  # [B, T, 132]
 
 
 def kinematics_loss(y: torch.Tensor, y_hat: torch.Tensor, marking: torch.Tensor, alpha: float) -> torch.Tensor:

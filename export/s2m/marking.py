@@ -3,6 +3,7 @@
 Frame k (time k/30 s) is marked for interlocutor p when a segment of p has
 start ≤ k/30 < end.
 """
+
 from __future__ import annotations
 
 import math

@@ -3,6 +3,7 @@
 The format is defined by contracts/model-meta.json; src/model/meta.ts validates
 the same fields in the browser.
 """
+
 from __future__ import annotations
 
 import datetime as _dt
@@ -19,10 +20,12 @@ class MetadataError(ValueError):
 
 def git_commit() -> str:
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                             cwd=Path(__file__).parent, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True,
-                               cwd=Path(__file__).parent).stdout.strip()
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain"], capture_output=True, text=True, cwd=Path(__file__).parent
+        ).stdout.strip()
         return out + ("-dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -39,8 +42,19 @@ def default_motion_range() -> tuple[list[float], list[float]]:
     return lo * n, hi * n
 
 
-def build(*, name: str, preset: str, cfg: ModelConfig, trained: bool, feature_mean, feature_std,
-          motion_min, motion_max, training: dict, metrics: dict) -> dict:
+def build(
+    *,
+    name: str,
+    preset: str,
+    cfg: ModelConfig,
+    trained: bool,
+    feature_mean,
+    feature_std,
+    motion_min,
+    motion_max,
+    training: dict,
+    metrics: dict,
+) -> dict:
     mm = contracts.load("model-meta")
     io = contracts.load("generator-io")
     return {
@@ -62,7 +76,7 @@ def build(*, name: str, preset: str, cfg: ModelConfig, trained: bool, feature_me
         "training": training,
         "metrics": metrics,
         "commit": git_commit(),
-        "createdAt": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "createdAt": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
 
 
@@ -84,4 +98,6 @@ def validate(meta: dict) -> None:
             raise MetadataError(f"featureStats.{k} has {len(meta['featureStats'][k])} values, expected {n_feat}")
     for k in ("min", "max"):
         if len(meta["motionRange"][k]) != contracts.MOTION_DIM:
-            raise MetadataError(f"motionRange.{k} has {len(meta['motionRange'][k])} values, expected {contracts.MOTION_DIM}")
+            raise MetadataError(
+                f"motionRange.{k} has {len(meta['motionRange'][k])} values, expected {contracts.MOTION_DIM}"
+            )

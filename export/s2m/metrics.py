@@ -2,6 +2,7 @@
 
 All take motion [F, 132] in degrees and marking [F, 3].
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -11,7 +12,9 @@ from . import contracts
 
 _names = contracts.channel_names()
 _YAW_CHAIN = [_names.index(n) for n in ("hips.y", "spine.y", "chest.y", "upperChest.y", "neck.y", "head.y", "gaze.yaw")]
-ARM = np.arange(contracts.load("motion-layout")["armChannels"]["start"], contracts.load("motion-layout")["armChannels"]["end"])
+ARM = np.arange(
+    contracts.load("motion-layout")["armChannels"]["start"], contracts.load("motion-layout")["armChannels"]["end"]
+)
 
 
 def seat_yaw() -> np.ndarray:
@@ -72,8 +75,14 @@ def kinematic_beats(motion: np.ndarray, p: int, min_speed2: float | None = None)
     return k[is_min & strong] + 1
 
 
-def beat_alignment(motion: np.ndarray, marking: np.ndarray, audio_beats: list[tuple[int, int]], sigma: float = 3.0,
-                   shuffles: int = 20, seed: int = 0) -> tuple[float, float]:
+def beat_alignment(
+    motion: np.ndarray,
+    marking: np.ndarray,
+    audio_beats: list[tuple[int, int]],
+    sigma: float = 3.0,
+    shuffles: int = 20,
+    seed: int = 0,
+) -> tuple[float, float]:
     """BeatAlign-style score (Li et al. 2021): mean over audio beats (p, frame) of exp(−d²/2σ²), d the distance to
     p's nearest kinematic beat. Returns (score, chance), chance from kinematic beats shifted by random offsets."""
     rng = np.random.default_rng(seed)
@@ -84,7 +93,7 @@ def beat_alignment(motion: np.ndarray, marking: np.ndarray, audio_beats: list[tu
         vals = []
         for p, f in audio_beats:
             if beats[p].size:
-                vals.append(np.exp(-np.min(np.abs(beats[p] - f)) ** 2 / (2 * sigma ** 2)))
+                vals.append(np.exp(-(np.min(np.abs(beats[p] - f)) ** 2) / (2 * sigma**2)))
         return float(np.mean(vals)) if vals else 0.0
 
     real = score(kb)
@@ -118,7 +127,7 @@ def seam_energy_share(motion: np.ndarray, starts, radius: int = 5) -> tuple[floa
     near = np.zeros(F - 1, bool)
     for s in starts:
         if s > 0:
-            near[max(0, s - radius - 1):min(F - 1, s + radius)] = True
+            near[max(0, s - radius - 1) : min(F - 1, s + radius)] = True
     e = sum(arm_speed2(motion, p) for p in range(3))
     if e.sum() < 1e-9:  # arms that never move have no energy to share out
         return float("nan"), float(near.mean())
@@ -133,8 +142,9 @@ def arm_acceleration(motion: np.ndarray, p: int) -> np.ndarray:
     return gaussian_filter1d(np.sqrt((np.gradient(np.gradient(x, axis=0), axis=0) ** 2).sum(axis=1)), 2.0)
 
 
-def speech_motion_correlation(motion: np.ndarray, marking: np.ndarray, energy: np.ndarray, max_lag: int = 15,
-                              shift: int = 0) -> tuple[float, int]:
+def speech_motion_correlation(
+    motion: np.ndarray, marking: np.ndarray, energy: np.ndarray, max_lag: int = 15, shift: int = 0
+) -> tuple[float, int]:
     """Best-lag Pearson correlation (lags 0…max_lag, motion after speech) of the speaker's arm acceleration with
     their own speech energy (dB, Gaussian σ = 1.5 frames), pooled over interlocutors, over frames where they speak.
 
@@ -153,8 +163,8 @@ def speech_motion_correlation(motion: np.ndarray, marking: np.ndarray, energy: n
     for lag in range(max_lag + 1):
         xs, ys = [], []
         for acc, e, sp in zip(accs, energies, speaking):
-            m = sp[:F - lag] & sp[lag:]
-            xs.append(e[:F - lag][m])
+            m = sp[: F - lag] & sp[lag:]
+            xs.append(e[: F - lag][m])
             ys.append(acc[lag:][m])
         x, y = np.concatenate(xs), np.concatenate(ys)
         if x.size > 2 and x.std() > 0 and y.std() > 0:

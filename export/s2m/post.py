@@ -5,6 +5,7 @@ offset = max(floor(minFrame − minDis/ε), 0); the blend keeps every frame at i
 time, so n windows give (n − 1)·90 + 120 frames), then Savitzky–Golay per
 channel (scipy.signal.savgol_filter, mode 'interp').
 """
+
 from __future__ import annotations
 
 import math
@@ -22,7 +23,7 @@ def plan_windows(frames: int, window: int, hop: int) -> list[int]:
 
 def join_into(out: np.ndarray, start: int, win: np.ndarray, overlap: int, eps: float) -> tuple[int, int, float]:
     """Join win [W, C] into out [*, C] at frame `start` (out valid up to start + overlap)."""
-    d = ((out[start:start + overlap].astype(np.float64) - win[:overlap]) ** 2).mean(axis=1)
+    d = ((out[start : start + overlap].astype(np.float64) - win[:overlap]) ** 2).mean(axis=1)
     min_frame = int(np.argmin(d))
     min_dis = float(d[min_frame])
     offset = max(math.floor(min_frame - min_dis / eps), 0)
@@ -32,7 +33,7 @@ def join_into(out: np.ndarray, start: int, win: np.ndarray, overlap: int, eps: f
     b = win[min_frame].astype(np.float64)
     for j in range(1, mid):
         out[con + j] = a + (b - a) * (j / mid)
-    out[start + min_frame:start + win.shape[0]] = win[min_frame:]
+    out[start + min_frame : start + win.shape[0]] = win[min_frame:]
     return min_frame, offset, min_dis
 
 
@@ -40,9 +41,9 @@ def crossfade_into(out: np.ndarray, start: int, win: np.ndarray, overlap: int) -
     """The crossfade join (metadata post.join 'crossfade'; twin of src/post/concat.ts crossfadeInto):
     out[start + j] = a + (b − a)·(j + 1)/(overlap + 1) over the shared frames, then the window's own."""
     u = (np.arange(overlap, dtype=np.float64) + 1) / (overlap + 1)
-    a = out[start:start + overlap].astype(np.float64)
-    out[start:start + overlap] = (a + (win[:overlap].astype(np.float64) - a) * u[:, None]).astype(np.float32)
-    out[start + overlap:start + win.shape[0]] = win[overlap:]
+    a = out[start : start + overlap].astype(np.float64)
+    out[start : start + overlap] = (a + (win[:overlap].astype(np.float64) - a) * u[:, None]).astype(np.float32)
+    out[start + overlap : start + win.shape[0]] = win[overlap:]
 
 
 def concatenate(windows: np.ndarray, overlap: int, eps: float, join: str = "algorithm1") -> np.ndarray:
@@ -65,10 +66,16 @@ def assemble(windows: np.ndarray, frames: int, post: dict, channels_per: int = 4
     n, W, K = windows.shape
     parts = []
     for p in range(K // channels_per):
-        j = concatenate(windows[:, :, p * channels_per:(p + 1) * channels_per], post["overlap"], post["concatEpsilon"],
-                        post.get("join", "algorithm1"))
+        j = concatenate(
+            windows[:, :, p * channels_per : (p + 1) * channels_per],
+            post["overlap"],
+            post["concatEpsilon"],
+            post.get("join", "algorithm1"),
+        )
         if j.shape[0] >= post["savgolWindow"]:
-            j = savgol_filter(j.astype(np.float64), post["savgolWindow"], post["savgolOrder"], axis=0, mode="interp").astype(np.float32)
+            j = savgol_filter(
+                j.astype(np.float64), post["savgolWindow"], post["savgolOrder"], axis=0, mode="interp"
+            ).astype(np.float32)
         parts.append(j)
     return np.concatenate(parts, axis=1)[:frames]
 
@@ -79,7 +86,7 @@ def seam_mse(windows: np.ndarray, overlap: int) -> float:
     n, W, K = windows.shape
     for i in range(1, n):
         for p in range(K // 44):
-            a = windows[i - 1, W - overlap:, p * 44:(p + 1) * 44]
-            b = windows[i, :overlap, p * 44:(p + 1) * 44]
+            a = windows[i - 1, W - overlap :, p * 44 : (p + 1) * 44]
+            b = windows[i, :overlap, p * 44 : (p + 1) * 44]
             vals.append(((a - b) ** 2).mean(axis=1).min())
     return float(np.mean(vals)) if vals else 0.0

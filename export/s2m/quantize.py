@@ -7,6 +7,7 @@ int8) and prints size, native speed and the L2 change on the held-out split;
 scripts/bench-quant.mjs measures onnxruntime-web speed. Not shipped unless the
 metrics hold (see the README's model section).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,9 +40,14 @@ def main(argv=None) -> int:
     for label, path in (("float32", src), ("int8", dst)):
         sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
         t0 = time.perf_counter()
-        out = np.concatenate([sess.run(None, {"speech": s[i:i + 8], "marking": m[i:i + 8]})[0] for i in range(0, len(idx), 8)])
-        res[label] = {"bytes": path.stat().st_size, "ms_per_window": (time.perf_counter() - t0) * 1e3 / len(idx),
-                      "l2": float(((out - y) ** 2).mean())}
+        out = np.concatenate(
+            [sess.run(None, {"speech": s[i : i + 8], "marking": m[i : i + 8]})[0] for i in range(0, len(idx), 8)]
+        )
+        res[label] = {
+            "bytes": path.stat().st_size,
+            "ms_per_window": (time.perf_counter() - t0) * 1e3 / len(idx),
+            "l2": float(((out - y) ** 2).mean()),
+        }
     res["l2_change"] = res["int8"]["l2"] / res["float32"]["l2"] - 1
     print(json.dumps(res, indent=1))
     (a.out / "quantization.json").write_text(json.dumps(res, indent=1))

@@ -1,4 +1,5 @@
 """The evaluation report: tables with every row's own chance level, the goals of issue 11 checked, plots."""
+
 from __future__ import annotations
 
 import json
@@ -13,8 +14,17 @@ from . import contracts, metrics
 # digest) the numbers agree to ~1e-6; a corpus regenerated elsewhere differs in its female-voice sessions (eSpeak NG,
 # see s2m.tts.synthesize_isolated), which moved the numbers by up to 3.5 % when measured, hence 5 %.
 TOLERANCE = {"rel": 0.05, "abs": 1e-3}
-CHECKED = ("l2", "vel_l1_deg", "fd_pose", "fd_vel", "gaze_at_speaker", "energy_ratio", "beat_align", "speech_corr",
-           "seam_share")
+CHECKED = (
+    "l2",
+    "vel_l1_deg",
+    "fd_pose",
+    "fd_vel",
+    "gaze_at_speaker",
+    "energy_ratio",
+    "beat_align",
+    "speech_corr",
+    "seam_share",
+)
 
 
 def _f(v, k=""):
@@ -34,36 +44,61 @@ def _gt(r: dict) -> dict:
 
 def tables(results: dict, first: str) -> list[str]:
     rows = {"ground truth": _gt(results[first]), **results}
-    L = ["| method | L2 (MSE, normalised) | L1 velocity error (deg/frame) | Fréchet, poses | Fréchet, velocities | "
-         "mean abs. acceleration (deg/frame²) | mean abs. jerk (deg/frame³) |", "|---|---|---|---|---|---|---|"]
+    L = [
+        "| method | L2 (MSE, normalised) | L1 velocity error (deg/frame) | Fréchet, poses | Fréchet, velocities | "
+        "mean abs. acceleration (deg/frame²) | mean abs. jerk (deg/frame³) |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for n, r in rows.items():
-        L.append(f"| {n} | " + " | ".join(_f(r.get(k), k) for k in ("l2", "vel_l1_deg", "fd_pose", "fd_vel", "acc_deg",
-                                                                       "jerk_deg")) + " |")
-    L += ["", "Behaviour. Each cell shows the row's own value and, in brackets, its own chance level (BeatAlign: the "
-          "row's kinematic beats shifted by random offsets; correlation: the row's motion rolled by a random offset) "
-          "or reference (seams: the share of frames within ±5 frames of a window seam).", "",
-          "| method | listeners' gaze within 15° of the speaker | speaker/listener arm energy (pooled) | per interlocutor "
-          "P1 / P2 / P3 | BeatAlign (chance) | speech–arm correlation, best lag 0–15 (chance) | seam energy share "
-          "(frame share) |", "|---|---|---|---|---|---|---|"]
+        L.append(
+            f"| {n} | "
+            + " | ".join(_f(r.get(k), k) for k in ("l2", "vel_l1_deg", "fd_pose", "fd_vel", "acc_deg", "jerk_deg"))
+            + " |"
+        )
+    L += [
+        "",
+        "Behaviour. Each cell shows the row's own value and, in brackets, its own chance level (BeatAlign: the "
+        "row's kinematic beats shifted by random offsets; correlation: the row's motion rolled by a random offset) "
+        "or reference (seams: the share of frames within ±5 frames of a window seam).",
+        "",
+        "| method | listeners' gaze within 15° of the speaker | speaker/listener arm energy (pooled) | per interlocutor "
+        "P1 / P2 / P3 | BeatAlign (chance) | speech–arm correlation, best lag 0–15 (chance) | seam energy share "
+        "(frame share) |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for n, r in rows.items():
         per = " / ".join(_f(x) for x in r.get("ratio_per", [])) or "—"
         beat = f"{_f(r.get('beat_align'))} ({_f(r.get('beat_align_chance'))})" if "beat_align" in r else "—"
-        corr = (f"{_f(r.get('speech_corr'))} ({_f(r.get('speech_corr_chance'))}), lag {r.get('speech_corr_lag', 0):.1f}"
-                if "speech_corr" in r else "—")
+        corr = (
+            f"{_f(r.get('speech_corr'))} ({_f(r.get('speech_corr_chance'))}), lag {r.get('speech_corr_lag', 0):.1f}"
+            if "speech_corr" in r
+            else "—"
+        )
         seam = f"{_f(r.get('seam_share'))} ({_f(r.get('seam_frames'))})"
-        L.append(f"| {n} | {_f(r.get('gaze_at_speaker'))} | {_f(r.get('energy_ratio'))} | {per} | {beat} | {corr} | {seam} |")
+        L.append(
+            f"| {n} | {_f(r.get('gaze_at_speaker'))} | {_f(r.get('energy_ratio'))} | {per} | {beat} | {corr} | {seam} |"
+        )
     ch = [(n, r) for n, r in results.items() if "change_silence" in r]
     if ch:
-        L += ["", "Does the motion follow the speech? Mean absolute change (deg) when the speech is replaced by silence "
-              "or time-reversed, marking unchanged:", "",
-              "| method | silence: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener | "
-              "reversed: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener |", "|---" * 9 + "|"]
+        L += [
+            "",
+            "Does the motion follow the speech? Mean absolute change (deg) when the speech is replaced by silence "
+            "or time-reversed, marking unchanged:",
+            "",
+            "| method | silence: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener | "
+            "reversed: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener |",
+            "|---" * 9 + "|",
+        ]
         for n, r in ch:
             cells = []
             for k in ("change_silence", "change_reversed"):
                 c = r[k]
-                cells += [_f(c["speaker_arms_deg"]), _f(c["listener_arms_deg"]), _f(c["listener_gaze_head_deg"]),
-                          _f(c["arm_ratio"])]
+                cells += [
+                    _f(c["speaker_arms_deg"]),
+                    _f(c["listener_arms_deg"]),
+                    _f(c["listener_gaze_head_deg"]),
+                    _f(c["arm_ratio"]),
+                ]
             L.append(f"| {n} | " + " | ".join(cells) + " |")
     return L
 
@@ -78,34 +113,57 @@ def goals(results: dict, first: str) -> list[str]:
 
     def goal(text, ok, detail):
         out.append(f"| {text} | {'**met**' if ok else 'not met'} | {detail} |")
+
     per, per_gt = r.get("ratio_per", []), g.get("ratio_per", [])
     dev = [abs(a / b - 1) for a, b in zip(per, per_gt) if b and not math.isnan(a)]
-    goal("speaker/listener arm energy within 25 % of the ground truth's, each interlocutor", bool(dev) and max(dev) <= 0.25,
-         ", ".join(f"P{i + 1} {a:.2f} vs {b:.2f}" for i, (a, b) in enumerate(zip(per, per_gt))))
+    goal(
+        "speaker/listener arm energy within 25 % of the ground truth's, each interlocutor",
+        bool(dev) and max(dev) <= 0.25,
+        ", ".join(f"P{i + 1} {a:.2f} vs {b:.2f}" for i, (a, b) in enumerate(zip(per, per_gt))),
+    )
     if "beat_align" in r:
-        goal("BeatAlign ≥ 0.5 and ≥ 2× its chance", r["beat_align"] >= 0.5 and r["beat_align"] >= 2 * r["beat_align_chance"],
-             f"{r['beat_align']:.3f} (chance {r['beat_align_chance']:.3f}; ground truth {g['beat_align']:.3f})")
-        goal("speech–arm correlation ≥ half the ground truth's", r["speech_corr"] >= 0.5 * g["speech_corr"],
-             f"{r['speech_corr']:.3f} vs ground truth {g['speech_corr']:.3f} (chance {r['speech_corr_chance']:.3f})")
-    goal("seam energy share ≤ 1.5× the share of seam frames", bool(r["seam_share"] <= 1.5 * r["seam_frames"]),
-         f"{r['seam_share']:.3f} vs {r['seam_frames']:.3f} of the frames (ground truth {g['seam_share']:.3f})")
+        goal(
+            "BeatAlign ≥ 0.5 and ≥ 2× its chance",
+            r["beat_align"] >= 0.5 and r["beat_align"] >= 2 * r["beat_align_chance"],
+            f"{r['beat_align']:.3f} (chance {r['beat_align_chance']:.3f}; ground truth {g['beat_align']:.3f})",
+        )
+        goal(
+            "speech–arm correlation ≥ half the ground truth's",
+            r["speech_corr"] >= 0.5 * g["speech_corr"],
+            f"{r['speech_corr']:.3f} vs ground truth {g['speech_corr']:.3f} (chance {r['speech_corr_chance']:.3f})",
+        )
+    goal(
+        "seam energy share ≤ 1.5× the share of seam frames",
+        bool(r["seam_share"] <= 1.5 * r["seam_frames"]),
+        f"{r['seam_share']:.3f} vs {r['seam_frames']:.3f} of the frames (ground truth {g['seam_share']:.3f})",
+    )
     if mean:
         goal("L2 below the mean-pose baseline", r["l2"] < mean["l2"], f"{r['l2']:.4f} vs {mean['l2']:.4f}")
     if rnd:
-        goal("Fréchet distances ≤ 2× the random-real-clip baseline", r["fd_pose"] <= 2 * rnd["fd_pose"] and
-             r["fd_vel"] <= 2 * rnd["fd_vel"], f"poses {r['fd_pose'] / rnd['fd_pose']:.2f}×, velocities "
-             f"{r['fd_vel'] / rnd['fd_vel']:.2f}×")
-    goal("listeners' gaze at the speaker within 10 points of the ground truth",
-         abs(r["gaze_at_speaker"] - g["gaze_at_speaker"]) <= 0.10, f"{r['gaze_at_speaker']:.3f} vs {g['gaze_at_speaker']:.3f}")
+        goal(
+            "Fréchet distances ≤ 2× the random-real-clip baseline",
+            r["fd_pose"] <= 2 * rnd["fd_pose"] and r["fd_vel"] <= 2 * rnd["fd_vel"],
+            f"poses {r['fd_pose'] / rnd['fd_pose']:.2f}×, velocities {r['fd_vel'] / rnd['fd_vel']:.2f}×",
+        )
+    goal(
+        "listeners' gaze at the speaker within 10 points of the ground truth",
+        abs(r["gaze_at_speaker"] - g["gaze_at_speaker"]) <= 0.10,
+        f"{r['gaze_at_speaker']:.3f} vs {g['gaze_at_speaker']:.3f}",
+    )
     if "change_silence" in r:
         s, v = r["change_silence"]["arm_ratio"], r["change_reversed"]["arm_ratio"]
-        goal("changing the speech changes the speaker's arms clearly (≥ 1.5×) more than the listeners'",
-             s >= 1.5 and v >= 1.5, f"silence {s:.2f}×, reversed {v:.2f}×")
+        goal(
+            "changing the speech changes the speaker's arms clearly (≥ 1.5×) more than the listeners'",
+            s >= 1.5 and v >= 1.5,
+            f"silence {s:.2f}×, reversed {v:.2f}×",
+        )
     if jin is not None:
-        goal("better than the Jin 2019 baseline on L2 and both Fréchet distances",
-             r["l2"] < jin["l2"] and r["fd_pose"] < jin["fd_pose"] and r["fd_vel"] < jin["fd_vel"],
-             f"L2 {r['l2']:.4f} vs {jin['l2']:.4f}, poses {r['fd_pose']:.0f} vs {jin['fd_pose']:.0f}, "
-             f"velocities {r['fd_vel']:.2f} vs {jin['fd_vel']:.2f}")
+        goal(
+            "better than the Jin 2019 baseline on L2 and both Fréchet distances",
+            r["l2"] < jin["l2"] and r["fd_pose"] < jin["fd_pose"] and r["fd_vel"] < jin["fd_vel"],
+            f"L2 {r['l2']:.4f} vs {jin['l2']:.4f}, poses {r['fd_pose']:.0f} vs {jin['fd_pose']:.0f}, "
+            f"velocities {r['fd_vel']:.2f} vs {jin['fd_vel']:.2f}",
+        )
     return ["| goal (issue 11) | | numbers |", "|---|---|---|"] + out
 
 
@@ -132,8 +190,10 @@ def plot_speaker(out: Path, results: dict, blocks, lo, hi) -> str | None:
     ax[0].fill_between(t, b.energy[sl, p].min(), b.energy[sl, p].max(), where=sp[sl], color="0.9", step="mid")
     ax[0].set_ylabel(f"P{p + 1} speech energy (dB)")
     gt = lo + b.motion * (hi - lo)
-    series = [("ground truth", gt, "r")] + [(n, r["_first_block"][0], c) for (n, r), c in
-                                             zip([x for x in results.items() if not x[0].startswith("baseline")][:3], "bgm")]
+    series = [("ground truth", gt, "r")] + [
+        (n, r["_first_block"][0], c)
+        for (n, r), c in zip([x for x in results.items() if not x[0].startswith("baseline")][:3], "bgm")
+    ]
     for n, d, c in series:
         ax[1].plot(t, d[sl, ch], c, lw=0.9, label=n)
         ax[2].plot(t, metrics.arm_acceleration(d, p)[sl], c, lw=0.9, label=n)
@@ -167,7 +227,9 @@ def plot_runs(out: Path, runs: dict) -> str | None:
             v = [float(r[k]) for r in rows]
             ok = [(x, y) for x, y in zip(step, v) if y < 1e5]
             a.plot([x for x, _ in ok], [y for _, y in ok], lw=1, label=label)
-    for a, t in zip(ax, ("selection criterion (lower is better)", "speaker/listener arm energy", "Fréchet distance, velocities")):
+    for a, t in zip(
+        ax, ("selection criterion (lower is better)", "speaker/listener arm energy", "Fréchet distance, velocities")
+    ):
         a.set_title(t, fontsize=9)
         a.set_xlabel("training step (128 windows)")
     ax[0].legend(fontsize=7)
@@ -178,8 +240,9 @@ def plot_runs(out: Path, runs: dict) -> str | None:
     return "validation-curves.png"
 
 
-def write(out: Path, results: dict, sources: dict, blocks, stats: dict, first: str, seconds: float,
-          runs: dict | None = None) -> dict:
+def write(
+    out: Path, results: dict, sources: dict, blocks, stats: dict, first: str, seconds: float, runs: dict | None = None
+) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     png = plot_speaker(out, results, blocks, lo, hi)
@@ -187,16 +250,32 @@ def write(out: Path, results: dict, sources: dict, blocks, stats: dict, first: s
     clean = {k: {m: v for m, v in r.items() if not m.startswith("_")} for k, r in results.items()}
     frames = int(sum(b.speech.shape[0] for b in blocks))
     src = {k: {kk: vv for kk, vv in v.items() if kk != "meta"} for k, v in sources.items()}
-    summary = {"first": first, "sources": src, "test_frames": frames, "sessions": len(blocks), "methods": clean,
-               "ground_truth": _gt(clean[first]), "tolerance": TOLERANCE, "seconds": seconds}
+    summary = {
+        "first": first,
+        "sources": src,
+        "test_frames": frames,
+        "sessions": len(blocks),
+        "methods": clean,
+        "ground_truth": _gt(clean[first]),
+        "tolerance": TOLERANCE,
+        "seconds": seconds,
+    }
     (out / "metrics.json").write_text(json.dumps(summary, indent=1))
-    lines = ["# Evaluation on the held-out synthetic test split", "",
-             f"Written by `python -m s2m.evaluate`. Test: the last 10 % of each of {len(blocks)} sessions, {frames} frames "
-             f"({frames / contracts.FPS / 60:.1f} min), never used for training or checkpoint selection, generated as "
-             "the app does (windows 120 / hop 90, each model's join — exported models as their metadata says, checkpoints "
-             "the paper's Algorithm 1 — then Savitzky–Golay). Models: "
-             + "; ".join(f"**{k}** ({v.get('model') or v.get('checkpoint')})" for k, v in src.items()) + ".", "",
-             *goals(results, first), "", *tables(results, first), ""]
+    lines = [
+        "# Evaluation on the held-out synthetic test split",
+        "",
+        f"Written by `python -m s2m.evaluate`. Test: the last 10 % of each of {len(blocks)} sessions, {frames} frames "
+        f"({frames / contracts.FPS / 60:.1f} min), never used for training or checkpoint selection, generated as "
+        "the app does (windows 120 / hop 90, each model's join — exported models as their metadata says, checkpoints "
+        "the paper's Algorithm 1 — then Savitzky–Golay). Models: "
+        + "; ".join(f"**{k}** ({v.get('model') or v.get('checkpoint')})" for k, v in src.items())
+        + ".",
+        "",
+        *goals(results, first),
+        "",
+        *tables(results, first),
+        "",
+    ]
     for f in (png, curves):
         if f:
             lines.append(f"![{f}]({f})")
@@ -219,7 +298,11 @@ def check(ours: dict, stored: dict) -> int:
                 bad.append(f"{k}: {a:.6g} here vs {b:.6g} in the metadata")
     n = sum(1 for k in CHECKED if k in row and k in ours)
     if bad:
-        print("check FAILED (tolerance {rel:.0%} relative + {abs:g} absolute):\n  ".format(**TOLERANCE) + "\n  ".join(bad))
+        print(
+            "check FAILED (tolerance {rel:.0%} relative + {abs:g} absolute):\n  ".format(**TOLERANCE) + "\n  ".join(bad)
+        )
         return 1
-    print(f"check passed: {n} metrics reproduce the model's metadata within {TOLERANCE['rel']:.0%} (+{TOLERANCE['abs']:g})")
+    print(
+        f"check passed: {n} metrics reproduce the model's metadata within {TOLERANCE['rel']:.0%} (+{TOLERANCE['abs']:g})"
+    )
     return 0

@@ -14,6 +14,7 @@ app shows on a first visit and what its voice-activity test listens to:
 The seed is chosen so that all three interlocutors speak. A rerun with the same
 arguments writes the same audio (eSpeak runs in a fresh process).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,7 +25,6 @@ import tempfile
 from pathlib import Path
 
 import soundfile as sf
-
 
 from .data.sessions import read_marking_csv
 from .data.synth import render_session
@@ -39,7 +39,9 @@ def _render(args):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.sample", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.sample", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--out", type=Path, default=REPO / "public" / "samples")
     ap.add_argument("--seconds", type=float, default=32.0)
     ap.add_argument("--seed", type=int, default=15)
@@ -52,16 +54,23 @@ def main(argv=None) -> int:
         segs = read_marking_csv(session / "marking.csv")
         speakers = {q for _, _, q in segs}
         if speakers != {0, 1, 2}:
-            raise SystemExit(f"seed {a.seed}: only interlocutors {sorted(q + 1 for q in speakers)} speak; try another --seed")
+            raise SystemExit(
+                f"seed {a.seed}: only interlocutors {sorted(q + 1 for q in speakers)} speak; try another --seed"
+            )
         a.out.mkdir(parents=True, exist_ok=True)
         for src, dst in [("mix", "conversation")] + [(f"p{q}", f"p{q + 1}") for q in range(3)]:
             y, sr = sf.read(session / f"{src}.wav", dtype="float32")
             sf.write(a.out / f"{dst}.ogg", y, sr, format="OGG", subtype="OPUS")
         write_labels(a.out / "conversation.txt", segs)
         shutil.copy(session / "marking.csv", a.out / "conversation.csv")
-    meta = {"what": "A sample three-party conversation synthesized by the project (python -m s2m.sample): eSpeak NG voices, "
-                    "turns planned by s2m.data.synth. Not a recording of people.",
-            "seconds": round(info["seconds"], 3), "turns": info["turns"], "voices": info["voices"], "seed": a.seed}
+    meta = {
+        "what": "A sample three-party conversation synthesized by the project (python -m s2m.sample): eSpeak NG voices, "
+        "turns planned by s2m.data.synth. Not a recording of people.",
+        "seconds": round(info["seconds"], 3),
+        "turns": info["turns"],
+        "voices": info["voices"],
+        "seed": a.seed,
+    }
     (a.out / "sample.json").write_text(json.dumps(meta, indent=1) + "\n")
     print(f"{a.out}: {info['seconds']:.1f} s, {info['turns']} turns, speakers {sorted(q + 1 for q in speakers)}")
     return 0

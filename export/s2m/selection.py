@@ -10,6 +10,7 @@ checkpoint qualifies only while its L2 stays below the mean pose's (otherwise
 it is noise shaped like motion). Lower is better; non-qualifying checkpoints
 rank after every qualifying one, by L2.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,11 @@ from .generate import run_windows
 
 POST = contracts.load("model-meta")["post"]
 IO = contracts.load("generator-io")
-NORM_MD = {"io": {"windowFrames": contracts.WINDOW, "inferenceHop": IO["inferenceHop"]}, "post": POST,
-           "motionRange": {"min": [0.0] * contracts.MOTION_DIM, "max": [1.0] * contracts.MOTION_DIM}}
+NORM_MD = {
+    "io": {"windowFrames": contracts.WINDOW, "inferenceHop": IO["inferenceHop"]},
+    "post": POST,
+    "motionRange": {"min": [0.0] * contracts.MOTION_DIM, "max": [1.0] * contracts.MOTION_DIM},
+}
 
 
 def generate_blocks(gen, blocks, post: dict | None = None) -> list[np.ndarray]:
@@ -37,8 +41,12 @@ def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> di
     V = np.concatenate([np.diff(lo + y * span, axis=0) for y in outs])
     Vg = np.concatenate([np.diff(lo + b.motion * span, axis=0) for b in blocks])
     ratio = np.mean([metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks)])
-    return {"l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks)])),
-            "fd_pose": metrics.frechet(P, G), "fd_vel": metrics.frechet(V, Vg), "energy_ratio": float(ratio)}
+    return {
+        "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks)])),
+        "fd_pose": metrics.frechet(P, G),
+        "fd_vel": metrics.frechet(V, Vg),
+        "energy_ratio": float(ratio),
+    }
 
 
 def mean_pose_reference(blocks, mean: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> dict:

@@ -19,6 +19,7 @@ windows whose successor (the window 90 frames later, as the app places them)
 is the other half, and the two predictions of the 30 shared frames are pulled
 together (mean squared difference, normalised units).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -48,35 +49,35 @@ REPO = Path(__file__).resolve().parents[2]
 
 @dataclass(frozen=True)
 class TrainConfig:
-    preset: str = "small"              # model size preset (s2m.config.PRESETS)
-    model_overrides: str = ""          # JSON object of ModelConfig fields overriding the preset, e.g. '{"lookahead": 15}'
-    data: str = "data/samples"         # folder written by s2m.data.build
-    out: str = "runs/small"            # run folder: checkpoints, metrics, plots
-    epochs: int = 60                   # total epochs (the paper: 1000)
-    const_epochs: int = 30             # epochs at the full learning rate before the linear decay (the paper: 40)
-    batch: int = 128                   # windows per step (per process under DDP: batch / world size)
-    lr: float = 5e-4                   # Adam learning rate for G and D
+    preset: str = "small"  # model size preset (s2m.config.PRESETS)
+    model_overrides: str = ""  # JSON object of ModelConfig fields overriding the preset, e.g. '{"lookahead": 15}'
+    data: str = "data/samples"  # folder written by s2m.data.build
+    out: str = "runs/small"  # run folder: checkpoints, metrics, plots
+    epochs: int = 60  # total epochs (the paper: 1000)
+    const_epochs: int = 30  # epochs at the full learning rate before the linear decay (the paper: 40)
+    batch: int = 128  # windows per step (per process under DDP: batch / world size)
+    lr: float = 5e-4  # Adam learning rate for G and D
     beta1: float = 0.9
     beta2: float = 0.999
-    lambda_k: float = 300.0            # weight of the kinematics loss
-    lambda_s: float = 1.0              # weight of the velocity loss
-    alpha: float = 5.0                 # w on the speaker's arm channels (Eq. 2)
-    alpha_s: float = 10.0              # ws on the speaker's arm channels (Eq. 3)
-    loss: str = "ours"                 # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
-    use_transform: bool = True         # False: the ablation without the transform unit
-    overlap_weight: float = 0.0        # weight of the overlap-consistency term between successive windows (0: off, the paper)
-    val_every: int = 100               # steps between validation runs (0: none); best.pt keeps the best by s2m.selection
+    lambda_k: float = 300.0  # weight of the kinematics loss
+    lambda_s: float = 1.0  # weight of the velocity loss
+    alpha: float = 5.0  # w on the speaker's arm channels (Eq. 2)
+    alpha_s: float = 10.0  # ws on the speaker's arm channels (Eq. 3)
+    loss: str = "ours"  # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
+    use_transform: bool = True  # False: the ablation without the transform unit
+    overlap_weight: float = 0.0  # weight of the overlap-consistency term between successive windows (0: off, the paper)
+    val_every: int = 100  # steps between validation runs (0: none); best.pt keeps the best by s2m.selection
     seed: int = 0
-    checkpoint_every: int = 200        # steps between checkpoints
-    log_every: int = 10                # steps between metrics rows
-    snapshot_epochs: str = ""          # comma-separated epochs at which to keep a copy ckpt-e<N>.pt (ablation comparisons)
-    max_steps: int = 0                 # stop after this many steps (0: no limit; for tests)
-    max_minutes: float = 0.0           # stop (and checkpoint) after this wall time (0: no limit)
-    threads: int = 0                   # torch CPU threads (0: all cores / world size)
-    device: str = "auto"               # 'auto' | 'cpu' | 'cuda'
+    checkpoint_every: int = 200  # steps between checkpoints
+    log_every: int = 10  # steps between metrics rows
+    snapshot_epochs: str = ""  # comma-separated epochs at which to keep a copy ckpt-e<N>.pt (ablation comparisons)
+    max_steps: int = 0  # stop after this many steps (0: no limit; for tests)
+    max_minutes: float = 0.0  # stop (and checkpoint) after this wall time (0: no limit)
+    threads: int = 0  # torch CPU threads (0: all cores / world size)
+    device: str = "auto"  # 'auto' | 'cpu' | 'cuda'
 
     @classmethod
-    def from_sources(cls, file: str | None, overrides: dict) -> "TrainConfig":
+    def from_sources(cls, file: str | None, overrides: dict) -> TrainConfig:
         known = {f.name for f in fields(cls)}
         d = {}
         if file:
@@ -97,7 +98,9 @@ def lr_factor(epoch: float, cfg: TrainConfig) -> float:
 
 
 def _parse(argv):
-    ap = argparse.ArgumentParser(prog="python -m s2m.train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--config", help="JSON file of TrainConfig fields")
     ap.add_argument("--resume", action="store_true", help="continue from <out>/ckpt.pt")
     for f in fields(TrainConfig):
@@ -152,10 +155,18 @@ class Run:
     # ------------------------------------------------------------ checkpoints
     def state(self) -> dict:
         return {
-            "config": {"model": self.mcfg.to_dict(), "preset": self.cfg.preset, "use_transform": self.cfg.use_transform,
-                       "train": dataclasses.asdict(self.cfg)},
-            "generator": self.gm.state_dict(), "discriminator": self.dm.state_dict(),
-            "optG": self.optG.state_dict(), "optD": self.optD.state_dict(), "step": self.step, "best": self.best,
+            "config": {
+                "model": self.mcfg.to_dict(),
+                "preset": self.cfg.preset,
+                "use_transform": self.cfg.use_transform,
+                "train": dataclasses.asdict(self.cfg),
+            },
+            "generator": self.gm.state_dict(),
+            "discriminator": self.dm.state_dict(),
+            "optG": self.optG.state_dict(),
+            "optD": self.optD.state_dict(),
+            "step": self.step,
+            "best": self.best,
             "rng": {"torch": torch.get_rng_state(), "numpy": self.rng.bit_generator.state},
             "data": {k: self.data.stats[k] for k in ("feature_mean", "feature_std", "motion_min", "motion_max")},
             "data_summary": {k: self.data.stats.get(k) for k in ("counts", "hop", "window", "source", "digest")},
@@ -201,8 +212,9 @@ class Run:
         y_hat = self.G(speech, marking)
         # discriminator
         self.optD.zero_grad(set_to_none=True)
-        d_loss = (losses.adversarial(self.D(y, marking, speech), True)
-                  + losses.adversarial(self.D(y_hat.detach(), marking, speech), False))
+        d_loss = losses.adversarial(self.D(y, marking, speech), True) + losses.adversarial(
+            self.D(y_hat.detach(), marking, speech), False
+        )
         d_loss.backward()
         self.optD.step()
         # generator
@@ -215,16 +227,25 @@ class Run:
         lo_ = torch.zeros(())
         if cfg.overlap_weight > 0 and idx.size == 2 * half:
             ov = contracts.WINDOW - selection.IO["inferenceHop"]
-            lo_ = ((y_hat[:half, -ov:] - y_hat[half:, :ov]) ** 2).mean()          # shared frames of successive windows
+            lo_ = ((y_hat[:half, -ov:] - y_hat[half:, :ov]) ** 2).mean()  # shared frames of successive windows
             g_loss = g_loss + cfg.overlap_weight * lo_
         g_loss.backward()
         self.optG.step()
         self.step += 1
         with torch.no_grad():
             l2 = float(((y - y_hat) ** 2).mean())
-        return {"step": self.step, "epoch": self.step / self.steps_per_epoch, "lr": cfg.lr * f, "loss_d": d_loss.item(),
-                "loss_g_adv": adv.item(), "loss_k": lk.item(), "loss_s": ls.item(), "loss_o": lo_.item(), "loss_g": g_loss.item(),
-                "l2": l2}
+        return {
+            "step": self.step,
+            "epoch": self.step / self.steps_per_epoch,
+            "lr": cfg.lr * f,
+            "loss_d": d_loss.item(),
+            "loss_g_adv": adv.item(),
+            "loss_k": lk.item(),
+            "loss_s": ls.item(),
+            "loss_o": lo_.item(),
+            "loss_g": g_loss.item(),
+            "l2": l2,
+        }
 
     def validate(self) -> dict:
         """Scores of the current generator on the validation split; keeps best.pt."""
@@ -234,6 +255,7 @@ class Run:
         def gen(s, m):
             with torch.no_grad():
                 return g(torch.from_numpy(s).to(self.device), torch.from_numpy(m).to(self.device)).cpu().numpy()
+
         sc = selection.scores(selection.generate_blocks(gen, self.val), self.val, self.lo, self.hi)
         sc["criterion"] = selection.criterion(sc, self.val_ref)
         sc["step"] = self.step
@@ -261,7 +283,13 @@ def plot_curves(csv_path: Path, png: Path, title: str = "") -> None:
     for k, a in zip(("loss_g_adv", "loss_d", "l2"), ax):
         a.plot(ep, [float(r[k]) for r in rows], lw=0.8)
         a.set_xlabel("epoch")
-        a.set_title({"loss_g_adv": "generator adversarial loss", "loss_d": "discriminator loss", "l2": "L2 kinematics distance (train batch)"}[k])
+        a.set_title(
+            {
+                "loss_g_adv": "generator adversarial loss",
+                "loss_d": "discriminator loss",
+                "l2": "L2 kinematics distance (train batch)",
+            }[k]
+        )
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(png, dpi=110)
@@ -284,8 +312,15 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         new = not (resume and log_path.exists())
         fh = open(log_path, "w" if new else "a", newline="")
     t0 = time.time()
-    bar = tqdm(total=total, initial=run.step, desc=f"train {cfg.preset}", unit="step", file=sys.stdout, disable=run.rank != 0,
-               mininterval=2.0)
+    bar = tqdm(
+        total=total,
+        initial=run.step,
+        desc=f"train {cfg.preset}",
+        unit="step",
+        file=sys.stdout,
+        disable=run.rank != 0,
+        mininterval=2.0,
+    )
     try:
         while run.step < total:
             m = run.train_step()
@@ -298,20 +333,26 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
                         writer.writeheader()
                 writer.writerow(m)
                 fh.flush()
-                bar.set_postfix(d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}")
+                bar.set_postfix(
+                    d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}"
+                )
             if run.step % cfg.checkpoint_every == 0:
                 run.save()
             if run.val is not None and run.rank == 0 and (run.step % cfg.val_every == 0 or run.step == total):
                 v = run.validate()
                 new = not (run.out / "val.csv").exists()
                 with open(run.out / "val.csv", "a", newline="") as vf:
-                    w = csv.DictWriter(vf, fieldnames=["step", "epoch", "l2", "fd_pose", "fd_vel", "energy_ratio", "criterion"])
+                    w = csv.DictWriter(
+                        vf, fieldnames=["step", "epoch", "l2", "fd_pose", "fd_vel", "energy_ratio", "criterion"]
+                    )
                     if new:
                         w.writeheader()
                     w.writerow({**v, "epoch": run.step / run.steps_per_epoch})
-                tqdm.write(f"val @{run.step}: L2 {v['l2']:.4f} (mean pose {run.val_ref['l2']:.4f}), FD poses {v['fd_pose']:.0f}, "
-                           f"FD vel {v['fd_vel']:.2f}, arm ratio {v['energy_ratio']:.2f}, criterion {v['criterion']:.3f}"
-                           + (" *best*" if v["criterion"] <= run.best else ""))
+                tqdm.write(
+                    f"val @{run.step}: L2 {v['l2']:.4f} (mean pose {run.val_ref['l2']:.4f}), FD poses {v['fd_pose']:.0f}, "
+                    f"FD vel {v['fd_vel']:.2f}, arm ratio {v['energy_ratio']:.2f}, criterion {v['criterion']:.3f}"
+                    + (" *best*" if v["criterion"] <= run.best else "")
+                )
             if run.rank == 0 and cfg.snapshot_epochs and run.step % run.steps_per_epoch == 0:
                 e = run.step // run.steps_per_epoch
                 if str(e) in cfg.snapshot_epochs.split(","):
@@ -325,11 +366,15 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         if fh:
             fh.close()
         if run.rank == 0 and log_path.exists():
-            plot_curves(log_path, run.out / "loss.png", f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}")
+            plot_curves(
+                log_path, run.out / "loss.png", f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}"
+            )
         if run.world > 1:
             torch.distributed.destroy_process_group()
     if run.rank == 0:
-        print(f"trained {run.step} steps ({run.step / run.steps_per_epoch:.2f} epochs) in {(time.time() - t0) / 60:.1f} min → {run.out / 'ckpt.pt'}")
+        print(
+            f"trained {run.step} steps ({run.step / run.steps_per_epoch:.2f} epochs) in {(time.time() - t0) / 60:.1f} min → {run.out / 'ckpt.pt'}"
+        )
     return run.out / "ckpt.pt"
 
 

@@ -2,6 +2,7 @@
 package espeakng-loader), through ctypes. Used by the synthetic corpus and the
 test vectors: real synthesized speech, deterministic for the same inputs.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -44,8 +45,16 @@ def _load():
     lib.espeak_SetSynthCallback(_collect)
     lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
     lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
-    lib.espeak_Synth.argtypes = [ctypes.c_char_p, ctypes.c_size_t, ctypes.c_uint, ctypes.c_int, ctypes.c_uint,
-                                 ctypes.c_uint, ctypes.c_void_p, ctypes.c_void_p]
+    lib.espeak_Synth.argtypes = [
+        ctypes.c_char_p,
+        ctypes.c_size_t,
+        ctypes.c_uint,
+        ctypes.c_int,
+        ctypes.c_uint,
+        ctypes.c_uint,
+        ctypes.c_void_p,
+        ctypes.c_void_p,
+    ]
     _lib, _rate = lib, rate
     return lib
 
@@ -55,7 +64,9 @@ def sample_rate() -> int:
     return _rate
 
 
-def synthesize(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50) -> tuple[np.ndarray, int]:
+def synthesize(
+    text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50
+) -> tuple[np.ndarray, int]:
     """Text → (float32 samples in [-1, 1], sample rate). voice: an eSpeak name such as 'en-us+m3'."""
     global _spoke
     with _lock:
@@ -84,8 +95,9 @@ def _fresh(args):
     return synthesize(*args)
 
 
-def synthesize_isolated(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50,
-                        pitch_range: int = 50) -> tuple[np.ndarray, int]:
+def synthesize_isolated(
+    text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50
+) -> tuple[np.ndarray, int]:
     """synthesize() in a child forked from a process whose eSpeak NG was initialised but has never spoken.
 
     eSpeak NG keeps state between calls (the voice before changes the next utterance), so a corpus synthesized
@@ -100,7 +112,9 @@ def synthesize_isolated(text: str, voice: str = "en-us", rate_wpm: int = 165, pi
     import os
 
     if _spoke:
-        raise RuntimeError("synthesize_isolated: this process already used eSpeak NG directly; its state is no longer pristine")
+        raise RuntimeError(
+            "synthesize_isolated: this process already used eSpeak NG directly; its state is no longer pristine"
+        )
     _load()
     r, w = os.pipe()
     pid = os.fork()
@@ -130,7 +144,9 @@ def synthesize_isolated(text: str, voice: str = "en-us", rate_wpm: int = 165, pi
     return np.frombuffer(buf[8:], "<i2").astype(np.float32) / 32768.0, _rate
 
 
-def synthesize_fresh(text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50) -> tuple[np.ndarray, int]:
+def synthesize_fresh(
+    text: str, voice: str = "en-us", rate_wpm: int = 165, pitch: int = 50, pitch_range: int = 50
+) -> tuple[np.ndarray, int]:
     """synthesize() in a new process: eSpeak NG keeps state between calls (a second call with another voice can
     differ from run to run), and a fresh process makes the result depend on the arguments only."""
     import multiprocessing as mp

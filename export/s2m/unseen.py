@@ -9,6 +9,7 @@ uses (British RP, Caribbean and Scottish English accents with the variants
 (s2m.generate) and prints, per interlocutor, the arm energy while speaking over
 the arm energy while listening (goal: ≥ 2 for every one). Writes nothing.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,8 +33,12 @@ def conversation(seconds: float, seed: int) -> tuple[np.ndarray, list[tuple[floa
     parts.append(np.zeros(int(0.3 * features.SR), np.float32))
     while t < seconds:
         v, rate, pitch = VOICES[who]
-        y = np.concatenate([resample(*tts.synthesize_isolated(sentence(rng), v, rate, pitch, 60), features.SR)
-                            for _ in range(int(rng.integers(1, 4)))])
+        y = np.concatenate(
+            [
+                resample(*tts.synthesize_isolated(sentence(rng), v, rate, pitch, 60), features.SR)
+                for _ in range(int(rng.integers(1, 4)))
+            ]
+        )
         parts.append(y.astype(np.float32))
         segs.append((t, t + y.size / features.SR, who))
         gap = float(rng.uniform(0.2, 0.8))
@@ -44,7 +49,9 @@ def conversation(seconds: float, seed: int) -> tuple[np.ndarray, list[tuple[floa
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.unseen", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.unseen", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--model", type=Path, required=True, help="an exported model (.onnx, with its .json beside it)")
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--seed", type=int, default=7)
@@ -55,9 +62,15 @@ def main(argv=None) -> int:
     stem = a.model.with_suffix("") if a.model.suffix == ".onnx" else a.model
     motion = generate(x, mk, stem)
     per = metrics.per_interlocutor_ratio(motion, mk)
-    out = {"model": str(a.model), "seconds": x.size / features.SR, "turns": len(segs), "voices": VOICES,
-           "ratio_per_interlocutor": per, "pooled": metrics.speaker_listener_energy_ratio(motion, mk),
-           "goal_met": bool(all(r >= 2.0 for r in per))}
+    out = {
+        "model": str(a.model),
+        "seconds": x.size / features.SR,
+        "turns": len(segs),
+        "voices": VOICES,
+        "ratio_per_interlocutor": per,
+        "pooled": metrics.speaker_listener_energy_ratio(motion, mk),
+        "goal_met": bool(all(r >= 2.0 for r in per)),
+    }
     print(json.dumps(out, indent=1))
     return 0
 

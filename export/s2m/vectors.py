@@ -9,6 +9,7 @@
   Signals made here: tones, a chirp, noise, silence, clipped and DC-offset
   speech-like signals, quiet speech near the RMS gate, eSpeak NG utterances.
 """
+
 from __future__ import annotations
 
 import json
@@ -31,7 +32,12 @@ def write_f32_wav(path: Path, x: np.ndarray, sr: int = SR) -> None:
     """Mono float32 WAV with a plain header (libsndfile adds a PEAK chunk with a timestamp, so its files differ on every run)."""
     data = np.asarray(x, "<f4").tobytes()
     head = b"RIFF" + (36 + len(data)).to_bytes(4, "little") + b"WAVEfmt " + (16).to_bytes(4, "little")
-    head += (3).to_bytes(2, "little") + (1).to_bytes(2, "little") + sr.to_bytes(4, "little") + (sr * 4).to_bytes(4, "little")
+    head += (
+        (3).to_bytes(2, "little")
+        + (1).to_bytes(2, "little")
+        + sr.to_bytes(4, "little")
+        + (sr * 4).to_bytes(4, "little")
+    )
     head += (4).to_bytes(2, "little") + (32).to_bytes(2, "little") + b"data" + len(data).to_bytes(4, "little")
     Path(path).write_bytes(head + data)
 
@@ -50,7 +56,7 @@ def _speech_like(seconds: float, seed: int) -> np.ndarray:
         ph = np.cumsum(2 * np.pi * f / SR)
         v = sum(np.sin(h * ph) * (math.exp(-((h * f0 - 700) ** 2) / 2e5) + 0.3 / h) for h in range(1, 13))
         i0 = int(t * SR)
-        x[i0:i0 + n] += 0.25 * v * np.sin(np.pi * u) ** 2
+        x[i0 : i0 + n] += 0.25 * v * np.sin(np.pi * u) ** 2
         t += dur + (0.5 + rng.random() * 0.5 if rng.random() < 0.2 else 0.04 + rng.random() * 0.1)
     return x
 
@@ -85,7 +91,18 @@ def contracts_vector() -> dict:
     return {
         "channelNames": contracts.all_channel_names(),
         "seats": [list(p) for p in contracts.seat_positions()],
-        "frameCounts": [[n, sr, features.frame_count(n, sr)] for n, sr in [(1, 16000), (533, 16000), (534, 16000), (16000, 16000), (44100, 44100), (123457, 16000), (48000 * 7 + 5, 48000)]],
+        "frameCounts": [
+            [n, sr, features.frame_count(n, sr)]
+            for n, sr in [
+                (1, 16000),
+                (533, 16000),
+                (534, 16000),
+                (16000, 16000),
+                (44100, 44100),
+                (123457, 16000),
+                (48000 * 7 + 5, 48000),
+            ]
+        ],
         "frameCentres16k": features.frame_centres(50).tolist(),
         "marking": {"segments": segs, "frames": 100, "flags": marking.rasterize(segs, 100).astype(int).tolist()},
         "savgol": _savgol_vector(),
@@ -99,9 +116,13 @@ def _join_vector() -> dict:
 
     rng = np.random.default_rng(11)
     w = (np.cumsum(rng.standard_normal((4, 120, 5)), axis=1) * 0.01 + rng.uniform(0, 1, (4, 1, 5))).astype(np.float32)
-    return {"windows": w.tolist(), "overlap": 30, "epsilon": 5e-4,
-            "algorithm1": post.concatenate(w, 30, 5e-4, "algorithm1").tolist(),
-            "crossfade": post.concatenate(w, 30, 5e-4, "crossfade").tolist()}
+    return {
+        "windows": w.tolist(),
+        "overlap": 30,
+        "epsilon": 5e-4,
+        "algorithm1": post.concatenate(w, 30, 5e-4, "algorithm1").tolist(),
+        "crossfade": post.concatenate(w, 30, 5e-4, "crossfade").tolist(),
+    }
 
 
 def _savgol_vector() -> dict:
@@ -111,7 +132,12 @@ def _savgol_vector() -> dict:
     rng = np.random.default_rng(5)
     x = np.cumsum(rng.standard_normal((64, 3)), axis=0)
     cases = [(9, 3), (5, 2), (11, 4), (31, 3)]
-    return {"x": x.tolist(), "cases": [{"window": w, "order": o, "y": savgol_filter(x, w, o, axis=0, mode="interp").tolist()} for w, o in cases]}
+    return {
+        "x": x.tolist(),
+        "cases": [
+            {"window": w, "order": o, "y": savgol_filter(x, w, o, axis=0, mode="interp").tolist()} for w, o in cases
+        ],
+    }
 
 
 def pipeline_case() -> None:
@@ -120,9 +146,13 @@ def pipeline_case() -> None:
 
     d = OUT / "pipeline"
     d.mkdir(parents=True, exist_ok=True)
-    parts = [_espeak("So what did you think of the concert last night?", "en-us+m3", 45), np.zeros(int(0.4 * SR)),
-             _espeak("Honestly, it was far too loud for me, but the band was great.", "en-us+m1", 38), np.zeros(int(0.3 * SR)),
-             _espeak("I agree, and the second half was much better than the first.", "en-us+m7", 52)]
+    parts = [
+        _espeak("So what did you think of the concert last night?", "en-us+m3", 45),
+        np.zeros(int(0.4 * SR)),
+        _espeak("Honestly, it was far too loud for me, but the band was great.", "en-us+m1", 38),
+        np.zeros(int(0.3 * SR)),
+        _espeak("I agree, and the second half was much better than the first.", "en-us+m7", 52),
+    ]
     bounds, t = [], 0.0
     for i, p in enumerate(parts):
         if i % 2 == 0:
@@ -134,7 +164,9 @@ def pipeline_case() -> None:
     name = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
     motion = generate(x, marking.rasterize(bounds, features.frame_count(x.size)), REPO / "public/models" / name)
     motion.astype("<f4").tofile(d / "expected.f32")
-    (d / "case.json").write_text(json.dumps({"model": name, "frames": int(motion.shape[0]), "segments": bounds}, indent=1) + "\n")
+    (d / "case.json").write_text(
+        json.dumps({"model": name, "frames": int(motion.shape[0]), "segments": bounds}, indent=1) + "\n"
+    )
     print(f"pipeline case: {x.size / SR:.1f} s, {motion.shape[0]} frames, model {name}")
 
 
@@ -145,8 +177,11 @@ def resample_case() -> None:
     d = OUT / "resample"
     d.mkdir(parents=True, exist_ok=True)
     parts = []
-    for text, voice, pitch in [("Could you pass me the salt, please?", "en-us+f3", 65), ("Sure, here you go.", "en-us+m3", 45),
-                               ("We should leave before the traffic gets bad.", "en+m2", 50)]:
+    for text, voice, pitch in [
+        ("Could you pass me the salt, please?", "en-us+f3", 65),
+        ("Sure, here you go.", "en-us+m3", 45),
+        ("We should leave before the traffic gets bad.", "en+m2", 50),
+    ]:
         y, sr = tts.synthesize_fresh(text, voice, 160, pitch)
         parts += [resample(y, sr, 44100), np.zeros(int(0.3 * 44100), np.float32)]
     x = np.concatenate(parts)

@@ -1,4 +1,3 @@
-import csv
 import hashlib
 import json
 import subprocess
@@ -9,7 +8,7 @@ import pytest
 
 from s2m import contracts, metrics
 from s2m.data import bvh
-from s2m.data.sessions import load_session, read_marking_csv, SessionError
+from s2m.data.sessions import SessionError, load_session, read_marking_csv
 from s2m.marking import rasterize
 
 
@@ -40,8 +39,10 @@ def test_behavior_as_documented(quick_corpus):
         ratios.append(metrics.speaker_listener_energy_ratio(mo, mk))
         beats = [(p, int(round(t * 30))) for p, t in ev["beats"]]
         score, chance = metrics.beat_alignment(mo, mk, beats)
-        print(f"session {i}: gaze-at-speaker {rates[-1]:.3f}, speaker/listener arm energy {ratios[-1]:.1f}, "
-              f"beat alignment {score:.3f} vs chance {chance:.3f}, nods {len(ev['nods'])}")
+        print(
+            f"session {i}: gaze-at-speaker {rates[-1]:.3f}, speaker/listener arm energy {ratios[-1]:.1f}, "
+            f"beat alignment {score:.3f} vs chance {chance:.3f}, nods {len(ev['nods'])}"
+        )
         assert score > chance + 0.15
         assert len(ev["nods"]) > 0
     assert min(rates) > 0.6
@@ -65,12 +66,15 @@ def test_espeak_isolated_synthesis_does_not_depend_on_what_was_said_before():
     slightly between processes; see s2m.tts.synthesize_isolated)."""
     from s2m import tts
 
-    code = ("import sys, hashlib; from s2m import tts\n"
-            "seq = sys.argv[1:]\n"
-            "for v in seq: y, _ = tts.synthesize_isolated('Well, I think so too.', v, 170, 50, 60)\n"
-            "print(hashlib.sha1(y.tobytes()).hexdigest())")
-    after_other = subprocess.run([sys.executable, "-c", code, "en-us+f3", "en+m4", "en-us+m1"], capture_output=True,
-                                 text=True, check=True).stdout
+    code = (
+        "import sys, hashlib; from s2m import tts\n"
+        "seq = sys.argv[1:]\n"
+        "for v in seq: y, _ = tts.synthesize_isolated('Well, I think so too.', v, 170, 50, 60)\n"
+        "print(hashlib.sha1(y.tobytes()).hexdigest())"
+    )
+    after_other = subprocess.run(
+        [sys.executable, "-c", code, "en-us+f3", "en+m4", "en-us+m1"], capture_output=True, text=True, check=True
+    ).stdout
     alone = subprocess.run([sys.executable, "-c", code, "en-us+m1"], capture_output=True, text=True, check=True).stdout
     assert after_other == alone
     fresh, _ = tts.synthesize_fresh("Well, I think so too.", "en-us+m1", 170, 50, 60)
@@ -84,7 +88,9 @@ def test_joint_limits_respected(quick_corpus):
 
 
 def test_rerun_is_identical(quick_corpus, tmp_path):
-    subprocess.run([sys.executable, "-m", "s2m.data.synth", "--quick", "--out", str(tmp_path)], check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "s2m.data.synth", "--quick", "--out", str(tmp_path)], check=True, capture_output=True
+    )
     for f in ("motion.npy", "mix.wav", "marking.csv"):
         a = hashlib.sha1((quick_corpus / "sessions/session00" / f).read_bytes()).hexdigest()
         b = hashlib.sha1((tmp_path / "session00" / f).read_bytes()).hexdigest()
@@ -96,7 +102,9 @@ def test_samples_counts_ranges_and_split(quick_corpus):
     assert set(st["blocks"]) == {"train", "val", "test"}
     for i, sess in enumerate(st["sessions"]):  # blocks tile each session in time order: train, val, test
         b = [next(x for x in st["blocks"][k] if x["session"] == sess["session"]) for k in ("train", "val", "test")]
-        assert b[0]["first"] == 0 and b[0]["frames"] == b[1]["first"] and b[1]["first"] + b[1]["frames"] == b[2]["first"]
+        assert (
+            b[0]["first"] == 0 and b[0]["frames"] == b[1]["first"] and b[1]["first"] + b[1]["frames"] == b[2]["first"]
+        )
         assert b[2]["first"] + b[2]["frames"] == sess["frames"]
     for split in ("train", "val", "test"):
         d = quick_corpus / "samples" / split
@@ -107,7 +115,9 @@ def test_samples_counts_ranges_and_split(quick_corpus):
         assert starts.max() + 120 <= sp.shape[0]
         assert mo.min() >= 0.0 and mo.max() <= 1.0
         if split == "train":
-            moving = np.array(st["motion_max"]) - np.array(st["motion_min"]) > 1.0 + 1e-6  # flat channels get a 1° span centred at 0.5
+            moving = (
+                np.array(st["motion_max"]) - np.array(st["motion_min"]) > 1.0 + 1e-6
+            )  # flat channels get a 1° span centred at 0.5
             assert np.allclose(mo.min(0)[moving], 0.0)
             assert np.allclose(mo[:, ~moving], 0.5)
             assert np.allclose(sp.mean(0), 0.0, atol=1e-3)
@@ -115,7 +125,10 @@ def test_samples_counts_ranges_and_split(quick_corpus):
     # separation: every window of a split lies inside one session's block of that split
     for s in st["sessions"]:
         n = s["frames"]
-        b_val, b_test = int(round(n * (1 - 0.25 - 0.1))), int(round(n * 0.75))  # conftest: --test-fraction 0.25, val 0.1
+        b_val, b_test = (
+            int(round(n * (1 - 0.25 - 0.1))),
+            int(round(n * 0.75)),
+        )  # conftest: --test-fraction 0.25, val 0.1
         assert s["train_windows"] == len(range(0, b_val - 120 + 1, 10))
         assert s["val_windows"] == len(range(b_val, b_test - 120 + 1, 10))
         assert s["test_windows"] == len(range(b_test, n - 120 + 1, 10))
@@ -125,18 +138,30 @@ def test_bvh_round_trip_within_half_degree(quick_corpus, tmp_path):
     _, mo, _, _, _ = _session(quick_corpus)
     for p in range(3):
         path = tmp_path / f"p{p}.bvh"
-        bvh.write_bvh(mo[:, 44 * p:44 * p + 44], path)
+        bvh.write_bvh(mo[:, 44 * p : 44 * p + 44], path)
         back = bvh.to_layout(bvh.read_bvh(path), path)
-        assert np.abs(back - mo[:, 44 * p:44 * p + 44]).max() < 0.5
+        assert np.abs(back - mo[:, 44 * p : 44 * p + 44]).max() < 0.5
 
 
-@pytest.mark.parametrize("text,msg", [
-    ("ROOT hips\n", "starts with HIERARCHY"),
-    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0\n", "CHANNELS says 3"),
-    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.03\n0 0 0\n0 x 0\n", ":11: non-numeric"),
-    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0 0 0\n", "has 4 values"),
-    ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\nMOTION\n", "not closed"),
-])
+@pytest.mark.parametrize(
+    "text,msg",
+    [
+        ("ROOT hips\n", "starts with HIERARCHY"),
+        (
+            "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0\n",
+            "CHANNELS says 3",
+        ),
+        (
+            "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.03\n0 0 0\n0 x 0\n",
+            ":11: non-numeric",
+        ),
+        (
+            "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0 0 0\n",
+            "has 4 values",
+        ),
+        ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\nMOTION\n", "not closed"),
+    ],
+)
 def test_malformed_bvh_names_file_and_line(tmp_path, text, msg):
     p = tmp_path / "bad.bvh"
     p.write_text(text)
@@ -150,7 +175,7 @@ def _import_folder(quick_corpus, tmp_path, drop=(), mutate=None):
     src = tmp_path / "rec"
     src.mkdir()
     for p in range(3):
-        bvh.write_bvh(mo[:, 44 * p:44 * p + 44], src / f"p{p}.bvh")
+        bvh.write_bvh(mo[:, 44 * p : 44 * p + 44], src / f"p{p}.bvh")
         (src / f"p{p}.wav").write_bytes((d / f"p{p}.wav").read_bytes())
     (src / "marking.csv").write_text((d / "marking.csv").read_text())
     for f in drop:
@@ -162,6 +187,7 @@ def _import_folder(quick_corpus, tmp_path, drop=(), mutate=None):
 
 def test_import_recovers_the_session(quick_corpus, tmp_path):
     from s2m.data.importer import import_session
+
     src, mo = _import_folder(quick_corpus, tmp_path)
     import_session(src, tmp_path / "out")
     s = load_session(tmp_path / "out")
@@ -170,6 +196,7 @@ def test_import_recovers_the_session(quick_corpus, tmp_path):
 
 def test_import_marks_speakers_by_voice_activity(quick_corpus, tmp_path):
     from s2m.data.importer import import_session
+
     src, mo = _import_folder(quick_corpus, tmp_path, drop=("marking.csv",))
     import_session(src, tmp_path / "out")
     got = load_session(tmp_path / "out").marking
@@ -178,13 +205,19 @@ def test_import_marks_speakers_by_voice_activity(quick_corpus, tmp_path):
     assert agree > 0.95
 
 
-@pytest.mark.parametrize("case,msg", [
-    ("overlap", "overlap"), ("short_motion", "motion lasts"), ("missing_joint", "not found"), ("bad_audio", "cannot read audio"),
-    ("past_end", "outside the audio"),
-])
+@pytest.mark.parametrize(
+    "case,msg",
+    [
+        ("overlap", "overlap"),
+        ("short_motion", "motion lasts"),
+        ("missing_joint", "not found"),
+        ("bad_audio", "cannot read audio"),
+        ("past_end", "outside the audio"),
+    ],
+)
 def test_import_bad_input(quick_corpus, tmp_path, case, msg):
-    from s2m.data.importer import import_session
     from s2m import features
+    from s2m.data.importer import import_session
 
     def mutate(src):
         if case == "overlap":
@@ -198,6 +231,7 @@ def test_import_bad_input(quick_corpus, tmp_path, case, msg):
             (src / "p0.wav").write_text("not audio")
         elif case == "past_end":
             (src / "marking.csv").write_text("start,end,speaker\n0,5,0\n30,400,1\n")
+
     src, _ = _import_folder(quick_corpus, tmp_path, mutate=mutate)
     with pytest.raises((SessionError, bvh.BVHError, features.AudioError), match=msg):
         import_session(src, tmp_path / "out")

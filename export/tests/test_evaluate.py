@@ -1,8 +1,8 @@
 """python -m s2m.evaluate on exported models: reproducible numbers, and bad input refused with the fix named."""
+
 import json
 import shutil
 
-import numpy as np
 import pytest
 
 from s2m import export
@@ -14,14 +14,52 @@ from s2m.train import TrainConfig, train
 def model(quick_corpus, tmp_path_factory):
     """A tiny model trained a few steps on the quick corpus, exported with its evaluation in the metadata."""
     d = tmp_path_factory.mktemp("model")
-    train(TrainConfig(preset="tiny", data=str(quick_corpus / "samples"), out=str(d / "run"), batch=16, max_steps=4,
-                      threads=1, val_every=2, log_every=1))
+    train(
+        TrainConfig(
+            preset="tiny",
+            data=str(quick_corpus / "samples"),
+            out=str(d / "run"),
+            batch=16,
+            max_steps=4,
+            threads=1,
+            val_every=2,
+            log_every=1,
+        )
+    )
     args = ["--data", str(quick_corpus / "samples"), "--sessions", str(quick_corpus / "sessions")]
-    assert export.main(["--checkpoint", str(d / "run/best.pt"), "--out", str(d), "--name", "m",
-                        "--data", str(quick_corpus / "samples")]) == 0
+    assert (
+        export.main(
+            [
+                "--checkpoint",
+                str(d / "run/best.pt"),
+                "--out",
+                str(d),
+                "--name",
+                "m",
+                "--data",
+                str(quick_corpus / "samples"),
+            ]
+        )
+        == 0
+    )
     assert evaluate(["--model", str(d / "m.onnx"), "--out", str(d / "ev"), *args]) == 0
-    assert export.main(["--checkpoint", str(d / "run/best.pt"), "--out", str(d), "--name", "m", "--metrics",
-                        str(d / "ev/metrics.json"), "--data", str(quick_corpus / "samples")]) == 0
+    assert (
+        export.main(
+            [
+                "--checkpoint",
+                str(d / "run/best.pt"),
+                "--out",
+                str(d),
+                "--name",
+                "m",
+                "--metrics",
+                str(d / "ev/metrics.json"),
+                "--data",
+                str(quick_corpus / "samples"),
+            ]
+        )
+        == 0
+    )
     return d / "m.onnx", args
 
 
@@ -53,7 +91,9 @@ def test_bad_inputs_name_the_fix(model, quick_corpus, tmp_path, capsys):
     md = json.loads(onnx.with_suffix(".json").read_text())
     bad = tmp_path / "bad"
     shutil.copy(onnx, bad.with_suffix(".onnx"))
-    bad.with_suffix(".json").write_text(json.dumps({**md, "layout": {**md["layout"], "channels": md["layout"]["channels"][::-1]}}))
+    bad.with_suffix(".json").write_text(
+        json.dumps({**md, "layout": {**md["layout"], "channels": md["layout"]["channels"][::-1]}})
+    )
     assert evaluate(["--model", str(bad.with_suffix(".onnx")), "--out", str(tmp_path / "o"), *args]) == 2
     assert "motion layout differs" in capsys.readouterr().err
     bad.with_suffix(".json").write_text(json.dumps({**md, "features": {**md["features"], "melBands": 26}}))

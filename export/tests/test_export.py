@@ -3,11 +3,10 @@ import json
 import numpy as np
 import onnx
 import onnxruntime as ort
+import pytest
 import torch
 
 from s2m import contracts, export, meta
-import pytest
-
 from s2m.config import PRESETS, preset
 from s2m.model import Generator, make_generator
 
@@ -18,9 +17,11 @@ TINY = dict(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hi
 def test_export_parity_of_each_architecture(tmp_path, variant):
     """The variants (per-frame context with lookahead, separate speaker/listener models) export as plain LSTM graphs
     with the app's inputs and outputs, equal to torch at batch sizes other than the export's."""
-    cfg = {"paper-decoder": preset("tiny", dec_context=False),
-           "frames": preset("tiny", frame_context=8, lookahead=6, disc_speech=True),
-           "jin2019": preset("jin2019", **TINY)}[variant]
+    cfg = {
+        "paper-decoder": preset("tiny", dec_context=False),
+        "frames": preset("tiny", frame_context=8, lookahead=6, disc_speech=True),
+        "jin2019": preset("jin2019", **TINY),
+    }[variant]
     torch.manual_seed(5)
     g = make_generator(cfg).eval()
     path = tmp_path / "g.onnx"
@@ -78,6 +79,7 @@ def test_metadata_validation_names_the_problem():
     md = json.loads((export.REPO / "public/models/manifest.json").read_text())
     md = json.loads((export.REPO / "public/models" / f"{md['default']}.json").read_text())
     import pytest
+
     with pytest.raises(meta.MetadataError, match="unknown model format"):
         meta.validate({**md, "format": "x"})
     with pytest.raises(meta.MetadataError, match="lacks post"):

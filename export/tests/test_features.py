@@ -109,14 +109,16 @@ def test_layout():
 
 
 def test_python_reference_reproduces_the_committed_pipeline_case():
-    from s2m.generate import generate, read_labels
     from s2m import export
+    from s2m.generate import generate, read_labels
 
     d = VEC / "pipeline"
     case = json.loads((d / "case.json").read_text())
     x, _ = sf.read(d / "audio.wav", dtype="float32")
     segs = read_labels(d / "labels.txt")
     assert [list(s) for s in segs] == [[round(a, 6), round(b, 6), w] for a, b, w in case["segments"]]
-    got = generate(x, marking.rasterize(segs, features.frame_count(x.size)), export.REPO / "public/models" / case["model"])
+    got = generate(
+        x, marking.rasterize(segs, features.frame_count(x.size)), export.REPO / "public/models" / case["model"]
+    )
     want = np.fromfile(d / "expected.f32", dtype="<f4").reshape(got.shape)
     assert np.abs(got - want).max() < 1e-3

@@ -1,4 +1,5 @@
 """The app's sample conversation (public/samples) is the project's own output and reproducible."""
+
 import json
 from pathlib import Path
 

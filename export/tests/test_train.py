@@ -10,8 +10,18 @@ from s2m.train import TrainConfig, lr_factor, train
 
 
 def _cfg(corpus, out, **kw):
-    base = dict(preset="tiny", data=str(corpus / "samples"), out=str(out), batch=16, epochs=2, const_epochs=1,
-                checkpoint_every=1000, log_every=1, threads=1, seed=3)
+    base = dict(
+        preset="tiny",
+        data=str(corpus / "samples"),
+        out=str(out),
+        batch=16,
+        epochs=2,
+        const_epochs=1,
+        checkpoint_every=1000,
+        log_every=1,
+        threads=1,
+        seed=3,
+    )
     base.update(kw)
     return TrainConfig(**base)
 
@@ -53,9 +63,35 @@ def test_learning_rate_schedule():
 
 
 def test_ddp_two_processes_gloo(quick_corpus, tmp_path):
-    r = subprocess.run([sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2", "-m", "s2m.train",
-                        "--preset", "tiny", "--data", str(quick_corpus / "samples"), "--out", str(tmp_path / "ddp"), "--batch", "16",
-                        "--max_steps", "4", "--threads", "1", "--device", "cpu"], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "torch.distributed.run",
+            "--standalone",
+            "--nproc_per_node",
+            "2",
+            "-m",
+            "s2m.train",
+            "--preset",
+            "tiny",
+            "--data",
+            str(quick_corpus / "samples"),
+            "--out",
+            str(tmp_path / "ddp"),
+            "--batch",
+            "16",
+            "--max_steps",
+            "4",
+            "--threads",
+            "1",
+            "--device",
+            "cpu",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     ck = torch.load(tmp_path / "ddp/ckpt.pt", weights_only=False)
     assert ck["step"] == 4
@@ -86,9 +122,24 @@ def test_selection_criterion_prefers_distribution_over_stillness():
 def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
     train(_cfg(quick_corpus, tmp_path / "run", max_steps=4))
     from s2m.evaluate import main
-    assert main(["--checkpoint", f"ours={tmp_path / 'run/ckpt.pt'}", "--data", str(quick_corpus / "samples"),
-                 "--sessions", str(quick_corpus / "sessions"), "--out", str(tmp_path / "report"),
-                 "--checkpoint", f"again={tmp_path / 'run/best.pt'}"]) == 0
+
+    assert (
+        main(
+            [
+                "--checkpoint",
+                f"ours={tmp_path / 'run/ckpt.pt'}",
+                "--data",
+                str(quick_corpus / "samples"),
+                "--sessions",
+                str(quick_corpus / "sessions"),
+                "--out",
+                str(tmp_path / "report"),
+                "--checkpoint",
+                f"again={tmp_path / 'run/best.pt'}",
+            ]
+        )
+        == 0
+    )
     m = json.loads((tmp_path / "report/metrics.json").read_text())
     assert len(m["methods"]) == 5
     # nan is allowed only where it means "not defined": an interlocutor who never speaks in this short test split,

@@ -23,7 +23,8 @@ export interface DecodedAudio {
 /** The sample rate in a WAV header, or null for other containers. */
 function sourceRate(bytes: ArrayBuffer): number | null {
   const v = new DataView(bytes);
-  if (bytes.byteLength < 28 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645) return null;
+  if (bytes.byteLength < 28 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645)
+    return null;
   return v.getUint32(24, true);
 }
 
@@ -39,15 +40,19 @@ export function mixToMono(buf: AudioBuffer): Float32Array {
 }
 
 export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise<DecodedAudio> {
-  if (bytes.byteLength === 0) throw new AudioDecodeError(`"${fileName}" is empty (0 bytes). Choose a recording that has sound in it.`);
+  if (bytes.byteLength === 0)
+    throw new AudioDecodeError(`"${fileName}" is empty (0 bytes). Choose a recording that has sound in it.`);
   const ctx = new OfflineAudioContext(1, 1, featureConfig.sampleRate);
   let buffer: AudioBuffer;
   try {
     buffer = await ctx.decodeAudioData(bytes.slice(0));
   } catch {
-    throw new AudioDecodeError(`"${fileName}" could not be decoded as audio. Choose a WAV, MP3, OGG, FLAC, WebM or M4A recording.`);
+    throw new AudioDecodeError(
+      `"${fileName}" could not be decoded as audio. Choose a WAV, MP3, OGG, FLAC, WebM or M4A recording.`,
+    );
   }
-  if (buffer.length === 0) throw new AudioDecodeError(`"${fileName}" decodes to no samples. Choose a recording that has sound in it.`);
+  if (buffer.length === 0)
+    throw new AudioDecodeError(`"${fileName}" decodes to no samples. Choose a recording that has sound in it.`);
   const mono = mixToMono(buffer);
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));

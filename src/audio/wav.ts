@@ -16,7 +16,8 @@ export function encodeWav(samples: Float32Array, sampleRate: number): ArrayBuffe
   v.setUint16(34, 16, true);
   str(36, 'data');
   v.setUint32(40, samples.length * 2, true);
-  for (let i = 0; i < samples.length; i++) v.setInt16(44 + 2 * i, Math.round(Math.max(-1, Math.min(1, samples[i])) * 32767), true);
+  for (let i = 0; i < samples.length; i++)
+    v.setInt16(44 + 2 * i, Math.round(Math.max(-1, Math.min(1, samples[i])) * 32767), true);
   return buf;
 }
 

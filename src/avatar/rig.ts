@@ -58,32 +58,75 @@ export function buildAvatar(color: THREE.ColorRepresentation): Avatar {
   const white = new THREE.Color(0xffffff);
   const w = (n: string) => world.get(n)!;
   const parts: Part[] = [];
-  const seg = (bone: string, to: string, r: number, c: THREE.Color) => parts.push({ bone, geometry: capsuleBetween(w(bone), w(to), r), color: c });
+  const seg = (bone: string, to: string, r: number, c: THREE.Color) =>
+    parts.push({ bone, geometry: capsuleBetween(w(bone), w(to), r), color: c });
 
   // Torso: pelvis, belly, chest; neck; head with eyes, pupils and a nose (shows facing).
-  parts.push({ bone: 'hips', geometry: new THREE.SphereGeometry(0.13, 16, 12).scale(1.1, 0.7, 0.8).translate(0, w('hips').y, 0), color: dark });
+  parts.push({
+    bone: 'hips',
+    geometry: new THREE.SphereGeometry(0.13, 16, 12).scale(1.1, 0.7, 0.8).translate(0, w('hips').y, 0),
+    color: dark,
+  });
   seg('spine', 'chest', 0.12, body);
   seg('chest', 'upperChest', 0.135, body);
-  parts.push({ bone: 'upperChest', geometry: new THREE.SphereGeometry(0.15, 16, 12).scale(1.25, 0.8, 0.8).translate(0, w('upperChest').y + 0.06, 0), color: body });
+  parts.push({
+    bone: 'upperChest',
+    geometry: new THREE.SphereGeometry(0.15, 16, 12).scale(1.25, 0.8, 0.8).translate(0, w('upperChest').y + 0.06, 0),
+    color: body,
+  });
   seg('neck', 'head', 0.045, skin);
-  const hc = w('head').clone().add(new THREE.Vector3(0, 0.09, 0));
-  parts.push({ bone: 'head', geometry: new THREE.SphereGeometry(0.1, 24, 18).scale(0.92, 1.1, 1).translate(hc.x, hc.y, hc.z), color: skin });
-  parts.push({ bone: 'head', geometry: new THREE.ConeGeometry(0.018, 0.045, 10).rotateX(Math.PI / 2).translate(hc.x, hc.y - 0.01, hc.z + 0.105), color: skin });
-  parts.push({ bone: 'head', geometry: new THREE.SphereGeometry(0.104, 20, 12, 0, Math.PI * 2, 0, Math.PI * 0.42).translate(hc.x, hc.y + 0.012, hc.z - 0.006), color: dark });
+  const hc = w('head')
+    .clone()
+    .add(new THREE.Vector3(0, 0.09, 0));
+  parts.push({
+    bone: 'head',
+    geometry: new THREE.SphereGeometry(0.1, 24, 18).scale(0.92, 1.1, 1).translate(hc.x, hc.y, hc.z),
+    color: skin,
+  });
+  parts.push({
+    bone: 'head',
+    geometry: new THREE.ConeGeometry(0.018, 0.045, 10).rotateX(Math.PI / 2).translate(hc.x, hc.y - 0.01, hc.z + 0.105),
+    color: skin,
+  });
+  parts.push({
+    bone: 'head',
+    geometry: new THREE.SphereGeometry(0.104, 20, 12, 0, Math.PI * 2, 0, Math.PI * 0.42).translate(
+      hc.x,
+      hc.y + 0.012,
+      hc.z - 0.006,
+    ),
+    color: dark,
+  });
   for (const side of ['left', 'right']) {
     const e = w(`${side}Eye`);
-    parts.push({ bone: `${side}Eye`, geometry: new THREE.SphereGeometry(0.021, 14, 10).translate(e.x, e.y, e.z), color: white });
-    parts.push({ bone: `${side}Eye`, geometry: new THREE.SphereGeometry(0.011, 10, 8).translate(e.x, e.y, e.z + 0.016), color: dark });
+    parts.push({
+      bone: `${side}Eye`,
+      geometry: new THREE.SphereGeometry(0.021, 14, 10).translate(e.x, e.y, e.z),
+      color: white,
+    });
+    parts.push({
+      bone: `${side}Eye`,
+      geometry: new THREE.SphereGeometry(0.011, 10, 8).translate(e.x, e.y, e.z + 0.016),
+      color: dark,
+    });
     seg(`${side}Shoulder`, `${side}UpperArm`, 0.06, body);
     seg(`${side}UpperArm`, `${side}LowerArm`, 0.05, body);
     seg(`${side}LowerArm`, `${side}Hand`, 0.04, skin);
     const h = w(`${side}Hand`);
     const s = side === 'left' ? 1 : -1;
-    parts.push({ bone: `${side}Hand`, geometry: new THREE.BoxGeometry(0.09, 0.025, 0.07).translate(h.x + 0.05 * s, h.y, h.z), color: skin });
+    parts.push({
+      bone: `${side}Hand`,
+      geometry: new THREE.BoxGeometry(0.09, 0.025, 0.07).translate(h.x + 0.05 * s, h.y, h.z),
+      color: skin,
+    });
     seg(`${side}UpperLeg`, `${side}LowerLeg`, 0.07, dark);
     seg(`${side}LowerLeg`, `${side}Foot`, 0.055, dark);
     const f = w(`${side}Foot`);
-    parts.push({ bone: `${side}Foot`, geometry: new THREE.BoxGeometry(0.09, 0.06, 0.22).translate(f.x, f.y - 0.02, f.z + 0.05), color: dark });
+    parts.push({
+      bone: `${side}Foot`,
+      geometry: new THREE.BoxGeometry(0.09, 0.06, 0.22).translate(f.x, f.y - 0.02, f.z + 0.05),
+      color: dark,
+    });
   }
 
   const order = BONES.map((b) => b.name);

@@ -12,7 +12,17 @@ import { applyPose } from './driver';
 import type { StageAvatar } from './avatar';
 
 /** Bones the motion needs and every VRM must have (VRM 1.0 humanoid spec, required set ∩ our channels). */
-export const REQUIRED_BONES = ['hips', 'spine', 'head', 'leftUpperArm', 'leftLowerArm', 'leftHand', 'rightUpperArm', 'rightLowerArm', 'rightHand'] as const;
+export const REQUIRED_BONES = [
+  'hips',
+  'spine',
+  'head',
+  'leftUpperArm',
+  'leftLowerArm',
+  'leftHand',
+  'rightUpperArm',
+  'rightLowerArm',
+  'rightHand',
+] as const;
 
 export class AvatarError extends Error {
   override name = 'AvatarError';
@@ -27,12 +37,23 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
     vrm = gltf.userData.vrm as VRM | undefined;
   } catch (e) {
     const missing = /required but not exist: (.*)$/.exec((e as Error).message ?? '');
-    if (missing) throw new AvatarError(`${fileName} is missing humanoid bones every VRM must have: ${missing[1]}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`);
-    throw new AvatarError(`${fileName} could not be read as glTF/VRM (${(e as Error).message ?? e}). Choose a .vrm file (VRM 0.x or 1.0, e.g. exported from VRoid Studio); the avatar on this seat is unchanged.`);
+    if (missing)
+      throw new AvatarError(
+        `${fileName} is missing humanoid bones every VRM must have: ${missing[1]}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`,
+      );
+    throw new AvatarError(
+      `${fileName} could not be read as glTF/VRM (${(e as Error).message ?? e}). Choose a .vrm file (VRM 0.x or 1.0, e.g. exported from VRoid Studio); the avatar on this seat is unchanged.`,
+    );
   }
-  if (!vrm) throw new AvatarError(`${fileName} is a glTF file but not a VRM (it has no VRM humanoid). Convert it to VRM (e.g. with the UniVRM or VRM Add-on for Blender); the avatar on this seat is unchanged.`);
+  if (!vrm)
+    throw new AvatarError(
+      `${fileName} is a glTF file but not a VRM (it has no VRM humanoid). Convert it to VRM (e.g. with the UniVRM or VRM Add-on for Blender); the avatar on this seat is unchanged.`,
+    );
   const missing = REQUIRED_BONES.filter((b) => !vrm!.humanoid.getNormalizedBoneNode(b));
-  if (missing.length) throw new AvatarError(`${fileName} is missing humanoid bones the motion drives: ${missing.join(', ')}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`);
+  if (missing.length)
+    throw new AvatarError(
+      `${fileName} is missing humanoid bones the motion drives: ${missing.join(', ')}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`,
+    );
   const v0 = vrm.meta?.metaVersion === '0';
   if (v0) VRMUtils.rotateVRM0(vrm);
   VRMUtils.removeUnnecessaryVertices(vrm.scene);
@@ -46,8 +67,9 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
   if (lookAt) lookAt.target = null;
   const root = new THREE.Group();
   root.add(vrm.scene);
-  const lookup = (n: string) => vrm!.humanoid.getNormalizedBoneNode(n as Parameters<VRM['humanoid']['getNormalizedBoneNode']>[0]);
-  const title = (vrm.meta as { name?: string; title?: string } | undefined);
+  const lookup = (n: string) =>
+    vrm!.humanoid.getNormalizedBoneNode(n as Parameters<VRM['humanoid']['getNormalizedBoneNode']>[0]);
+  const title = vrm.meta as { name?: string; title?: string } | undefined;
   return {
     kind: 'vrm',
     label: `${title?.name ?? title?.title ?? 'VRM'} (${fileName}, VRM ${v0 ? '0.x' : '1.0'})`,

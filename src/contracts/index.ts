@@ -46,7 +46,13 @@ export const generatorIO = ioJson as unknown as {
 export const metaFormat = metaJson as unknown as {
   format: string;
   required: string[];
-  post: { savgolWindow: number; savgolOrder: number; concatEpsilon: number; overlap: number; join?: 'algorithm1' | 'crossfade' };
+  post: {
+    savgolWindow: number;
+    savgolOrder: number;
+    concatEpsilon: number;
+    overlap: number;
+    join?: 'algorithm1' | 'crossfade';
+  };
 };
 
 export const FPS = layout.fps;
@@ -59,7 +65,8 @@ export const WINDOW = generatorIO.windowFrames;
 /** The 44 channel names of one interlocutor, e.g. 'gaze.yaw', 'head.x'. */
 export function channelNames(): string[] {
   const names = layout.joints.flatMap((j) => j.axes.map((a) => `${j.name}.${a}`));
-  if (names.length !== CHANNELS) throw new Error('contracts/motion-layout.json: joints disagree with channelsPerInterlocutor');
+  if (names.length !== CHANNELS)
+    throw new Error('contracts/motion-layout.json: joints disagree with channelsPerInterlocutor');
   return names;
 }
 

@@ -53,7 +53,14 @@ class FrameComputer {
  * [offset, offset + x.length) of it (enough to cover those frames' windows:
  * see sampleRange). Lets several Workers share one recording.
  */
-export function extractFrameRange(x: Float32Array, offset: number, total: number, k0: number, k1: number, cfg: FeatureConfig = featureConfig): FeatureMatrix {
+export function extractFrameRange(
+  x: Float32Array,
+  offset: number,
+  total: number,
+  k0: number,
+  k1: number,
+  cfg: FeatureConfig = featureConfig,
+): FeatureMatrix {
   checkFinite(x, offset, cfg.sampleRate);
   const fc = new FrameComputer(cfg);
   const end = Math.min(k1, frameCount(total, cfg.sampleRate));
@@ -147,7 +154,9 @@ export class StreamingExtractor {
 function checkFinite(x: Float32Array, offset: number, sr: number): void {
   for (let i = 0; i < x.length; i++) {
     if (!Number.isFinite(x[i])) {
-      throw new AudioInputError(`The audio has a NaN or infinite sample (at ${((offset + i) / sr).toFixed(3)} s). Re-export it from your audio editor.`);
+      throw new AudioInputError(
+        `The audio has a NaN or infinite sample (at ${((offset + i) / sr).toFixed(3)} s). Re-export it from your audio editor.`,
+      );
     }
   }
 }

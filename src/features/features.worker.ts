@@ -23,7 +23,9 @@ scope.onmessage = (e: MessageEvent<ToFeatures>) => {
       o += p.data.length;
     }
     const f = { frames: k1 - k0, dim: featureConfig.names.length, data };
-    post({ type: 'features', id, frames: f.frames, dim: f.dim, data: f.data, ms: performance.now() - t0 }, [f.data.buffer]);
+    post({ type: 'features', id, frames: f.frames, dim: f.dim, data: f.data, ms: performance.now() - t0 }, [
+      f.data.buffer,
+    ]);
   } catch (err) {
     post({ type: 'error', id, message: (err as Error).message });
   }

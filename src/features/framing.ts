@@ -23,7 +23,15 @@ export function windowAt(x: Float32Array, centre: number, out: Float32Array, off
 }
 
 /** The sample range [a, b) that frames [k0, k1) of a recording of `total` samples read. */
-export function sampleRange(total: number, k0: number, k1: number, cfg: FeatureConfig = featureConfig): [number, number] {
+export function sampleRange(
+  total: number,
+  k0: number,
+  k1: number,
+  cfg: FeatureConfig = featureConfig,
+): [number, number] {
   const half = Math.max(cfg.f0.bufferSize, cfg.mfcc.bufferSize) >> 1;
-  return [Math.max(0, frameCentre(k0, cfg.sampleRate) - half), Math.min(total, frameCentre(Math.max(k0, k1 - 1), cfg.sampleRate) + half)];
+  return [
+    Math.max(0, frameCentre(k0, cfg.sampleRate) - half),
+    Math.min(total, frameCentre(Math.max(k0, k1 - 1), cfg.sampleRate) + half),
+  ];
 }

@@ -23,7 +23,9 @@ function configure(cfg: FeatureConfig): void {
   const key = JSON.stringify([cfg.sampleRate, cfg.mfcc]);
   if (configured === key) return;
   if (configured !== null) {
-    throw new Error('meyda is already configured with other MFCC settings in this realm; use one feature configuration per Worker');
+    throw new Error(
+      'meyda is already configured with other MFCC settings in this realm; use one feature configuration per Worker',
+    );
   }
   meyda.bufferSize = cfg.mfcc.bufferSize;
   meyda.sampleRate = cfg.sampleRate;

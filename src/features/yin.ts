@@ -13,7 +13,10 @@ import type { FeatureConfig } from '../contracts';
 
 export function yinLags(cfg: FeatureConfig): [number, number] {
   const w = cfg.f0.bufferSize >> 1;
-  return [Math.max(2, Math.floor(cfg.sampleRate / cfg.f0.fmaxHz)), Math.min(w - 2, Math.ceil(cfg.sampleRate / cfg.f0.fminHz))];
+  return [
+    Math.max(2, Math.floor(cfg.sampleRate / cfg.f0.fmaxHz)),
+    Math.min(w - 2, Math.ceil(cfg.sampleRate / cfg.f0.fminHz)),
+  ];
 }
 
 export class Yin {

@@ -29,7 +29,10 @@ export class S2MClient {
     this.inference = new Worker(new URL('./inference.worker.ts', import.meta.url), { type: 'module' });
     // Features are computed by one Worker per core (up to 2), each on its share of the frames.
     const n = Math.max(1, Math.min(2, globalThis.navigator?.hardwareConcurrency ?? 1));
-    this.features = Array.from({ length: n }, () => new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' }));
+    this.features = Array.from(
+      { length: n },
+      () => new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' }),
+    );
     this.inference.onmessage = (e: MessageEvent<FromInference>) => this.inferenceListeners.forEach((l) => l(e.data));
   }
 
@@ -50,36 +53,51 @@ export class S2MClient {
         }
       };
       this.inferenceListeners.add(l);
-      this.post({ type: 'load', modelUrl: abs(`${stem}.onnx`), metaUrl: abs(`${stem}.json`), wasmPaths: abs('ort/'), numThreads: threads });
+      this.post({
+        type: 'load',
+        modelUrl: abs(`${stem}.onnx`),
+        metaUrl: abs(`${stem}.json`),
+        wasmPaths: abs('ort/'),
+        numThreads: threads,
+      });
     });
   }
 
-  async extractFeatures(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<{ frames: number; data: Float32Array; ms: number }> {
+  async extractFeatures(
+    samples: Float32Array,
+    onProgress?: (done: number, total: number) => void,
+  ): Promise<{ frames: number; data: Float32Array; ms: number }> {
     const t0 = performance.now();
-    if (samples.length === 0) throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
+    if (samples.length === 0)
+      throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
     const frames = frameCount(samples.length, featureConfig.sampleRate);
     const per = Math.ceil(frames / this.features.length);
     const done = new Array(this.features.length).fill(0);
-    const parts = await Promise.all(this.features.map((w, i) => {
-      const k0 = i * per;
-      const k1 = Math.min(frames, k0 + per);
-      const id = this.nextId++;
-      const [a, b] = sampleRange(samples.length, k0, k1);
-      return new Promise<Float32Array>((resolve, reject) => {
-        w.onmessage = (e: MessageEvent<FromFeatures>) => {
-          const m = e.data;
-          if (m.id !== id) return;
-          if (m.type === 'progress') {
-            done[i] = m.done;
-            onProgress?.(done.reduce((x, y) => x + y, 0), frames);
-          } else if (m.type === 'features') resolve(m.data);
-          else reject(new Error(m.message));
-        };
-        const slice = samples.slice(a, b);
-        const msg: ToFeatures = { type: 'extract', id, samples: slice, offset: a, total: samples.length, k0, k1 };
-        w.postMessage(msg, [slice.buffer]);
-      });
-    }));
+    const parts = await Promise.all(
+      this.features.map((w, i) => {
+        const k0 = i * per;
+        const k1 = Math.min(frames, k0 + per);
+        const id = this.nextId++;
+        const [a, b] = sampleRange(samples.length, k0, k1);
+        return new Promise<Float32Array>((resolve, reject) => {
+          w.onmessage = (e: MessageEvent<FromFeatures>) => {
+            const m = e.data;
+            if (m.id !== id) return;
+            if (m.type === 'progress') {
+              done[i] = m.done;
+              onProgress?.(
+                done.reduce((x, y) => x + y, 0),
+                frames,
+              );
+            } else if (m.type === 'features') resolve(m.data);
+            else reject(new Error(m.message));
+          };
+          const slice = samples.slice(a, b);
+          const msg: ToFeatures = { type: 'extract', id, samples: slice, offset: a, total: samples.length, k0, k1 };
+          w.postMessage(msg, [slice.buffer]);
+        });
+      }),
+    );
     const data = new Float32Array(frames * SPEECH_DIM);
     let o = 0;
     for (const p of parts) {
@@ -94,7 +112,13 @@ export class S2MClient {
    * Windows already computed for this recording with the same marking are
    * reused (pass the same `cache` again after editing the marking).
    */
-  generate(features: Float32Array, marking: Float32Array, frames: number, cache: WindowCache, cb: GenerateCallbacks = {}): { id: number; computed: number; total: number; done: Promise<MotionClip> } {
+  generate(
+    features: Float32Array,
+    marking: Float32Array,
+    frames: number,
+    cache: WindowCache,
+    cb: GenerateCallbacks = {},
+  ): { id: number; computed: number; total: number; done: Promise<MotionClip> } {
     const meta = this.meta;
     if (!meta) throw new Error('Load a model first.');
     const id = this.nextId++;
@@ -115,7 +139,9 @@ export class S2MClient {
       const l = (m: FromInference) => {
         if (!('id' in m) || m.id !== id) return;
         if (m.type === 'windows') {
-          m.starts.forEach((s, i) => cache.put(s, keys.get(s)!, m.data.slice(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM)));
+          m.starts.forEach((s, i) =>
+            cache.put(s, keys.get(s)!, m.data.slice(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM)),
+          );
           received += m.count;
           const last = received === missing.length;
           // Re-assemble for playback at most every 250 ms (and at the end): each assembly is O(length).

@@ -11,7 +11,9 @@ import type { FromInference, ToInference } from './protocol';
 import { planWindows, sliceWindow } from './windows';
 
 export type Post = (msg: FromInference, transfer?: Transferable[]) => void;
-export type Fetcher = (url: string) => Promise<{ ok: boolean; status: number; arrayBuffer(): Promise<ArrayBuffer>; text(): Promise<string> }>;
+export type Fetcher = (
+  url: string,
+) => Promise<{ ok: boolean; status: number; arrayBuffer(): Promise<ArrayBuffer>; text(): Promise<string> }>;
 
 const BATCH = 8;
 
@@ -22,7 +24,10 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
 
   async function load(msg: Extract<ToInference, { type: 'load' }>): Promise<void> {
     const metaRes = await fetcher(msg.metaUrl);
-    if (!metaRes.ok) throw new Error(`The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.export\`.`);
+    if (!metaRes.ok)
+      throw new Error(
+        `The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.export\`.`,
+      );
     let raw: unknown;
     try {
       raw = JSON.parse(await metaRes.text());
@@ -32,7 +37,10 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
     meta = validateMeta(raw, msg.metaUrl);
     const res = await fetcher(msg.modelUrl);
     if (!res.ok) throw new Error(`The model ${msg.modelUrl} is missing (HTTP ${res.status}).`);
-    session = await createGeneratorSession(new Uint8Array(await res.arrayBuffer()), { numThreads: msg.numThreads, wasmPaths: msg.wasmPaths });
+    session = await createGeneratorSession(new Uint8Array(await res.arrayBuffer()), {
+      numThreads: msg.numThreads,
+      wasmPaths: msg.wasmPaths,
+    });
     const t0 = performance.now();
     await session.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1);
     post({ type: 'ready', meta, threads: session.threads, warmupMs: performance.now() - t0 });
@@ -60,7 +68,18 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
         sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
       }
       const out = (await session.run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
-      post({ type: 'windows', id: msg.id, first: w, count: b, total: starts.length, starts: starts.slice(w, w + b), data: out }, [out.buffer]);
+      post(
+        {
+          type: 'windows',
+          id: msg.id,
+          first: w,
+          count: b,
+          total: starts.length,
+          starts: starts.slice(w, w + b),
+          data: out,
+        },
+        [out.buffer],
+      );
       w += b;
       // Yield so that a 'cancel' message can be handled between batches.
       await new Promise((r) => setTimeout(r, 0));

@@ -40,12 +40,17 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
   try {
     session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
   } catch (e) {
-    throw new ModelLoadError(`The model file could not be loaded (${(e as Error).message ?? e}). It may be truncated or not an ONNX file: re-export it with \`python -m s2m.export\`.`);
+    throw new ModelLoadError(
+      `The model file could not be loaded (${(e as Error).message ?? e}). It may be truncated or not an ONNX file: re-export it with \`python -m s2m.export\`.`,
+    );
   }
   const [inSpeech, inMarking] = generatorIO.inputs.map((i) => i.name);
   const outName = generatorIO.outputs[0].name;
   for (const n of [inSpeech, inMarking]) {
-    if (!session.inputNames.includes(n)) throw new ModelLoadError(`The model has no input named "${n}" (it has ${session.inputNames.join(', ')}). Export it with \`python -m s2m.export\`.`);
+    if (!session.inputNames.includes(n))
+      throw new ModelLoadError(
+        `The model has no input named "${n}" (it has ${session.inputNames.join(', ')}). Export it with \`python -m s2m.export\`.`,
+      );
   }
   if (!session.outputNames.includes(outName)) throw new ModelLoadError(`The model has no output named "${outName}".`);
   return {
@@ -58,7 +63,10 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
       const out = await session.run(feeds);
       const t = out[outName];
       const data = t.data as Float32Array;
-      if (data.length !== batch * WINDOW * MOTION_DIM) throw new ModelLoadError(`The model's output has shape [${t.dims.join(', ')}], expected [${batch}, ${WINDOW}, ${MOTION_DIM}].`);
+      if (data.length !== batch * WINDOW * MOTION_DIM)
+        throw new ModelLoadError(
+          `The model's output has shape [${t.dims.join(', ')}], expected [${batch}, ${WINDOW}, ${MOTION_DIM}].`,
+        );
       return data;
     },
     release: () => session.release(),
@@ -81,7 +89,9 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
   try {
     session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
   } catch (e) {
-    throw new ModelLoadError(`The voice-activity model could not be loaded (${(e as Error).message ?? e}); run \`npm run build\` again to copy it into public/vad/.`);
+    throw new ModelLoadError(
+      `The voice-activity model could not be loaded (${(e as Error).message ?? e}); run \`npm run build\` again to copy it into public/vad/.`,
+    );
   }
   const sr = new ort.Tensor('int64', BigInt64Array.from([16000n]), []);
   return {

@@ -10,7 +10,10 @@ import { planWindows } from './windows';
 export class WindowCache {
   private readonly outputs = new Map<number, { key: string; data: Float32Array }>();
 
-  constructor(readonly frames: number, readonly hop: number) {}
+  constructor(
+    readonly frames: number,
+    readonly hop: number,
+  ) {}
 
   /** The key of the window at `start`: its marking flags (padded windows included). */
   static key(marking: Float32Array, frames: number, start: number): string {

@@ -22,7 +22,15 @@ export function plannedLength(starts: number[], window: number): number {
  * Copy rows [start, start + window) of a [frames × dim] matrix into out at
  * row offset 0, zero-filling rows past the end.
  */
-export function sliceWindow(src: Float32Array, frames: number, dim: number, start: number, window: number, out: Float32Array, outOffset = 0): void {
+export function sliceWindow(
+  src: Float32Array,
+  frames: number,
+  dim: number,
+  start: number,
+  window: number,
+  out: Float32Array,
+  outOffset = 0,
+): void {
   const n = Math.max(0, Math.min(window, frames - start));
   out.set(src.subarray(start * dim, (start + n) * dim), outOffset);
   out.fill(0, outOffset + n * dim, outOffset + window * dim);

@@ -17,7 +17,12 @@ export function denormalize(norm: Float32Array, min: ArrayLike<number>, max: Arr
 }
 
 /** Interlocutor p's 44 channels at time t (seconds), linearly interpolated between frames. */
-export function sampleClip(clip: MotionClip, p: number, t: number, out: Float32Array = new Float32Array(CHANNELS)): Float32Array {
+export function sampleClip(
+  clip: MotionClip,
+  p: number,
+  t: number,
+  out: Float32Array = new Float32Array(CHANNELS),
+): Float32Array {
   const f = Math.max(0, Math.min(clip.frames - 1, t * FPS));
   const k = Math.floor(f);
   const k1 = Math.min(clip.frames - 1, k + 1);

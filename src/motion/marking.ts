@@ -20,11 +20,13 @@ export class MarkingError extends Error {
 export function checkSegments(segs: Segment[], duration?: number): void {
   segs.forEach((s, i) => {
     const where = `segment ${i + 1} (${s.start.toFixed(2)}–${s.end.toFixed(2)} s)`;
-    if (!Number.isInteger(s.who) || s.who < 0 || s.who >= PEOPLE) throw new MarkingError(`${where}: interlocutor must be 0, 1 or 2, got ${s.who}`);
+    if (!Number.isInteger(s.who) || s.who < 0 || s.who >= PEOPLE)
+      throw new MarkingError(`${where}: interlocutor must be 0, 1 or 2, got ${s.who}`);
     if (!Number.isFinite(s.start) || !Number.isFinite(s.end)) throw new MarkingError(`${where}: times must be numbers`);
     if (s.start < 0) throw new MarkingError(`${where}: starts before 0 s`);
     if (s.end <= s.start) throw new MarkingError(`${where}: ends before it starts`);
-    if (duration !== undefined && s.start >= duration) throw new MarkingError(`${where}: starts after the audio ends (${duration.toFixed(2)} s)`);
+    if (duration !== undefined && s.start >= duration)
+      throw new MarkingError(`${where}: starts after the audio ends (${duration.toFixed(2)} s)`);
   });
 }
 

@@ -17,18 +17,24 @@ export function assembleMotion(windows: Float32Array, nWindows: number, frames: 
   const T = meta.io.windowFrames;
   const { overlap, concatEpsilon, savgolWindow, savgolOrder } = meta.post;
   const join = meta.post.join ?? 'algorithm1';
-  if (T - meta.io.inferenceHop !== overlap) throw new Error('model metadata: windowFrames − inferenceHop must equal post.overlap');
+  if (T - meta.io.inferenceHop !== overlap)
+    throw new Error('model metadata: windowFrames − inferenceHop must equal post.overlap');
   const joinedFrames = (nWindows - 1) * (T - overlap) + T;
   const norm = new Float32Array(joinedFrames * MOTION_DIM);
   for (let p = 0; p < PEOPLE; p++) {
     const series = Array.from({ length: nWindows }, (_, w) => {
       const d = new Float32Array(T * CHANNELS);
-      for (let t = 0; t < T; t++) d.set(windows.subarray((w * T + t) * MOTION_DIM + p * CHANNELS, (w * T + t) * MOTION_DIM + (p + 1) * CHANNELS), t * CHANNELS);
+      for (let t = 0; t < T; t++)
+        d.set(
+          windows.subarray((w * T + t) * MOTION_DIM + p * CHANNELS, (w * T + t) * MOTION_DIM + (p + 1) * CHANNELS),
+          t * CHANNELS,
+        );
       return { frames: T, channels: CHANNELS, data: d };
     });
     const joined = concatenate(series, overlap, concatEpsilon, join);
     const smooth = savgol(joined.data, joined.frames, CHANNELS, savgolWindow, savgolOrder);
-    for (let t = 0; t < joinedFrames; t++) norm.set(smooth.subarray(t * CHANNELS, (t + 1) * CHANNELS), t * MOTION_DIM + p * CHANNELS);
+    for (let t = 0; t < joinedFrames; t++)
+      norm.set(smooth.subarray(t * CHANNELS, (t + 1) * CHANNELS), t * MOTION_DIM + p * CHANNELS);
   }
   const n = Math.min(frames, joinedFrames);
   return { frames: n, data: denormalize(norm.subarray(0, n * MOTION_DIM), meta.motionRange.min, meta.motionRange.max) };

@@ -28,7 +28,14 @@ export interface Series {
  * motion up to start + overlap; afterwards up to start + W. Returns the
  * chosen (minFrame, offset) for inspection.
  */
-export function joinInto(out: Float32Array, C: number, start: number, win: Float32Array, overlap: number, epsilon: number): { minFrame: number; offset: number; minDis: number } {
+export function joinInto(
+  out: Float32Array,
+  C: number,
+  start: number,
+  win: Float32Array,
+  overlap: number,
+  epsilon: number,
+): { minFrame: number; offset: number; minDis: number } {
   const W = win.length / C;
   let minDis = Infinity;
   let minFrame = 0;
@@ -89,7 +96,12 @@ export function concatPair(seq1: Series, seq2: Series, overlap: number, epsilon:
 }
 
 /** Join a list of windows left to right; window i starts where the previous ends minus `overlap`. */
-export function concatenate(windows: Series[], overlap: number, epsilon: number, join: JoinMode = 'algorithm1'): Series {
+export function concatenate(
+  windows: Series[],
+  overlap: number,
+  epsilon: number,
+  join: JoinMode = 'algorithm1',
+): Series {
   if (windows.length === 0) throw new Error('concatenate: no windows');
   const C = windows[0].channels;
   for (const w of windows) {

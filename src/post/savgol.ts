@@ -13,7 +13,9 @@ function fitMatrix(window: number, order: number): Float64Array[] {
   const c = (window - 1) / 2;
   const A: number[][] = Array.from({ length: window }, (_, i) => Array.from({ length: m }, (_, j) => (i - c) ** j));
   // N = (AᵀA)⁻¹ by Gauss–Jordan; weights W = A N Aᵀ (the hat matrix).
-  const ata: number[][] = Array.from({ length: m }, (_, r) => Array.from({ length: m }, (_, s) => A.reduce((acc, row) => acc + row[r] * row[s], 0)));
+  const ata: number[][] = Array.from({ length: m }, (_, r) =>
+    Array.from({ length: m }, (_, s) => A.reduce((acc, row) => acc + row[r] * row[s], 0)),
+  );
   const inv = invert(ata);
   return Array.from({ length: window }, (_, t) => {
     const w = new Float64Array(window);
@@ -47,7 +49,8 @@ function invert(a: number[][]): number[][] {
 const cache = new Map<string, Float64Array[]>();
 
 function weights(window: number, order: number): Float64Array[] {
-  if (window % 2 !== 1 || window < 1) throw new Error(`Savitzky–Golay window must be a positive odd number, got ${window}`);
+  if (window % 2 !== 1 || window < 1)
+    throw new Error(`Savitzky–Golay window must be a positive odd number, got ${window}`);
   if (order >= window) throw new Error(`Savitzky–Golay order ${order} must be less than the window ${window}`);
   const key = `${window}/${order}`;
   let w = cache.get(key);

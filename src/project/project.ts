@@ -37,10 +37,24 @@ export interface Project {
   view: ProjectView;
 }
 
-export const DEFAULT_VIEW: ProjectView = { camera: 'overview', time: 0, speed: 1, loop: null, zoom: 0, scroll: 0, gaze: false };
+export const DEFAULT_VIEW: ProjectView = {
+  camera: 'overview',
+  time: 0,
+  speed: 1,
+  loop: null,
+  zoom: 0,
+  scroll: 0,
+  gaze: false,
+};
 
 export function emptyProject(): Project {
-  return { audio: null, segments: [], motion: null, avatars: Array.from({ length: PEOPLE }, () => ({ kind: 'procedural' as const })), view: { ...DEFAULT_VIEW } };
+  return {
+    audio: null,
+    segments: [],
+    motion: null,
+    avatars: Array.from({ length: PEOPLE }, () => ({ kind: 'procedural' as const })),
+    view: { ...DEFAULT_VIEW },
+  };
 }
 
 export class ProjectError extends Error {
@@ -68,7 +82,15 @@ export function encodeProject(p: Project): Blob {
     format: 's2m-project/1',
     audio: p.audio ? file(p.audio) : null,
     segments: p.segments,
-    motion: p.motion ? { frames: p.motion.frames, model: p.motion.model, trained: p.motion.trained, segments: p.motion.segments, data: ref(p.motion.data.slice().buffer) } : null,
+    motion: p.motion
+      ? {
+          frames: p.motion.frames,
+          model: p.motion.model,
+          trained: p.motion.trained,
+          segments: p.motion.segments,
+          data: ref(p.motion.data.slice().buffer),
+        }
+      : null,
     avatars: p.avatars.map((a) => (a.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' })),
     view: p.view,
   };
@@ -80,8 +102,12 @@ export function encodeProject(p: Project): Blob {
 }
 
 export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): Project {
-  const bad = (why: string) => new ProjectError(`${fileName} is not a usable S2M-Net project (${why}). Open a .s2m file saved by "Export ▸ Project"; your current work is unchanged.`);
-  if (buf.byteLength < 12 || new TextDecoder().decode(new Uint8Array(buf, 0, 8)) !== MAGIC) throw bad('it does not start with S2MPROJ1');
+  const bad = (why: string) =>
+    new ProjectError(
+      `${fileName} is not a usable S2M-Net project (${why}). Open a .s2m file saved by "Export ▸ Project"; your current work is unchanged.`,
+    );
+  if (buf.byteLength < 12 || new TextDecoder().decode(new Uint8Array(buf, 0, 8)) !== MAGIC)
+    throw bad('it does not start with S2MPROJ1');
   const n = new DataView(buf).getUint32(8, true);
   if (12 + n > buf.byteLength) throw bad('it is truncated');
   let j: any; // eslint-disable-line @typescript-eslint/no-explicit-any
@@ -93,15 +119,26 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
   if (j?.format !== 's2m-project/1') throw bad(`unknown format ${JSON.stringify(j?.format)}`);
   const base = 12 + n;
   const bytes = (r: Ref): ArrayBuffer => {
-    if (!r || !Number.isInteger(r.offset) || !Number.isInteger(r.length) || base + r.offset + r.length > buf.byteLength) throw bad('it is truncated');
+    if (!r || !Number.isInteger(r.offset) || !Number.isInteger(r.length) || base + r.offset + r.length > buf.byteLength)
+      throw bad('it is truncated');
     return buf.slice(base + r.offset, base + r.offset + r.length);
   };
-  const file = (f: { name: string; type: string; bytes: Ref }): StoredFile => ({ name: String(f.name), type: String(f.type ?? ''), bytes: bytes(f.bytes) });
+  const file = (f: { name: string; type: string; bytes: Ref }): StoredFile => ({
+    name: String(f.name),
+    type: String(f.type ?? ''),
+    bytes: bytes(f.bytes),
+  });
   let motion: Project['motion'] = null;
   if (j.motion) {
     const data = new Float32Array(bytes(j.motion.data));
     if (data.length !== j.motion.frames * MOTION_DIM) throw bad('its motion has the wrong size');
-    motion = { frames: j.motion.frames, data, model: String(j.motion.model), trained: !!j.motion.trained, segments: Array.isArray(j.motion.segments) ? j.motion.segments : undefined };
+    motion = {
+      frames: j.motion.frames,
+      data,
+      model: String(j.motion.model),
+      trained: !!j.motion.trained,
+      segments: Array.isArray(j.motion.segments) ? j.motion.segments : undefined,
+    };
   }
   if (!Array.isArray(j.segments)) throw bad('it has no marking');
   const avatars: AvatarChoice[] = Array.from({ length: PEOPLE }, (_, i) => {

@@ -27,14 +27,21 @@ function open(): Promise<IDBDatabase> {
 function explain(e: unknown): StoreError {
   const err = e as DOMException;
   if (err?.name === 'QuotaExceededError')
-    return new StoreError('Autosave failed: the browser\'s storage for this site is full. Your work is still open here; save it with Export ▸ Project, or free space (site settings) and it will be saved again on the next change.');
-  return new StoreError(`Autosave failed (${err?.name ?? 'error'}: ${err?.message ?? e}). Your work is still open here; save it with Export ▸ Project.`);
+    return new StoreError(
+      "Autosave failed: the browser's storage for this site is full. Your work is still open here; save it with Export ▸ Project, or free space (site settings) and it will be saved again on the next change.",
+    );
+  return new StoreError(
+    `Autosave failed (${err?.name ?? 'error'}: ${err?.message ?? e}). Your work is still open here; save it with Export ▸ Project.`,
+  );
 }
 
 export class ProjectStore {
   private db: Promise<IDBDatabase> | null = null;
 
-  private async tx<T>(mode: IDBTransactionMode, run: (s: IDBObjectStore) => IDBRequest<T> | void): Promise<T | undefined> {
+  private async tx<T>(
+    mode: IDBTransactionMode,
+    run: (s: IDBObjectStore) => IDBRequest<T> | void,
+  ): Promise<T | undefined> {
     this.db ??= open();
     let db: IDBDatabase;
     try {
@@ -60,12 +67,16 @@ export class ProjectStore {
   }
 
   /** Write the parts named (all when omitted). */
-  async save(p: Project, parts: Array<'audio' | 'motion' | 'avatars' | 'doc'> = ['audio', 'motion', 'avatars', 'doc']): Promise<void> {
+  async save(
+    p: Project,
+    parts: Array<'audio' | 'motion' | 'avatars' | 'doc'> = ['audio', 'motion', 'avatars', 'doc'],
+  ): Promise<void> {
     await this.tx('readwrite', (s) => {
       if (parts.includes('audio')) s.put(p.audio, 'audio');
       if (parts.includes('motion')) s.put(p.motion, 'motion');
       if (parts.includes('avatars')) p.avatars.forEach((a, i) => s.put(a, `avatar${i}`));
-      if (parts.includes('doc')) s.put({ segments: p.segments, view: p.view, savedAt: new Date().toISOString() }, 'doc');
+      if (parts.includes('doc'))
+        s.put({ segments: p.segments, view: p.view, savedAt: new Date().toISOString() }, 'doc');
     });
   }
 
@@ -86,7 +97,10 @@ export class ProjectStore {
     const p = emptyProject();
     p.audio = (all.get('audio') as StoredFile | null) ?? null;
     p.motion = (all.get('motion') as Project['motion']) ?? null;
-    p.avatars = Array.from({ length: PEOPLE }, (_, i) => (all.get(`avatar${i}`) as AvatarChoice) ?? { kind: 'procedural' });
+    p.avatars = Array.from(
+      { length: PEOPLE },
+      (_, i) => (all.get(`avatar${i}`) as AvatarChoice) ?? { kind: 'procedural' },
+    );
     p.segments = doc.segments ?? [];
     p.view = { ...p.view, ...doc.view };
     return p;

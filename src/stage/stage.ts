@@ -14,7 +14,15 @@ import { sampleClip, type MotionClip } from '../motion/clip';
 export const PERSON_COLORS = [0xd9534f, 0x4caf50, 0xf2c230];
 
 /** overview; `shoulderN`: over N's shoulder toward the other two; `closeN`: N's face. */
-export const CAMERA_PRESETS = ['overview', 'shoulder0', 'shoulder1', 'shoulder2', 'close0', 'close1', 'close2'] as const;
+export const CAMERA_PRESETS = [
+  'overview',
+  'shoulder0',
+  'shoulder1',
+  'shoulder2',
+  'close0',
+  'close1',
+  'close2',
+] as const;
 export type CameraPreset = (typeof CAMERA_PRESETS)[number];
 
 const D2R = Math.PI / 180;
@@ -23,7 +31,10 @@ const tmpQ = new THREE.Quaternion();
 const tmpE = new THREE.Euler();
 /** The chain from the floor to the head, with each joint's offset from its parent (contracts/skeleton.json). */
 const offsetOf = (n: string) => new THREE.Vector3(...BONES.find((b) => b.name === n)!.offset);
-const GAZE_CHAIN: [string, THREE.Vector3][] = ['hips', 'spine', 'chest', 'upperChest', 'neck', 'head'].map((n) => [n, offsetOf(n)]);
+const GAZE_CHAIN: [string, THREE.Vector3][] = ['hips', 'spine', 'chest', 'upperChest', 'neck', 'head'].map((n) => [
+  n,
+  offsetOf(n),
+]);
 const EYES = offsetOf('leftEye').add(offsetOf('rightEye')).multiplyScalar(0.5);
 
 export class Stage {
@@ -58,7 +69,10 @@ export class Stage {
     const rim = new THREE.DirectionalLight(0x9fb8ff, 0.8);
     rim.position.set(-3, 2.5, -3);
     this.scene.add(rim);
-    const floor = new THREE.Mesh(new THREE.CircleGeometry(3, 48), new THREE.MeshStandardMaterial({ color: 0x39414f, roughness: 0.9 }));
+    const floor = new THREE.Mesh(
+      new THREE.CircleGeometry(3, 48),
+      new THREE.MeshStandardMaterial({ color: 0x39414f, roughness: 0.9 }),
+    );
     floor.rotation.x = -Math.PI / 2;
     floor.receiveShadow = true;
     this.scene.add(floor);
@@ -69,17 +83,30 @@ export class Stage {
       seat.rotation.y = ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180; // face the centre
       this.scene.add(seat);
       this.seats.push(seat);
-      const ring = new THREE.Mesh(new THREE.RingGeometry(0.3, 0.34, 40), new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p], transparent: true, opacity: 0.6 }));
+      const ring = new THREE.Mesh(
+        new THREE.RingGeometry(0.3, 0.34, 40),
+        new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p], transparent: true, opacity: 0.6 }),
+      );
       ring.rotation.x = -Math.PI / 2;
       ring.position.y = 0.005;
       seat.add(ring);
-      const m = new THREE.Mesh(new THREE.ConeGeometry(0.05, 0.1, 16), new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p] }));
+      const m = new THREE.Mesh(
+        new THREE.ConeGeometry(0.05, 0.1, 16),
+        new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p] }),
+      );
       m.rotation.x = Math.PI;
       m.position.set(x, 1.9, z);
       m.visible = false;
       this.scene.add(m);
       this.markers.push(m);
-      const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.9, PERSON_COLORS[p], 0.07, 0.035);
+      const arrow = new THREE.ArrowHelper(
+        new THREE.Vector3(0, 0, 1),
+        new THREE.Vector3(),
+        0.9,
+        PERSON_COLORS[p],
+        0.07,
+        0.035,
+      );
       arrow.visible = false;
       this.scene.add(arrow);
       this.gazeArrows.push(arrow);
@@ -146,7 +173,12 @@ export class Stage {
       if (this.clip && this.clip.frames > 0) a.pose(sampleClip(this.clip, p, t, this.pose));
       a.update(dt);
       this.updateGaze(p);
-      this.markers[p].visible = this.preset !== `shoulder${p}` && !!this.marking && k >= 0 && k * PEOPLE < this.marking.length && this.marking[k * PEOPLE + p] > 0.5;
+      this.markers[p].visible =
+        this.preset !== `shoulder${p}` &&
+        !!this.marking &&
+        k >= 0 &&
+        k * PEOPLE < this.marking.length &&
+        this.marking[k * PEOPLE + p] > 0.5;
     }
     this.renderer.render(this.scene, this.camera);
   }
@@ -183,6 +215,8 @@ export class Stage {
 
   /** The current frame as a PNG. */
   screenshot(): Promise<Blob> {
-    return new Promise((resolve, reject) => this.canvas.toBlob((b) => (b ? resolve(b) : reject(new Error('The stage could not be captured.'))), 'image/png'));
+    return new Promise((resolve, reject) =>
+      this.canvas.toBlob((b) => (b ? resolve(b) : reject(new Error('The stage could not be captured.'))), 'image/png'),
+    );
   }
 }

@@ -27,7 +27,9 @@ export interface Overlap {
 const copy = (s: Segment[]) => s.map((x) => ({ ...x }));
 /** The same segments in the same order (times within 1 ns). */
 export const sameSegments = (a: Segment[] | null | undefined, b: Segment[]): boolean =>
-  !!a && a.length === b.length && a.every((s, i) => Math.abs(s.start - b[i].start) < 1e-9 && Math.abs(s.end - b[i].end) < 1e-9 && s.who === b[i].who);
+  !!a &&
+  a.length === b.length &&
+  a.every((s, i) => Math.abs(s.start - b[i].start) < 1e-9 && Math.abs(s.end - b[i].end) < 1e-9 && s.who === b[i].who);
 
 export class SegmentEditor {
   private segs: Segment[] = [];
@@ -40,7 +42,10 @@ export class SegmentEditor {
   snapStep = 0.1;
   snapTolerance = 0.08;
 
-  constructor(public duration = 0, private readonly onChange: (segs: Segment[]) => void = () => {}) {}
+  constructor(
+    public duration = 0,
+    private readonly onChange: (segs: Segment[]) => void = () => {},
+  ) {}
 
   get segments(): Segment[] {
     return copy(this.segs);

@@ -45,19 +45,42 @@ export function parseLabels(text: string, fileName = 'the label file', duration?
     // Audacity writes a spectral-selection line "\\t<f0>\\t<f1>" under a label.
     if (!csv && line.startsWith('\\')) return;
     const cols = csv ? line.split(',') : line.split('\t');
-    if (cols.length < 3) fail(i, csv ? `expected "start,end,speaker", got "${line.trim()}"` : `expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "${line.trim()}"`);
+    if (cols.length < 3)
+      fail(
+        i,
+        csv
+          ? `expected "start,end,speaker", got "${line.trim()}"`
+          : `expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "${line.trim()}"`,
+      );
     const start = time(cols[0]);
     const end = time(cols[1]);
-    if (!Number.isFinite(start) || !Number.isFinite(end)) fail(i, `the times "${cols[0].trim()}" and "${cols[1].trim()}" must be numbers of seconds`);
-    const label = cols.slice(2).join(csv ? ',' : '\t').trim();
+    if (!Number.isFinite(start) || !Number.isFinite(end))
+      fail(i, `the times "${cols[0].trim()}" and "${cols[1].trim()}" must be numbers of seconds`);
+    const label = cols
+      .slice(2)
+      .join(csv ? ',' : '\t')
+      .trim();
     const p = who(label, csv);
-    if (p === null) fail(i, csv ? `speaker must be 0, 1 or 2, got "${label}"` : `label must name an interlocutor (P1, P2 or P3), got "${label}"`);
+    if (p === null)
+      fail(
+        i,
+        csv
+          ? `speaker must be 0, 1 or 2, got "${label}"`
+          : `label must name an interlocutor (P1, P2 or P3), got "${label}"`,
+      );
     if (start < 0) fail(i, `starts at ${start} s, before the recording begins (0 s)`);
     if (end <= start) fail(i, `ends (${end} s) before it starts (${start} s)`);
-    if (duration !== undefined && end > duration + 0.05) fail(i, `ends at ${end.toFixed(2)} s, past the end of the audio (${duration.toFixed(2)} s): is it the label file of another recording?`);
+    if (duration !== undefined && end > duration + 0.05)
+      fail(
+        i,
+        `ends at ${end.toFixed(2)} s, past the end of the audio (${duration.toFixed(2)} s): is it the label file of another recording?`,
+      );
     segs.push({ start, end: duration !== undefined ? Math.min(end, duration) : end, who: p! });
   });
-  if (segs.length === 0) throw new LabelError(`${fileName} has no labels. Expected lines "start<TAB>end<TAB>P1" (Audacity) or a CSV with the header "start,end,speaker".`);
+  if (segs.length === 0)
+    throw new LabelError(
+      `${fileName} has no labels. Expected lines "start<TAB>end<TAB>P1" (Audacity) or a CSV with the header "start,end,speaker".`,
+    );
   return segs.sort((a, b) => a.start - b.start || a.who - b.who);
 }
 
@@ -65,10 +88,19 @@ const fmt = (t: number) => t.toFixed(6).replace(/0+$/, '').replace(/\.$/, '');
 
 /** Audacity label track (File ▸ Import ▸ Labels in Audacity opens it). */
 export function formatAudacity(segs: Segment[]): string {
-  return [...segs].sort((a, b) => a.start - b.start).map((s) => `${fmt(s.start)}\t${fmt(s.end)}\tP${s.who + 1}\n`).join('');
+  return [...segs]
+    .sort((a, b) => a.start - b.start)
+    .map((s) => `${fmt(s.start)}\t${fmt(s.end)}\tP${s.who + 1}\n`)
+    .join('');
 }
 
 /** CSV with the header start,end,speaker (0-based), as the Python importer reads it. */
 export function formatCsv(segs: Segment[]): string {
-  return 'start,end,speaker\n' + [...segs].sort((a, b) => a.start - b.start).map((s) => `${fmt(s.start)},${fmt(s.end)},${s.who}\n`).join('');
+  return (
+    'start,end,speaker\n' +
+    [...segs]
+      .sort((a, b) => a.start - b.start)
+      .map((s) => `${fmt(s.start)},${fmt(s.end)},${s.who}\n`)
+      .join('')
+  );
 }

@@ -58,7 +58,10 @@ export class Timeline {
   private scroll = 0;
   private span = 0;
 
-  constructor(readonly canvas: HTMLCanvasElement, private readonly opts: TimelineOptions) {
+  constructor(
+    readonly canvas: HTMLCanvasElement,
+    private readonly opts: TimelineOptions,
+  ) {
     this.editor = new SegmentEditor(0, (s) => {
       this.draw();
       opts.onChange(s);
@@ -66,7 +69,10 @@ export class Timeline {
     canvas.height = WAVE_H + PEOPLE * LANE_H + SCROLL_H;
     canvas.tabIndex = 0;
     canvas.setAttribute('role', 'application');
-    canvas.setAttribute('aria-label', 'Speaker timeline. Hold 1, 2 or 3 while playing to mark who speaks; arrows move the selected segment; Delete removes it; Ctrl+Z undoes.');
+    canvas.setAttribute(
+      'aria-label',
+      'Speaker timeline. Hold 1, 2 or 3 while playing to mark who speaks; arrows move the selected segment; Delete removes it; Ctrl+Z undoes.',
+    );
     canvas.addEventListener('pointerdown', (e) => this.down(e));
     canvas.addEventListener('pointermove', (e) => this.move(e));
     canvas.addEventListener('pointerup', (e) => this.up(e));
@@ -126,7 +132,8 @@ export class Timeline {
   setPlayhead(t: number): void {
     this.playhead = t;
     // keep the playhead in view while playing
-    if (this.opts.clock().playing && (t < this.scroll || t > this.scroll + this.span)) this.setView(this.span, t - 0.1 * this.span);
+    if (this.opts.clock().playing && (t < this.scroll || t > this.scroll + this.span))
+      this.setView(this.span, t - 0.1 * this.span);
     else this.draw();
   }
 
@@ -139,7 +146,10 @@ export class Timeline {
   }
   private pos(e: PointerEvent | WheelEvent): { x: number; y: number } {
     const r = this.canvas.getBoundingClientRect();
-    return { x: ((e.clientX - r.left) * this.canvas.width) / r.width, y: ((e.clientY - r.top) * this.canvas.height) / r.height };
+    return {
+      x: ((e.clientX - r.left) * this.canvas.width) / r.width,
+      y: ((e.clientY - r.top) * this.canvas.height) / r.height,
+    };
   }
   private lane(y: number): number {
     return y < WAVE_H ? -1 : y >= WAVE_H + PEOPLE * LANE_H ? -2 : Math.floor((y - WAVE_H) / LANE_H);
@@ -166,7 +176,9 @@ export class Timeline {
     }
     const segs = this.editor.segments;
     // edges first (a few pixels either side), then bodies
-    const edge = segs.findIndex((s) => s.who === lane && (Math.abs(this.t2x(s.start) - x) <= EDGE_PX || Math.abs(this.t2x(s.end) - x) <= EDGE_PX));
+    const edge = segs.findIndex(
+      (s) => s.who === lane && (Math.abs(this.t2x(s.start) - x) <= EDGE_PX || Math.abs(this.t2x(s.end) - x) <= EDGE_PX),
+    );
     if (edge >= 0) {
       const s = segs[edge];
       this.editor.selected = edge;
@@ -195,7 +207,12 @@ export class Timeline {
     if (!d) {
       const { x, y } = this.pos(e);
       const lane = this.lane(y);
-      const near = lane >= 0 && this.editor.segments.some((s) => s.who === lane && (Math.abs(this.t2x(s.start) - x) <= EDGE_PX || Math.abs(this.t2x(s.end) - x) <= EDGE_PX));
+      const near =
+        lane >= 0 &&
+        this.editor.segments.some(
+          (s) =>
+            s.who === lane && (Math.abs(this.t2x(s.start) - x) <= EDGE_PX || Math.abs(this.t2x(s.end) - x) <= EDGE_PX),
+        );
       this.canvas.style.cursor = near ? 'ew-resize' : lane === -1 ? 'text' : 'default';
       return;
     }
@@ -204,7 +221,8 @@ export class Timeline {
     if (d.kind === 'create') d.t1 = this.editor.snap(t);
     else if (d.kind === 'scrub') this.opts.onSeek(t);
     else if (d.kind === 'loop') d.t1 = t;
-    else if (d.kind === 'scroll') this.setView(this.span, d.s0 + ((x - d.x0) / (this.canvas.width - LABEL_W)) * this.duration);
+    else if (d.kind === 'scroll')
+      this.setView(this.span, d.s0 + ((x - d.x0) / (this.canvas.width - LABEL_W)) * this.duration);
     else if (d.kind === 'move') {
       const start = this.editor.snap(t - d.grab, d.i);
       this.editor.update(d.i, { start, end: start + d.len });
@@ -282,7 +300,8 @@ export class Timeline {
       else {
         ed.selected = sel < 0 ? (e.shiftKey ? n - 1 : 0) : (sel + (e.shiftKey ? n - 1 : 1)) % n;
         const s = ed.segments[ed.selected];
-        if (s.start < this.scroll || s.end > this.scroll + this.span) this.setView(this.span, s.start - 0.1 * this.span);
+        if (s.start < this.scroll || s.end > this.scroll + this.span)
+          this.setView(this.span, s.start - 0.1 * this.span);
         this.draw();
       }
     } else if (k === '+' || k === '=') this.zoomBy(0.5);
@@ -357,7 +376,11 @@ export class Timeline {
         const x = this.t2x(s);
         g.fillRect(x, 0, 1, 4);
         const m = Math.floor(s / 60);
-        g.fillText(m ? `${m}:${(s % 60).toFixed(step < 1 ? 1 : 0).padStart(2, '0')}` : `${s.toFixed(step < 1 ? 1 : 0)}s`, x + 2, 11);
+        g.fillText(
+          m ? `${m}:${(s % 60).toFixed(step < 1 ? 1 : 0).padStart(2, '0')}` : `${s.toFixed(step < 1 ? 1 : 0)}s`,
+          x + 2,
+          11,
+        );
       }
     }
     if (this.loop) {
@@ -425,7 +448,12 @@ export class Timeline {
     g.fillRect(LABEL_W, sy, w, SCROLL_H);
     if (this.duration > 0) {
       g.fillStyle = '#4a5670';
-      g.fillRect(LABEL_W + (this.scroll / this.duration) * w, sy + 1, Math.max(6, (this.span / this.duration) * w), SCROLL_H - 2);
+      g.fillRect(
+        LABEL_W + (this.scroll / this.duration) * w,
+        sy + 1,
+        Math.max(6, (this.span / this.duration) * w),
+        SCROLL_H - 2,
+      );
     }
     g.fillStyle = '#ffffff';
     const px = this.t2x(this.playhead);

@@ -11,11 +11,16 @@ export class VadClient {
 
   private worker(i: number): Worker {
     const n = Math.max(1, Math.min(2, globalThis.navigator?.hardwareConcurrency ?? 1));
-    while (this.workers.length < n) this.workers.push(new Worker(new URL('./vad.worker.ts', import.meta.url), { type: 'module' }));
+    while (this.workers.length < n)
+      this.workers.push(new Worker(new URL('./vad.worker.ts', import.meta.url), { type: 'module' }));
     return this.workers[i % this.workers.length];
   }
 
-  probabilities(samples: Float32Array, onProgress?: (done: number, total: number) => void, slot = 0): Promise<Float32Array> {
+  probabilities(
+    samples: Float32Array,
+    onProgress?: (done: number, total: number) => void,
+    slot = 0,
+  ): Promise<Float32Array> {
     const w = this.worker(slot);
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
@@ -31,7 +36,13 @@ export class VadClient {
       };
       w.addEventListener('message', on);
       const copy = samples.slice();
-      const msg: ToVad = { type: 'run', id, modelUrl: new URL('vad/silero_vad_v5.onnx', this.baseUrl).href, wasmPaths: new URL('ort/', this.baseUrl).href, samples: copy };
+      const msg: ToVad = {
+        type: 'run',
+        id,
+        modelUrl: new URL('vad/silero_vad_v5.onnx', this.baseUrl).href,
+        wasmPaths: new URL('ort/', this.baseUrl).href,
+        samples: copy,
+      };
       w.postMessage(msg, [copy.buffer]);
     });
   }
@@ -42,10 +53,14 @@ export class VadClient {
     const total = tracks.reduce((n, t) => n + t.length, 0) || 1;
     const per = await Promise.all(
       tracks.map((t, who) =>
-        this.probabilities(t, (d, n) => {
-          done[who] = (d / n) * t.length;
-          onProgress?.(done.reduce((a, b) => a + b, 0) / total);
-        }, who).then((p) => speechSegments(p, who, t.length / 16000)),
+        this.probabilities(
+          t,
+          (d, n) => {
+            done[who] = (d / n) * t.length;
+            onProgress?.(done.reduce((a, b) => a + b, 0) / total);
+          },
+          who,
+        ).then((p) => speechSegments(p, who, t.length / 16000)),
       ),
     );
     return per.flat();

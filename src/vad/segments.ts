@@ -17,9 +17,21 @@ export interface VadOptions {
   pad: number;
 }
 
-export const DEFAULT_VAD: VadOptions = { frameSeconds: 512 / 16000, on: 0.5, off: 0.35, minSilence: 0.7, minSpeech: 0.25, pad: 0.03 };
+export const DEFAULT_VAD: VadOptions = {
+  frameSeconds: 512 / 16000,
+  on: 0.5,
+  off: 0.35,
+  minSilence: 0.7,
+  minSpeech: 0.25,
+  pad: 0.03,
+};
 
-export function speechSegments(probs: ArrayLike<number>, who: number, duration: number, o: Partial<VadOptions> = {}): Segment[] {
+export function speechSegments(
+  probs: ArrayLike<number>,
+  who: number,
+  duration: number,
+  o: Partial<VadOptions> = {},
+): Segment[] {
   const opt = { ...DEFAULT_VAD, ...o };
   const out: Segment[] = [];
   let start = -1;

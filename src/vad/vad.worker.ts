@@ -15,11 +15,16 @@ scope.onmessage = async (e: MessageEvent<ToVad>) => {
   const m = e.data;
   try {
     session ??= fetch(m.modelUrl).then(async (r) => {
-      if (!r.ok) throw new Error(`The voice-activity model ${m.modelUrl} is missing (HTTP ${r.status}); run \`npm run build\` to copy it into public/vad/.`);
+      if (!r.ok)
+        throw new Error(
+          `The voice-activity model ${m.modelUrl} is missing (HTTP ${r.status}); run \`npm run build\` to copy it into public/vad/.`,
+        );
       return createVadSession(new Uint8Array(await r.arrayBuffer()), { numThreads: 1, wasmPaths: m.wasmPaths });
     });
     const s = await session;
-    const probs = await s.probabilities(m.samples, (done, total) => scope.postMessage({ type: 'progress', id: m.id, done, total } satisfies FromVad));
+    const probs = await s.probabilities(m.samples, (done, total) =>
+      scope.postMessage({ type: 'progress', id: m.id, done, total } satisfies FromVad),
+    );
     scope.postMessage({ type: 'probs', id: m.id, probs } satisfies FromVad, [probs.buffer]);
   } catch (err) {
     session = null;

@@ -19,18 +19,33 @@ beforeAll(async () => {
 });
 afterAll(async () => app?.close());
 
-type Result = { ok: boolean; error?: string; channels?: number; sampleRate?: number; samples16k?: number; frames?: number; features?: number[] };
+type Result = {
+  ok: boolean;
+  error?: string;
+  channels?: number;
+  sampleRate?: number;
+  samples16k?: number;
+  frames?: number;
+  features?: number[];
+};
 const decode = (name: string): Promise<Result> =>
   app.page.evaluate(([u, n]) => (window as any).__bench.decodeAndExtract(u, n), [`${app.url}files/${name}`, name]);
 
 function tone(sr: number, channels: number, seconds = 1.0): Buffer {
   const n = Math.round(sr * seconds);
-  const ch = Array.from({ length: channels }, (_, c) => Float32Array.from({ length: n }, (_, i) => 0.3 * Math.sin((2 * Math.PI * 200 * i) / sr) * (1 - 0.05 * c)));
+  const ch = Array.from({ length: channels }, (_, c) =>
+    Float32Array.from({ length: n }, (_, i) => 0.3 * Math.sin((2 * Math.PI * 200 * i) / sr) * (1 - 0.05 * c)),
+  );
   return wavBytes(ch, sr);
 }
 
 describe('decoding any rate and channel count', () => {
-  for (const [sr, ch] of [[8000, 1], [96000, 1], [44100, 2], [48000, 6]] as const) {
+  for (const [sr, ch] of [
+    [8000, 1],
+    [96000, 1],
+    [44100, 2],
+    [48000, 6],
+  ] as const) {
     it(`${sr} Hz, ${ch} channel${ch > 1 ? 's' : ''}`, async () => {
       files.set(`t${sr}_${ch}.wav`, tone(sr, ch));
       const r = await decode(`t${sr}_${ch}.wav`);
@@ -72,15 +87,19 @@ describe('browser resampler vs the Python loader', () => {
       }
       const a = r.features![k * 33];
       const p = py[k * 33];
-      if ((a > 0) === (p > 0)) agree++;
+      if (a > 0 === p > 0) agree++;
       if (a > 0 && p > 0) {
         f0Sum += Math.abs(a - p);
         f0N++;
       }
     }
     const report = {
-      frames: r.frames, mfccMaxAbsDiff: mfccMax, mfccMeanAbsDiff: mfccSum / (r.frames! * 32), mfccMeanAbsValue: scale.reduce((x, y) => x + y, 0) / 32,
-      f0MeanAbsDiffHz: f0Sum / Math.max(1, f0N), voicingAgreement: agree / r.frames!,
+      frames: r.frames,
+      mfccMaxAbsDiff: mfccMax,
+      mfccMeanAbsDiff: mfccSum / (r.frames! * 32),
+      mfccMeanAbsValue: scale.reduce((x, y) => x + y, 0) / 32,
+      f0MeanAbsDiffHz: f0Sum / Math.max(1, f0N),
+      voicingAgreement: agree / r.frames!,
     };
     console.log('browser vs Python resampling, 44.1 kHz stereo speech:', JSON.stringify(report));
     writeFileSync(join(OUT, 'resample-difference.json'), JSON.stringify(report, null, 1));

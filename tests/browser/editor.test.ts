@@ -14,14 +14,30 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { dragOnLane, openApp, OUT, speechLike, timelinePoint, waitReady, wavBytes, type App } from './harness';
 import { buildVrm } from './vrm-fixture';
 import { jointQuaternion } from '../unit/motion-fixture';
-import { webmDuration } from '../../src/export/webm';
+import { webmDuration } from '../../src/formats/webm';
 import { parseLabels } from '../../src/timeline/labels';
 import { CHANNELS, layout, seatPosition } from '../../src/contracts';
 
-interface Seg { start: number; end: number; who: number }
+interface Seg {
+  start: number;
+  end: number;
+  who: number;
+}
 interface State {
-  model: string | null; frames: number; motionFrames: number; segments: Seg[]; audio: string | null; duration: number;
-  loop: [number, number] | null; camera: string; avatars: string[]; saved: string; busy: boolean; view: { zoom: number; scroll: number }; overlaps: number; cameraPosition: number[];
+  model: string | null;
+  frames: number;
+  motionFrames: number;
+  segments: Seg[];
+  audio: string | null;
+  duration: number;
+  loop: [number, number] | null;
+  camera: string;
+  avatars: string[];
+  saved: string;
+  busy: boolean;
+  view: { zoom: number; scroll: number };
+  overlaps: number;
+  cameraPosition: number[];
 }
 
 let app: App;
@@ -34,7 +50,11 @@ const S = (page: Page = app.page) => page.evaluate(() => (window as any).__s2m.s
 const shot = (name: string, page: Page = app.page) => page.screenshot({ path: join(OUT, `editor-${name}.png`) });
 const messages = (page: Page = app.page) => page.textContent('#messages');
 const waitText = (sel: string, re: RegExp, page: Page = app.page, timeout = 60_000) =>
-  page.waitForFunction(([s, src]) => new RegExp(src).test(document.querySelector(s)!.textContent ?? ''), [sel, re.source] as const, { timeout });
+  page.waitForFunction(
+    ([s, src]) => new RegExp(src).test(document.querySelector(s)!.textContent ?? ''),
+    [sel, re.source] as const,
+    { timeout },
+  );
 
 async function exportItem(kind: string, count = 1, page: Page = app.page): Promise<Download[]> {
   const got: Download[] = [];
@@ -56,11 +76,14 @@ async function exportItem(kind: string, count = 1, page: Page = app.page): Promi
 const bytesOf = async (d: Download) => readFileSync((await d.path())!);
 
 async function rotations(t: number, raw = false, page: Page = app.page): Promise<[string, number[] | null][][]> {
-  return page.evaluate(([t, raw]) => {
-    const h = (window as any).__s2m; // eslint-disable-line @typescript-eslint/no-explicit-any
-    h.renderAt(t);
-    return [0, 1, 2].map((p) => (raw ? h.rawBoneRotations(p) : h.boneRotations(p)));
-  }, [t, raw] as const);
+  return page.evaluate(
+    ([t, raw]) => {
+      const h = (window as any).__s2m; // eslint-disable-line @typescript-eslint/no-explicit-any
+      h.renderAt(t);
+      return [0, 1, 2].map((p) => (raw ? h.rawBoneRotations(p) : h.boneRotations(p)));
+    },
+    [t, raw] as const,
+  );
 }
 function movedBones(a: [string, number[] | null][], b: [string, number[] | null][]): number {
   let n = 0;
@@ -82,7 +105,11 @@ describe('the editor (headless Chromium)', () => {
     expect(await app.page.textContent('#model-about')).toMatch(/trained on/);
     // Play: the audio clock runs and the avatars follow it.
     await app.page.click('#play');
-    await app.page.waitForFunction(() => (document.getElementById('player') as HTMLAudioElement).currentTime > 0.6, null, { timeout: 20_000 });
+    await app.page.waitForFunction(
+      () => (document.getElementById('player') as HTMLAudioElement).currentTime > 0.6,
+      null,
+      { timeout: 20_000 },
+    );
     await app.page.click('#play');
     const t = await app.page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).currentTime);
     expect(t).toBeGreaterThan(0.6);
@@ -114,17 +141,31 @@ describe('the editor (headless Chromium)', () => {
 
   it('playback at 0.5×, a loop range, zoom, and overlapping speakers warned and resolved', async () => {
     const page = app.page;
-    const player = () => page.evaluate(() => { const p = document.getElementById('player') as HTMLAudioElement; return { t: p.currentTime, paused: p.paused, rate: p.playbackRate }; });
+    const player = () =>
+      page.evaluate(() => {
+        const p = document.getElementById('player') as HTMLAudioElement;
+        return { t: p.currentTime, paused: p.paused, rate: p.playbackRate };
+      });
     await page.selectOption('#speed', '0.5');
     expect((await player()).rate).toBe(0.5);
     // loop 10 %–16 % of the sample (3.5–5.5 s) by Shift+drag on the waveform, then play through its end
     await dragOnLane(page, -1, 0.1, 0.16, true);
     const loop = (await S()).loop!;
     expect(loop[1] - loop[0]).toBeGreaterThan(1.5);
-    await page.evaluate((t) => ((document.getElementById('player') as HTMLAudioElement).currentTime = t), loop[1] - 0.3);
+    await page.evaluate(
+      (t) => ((document.getElementById('player') as HTMLAudioElement).currentTime = t),
+      loop[1] - 0.3,
+    );
     await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).play());
     const t0 = Date.now();
-    await page.waitForFunction(([a, b]) => { const t = (document.getElementById('player') as HTMLAudioElement).currentTime; return t >= a && t < b - 0.5; }, loop, { timeout: 15_000 });
+    await page.waitForFunction(
+      ([a, b]) => {
+        const t = (document.getElementById('player') as HTMLAudioElement).currentTime;
+        return t >= a && t < b - 0.5;
+      },
+      loop,
+      { timeout: 15_000 },
+    );
     const wall = (Date.now() - t0) / 1000;
     expect(wall).toBeGreaterThan(0.3 / 0.5 - 0.2); // 0.3 s of audio at half speed took ≥ 0.4 s
     await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).pause());
@@ -163,7 +204,11 @@ describe('the editor (headless Chromium)', () => {
   it('full flow: load, mark by mouse and keyboard, generate, export BVH/CSV/project/WebM, reload and find it all', async () => {
     const page = app.page;
     const sr = 22050;
-    await page.setInputFiles('#file', { name: 'mine.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(12, sr, 5)], sr) });
+    await page.setInputFiles('#file', {
+      name: 'mine.wav',
+      mimeType: 'audio/wav',
+      buffer: wavBytes([speechLike(12, sr, 5)], sr),
+    });
     await page.waitForFunction(() => (window as any).__s2m.state().audio === 'mine.wav', null, { timeout: 60_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
     expect((await S()).segments).toEqual([]);
     // mouse: drag on P1's lane over 5–35 % (snapped to 0.1 s)
@@ -192,7 +237,9 @@ describe('the editor (headless Chromium)', () => {
     const at = await timelinePoint(page, -1, 0.75);
     await page.mouse.click(at.x, at.y);
     await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).play());
-    await page.waitForFunction(() => (document.getElementById('player') as HTMLAudioElement).currentTime > 9.05, null, { timeout: 10_000 });
+    await page.waitForFunction(() => (document.getElementById('player') as HTMLAudioElement).currentTime > 9.05, null, {
+      timeout: 10_000,
+    });
     await page.keyboard.down('3');
     await page.waitForTimeout(700);
     await page.keyboard.up('3');
@@ -229,7 +276,13 @@ describe('the editor (headless Chromium)', () => {
         for (const j of layout.joints) {
           const want = jointQuaternion(j.name, motion[fi].slice(off, off + j.axes.length));
           // the root is turned to face the centre from its seat (writeBvh atSeat)
-          if (j.name === 'hips') want.premultiply(new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180));
+          if (j.name === 'hips')
+            want.premultiply(
+              new THREE.Quaternion().setFromAxisAngle(
+                new THREE.Vector3(0, 1, 0),
+                ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180,
+              ),
+            );
           for (const b of j.bones) {
             const tr = bvh.clip.tracks.find((t) => t.name === `${b}.quaternion`)!;
             worst = Math.max(worst, (new THREE.Quaternion().fromArray(tr.values, 4 * k).angleTo(want) * 180) / Math.PI);
@@ -239,14 +292,21 @@ describe('the editor (headless Chromium)', () => {
       });
     }
     expect(worst).toBeLessThan(0.5);
-    const p2 = new BVHLoader().parse((await bytesOf(bvhs.find((d) => d.suggestedFilename() === 'mine-P2.bvh')!)).toString('utf8'));
+    const p2 = new BVHLoader().parse(
+      (await bytesOf(bvhs.find((d) => d.suggestedFilename() === 'mine-P2.bvh')!)).toString('utf8'),
+    );
     const [sx, , sz] = seatPosition(1);
-    expect(Array.from(p2.clip.tracks.find((t) => t.name === 'hips.position')!.values.slice(0, 3)).map((v) => Math.round(v))).toEqual([Math.round(sx * 100), 95, Math.round(sz * 100)]);
+    expect(
+      Array.from(p2.clip.tracks.find((t) => t.name === 'hips.position')!.values.slice(0, 3)).map((v) => Math.round(v)),
+    ).toEqual([Math.round(sx * 100), 95, Math.round(sz * 100)]);
     // glTF: three skinned avatars and one clip with a key per frame
     const [glbDl] = await exportItem('glb');
     const glbBytes = await bytesOf(glbDl);
     writeFileSync(join(OUT, 'editor-export.glb'), glbBytes);
-    const gltf = await new GLTFLoader().parseAsync(glbBytes.buffer.slice(glbBytes.byteOffset, glbBytes.byteOffset + glbBytes.length), '');
+    const gltf = await new GLTFLoader().parseAsync(
+      glbBytes.buffer.slice(glbBytes.byteOffset, glbBytes.byteOffset + glbBytes.length),
+      '',
+    );
     let skinned = 0;
     gltf.scene.traverse((o) => (skinned += (o as THREE.SkinnedMesh).isSkinnedMesh ? 1 : 0));
     expect(skinned).toBe(3);
@@ -268,7 +328,9 @@ describe('the editor (headless Chromium)', () => {
     const video = await page.evaluate(async (b64) => {
       const v = document.createElement('video');
       v.muted = true;
-      v.src = URL.createObjectURL(new Blob([Uint8Array.from(atob(b64), (c) => c.charCodeAt(0))], { type: 'video/webm' }));
+      v.src = URL.createObjectURL(
+        new Blob([Uint8Array.from(atob(b64), (c) => c.charCodeAt(0))], { type: 'video/webm' }),
+      );
       await new Promise((r, j) => ((v.onloadedmetadata = r), (v.onerror = () => j(new Error('video did not load')))));
       const duration = v.duration;
       v.currentTime = duration / 2;
@@ -340,10 +402,18 @@ describe('the editor (headless Chromium)', () => {
       expect(movedBones(a[2], b[2])).toBeGreaterThan(8);
     }
     // a VRM with a skinned mesh is drawn, and the drawing follows the motion
-    await page.setInputFiles('#vrm-1', { name: 'boxes.vrm', mimeType: 'model/gltf-binary', buffer: buildVrm('1.0', { mesh: true }) });
+    await page.setInputFiles('#vrm-1', {
+      name: 'boxes.vrm',
+      mimeType: 'model/gltf-binary',
+      buffer: buildVrm('1.0', { mesh: true }),
+    });
     await waitText('#seat-label-1', /boxes.vrm/);
     await page.click('[data-cam="close1"]');
-    const pix = (t: number) => page.evaluate((t) => { (window as any).__s2m.renderAt(t); return (document.getElementById('stage') as HTMLCanvasElement).toDataURL(); }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
+    const pix = (t: number) =>
+      page.evaluate((t) => {
+        (window as any).__s2m.renderAt(t);
+        return (document.getElementById('stage') as HTMLCanvasElement).toDataURL();
+      }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
     const withMesh = await pix(4.0);
     expect(await pix(9.0)).not.toBe(withMesh);
     await shot('vrm');
@@ -352,9 +422,17 @@ describe('the editor (headless Chromium)', () => {
     expect(await pix(4.0)).not.toBe(withMesh);
     await page.click('[data-cam="overview"]');
     // bad files
-    await page.setInputFiles('#vrm-1', { name: 'broken.vrm', mimeType: 'model/gltf-binary', buffer: Buffer.from('definitely not a glb') });
+    await page.setInputFiles('#vrm-1', {
+      name: 'broken.vrm',
+      mimeType: 'model/gltf-binary',
+      buffer: Buffer.from('definitely not a glb'),
+    });
     await waitText('#messages', /broken.vrm could not be read as glTF\/VRM.*unchanged/);
-    await page.setInputFiles('#vrm-1', { name: 'nohand.vrm', mimeType: 'model/gltf-binary', buffer: buildVrm('1.0', { drop: ['leftHand'] }) });
+    await page.setInputFiles('#vrm-1', {
+      name: 'nohand.vrm',
+      mimeType: 'model/gltf-binary',
+      buffer: buildVrm('1.0', { drop: ['leftHand'] }),
+    });
     await waitText('#messages', /nohand.vrm is missing humanoid bones every VRM must have: leftHand.*unchanged/);
     expect((await S()).avatars[1]).toBe('built-in');
     // survives a reload
@@ -372,16 +450,34 @@ describe('the editor (headless Chromium)', () => {
     const before = (await S()).segments;
     const [lab] = await exportItem('labels');
     const text = (await bytesOf(lab)).toString('utf8');
-    expect(parseLabels(text)).toEqual(before.map((s) => ({ start: Number(s.start.toFixed(6)), end: Number(s.end.toFixed(6)), who: s.who })));
-    await page.setInputFiles('#labels', { name: 'bad.txt', mimeType: 'text/plain', buffer: Buffer.from('1.0\t2.0\tP1\n3.0\tlater\tP2\n') });
+    expect(parseLabels(text)).toEqual(
+      before.map((s) => ({ start: Number(s.start.toFixed(6)), end: Number(s.end.toFixed(6)), who: s.who })),
+    );
+    await page.setInputFiles('#labels', {
+      name: 'bad.txt',
+      mimeType: 'text/plain',
+      buffer: Buffer.from('1.0\t2.0\tP1\n3.0\tlater\tP2\n'),
+    });
     await waitText('#messages', /bad.txt, line 2: the times "3.0" and "later" must be numbers.*marking is unchanged/);
-    await page.setInputFiles('#labels', { name: 'long.txt', mimeType: 'text/plain', buffer: Buffer.from('1.0\t2.0\tP1\n10\t99\tP2\n') });
+    await page.setInputFiles('#labels', {
+      name: 'long.txt',
+      mimeType: 'text/plain',
+      buffer: Buffer.from('1.0\t2.0\tP1\n10\t99\tP2\n'),
+    });
     await waitText('#messages', /long.txt, line 2: ends at 99.00 s, past the end of the audio/);
-    await page.setInputFiles('#labels', { name: 'neg.csv', mimeType: 'text/csv', buffer: Buffer.from('start,end,speaker\n-2,1,0\n') });
+    await page.setInputFiles('#labels', {
+      name: 'neg.csv',
+      mimeType: 'text/csv',
+      buffer: Buffer.from('start,end,speaker\n-2,1,0\n'),
+    });
     await waitText('#messages', /neg.csv, line 2: starts at -2 s, before the recording begins/);
     expect((await S()).segments).toEqual(before);
     // a good file replaces the marking (and Undo brings the old one back)
-    await page.setInputFiles('#labels', { name: 'mine.txt', mimeType: 'text/plain', buffer: Buffer.from(text.replace(/P1/g, 'P3')) });
+    await page.setInputFiles('#labels', {
+      name: 'mine.txt',
+      mimeType: 'text/plain',
+      buffer: Buffer.from(text.replace(/P1/g, 'P3')),
+    });
     await waitText('#messages', /Imported \d+ segments from mine.txt/);
     expect((await S()).segments.filter((s) => s.who === 0)).toHaveLength(0);
     await page.click('#undo');
@@ -391,9 +487,18 @@ describe('the editor (headless Chromium)', () => {
   it('marks who speaks from per-person recordings (Silero VAD) within 150 ms of the truth', async () => {
     const page = app.page;
     await page.click('#sample');
-    await page.waitForFunction(() => (window as any).__s2m.state().audio === 'sample conversation.ogg' && (window as any).__s2m.state().motionFrames > 0, null, { timeout: 120_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
+    await page.waitForFunction(
+      () =>
+        (window as any).__s2m.state().audio === 'sample conversation.ogg' &&
+        (window as any).__s2m.state().motionFrames > 0,
+      null,
+      { timeout: 120_000 },
+    ); // eslint-disable-line @typescript-eslint/no-explicit-any
     const dir = join(process.cwd(), 'public', 'samples');
-    await page.setInputFiles('#per-person', ['p1.ogg', 'p2.ogg', 'p3.ogg'].map((f) => join(dir, f)));
+    await page.setInputFiles(
+      '#per-person',
+      ['p1.ogg', 'p2.ogg', 'p3.ogg'].map((f) => join(dir, f)),
+    );
     await waitText('#status', /Marked \d+ turns by voice activity/, page, 120_000);
     const found = (await S()).segments;
     // the truth: the turn plan, with a speaker's turns less than 0.7 s apart as one (the VAD's minimum silence)
@@ -403,7 +508,10 @@ describe('the editor (headless Chromium)', () => {
       if (prev && s.start - prev.end < 0.7) prev.end = s.end;
       else truth.push({ ...s });
     }
-    writeFileSync(join(OUT, 'vad-marking.json'), JSON.stringify({ truth, found, status: await page.textContent('#status') }, null, 1));
+    writeFileSync(
+      join(OUT, 'vad-marking.json'),
+      JSON.stringify({ truth, found, status: await page.textContent('#status') }, null, 1),
+    );
     expect(found.map((s) => s.who)).toEqual(truth.map((s) => s.who));
     const err = found.flatMap((s, i) => [Math.abs(s.start - truth[i].start), Math.abs(s.end - truth[i].end)]);
     expect(Math.max(...err)).toBeLessThan(0.15);
@@ -427,7 +535,11 @@ describe('the editor (headless Chromium)', () => {
     await page.evaluate(() => (IDBObjectStore.prototype.put = (window as any).__realPut)); // eslint-disable-line @typescript-eslint/no-explicit-any
     await page.keyboard.press('Delete');
     await waitText('#messages', /Autosave works again/);
-    await page.setInputFiles('#project', { name: 'junk.s2m', mimeType: 'application/octet-stream', buffer: Buffer.from('PK\x03\x04 zip, not ours') });
+    await page.setInputFiles('#project', {
+      name: 'junk.s2m',
+      mimeType: 'application/octet-stream',
+      buffer: Buffer.from('PK\x03\x04 zip, not ours'),
+    });
     await waitText('#messages', /junk.s2m is not a usable S2M-Net project.*current work is unchanged/);
     expect((await S()).audio).toBe('sample conversation.ogg');
   });
@@ -438,7 +550,11 @@ describe('the editor (headless Chromium)', () => {
     expect(before.segments.length).toBeGreaterThan(0);
     app.acceptDialogs = false;
     const n = app.dialogs.length;
-    await page.setInputFiles('#file', { name: 'other.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(3, 16000, 2)], 16000) });
+    await page.setInputFiles('#file', {
+      name: 'other.wav',
+      mimeType: 'audio/wav',
+      buffer: wavBytes([speechLike(3, 16000, 2)], 16000),
+    });
     await page.waitForTimeout(300);
     expect(app.dialogs.length).toBe(n + 1);
     expect(app.dialogs.at(-1)).toMatch(/replaces the open project \(sample conversation.ogg, \d+ marked segments\)/);
@@ -461,7 +577,9 @@ describe('the editor (headless Chromium)', () => {
     await page.keyboard.up('3');
     await page.waitForTimeout(300);
     await page.click('#record');
-    await page.waitForFunction(() => /^recording /.test((window as any).__s2m.state().audio ?? ''), null, { timeout: 30_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
+    await page.waitForFunction(() => /^recording /.test((window as any).__s2m.state().audio ?? ''), null, {
+      timeout: 30_000,
+    }); // eslint-disable-line @typescript-eslint/no-explicit-any
     const s = await S();
     expect(s.duration).toBeGreaterThan(2.3);
     expect(s.duration).toBeLessThan(6);
@@ -472,13 +590,22 @@ describe('the editor (headless Chromium)', () => {
     // the fake microphone plays speech-like sound: the recording is not silent
     expect(await messages()).not.toMatch(/silent/);
     // seekable: the duration is in the file
-    await page.waitForFunction(() => (document.getElementById('player') as HTMLAudioElement).readyState >= 1, null, { timeout: 10_000 });
-    expect(await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).duration)).toBeCloseTo(s.duration, 1);
+    await page.waitForFunction(() => (document.getElementById('player') as HTMLAudioElement).readyState >= 1, null, {
+      timeout: 10_000,
+    });
+    expect(await page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).duration)).toBeCloseTo(
+      s.duration,
+      1,
+    );
   });
 
   it('exporting before there is motion says what to do', async () => {
     const page = app.page;
-    await page.setInputFiles('#file', { name: 'fresh.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(5, 16000, 9)], 16000) });
+    await page.setInputFiles('#file', {
+      name: 'fresh.wav',
+      mimeType: 'audio/wav',
+      buffer: wavBytes([speechLike(5, 16000, 9)], 16000),
+    });
     await page.waitForFunction(() => (window as any).__s2m.state().audio === 'fresh.wav', null, { timeout: 60_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
     for (const kind of ['bvh', 'glb', 'csv', 'webm']) {
       await page.click('#export-menu summary');

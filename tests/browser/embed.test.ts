@@ -18,7 +18,11 @@ it('generates motion for the sample and animates the stage with the audio', asyn
   expect(m?.[2]).toBe(model);
   expect(Math.abs(Number(m?.[1]) - seconds * 30)).toBeLessThanOrEqual(1.5); // one frame per 1/30 s of the sample
 
-  const pixels = (t: number) => app.page.evaluate((t) => { (window as any).__embed.stage.render(t); return (document.getElementById('stage') as HTMLCanvasElement).toDataURL(); }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
+  const pixels = (t: number) =>
+    app.page.evaluate((t) => {
+      (window as any).__embed.stage.render(t);
+      return (document.getElementById('stage') as HTMLCanvasElement).toDataURL();
+    }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
   expect(await pixels(2)).not.toBe(await pixels(12));
   await app.page.screenshot({ path: join(OUT, 'embed.png') });
   expect(app.consoleErrors, app.consoleErrors.join('\n')).toEqual([]);

@@ -10,7 +10,8 @@ export const OUT = join(process.cwd(), 'test-output', 'browser');
 
 export function chromiumPath(): string {
   const p = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
-  if (!existsSync(p)) throw new Error(`Chromium not found at ${p}; install it (apt-get install chromium) or set CHROMIUM_PATH`);
+  if (!existsSync(p))
+    throw new Error(`Chromium not found at ${p}; install it (apt-get install chromium) or set CHROMIUM_PATH`);
   return p;
 }
 
@@ -36,14 +37,33 @@ export async function openApp(path = ''): Promise<App> {
   }
   // a fake microphone that plays a speech-like WAV once (then silence)
   const mic = join(OUT, 'fake-mic.wav');
-  writeFileSync(mic, wavBytes([Float32Array.from([...speechLike(6, 48000, 4), ...new Float32Array(48000 * 4)])], 48000));
-  const server: PreviewServer = await preview({ configFile: 'vite.config.ts', preview: { port: 0, strictPort: false }, logLevel: 'warn' });
+  writeFileSync(
+    mic,
+    wavBytes([Float32Array.from([...speechLike(6, 48000, 4), ...new Float32Array(48000 * 4)])], 48000),
+  );
+  const server: PreviewServer = await preview({
+    configFile: 'vite.config.ts',
+    preview: { port: 0, strictPort: false },
+    logLevel: 'warn',
+  });
   const url = server.resolvedUrls!.local[0];
   const browser = await chromium.launch({
     executablePath: chromiumPath(),
-    args: ['--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--autoplay-policy=no-user-gesture-required',
-      '--disable-background-networking', '--disable-component-update', '--no-first-run', '--disable-sync', '--disable-quic',
-      '--use-fake-ui-for-media-stream', '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${mic}%noloop`],
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--enable-unsafe-swiftshader',
+      '--use-angle=swiftshader',
+      '--autoplay-policy=no-user-gesture-required',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--no-first-run',
+      '--disable-sync',
+      '--disable-quic',
+      '--use-fake-ui-for-media-stream',
+      '--use-fake-device-for-media-stream',
+      `--use-file-for-fake-audio-capture=${mic}%noloop`,
+    ],
   });
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const consoleErrors: string[] = [];
@@ -57,7 +77,10 @@ export async function openApp(path = ''): Promise<App> {
   await page.goto(url + path);
   if (path === '' || path.startsWith('?') || path.startsWith('index')) await waitReady(page);
   return {
-    url, browser, page, consoleErrors,
+    url,
+    browser,
+    page,
+    consoleErrors,
     get acceptDialogs() {
       return control.acceptDialogs;
     },
@@ -80,16 +103,28 @@ export async function waitReady(page: Page): Promise<void> {
 /** Page-space point of time fraction f (of the whole recording, unzoomed) on a timeline lane (-1 = waveform). */
 export async function timelinePoint(page: Page, lane: number, f: number): Promise<{ x: number; y: number }> {
   const box = (await page.locator('#timeline').boundingBox())!;
-  const { w, h } = await page.evaluate(() => { const c = document.getElementById('timeline') as HTMLCanvasElement; return { w: c.width, h: c.height }; });
+  const { w, h } = await page.evaluate(() => {
+    const c = document.getElementById('timeline') as HTMLCanvasElement;
+    return { w: c.width, h: c.height };
+  });
   const cy = lane < 0 ? TL.waveHeight / 2 : TL.waveHeight + lane * TL.laneHeight + TL.laneHeight / 2;
   const cx = TL.labelWidth + f * (w - TL.labelWidth);
   const pt = { x: box.x + (cx * box.width) / w, y: box.y + (cy * box.height) / h };
   const hit = await page.evaluate(({ x, y }) => document.elementFromPoint(x, y)?.id ?? null, pt);
-  if (hit !== 'timeline') throw new Error(`the timeline is covered at (${pt.x.toFixed(0)}, ${pt.y.toFixed(0)}) by #${hit}: the page layout hides it`);
+  if (hit !== 'timeline')
+    throw new Error(
+      `the timeline is covered at (${pt.x.toFixed(0)}, ${pt.y.toFixed(0)}) by #${hit}: the page layout hides it`,
+    );
   return pt;
 }
 
-export async function dragOnLane(page: Page, lane: number, fromFrac: number, toFrac: number, shift = false): Promise<void> {
+export async function dragOnLane(
+  page: Page,
+  lane: number,
+  fromFrac: number,
+  toFrac: number,
+  shift = false,
+): Promise<void> {
   const a = await timelinePoint(page, lane, fromFrac);
   const b = await timelinePoint(page, lane, toFrac);
   if (shift) await page.keyboard.down('Shift');
@@ -105,7 +140,7 @@ export async function dragOnLane(page: Page, lane: number, fromFrac: number, toF
 export function speechLike(seconds: number, sr: number, seed = 1): Float32Array {
   const x = new Float32Array(Math.round(seconds * sr));
   let s = seed;
-  const rnd = () => ((s = (s * 1103515245 + 12345) % 2147483648) / 2147483648);
+  const rnd = () => (s = (s * 1103515245 + 12345) % 2147483648) / 2147483648;
   let t = 0.3;
   while (t < seconds - 0.4) {
     const dur = 0.12 + rnd() * 0.25;
@@ -118,7 +153,8 @@ export function speechLike(seconds: number, sr: number, seed = 1): Float32Array 
       const f = f0 * (1 + 0.1 * Math.sin(Math.PI * u));
       ph += (2 * Math.PI * f) / sr;
       let v = 0;
-      for (let h = 1; h <= 12; h++) v += Math.sin(h * ph) * Math.exp(-((h * f - 700) ** 2) / 2e5) + 0.3 * Math.sin(h * ph) / h;
+      for (let h = 1; h <= 12; h++)
+        v += Math.sin(h * ph) * Math.exp(-((h * f - 700) ** 2) / 2e5) + (0.3 * Math.sin(h * ph)) / h;
       x[i0 + i] = 0.25 * v * Math.sin(Math.PI * u) ** 2;
     }
     t += dur + (rnd() < 0.2 ? 0.5 + rnd() * 0.6 : 0.04 + rnd() * 0.12);
@@ -143,6 +179,8 @@ export function wavBytes(channels: Float32Array[], sr: number): Buffer {
   buf.writeUInt16LE(16, 34);
   buf.write('data', 36);
   buf.writeUInt32LE(n * c * 2, 40);
-  for (let i = 0; i < n; i++) for (let k = 0; k < c; k++) buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(channels[k][i] * 32767))), 44 + (i * c + k) * 2);
+  for (let i = 0; i < n; i++)
+    for (let k = 0; k < c; k++)
+      buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(channels[k][i] * 32767))), 44 + (i * c + k) * 2);
   return buf;
 }

@@ -17,13 +17,23 @@ export function buildVrm(version: '1.0' | '0.x', opts: { drop?: string[]; mesh?:
   }));
   for (const n of nodes) if (n.children.length === 0) delete (n as { children?: number[] }).children;
   const kept = bones.filter((b) => !opts.drop?.includes(b.name));
-  const json: Record<string, unknown> = { asset: { version: '2.0', generator: 's2m-net-web tests' }, scene: 0, scenes: [{ nodes: [0] }], nodes };
+  const json: Record<string, unknown> = {
+    asset: { version: '2.0', generator: 's2m-net-web tests' },
+    scene: 0,
+    scenes: [{ nodes: [0] }],
+    nodes,
+  };
   if (version === '1.0') {
     json.extensionsUsed = ['VRMC_vrm'];
     json.extensions = {
       VRMC_vrm: {
         specVersion: '1.0',
-        meta: { name: 'Test VRM 1.0', version: '1', authors: ['s2m-net-web tests'], licenseUrl: 'https://vrm.dev/licenses/1.0/' },
+        meta: {
+          name: 'Test VRM 1.0',
+          version: '1',
+          authors: ['s2m-net-web tests'],
+          licenseUrl: 'https://vrm.dev/licenses/1.0/',
+        },
         humanoid: { humanBones: Object.fromEntries(kept.map((b) => [b.name, { node: index.get(b.name) }])) },
       },
     };
@@ -37,7 +47,13 @@ export function buildVrm(version: '1.0' | '0.x', opts: { drop?: string[]; mesh?:
       },
     };
   }
-  const bin = opts.mesh ? addSkinnedMesh(json, nodes.map((n) => n.translation as number[]), bones.map((b) => (b.parent ? index.get(b.parent)! : -1))) : null;
+  const bin = opts.mesh
+    ? addSkinnedMesh(
+        json,
+        nodes.map((n) => n.translation as number[]),
+        bones.map((b) => (b.parent ? index.get(b.parent)! : -1)),
+      )
+    : null;
   let text = Buffer.from(JSON.stringify(json));
   if (text.length % 4) text = Buffer.concat([text, Buffer.alloc(4 - (text.length % 4), 0x20)]);
   const chunks = [chunk(text, 0x4e4f534a)]; // 'JSON'
@@ -57,7 +73,8 @@ function chunk(data: Buffer, type: number): Buffer {
 }
 
 /** A 6 cm box at every joint, skinned to it; adds buffers, accessors, mesh, skin and a node to `json`, returns the BIN chunk. */
-function addSkinnedMesh(json: Record<string, any>, local: number[][], parent: number[]): Buffer { // eslint-disable-line @typescript-eslint/no-explicit-any
+function addSkinnedMesh(json: Record<string, any>, local: number[][], parent: number[]): Buffer {
+  // eslint-disable-line @typescript-eslint/no-explicit-any
   const world = local.map(() => [0, 0, 0]);
   local.forEach((t, i) => (world[i] = parent[i] < 0 ? [...t] : world[parent[i]].map((v, k) => v + t[k])));
   const n = local.length;
@@ -65,11 +82,20 @@ function addSkinnedMesh(json: Record<string, any>, local: number[][], parent: nu
   const joints = new Uint16Array(n * 8 * 4);
   const weights = new Float32Array(n * 8 * 4);
   const idx = new Uint16Array(n * 36);
-  const faces = [0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3];
+  const faces = [
+    0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3,
+  ];
   for (let b = 0; b < n; b++) {
     for (let v = 0; v < 8; v++) {
       const o = b * 8 + v;
-      pos.set([world[b][0] + (v & 4 ? 0.03 : -0.03), world[b][1] + (v & 2 ? 0.03 : -0.03), world[b][2] + (v & 1 ? 0.03 : -0.03)], o * 3);
+      pos.set(
+        [
+          world[b][0] + (v & 4 ? 0.03 : -0.03),
+          world[b][1] + (v & 2 ? 0.03 : -0.03),
+          world[b][2] + (v & 1 ? 0.03 : -0.03),
+        ],
+        o * 3,
+      );
       joints[o * 4] = b;
       weights[o * 4] = 1;
     }
@@ -96,7 +122,9 @@ function addSkinnedMesh(json: Record<string, any>, local: number[][], parent: nu
     { bufferView: 3, componentType: 5123, count: n * 36, type: 'SCALAR' },
     { bufferView: 4, componentType: 5126, count: n, type: 'MAT4' },
   ];
-  json.materials = [{ pbrMetallicRoughness: { baseColorFactor: [0.2, 0.6, 1, 1], metallicFactor: 0, roughnessFactor: 0.7 } }];
+  json.materials = [
+    { pbrMetallicRoughness: { baseColorFactor: [0.2, 0.6, 1, 1], metallicFactor: 0, roughnessFactor: 0.7 } },
+  ];
   json.meshes = [{ primitives: [{ attributes: { POSITION: 0, JOINTS_0: 1, WEIGHTS_0: 2 }, indices: 3, material: 0 }] }];
   json.skins = [{ joints: Array.from({ length: n }, (_, i) => i), inverseBindMatrices: 4, skeleton: 0 }];
   json.nodes.push({ name: 'body', mesh: 0, skin: 0 });

@@ -6,19 +6,20 @@ import * as THREE from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { describe, expect, it } from 'vitest';
 import { CHANNELS, layout, MOTION_DIM, seatPosition } from '../../src/contracts';
-import { writeBvh } from '../../src/export/bvh';
-import { ExportError } from '../../src/export/require-motion';
-import { channelsCsv, channelsJson } from '../../src/export/channels';
+import { writeBvh } from '../../src/formats/bvh';
+import { ExportError } from '../../src/formats/require-motion';
+import { channelsCsv, channelsJson } from '../../src/formats/channels';
 import { BONES } from '../../src/avatar/rig';
 import { jointQuaternion, movingMotion as motion } from './motion-fixture';
-
 
 describe('BVH export', () => {
   it('parses back with three.js BVHLoader to the same rotations (≤ 0.5°)', () => {
     const clip = motion(45);
     for (let p = 0; p < 3; p++) {
       const bvh = new BVHLoader().parse(writeBvh(clip, p));
-      expect(bvh.skeleton.bones.map((b) => b.name).filter((n) => !n.startsWith('ENDSITE'))).toEqual(expect.arrayContaining(BONES.map((b) => b.name)));
+      expect(bvh.skeleton.bones.map((b) => b.name).filter((n) => !n.startsWith('ENDSITE'))).toEqual(
+        expect.arrayContaining(BONES.map((b) => b.name)),
+      );
       // BVHLoader's clip: one quaternion track per joint, a key per frame
       const track = (name: string) => bvh.clip.tracks.find((t) => t.name === `${name}.quaternion`)!;
       expect(track('head').times).toHaveLength(45);
@@ -26,7 +27,10 @@ describe('BVH export', () => {
       for (const k of [0, 7, 22, 44]) {
         let off = 0;
         for (const j of layout.joints) {
-          const ch = clip.data.subarray(k * MOTION_DIM + p * CHANNELS + off, k * MOTION_DIM + p * CHANNELS + off + j.axes.length);
+          const ch = clip.data.subarray(
+            k * MOTION_DIM + p * CHANNELS + off,
+            k * MOTION_DIM + p * CHANNELS + off + j.axes.length,
+          );
           const want = jointQuaternion(j.name, ch);
           for (const name of j.bones) {
             const got = new THREE.Quaternion().fromArray(track(name).values, 4 * k);
@@ -40,18 +44,24 @@ describe('BVH export', () => {
   });
 
   // An independent reader: the project's Python importer (scipy rotations), which users run on exported BVH to train.
-  it.skipIf(!existsSync('.venv/bin/python'))('reads back through the Python BVH importer to the same 44 channels (≤ 0.5°)', () => {
-    const clip = motion(30);
-    const dir = mkdtempSync(join(tmpdir(), 's2m-bvh-'));
-    const file = join(dir, 'p2.bvh');
-    writeFileSync(file, writeBvh(clip, 1));
-    const code = 'import sys, json\nfrom pathlib import Path\nfrom s2m.data.bvh import read_bvh, to_layout\np = Path(sys.argv[1])\nprint(json.dumps(to_layout(read_bvh(p), p).tolist()))';
-    const back = JSON.parse(execFileSync('.venv/bin/python', ['-c', code, file], { encoding: 'utf8' })) as number[][];
-    expect(back).toHaveLength(30);
-    let worst = 0;
-    back.forEach((row, k) => row.forEach((v, c) => (worst = Math.max(worst, Math.abs(v - clip.data[k * MOTION_DIM + CHANNELS + c])))));
-    expect(worst).toBeLessThan(0.5);
-  });
+  it.skipIf(!existsSync('.venv/bin/python'))(
+    'reads back through the Python BVH importer to the same 44 channels (≤ 0.5°)',
+    () => {
+      const clip = motion(30);
+      const dir = mkdtempSync(join(tmpdir(), 's2m-bvh-'));
+      const file = join(dir, 'p2.bvh');
+      writeFileSync(file, writeBvh(clip, 1));
+      const code =
+        'import sys, json\nfrom pathlib import Path\nfrom s2m.data.bvh import read_bvh, to_layout\np = Path(sys.argv[1])\nprint(json.dumps(to_layout(read_bvh(p), p).tolist()))';
+      const back = JSON.parse(execFileSync('.venv/bin/python', ['-c', code, file], { encoding: 'utf8' })) as number[][];
+      expect(back).toHaveLength(30);
+      let worst = 0;
+      back.forEach((row, k) =>
+        row.forEach((v, c) => (worst = Math.max(worst, Math.abs(v - clip.data[k * MOTION_DIM + CHANNELS + c])))),
+      );
+      expect(worst).toBeLessThan(0.5);
+    },
+  );
 
   it('at the seats: roots stand where the stage puts them, turned to the centre, the rest unchanged', () => {
     const clip = motion(10);
@@ -60,10 +70,19 @@ describe('BVH export', () => {
       const placed = new BVHLoader().parse(writeBvh(clip, p, { atSeat: true })).clip.tracks;
       const pos = placed.find((t) => t.name === 'hips.position')!.values;
       const [x, , z] = seatPosition(p);
-      expect([pos[0], pos[1], pos[2]].map((v) => Math.round(v * 100) / 100)).toEqual([Math.round(x * 1e4) / 100, 95, Math.round(z * 1e4) / 100]);
-      const facing = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180);
+      expect([pos[0], pos[1], pos[2]].map((v) => Math.round(v * 100) / 100)).toEqual([
+        Math.round(x * 1e4) / 100,
+        95,
+        Math.round(z * 1e4) / 100,
+      ]);
+      const facing = new THREE.Quaternion().setFromAxisAngle(
+        new THREE.Vector3(0, 1, 0),
+        ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180,
+      );
       for (const k of [0, 9]) {
-        const want = facing.clone().multiply(new THREE.Quaternion().fromArray(plain.find((t) => t.name === 'hips.quaternion')!.values, 4 * k));
+        const want = facing
+          .clone()
+          .multiply(new THREE.Quaternion().fromArray(plain.find((t) => t.name === 'hips.quaternion')!.values, 4 * k));
         const got = new THREE.Quaternion().fromArray(placed.find((t) => t.name === 'hips.quaternion')!.values, 4 * k);
         expect((got.angleTo(want) * 180) / Math.PI).toBeLessThan(0.1); // float32 tracks: acos near 1 resolves ~0.03°
       }
@@ -74,7 +93,9 @@ describe('BVH export', () => {
 
   it('writes the skeleton in centimetres with 6 root channels and 3 per joint', () => {
     const text = writeBvh(motion(3), 0);
-    expect(text).toMatch(/^HIERARCHY\nROOT hips\n\{\n {2}OFFSET 0.0000 0.0000 0.0000\n {2}CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation/);
+    expect(text).toMatch(
+      /^HIERARCHY\nROOT hips\n\{\n {2}OFFSET 0.0000 0.0000 0.0000\n {2}CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation/,
+    );
     expect(text).toMatch(/Frames: 3\nFrame Time: 0.03333333\n/);
     const rows = text.trim().split('\n').slice(-3);
     expect(rows.every((r) => r.split(' ').length === 3 + 3 * BONES.length)).toBe(true);

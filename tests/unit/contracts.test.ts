@@ -1,7 +1,15 @@
 /** The TypeScript side computes the shared contracts exactly as the Python side wrote them (tests/vectors/contracts.json). */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { allChannelNames, CHANNELS, jointOffset, layout, MOTION_DIM, seatPosition, SPEECH_DIM } from '../../src/contracts';
+import {
+  allChannelNames,
+  CHANNELS,
+  jointOffset,
+  layout,
+  MOTION_DIM,
+  seatPosition,
+  SPEECH_DIM,
+} from '../../src/contracts';
 import { frameCentre, frameCount } from '../../src/features/framing';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { validateMeta } from '../../src/model/meta';

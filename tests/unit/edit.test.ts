@@ -9,7 +9,7 @@ const ed = () => {
 };
 
 describe('SegmentEditor', () => {
-  it('keeps segments sorted, clamped to the audio, and merges a speaker\'s touching segments', () => {
+  it("keeps segments sorted, clamped to the audio, and merges a speaker's touching segments", () => {
     const e = ed();
     e.add(1, 10, 12);
     e.add(0, 2, 4);
@@ -58,7 +58,7 @@ describe('SegmentEditor', () => {
     expect(e.segments[0].end - e.segments[0].start).toBeCloseTo(1 / 30, 9);
   });
 
-  it('snaps to other segments\' edges first, then to the grid', () => {
+  it("snaps to other segments' edges first, then to the grid", () => {
     const e = new SegmentEditor(60);
     e.add(0, 1.0, 2.37);
     expect(e.snap(2.33)).toBeCloseTo(2.37, 9);

@@ -1,7 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { AudioInputError, extractFeatures, StreamingExtractor } from '../../src/features/extract';
 
-const tone = (n: number, f = 150, a = 0.5) => Float32Array.from({ length: n }, (_, i) => a * Math.sin((2 * Math.PI * f * i) / 16000));
+const tone = (n: number, f = 150, a = 0.5) =>
+  Float32Array.from({ length: n }, (_, i) => a * Math.sin((2 * Math.PI * f * i) / 16000));
 
 describe('features: bad and edge input', () => {
   it('NaN or Inf samples are refused, naming the time', () => {

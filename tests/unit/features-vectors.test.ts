@@ -11,7 +11,10 @@ import { SPEECH_DIM } from '../../src/contracts';
 import { readWav } from './wav';
 
 const DIR = 'tests/vectors/features';
-const index = JSON.parse(readFileSync(`${DIR}/index.json`, 'utf8')) as Record<string, { samples: number; frames: number }>;
+const index = JSON.parse(readFileSync(`${DIR}/index.json`, 'utf8')) as Record<
+  string,
+  { samples: number; frames: number }
+>;
 
 function expected(name: string): Float32Array {
   const b = readFileSync(`${DIR}/${name}.f32`);
@@ -33,11 +36,12 @@ describe('features equal the Python twin on the shared vectors', () => {
       let mfccMax = 0;
       let f0Max = 0;
       for (let k = 0; k < got.frames; k++) {
-        for (let j = 1; j < SPEECH_DIM; j++) mfccMax = Math.max(mfccMax, Math.abs(got.data[k * SPEECH_DIM + j] - want[k * SPEECH_DIM + j]));
+        for (let j = 1; j < SPEECH_DIM; j++)
+          mfccMax = Math.max(mfccMax, Math.abs(got.data[k * SPEECH_DIM + j] - want[k * SPEECH_DIM + j]));
         const a = got.data[k * SPEECH_DIM];
         const b = want[k * SPEECH_DIM];
         totalFrames++;
-        if ((a > 0) === (b > 0)) agree++;
+        if (a > 0 === b > 0) agree++;
         if (a > 0 && b > 0) f0Max = Math.max(f0Max, Math.abs(a - b));
       }
       expect(mfccMax).toBeLessThanOrEqual(1e-4);

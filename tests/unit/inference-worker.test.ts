@@ -12,7 +12,12 @@ import { bundledModel } from './bundled';
 const fileFetcher: Fetcher = async (url) => {
   try {
     const buf = await readFile(resolve(url));
-    return { ok: true, status: 200, arrayBuffer: async () => buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength) as ArrayBuffer, text: async () => buf.toString('utf8') };
+    return {
+      ok: true,
+      status: 200,
+      arrayBuffer: async () => buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength) as ArrayBuffer,
+      text: async () => buf.toString('utf8'),
+    };
   } catch {
     return { ok: false, status: 404, arrayBuffer: async () => new ArrayBuffer(0), text: async () => '' };
   }
@@ -68,7 +73,10 @@ describe('inference Worker protocol with the bundled model (onnxruntime-web WASM
     const bad1 = join(dir, 'f.json');
     writeFileSync(bad1, JSON.stringify({ ...meta, format: 's2m-model/99' }));
     const bad2 = join(dir, 'l.json');
-    writeFileSync(bad2, JSON.stringify({ ...meta, layout: { ...meta.layout, channels: [...meta.layout.channels].reverse() } }));
+    writeFileSync(
+      bad2,
+      JSON.stringify({ ...meta, layout: { ...meta.layout, channels: [...meta.layout.channels].reverse() } }),
+    );
     const { msgs, handle } = harness();
     await handle({ type: 'load', modelUrl: onnx, metaUrl: bad1, numThreads: 1 });
     await handle({ type: 'load', modelUrl: onnx, metaUrl: bad2, numThreads: 1 });

@@ -40,7 +40,9 @@ describe('label import/export', () => {
   });
 
   it('refuses times past the end of the audio, and says nothing was imported', () => {
-    expect(() => parseLabels('1\t2\tP1\n9\t12.5\tP2\n', 'x.txt', 10)).toThrow(/x.txt, line 2: ends at 12.50 s, past the end of the audio \(10.00 s\).*Nothing was imported/);
+    expect(() => parseLabels('1\t2\tP1\n9\t12.5\tP2\n', 'x.txt', 10)).toThrow(
+      /x.txt, line 2: ends at 12.50 s, past the end of the audio \(10.00 s\).*Nothing was imported/,
+    );
     // within 50 ms of the end is rounding, clipped to the end
     expect(parseLabels('9\t10.04\tP2\n', 'x.txt', 10)).toEqual([{ start: 9, end: 10, who: 1 }]);
   });

@@ -3,7 +3,13 @@ import { checkSegments, MarkingError, overlapSeconds, rasterizeMarking } from '.
 
 describe('speaker marking', () => {
   it('rasterises start ≤ k/30 < end', () => {
-    const m = rasterizeMarking([{ start: 0, end: 1, who: 0 }, { start: 1, end: 1.5, who: 2 }], 60);
+    const m = rasterizeMarking(
+      [
+        { start: 0, end: 1, who: 0 },
+        { start: 1, end: 1.5, who: 2 },
+      ],
+      60,
+    );
     expect(m[29 * 3]).toBe(1);
     expect(m[30 * 3]).toBe(0);
     expect(m[30 * 3 + 2]).toBe(1);
@@ -23,6 +29,14 @@ describe('speaker marking', () => {
     expect(() => checkSegments([{ start: 12, end: 13, who: 0 }], 10)).toThrow(/after the audio ends/);
   });
   it('measures overlap between speakers', () => {
-    expect(overlapSeconds([{ start: 0, end: 2, who: 0 }, { start: 1, end: 3, who: 1 }], 120)).toBeCloseTo(1, 5);
+    expect(
+      overlapSeconds(
+        [
+          { start: 0, end: 2, who: 0 },
+          { start: 1, end: 3, who: 1 },
+        ],
+        120,
+      ),
+    ).toBeCloseTo(1, 5);
   });
 });

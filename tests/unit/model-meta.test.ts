@@ -10,7 +10,9 @@ describe('model description shown in the app', () => {
     const text = describeModel(meta);
     expect(text).toContain('trained on');
     expect(text).toMatch(/synthetic/);
-    expect(describeScores(meta)).toMatch(/held-out test: speakers' arms move [\d.]+× their listeners' \(ground truth [\d.]+×\); beat alignment [\d.]+ \(chance [\d.]+, ground truth [\d.]+\)/);
+    expect(describeScores(meta)).toMatch(
+      /held-out test: speakers' arms move [\d.]+× their listeners' \(ground truth [\d.]+×\); beat alignment [\d.]+ \(chance [\d.]+, ground truth [\d.]+\)/,
+    );
   });
 
   it('says nothing about scores it does not have, and "untrained" plainly', () => {

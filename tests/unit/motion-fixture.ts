@@ -23,6 +23,9 @@ const D2R = Math.PI / 180;
 
 /** The local rotation of joint `joint` for its channels `ch` (degrees): Euler YXZ of (x, y, z); gaze is (pitch, yaw). */
 export function jointQuaternion(joint: string, ch: ArrayLike<number>): THREE.Quaternion {
-  const e = joint === 'gaze' ? new THREE.Euler(ch[1] * D2R, ch[0] * D2R, 0, 'YXZ') : new THREE.Euler(ch[0] * D2R, ch[1] * D2R, ch[2] * D2R, 'YXZ');
+  const e =
+    joint === 'gaze'
+      ? new THREE.Euler(ch[1] * D2R, ch[0] * D2R, 0, 'YXZ')
+      : new THREE.Euler(ch[0] * D2R, ch[1] * D2R, ch[2] * D2R, 'YXZ');
   return new THREE.Quaternion().setFromEuler(e);
 }

@@ -19,11 +19,18 @@ const DIR = 'tests/vectors/pipeline';
 
 describe('TypeScript pipeline equals the Python reference', () => {
   it('on the committed case', async () => {
-    const c = JSON.parse(readFileSync(`${DIR}/case.json`, 'utf8')) as { model: string; frames: number; segments: [number, number, number][] };
+    const c = JSON.parse(readFileSync(`${DIR}/case.json`, 'utf8')) as {
+      model: string;
+      frames: number;
+      segments: [number, number, number][];
+    };
     const { samples } = readWav(`${DIR}/audio.wav`);
     const feats = extractFeatures(samples);
     expect(feats.frames).toBe(c.frames);
-    const labels = readFileSync(`${DIR}/labels.txt`, 'utf8').trim().split('\n').map((l) => l.split('\t'));
+    const labels = readFileSync(`${DIR}/labels.txt`, 'utf8')
+      .trim()
+      .split('\n')
+      .map((l) => l.split('\t'));
     const segs = labels.map(([a, b, w]) => ({ start: Number(a), end: Number(b), who: Number(w.slice(1)) - 1 }));
     const marking = rasterizeMarking(segs, feats.frames);
     const stem = `public/models/${c.model}`;
@@ -31,7 +38,12 @@ describe('TypeScript pipeline equals the Python reference', () => {
     const msgs: FromInference[] = [];
     const fetcher = async (url: string) => {
       const b = readFileSync(url);
-      return { ok: true, status: 200, arrayBuffer: async () => b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength) as ArrayBuffer, text: async () => b.toString('utf8') };
+      return {
+        ok: true,
+        status: 200,
+        arrayBuffer: async () => b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength) as ArrayBuffer,
+        text: async () => b.toString('utf8'),
+      };
     };
     const handle = createInferenceHandler((m) => msgs.push(m), fetcher);
     await handle({ type: 'load', modelUrl: `${stem}.onnx`, metaUrl: `${stem}.json`, numThreads: 1 });
@@ -54,7 +66,9 @@ describe('TypeScript pipeline equals the Python reference', () => {
       const range = meta.motionRange.max[ch] - meta.motionRange.min[ch];
       worst = Math.max(worst, Math.abs(clip.data[i] - want[i]) / range);
     }
-    console.log(`pipeline: ${clip.frames} frames × ${PEOPLE} interlocutors; max |TS − Python| / range = ${worst.toExponential(2)}`);
+    console.log(
+      `pipeline: ${clip.frames} frames × ${PEOPLE} interlocutors; max |TS − Python| / range = ${worst.toExponential(2)}`,
+    );
     expect(worst).toBeLessThanOrEqual(1e-4);
   });
 });

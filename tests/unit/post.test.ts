@@ -27,9 +27,18 @@ describe('Savitzky–Golay equals scipy.signal.savgol_filter (mode interp)', () 
 });
 
 describe('Algorithm 1 (concatenation)', () => {
-  const series = (frames: number, f: (t: number) => number) => ({ frames, channels: 1, data: Float32Array.from({ length: frames }, (_, t) => f(t)) });
+  const series = (frames: number, f: (t: number) => number) => ({
+    frames,
+    channels: 1,
+    data: Float32Array.from({ length: frames }, (_, t) => f(t)),
+  });
   it('keeps the timeline: two windows of 120 with overlap 30 give 210 frames', () => {
-    const j = concatPair(series(120, (t) => t), series(120, (t) => t + 90), 30, 5e-4);
+    const j = concatPair(
+      series(120, (t) => t),
+      series(120, (t) => t + 90),
+      30,
+      5e-4,
+    );
     expect(j.frames).toBe(210);
     // Identical overlap: joined is exactly the ramp, every frame at its time.
     for (let t = 0; t < 210; t++) expect(j.data[t]).toBeCloseTo(t, 5);
@@ -41,7 +50,12 @@ describe('Algorithm 1 (concatenation)', () => {
     const j = concatPair(a, b, 30, 1e9); // huge ε: offset = minFrame
     expect(j.frames).toBe(210);
     for (let t = 0; t < 210; t++) expect(j.data[t]).toBeCloseTo(0, 6); // never shows seq2's jump
-    const j2 = concatPair(a, series(120, () => 1), 30, 5e-4); // every overlap frame differs by 1
+    const j2 = concatPair(
+      a,
+      series(120, () => 1),
+      30,
+      5e-4,
+    ); // every overlap frame differs by 1
     // minFrame 0, minDis 1 → offset 0: switches at the overlap start
     expect(j2.data[89]).toBe(0);
     expect(j2.data[90]).toBe(1);
@@ -76,7 +90,11 @@ describe('window planning', () => {
 
 describe('both joins equal their Python twins (s2m.post) on the shared vector', () => {
   const j = JSON.parse(readFileSync('tests/vectors/contracts.json', 'utf8')).joins as {
-    windows: number[][][]; overlap: number; epsilon: number; algorithm1: number[][]; crossfade: number[][];
+    windows: number[][][];
+    overlap: number;
+    epsilon: number;
+    algorithm1: number[][];
+    crossfade: number[][];
   };
   const series = j.windows.map((w) => ({ frames: w.length, channels: w[0].length, data: new Float32Array(w.flat()) }));
   for (const mode of ['algorithm1', 'crossfade'] as const) {
@@ -93,7 +111,12 @@ describe('both joins equal their Python twins (s2m.post) on the shared vector', 
   it('the crossfade spreads a steady offset over the overlap instead of jumping', () => {
     const a = { frames: 120, channels: 1, data: new Float32Array(120).fill(0) };
     const b = { frames: 120, channels: 1, data: new Float32Array(120).fill(1) };
-    const steps = (s: { data: Float32Array }) => Math.max(...Array.from(s.data).slice(1).map((v, i) => Math.abs(v - s.data[i])));
+    const steps = (s: { data: Float32Array }) =>
+      Math.max(
+        ...Array.from(s.data)
+          .slice(1)
+          .map((v, i) => Math.abs(v - s.data[i])),
+      );
     expect(steps(concatenate([a, b], 30, 5e-4, 'crossfade'))).toBeCloseTo(1 / 31, 6);
     expect(steps(concatenate([a, b], 30, 5e-4, 'algorithm1'))).toBeGreaterThan(0.2);
   });

@@ -23,7 +23,9 @@ describe('project files', () => {
   });
 
   it('refuses files that are not projects or are cut short, naming the file', async () => {
-    expect(() => decodeProject(new TextEncoder().encode('hello world, not a project').buffer, 'x.s2m')).toThrow(/x.s2m is not a usable S2M-Net project \(it does not start with S2MPROJ1\)/);
+    expect(() => decodeProject(new TextEncoder().encode('hello world, not a project').buffer, 'x.s2m')).toThrow(
+      /x.s2m is not a usable S2M-Net project \(it does not start with S2MPROJ1\)/,
+    );
     const p = emptyProject();
     p.audio = { name: 'a.wav', type: 'audio/wav', bytes: new ArrayBuffer(1000) };
     const full = await encodeProject(p).arrayBuffer();

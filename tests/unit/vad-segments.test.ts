@@ -12,7 +12,14 @@ function probs(seconds: number, speech: [number, number][], level = 0.9): Float3
 
 describe('VAD probabilities → turns', () => {
   it('finds speech with hysteresis, padding and the turn boundaries within a frame', () => {
-    const segs = speechSegments(probs(10, [[1, 3], [6, 8.5]]), 1, 10);
+    const segs = speechSegments(
+      probs(10, [
+        [1, 3],
+        [6, 8.5],
+      ]),
+      1,
+      10,
+    );
     expect(segs).toHaveLength(2);
     expect(segs[0].who).toBe(1);
     expect(Math.abs(segs[0].start - 1)).toBeLessThan(F + 0.031);
@@ -20,7 +27,15 @@ describe('VAD probabilities → turns', () => {
   });
 
   it('keeps pauses shorter than minSilence inside the turn and drops blips', () => {
-    const segs = speechSegments(probs(10, [[1, 2], [2.4, 3], [5, 5.1]]), 0, 10);
+    const segs = speechSegments(
+      probs(10, [
+        [1, 2],
+        [2.4, 3],
+        [5, 5.1],
+      ]),
+      0,
+      10,
+    );
     expect(segs).toHaveLength(1);
     expect(segs[0].end).toBeGreaterThan(2.9);
   });

@@ -22,7 +22,8 @@ export function readWav(path: string): { samples: Float32Array; sampleRate: numb
       if (channels !== 1) throw new Error(`${path}: expected mono`);
       const n = size / (bits / 8);
       const samples = new Float32Array(n);
-      for (let i = 0; i < n; i++) samples[i] = fmt === 3 ? b.readFloatLE(body + 4 * i) : b.readInt16LE(body + 2 * i) / 32768;
+      for (let i = 0; i < n; i++)
+        samples[i] = fmt === 3 ? b.readFloatLE(body + 4 * i) : b.readInt16LE(body + 2 * i) / 32768;
       return { samples, sampleRate };
     }
     off = body + size + (size & 1);

@@ -31,6 +31,7 @@ Rules, and where they come from:
 
 All joint values are clipped to the layout's joint limits.
 """
+
 from __future__ import annotations
 
 import math
@@ -49,20 +50,20 @@ FPS = contracts.FPS
 
 @dataclass(frozen=True)
 class BehaviorConfig:
-    listener_lag_s: tuple[float, float] = (0.15, 0.5)    # reaction to a new speaker
-    anticipate_prob: float = 0.3                          # listener looks at the next speaker before they start
-    aversion_rate_hz: float = 0.06                        # listener glances away, per second of listening
+    listener_lag_s: tuple[float, float] = (0.15, 0.5)  # reaction to a new speaker
+    anticipate_prob: float = 0.3  # listener looks at the next speaker before they start
+    aversion_rate_hz: float = 0.06  # listener glances away, per second of listening
     aversion_dur_s: tuple[float, float] = (0.4, 1.1)
-    other_listener_rate_hz: float = 0.03                  # listener glances at the other listener
-    nod_prob: float = 0.5                                 # a listener nods at a speaker pause
-    pause_min_s: float = 0.2                              # a silence this long inside a turn is a pause
-    speaker_avert_prob: float = 0.75                      # speaker averts at an utterance start
+    other_listener_rate_hz: float = 0.03  # listener glances at the other listener
+    nod_prob: float = 0.5  # a listener nods at a speaker pause
+    pause_min_s: float = 0.2  # a silence this long inside a turn is a pause
+    speaker_avert_prob: float = 0.75  # speaker averts at an utterance start
     speaker_avert_s: tuple[float, float] = (0.5, 1.2)
-    speaker_dwell_s: tuple[float, float] = (1.2, 3.5)     # speaker's gaze dwell on one listener
-    yield_gaze_s: float = 0.9                             # speaker looks at the next speaker before yielding
-    head_share: float = 0.62                              # share of a gaze shift taken by head + neck
-    body_share: float = 0.12                              # share taken by the torso
-    beat_prominence_db: float = 6.0                       # energy peak prominence that makes a beat
+    speaker_dwell_s: tuple[float, float] = (1.2, 3.5)  # speaker's gaze dwell on one listener
+    yield_gaze_s: float = 0.9  # speaker looks at the next speaker before yielding
+    head_share: float = 0.62  # share of a gaze shift taken by head + neck
+    body_share: float = 0.12  # share taken by the torso
+    beat_prominence_db: float = 6.0  # energy peak prominence that makes a beat
     beat_min_gap_s: float = 0.28
     gestures: gestures.GestureConfig = gestures.GestureConfig()  # arms and hands (s2m.data.gestures)
 
@@ -116,8 +117,13 @@ def find_beats(edb: np.ndarray, speaking: np.ndarray, cfg: BehaviorConfig) -> np
     return peaks[speaking[peaks] > 0.5]
 
 
-def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: BehaviorConfig = BehaviorConfig(),
-             turn_pauses: list[list[tuple[int, int]]] | None = None) -> tuple[np.ndarray, dict]:
+def generate(
+    marking: np.ndarray,
+    energies: list[np.ndarray],
+    seed: int,
+    cfg: BehaviorConfig = BehaviorConfig(),
+    turn_pauses: list[list[tuple[int, int]]] | None = None,
+) -> tuple[np.ndarray, dict]:
     """marking [F, 3]; energies: per-interlocutor energy (dB) [F]; → motion [F, 132] degrees, events.
 
     turn_pauses: for each interlocutor, (start, end) frames of the pauses inside
@@ -177,8 +183,8 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
             if k >= F or not listening[k]:
                 continue
             n = int(rng.uniform(*cfg.aversion_dur_s) * FPS)
-            tgt_yaw[k:k + n] = tgt_yaw[k] + rng.choice([-1, 1]) * rng.uniform(12, 25)
-            tgt_pitch[k:k + n] = rng.uniform(4, 12)
+            tgt_yaw[k : k + n] = tgt_yaw[k] + rng.choice([-1, 1]) * rng.uniform(12, 25)
+            tgt_pitch[k : k + n] = rng.uniform(4, 12)
         k = 0
         while k < F:
             k += int(rng.exponential(1.0 / cfg.other_listener_rate_hz) * FPS) + 1
@@ -186,21 +192,21 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
                 continue
             other = [q for q in others if q != spk[k]]
             n = int(rng.uniform(0.5, 1.4) * FPS)
-            tgt_yaw[k:k + n] = yaw_to[p, other[0]]
+            tgt_yaw[k : k + n] = yaw_to[p, other[0]]
         # As the speaker: avert at the start, alternate, look at the next speaker at the end.
         my_turns = [(a, b) for a, b, q in turns if q == p]
         for a, b in my_turns:
             k = a
             if rng.random() < cfg.speaker_avert_prob:
                 n = int(rng.uniform(*cfg.speaker_avert_s) * FPS)
-                tgt_yaw[a:min(b, a + n)] = centre + rng.choice([-1, 1]) * rng.uniform(14, 26)
-                tgt_pitch[a:min(b, a + n)] = rng.uniform(5, 12)
+                tgt_yaw[a : min(b, a + n)] = centre + rng.choice([-1, 1]) * rng.uniform(14, 26)
+                tgt_pitch[a : min(b, a + n)] = rng.uniform(5, 12)
                 k = a + n
             who = int(rng.integers(2))
             while k < b:
                 n = int(rng.uniform(*cfg.speaker_dwell_s) * FPS)
-                tgt_yaw[k:min(b, k + n)] = yaw_to[p, others[who]]
-                tgt_pitch[k:min(b, k + n)] = rng.uniform(-2, 3)
+                tgt_yaw[k : min(b, k + n)] = yaw_to[p, others[who]]
+                tgt_pitch[k : min(b, k + n)] = rng.uniform(-2, 3)
                 who = 1 - who
                 k += n
             nx = nxt[min(F - 1, b)] if b < F else -1
@@ -213,7 +219,7 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
         k = 0
         while k < F:
             n = int(rng.uniform(0.3, 0.9) * FPS)
-            micro[k:k + n] = rng.normal(0, 1.2, 2)
+            micro[k : k + n] = rng.normal(0, 1.2, 2)
             k += n
 
         m = motion[:, p, :]
@@ -251,7 +257,9 @@ def generate(marking: np.ndarray, energies: list[np.ndarray], seed: int, cfg: Be
         # ---- arms and hands (s2m.data.gestures): rest postures, shifts, self-adaptors, gesture phrases
         speaking = (spk == p).astype(float)
         beats = find_beats(energies[p], speaking, cfg)
-        pose, pulses = gestures.arms(p, F, speaking, beats, smooth(tgt_yaw, 0.3), turn_starts, rng, events, CH, cfg.gestures)
+        pose, pulses = gestures.arms(
+            p, F, speaking, beats, smooth(tgt_yaw, 0.3), turn_starts, rng, events, CH, cfg.gestures
+        )
         arm_cols = gestures.arm_columns()
         m[:, arm_cols] += pose[:, arm_cols]
         m += pulses

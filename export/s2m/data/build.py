@@ -22,6 +22,7 @@ stats.json. Written to <out>.part and renamed when complete; features are
 cached per session (features-<config hash>.npy), so reruns are cheap and
 give identical files.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -84,7 +85,9 @@ def block_starts(a: int, b: int, hop: int) -> np.ndarray:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.data.build", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.data.build", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--sessions", type=Path, default=REPO / "data" / "sessions")
     ap.add_argument("--out", type=Path, default=REPO / "data" / "samples")
     ap.add_argument("--hop", type=int, default=10)
@@ -128,25 +131,42 @@ def main(argv=None) -> int:
         offs, starts, blocks[split] = 0, [], []
         for feats, mark, mot, st, name, first in parts[split]:
             starts.append(st + offs)
-            blocks[split].append({"session": name, "first": int(first), "frames": int(feats.shape[0]), "row": int(offs)})
+            blocks[split].append(
+                {"session": name, "first": int(first), "frames": int(feats.shape[0]), "row": int(offs)}
+            )
             offs += feats.shape[0]
         np.save(d / "speech.npy", ((cat(0, split) - fmean) / fstd).astype(np.float32))
         np.save(d / "marking.npy", cat(1, split).astype(np.float32))
         np.save(d / "motion.npy", np.clip((cat(2, split) - mmin) / span, 0.0, 1.0).astype(np.float32))
         np.save(d / "starts.npy", np.concatenate(starts).astype(np.int64))
         counts[split] = {"frames": int(offs), "windows": int(sum(x.size for x in starts))}
-    stats = {"feature_mean": fmean.tolist(), "feature_std": fstd.tolist(), "motion_min": mmin.tolist(), "motion_max": mmax.tolist(),
-             "window": T, "hop": a.hop, "test_fraction": a.test_fraction, "val_fraction": a.val_fraction,
-             "sessions": summary, "blocks": blocks, "counts": counts, "source": str(a.sessions.name),
-             "features": contracts.load("features"), "digest": corpus_digest(folders)}
+    stats = {
+        "feature_mean": fmean.tolist(),
+        "feature_std": fstd.tolist(),
+        "motion_min": mmin.tolist(),
+        "motion_max": mmax.tolist(),
+        "window": T,
+        "hop": a.hop,
+        "test_fraction": a.test_fraction,
+        "val_fraction": a.val_fraction,
+        "sessions": summary,
+        "blocks": blocks,
+        "counts": counts,
+        "source": str(a.sessions.name),
+        "features": contracts.load("features"),
+        "digest": corpus_digest(folders),
+    }
     (tmp / "stats.json").write_text(json.dumps(stats, indent=1))
     if a.out.exists():
         shutil.rmtree(a.out)
     tmp.rename(a.out)
     total = sum(c["frames"] for c in counts.values())
     names = contracts.all_channel_names()
-    print(f"{len(folders)} sessions, {total} frames ({total / contracts.FPS / 60:.1f} min); samples: "
-          + ", ".join(f"{k} {counts[k]['windows']}" for k in SPLITS) + f" (window {T}, hop {a.hop})")
+    print(
+        f"{len(folders)} sessions, {total} frames ({total / contracts.FPS / 60:.1f} min); samples: "
+        + ", ".join(f"{k} {counts[k]['windows']}" for k in SPLITS)
+        + f" (window {T}, hop {a.hop})"
+    )
     widest = np.argsort(-(mmax - mmin))[:6]
     print("widest channel ranges (deg): " + ", ".join(f"{names[i]} [{mmin[i]:.0f}, {mmax[i]:.0f}]" for i in widest))
     print(f"corpus digest {stats['digest']}")

@@ -5,6 +5,7 @@ Writing uses contracts/skeleton.json (the app's avatar skeleton) with
 left to right (R = Ry·Rx·Rz), the layout's three.js order 'YXZ', so channel
 values are written unchanged. Reading accepts any hierarchy and channel order.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -23,17 +24,17 @@ class BVHError(ValueError):
 @dataclass
 class Joint:
     name: str
-    parent: int                         # index, −1 for the root
+    parent: int  # index, −1 for the root
     offset: np.ndarray
     channels: list[str] = field(default_factory=list)
-    col: int = 0                        # first column of its channels in the motion rows
+    col: int = 0  # first column of its channels in the motion rows
 
 
 @dataclass
 class BVH:
     joints: list[Joint]
     frame_time: float
-    data: np.ndarray                    # [frames, columns]
+    data: np.ndarray  # [frames, columns]
 
     def index(self, name: str) -> int:
         for i, j in enumerate(self.joints):
@@ -161,6 +162,7 @@ def read_bvh(path: Path) -> BVH:
 
 # ---------------------------------------------------------------- writing (our skeleton)
 
+
 def write_bvh(motion44: np.ndarray, path: Path, fps: int = contracts.FPS) -> None:
     """One interlocutor's motion [F, 44] (degrees) → BVH on the app's skeleton (centimetres)."""
     skel = contracts.load("skeleton")["bones"]
@@ -178,13 +180,22 @@ def write_bvh(motion44: np.ndarray, path: Path, fps: int = contracts.FPS) -> Non
         # root OFFSET 0, absolute root position channels (as CMU/Mixamo files; readers disagree on adding the two)
         off = [0.0, 0.0, 0.0] if b["parent"] is None else b["offset"]
         out.append(f"{pad}  OFFSET {' '.join(f'{100 * v:.4f}' for v in off)}")
-        out.append(f"{pad}  CHANNELS {'6 Xposition Yposition Zposition' if b['parent'] is None else '3'} Yrotation Xrotation Zrotation")
+        out.append(
+            f"{pad}  CHANNELS {'6 Xposition Yposition Zposition' if b['parent'] is None else '3'} Yrotation Xrotation Zrotation"
+        )
         order.append(b["name"])
         kids = children.get(b["name"], [])
         for c in kids:
             emit(c, depth + 1)
         if not kids:
-            out.extend([f"{pad}  End Site", pad + "  {", f"{pad}    OFFSET 0.0000 {'-' if b['name'].endswith('Foot') else ''}5.0000 0.0000", pad + "  }"])
+            out.extend(
+                [
+                    f"{pad}  End Site",
+                    pad + "  {",
+                    f"{pad}    OFFSET 0.0000 {'-' if b['name'].endswith('Foot') else ''}5.0000 0.0000",
+                    pad + "  }",
+                ]
+            )
         out.append(pad + "}")
 
     emit(children[None][0], 0)
@@ -212,22 +223,78 @@ def write_bvh(motion44: np.ndarray, path: Path, fps: int = contracts.FPS) -> Non
 
 NAME_MAPS: dict[str, dict[str, list[str]]] = {
     # our own export (VRM humanoid names)
-    "vrm": {j: [j] for j in ["hips", "spine", "chest", "upperChest", "neck", "head", "leftEye", "rightEye", "leftShoulder",
-                             "rightShoulder", "leftUpperArm", "rightUpperArm", "leftLowerArm", "rightLowerArm", "leftHand", "rightHand"]},
+    "vrm": {
+        j: [j]
+        for j in [
+            "hips",
+            "spine",
+            "chest",
+            "upperChest",
+            "neck",
+            "head",
+            "leftEye",
+            "rightEye",
+            "leftShoulder",
+            "rightShoulder",
+            "leftUpperArm",
+            "rightUpperArm",
+            "leftLowerArm",
+            "rightLowerArm",
+            "leftHand",
+            "rightHand",
+        ]
+    },
     # Mixamo-style rigs (with or without the 'mixamorig:' prefix)
-    "mixamo": {"hips": ["Hips"], "spine": ["Spine"], "chest": ["Spine1"], "upperChest": ["Spine2"], "neck": ["Neck"], "head": ["Head"],
-               "leftEye": ["LeftEye"], "rightEye": ["RightEye"], "leftShoulder": ["LeftShoulder"], "rightShoulder": ["RightShoulder"],
-               "leftUpperArm": ["LeftArm"], "rightUpperArm": ["RightArm"], "leftLowerArm": ["LeftForeArm"], "rightLowerArm": ["RightForeArm"],
-               "leftHand": ["LeftHand"], "rightHand": ["RightHand"]},
+    "mixamo": {
+        "hips": ["Hips"],
+        "spine": ["Spine"],
+        "chest": ["Spine1"],
+        "upperChest": ["Spine2"],
+        "neck": ["Neck"],
+        "head": ["Head"],
+        "leftEye": ["LeftEye"],
+        "rightEye": ["RightEye"],
+        "leftShoulder": ["LeftShoulder"],
+        "rightShoulder": ["RightShoulder"],
+        "leftUpperArm": ["LeftArm"],
+        "rightUpperArm": ["RightArm"],
+        "leftLowerArm": ["LeftForeArm"],
+        "rightLowerArm": ["RightForeArm"],
+        "leftHand": ["LeftHand"],
+        "rightHand": ["RightHand"],
+    },
     # Talking-With-Hands / DAZ / CMU-style names
-    "twh": {"hips": ["hip", "Hips", "pelvis"], "spine": ["abdomen", "abdomenLower", "spine"], "chest": ["chest", "abdomenUpper", "spine1"],
-            "upperChest": ["chestUpper", "spine2", "spine3"], "neck": ["neck", "neckLower"], "head": ["head"],
-            "leftEye": ["lEye"], "rightEye": ["rEye"], "leftShoulder": ["lCollar", "lShoulder"], "rightShoulder": ["rCollar", "rShoulder"],
-            "leftUpperArm": ["lShldr", "lShldrBend", "lUpperArm"], "rightUpperArm": ["rShldr", "rShldrBend", "rUpperArm"],
-            "leftLowerArm": ["lForeArm", "lForearmBend", "lLowerArm"], "rightLowerArm": ["rForeArm", "rForearmBend", "rLowerArm"],
-            "leftHand": ["lHand"], "rightHand": ["rHand"]},
+    "twh": {
+        "hips": ["hip", "Hips", "pelvis"],
+        "spine": ["abdomen", "abdomenLower", "spine"],
+        "chest": ["chest", "abdomenUpper", "spine1"],
+        "upperChest": ["chestUpper", "spine2", "spine3"],
+        "neck": ["neck", "neckLower"],
+        "head": ["head"],
+        "leftEye": ["lEye"],
+        "rightEye": ["rEye"],
+        "leftShoulder": ["lCollar", "lShoulder"],
+        "rightShoulder": ["rCollar", "rShoulder"],
+        "leftUpperArm": ["lShldr", "lShldrBend", "lUpperArm"],
+        "rightUpperArm": ["rShldr", "rShldrBend", "rUpperArm"],
+        "leftLowerArm": ["lForeArm", "lForearmBend", "lLowerArm"],
+        "rightLowerArm": ["rForeArm", "rForearmBend", "rLowerArm"],
+        "leftHand": ["lHand"],
+        "rightHand": ["rHand"],
+    },
 }
-REQUIRED = ["hips", "spine", "neck", "head", "leftUpperArm", "rightUpperArm", "leftLowerArm", "rightLowerArm", "leftHand", "rightHand"]
+REQUIRED = [
+    "hips",
+    "spine",
+    "neck",
+    "head",
+    "leftUpperArm",
+    "rightUpperArm",
+    "leftLowerArm",
+    "rightLowerArm",
+    "leftHand",
+    "rightHand",
+]
 
 
 def _strip(name: str) -> str:
@@ -246,8 +313,10 @@ def resolve_map(bvh: BVH, path: Path) -> tuple[str, dict[str, int]]:
     key, found, _ = best
     missing = [b for b in REQUIRED if found.get(b, -1) < 0]
     if missing:
-        raise BVHError(f"{path}: joints {', '.join(missing)} not found (closest name map: {key}; "
-                       f"file joints: {', '.join(_strip(j.name) for j in bvh.joints[:12])}…); rename them or add a map")
+        raise BVHError(
+            f"{path}: joints {', '.join(missing)} not found (closest name map: {key}; "
+            f"file joints: {', '.join(_strip(j.name) for j in bvh.joints[:12])}…); rename them or add a map"
+        )
     return key, {k: v for k, v in found.items() if v >= 0}
 
 
@@ -275,7 +344,7 @@ def to_layout(bvh: BVH, path: Path, gaze: np.ndarray | None = None) -> np.ndarra
     for j in layout["joints"]:
         if j["name"] == "gaze":
             if gaze is not None:
-                out[:, col:col + 2] = gaze
+                out[:, col : col + 2] = gaze
             elif "leftEye" in m:
                 e = (world(m["head"]).inv() * world(m["leftEye"])).as_euler("YXZ", degrees=True)
                 out[:, col], out[:, col + 1] = e[:, 0], e[:, 1]
@@ -287,7 +356,7 @@ def to_layout(bvh: BVH, path: Path, gaze: np.ndarray | None = None) -> np.ndarra
             while par is not None and par not in m:
                 par = parent_of[par]
             rel = world(m[bone]) if par is None else world(m[par]).inv() * world(m[bone])
-            yxz = rel.as_euler("YXZ", degrees=True)      # [F, (y, x, z)]
+            yxz = rel.as_euler("YXZ", degrees=True)  # [F, (y, x, z)]
             out[:, col], out[:, col + 1], out[:, col + 2] = yxz[:, 1], yxz[:, 0], yxz[:, 2]
         col += 3
     return out.astype(np.float32)

@@ -23,6 +23,7 @@ conversations; the literature gives the behaviours, not these numbers):
   (McNeill 1992 on deictics; Bavelas, Chovil, Lawrie & Wade 1992 on
   interactive gestures addressed to the listener). Probability: ours.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -37,15 +38,15 @@ SIDES = (("left", 1), ("right", -1))
 
 @dataclass(frozen=True)
 class GestureConfig:
-    posture_shift_rate_hz: float = 1 / 22             # listeners' posture shifts (ours)
-    posture_shift_at_turn_prob: float = 0.35          # a listener shifts posture when the floor changes
-    adaptor_rate_hz: float = 1 / 20                   # self-adaptors per second of listening (ours)
+    posture_shift_rate_hz: float = 1 / 22  # listeners' posture shifts (ours)
+    posture_shift_at_turn_prob: float = 0.35  # a listener shifts posture when the floor changes
+    adaptor_rate_hz: float = 1 / 20  # self-adaptors per second of listening (ours)
     adaptor_dur_s: tuple[float, float] = (1.5, 5.0)
-    beat_phrase_gap_s: float = 0.9                    # beats closer than this belong to one gesture phrase
-    deictic_prob: float = 0.3                         # a phrase opens toward the addressee (ours)
-    hold_prob: float = 0.4                            # a post-stroke hold before retraction
+    beat_phrase_gap_s: float = 0.9  # beats closer than this belong to one gesture phrase
+    deictic_prob: float = 0.3  # a phrase opens toward the addressee (ours)
+    hold_prob: float = 0.4  # a post-stroke hold before retraction
     hold_s: tuple[float, float] = (0.3, 0.9)
-    fidget_deg: float = 2.5                           # everyone's small hand/forearm drift
+    fidget_deg: float = 2.5  # everyone's small hand/forearm drift
 
 
 def _rest_poses(F: int, rng: np.random.Generator, cfg: GestureConfig, turn_changes: np.ndarray, CH) -> np.ndarray:
@@ -78,8 +79,9 @@ def _rest_poses(F: int, rng: np.random.Generator, cfg: GestureConfig, turn_chang
     return rest
 
 
-def _adaptors(rest: np.ndarray, listening: np.ndarray, rng: np.random.Generator, cfg: GestureConfig, CH, events: list,
-              p: int):
+def _adaptors(
+    rest: np.ndarray, listening: np.ndarray, rng: np.random.Generator, cfg: GestureConfig, CH, events: list, p: int
+):
     """Self-adaptor poses [F, 44] (rest elsewhere), their weight [F] and a repetitive-motion overlay [F, 44]."""
     F = rest.shape[0]
     tgt = rest.copy()
@@ -98,19 +100,19 @@ def _adaptors(rest: np.ndarray, listening: np.ndarray, rng: np.random.Generator,
             on[sl] = 1.0
             f_hz, amp = rng.uniform(1.0, 2.2), rng.uniform(3.0, 7.0)
             osc = amp * np.sin(2 * np.pi * f_hz * t[sl] + rng.uniform(0, 2 * np.pi))
-            if kind == "face":       # hand to chin / cheek, small rubbing of the fingers
+            if kind == "face":  # hand to chin / cheek, small rubbing of the fingers
                 tgt[sl, CH[f"{side}UpperArm.x"]] = -rng.uniform(40, 55)
                 tgt[sl, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(40, 55)
                 tgt[sl, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(120, 140)
                 tgt[sl, CH[f"{side}Hand.x"]] = -rng.uniform(10, 25)
                 rub[sl, CH[f"{side}Hand.z"]] = s * osc
-            elif kind == "hands":    # hands together in front, rubbing
+            elif kind == "hands":  # hands together in front, rubbing
                 for sd, ss in SIDES:
                     tgt[sl, CH[f"{sd}UpperArm.x"]] = -rng.uniform(15, 25)
                     tgt[sl, CH[f"{sd}UpperArm.z"]] = -ss * rng.uniform(62, 70)
                     tgt[sl, CH[f"{sd}LowerArm.y"]] = -ss * rng.uniform(75, 90)
                     rub[sl, CH[f"{sd}LowerArm.x"]] = ss * osc
-            else:                    # touch / scratch the other upper arm
+            else:  # touch / scratch the other upper arm
                 tgt[sl, CH[f"{side}UpperArm.x"]] = -rng.uniform(20, 30)
                 tgt[sl, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(60, 68)
                 tgt[sl, CH[f"{side}UpperArm.y"]] = s * rng.uniform(30, 45)
@@ -132,8 +134,18 @@ def _phrases(beats: np.ndarray, gap: float) -> list[list[int]]:
     return out
 
 
-def arms(p: int, F: int, speaking: np.ndarray, beats: np.ndarray, addressee_yaw: np.ndarray, turn_changes: np.ndarray,
-         rng: np.random.Generator, events: dict, CH, cfg: GestureConfig = GestureConfig()) -> tuple[np.ndarray, np.ndarray]:
+def arms(
+    p: int,
+    F: int,
+    speaking: np.ndarray,
+    beats: np.ndarray,
+    addressee_yaw: np.ndarray,
+    turn_changes: np.ndarray,
+    rng: np.random.Generator,
+    events: dict,
+    CH,
+    cfg: GestureConfig = GestureConfig(),
+) -> tuple[np.ndarray, np.ndarray]:
     """Arm channels of interlocutor p: (absolute arm pose [F, 44] on arm columns, additive pulses [F, 44]).
 
     speaking [F] 0/1; beats: apex frames of p's beats; addressee_yaw [F]: yaw (deg, p's frame) of whom p looks at.

@@ -14,6 +14,7 @@ SRC folder:
 Writes mix.wav (16 kHz), marking.csv, motion.npy [frames, 132] at 30 fps, session.json,
 into OUT.part and renames it when complete.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,7 +41,7 @@ FPS = contracts.FPS
 def vad_marking(tracks: list[np.ndarray], frames: int, hangover_s: float = 0.3) -> list[tuple[float, float, int]]:
     """Who speaks when, from one recording per interlocutor: the loudest track above a noise-relative threshold,
     with hysteresis and a hang-over, one speaker at a time."""
-    e = np.stack([energy_db(t, frames) for t in tracks])             # [3, F]
+    e = np.stack([energy_db(t, frames) for t in tracks])  # [3, F]
     floor = np.percentile(e, 10, axis=1, keepdims=True)
     on = e > floor + 15
     loud = np.where(on.any(0), e.argmax(0), -1)
@@ -106,7 +107,9 @@ def import_session(src: Path, out: Path) -> dict:
         m = to_layout(bv, b, gaze)
         dur = m.shape[0] / fps_in
         if abs(dur - seconds) > 1.0:
-            raise SessionError(f"{b}: motion lasts {dur:.2f} s but the audio {seconds:.2f} s; trim them to the same span")
+            raise SessionError(
+                f"{b}: motion lasts {dur:.2f} s but the audio {seconds:.2f} s; trim them to the same span"
+            )
         parts.append(_resample_motion(m, fps_in, frames))
     if (src / "labels.txt").exists():
         segs = read_labels(src / "labels.txt")
@@ -118,7 +121,9 @@ def import_session(src: Path, out: Path) -> dict:
         segs = vad_marking(tracks, frames)
         mpath = src / "(voice activity)"
     else:
-        raise SessionError(f"{src}: no speaker marking: add labels.txt or marking.csv, or per-interlocutor p0.wav … p2.wav")
+        raise SessionError(
+            f"{src}: no speaker marking: add labels.txt or marking.csv, or per-interlocutor p0.wav … p2.wav"
+        )
     check_no_overlap(segs, mpath)
     for a, b_, w in segs:
         if b_ > seconds + 0.5 or a < 0:
@@ -139,7 +144,9 @@ def import_session(src: Path, out: Path) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.data.import", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.data.import", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("src", type=Path)
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
@@ -149,7 +156,9 @@ def main(argv=None) -> int:
     except (SessionError, BVHError, features.AudioError) as e:
         print(f"error: {e}")
         return 2
-    print(f"imported {a.src} → {out}: {info['seconds']:.1f} s, {info['frames']} frames, {info['turns']} speaker segments")
+    print(
+        f"imported {a.src} → {out}: {info['seconds']:.1f} s, {info['frames']} frames, {info['turns']} speaker segments"
+    )
     return 0
 
 

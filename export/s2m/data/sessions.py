@@ -1,4 +1,5 @@
 """Reading session folders (synthetic or imported): audio, marking, motion."""
+
 from __future__ import annotations
 
 import csv
@@ -19,9 +20,9 @@ class SessionError(ValueError):
 @dataclass
 class Session:
     name: str
-    audio: np.ndarray          # mono 16 kHz
-    marking: np.ndarray        # [F, 3]
-    motion: np.ndarray         # [F, 132] degrees
+    audio: np.ndarray  # mono 16 kHz
+    marking: np.ndarray  # [F, 3]
+    motion: np.ndarray  # [F, 132] degrees
     segments: list
 
 
@@ -37,7 +38,9 @@ def read_marking_csv(path: Path) -> list[tuple[float, float, int]]:
         try:
             a, b, w = float(row[0]), float(row[1]), int(row[2])
         except (ValueError, IndexError):
-            raise SessionError(f"{path}:{i}: expected 'start,end,speaker' with numbers, got {','.join(row)!r}") from None
+            raise SessionError(
+                f"{path}:{i}: expected 'start,end,speaker' with numbers, got {','.join(row)!r}"
+            ) from None
         if not (0 <= a < b) or w not in (0, 1, 2):
             raise SessionError(f"{path}:{i}: need 0 ≤ start < end and speaker 0, 1 or 2")
         segs.append((a, b, w))
@@ -57,8 +60,10 @@ def check_no_overlap(segs, path: Path) -> None:
     s = sorted(segs)
     for (a0, b0, w0), (a1, b1, w1) in zip(s, s[1:]):
         if a1 < b0 - 1e-6 and w0 != w1:
-            raise SessionError(f"{path}: speakers {w0} and {w1} overlap at {a1:.2f}–{min(b0, b1):.2f} s; "
-                               "the model assumes one speaker at a time — fix the marking")
+            raise SessionError(
+                f"{path}: speakers {w0} and {w1} overlap at {a1:.2f}–{min(b0, b1):.2f} s; "
+                "the model assumes one speaker at a time — fix the marking"
+            )
 
 
 def load_session(folder: Path) -> Session:
@@ -70,25 +75,31 @@ def load_session(folder: Path) -> Session:
     frames = features.frame_count(audio.size)
     motion = np.load(folder / "motion.npy")
     if motion.ndim != 2 or motion.shape[1] != contracts.MOTION_DIM:
-        raise SessionError(f"{folder / 'motion.npy'}: expected [frames, {contracts.MOTION_DIM}], got {list(motion.shape)}")
+        raise SessionError(
+            f"{folder / 'motion.npy'}: expected [frames, {contracts.MOTION_DIM}], got {list(motion.shape)}"
+        )
     if abs(motion.shape[0] - frames) > 2:
-        raise SessionError(f"{folder}: motion has {motion.shape[0]} frames but the audio has {frames} "
-                           f"({audio.size / features.SR:.2f} s); they must cover the same time")
+        raise SessionError(
+            f"{folder}: motion has {motion.shape[0]} frames but the audio has {frames} "
+            f"({audio.size / features.SR:.2f} s); they must cover the same time"
+        )
     if motion.shape[0] < frames:
         motion = np.concatenate([motion, np.repeat(motion[-1:], frames - motion.shape[0], 0)])
     motion = motion[:frames]
     segs = read_marking_csv(folder / "marking.csv")
     check_no_overlap(segs, folder / "marking.csv")
     if segs and max(b for _, b, _ in segs) > audio.size / features.SR + 0.5:
-        raise SessionError(f"{folder / 'marking.csv'}: a segment ends after the audio ({audio.size / features.SR:.2f} s)")
+        raise SessionError(
+            f"{folder / 'marking.csv'}: a segment ends after the audio ({audio.size / features.SR:.2f} s)"
+        )
     return Session(folder.name, audio, rasterize(segs, frames), motion.astype(np.float32), segs)
 
 
 def list_sessions(root: Path) -> list[Path]:
     root = Path(root)
-    out = sorted(p for p in root.iterdir() if p.is_dir() and not p.name.endswith(".part") and (p / "motion.npy").exists())
+    out = sorted(
+        p for p in root.iterdir() if p.is_dir() and not p.name.endswith(".part") and (p / "motion.npy").exists()
+    )
     if not out:
         raise SessionError(f"{root}: no session folders (run python -m s2m.data.synth, or import recordings)")
     return out
-
-

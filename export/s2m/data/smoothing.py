@@ -1,4 +1,5 @@
 """Critically damped smoothing shared by the behavior model's modules."""
+
 from __future__ import annotations
 
 import math
@@ -18,6 +19,9 @@ def smooth(x: np.ndarray, tau_s: float) -> np.ndarray:
     zi = lfilter_zi(b, den)
     y = x
     for _ in range(2):
-        y = lfilter(b, den, y, axis=0, zi=zi * y[0])[0] if y.ndim == 1 else np.stack(
-            [lfilter(b, den, y[:, i], zi=zi * y[0, i])[0] for i in range(y.shape[1])], axis=1)
+        y = (
+            lfilter(b, den, y, axis=0, zi=zi * y[0])[0]
+            if y.ndim == 1
+            else np.stack([lfilter(b, den, y[:, i], zi=zi * y[0, i])[0] for i in range(y.shape[1])], axis=1)
+        )
     return y

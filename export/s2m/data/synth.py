@@ -10,6 +10,7 @@ mix.wav, p0.wav … p2.wav (16 kHz), marking.csv, motion.npy [frames, 132]
 name and renamed when complete; existing complete sessions are kept (resume).
 Reruns with the same seed give identical files.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -41,8 +42,15 @@ FEMALE = [("en-us+f1", 62), ("en-us+f3", 70), ("en+f2", 66), ("en-us+f4", 76), (
 def _voices(rng: np.random.Generator, female: bool) -> list[dict]:
     pool = FEMALE if female else MALE
     pick = rng.choice(len(pool), 3, replace=False)
-    return [{"voice": pool[i][0], "pitch": int(pool[i][1] + rng.integers(-4, 5)), "rate": int(rng.integers(150, 186)),
-             "range": int(rng.integers(40, 75))} for i in pick]
+    return [
+        {
+            "voice": pool[i][0],
+            "pitch": int(pool[i][1] + rng.integers(-4, 5)),
+            "rate": int(rng.integers(150, 186)),
+            "range": int(rng.integers(40, 75)),
+        }
+        for i in pick
+    ]
 
 
 def plan_turns(rng: np.random.Generator, seconds: float) -> list[dict]:
@@ -84,7 +92,7 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
             y, sr = tts.synthesize_isolated(text, v["voice"], v["rate"], v["pitch"], v["range"])
             y = resample(y, sr, SR)
             nz = np.nonzero(np.abs(y) > 1e-4)[0]
-            y = y[nz[0]:nz[-1] + 1] if nz.size else y
+            y = y[nz[0] : nz[-1] + 1] if nz.size else y
             if j > 0:
                 p = int(rng.uniform(0.2, 0.6) * SR)
                 for q in range(3):
@@ -113,8 +121,16 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
     write_marking_csv(out / "marking.csv", segs)
     np.save(out / "motion.npy", motion)
     (out / "events.json").write_text(json.dumps(events))
-    info = {"index": idx, "seed": seed, "seconds": mix.size / SR, "frames": frames, "female": female, "voices": voices,
-            "turns": len(segs), "channels": contracts.all_channel_names()}
+    info = {
+        "index": idx,
+        "seed": seed,
+        "seconds": mix.size / SR,
+        "frames": frames,
+        "female": female,
+        "voices": voices,
+        "turns": len(segs),
+        "channels": contracts.all_channel_names(),
+    }
     (out / "session.json").write_text(json.dumps(info, indent=1))
     return info
 
@@ -130,7 +146,9 @@ def _job(args):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m s2m.data.synth", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.data.synth", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--out", type=Path, default=REPO / "data" / "sessions")
     ap.add_argument("--sessions", type=int, default=10)
     ap.add_argument("--minutes", type=float, nargs=2, default=(8.0, 10.0), metavar=("MIN", "MAX"))
@@ -153,8 +171,12 @@ def main(argv=None) -> int:
     if jobs:
         ctx = mp.get_context("spawn")
         with ctx.Pool(min(a.jobs, len(jobs)), maxtasksperchild=1) as pool:
-            for info in tqdm(pool.imap_unordered(_job, jobs), total=len(jobs), desc="sessions", unit="session", file=sys.stdout):
-                tqdm.write(f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, {'female' if info['female'] else 'male'}")
+            for info in tqdm(
+                pool.imap_unordered(_job, jobs), total=len(jobs), desc="sessions", unit="session", file=sys.stdout
+            ):
+                tqdm.write(
+                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, {'female' if info['female'] else 'male'}"
+                )
     print(f"{a.sessions} sessions in {a.out} ({len(a.sessions and jobs)} new) in {time.time() - t0:.0f} s")
     return 0
 

@@ -48,12 +48,22 @@ export function writeBvh(clip: MotionClip, person: number, opts: { atSeat?: bool
     const pad = '  '.repeat(depth);
     lines.push(`${pad}${b.parent === null ? 'ROOT' : 'JOINT'} ${b.name}`, `${pad}{`);
     // The root's OFFSET is 0 and its position channels absolute (as in CMU/Mixamo files): readers disagree on adding the two.
-    lines.push(`${pad}  OFFSET ${b.parent === null ? '0.0000 0.0000 0.0000' : b.offset.map((v) => f4(100 * v)).join(' ')}`);
-    lines.push(`${pad}  CHANNELS ${b.parent === null ? '6 Xposition Yposition Zposition' : '3'} Yrotation Xrotation Zrotation`);
+    lines.push(
+      `${pad}  OFFSET ${b.parent === null ? '0.0000 0.0000 0.0000' : b.offset.map((v) => f4(100 * v)).join(' ')}`,
+    );
+    lines.push(
+      `${pad}  CHANNELS ${b.parent === null ? '6 Xposition Yposition Zposition' : '3'} Yrotation Xrotation Zrotation`,
+    );
     order.push(b);
     const kids = children.get(b.name) ?? [];
     for (const c of kids) emit(c, depth + 1);
-    if (kids.length === 0) lines.push(`${pad}  End Site`, `${pad}  {`, `${pad}    OFFSET 0.0000 ${b.name.endsWith('Foot') ? '-' : ''}5.0000 0.0000`, `${pad}  }`);
+    if (kids.length === 0)
+      lines.push(
+        `${pad}  End Site`,
+        `${pad}  {`,
+        `${pad}    OFFSET 0.0000 ${b.name.endsWith('Foot') ? '-' : ''}5.0000 0.0000`,
+        `${pad}  }`,
+      );
     lines.push(`${pad}}`);
   };
   emit(children.get(null)![0], 0);

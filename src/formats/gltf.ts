@@ -16,7 +16,10 @@ import { requireMotion } from './require-motion';
 
 const DRIVEN = [...new Set(layout.joints.flatMap((j) => j.bones))];
 
-export function conversationScene(clip: MotionClip, colors: number[]): { scene: THREE.Scene; animation: THREE.AnimationClip } {
+export function conversationScene(
+  clip: MotionClip,
+  colors: number[],
+): { scene: THREE.Scene; animation: THREE.AnimationClip } {
   requireMotion(clip);
   const scene = new THREE.Scene();
   const tracks: THREE.KeyframeTrack[] = [];
@@ -36,7 +39,8 @@ export function conversationScene(clip: MotionClip, colors: number[]): { scene: 
       applyPose(lookup, clip.data.subarray(k * MOTION_DIM + p * CHANNELS, k * MOTION_DIM + (p + 1) * CHANNELS));
       for (const n of DRIVEN) a.bones.get(n)!.quaternion.toArray(values.get(n)!, k * 4);
     }
-    for (const n of DRIVEN) tracks.push(new THREE.QuaternionKeyframeTrack(`P${p + 1}_${n}.quaternion`, times, values.get(n)!));
+    for (const n of DRIVEN)
+      tracks.push(new THREE.QuaternionKeyframeTrack(`P${p + 1}_${n}.quaternion`, times, values.get(n)!));
     for (const n of DRIVEN) a.bones.get(n)!.quaternion.identity(); // the rest pose is the T-pose
   }
   return { scene, animation: new THREE.AnimationClip('conversation', clip.frames / FPS, tracks) };

@@ -17,6 +17,14 @@ export function channelsCsv(clip: MotionClip | null): string {
 export function channelsJson(clip: MotionClip | null, extra: Record<string, unknown> = {}): string {
   const c = requireMotion(clip);
   const frames: number[][] = [];
-  for (let k = 0; k < c.frames; k++) frames.push(Array.from(c.data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM), (v) => Math.round(v * 1e4) / 1e4));
-  return JSON.stringify({ format: 's2m-motion/1', fps: FPS, units: 'degrees', channels: allChannelNames(), frames, ...extra });
+  for (let k = 0; k < c.frames; k++)
+    frames.push(Array.from(c.data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM), (v) => Math.round(v * 1e4) / 1e4));
+  return JSON.stringify({
+    format: 's2m-motion/1',
+    fps: FPS,
+    units: 'degrees',
+    channels: allChannelNames(),
+    frames,
+    ...extra,
+  });
 }

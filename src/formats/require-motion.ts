@@ -6,6 +6,7 @@ export class ExportError extends Error {
 }
 
 export function requireMotion(clip: MotionClip | null | undefined): MotionClip {
-  if (!clip || clip.frames === 0) throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
+  if (!clip || clip.frames === 0)
+    throw new ExportError('There is no motion to export yet: generate motion first (press Generate), then export.');
   return clip;
 }
