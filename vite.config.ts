@@ -1,4 +1,4 @@
-import { defineConfig, defaultClientConditions } from 'vite';
+import { defaultClientConditions, defineConfig } from 'vite';
 
 // COOP/COEP make the page cross-origin isolated, so onnxruntime-web can run
 // two WASM threads (SharedArrayBuffer). Static hosts must send them too.

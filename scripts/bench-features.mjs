@@ -2,8 +2,9 @@
 // meyda) in headless Chromium for the paper's Table 1 lengths (97.1, 145.1,
 // 214.2 s), on speech made from the committed eSpeak NG test utterances.
 // Prints a table; a benchmark, not a test (this machine is shared and noisy).
+
+import { ensureChromium, ensureNode, ensureOrtAssets, serveAndLaunch } from './setup.mjs';
 import { speechSamples } from './speech.mjs';
-import { ensureChromium, ensureNode, ensureOrtAssets, root, serveAndLaunch } from './setup.mjs';
 
 ensureNode();
 ensureOrtAssets();

@@ -110,7 +110,7 @@ if (!quick) {
     `\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`,
   );
   console.log(
-    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? (r.memoryBytes / 2 ** 20).toFixed(0) + ' MiB' : 'unavailable'}; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB`,
+    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? `${(r.memoryBytes / 2 ** 20).toFixed(0)} MiB` : 'unavailable'}; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB`,
   );
 }
 await close();

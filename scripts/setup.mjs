@@ -1,9 +1,10 @@
 // Installs what the two commands need, only when it is missing or stale:
 // node modules (npm ci), the Python environment .venv with the s2m package,
 // Chromium for the browser tests. Dependency-free: runs before node_modules exist.
+
+import { execFileSync, spawnSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
-import { execFileSync, spawnSync } from 'node:child_process';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 

@@ -1,10 +1,11 @@
 /** Benchmark hooks for scripts/bench-*.mjs (headless Chromium). */
-import { extractFeatures } from '../src/features/extract';
-import { Yin } from '../src/features/yin';
+
+import { decodeAudio } from '../src/audio/decode';
 import { featureConfig } from '../src/contracts';
+import { extractFeatures } from '../src/features/extract';
 import { frameCentre, frameCount, windowAt } from '../src/features/framing';
 import { mfccInto } from '../src/features/meyda-mfcc';
-import { decodeAudio } from '../src/audio/decode';
+import { Yin } from '../src/features/yin';
 
 async function fetchF32(url: string): Promise<Float32Array> {
   return new Float32Array(await (await fetch(url)).arrayBuffer());

@@ -4,10 +4,11 @@
  * the app's own (src/); a conferencing prototype would pass its own recording
  * and its own speaker segments (e.g. from its per-participant voice activity).
  */
-import { S2MClient } from '../src/inference/client';
+
 import { decodeAudio } from '../src/audio/decode';
-import { rasterizeMarking, type Segment } from '../src/motion/marking';
+import { S2MClient } from '../src/inference/client';
 import { WindowCache } from '../src/inference/window-cache';
+import { rasterizeMarking, type Segment } from '../src/motion/marking';
 import { Stage } from '../src/stage/stage';
 import { parseLabels } from '../src/timeline/labels';
 

@@ -73,7 +73,7 @@ export class MicRecorder {
     const stopped = new Promise<void>((r) => (rec.onstop = () => r()));
     rec.stop();
     await stopped;
-    this.stream?.getTracks().forEach((t) => t.stop());
+    for (const t of this.stream?.getTracks() ?? []) t.stop();
     window.removeEventListener('keydown', this.onKey, true);
     window.removeEventListener('keyup', this.onKey, true);
     this.rec = null;

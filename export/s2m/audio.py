@@ -42,3 +42,18 @@ def load(path: str | Path) -> np.ndarray:
     if np.asarray(x).size == 0:
         raise AudioError(f"{path}: the file has no samples")
     return resample(to_mono(x), sr)
+
+
+def mix_tracks(tracks: list[np.ndarray]) -> np.ndarray:
+    """Sum of per-person tracks (zero-padded to the longest), scaled down only if it would clip (peak > 1).
+
+    The rule of src/audio/wav.ts mixTracks, in the same float32 arithmetic (tests/vectors/mix.json): scaling keeps
+    the waveform's shape, where clipping at ±1 would distort the loud passages the features are computed from."""
+    n = max((t.size for t in tracks), default=0)
+    out = np.zeros(n, np.float32)
+    for t in tracks:
+        out[: t.size] += np.asarray(t, np.float32)
+    peak = float(np.abs(out).max()) if n else 0.0
+    if peak > 1:
+        out /= np.float32(peak)
+    return out

@@ -1,4 +1,5 @@
-"""Reference methods for the evaluation: mean pose, a random real clip with the same marking, nearest neighbour by speech.
+"""Reference methods for the evaluation: mean pose, a random real clip with the same marking,
+nearest neighbour by speech.
 
 Each is a generator function gen(speech [B, 120, 33], marking [B, 120, 3]) → normalised motion [B, 120, 132],
 built from the training split only.
@@ -26,7 +27,7 @@ class Baselines:
         self.mk = np.asarray(train.marking)[rows]  # [N, T, 3]
 
     def mean_pose(self, s, m):
-        return np.broadcast_to(self.mean, (s.shape[0], T, 132)).copy()
+        return np.broadcast_to(self.mean, (s.shape[0], T, contracts.MOTION_DIM)).copy()
 
     def _clip(self, i):
         r = self.sub[i] + np.arange(T)

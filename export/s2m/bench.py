@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -29,7 +30,7 @@ def main(argv=None) -> int:
     so = ort.SessionOptions()
     so.intra_op_num_threads = a.threads
     sess = ort.InferenceSession(f"{a.model}.onnx", so, providers=["CPUExecutionProvider"])
-    md = json.loads(open(f"{a.model}.json").read())
+    md = json.loads(Path(f"{a.model}.json").read_text())
     T, hop = contracts.WINDOW, md["io"]["inferenceHop"]
     rng = np.random.default_rng(0)
     sess.run(None, {"speech": np.zeros((1, T, 33), np.float32), "marking": np.zeros((1, T, 3), np.float32)})

@@ -44,16 +44,21 @@ Choices where the paper (Jin, Deng & Deng, MIG 2022, section 5) is ambiguous:
 
 from __future__ import annotations
 
+import argparse
+import json
 from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+
+from . import contracts
 
 
 @dataclass(frozen=True)
 class ModelConfig:
     arch: str = "s2m"  # 's2m' (the paper's generator) | 'jin2019' (separate speaker and listener models)
-    speech_dim: int = 33  # F0 + 32 MFCC per frame
-    marking_dim: int = 3  # one speaker-marking flag per interlocutor
-    motion_dim: int = 132  # 3 × 44 kinematic channels
-    frames: int = 120  # frames per window (generator output length)
+    speech_dim: int = contracts.SPEECH_DIM  # F0 + 32 MFCC per frame (33)
+    marking_dim: int = contracts.MARKING_DIM  # one speaker-marking flag per interlocutor (3)
+    motion_dim: int = contracts.MOTION_DIM  # 3 × 44 kinematic channels (132)
+    frames: int = contracts.WINDOW  # frames per window (generator output length, 120)
     fc_hidden: int = 1024  # encoder FC layer 1 width
     fc_out: int = 256  # encoder FC layer 2 width (LSTM input)
     enc_hidden: int = 1024  # encoder LSTM units per layer (latent size)
@@ -155,3 +160,68 @@ def expected_discriminator_params(c: ModelConfig) -> int:
 
 
 __all__ = ["ModelConfig", "PRESETS", "preset", "replace", "expected_generator_params", "expected_discriminator_params"]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    preset: str = "small"  # model size preset (s2m.config.PRESETS)
+    model_overrides: str = ""  # JSON object of ModelConfig fields overriding the preset, e.g. '{"lookahead": 15}'
+    data: str = "data/samples"  # folder written by s2m.data.build
+    out: str = "runs/small"  # run folder: checkpoints, metrics, plots
+    epochs: int = 60  # total epochs (the paper: 1000)
+    const_epochs: int = 30  # epochs at the full learning rate before the linear decay (the paper: 40)
+    batch: int = 128  # windows per step (per process under DDP: batch / world size)
+    lr: float = 5e-4  # Adam learning rate for G and D
+    beta1: float = 0.9
+    beta2: float = 0.999
+    lambda_k: float = 300.0  # weight of the kinematics loss
+    lambda_s: float = 1.0  # weight of the velocity loss
+    alpha: float = 5.0  # w on the speaker's arm channels (Eq. 2)
+    alpha_s: float = 10.0  # ws on the speaker's arm channels (Eq. 3)
+    loss: str = "ours"  # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
+    use_transform: bool = True  # False: the ablation without the transform unit
+    overlap_weight: float = 0.0  # weight of the overlap-consistency term between successive windows (0: off, the paper)
+    val_every: int = 100  # steps between validation runs (0: none); best.pt keeps the best by s2m.selection
+    seed: int = 0
+    checkpoint_every: int = 200  # steps between checkpoints
+    log_every: int = 10  # steps between metrics rows
+    snapshot_epochs: str = ""  # comma-separated epochs at which to keep a copy ckpt-e<N>.pt (ablation comparisons)
+    max_steps: int = 0  # stop after this many steps (0: no limit; for tests)
+    max_minutes: float = 0.0  # stop (and checkpoint) after this wall time (0: no limit)
+    threads: int = 0  # torch CPU threads (0: all cores / world size)
+    device: str = "auto"  # 'auto' | 'cpu' | 'cuda'
+
+    @classmethod
+    def from_sources(cls, file: str | None, overrides: dict) -> TrainConfig:
+        known = {f.name for f in fields(cls)}
+        d = {}
+        if file:
+            d = json.loads(Path(file).read_text())
+            bad = set(d) - known
+            if bad:
+                raise SystemExit(f"{file}: unknown config keys {sorted(bad)}; known: {sorted(known)}")
+        d.update({k: v for k, v in overrides.items() if v is not None})
+        if d.get("loss", "ours") not in ("ours", "rl", "vanilla"):
+            raise SystemExit(f"loss must be 'ours', 'rl' or 'vanilla', got {d['loss']!r}")
+        return cls(**d)
+
+
+def lr_factor(epoch: float, cfg: TrainConfig) -> float:
+    if epoch < cfg.const_epochs:
+        return 1.0
+    return max(0.0, 1.0 - (epoch - cfg.const_epochs) / max(1e-9, cfg.epochs - cfg.const_epochs))
+
+
+def parse_train_args(argv, doc: str | None = None) -> tuple[TrainConfig, bool]:
+    """python -m s2m.train's flags: every TrainConfig field by name, --config FILE, --resume."""
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.train", description=doc, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--config", help="JSON file of TrainConfig fields")
+    ap.add_argument("--resume", action="store_true", help="continue from <out>/ckpt.pt")
+    for f in fields(TrainConfig):
+        kind = {bool: lambda s: s.lower() in ("1", "true", "yes"), int: int, float: float, str: str}[type(f.default)]
+        ap.add_argument(f"--{f.name}", type=kind, default=None)
+    a = ap.parse_args(argv)
+    over = {f.name: getattr(a, f.name) for f in fields(TrainConfig)}
+    return TrainConfig.from_sources(a.config, over), a.resume

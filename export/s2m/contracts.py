@@ -65,3 +65,6 @@ SPEECH_DIM = len(load("features")["names"])  # 33
 MARKING_DIM = load("motion-layout")["interlocutors"]  # 3
 MOTION_DIM = MARKING_DIM * load("motion-layout")["channelsPerInterlocutor"]  # 132
 FPS = load("motion-layout")["fps"]
+PEOPLE = load("motion-layout")["interlocutors"]  # interlocutors (3)
+CHANNELS = load("motion-layout")["channelsPerInterlocutor"]  # motion channels per interlocutor (44)
+SR = load("features")["sampleRate"]  # audio sample rate of the features, Hz (16000)

@@ -85,12 +85,13 @@ def probe(g, S, M, beat) -> dict:
 
 def _speaker_arm_speed2(y: np.ndarray, marking: np.ndarray) -> float:
     """Mean squared arm speed (normalised units per frame) of whoever is marked as speaking; y [B, T, 132]."""
-    v = [(np.diff(y[..., 44 * p + metrics.ARM], axis=1) ** 2).sum(-1)[marking[:, 1:, p] > 0.5] for p in range(3)]
+    C = contracts.CHANNELS
+    v = [(np.diff(y[..., C * p + metrics.ARM], axis=1) ** 2).sum(-1)[marking[:, 1:, p] > 0.5] for p in range(3)]
     return float(np.concatenate(v).mean())
 
 
 def free_vs_teacher(g, S, M, Y) -> dict:
-    arm = np.concatenate([44 * p + metrics.ARM for p in range(3)])
+    arm = np.concatenate([contracts.CHANNELS * p + metrics.ARM for p in range(3)])
     y_true, m = Y.numpy(), M.numpy()
     res = {}
     with torch.no_grad():
@@ -141,7 +142,7 @@ def gradient_shares(ck, g, data: Windows, batches: int = 4, seed: int = 0) -> di
 
 
 def overlap_disagreement(g, blocks) -> dict:
-    arm = np.concatenate([44 * p + metrics.ARM for p in range(3)])
+    arm = np.concatenate([contracts.CHANNELS * p + metrics.ARM for p in range(3)])
     d_all, d_arm = [], []
     for b in blocks:
         F = b.speech.shape[0]

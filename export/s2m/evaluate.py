@@ -16,7 +16,6 @@ metadata and exits 1 when one differs by more than the tolerance
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 import warnings
@@ -28,70 +27,14 @@ from . import contracts, metrics, post, report
 from .baselines import Baselines
 from .data.behavior import BehaviorConfig, find_beats
 from .dataset import Windows
+from .methods import EvalError, checkpoint_method, onnx_method
 from .selection import generate_blocks
 from .splits import SplitError, load_blocks
 
 REPO = Path(__file__).resolve().parents[2]
 T = contracts.WINDOW
 HOP = contracts.load("generator-io")["inferenceHop"]
-
-
-class EvalError(ValueError):
-    pass
-
-
-def onnx_method(path: Path, stats: dict):
-    """gen(speech, marking) in the corpus's normalisation from an exported model with its own statistics."""
-    import onnxruntime as ort
-
-    from . import meta as meta_mod
-
-    path = Path(path)
-    stem = path.with_suffix("") if path.suffix == ".onnx" else path
-    if not Path(f"{stem}.onnx").exists() or not Path(f"{stem}.json").exists():
-        raise EvalError(f"{stem}.onnx and {stem}.json must both exist (an export of python -m s2m.export)")
-    md = json.loads(Path(f"{stem}.json").read_text())
-    try:
-        meta_mod.validate(md)
-    except meta_mod.MetadataError as e:
-        raise EvalError(f"{stem}.json: {e}") from None
-    corpus_features = stats.get("features", contracts.load("features"))
-    if md["features"] != corpus_features:
-        diff = sorted(
-            k for k in set(md["features"]) | set(corpus_features) if md["features"].get(k) != corpus_features.get(k)
-        )
-        raise EvalError(
-            f"{stem}: its feature configuration differs from the corpus's in {diff}; rebuild the corpus "
-            "with the model's contracts/features.json or evaluate a model trained on this corpus"
-        )
-    sess = ort.InferenceSession(f"{stem}.onnx", providers=["CPUExecutionProvider"])
-    cm, cs = np.asarray(stats["feature_mean"], np.float32), np.asarray(stats["feature_std"], np.float32)
-    mm, ms = np.asarray(md["featureStats"]["mean"], np.float32), np.asarray(md["featureStats"]["std"], np.float32)
-    clo, chi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
-    mlo, mhi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
-
-    def gen(s, m):
-        x = ((s * cs + cm - mm) / ms).astype(np.float32)  # corpus z-scores → the model's
-        y = sess.run(["motion"], {"speech": x, "marking": m})[0]
-        return ((mlo + y * (mhi - mlo) - clo) / (chi - clo)).astype(np.float32)  # the model's range → the corpus's
-
-    return gen, md
-
-
-def checkpoint_method(path: Path):
-    import torch
-
-    from .model import load_generator
-
-    torch.set_num_threads(1)  # windows are small; more threads only contend (and with a training run beside it, stall)
-    ck = torch.load(path, map_location="cpu", weights_only=False)
-    g = load_generator(ck)
-
-    def gen(s, m):
-        with torch.no_grad():
-            return g(torch.from_numpy(s), torch.from_numpy(m)).numpy()
-
-    return gen, ck
+C = contracts.CHANNELS  # channels per interlocutor
 
 
 def perturbations(blocks, stats) -> dict:
@@ -107,6 +50,28 @@ def perturbations(blocks, stats) -> dict:
     }
 
 
+def block_metrics(d: np.ndarray, b, starts, beats_cfg: BehaviorConfig) -> dict:
+    """The per-block numbers of one motion d [F, 132] (degrees) against block b's marking and speech energy."""
+    out = {
+        "acc_deg": float(np.abs(np.diff(d, 2, axis=0)).mean()),
+        "jerk_deg": float(np.abs(np.diff(d, 3, axis=0)).mean()),
+        "gaze_at_speaker": metrics.gaze_at_speaker_rate(d, b.marking),
+        "energy_ratio": metrics.speaker_listener_energy_ratio(d, b.marking),
+        "ratio_per": metrics.per_interlocutor_ratio(d, b.marking),
+    }
+    out["seam_share"], out["seam_frames"] = metrics.seam_energy_share(d, starts)
+    if b.energy is not None:
+        beats = [(p, int(f)) for p in range(3) for f in find_beats(b.energy[:, p], b.marking[:, p], beats_cfg)]
+        out["beat_align"], out["beat_align_chance"] = metrics.beat_alignment(d, b.marking, beats)
+        out["speech_corr"], out["speech_corr_lag"] = metrics.speech_motion_correlation(d, b.marking, b.energy)
+        rng = np.random.default_rng(0)
+        shifts = [int(rng.integers(60, max(61, d.shape[0] - 60))) for _ in range(3)]
+        out["speech_corr_chance"] = float(
+            np.mean([metrics.speech_motion_correlation(d, b.marking, b.energy, shift=s)[0] for s in shifts])
+        )
+    return out
+
+
 def evaluate_method(
     gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None, with_gt: bool = False
 ) -> dict:
@@ -116,42 +81,13 @@ def evaluate_method(
     res: dict[str, list] = {}
     P, Pg, V, Vg = [], [], [], []
     beats_cfg = BehaviorConfig()
-    for y, b in zip(outs, blocks):
+    for y, b in zip(outs, blocks, strict=True):
         deg_hat, deg = lo + y * span, lo + b.motion * span
         starts = post.plan_windows(b.speech.shape[0], T, HOP)
         P.append(deg_hat), Pg.append(deg), V.append(np.diff(deg_hat, axis=0)), Vg.append(np.diff(deg, axis=0))
         for tag, d in (("", deg_hat), ("_gt", deg)) if with_gt else (("", deg_hat),):
-            add = lambda k, v: res.setdefault(k + tag, []).append(v)  # noqa: E731
-            add("acc_deg", float(np.abs(np.diff(d, 2, axis=0)).mean()))
-            add("jerk_deg", float(np.abs(np.diff(d, 3, axis=0)).mean()))
-            add("gaze_at_speaker", metrics.gaze_at_speaker_rate(d, b.marking))
-            add("energy_ratio", metrics.speaker_listener_energy_ratio(d, b.marking))
-            add("ratio_per", metrics.per_interlocutor_ratio(d, b.marking))
-            sh, fr = metrics.seam_energy_share(d, starts)
-            add("seam_share", sh)
-            add("seam_frames", fr)
-            if b.energy is not None:
-                beats = [(p, int(f)) for p in range(3) for f in find_beats(b.energy[:, p], b.marking[:, p], beats_cfg)]
-                sc, ch = metrics.beat_alignment(d, b.marking, beats)
-                add("beat_align", sc)
-                add("beat_align_chance", ch)
-                r, lag = metrics.speech_motion_correlation(d, b.marking, b.energy)
-                add("speech_corr", r)
-                add("speech_corr_lag", lag)
-                rng = np.random.default_rng(0)
-                add(
-                    "speech_corr_chance",
-                    float(
-                        np.mean(
-                            [
-                                metrics.speech_motion_correlation(
-                                    d, b.marking, b.energy, shift=int(rng.integers(60, max(61, d.shape[0] - 60)))
-                                )[0]
-                                for _ in range(3)
-                            ]
-                        )
-                    ),
-                )
+            for k, v in block_metrics(d, b, starts, beats_cfg).items():
+                res.setdefault(k + tag, []).append(v)
         res.setdefault("l2", []).append(float(((y - b.motion) ** 2).mean()))
         res.setdefault("vel_l1_deg", []).append(float(np.abs(np.diff(deg_hat, axis=0) - np.diff(deg, axis=0)).mean()))
     with warnings.catch_warnings():  # an interlocutor who never speaks in the split has no ratio (nan), not an error
@@ -166,7 +102,10 @@ def evaluate_method(
         for name, speech in perturbed.items():
             alt = generate_blocks(
                 gen,
-                [type(b)(b.session, b.first, s, b.marking, b.motion, b.energy) for b, s in zip(blocks, speech)],
+                [
+                    type(b)(b.session, b.first, s, b.marking, b.motion, b.energy)
+                    for b, s in zip(blocks, speech, strict=True)
+                ],
                 post_cfg,
             )
             out[f"change_{name}"] = speech_change(outs, alt, blocks, span)
@@ -179,13 +118,13 @@ def speech_change(outs, alt, blocks, span) -> dict:
     listeners' gaze + head; `arm_ratio` = speakers' / listeners' arm change."""
     head = [contracts.channel_names().index(n) for n in ("gaze.yaw", "gaze.pitch", "head.x", "head.y", "head.z")]
     sp, li, hd = [], [], []
-    for y, z, b in zip(outs, alt, blocks):
+    for y, z, b in zip(outs, alt, blocks, strict=True):
         d = np.abs((y - z) * span)
         s = metrics.single_speaker(b.marking)
         for p in range(3):
-            sp.append(d[s == p][:, 44 * p + metrics.ARM].ravel())
-            li.append(d[(s >= 0) & (s != p)][:, 44 * p + metrics.ARM].ravel())
-            hd.append(d[(s >= 0) & (s != p)][:, [44 * p + i for i in head]].ravel())
+            sp.append(d[s == p][:, C * p + metrics.ARM].ravel())
+            li.append(d[(s >= 0) & (s != p)][:, C * p + metrics.ARM].ravel())
+            hd.append(d[(s >= 0) & (s != p)][:, [C * p + i for i in head]].ravel())
     a, b_, h = (float(np.concatenate(x).mean()) for x in (sp, li, hd))
     return {"speaker_arms_deg": a, "listener_arms_deg": b_, "listener_gaze_head_deg": h, "arm_ratio": a / max(1e-9, b_)}
 
@@ -247,12 +186,12 @@ def main(argv=None) -> int:
         )
     results = {}
     for i, (k, g) in enumerate(methods.items()):
-        results[k] = evaluate_method(
-            g, blocks, lo, hi, perturbed if i < n_models else None, sources.get(k, {}).get("post"), with_gt=i == 0
-        )
+        pert = perturbed if i < n_models else None  # speech perturbations for the models, not the baselines
+        results[k] = evaluate_method(g, blocks, lo, hi, pert, sources.get(k, {}).get("post"), with_gt=i == 0)
+        r = results[k]
         print(
-            f"  {k}: L2 {results[k]['l2']:.4f}, FD poses {results[k]['fd_pose']:.0f}, FD vel {results[k]['fd_vel']:.2f}, "
-            f"arm ratio {results[k]['energy_ratio']:.2f} ({time.time() - t0:.0f} s)"
+            f"  {k}: L2 {r['l2']:.4f}, FD poses {r['fd_pose']:.0f}, FD vel {r['fd_vel']:.2f}, "
+            f"arm ratio {r['energy_ratio']:.2f} ({time.time() - t0:.0f} s)"
         )
     first = next(iter(methods))
     runs = dict(r.split("=", 1) for r in a.runs)

@@ -3,7 +3,7 @@
     python -m s2m.generate AUDIO --marking LABELS [--model public/models/<name>] -o motion.npy
 
 AUDIO: any file soundfile reads. LABELS: an Audacity label track (start<TAB>end<TAB>label,
-label P1/P2/P3 or 1/2/3 or 0/1/2 as the app exports) or CSV 'start,end,speaker' (0-based).
+label P1/P2/P3 or 1/2/3, 1-based, as the app exports) or CSV 'start,end,speaker' (0-based); s2m.labels reads both.
 Writes motion [frames, 132] in degrees (float32). The steps are the browser's:
 features → z-score → windows of 120 every 90 (last padded) → generator →
 Algorithm 1 per interlocutor → Savitzky–Golay → trim → denormalise.
@@ -12,7 +12,6 @@ Algorithm 1 per interlocutor → Savitzky–Golay → trim → denormalise.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 
@@ -21,34 +20,10 @@ import numpy as np
 from . import contracts, features, post
 from . import meta as meta_mod
 from .audio import load as load_audio
+from .labels import LabelError, read_labels
 from .marking import rasterize
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-def read_labels(path: Path) -> list[tuple[float, float, int]]:
-    text = Path(path).read_text(encoding="utf-8")
-    segs = []
-    if text.lstrip().lower().startswith("start,"):
-        for i, row in enumerate(csv.reader(text.splitlines()[1:]), start=2):
-            if row:
-                segs.append((float(row[0]), float(row[1]), int(row[2])))
-        return segs
-    for i, line in enumerate(text.splitlines(), start=1):
-        if not line.strip() or line.startswith("\\"):
-            continue
-        parts = line.split("\t")
-        if len(parts) < 3:
-            raise ValueError(f"{path}:{i}: expected 'start<TAB>end<TAB>label'")
-        lab = parts[2].strip().upper().removeprefix("P")
-        who = int(lab) - 1 if lab in ("1", "2", "3") else int(lab)
-        segs.append((float(parts[0]), float(parts[1]), who))
-    return segs
-
-
-def write_labels(path: Path, segs, digits: int = 4) -> None:
-    """Segments (start, end, speaker 0-2) → an Audacity label track 'start<TAB>end<TAB>P1' (what read_labels reads)."""
-    Path(path).write_text("".join(f"{a:.{digits}f}\t{b:.{digits}f}\tP{q + 1}\n" for a, b, q in segs))
 
 
 def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.ndarray:
@@ -64,7 +39,9 @@ def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.
 
 
 def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: int = 32) -> np.ndarray:
-    """Normalised features [F, 33] + marking [F, 3] → motion [F, 132] degrees via gen(speech[B,120,33], marking[B,120,3])."""
+    """Normalised features [F, 33] + marking [F, 3] → motion [F, 132] degrees.
+
+    gen(speech [B, 120, 33], marking [B, 120, 3]) → normalised motion [B, 120, 132]."""
     T, hop = md["io"]["windowFrames"], md["io"]["inferenceHop"]
     frames = speech.shape[0]
     starts = post.plan_windows(frames, T, hop)
@@ -95,11 +72,15 @@ def main(argv=None) -> int:
         stem = REPO / "public/models" / name
     x = load_audio(a.audio)
     frames = features.frame_count(x.size)
-    motion = generate(x, rasterize(read_labels(a.marking), frames), stem)
+    try:
+        segs = read_labels(a.marking, duration=x.size / features.SR)
+    except LabelError as e:
+        print(f"error: {e}")
+        return 2
+    motion = generate(x, rasterize(segs, frames), stem)
     np.save(a.out, motion)
-    print(
-        f"wrote {a.out}: {motion.shape[0]} frames × {motion.shape[1]} channels ({motion.shape[0] / contracts.FPS:.1f} s)"
-    )
+    frames, channels = motion.shape
+    print(f"wrote {a.out}: {frames} frames × {channels} channels ({frames / contracts.FPS:.1f} s)")
     return 0
 
 

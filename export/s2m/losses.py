@@ -26,7 +26,7 @@ def channel_weights(marking: torch.Tensor, alpha: float) -> torch.Tensor:
     arm = torch.zeros(contracts.MOTION_DIM // P)
     arm[_ARM["start"] : _ARM["end"]] = 1.0
     per = marking.unsqueeze(-1) * arm  # [B, T, 3, 44]
-    return (1.0 + (alpha - 1.0) * per).reshape(B, T, P * 44)  # [B, T, 132]
+    return (1.0 + (alpha - 1.0) * per).reshape(B, T, contracts.MOTION_DIM)  # [B, T, 132]
 
 
 def kinematics_loss(y: torch.Tensor, y_hat: torch.Tensor, marking: torch.Tensor, alpha: float) -> torch.Tensor:

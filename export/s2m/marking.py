@@ -31,7 +31,7 @@ def rasterize(segments, frames: int) -> np.ndarray:
 def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """(start, end) index ranges where a boolean array is true."""
     d = np.diff(np.concatenate([[0], np.asarray(mask, bool).astype(np.int8), [0]]))
-    return [(int(a), int(b)) for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0])]
+    return [(int(a), int(b)) for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0], strict=True)]
 
 
 def frame_runs(marking: np.ndarray) -> list[tuple[int, int, int]]:

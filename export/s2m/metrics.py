@@ -8,24 +8,12 @@ from __future__ import annotations
 import numpy as np
 from scipy import linalg
 
-from . import contracts
+from . import contracts, geometry
 
-_names = contracts.channel_names()
-_YAW_CHAIN = [_names.index(n) for n in ("hips.y", "spine.y", "chest.y", "upperChest.y", "neck.y", "head.y", "gaze.yaw")]
+CHANNELS = contracts.load("motion-layout")["channelsPerInterlocutor"]  # 44
 ARM = np.arange(
     contracts.load("motion-layout")["armChannels"]["start"], contracts.load("motion-layout")["armChannels"]["end"]
 )
-
-
-def seat_yaw() -> np.ndarray:
-    from .data.behavior import seat_yaw_table
-
-    return seat_yaw_table()
-
-
-def gaze_yaw(motion: np.ndarray, p: int) -> np.ndarray:
-    """Approximate horizontal gaze direction of p relative to its forward: the sum of the yaw chain (torso, neck, head, eyes)."""
-    return motion[:, [44 * p + i for i in _YAW_CHAIN]].sum(axis=1)
 
 
 def single_speaker(marking: np.ndarray) -> np.ndarray:
@@ -34,24 +22,30 @@ def single_speaker(marking: np.ndarray) -> np.ndarray:
     return np.where(one, marking.argmax(axis=1), -1)
 
 
-def gaze_at_speaker_rate(motion: np.ndarray, marking: np.ndarray, tol_deg: float = 15.0) -> float:
-    """Share of (listener, frame) pairs, over frames with one speaker, where the listener's gaze is within tol of the speaker."""
-    yaw_to = seat_yaw()
+def gaze_at_speaker_rate(
+    motion: np.ndarray, marking: np.ndarray, tol_deg: float = geometry.LOOK_AT_TOLERANCE_DEG
+) -> float:
+    """Share of (listener, frame) pairs, over frames with one speaker, where the listener looks at the speaker.
+
+    Looks at: the listener's gaze ray (s2m.geometry: forward kinematics, the stage's definition) is within tol
+    degrees of the line to the speaker's eyes.
+    """
     s = single_speaker(marking)
     hits, n = 0, 0
-    for p in range(3):
-        for q in range(3):
-            if p == q:
-                continue
-            k = s == q
-            hits += int((np.abs(gaze_yaw(motion[k], p) - yaw_to[p, q]) < tol_deg).sum())
-            n += int(k.sum())
+    for q in range(3):
+        k = s == q
+        if not k.any():
+            continue
+        for p in range(3):
+            if p != q:
+                hits += int(geometry.looks_at(motion[k], p, q, tol_deg).sum())
+                n += int(k.sum())
     return hits / max(1, n)
 
 
 def arm_speed2(motion: np.ndarray, p: int) -> np.ndarray:
     """[F−1] squared arm velocity (deg/frame)² of interlocutor p."""
-    return (np.diff(motion[:, 44 * p + ARM], axis=0) ** 2).sum(axis=1)
+    return (np.diff(motion[:, CHANNELS * p + ARM], axis=0) ** 2).sum(axis=1)
 
 
 def speaker_listener_energy_ratio(motion: np.ndarray, marking: np.ndarray) -> float:
@@ -111,7 +105,9 @@ def frechet(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def per_interlocutor_ratio(motion: np.ndarray, marking: np.ndarray) -> list[float]:
-    """For each p: p's mean arm energy while p speaks / while p listens (frames with one speaker); nan if either is absent."""
+    """For each p: p's mean arm energy while p speaks / while p listens (frames with one speaker).
+
+    nan where either is absent."""
     s = single_speaker(marking)[1:]
     out = []
     for p in range(3):
@@ -138,7 +134,7 @@ def arm_acceleration(motion: np.ndarray, p: int) -> np.ndarray:
     """[F] magnitude of p's arm acceleration (deg/frame²), smoothed with a Gaussian of σ = 2 frames."""
     from scipy.ndimage import gaussian_filter1d
 
-    x = motion[:, 44 * p + ARM].astype(np.float64)
+    x = motion[:, CHANNELS * p + ARM].astype(np.float64)
     return gaussian_filter1d(np.sqrt((np.gradient(np.gradient(x, axis=0), axis=0) ** 2).sum(axis=1)), 2.0)
 
 
@@ -162,7 +158,7 @@ def speech_motion_correlation(
     best, best_lag = -1.0, 0
     for lag in range(max_lag + 1):
         xs, ys = [], []
-        for acc, e, sp in zip(accs, energies, speaking):
+        for acc, e, sp in zip(accs, energies, speaking, strict=True):
             m = sp[: F - lag] & sp[lag:]
             xs.append(e[: F - lag][m])
             ys.append(acc[lag:][m])

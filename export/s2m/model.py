@@ -23,7 +23,7 @@ class TransformUnit(nn.Module):
     def __init__(self, c: ModelConfig):
         super().__init__()
         widths = [c.enc_hidden] + [c.transform_hidden] * (c.transform_layers - 1)
-        blocks = [_fc_block(a, b, c) for a, b in zip(widths[:-1], widths[1:])]
+        blocks = [_fc_block(a, b, c) for a, b in zip(widths[:-1], widths[1:], strict=True)]
         self.net = nn.Sequential(*blocks, nn.Linear(widths[-1], c.motion_dim))
 
     def forward(self, z: torch.Tensor) -> torch.Tensor:  # [B, H] → [B, K]

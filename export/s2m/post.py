@@ -13,6 +13,10 @@ import math
 import numpy as np
 from scipy.signal import savgol_filter
 
+from . import contracts
+
+C = contracts.CHANNELS  # channels per interlocutor (44)
+
 
 def plan_windows(frames: int, window: int, hop: int) -> list[int]:
     starts = [0]
@@ -61,9 +65,10 @@ def concatenate(windows: np.ndarray, overlap: int, eps: float, join: str = "algo
     return out
 
 
-def assemble(windows: np.ndarray, frames: int, post: dict, channels_per: int = 44) -> np.ndarray:
+def assemble(windows: np.ndarray, frames: int, post: dict, channels_per: int | None = None) -> np.ndarray:
     """Normalised generator windows [n, 120, 132] → normalised motion [frames, 132]."""
     n, W, K = windows.shape
+    channels_per = channels_per or contracts.CHANNELS
     parts = []
     for p in range(K // channels_per):
         j = concatenate(
@@ -85,8 +90,8 @@ def seam_mse(windows: np.ndarray, overlap: int) -> float:
     vals = []
     n, W, K = windows.shape
     for i in range(1, n):
-        for p in range(K // 44):
-            a = windows[i - 1, W - overlap :, p * 44 : (p + 1) * 44]
-            b = windows[i, :overlap, p * 44 : (p + 1) * 44]
+        for p in range(K // C):
+            a = windows[i - 1, W - overlap :, p * C : (p + 1) * C]
+            b = windows[i, :overlap, p * C : (p + 1) * C]
             vals.append(((a - b) ** 2).mean(axis=1).min())
     return float(np.mean(vals)) if vals else 0.0

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import contracts, metrics
+from . import contracts
+from .plots import plot_runs, plot_speaker
 
 # --check: |ours − stored| ≤ ABS + REL·|stored| for every number. On the corpus the model was trained on (same
 # digest) the numbers agree to ~1e-6; a corpus regenerated elsewhere differs in its female-voice sessions (eSpeak NG,
@@ -61,9 +62,9 @@ def tables(results: dict, first: str) -> list[str]:
         "row's kinematic beats shifted by random offsets; correlation: the row's motion rolled by a random offset) "
         "or reference (seams: the share of frames within ±5 frames of a window seam).",
         "",
-        "| method | listeners' gaze within 15° of the speaker | speaker/listener arm energy (pooled) | per interlocutor "
-        "P1 / P2 / P3 | BeatAlign (chance) | speech–arm correlation, best lag 0–15 (chance) | seam energy share "
-        "(frame share) |",
+        "| method | listeners' gaze within 15° of the speaker | speaker/listener arm energy (pooled) "
+        "| per interlocutor P1 / P2 / P3 | BeatAlign (chance) | speech–arm correlation, best lag 0–15 (chance) "
+        "| seam energy share (frame share) |",
         "|---|---|---|---|---|---|---|",
     ]
     for n, r in rows.items():
@@ -115,11 +116,11 @@ def goals(results: dict, first: str) -> list[str]:
         out.append(f"| {text} | {'**met**' if ok else 'not met'} | {detail} |")
 
     per, per_gt = r.get("ratio_per", []), g.get("ratio_per", [])
-    dev = [abs(a / b - 1) for a, b in zip(per, per_gt) if b and not math.isnan(a)]
+    dev = [abs(a / b - 1) for a, b in zip(per, per_gt, strict=True) if b and not math.isnan(a)]
     goal(
         "speaker/listener arm energy within 25 % of the ground truth's, each interlocutor",
         bool(dev) and max(dev) <= 0.25,
-        ", ".join(f"P{i + 1} {a:.2f} vs {b:.2f}" for i, (a, b) in enumerate(zip(per, per_gt))),
+        ", ".join(f"P{i + 1} {a:.2f} vs {b:.2f}" for i, (a, b) in enumerate(zip(per, per_gt, strict=True))),
     )
     if "beat_align" in r:
         goal(
@@ -165,79 +166,6 @@ def goals(results: dict, first: str) -> list[str]:
             f"velocities {r['fd_vel']:.2f} vs {jin['fd_vel']:.2f}",
         )
     return ["| goal (issue 11) | | numbers |", "|---|---|---|"] + out
-
-
-def plot_speaker(out: Path, results: dict, blocks, lo, hi) -> str | None:
-    """A speaker's arm channels and arm acceleration against their own speech energy (first test block)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    b = blocks[0]
-    if b.energy is None:
-        return None
-    p = int(np.argmax(b.marking.sum(0)))
-    F = b.speech.shape[0]
-    sp = b.marking[:, p] > 0.5
-    k0 = int(np.argmax(np.convolve(sp, np.ones(600), "valid"))) if F > 600 else 0
-    sl = slice(k0, min(F, k0 + 600))
-    t = np.arange(F)[sl] / contracts.FPS
-    names = contracts.all_channel_names()
-    ch = names.index(f"p{p}.rightLowerArm.y")
-    fig, ax = plt.subplots(3, 1, figsize=(11, 6.4), sharex=True)
-    ax[0].plot(t, b.energy[sl, p], "k", lw=0.8)
-    ax[0].fill_between(t, b.energy[sl, p].min(), b.energy[sl, p].max(), where=sp[sl], color="0.9", step="mid")
-    ax[0].set_ylabel(f"P{p + 1} speech energy (dB)")
-    gt = lo + b.motion * (hi - lo)
-    series = [("ground truth", gt, "r")] + [
-        (n, r["_first_block"][0], c)
-        for (n, r), c in zip([x for x in results.items() if not x[0].startswith("baseline")][:3], "bgm")
-    ]
-    for n, d, c in series:
-        ax[1].plot(t, d[sl, ch], c, lw=0.9, label=n)
-        ax[2].plot(t, metrics.arm_acceleration(d, p)[sl], c, lw=0.9, label=n)
-    ax[1].set_ylabel(f"{names[ch]} (deg)")
-    ax[2].set_ylabel("arm acceleration (deg/frame²)")
-    ax[2].set_xlabel("time in the first test block (s); grey: P%d speaks" % (p + 1))
-    ax[1].legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(out / "speaker-arms-vs-energy.png", dpi=110)
-    plt.close(fig)
-    return "speaker-arms-vs-energy.png"
-
-
-def plot_runs(out: Path, runs: dict) -> str | None:
-    """Validation curves of training runs (<run>/val.csv): the selection criterion, arm energy ratio, FD of velocities."""
-    import csv
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    runs = {k: Path(v) / "val.csv" for k, v in runs.items() if (Path(v) / "val.csv").exists()}
-    if not runs:
-        return None
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.4))
-    for label, f in runs.items():
-        rows = list(csv.DictReader(open(f)))
-        step = [int(float(r["step"])) for r in rows]
-        for a, k in zip(ax, ("criterion", "energy_ratio", "fd_vel")):
-            v = [float(r[k]) for r in rows]
-            ok = [(x, y) for x, y in zip(step, v) if y < 1e5]
-            a.plot([x for x, _ in ok], [y for _, y in ok], lw=1, label=label)
-    for a, t in zip(
-        ax, ("selection criterion (lower is better)", "speaker/listener arm energy", "Fréchet distance, velocities")
-    ):
-        a.set_title(t, fontsize=9)
-        a.set_xlabel("training step (128 windows)")
-    ax[0].legend(fontsize=7)
-    fig.suptitle("Validation split during training")
-    fig.tight_layout()
-    fig.savefig(out / "validation-curves.png", dpi=110)
-    plt.close(fig)
-    return "validation-curves.png"
 
 
 def write(
@@ -302,7 +230,6 @@ def check(ours: dict, stored: dict) -> int:
             "check FAILED (tolerance {rel:.0%} relative + {abs:g} absolute):\n  ".format(**TOLERANCE) + "\n  ".join(bad)
         )
         return 1
-    print(
-        f"check passed: {n} metrics reproduce the model's metadata within {TOLERANCE['rel']:.0%} (+{TOLERANCE['abs']:g})"
-    )
+    tol = f"{TOLERANCE['rel']:.0%} (+{TOLERANCE['abs']:g})"
+    print(f"check passed: {n} metrics reproduce the model's metadata within {tol}")
     return 0

@@ -26,9 +26,8 @@ from pathlib import Path
 
 import soundfile as sf
 
-from .data.sessions import read_marking_csv
 from .data.synth import render_session
-from .generate import write_labels
+from .labels import read_labels, write_labels
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -51,7 +50,7 @@ def main(argv=None) -> int:
         session = Path(tmp) / "session"
         with mp.get_context("spawn").Pool(1) as pool:
             info = pool.apply(_render, ((a.seed, a.seconds, a.female, str(session)),))
-        segs = read_marking_csv(session / "marking.csv")
+        segs = read_labels(session / "marking.csv")
         speakers = {q for _, _, q in segs}
         if speakers != {0, 1, 2}:
             raise SystemExit(
@@ -64,8 +63,8 @@ def main(argv=None) -> int:
         write_labels(a.out / "conversation.txt", segs)
         shutil.copy(session / "marking.csv", a.out / "conversation.csv")
     meta = {
-        "what": "A sample three-party conversation synthesized by the project (python -m s2m.sample): eSpeak NG voices, "
-        "turns planned by s2m.data.synth. Not a recording of people.",
+        "what": "A sample three-party conversation synthesized by the project (python -m s2m.sample): "
+        "eSpeak NG voices, turns planned by s2m.data.synth. Not a recording of people.",
         "seconds": round(info["seconds"], 3),
         "turns": info["turns"],
         "voices": info["voices"],

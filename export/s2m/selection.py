@@ -40,9 +40,11 @@ def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> di
     G = np.concatenate([lo + b.motion * span for b in blocks])
     V = np.concatenate([np.diff(lo + y * span, axis=0) for y in outs])
     Vg = np.concatenate([np.diff(lo + b.motion * span, axis=0) for b in blocks])
-    ratio = np.mean([metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks)])
+    ratio = np.mean(
+        [metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks, strict=True)]
+    )
     return {
-        "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks)])),
+        "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks, strict=True)])),
         "fd_pose": metrics.frechet(P, G),
         "fd_vel": metrics.frechet(V, Vg),
         "energy_ratio": float(ratio),

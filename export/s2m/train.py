@@ -18,11 +18,14 @@ checkpoint under the selection criterion is kept as <out>/best.pt.
 windows whose successor (the window 90 frames later, as the app places them)
 is the other half, and the two predictions of the 30 shared frames are pulled
 together (mean squared difference, normalised units).
+
+About 330 lines: the run (its state, one step, validation) and the loop stay together; the config and its flags
+live in s2m.config, the RNG and machine records of a checkpoint in s2m.checkpoint, the loss plot in s2m.plots.
 """
 
 from __future__ import annotations
 
-import argparse
+import contextlib
 import csv
 import dataclasses
 import json
@@ -30,85 +33,23 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from . import contracts, losses, selection
+from . import checkpoint, contracts, losses, selection
+from .atomic import write_atomic
+from .config import TrainConfig, lr_factor, parse_train_args
 from .config import preset as get_preset
 from .dataset import Windows
 from .meta import git_commit
 from .model import Discriminator, make_generator
+from .plots import plot_curves
 from .splits import SplitError, load_blocks
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    preset: str = "small"  # model size preset (s2m.config.PRESETS)
-    model_overrides: str = ""  # JSON object of ModelConfig fields overriding the preset, e.g. '{"lookahead": 15}'
-    data: str = "data/samples"  # folder written by s2m.data.build
-    out: str = "runs/small"  # run folder: checkpoints, metrics, plots
-    epochs: int = 60  # total epochs (the paper: 1000)
-    const_epochs: int = 30  # epochs at the full learning rate before the linear decay (the paper: 40)
-    batch: int = 128  # windows per step (per process under DDP: batch / world size)
-    lr: float = 5e-4  # Adam learning rate for G and D
-    beta1: float = 0.9
-    beta2: float = 0.999
-    lambda_k: float = 300.0  # weight of the kinematics loss
-    lambda_s: float = 1.0  # weight of the velocity loss
-    alpha: float = 5.0  # w on the speaker's arm channels (Eq. 2)
-    alpha_s: float = 10.0  # ws on the speaker's arm channels (Eq. 3)
-    loss: str = "ours"  # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
-    use_transform: bool = True  # False: the ablation without the transform unit
-    overlap_weight: float = 0.0  # weight of the overlap-consistency term between successive windows (0: off, the paper)
-    val_every: int = 100  # steps between validation runs (0: none); best.pt keeps the best by s2m.selection
-    seed: int = 0
-    checkpoint_every: int = 200  # steps between checkpoints
-    log_every: int = 10  # steps between metrics rows
-    snapshot_epochs: str = ""  # comma-separated epochs at which to keep a copy ckpt-e<N>.pt (ablation comparisons)
-    max_steps: int = 0  # stop after this many steps (0: no limit; for tests)
-    max_minutes: float = 0.0  # stop (and checkpoint) after this wall time (0: no limit)
-    threads: int = 0  # torch CPU threads (0: all cores / world size)
-    device: str = "auto"  # 'auto' | 'cpu' | 'cuda'
-
-    @classmethod
-    def from_sources(cls, file: str | None, overrides: dict) -> TrainConfig:
-        known = {f.name for f in fields(cls)}
-        d = {}
-        if file:
-            d = json.loads(Path(file).read_text())
-            bad = set(d) - known
-            if bad:
-                raise SystemExit(f"{file}: unknown config keys {sorted(bad)}; known: {sorted(known)}")
-        d.update({k: v for k, v in overrides.items() if v is not None})
-        if d.get("loss", "ours") not in ("ours", "rl", "vanilla"):
-            raise SystemExit(f"loss must be 'ours', 'rl' or 'vanilla', got {d['loss']!r}")
-        return cls(**d)
-
-
-def lr_factor(epoch: float, cfg: TrainConfig) -> float:
-    if epoch < cfg.const_epochs:
-        return 1.0
-    return max(0.0, 1.0 - (epoch - cfg.const_epochs) / max(1e-9, cfg.epochs - cfg.const_epochs))
-
-
-def _parse(argv):
-    ap = argparse.ArgumentParser(
-        prog="python -m s2m.train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    ap.add_argument("--config", help="JSON file of TrainConfig fields")
-    ap.add_argument("--resume", action="store_true", help="continue from <out>/ckpt.pt")
-    for f in fields(TrainConfig):
-        kind = {bool: lambda s: s.lower() in ("1", "true", "yes"), int: int, float: float, str: str}[type(f.default)]
-        ap.add_argument(f"--{f.name}", type=kind, default=None)
-    a = ap.parse_args(argv)
-    over = {f.name: getattr(a, f.name) for f in fields(TrainConfig)}
-    return TrainConfig.from_sources(a.config, over), a.resume
 
 
 class Run:
@@ -141,6 +82,7 @@ class Run:
         self.out = REPO / cfg.out if not os.path.isabs(cfg.out) else Path(cfg.out)
         self.pairs = self.data.successor_pairs(selection.IO["inferenceHop"])  # windows with a successor 90 frames later
         self.val, self.val_ref, self.best = None, None, float("inf")
+        self.machine = checkpoint.describe_machine(self.device, self.world)
         if cfg.val_every:
             root = REPO / cfg.data if not os.path.isabs(cfg.data) else Path(cfg.data)
             try:
@@ -153,7 +95,8 @@ class Run:
             self.val_ref = selection.mean_pose_reference(self.val, mean, self.lo, self.hi)
 
     # ------------------------------------------------------------ checkpoints
-    def state(self) -> dict:
+    def state(self, rngs: list | None = None) -> dict:
+        """Everything a checkpoint holds; rngs: every process's rng_state() (default: this one's)."""
         return {
             "config": {
                 "model": self.mcfg.to_dict(),
@@ -167,31 +110,51 @@ class Run:
             "optD": self.optD.state_dict(),
             "step": self.step,
             "best": self.best,
-            "rng": {"torch": torch.get_rng_state(), "numpy": self.rng.bit_generator.state},
+            "rng": {"per_rank": rngs if rngs is not None else [self.rng_state()]},
             "data": {k: self.data.stats[k] for k in ("feature_mean", "feature_std", "motion_min", "motion_max")},
-            "data_summary": {k: self.data.stats.get(k) for k in ("counts", "hop", "window", "source", "digest")},
+            "data_summary": self.data_summary(),
+            "machine": self.machine,
             "commit": git_commit(),
         }
 
+    def data_summary(self) -> dict:
+        """What the corpus was (from its stats.json): split sizes, sessions, source folder and digest."""
+        st = self.data.stats
+        out = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest")}
+        out["sessions"] = len(st.get("sessions", []))
+        out["imported_sessions"] = st.get("imported_sessions")
+        return out
+
+    def rng_state(self) -> dict:
+        return checkpoint.rng_state(self.rng)
+
+    def set_rng_state(self, st: dict) -> None:
+        checkpoint.set_rng_state(st, self.rng)
+
     def save(self) -> None:
+        """Checkpoint with every process's RNG states (gathered to rank 0 under DDP; every rank must call it)."""
+        rngs = checkpoint.gather(self.rng_state(), self.world)
         if self.rank != 0:
             return
         self.out.mkdir(parents=True, exist_ok=True)
-        tmp = self.out / "ckpt.pt.part"
-        torch.save(self.state(), tmp)
-        tmp.replace(self.out / "ckpt.pt")
+        state = self.state(rngs)
+        write_atomic(self.out / "ckpt.pt", lambda tmp: torch.save(state, tmp))
 
     def load(self) -> None:
-        ck = torch.load(self.out / "ckpt.pt", map_location=self.device, weights_only=False)
+        ck = torch.load(self.out / "ckpt.pt", map_location="cpu", weights_only=False)
         self.gm.load_state_dict(ck["generator"])
         self.dm.load_state_dict(ck["discriminator"])
         self.optG.load_state_dict(ck["optG"])
         self.optD.load_state_dict(ck["optD"])
         self.step = ck["step"]
         self.best = ck.get("best", float("inf"))
-        torch.set_rng_state(ck["rng"]["torch"])
-        if self.rank == 0:
-            self.rng.bit_generator.state = ck["rng"]["numpy"]
+        per_rank = ck["rng"].get("per_rank", [ck["rng"]])  # older checkpoints: one state, rank 0's
+        if len(per_rank) != self.world:
+            raise SystemExit(
+                f"{self.out / 'ckpt.pt'} was written by {len(per_rank)} process(es); resume it with as many "
+                f"(now {self.world}), or the run would not continue exactly"
+            )
+        self.set_rng_state(per_rank[self.rank])
 
     # ------------------------------------------------------------ one step
     def train_step(self) -> dict:
@@ -263,37 +226,35 @@ class Run:
             self.best = sc["criterion"]
             st = self.state()
             st["val"] = sc
-            tmp = self.out / "best.pt.part"
-            torch.save(st, tmp)
-            tmp.replace(self.out / "best.pt")
+            write_atomic(self.out / "best.pt", lambda tmp: torch.save(st, tmp))
         return sc
 
 
-def plot_curves(csv_path: Path, png: Path, title: str = "") -> None:
-    import matplotlib
+VAL_FIELDS = ["step", "epoch", "l2", "fd_pose", "fd_vel", "energy_ratio", "criterion"]
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    rows = list(csv.DictReader(open(csv_path)))
-    if not rows:
-        return
-    ep = [float(r["epoch"]) for r in rows]
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.4))
-    for k, a in zip(("loss_g_adv", "loss_d", "l2"), ax):
-        a.plot(ep, [float(r[k]) for r in rows], lw=0.8)
-        a.set_xlabel("epoch")
-        a.set_title(
-            {
-                "loss_g_adv": "generator adversarial loss",
-                "loss_d": "discriminator loss",
-                "l2": "L2 kinematics distance (train batch)",
-            }[k]
-        )
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+def _validate_and_log(run: Run) -> None:
+    """Validate (rank 0), append the scores to <out>/val.csv and say them."""
+    v = run.validate()
+    new = not (run.out / "val.csv").exists()
+    with open(run.out / "val.csv", "a", newline="") as vf:
+        w = csv.DictWriter(vf, fieldnames=VAL_FIELDS)
+        if new:
+            w.writeheader()
+        w.writerow({**v, "epoch": run.step / run.steps_per_epoch})
+    tqdm.write(
+        f"val @{run.step}: L2 {v['l2']:.4f} (mean pose {run.val_ref['l2']:.4f}), FD poses {v['fd_pose']:.0f}, "
+        f"FD vel {v['fd_vel']:.2f}, arm ratio {v['energy_ratio']:.2f}, criterion {v['criterion']:.3f}"
+        + (" *best*" if v["criterion"] <= run.best else "")
+    )
+
+
+def _snapshot(run: Run) -> None:
+    """Keep ckpt-e<N>.pt at the epochs named in snapshot_epochs (rank 0)."""
+    e = run.step // run.steps_per_epoch
+    if run.step % run.steps_per_epoch == 0 and str(e) in run.cfg.snapshot_epochs.split(","):
+        state = run.state()
+        write_atomic(run.out / f"ckpt-e{e}.pt", lambda tmp: torch.save(state, tmp))
 
 
 def train(cfg: TrainConfig, resume: bool = False) -> Path:
@@ -303,14 +264,11 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
     total = cfg.epochs * run.steps_per_epoch
     if cfg.max_steps:
         total = min(total, cfg.max_steps)
-    if run.rank == 0:
+    lead = run.rank == 0
+    if lead:
         run.out.mkdir(parents=True, exist_ok=True)
         (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
     log_path = run.out / "metrics.csv"
-    writer, fh = None, None
-    if run.rank == 0:
-        new = not (resume and log_path.exists())
-        fh = open(log_path, "w" if new else "a", newline="")
     t0 = time.time()
     bar = tqdm(
         total=total,
@@ -318,68 +276,57 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         desc=f"train {cfg.preset}",
         unit="step",
         file=sys.stdout,
-        disable=run.rank != 0,
+        disable=not lead,
         mininterval=2.0,
     )
-    try:
-        while run.step < total:
-            m = run.train_step()
-            bar.update(1)
-            if run.rank == 0 and (run.step % cfg.log_every == 0 or run.step == total):
-                m["wall_s"] = time.time() - t0
-                if writer is None:
-                    writer = csv.DictWriter(fh, fieldnames=list(m))
-                    if fh.tell() == 0:
-                        writer.writeheader()
-                writer.writerow(m)
-                fh.flush()
-                bar.set_postfix(
-                    d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}"
-                )
-            if run.step % cfg.checkpoint_every == 0:
-                run.save()
-            if run.val is not None and run.rank == 0 and (run.step % cfg.val_every == 0 or run.step == total):
-                v = run.validate()
-                new = not (run.out / "val.csv").exists()
-                with open(run.out / "val.csv", "a", newline="") as vf:
-                    w = csv.DictWriter(
-                        vf, fieldnames=["step", "epoch", "l2", "fd_pose", "fd_vel", "energy_ratio", "criterion"]
+    with contextlib.ExitStack() as stack:
+        fh = None
+        if lead:  # metrics.csv: a new file, or appended to on resume
+            fh = stack.enter_context(open(log_path, "a" if resume and log_path.exists() else "w", newline=""))
+        writer = None
+        try:
+            while run.step < total:
+                m = run.train_step()
+                bar.update(1)
+                if lead and (run.step % cfg.log_every == 0 or run.step == total):
+                    m["wall_s"] = time.time() - t0
+                    if writer is None:
+                        writer = csv.DictWriter(fh, fieldnames=list(m))
+                        if fh.tell() == 0:
+                            writer.writeheader()
+                    writer.writerow(m)
+                    fh.flush()
+                    bar.set_postfix(
+                        d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}"
                     )
-                    if new:
-                        w.writeheader()
-                    w.writerow({**v, "epoch": run.step / run.steps_per_epoch})
-                tqdm.write(
-                    f"val @{run.step}: L2 {v['l2']:.4f} (mean pose {run.val_ref['l2']:.4f}), FD poses {v['fd_pose']:.0f}, "
-                    f"FD vel {v['fd_vel']:.2f}, arm ratio {v['energy_ratio']:.2f}, criterion {v['criterion']:.3f}"
-                    + (" *best*" if v["criterion"] <= run.best else "")
-                )
-            if run.rank == 0 and cfg.snapshot_epochs and run.step % run.steps_per_epoch == 0:
-                e = run.step // run.steps_per_epoch
-                if str(e) in cfg.snapshot_epochs.split(","):
-                    torch.save(run.state(), run.out / f"ckpt-e{e}.pt")
-            if cfg.max_minutes and time.time() - t0 > cfg.max_minutes * 60:
-                tqdm.write(f"time budget of {cfg.max_minutes} min reached at step {run.step}")
-                break
-    finally:
-        bar.close()
-        run.save()
-        if fh:
-            fh.close()
-        if run.rank == 0 and log_path.exists():
-            plot_curves(
-                log_path, run.out / "loss.png", f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}"
-            )
-        if run.world > 1:
-            torch.distributed.destroy_process_group()
-    if run.rank == 0:
+                if run.step % cfg.checkpoint_every == 0:
+                    run.save()
+                if run.val is not None and lead and (run.step % cfg.val_every == 0 or run.step == total):
+                    _validate_and_log(run)
+                if lead and cfg.snapshot_epochs:
+                    _snapshot(run)
+                if cfg.max_minutes and time.time() - t0 > cfg.max_minutes * 60:
+                    tqdm.write(f"time budget of {cfg.max_minutes} min reached at step {run.step}")
+                    break
+        finally:
+            bar.close()
+            run.save()
+            if lead and log_path.exists():
+                title = f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}"
+                plot_curves(log_path, run.out / "loss.png", title)
+            if run.world > 1:
+                torch.distributed.destroy_process_group()
+    if lead:
+        minutes = (time.time() - t0) / 60
         print(
-            f"trained {run.step} steps ({run.step / run.steps_per_epoch:.2f} epochs) in {(time.time() - t0) / 60:.1f} min → {run.out / 'ckpt.pt'}"
+            f"trained {run.step} steps ({run.step / run.steps_per_epoch:.2f} epochs) in {minutes:.1f} min "
+            f"→ {run.out / 'ckpt.pt'}"
         )
     return run.out / "ckpt.pt"
 
 
 def main(argv=None) -> int:
-    cfg, resume = _parse(argv)
+    cfg, resume = parse_train_args(argv, __doc__)
     train(cfg, resume)
     return 0
 

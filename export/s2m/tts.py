@@ -72,7 +72,8 @@ def synthesize(
     with _lock:
         lib = _load()
         _spoke = True
-        # eSpeak NG seeds libc's rand() from the clock (breath/flutter noise of some voices): reseed for repeatable output.
+        # eSpeak NG seeds libc's rand() from the clock (breath/flutter noise of some voices):
+        # reseed for repeatable output.
         ctypes.CDLL(None).srand(1)
         if lib.espeak_SetVoiceByName(voice.encode()) != 0:
             raise ValueError(f"eSpeak NG has no voice {voice!r}")

@@ -21,7 +21,7 @@ import soundfile as sf
 
 from . import contracts, features, marking, tts
 from .audio import resample
-from .generate import write_labels
+from .labels import write_labels
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "tests" / "vectors"
@@ -29,7 +29,8 @@ SR = features.SR
 
 
 def write_f32_wav(path: Path, x: np.ndarray, sr: int = SR) -> None:
-    """Mono float32 WAV with a plain header (libsndfile adds a PEAK chunk with a timestamp, so its files differ on every run)."""
+    """Mono float32 WAV with a plain header (libsndfile adds a PEAK chunk with a timestamp, so its files differ
+    on every run)."""
     data = np.asarray(x, "<f4").tobytes()
     head = b"RIFF" + (36 + len(data)).to_bytes(4, "little") + b"WAVEfmt " + (16).to_bytes(4, "little")
     head += (
@@ -94,12 +95,12 @@ def contracts_vector() -> dict:
         "frameCounts": [
             [n, sr, features.frame_count(n, sr)]
             for n, sr in [
-                (1, 16000),
-                (533, 16000),
-                (534, 16000),
-                (16000, 16000),
+                (1, SR),
+                (533, SR),
+                (534, SR),
+                (SR, SR),
                 (44100, 44100),
-                (123457, 16000),
+                (123457, SR),
                 (48000 * 7 + 5, 48000),
             ]
         ],
@@ -111,7 +112,8 @@ def contracts_vector() -> dict:
 
 
 def _join_vector() -> dict:
-    """Both joins of s2m.post on fixed windows (steady offsets between windows, as the models make), for src/post/concat.ts."""
+    """Both joins of s2m.post on fixed windows (steady offsets between windows, as the models make), for
+    src/post/concat.ts."""
     from . import post
 
     rng = np.random.default_rng(11)
@@ -160,7 +162,7 @@ def pipeline_case() -> None:
         t += p.size / SR
     x = np.concatenate(parts).astype(np.float32)
     write_f32_wav(d / "audio.wav", x)
-    write_labels(d / "labels.txt", bounds, digits=6)
+    write_labels(d / "labels.txt", bounds)
     name = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
     motion = generate(x, marking.rasterize(bounds, features.frame_count(x.size)), REPO / "public/models" / name)
     motion.astype("<f4").tofile(d / "expected.f32")

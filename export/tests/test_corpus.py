@@ -8,14 +8,17 @@ import pytest
 
 from s2m import contracts, metrics
 from s2m.data import bvh
-from s2m.data.sessions import SessionError, load_session, read_marking_csv
+from s2m.data.sessions import SessionError, check_no_overlap, load_session
+from s2m.labels import LabelError, read_labels
 from s2m.marking import rasterize
+
+C = contracts.CHANNELS  # channels per interlocutor
 
 
 def _session(root, i=0):
     d = root / "sessions" / f"session{i:02d}"
     mo = np.load(d / "motion.npy")
-    segs = read_marking_csv(d / "marking.csv")
+    segs = read_labels(d / "marking.csv")
     ev = json.loads((d / "events.json").read_text())
     return d, mo, rasterize(segs, mo.shape[0]), segs, ev
 
@@ -100,7 +103,7 @@ def test_rerun_is_identical(quick_corpus, tmp_path):
 def test_samples_counts_ranges_and_split(quick_corpus):
     st = json.loads((quick_corpus / "samples/stats.json").read_text())
     assert set(st["blocks"]) == {"train", "val", "test"}
-    for i, sess in enumerate(st["sessions"]):  # blocks tile each session in time order: train, val, test
+    for sess in st["sessions"]:  # blocks tile each session in time order: train, val, test
         b = [next(x for x in st["blocks"][k] if x["session"] == sess["session"]) for k in ("train", "val", "test")]
         assert (
             b[0]["first"] == 0 and b[0]["frames"] == b[1]["first"] and b[1]["first"] + b[1]["frames"] == b[2]["first"]
@@ -138,27 +141,22 @@ def test_bvh_round_trip_within_half_degree(quick_corpus, tmp_path):
     _, mo, _, _, _ = _session(quick_corpus)
     for p in range(3):
         path = tmp_path / f"p{p}.bvh"
-        bvh.write_bvh(mo[:, 44 * p : 44 * p + 44], path)
+        bvh.write_bvh(mo[:, C * p : C * p + C], path)
         back = bvh.to_layout(bvh.read_bvh(path), path)
-        assert np.abs(back - mo[:, 44 * p : 44 * p + 44]).max() < 0.5
+        assert np.abs(back - mo[:, C * p : C * p + C]).max() < 0.5
+
+
+_ROOT = "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n"
+_ZXY = " CHANNELS 3 Zrotation Xrotation Yrotation\n"
 
 
 @pytest.mark.parametrize(
     "text,msg",
     [
         ("ROOT hips\n", "starts with HIERARCHY"),
-        (
-            "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0\n",
-            "CHANNELS says 3",
-        ),
-        (
-            "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.03\n0 0 0\n0 x 0\n",
-            ":11: non-numeric",
-        ),
-        (
-            "HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0 0 0\n",
-            "has 4 values",
-        ),
+        (_ROOT + " CHANNELS 3 Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0\n", "CHANNELS says 3"),
+        (_ROOT + _ZXY + "}\nMOTION\nFrames: 2\nFrame Time: 0.03\n0 0 0\n0 x 0\n", ":11: non-numeric"),
+        (_ROOT + _ZXY + "}\nMOTION\nFrames: 1\nFrame Time: 0.03\n0 0 0 0\n", "has 4 values"),
         ("HIERARCHY\nROOT hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\nMOTION\n", "not closed"),
     ],
 )
@@ -175,7 +173,7 @@ def _import_folder(quick_corpus, tmp_path, drop=(), mutate=None):
     src = tmp_path / "rec"
     src.mkdir()
     for p in range(3):
-        bvh.write_bvh(mo[:, 44 * p : 44 * p + 44], src / f"p{p}.bvh")
+        bvh.write_bvh(mo[:, C * p : C * p + C], src / f"p{p}.bvh")
         (src / f"p{p}.wav").write_bytes((d / f"p{p}.wav").read_bytes())
     (src / "marking.csv").write_text((d / "marking.csv").read_text())
     for f in drop:
@@ -212,7 +210,9 @@ def test_import_marks_speakers_by_voice_activity(quick_corpus, tmp_path):
         ("short_motion", "motion lasts"),
         ("missing_joint", "not found"),
         ("bad_audio", "cannot read audio"),
-        ("past_end", "outside the audio"),
+        ("past_end", r"marking.csv, line 3: ends at 400.00 s, past the end of the audio"),
+        ("labels_zero_based", r"labels.txt, line 1: .*Audacity labels count from 1"),
+        ("csv_speaker_7", r"marking.csv, line 2: speaker must be 0, 1 or 2"),
     ],
 )
 def test_import_bad_input(quick_corpus, tmp_path, case, msg):
@@ -224,15 +224,49 @@ def test_import_bad_input(quick_corpus, tmp_path, case, msg):
             (src / "marking.csv").write_text("start,end,speaker\n0,5,0\n4,8,1\n")
         elif case == "short_motion":
             b = bvh.read_bvh(src / "p1.bvh")
-            bvh.write_bvh(np.zeros((b.data.shape[0] // 2, 44)), src / "p1.bvh")
+            bvh.write_bvh(np.zeros((b.data.shape[0] // 2, C)), src / "p1.bvh")
         elif case == "missing_joint":
             (src / "p2.bvh").write_text((src / "p2.bvh").read_text().replace("leftLowerArm", "lElbowThing"))
         elif case == "bad_audio":
             (src / "p0.wav").write_text("not audio")
         elif case == "past_end":
             (src / "marking.csv").write_text("start,end,speaker\n0,5,0\n30,400,1\n")
+        elif case == "labels_zero_based":  # used to merge P1 and P2 (0→0, 1→0, 2→1)
+            (src / "labels.txt").write_text("0\t5\t0\n6\t8\t1\n9\t10\t2\n")
+        elif case == "csv_speaker_7":
+            (src / "marking.csv").write_text("start,end,speaker\n0,5,7\n")
 
     src, _ = _import_folder(quick_corpus, tmp_path, mutate=mutate)
-    with pytest.raises((SessionError, bvh.BVHError, features.AudioError), match=msg):
+    with pytest.raises((SessionError, LabelError, bvh.BVHError, features.AudioError), match=msg):
         import_session(src, tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_import_cli_names_the_label_file_and_line(quick_corpus, tmp_path, capsys):
+    from s2m.data.importer import main
+
+    def mutate(src):
+        (src / "labels.txt").write_text("0\t5\tP1\n6\t8\tP7\n")
+
+    src, _ = _import_folder(quick_corpus, tmp_path, mutate=mutate)
+    assert main([str(src), "--out", str(tmp_path / "out")]) == 2
+    out = capsys.readouterr().out
+    assert out.startswith("error: ") and "labels.txt, line 2: label must name an interlocutor" in out
+    assert "Traceback" not in out and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    "segs,bad",
+    [
+        ([(0, 10, 0), (1, 2, 0), (3, 4, 1)], True),  # P2 inside P1's long turn, behind a short P1 segment
+        ([(0, 5, 0), (4, 8, 1)], True),
+        ([(0, 10, 0), (1, 2, 0), (3, 4, 0), (10, 12, 1)], False),  # one speaker overlapping itself; touching turns
+        ([(3, 4, 1), (0, 1, 0), (1, 3, 2)], False),
+    ],
+)
+def test_check_no_overlap_sweeps_all_segments(segs, bad):
+    if bad:
+        with pytest.raises(SessionError, match="overlap"):
+            check_no_overlap(segs, "m.csv")
+    else:
+        check_no_overlap(segs, "m.csv")

@@ -86,3 +86,40 @@ def test_metadata_validation_names_the_problem():
         meta.validate({k: v for k, v in md.items() if k != "post"})
     with pytest.raises(meta.MetadataError, match="motion layout differs"):
         meta.validate({**md, "layout": {**md["layout"], "channels": md["layout"]["channels"][::-1]}})
+
+
+def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path):
+    """Not '2 CPU cores' and '10 sessions, 92 min' whatever trained it: the machine the checkpoint records, and the
+    sessions, minutes and digest of the corpus it was trained on."""
+    from s2m.train import TrainConfig, train
+
+    samples = quick_corpus / "samples"
+    cfg = TrainConfig(
+        preset="tiny", data=str(samples), out=str(tmp_path / "run"), batch=16, max_steps=2, val_every=0, threads=1
+    )
+    ck_path = train(cfg)
+    ck = torch.load(ck_path, weights_only=False)
+    st = json.loads((samples / "stats.json").read_text())
+    assert ck["machine"]["cpus"] == __import__("os").cpu_count() and ck["machine"]["processes"] == 1
+    assert ck["data_summary"]["sessions"] == len(st["sessions"]) == 2
+    args = ["--checkpoint", str(ck_path), "--data", str(samples), "--out", str(tmp_path / "m"), "--name", "t"]
+    assert export.main(args) == 0
+    tr = json.loads((tmp_path / "m/t.json").read_text())["training"]
+    minutes = sum(c["frames"] for c in st["counts"].values()) / contracts.FPS / 60
+    assert tr["machine"] == export.describe_machine(ck["machine"])
+    assert f"{__import__('os').cpu_count()} CPU cores" in tr["machine"]
+    assert "2 sessions" in tr["data"] and f"{minutes:.0f} min in all" in tr["data"], tr["data"]
+    assert st["digest"][:12] in tr["data"] and tr["samples"]["digest"] == st["digest"]
+    assert "92 min" not in tr["data"] and "10 sessions" not in tr["data"]
+    assert tr["steps"] == 2 and tr["wallMinutes"] is not None
+    assert export.main([*args, "--machine", "a lab machine"]) == 0
+    assert json.loads((tmp_path / "m/t.json").read_text())["training"]["machine"] == "a lab machine"
+    assert not list((tmp_path / "m").glob("*.part"))
+
+
+def test_old_checkpoint_without_records_says_so():
+    assert "unstated" in export.describe_machine(None)
+    m = {"cpus": 16, "threads": 16, "processes": 1, "device": "cuda", "gpu": "NVIDIA H100"}
+    assert export.describe_machine(m) == "16 CPU cores (16 torch threads per process), 1 × NVIDIA H100"
+    summ = {"counts": {"train": {"frames": 1800}, "test": {"frames": 1800}}, "sessions": 3, "imported_sessions": 1}
+    assert export.describe_corpus(summ).startswith("1 imported recordings and 2 synthetic sessions; 2 min in all")

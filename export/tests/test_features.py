@@ -4,7 +4,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import soundfile as sf
-from scipy.signal import savgol_filter  # noqa: F401  (used by test_post)
 
 from s2m import audio, contracts, features, marking
 from s2m.vectors import contracts_vector
@@ -17,7 +16,7 @@ def test_committed_vectors_reproduce():
     assert len(index) >= 10
     for name in index:
         x, sr = sf.read(VEC / "features" / f"{name}.wav", dtype="float32")
-        assert sr == 16000
+        assert sr == features.SR
         want = np.fromfile(VEC / "features" / f"{name}.f32", dtype="<f4").reshape(-1, 33)
         got = features.extract(x)
         assert got.shape == want.shape, name
@@ -31,7 +30,7 @@ def test_contract_vector_is_current():
 
 
 def test_f0_of_tones():
-    t = np.arange(16000) / 16000
+    t = np.arange(features.SR) / features.SR
     for f in (80, 150, 220, 440):
         f0 = features.extract(0.5 * np.sin(2 * np.pi * f * t))[:, 0]
         assert np.all(np.abs(f0[2:-2] - f) < 1.0), f
@@ -44,7 +43,7 @@ def test_mfcc_matches_meyda_definition_by_hand():
     n = 512
     w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / (n - 1))
     p = np.abs(np.fft.fft(x * w))[: n // 2] ** 2
-    fb = features.mel_filterbank(40, 16000, 512)
+    fb = features.mel_filterbank(40, features.SR, 512)
     e = np.log(fb @ p + 1)
     k, j = np.arange(40)[:, None], np.arange(40)[None, :]
     ref = 2 * (np.cos(np.pi / 40 * (j + 0.5) * k) @ e)[:32]
@@ -66,13 +65,13 @@ def test_empty_rejected_and_one_sample_defined():
 
 
 def test_all_zero_clipping_and_dc_are_defined():
-    z = features.extract(np.zeros(16000))
+    z = features.extract(np.zeros(features.SR))
     assert np.all(z[:, 0] == 0) and np.all(np.isfinite(z))
-    t = np.arange(16000) / 16000
+    t = np.arange(features.SR) / features.SR
     tone = 0.5 * np.sin(2 * np.pi * 150 * t)
     clipped = features.extract(np.clip(tone * 10, -1, 1))
     assert np.all(np.abs(clipped[2:-2, 0] - 150) < 1.0)  # clipping keeps the period
-    dc = features.extract(np.full(16000, 0.4))
+    dc = features.extract(np.full(features.SR, 0.4))
     assert np.all(dc[:, 0] == 0)  # a constant is not voiced
 
 
@@ -83,7 +82,7 @@ def test_any_rate_and_channel_count(tmp_path, sr, channels):
     p = tmp_path / "a.wav"
     sf.write(p, x, sr)
     y = audio.load(p)
-    assert abs(y.size - 16000) <= 1
+    assert abs(y.size - features.SR) <= 1
     f0 = features.extract(y)[:, 0]
     assert np.all(np.abs(f0[2:-2] - 200) < 1.0)
 
@@ -110,7 +109,8 @@ def test_layout():
 
 def test_python_reference_reproduces_the_committed_pipeline_case():
     from s2m import export
-    from s2m.generate import generate, read_labels
+    from s2m.generate import generate
+    from s2m.labels import read_labels
 
     d = VEC / "pipeline"
     case = json.loads((d / "case.json").read_text())

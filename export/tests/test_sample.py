@@ -1,12 +1,13 @@
 """The app's sample conversation (public/samples) is the project's own output and reproducible."""
 
 import json
+from itertools import pairwise
 from pathlib import Path
 
 import soundfile as sf
 
 from s2m import sample
-from s2m.generate import read_labels
+from s2m.labels import read_labels
 
 SAMPLES = Path(__file__).resolve().parents[2] / "public" / "samples"
 
@@ -16,7 +17,7 @@ def test_committed_sample_is_consistent():
     segs = read_labels(SAMPLES / "conversation.txt")
     assert {w for _, _, w in segs} == {0, 1, 2}
     assert all(b > a for a, b, _ in segs)
-    assert all(s1[0] >= s0[1] for s0, s1 in zip(segs, segs[1:])), "turns overlap"
+    assert all(s1[0] >= s0[1] for s0, s1 in pairwise(segs)), "turns overlap"
     assert segs[-1][1] <= info["seconds"]
     mix, sr = sf.read(SAMPLES / "conversation.ogg", dtype="float32")
     assert abs(len(mix) / sr - info["seconds"]) < 0.05

@@ -1,4 +1,5 @@
 import json
+import random
 import subprocess
 import sys
 
@@ -36,14 +37,44 @@ def test_a_few_steps_lower_the_loss(quick_corpus, tmp_path):
 
 
 def test_resume_reaches_the_same_state(quick_corpus, tmp_path):
-    train(_cfg(quick_corpus, tmp_path / "a", max_steps=6))
-    train(_cfg(quick_corpus, tmp_path / "b", max_steps=3))
-    train(_cfg(quick_corpus, tmp_path / "b", max_steps=6), resume=True)
+    """6 steps straight == 3 steps + resume + 3 steps, bit for bit: dropout (torch RNG) and the batch draws (numpy)
+    are active, and every RNG is disturbed between the two halves, so a state that is not restored shows."""
+    from s2m.config import preset
+
+    assert preset("tiny").dropout > 0  # dropout draws from torch's RNG in every training step
+    train(_cfg(quick_corpus, tmp_path / "a", max_steps=6, overlap_weight=1.0))
+    train(_cfg(quick_corpus, tmp_path / "b", max_steps=3, overlap_weight=1.0))
+    # what else runs in the process moves the global RNGs (numpy's legacy one too)
+    torch.rand(1000), np.random.rand(1000), random.random()  # noqa: NPY002
+    train(_cfg(quick_corpus, tmp_path / "b", max_steps=6, overlap_weight=1.0), resume=True)
     a = torch.load(tmp_path / "a/ckpt.pt", weights_only=False)
     b = torch.load(tmp_path / "b/ckpt.pt", weights_only=False)
     assert a["step"] == b["step"] == 6
-    for k in a["generator"]:
-        assert torch.equal(a["generator"][k], b["generator"][k]), k
+    for part in ("generator", "discriminator"):
+        for k in a[part]:
+            assert torch.equal(a[part][k], b[part][k]), (part, k)
+    ra, rb = a["rng"]["per_rank"][0], b["rng"]["per_rank"][0]
+    assert torch.equal(ra["torch"], rb["torch"]) and ra["numpy"] == rb["numpy"]
+    assert a["machine"]["cpus"] and a["machine"]["device"] == "cpu"
+
+
+def test_load_restores_every_rng(quick_corpus, tmp_path):
+    from s2m.train import Run
+
+    run = Run(_cfg(quick_corpus, tmp_path, val_every=0))
+    run.rng.random(7)
+    run.save()
+    saved = run.rng_state()
+    torch.rand(50), np.random.rand(50), random.random(), run.rng.random(50)  # noqa: NPY002  (moves the legacy state)
+    if torch.cuda.is_available():
+        torch.cuda.manual_seed_all(123)
+    run.load()
+    now = run.rng_state()
+    assert torch.equal(now["torch"], saved["torch"])
+    assert now["numpy"] == saved["numpy"] and now["python"] == saved["python"]
+    assert all(np.array_equal(x, y) for x, y in zip(now["numpy_global"], saved["numpy_global"], strict=True))
+    if torch.cuda.is_available():
+        assert all(torch.equal(x, y) for x, y in zip(now["cuda"], saved["cuda"], strict=True))
 
 
 def test_config_rejects_unknown_keys(tmp_path):
@@ -51,8 +82,11 @@ def test_config_rejects_unknown_keys(tmp_path):
     p.write_text(json.dumps({"epochs": 3, "learning_rate": 1}))
     with pytest.raises(SystemExit, match="unknown config keys"):
         TrainConfig.from_sources(str(p), {})
-    r = subprocess.run([sys.executable, "-m", "s2m.train", "--epoch", "3x"], capture_output=True, text=True)
-    assert r.returncode != 0
+    r = subprocess.run([sys.executable, "-m", "s2m.train", "--epochs", "3x"], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr[-2000:]  # argparse's usage error, not a crash
+    assert "argument --epochs: invalid int value: '3x'" in r.stderr and "Traceback" not in r.stderr
+    r = subprocess.run([sys.executable, "-m", "s2m.train", "--learning_rate", "1"], capture_output=True, text=True)
+    assert r.returncode == 2 and "unrecognized arguments: --learning_rate" in r.stderr, r.stderr[-2000:]
 
 
 def test_learning_rate_schedule():
@@ -62,39 +96,26 @@ def test_learning_rate_schedule():
     assert lr_factor(100, c) == 0.0
 
 
-def test_ddp_two_processes_gloo(quick_corpus, tmp_path):
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "torch.distributed.run",
-            "--standalone",
-            "--nproc_per_node",
-            "2",
-            "-m",
-            "s2m.train",
-            "--preset",
-            "tiny",
-            "--data",
-            str(quick_corpus / "samples"),
-            "--out",
-            str(tmp_path / "ddp"),
-            "--batch",
-            "16",
-            "--max_steps",
-            "4",
-            "--threads",
-            "1",
-            "--device",
-            "cpu",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+def _torchrun(corpus, out, steps, *extra):
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2", "-m", "s2m.train"]
+    args = ["--preset", "tiny", "--data", str(corpus / "samples"), "--out", str(out), "--batch", "16"]
+    args += ["--max_steps", str(steps), "--threads", "1", "--device", "cpu", "--val_every", "0", *extra]
+    r = subprocess.run(cmd + args, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
-    ck = torch.load(tmp_path / "ddp/ckpt.pt", weights_only=False)
-    assert ck["step"] == 4
+    return torch.load(out / "ckpt.pt", weights_only=False)
+
+
+def test_ddp_two_processes_gloo_resume_exactly(quick_corpus, tmp_path):
+    """Under DDP each process draws its own batches and dropout masks: the checkpoint keeps every rank's RNG
+    states, so 2 steps + resume + 2 steps equals 4 steps straight."""
+    a = _torchrun(quick_corpus, tmp_path / "a", 4)
+    assert a["step"] == 4 and len(a["rng"]["per_rank"]) == 2
+    r0, r1 = a["rng"]["per_rank"]
+    assert r0["numpy"] != r1["numpy"]  # the ranks' generators differ
+    _torchrun(quick_corpus, tmp_path / "b", 2)
+    b = _torchrun(quick_corpus, tmp_path / "b", 4, "--resume")
+    for k in a["generator"]:
+        assert torch.equal(a["generator"][k], b["generator"][k]), k
 
 
 def test_validation_keeps_the_best_checkpoint(quick_corpus, tmp_path):

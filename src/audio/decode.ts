@@ -28,6 +28,36 @@ function sourceRate(bytes: ArrayBuffer): number | null {
   return v.getUint32(24, true);
 }
 
+/** The shortest recording the page opens: shorter ones cannot be marked or animated meaningfully. */
+export const MIN_SECONDS = 0.5;
+
+/**
+ * A WAV whose data chunk announces more bytes than the file holds was cut off
+ * (an interrupted download or copy): decoders play the part that is there,
+ * which would open a silent 0.0 s "recording". Returns the announced and the
+ * present seconds, or null when the file is not a truncated WAV. A size of 0
+ * or 0xFFFFFFFF is the streaming writers' "unknown" and is not counted.
+ */
+export function wavTruncation(bytes: ArrayBuffer): { announced: number; present: number } | null {
+  const v = new DataView(bytes);
+  if (bytes.byteLength < 12 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645)
+    return null;
+  let bytesPerSecond = 0;
+  for (let at = 12; at + 8 <= bytes.byteLength; ) {
+    const id = v.getUint32(at, false);
+    const size = v.getUint32(at + 4, true);
+    if (id === 0x666d7420 && at + 20 <= bytes.byteLength) bytesPerSecond = v.getUint32(at + 16, true); // 'fmt '
+    if (id === 0x64617461) {
+      // 'data'
+      const present = bytes.byteLength - at - 8;
+      if (size === 0 || size === 0xffffffff || size <= present || bytesPerSecond === 0) return null;
+      return { announced: size / bytesPerSecond, present: present / bytesPerSecond };
+    }
+    at += 8 + size + (size & 1);
+  }
+  return null;
+}
+
 export function mixToMono(buf: AudioBuffer): Float32Array {
   if (buf.numberOfChannels === 1) return buf.getChannelData(0); // no copy for mono files
   const out = new Float32Array(buf.length);
@@ -42,6 +72,11 @@ export function mixToMono(buf: AudioBuffer): Float32Array {
 export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise<DecodedAudio> {
   if (bytes.byteLength === 0)
     throw new AudioDecodeError(`"${fileName}" is empty (0 bytes). Choose a recording that has sound in it.`);
+  const cut = wavTruncation(bytes);
+  if (cut)
+    throw new AudioDecodeError(
+      `"${fileName}" is cut off: its header announces ${cut.announced.toFixed(1)} s of audio but the file holds only ${cut.present.toFixed(1)} s (an interrupted download or copy?). Copy or export the recording again.`,
+    );
   const ctx = new OfflineAudioContext(1, 1, featureConfig.sampleRate);
   let buffer: AudioBuffer;
   try {
@@ -53,6 +88,10 @@ export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise
   }
   if (buffer.length === 0)
     throw new AudioDecodeError(`"${fileName}" decodes to no samples. Choose a recording that has sound in it.`);
+  if (buffer.duration < MIN_SECONDS)
+    throw new AudioDecodeError(
+      `"${fileName}" is only ${buffer.duration.toFixed(2)} s long; a conversation needs at least ${MIN_SECONDS} s. Choose the full recording.`,
+    );
   const mono = mixToMono(buffer);
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));

@@ -10,7 +10,7 @@ import { layout } from '../contracts';
 export type BoneLookup = (vrmBoneName: string) => THREE.Object3D | null | undefined;
 
 export interface DriveOptions {
-  /** VRM 0.x normalised bones face −Z: negate x and z of every rotation (FIELD-NOTES). */
+  /** VRM 0.x normalised bones face −Z: negate x and z of every rotation (docs/field-notes.md). */
   mirrorZ?: boolean;
   /** Where gaze goes instead of the eye bones (a VRM's lookAt), degrees. */
   gaze?: (yawDeg: number, pitchDeg: number) => void;

@@ -5,11 +5,12 @@
  * VRM 0.x models are turned to face +Z (`VRMUtils.rotateVRM0`) and their
  * rotations mirrored (x, z negated); gaze goes to the VRM's lookAt when it has one.
  */
+
+import { type VRM, VRMLoaderPlugin, VRMUtils } from '@pixiv/three-vrm';
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import { VRMLoaderPlugin, VRMUtils, type VRM } from '@pixiv/three-vrm';
-import { applyPose } from './driver';
 import type { StageAvatar } from './avatar';
+import { applyPose } from './driver';
 
 /** Bones the motion needs and every VRM must have (VRM 1.0 humanoid spec, required set ∩ our channels). */
 export const REQUIRED_BONES = [
@@ -41,8 +42,9 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
       throw new AvatarError(
         `${fileName} is missing humanoid bones every VRM must have: ${missing[1]}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`,
       );
+    console.warn(`${fileName}: the glTF/VRM parser said:`, e); // for developers; the page says it in the user's words
     throw new AvatarError(
-      `${fileName} could not be read as glTF/VRM (${(e as Error).message ?? e}). Choose a .vrm file (VRM 0.x or 1.0, e.g. exported from VRoid Studio); the avatar on this seat is unchanged.`,
+      `${fileName} could not be read as a VRM avatar: it is damaged or not a glTF/VRM file. Choose a .vrm file (VRM 0.x or 1.0, e.g. exported from VRoid Studio); the avatar on this seat is unchanged.`,
     );
   }
   if (!vrm)

@@ -3,10 +3,13 @@
  * The JSON files are the single source of truth; export/s2m/contracts.py reads
  * the same files. Nothing here restates a number the JSON holds.
  */
-import layoutJson from '../../contracts/motion-layout.json';
+
 import featuresJson from '../../contracts/features.json';
 import ioJson from '../../contracts/generator-io.json';
+import geometryJson from '../../contracts/geometry.json';
 import metaJson from '../../contracts/model-meta.json';
+import layoutJson from '../../contracts/motion-layout.json';
+import skeletonJson from '../../contracts/skeleton.json';
 
 export interface JointSpec {
   name: string;
@@ -55,6 +58,17 @@ export const metaFormat = metaJson as unknown as {
   };
 };
 
+/** Where people look (contracts/geometry.json; src/motion/gaze.ts implements it). */
+export const geometry = geometryJson as unknown as {
+  seatFacingOffsetDeg: number;
+  gaze: { chain: string[]; eyes: string[]; forward: [number, number, number]; lookAtToleranceDeg: number };
+};
+
+/** The skeleton (contracts/skeleton.json): bone names, parents, T-pose offsets from the parent in metres. */
+export const skeleton = skeletonJson as unknown as {
+  bones: { name: string; parent: string | null; offset: [number, number, number] }[];
+};
+
 export const FPS = layout.fps;
 export const PEOPLE = layout.interlocutors;
 export const CHANNELS = layout.channelsPerInterlocutor;
@@ -80,6 +94,16 @@ export function allChannelNames(): string[] {
 export function seatPosition(p: number): [number, number, number] {
   const a = (layout.seats.azimuthDeg[p] * Math.PI) / 180;
   return [layout.seats.radius * Math.sin(a), 0, layout.seats.radius * Math.cos(a)];
+}
+
+/** Yaw (degrees, about +Y) that turns seat p's root from facing +Z to facing the centre. */
+export function seatFacingDeg(p: number): number {
+  return layout.seats.azimuthDeg[p] + geometry.seatFacingOffsetDeg;
+}
+
+/** seatFacingDeg in radians. */
+export function seatFacingRad(p: number): number {
+  return (seatFacingDeg(p) * Math.PI) / 180;
 }
 
 /** Index of the first channel of a joint inside one interlocutor's 44. */

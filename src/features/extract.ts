@@ -3,7 +3,7 @@
  * Pure and DOM-free: whole-signal extraction and a streaming extractor that
  * gives identical numbers for the same signal fed in chunks of any size.
  */
-import { featureConfig, type FeatureConfig } from '../contracts';
+import { type FeatureConfig, featureConfig } from '../contracts';
 import { frameCentre, frameCount, windowAt } from './framing';
 import { mfccInto } from './meyda-mfcc';
 import { Yin } from './yin';

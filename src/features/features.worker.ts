@@ -1,7 +1,7 @@
 /// <reference lib="webworker" />
 import { featureConfig } from '../contracts';
-import type { FromFeatures, ToFeatures } from '../inference/protocol';
 import { extractFrameRange } from './extract';
+import type { FromFeatures, ToFeatures } from './protocol';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (m: FromFeatures, t: Transferable[] = []) => scope.postMessage(m, t);

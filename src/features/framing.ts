@@ -1,5 +1,5 @@
-/** Frame timing shared by every feature (contracts/features.json, DESIGN "Time base"). */
-import { featureConfig, FPS, type FeatureConfig } from '../contracts';
+/** Frame timing shared by every feature (contracts/features.json, docs/design.md "Time base"). */
+import { type FeatureConfig, FPS, featureConfig } from '../contracts';
 
 /** Frames of a recording of n samples at rate sr: floor(n·30/sr) + 1. */
 export function frameCount(n: number, sr: number): number {

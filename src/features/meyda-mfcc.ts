@@ -1,7 +1,7 @@
 /**
  * The one module that imports meyda (pinned 5.6.3). Meyda is a shared
  * singleton whose mel filterbank is built on the first extract and goes stale
- * if bufferSize or sampleRate change afterwards (FIELD-NOTES), so it is
+ * if bufferSize or sampleRate change afterwards (docs/field-notes.md), so it is
  * configured exactly once per realm, here, and a second configuration is refused.
  */
 import Meyda from 'meyda';

@@ -13,7 +13,7 @@
  * Without it every root is at the origin facing +Z and all channels are the
  * layout's own values (what export/s2m/data/bvh.py writes and reads).
  */
-import { CHANNELS, FPS, layout, MOTION_DIM, seatPosition } from '../contracts';
+import { CHANNELS, FPS, layout, MOTION_DIM, seatFacingDeg, seatPosition } from '../contracts';
 import type { MotionClip } from '../motion/clip';
 import skeletonJson from '../../contracts/skeleton.json';
 import { requireMotion } from './require-motion';
@@ -70,7 +70,7 @@ export function writeBvh(clip: MotionClip, person: number, opts: { atSeat?: bool
   const map = boneChannels();
   lines.push('MOTION', `Frames: ${clip.frames}`, `Frame Time: ${(1 / FPS).toFixed(8)}`);
   const seat = opts.atSeat ? seatPosition(person) : [0, 0, 0];
-  const facing = opts.atSeat ? layout.seats.azimuthDeg[person] + 180 : 0;
+  const facing = opts.atSeat ? seatFacingDeg(person) : 0;
   const root = BONES[0].offset.map((v, i) => f4(100 * (v + seat[i]))).join(' ');
   const row: string[] = [];
   for (let k = 0; k < clip.frames; k++) {

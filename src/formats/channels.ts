@@ -5,13 +5,13 @@ import { requireMotion } from './require-motion';
 
 export function channelsCsv(clip: MotionClip | null): string {
   const c = requireMotion(clip);
-  const out = ['time,' + allChannelNames().join(',')];
+  const out = [`time,${allChannelNames().join(',')}`];
   for (let k = 0; k < c.frames; k++) {
     const row = [(k / FPS).toFixed(4)];
     for (let i = 0; i < MOTION_DIM; i++) row.push(c.data[k * MOTION_DIM + i].toFixed(4));
     out.push(row.join(','));
   }
-  return out.join('\n') + '\n';
+  return `${out.join('\n')}\n`;
 }
 
 export function channelsJson(clip: MotionClip | null, extra: Record<string, unknown> = {}): string {

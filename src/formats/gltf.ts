@@ -8,10 +8,10 @@
  */
 import * as THREE from 'three';
 import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
-import { CHANNELS, FPS, layout, MOTION_DIM, PEOPLE, seatPosition } from '../contracts';
-import type { MotionClip } from '../motion/clip';
 import { applyPose } from '../avatar/driver';
 import { buildAvatar } from '../avatar/rig';
+import { CHANNELS, FPS, layout, MOTION_DIM, PEOPLE, seatFacingRad, seatPosition } from '../contracts';
+import type { MotionClip } from '../motion/clip';
 import { requireMotion } from './require-motion';
 
 const DRIVEN = [...new Set(layout.joints.flatMap((j) => j.bones))];
@@ -30,7 +30,7 @@ export function conversationScene(
     a.mesh.name = `P${p + 1}_body`;
     const [x, y, z] = seatPosition(p);
     a.root.position.set(x, y, z);
-    a.root.rotation.y = ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180;
+    a.root.rotation.y = seatFacingRad(p);
     for (const [name, bone] of a.bones) bone.name = `P${p + 1}_${name}`;
     scene.add(a.root);
     const values = new Map(DRIVEN.map((n) => [n, new Float32Array(clip.frames * 4)]));

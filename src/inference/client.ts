@@ -2,12 +2,14 @@
  * Page-side client of the feature and inference Workers: extract features,
  * stream generator windows, assemble the motion clip as windows arrive.
  */
-import { assembleMotion } from '../post/assemble';
-import type { ModelMeta } from '../model/meta';
-import type { MotionClip } from '../motion/clip';
+
 import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
 import { frameCount, sampleRange } from '../features/framing';
-import type { FromFeatures, FromInference, ToFeatures, ToInference } from './protocol';
+import type { FromFeatures, ToFeatures } from '../features/protocol';
+import type { ModelMeta } from '../model/meta';
+import type { MotionClip } from '../motion/clip';
+import { assembleMotion } from '../post/assemble';
+import type { FromInference, ToInference } from './protocol';
 import type { WindowCache } from './window-cache';
 
 export interface GenerateCallbacks {
@@ -17,6 +19,9 @@ export interface GenerateCallbacks {
   onProgress?: (done: number, total: number) => void;
 }
 
+/** What a feature Worker's answers to one request go to. */
+type FeatureRequest = (m: FromFeatures) => void;
+
 export class S2MClient {
   meta: ModelMeta | null = null;
   threads = 0;
@@ -24,6 +29,8 @@ export class S2MClient {
   private readonly features: Worker[];
   private nextId = 1;
   private readonly inferenceListeners = new Set<(m: FromInference) => void>();
+  /** The feature requests in flight, by id, per feature Worker (several calls may overlap). */
+  private readonly featureRequests: Map<number, FeatureRequest>[];
 
   constructor() {
     this.inference = new Worker(new URL('./inference.worker.ts', import.meta.url), { type: 'module' });
@@ -33,7 +40,18 @@ export class S2MClient {
       { length: n },
       () => new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' }),
     );
-    this.inference.onmessage = (e: MessageEvent<FromInference>) => this.inferenceListeners.forEach((l) => l(e.data));
+    this.featureRequests = this.features.map((w) => {
+      const pending = new Map<number, FeatureRequest>();
+      w.onmessage = (e: MessageEvent<FromFeatures>) => pending.get(e.data.id)?.(e.data);
+      w.onerror = (e: ErrorEvent) => {
+        const message = `The feature Worker failed (${e.message || 'no reason given'}). Reload the page and try again.`;
+        for (const request of [...pending.values()]) request({ type: 'error', id: -1, message });
+      };
+      return pending;
+    });
+    this.inference.onmessage = (e: MessageEvent<FromInference>) => {
+      for (const l of this.inferenceListeners) l(e.data);
+    };
   }
 
   /** Load a model (URL stem without extension, e.g. 'models/s2m-small'). */
@@ -79,19 +97,21 @@ export class S2MClient {
         const k1 = Math.min(frames, k0 + per);
         const id = this.nextId++;
         const [a, b] = sampleRange(samples.length, k0, k1);
+        const pending = this.featureRequests[i];
         return new Promise<Float32Array>((resolve, reject) => {
-          w.onmessage = (e: MessageEvent<FromFeatures>) => {
-            const m = e.data;
-            if (m.id !== id) return;
+          pending.set(id, (m) => {
             if (m.type === 'progress') {
               done[i] = m.done;
               onProgress?.(
                 done.reduce((x, y) => x + y, 0),
                 frames,
               );
-            } else if (m.type === 'features') resolve(m.data);
+              return;
+            }
+            pending.delete(id);
+            if (m.type === 'features') resolve(m.data);
             else reject(new Error(m.message));
-          };
+          });
           const slice = samples.slice(a, b);
           const msg: ToFeatures = { type: 'extract', id, samples: slice, offset: a, total: samples.length, k0, k1 };
           w.postMessage(msg, [slice.buffer]);
@@ -139,9 +159,9 @@ export class S2MClient {
       const l = (m: FromInference) => {
         if (!('id' in m) || m.id !== id) return;
         if (m.type === 'windows') {
-          m.starts.forEach((s, i) =>
-            cache.put(s, keys.get(s)!, m.data.slice(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM)),
-          );
+          m.starts.forEach((s, i) => {
+            cache.put(s, keys.get(s)!, m.data.slice(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM));
+          });
           received += m.count;
           const last = received === missing.length;
           // Re-assemble for playback at most every 250 ms (and at the end): each assembly is O(length).

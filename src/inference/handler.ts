@@ -5,7 +5,7 @@
  * batch (the first batch is a single window, so motion is playable early).
  */
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
-import { validateMeta, type ModelMeta } from '../model/meta';
+import { type ModelMeta, validateMeta } from '../model/meta';
 import { createGeneratorSession, type GeneratorSession } from './ort';
 import type { FromInference, ToInference } from './protocol';
 import { planWindows, sliceWindow } from './windows';

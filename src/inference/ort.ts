@@ -3,7 +3,7 @@
  * code sees GeneratorSession.
  */
 import * as ort from 'onnxruntime-web/wasm';
-import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { featureConfig, generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 
 export interface SessionOptions {
   /** URL prefix of ort-wasm-simd-threaded.{mjs,wasm}; the browser build serves them from ort/. */
@@ -93,7 +93,7 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
       `The voice-activity model could not be loaded (${(e as Error).message ?? e}); run \`npm run build\` again to copy it into public/vad/.`,
     );
   }
-  const sr = new ort.Tensor('int64', BigInt64Array.from([16000n]), []);
+  const sr = new ort.Tensor('int64', BigInt64Array.from([BigInt(featureConfig.sampleRate)]), []);
   return {
     async probabilities(samples, onProgress) {
       const n = Math.ceil(samples.length / VAD_FRAME);

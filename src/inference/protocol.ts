@@ -12,19 +12,3 @@ export type FromInference =
   | { type: 'done'; id: number; ms: number; windows: number }
   | { type: 'cancelled'; id: number }
   | { type: 'error'; id?: number; message: string };
-
-/** Frames [k0, k1) of a recording of `total` samples; `samples` starts at sample `offset`. */
-export type ToFeatures = {
-  type: 'extract';
-  id: number;
-  samples: Float32Array;
-  offset: number;
-  total: number;
-  k0: number;
-  k1: number;
-};
-
-export type FromFeatures =
-  | { type: 'progress'; id: number; done: number; total: number }
-  | { type: 'features'; id: number; frames: number; dim: number; data: Float32Array; ms: number }
-  | { type: 'error'; id: number; message: string };

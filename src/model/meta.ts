@@ -1,5 +1,5 @@
 /** Model metadata (<name>.json beside <name>.onnx): types and validation (twin: export/s2m/meta.py). */
-import { allChannelNames, metaFormat, MOTION_DIM, SPEECH_DIM, type FeatureConfig } from '../contracts';
+import { allChannelNames, type FeatureConfig, MOTION_DIM, metaFormat, SPEECH_DIM } from '../contracts';
 
 export interface ModelMeta {
   format: string;

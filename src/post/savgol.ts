@@ -54,7 +54,10 @@ function weights(window: number, order: number): Float64Array[] {
   if (order >= window) throw new Error(`Savitzky–Golay order ${order} must be less than the window ${window}`);
   const key = `${window}/${order}`;
   let w = cache.get(key);
-  if (!w) cache.set(key, (w = fitMatrix(window, order)));
+  if (!w) {
+    w = fitMatrix(window, order);
+    cache.set(key, w);
+  }
   return w;
 }
 

@@ -63,6 +63,21 @@ export class ProjectError extends Error {
 
 const MAGIC = 'S2MPROJ1';
 
+/** A project file's JSON header as written by encodeProject; read field by field, nothing trusted. */
+interface Header {
+  format?: unknown;
+  audio?: StoredRef | null;
+  motion?: { frames: number; data: Ref; model: unknown; trained: unknown; segments?: unknown } | null;
+  segments?: unknown;
+  avatars?: ({ kind?: string; file: StoredRef } | undefined)[];
+  view?: Partial<Project['view']>;
+}
+interface StoredRef {
+  name: string;
+  type: string;
+  bytes: Ref;
+}
+
 interface Ref {
   offset: number;
   length: number;
@@ -110,7 +125,7 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
     throw bad('it does not start with S2MPROJ1');
   const n = new DataView(buf).getUint32(8, true);
   if (12 + n > buf.byteLength) throw bad('it is truncated');
-  let j: any; // eslint-disable-line @typescript-eslint/no-explicit-any
+  let j: Header;
   try {
     j = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 12, n)));
   } catch {
@@ -123,7 +138,7 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
       throw bad('it is truncated');
     return buf.slice(base + r.offset, base + r.offset + r.length);
   };
-  const file = (f: { name: string; type: string; bytes: Ref }): StoredFile => ({
+  const file = (f: StoredRef): StoredFile => ({
     name: String(f.name),
     type: String(f.type ?? ''),
     bytes: bytes(f.bytes),
@@ -137,17 +152,18 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
       data,
       model: String(j.motion.model),
       trained: !!j.motion.trained,
-      segments: Array.isArray(j.motion.segments) ? j.motion.segments : undefined,
+      segments: Array.isArray(j.motion.segments) ? (j.motion.segments as Segment[]) : undefined,
     };
   }
-  if (!Array.isArray(j.segments)) throw bad('it has no marking');
+  const segs = j.segments;
+  if (!Array.isArray(segs)) throw bad('it has no marking');
   const avatars: AvatarChoice[] = Array.from({ length: PEOPLE }, (_, i) => {
     const a = j.avatars?.[i];
     return a?.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' };
   });
   return {
     audio: j.audio ? file(j.audio) : null,
-    segments: j.segments.map((s: Segment) => ({ start: Number(s.start), end: Number(s.end), who: Number(s.who) })),
+    segments: (segs as Segment[]).map((s) => ({ start: Number(s.start), end: Number(s.end), who: Number(s.who) })),
     motion,
     avatars,
     view: { ...DEFAULT_VIEW, ...(j.view ?? {}) },

@@ -6,7 +6,7 @@
  * mode) raises StoreError with what to do; the work in memory is untouched.
  */
 import { PEOPLE } from '../contracts';
-import { emptyProject, type AvatarChoice, type Project, type StoredFile } from './project';
+import { type AvatarChoice, emptyProject, type Project, type StoredFile } from './project';
 
 const DB = 's2m-net-web';
 const STORE = 'autosave';
@@ -40,7 +40,7 @@ export class ProjectStore {
 
   private async tx<T>(
     mode: IDBTransactionMode,
-    run: (s: IDBObjectStore) => IDBRequest<T> | void,
+    run: (s: IDBObjectStore) => IDBRequest<T> | undefined,
   ): Promise<T | undefined> {
     this.db ??= open();
     let db: IDBDatabase;
@@ -52,7 +52,7 @@ export class ProjectStore {
     }
     return new Promise<T | undefined>((resolve, reject) => {
       let t: IDBTransaction;
-      let req: IDBRequest<T> | void;
+      let req: IDBRequest<T> | undefined;
       try {
         t = db.transaction(STORE, mode);
         req = run(t.objectStore(STORE));
@@ -74,9 +74,10 @@ export class ProjectStore {
     await this.tx('readwrite', (s) => {
       if (parts.includes('audio')) s.put(p.audio, 'audio');
       if (parts.includes('motion')) s.put(p.motion, 'motion');
-      if (parts.includes('avatars')) p.avatars.forEach((a, i) => s.put(a, `avatar${i}`));
+      if (parts.includes('avatars')) for (const [i, a] of p.avatars.entries()) s.put(a, `avatar${i}`);
       if (parts.includes('doc'))
         s.put({ segments: p.segments, view: p.view, savedAt: new Date().toISOString() }, 'doc');
+      return undefined;
     });
   }
 
@@ -91,6 +92,7 @@ export class ProjectStore {
         all.set(String(c.key), c.value);
         c.continue();
       };
+      return undefined;
     });
     const doc = all.get('doc') as { segments: Project['segments']; view: Project['view'] } | undefined;
     if (!doc) return null;

@@ -5,10 +5,10 @@
  */
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { CHANNELS, PEOPLE, seatPosition, layout, jointOffset } from '../contracts';
 import { proceduralAvatar, type StageAvatar } from '../avatar/avatar';
-import { BONES } from '../avatar/rig';
-import { sampleClip, type MotionClip } from '../motion/clip';
+import { CHANNELS, layout, PEOPLE, seatFacingRad, seatPosition } from '../contracts';
+import { type MotionClip, sampleClip } from '../motion/clip';
+import { gazeRay } from '../motion/gaze';
 
 /** The paper's colours: red, green, yellow. */
 export const PERSON_COLORS = [0xd9534f, 0x4caf50, 0xf2c230];
@@ -24,18 +24,6 @@ export const CAMERA_PRESETS = [
   'close2',
 ] as const;
 export type CameraPreset = (typeof CAMERA_PRESETS)[number];
-
-const D2R = Math.PI / 180;
-const Y_AXIS = new THREE.Vector3(0, 1, 0);
-const tmpQ = new THREE.Quaternion();
-const tmpE = new THREE.Euler();
-/** The chain from the floor to the head, with each joint's offset from its parent (contracts/skeleton.json). */
-const offsetOf = (n: string) => new THREE.Vector3(...BONES.find((b) => b.name === n)!.offset);
-const GAZE_CHAIN: [string, THREE.Vector3][] = ['hips', 'spine', 'chest', 'upperChest', 'neck', 'head'].map((n) => [
-  n,
-  offsetOf(n),
-]);
-const EYES = offsetOf('leftEye').add(offsetOf('rightEye')).multiplyScalar(0.5);
 
 export class Stage {
   readonly renderer: THREE.WebGLRenderer;
@@ -80,7 +68,7 @@ export class Stage {
       const seat = new THREE.Group();
       const [x, y, z] = seatPosition(p);
       seat.position.set(x, y, z);
-      seat.rotation.y = ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180; // face the centre
+      seat.rotation.y = seatFacingRad(p); // face the centre
       this.scene.add(seat);
       this.seats.push(seat);
       const ring = new THREE.Mesh(
@@ -154,6 +142,11 @@ export class Stage {
   setMotion(clip: MotionClip | null, marking: Float32Array | null): void {
     this.clip = clip;
     this.marking = marking;
+    if (!clip || clip.frames === 0) {
+      // no motion: everyone back to the rest pose (not frozen in the last recording's last frame)
+      this.pose.fill(0);
+      for (const a of this.avatars) a.pose(this.pose);
+    }
   }
 
   resize(width: number, height: number): void {
@@ -184,24 +177,13 @@ export class Stage {
   }
 
   /**
-   * Gaze of p in world space, from the channels alone (so the same for every
-   * avatar): seat facing · hips · spine · chest · upperChest · neck · head ·
-   * eyes (yaw, pitch), applied to +Z; the origin between the eyes.
+   * Gaze of p in world space from p's 44 channels (the same for every avatar):
+   * the one definition, src/motion/gaze.ts (forward kinematics from the seat,
+   * the origin between the eyes), as three.js vectors.
    */
   gazeRay(p: number, ch: ArrayLike<number> = this.pose): { origin: THREE.Vector3; dir: THREE.Vector3 } {
-    const q = new THREE.Quaternion().setFromAxisAngle(Y_AXIS, ((layout.seats.azimuthDeg[p] + 180) * Math.PI) / 180);
-    const seat = new THREE.Vector3(...seatPosition(p));
-    const origin = seat.clone();
-    let parentQ = q.clone();
-    for (const [name, offset] of GAZE_CHAIN) {
-      const o = jointOffset(name);
-      origin.add(offset.clone().applyQuaternion(parentQ));
-      parentQ = parentQ.multiply(tmpQ.setFromEuler(tmpE.set(ch[o] * D2R, ch[o + 1] * D2R, ch[o + 2] * D2R, 'YXZ')));
-    }
-    origin.add(EYES.clone().applyQuaternion(parentQ));
-    const g = jointOffset('gaze');
-    const eyes = tmpQ.setFromEuler(tmpE.set(ch[g + 1] * D2R, ch[g] * D2R, 0, 'YXZ'));
-    return { origin, dir: new THREE.Vector3(0, 0, 1).applyQuaternion(parentQ.multiply(eyes)) };
+    const { origin, dir } = gazeRay(p, ch);
+    return { origin: new THREE.Vector3(...origin), dir: new THREE.Vector3(...dir) };
   }
 
   private updateGaze(p: number): void {

@@ -18,6 +18,12 @@ import type { Segment } from '../motion/marking';
 /** Segments shorter than one frame vanish. */
 export const MIN_SEGMENT = 1 / FPS;
 
+/**
+ * Snapping when it is on (the default): edges go to a grid of `stepS` seconds, or to another segment's edge
+ * within `toleranceS`. The one place these numbers live (the editor, the S key and the page's checkbox use it).
+ */
+export const SNAP_DEFAULTS = { stepS: 0.1, toleranceS: 0.08 } as const;
+
 export interface Overlap {
   start: number;
   end: number;
@@ -39,8 +45,8 @@ export class SegmentEditor {
   /** Index of the selected segment, or -1. */
   selected = -1;
   /** Snap step in seconds (0 = off); edges also snap to other segments' edges within `snapTolerance`. */
-  snapStep = 0.1;
-  snapTolerance = 0.08;
+  snapStep: number = SNAP_DEFAULTS.stepS;
+  snapTolerance: number = SNAP_DEFAULTS.toleranceS;
 
   constructor(
     public duration = 0,
@@ -49,6 +55,15 @@ export class SegmentEditor {
 
   get segments(): Segment[] {
     return copy(this.segs);
+  }
+  /** Whether snapping is on. */
+  get snapping(): boolean {
+    return this.snapStep > 0;
+  }
+  /** Snapping on (SNAP_DEFAULTS) or off. */
+  setSnapping(on: boolean): void {
+    this.snapStep = on ? SNAP_DEFAULTS.stepS : 0;
+    this.snapTolerance = on ? SNAP_DEFAULTS.toleranceS : 0;
   }
   get canUndo(): boolean {
     return this.undos.length > 0;

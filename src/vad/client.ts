@@ -1,4 +1,5 @@
 /** Page side of the VAD Workers (one per core, up to 2): speech probabilities of 16 kHz recordings, then speaker segments. */
+import { featureConfig } from '../contracts';
 import type { Segment } from '../motion/marking';
 import { speechSegments } from './segments';
 import type { FromVad, ToVad } from './vad.worker';
@@ -60,7 +61,7 @@ export class VadClient {
             onProgress?.(done.reduce((a, b) => a + b, 0) / total);
           },
           who,
-        ).then((p) => speechSegments(p, who, t.length / 16000)),
+        ).then((p) => speechSegments(p, who, t.length / featureConfig.sampleRate)),
       ),
     );
     return per.flat();

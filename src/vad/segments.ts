@@ -6,6 +6,7 @@
  * each is padded by `pad` on both sides. Pauses inside a turn (< minSilence)
  * stay inside it: the marking is of turns, not of words.
  */
+import { featureConfig } from '../contracts';
 import type { Segment } from '../motion/marking';
 
 export interface VadOptions {
@@ -18,7 +19,7 @@ export interface VadOptions {
 }
 
 export const DEFAULT_VAD: VadOptions = {
-  frameSeconds: 512 / 16000,
+  frameSeconds: 512 / featureConfig.sampleRate, // Silero's 512-sample frames of the app's 16 kHz audio
   on: 0.5,
   off: 0.35,
   minSilence: 0.7,

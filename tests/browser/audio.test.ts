@@ -6,7 +6,7 @@
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { openApp, OUT, wavBytes, type App } from './harness';
+import { type App, OUT, openApp, wavBytes } from './harness';
 
 let app: App;
 const files = new Map<string, Buffer>();
@@ -29,7 +29,10 @@ type Result = {
   features?: number[];
 };
 const decode = (name: string): Promise<Result> =>
-  app.page.evaluate(([u, n]) => (window as any).__bench.decodeAndExtract(u, n), [`${app.url}files/${name}`, name]);
+  app.page.evaluate(
+    ([u, n]) => window.__bench.decodeAndExtract(u, n) as Promise<Result>,
+    [`${app.url}files/${name}`, name],
+  );
 
 function tone(sr: number, channels: number, seconds = 1.0): Buffer {
   const n = Math.round(sr * seconds);

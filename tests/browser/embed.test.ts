@@ -2,7 +2,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, expect, it } from 'vitest';
-import { openApp, OUT, type App } from './harness';
+import { type App, OUT, openApp } from './harness';
 
 let app: App;
 beforeAll(async () => {
@@ -11,7 +11,7 @@ beforeAll(async () => {
 afterAll(async () => app?.close());
 
 it('generates motion for the sample and animates the stage with the audio', async () => {
-  await app.page.waitForFunction(() => (window as any).__embed?.frames > 0, null, { timeout: 120_000 }); // eslint-disable-line @typescript-eslint/no-explicit-any
+  await app.page.waitForFunction(() => (window.__embed?.frames ?? 0) > 0, null, { timeout: 120_000 });
   const { default: model } = JSON.parse(readFileSync('public/models/manifest.json', 'utf8')) as { default: string };
   const { seconds } = JSON.parse(readFileSync('public/samples/sample.json', 'utf8')) as { seconds: number };
   const m = /^(\d+) frames of motion from (\S+) \(trained\)/.exec((await app.page.textContent('#status')) ?? '');
@@ -20,9 +20,9 @@ it('generates motion for the sample and animates the stage with the audio', asyn
 
   const pixels = (t: number) =>
     app.page.evaluate((t) => {
-      (window as any).__embed.stage.render(t);
+      window.__embed!.stage.render(t);
       return (document.getElementById('stage') as HTMLCanvasElement).toDataURL();
-    }, t); // eslint-disable-line @typescript-eslint/no-explicit-any
+    }, t);
   expect(await pixels(2)).not.toBe(await pixels(12));
   await app.page.screenshot({ path: join(OUT, 'embed.png') });
   expect(app.consoleErrors, app.consoleErrors.join('\n')).toEqual([]);

@@ -1,9 +1,8 @@
-/** Build + preview the app and launch headless Chromium (playwright-core). */
-import { execFileSync } from 'node:child_process';
+/** Serve the built app with `vite preview` and drive it in headless Chromium (playwright-core). */
 import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { chromium, type Browser, type Page } from 'playwright-core';
-import { build, preview, type PreviewServer } from 'vite';
+import { type Browser, chromium, type Page } from 'playwright-core';
+import { type PreviewServer, preview } from 'vite';
 import { TIMELINE_LAYOUT as TL } from '../../src/timeline/timeline';
 
 export const OUT = join(process.cwd(), 'test-output', 'browser');
@@ -19,6 +18,8 @@ export interface App {
   url: string;
   browser: Browser;
   page: Page;
+  /** Replace `page` by a new page in a new browser context (fresh storage), loaded and ready. */
+  fresh(viewport?: { width: number; height: number }): Promise<Page>;
   consoleErrors: string[];
   /** How confirm() dialogs are answered (accept by default); `dialogs` counts them. */
   acceptDialogs: boolean;
@@ -26,15 +27,9 @@ export interface App {
   close(): Promise<void>;
 }
 
-let built = false;
-
+/** Serve the built app (dist/, built once by global-setup.ts) and open it in headless Chromium. */
 export async function openApp(path = ''): Promise<App> {
   mkdirSync(OUT, { recursive: true });
-  if (!built) {
-    execFileSync(process.execPath, ['scripts/copy-ort.mjs']);
-    await build({ configFile: 'vite.config.ts', logLevel: 'warn' });
-    built = true;
-  }
   // a fake microphone that plays a speech-like WAV once (then silence)
   const mic = join(OUT, 'fake-mic.wav');
   writeFileSync(
@@ -65,21 +60,33 @@ export async function openApp(path = ''): Promise<App> {
       `--use-file-for-fake-audio-capture=${mic}%noloop`,
     ],
   });
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const consoleErrors: string[] = [];
-  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
-  page.on('pageerror', (e) => consoleErrors.push(String(e)));
   const control = { acceptDialogs: true, dialogs: [] as string[] };
-  page.on('dialog', (d) => {
-    control.dialogs.push(d.message());
-    void (control.acceptDialogs ? d.accept() : d.dismiss());
-  });
-  await page.goto(url + path);
-  if (path === '' || path.startsWith('?') || path.startsWith('index')) await waitReady(page);
-  return {
+  /** A page in a context of its own (its own IndexedDB): no test sees what another left behind. */
+  const newPage = async (viewport = { width: 1280, height: 800 }): Promise<Page> => {
+    const page = await (await browser.newContext({ viewport })).newPage();
+    page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+    page.on('pageerror', (e) => consoleErrors.push(String(e)));
+    page.on('dialog', (d) => {
+      control.dialogs.push(d.message());
+      void (control.acceptDialogs ? d.accept() : d.dismiss());
+    });
+    await page.goto(url + path);
+    if (path === '' || path.startsWith('?') || path.startsWith('index')) await waitReady(page);
+    return page;
+  };
+  const app: App = {
     url,
     browser,
-    page,
+    page: await newPage(),
+    async fresh(viewport) {
+      const old = app.page;
+      app.page = await newPage(viewport);
+      await old.context().close();
+      consoleErrors.length = 0;
+      control.acceptDialogs = true;
+      return app.page;
+    },
     consoleErrors,
     get acceptDialogs() {
       return control.acceptDialogs;
@@ -93,6 +100,7 @@ export async function openApp(path = ''): Promise<App> {
       await new Promise<void>((r) => server.httpServer.close(() => r()));
     },
   };
+  return app;
 }
 
 /** Wait until the page has restored its work or opened the sample (and generated it). */
@@ -140,7 +148,10 @@ export async function dragOnLane(
 export function speechLike(seconds: number, sr: number, seed = 1): Float32Array {
   const x = new Float32Array(Math.round(seconds * sr));
   let s = seed;
-  const rnd = () => (s = (s * 1103515245 + 12345) % 2147483648) / 2147483648;
+  const rnd = () => {
+    s = (s * 1103515245 + 12345) % 2147483648;
+    return s / 2147483648;
+  };
   let t = 0.3;
   while (t < seconds - 0.4) {
     const dur = 0.12 + rnd() * 0.25;

@@ -6,6 +6,12 @@
  */
 import skeleton from '../../contracts/skeleton.json';
 
+/** The parts of a glTF document this fixture writes (the rest of the keys are free-form). */
+interface Gltf extends Record<string, unknown> {
+  nodes: Record<string, unknown>[];
+  scenes: { nodes: number[] }[];
+}
+
 export function buildVrm(version: '1.0' | '0.x', opts: { drop?: string[]; mesh?: boolean } = {}): Buffer {
   const bones = skeleton.bones;
   const index = new Map(bones.map((b, i) => [b.name, i]));
@@ -17,7 +23,7 @@ export function buildVrm(version: '1.0' | '0.x', opts: { drop?: string[]; mesh?:
   }));
   for (const n of nodes) if (n.children.length === 0) delete (n as { children?: number[] }).children;
   const kept = bones.filter((b) => !opts.drop?.includes(b.name));
-  const json: Record<string, unknown> = {
+  const json: Gltf = {
     asset: { version: '2.0', generator: 's2m-net-web tests' },
     scene: 0,
     scenes: [{ nodes: [0] }],
@@ -73,10 +79,9 @@ function chunk(data: Buffer, type: number): Buffer {
 }
 
 /** A 6 cm box at every joint, skinned to it; adds buffers, accessors, mesh, skin and a node to `json`, returns the BIN chunk. */
-function addSkinnedMesh(json: Record<string, any>, local: number[][], parent: number[]): Buffer {
-  // eslint-disable-line @typescript-eslint/no-explicit-any
+function addSkinnedMesh(json: Gltf, local: number[][], parent: number[]): Buffer {
   const world = local.map(() => [0, 0, 0]);
-  local.forEach((t, i) => (world[i] = parent[i] < 0 ? [...t] : world[parent[i]].map((v, k) => v + t[k])));
+  for (const [i, t] of local.entries()) world[i] = parent[i] < 0 ? [...t] : world[parent[i]].map((v, k) => v + t[k]);
   const n = local.length;
   const pos = new Float32Array(n * 8 * 3);
   const joints = new Uint16Array(n * 8 * 4);
@@ -99,10 +104,10 @@ function addSkinnedMesh(json: Record<string, any>, local: number[][], parent: nu
       joints[o * 4] = b;
       weights[o * 4] = 1;
     }
-    faces.forEach((f, k) => (idx[b * 36 + k] = b * 8 + f));
+    for (const [k, f] of faces.entries()) idx[b * 36 + k] = b * 8 + f;
   }
   const ibm = new Float32Array(n * 16);
-  world.forEach((w, b) => ibm.set([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -w[0], -w[1], -w[2], 1], b * 16));
+  for (const [b, w] of world.entries()) ibm.set([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -w[0], -w[1], -w[2], 1], b * 16);
   const parts = [pos, joints, weights, idx, ibm].map((a) => Buffer.from(a.buffer, a.byteOffset, a.byteLength));
   const views: { buffer: number; byteOffset: number; byteLength: number }[] = [];
   let off = 0;

@@ -7,12 +7,12 @@ import {
   jointOffset,
   layout,
   MOTION_DIM,
-  seatPosition,
   SPEECH_DIM,
+  seatPosition,
 } from '../../src/contracts';
 import { frameCentre, frameCount } from '../../src/features/framing';
-import { rasterizeMarking } from '../../src/motion/marking';
 import { validateMeta } from '../../src/model/meta';
+import { rasterizeMarking } from '../../src/motion/marking';
 import { bundledModel } from './bundled';
 
 const vec = JSON.parse(readFileSync('tests/vectors/contracts.json', 'utf8'));
@@ -26,11 +26,17 @@ describe('contracts agree between TypeScript and Python', () => {
     expect(jointOffset('leftUpperArm')).toBe(layout.armChannels.start);
   });
   it('seat geometry', () => {
-    vec.seats.forEach((s: number[], p: number) => seatPosition(p).forEach((v, i) => expect(v).toBeCloseTo(s[i], 12)));
+    vec.seats.forEach((s: number[], p: number) => {
+      seatPosition(p).forEach((v, i) => {
+        expect(v).toBeCloseTo(s[i], 12);
+      });
+    });
   });
   it('frame counts and centres', () => {
     for (const [n, sr, f] of vec.frameCounts) expect(frameCount(n, sr)).toBe(f);
-    vec.frameCentres16k.forEach((c: number, k: number) => expect(frameCentre(k, 16000)).toBe(c));
+    vec.frameCentres16k.forEach((c: number, k: number) => {
+      expect(frameCentre(k, 16000)).toBe(c);
+    });
   });
   it('marking rasterisation', () => {
     const segs = vec.marking.segments.map(([start, end, who]: number[]) => ({ start, end, who }));

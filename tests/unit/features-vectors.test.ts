@@ -5,9 +5,9 @@
  */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
+import { SPEECH_DIM } from '../../src/contracts';
 import { extractFeatures, extractFrameRange, StreamingExtractor } from '../../src/features/extract';
 import { sampleRange } from '../../src/features/framing';
-import { SPEECH_DIM } from '../../src/contracts';
 import { readWav } from './wav';
 
 const DIR = 'tests/vectors/features';
@@ -21,15 +21,23 @@ function expected(name: string): Float32Array {
   return new Float32Array(b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength));
 }
 
-let totalFrames = 0;
-let agree = 0;
+/** The TypeScript features of one vector file (computed once, whichever test asks first). */
+const computed = new Map<string, ReturnType<typeof extractFeatures>>();
+function features(name: string): ReturnType<typeof extractFeatures> {
+  let f = computed.get(name);
+  if (!f) {
+    const { samples, sampleRate } = readWav(`${DIR}/${name}.wav`);
+    expect(sampleRate).toBe(16000);
+    f = extractFeatures(samples);
+    computed.set(name, f);
+  }
+  return f;
+}
 
 describe('features equal the Python twin on the shared vectors', () => {
   for (const name of Object.keys(index)) {
     it(name, () => {
-      const { samples, sampleRate } = readWav(`${DIR}/${name}.wav`);
-      expect(sampleRate).toBe(16000);
-      const got = extractFeatures(samples);
+      const got = features(name);
       const want = expected(name);
       expect(got.frames).toBe(index[name].frames);
       expect(got.data.length).toBe(want.length);
@@ -40,8 +48,6 @@ describe('features equal the Python twin on the shared vectors', () => {
           mfccMax = Math.max(mfccMax, Math.abs(got.data[k * SPEECH_DIM + j] - want[k * SPEECH_DIM + j]));
         const a = got.data[k * SPEECH_DIM];
         const b = want[k * SPEECH_DIM];
-        totalFrames++;
-        if (a > 0 === b > 0) agree++;
         if (a > 0 && b > 0) f0Max = Math.max(f0Max, Math.abs(a - b));
       }
       expect(mfccMax).toBeLessThanOrEqual(1e-4);
@@ -49,6 +55,17 @@ describe('features equal the Python twin on the shared vectors', () => {
     });
   }
   it('voicing decisions agree on ≥ 99.5 % of frames', () => {
+    // over every vector file, on its own (not from what the tests above counted)
+    let totalFrames = 0;
+    let agree = 0;
+    for (const name of Object.keys(index)) {
+      const got = features(name);
+      const want = expected(name);
+      for (let k = 0; k < got.frames; k++) {
+        totalFrames++;
+        if (got.data[k * SPEECH_DIM] > 0 === want[k * SPEECH_DIM] > 0) agree++;
+      }
+    }
     expect(totalFrames).toBeGreaterThan(500);
     expect(agree / totalFrames).toBeGreaterThanOrEqual(0.995);
   });

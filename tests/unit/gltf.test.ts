@@ -2,32 +2,29 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { describe, expect, it } from 'vitest';
 import { CHANNELS, layout, MOTION_DIM } from '../../src/contracts';
-import { ExportError } from '../../src/formats/require-motion';
 import { writeGlb } from '../../src/formats/gltf';
+import { ExportError } from '../../src/formats/require-motion';
 import { jointQuaternion, movingMotion as motion } from './motion-fixture';
 
 // GLTFExporter reads its Blob parts with FileReader, which Node lacks; the browser has it.
 if (typeof globalThis.FileReader === 'undefined') {
-  (globalThis as any).FileReader = class {
-    // eslint-disable-line @typescript-eslint/no-explicit-any
+  class NodeFileReader {
     result: ArrayBuffer | string | null = null;
     onload: (() => void) | null = null;
     onloadend: (() => void) | null = null;
+    private done(result: ArrayBuffer | string): void {
+      this.result = result;
+      this.onload?.();
+      this.onloadend?.();
+    }
     readAsArrayBuffer(b: Blob) {
-      void b.arrayBuffer().then((r) => ((this.result = r), this.onload?.(), this.onloadend?.()));
+      void b.arrayBuffer().then((r) => this.done(r));
     }
     readAsDataURL(b: Blob) {
-      void b
-        .arrayBuffer()
-        .then(
-          (r) => (
-            (this.result = `data:${b.type};base64,${Buffer.from(r).toString('base64')}`),
-            this.onload?.(),
-            this.onloadend?.()
-          ),
-        );
+      void b.arrayBuffer().then((r) => this.done(`data:${b.type};base64,${Buffer.from(r).toString('base64')}`));
     }
-  };
+  }
+  (globalThis as unknown as { FileReader: unknown }).FileReader = NodeFileReader;
 }
 
 describe('glTF export', () => {

@@ -1,49 +1,63 @@
+/** src/timeline/labels.ts against the shared vector tests/vectors/labels.json (export/tests/test_labels.py runs it too). */
+import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { formatAudacity, formatCsv, LabelError, parseLabels } from '../../src/timeline/labels';
 
-const segs = [
-  { start: 0.5, end: 2.25, who: 0 },
-  { start: 2.5, end: 4.125, who: 2 },
-  { start: 4.2, end: 7.333333, who: 1 },
-];
+interface ReadCase {
+  name: string;
+  text: string;
+  duration?: number;
+  segments?: [number, number, number][];
+  error?: { code: string; line: number | null; message?: string };
+}
+interface WriteCase {
+  name: string;
+  segments: [number, number, number][];
+  audacity: string;
+  csv: string;
+}
+const vector: { read: ReadCase[]; write: WriteCase[] } = JSON.parse(readFileSync('tests/vectors/labels.json', 'utf8'));
+const MAX_MESSAGE = 310; // labels.py's bound plus " Nothing was imported; your marking is unchanged."
+const toSegs = (rows: [number, number, number][]) => rows.map(([start, end, who]) => ({ start, end, who }));
 
-describe('label import/export', () => {
-  it('round-trips Audacity label tracks and CSV', () => {
-    expect(parseLabels(formatAudacity(segs))).toEqual(segs);
-    expect(parseLabels(formatCsv(segs))).toEqual(segs);
-    expect(formatAudacity(segs).split('\n')[0]).toBe('0.5\t2.25\tP1');
-    expect(formatCsv(segs).split('\n').slice(0, 2)).toEqual(['start,end,speaker', '0.5,2.25,0']);
+describe('label import (tests/vectors/labels.json)', () => {
+  it.each(vector.read.map((c) => [c.name, c] as const))('%s', (_name, c) => {
+    if (c.segments) {
+      expect(parseLabels(c.text, 'labels.txt', c.duration)).toEqual(toSegs(c.segments));
+      return;
+    }
+    let err: unknown;
+    try {
+      parseLabels(c.text, 'labels.txt', c.duration);
+    } catch (e) {
+      err = e;
+    }
+    expect(err).toBeInstanceOf(LabelError);
+    const e = err as LabelError;
+    expect({ code: e.code, line: e.line }).toEqual({ code: c.error!.code, line: c.error!.line });
+    expect(e.message.startsWith('labels.txt')).toBe(true);
+    if (c.error!.line !== null) expect(e.message).toContain(`line ${c.error!.line}:`);
+    expect(e.message).toContain(c.error!.message ?? '');
+    expect(e.message).toContain('Nothing was imported; your marking is unchanged.');
+    expect(e.message.length).toBeLessThanOrEqual(MAX_MESSAGE);
   });
+});
 
-  it('reads what Audacity writes: spectral lines, CRLF, a BOM, labels 1/2/3 and "Speaker 2"', () => {
-    const text = '\uFEFF1.0\t2.0\t1\r\n\\\t100.0\t3000.0\r\n2.5\t3.0\tSpeaker 2\r\n3.5\t4\tp3\r\n';
-    expect(parseLabels(text)).toEqual([
-      { start: 1, end: 2, who: 0 },
-      { start: 2.5, end: 3, who: 1 },
-      { start: 3.5, end: 4, who: 2 },
-    ]);
-  });
-
-  it.each([
-    ['1.0\t2.0\n', /line 1: expected "start<TAB>end<TAB>label"/],
-    ['1.0\tabc\tP1\n', /line 1: the times "1.0" and "abc" must be numbers/],
-    ['1.0\t2.0\tP1\n3.0\t4.0\tBob\n', /line 2: label must name an interlocutor \(P1, P2 or P3\), got "Bob"/],
-    ['1.0\t2.0\tP4\n', /label must name an interlocutor/],
-    ['-1.0\t2.0\tP1\n', /starts at -1 s, before the recording begins/],
-    ['3.0\t2.0\tP1\n', /ends \(2 s\) before it starts \(3 s\)/],
-    ['start,end,speaker\n0,1,3\n', /line 2: speaker must be 0, 1 or 2, got "3"/],
-    ['start,end,speaker\n0;1;2\n', /line 2: expected "start,end,speaker"/],
-    ['\n\n', /has no labels/],
-  ])('refuses %j with a message naming the line', (text, msg) => {
-    expect(() => parseLabels(text, 'labels.txt')).toThrow(LabelError);
-    expect(() => parseLabels(text, 'labels.txt')).toThrow(msg);
-  });
-
-  it('refuses times past the end of the audio, and says nothing was imported', () => {
-    expect(() => parseLabels('1\t2\tP1\n9\t12.5\tP2\n', 'x.txt', 10)).toThrow(
-      /x.txt, line 2: ends at 12.50 s, past the end of the audio \(10.00 s\).*Nothing was imported/,
-    );
-    // within 50 ms of the end is rounding, clipped to the end
-    expect(parseLabels('9\t10.04\tP2\n', 'x.txt', 10)).toEqual([{ start: 9, end: 10, who: 1 }]);
+describe('label export (tests/vectors/labels.json)', () => {
+  it.each(vector.write.map((c) => [c.name, c] as const))('%s', (_name, c) => {
+    const segs = toSegs(c.segments);
+    expect(formatAudacity(segs)).toBe(c.audacity);
+    expect(formatCsv(segs)).toBe(c.csv);
+    if (segs.length === 0) return;
+    // what the writers give, the reader reads back (times rounded to the microsecond)
+    const want = [...segs].sort((a, b) => a.start - b.start || a.who - b.who);
+    for (const text of [c.audacity, c.csv]) {
+      const back = parseLabels(text);
+      expect(back.map((s) => s.who)).toEqual(want.map((s) => s.who));
+      back.forEach((s, i) => {
+        expect(Math.abs(s.start - want[i].start)).toBeLessThanOrEqual(1e-6);
+        expect(Math.abs(s.end - want[i].end)).toBeLessThanOrEqual(1e-6);
+      });
+    }
   });
 });

@@ -1,8 +1,8 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { savgol } from '../../src/post/savgol';
+import { plannedLength, planWindows, sliceWindow } from '../../src/inference/windows';
 import { concatenate, concatPair } from '../../src/post/concat';
-import { planWindows, plannedLength, sliceWindow } from '../../src/inference/windows';
+import { savgol } from '../../src/post/savgol';
 
 const vec = JSON.parse(readFileSync('tests/vectors/contracts.json', 'utf8')).savgol;
 

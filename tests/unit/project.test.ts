@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { decodeProject, emptyProject, encodeProject, ProjectError } from '../../src/project/project';
-import { MOTION_DIM } from '../../src/contracts';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
+import { MOTION_DIM } from '../../src/contracts';
+import { decodeProject, emptyProject, encodeProject, ProjectError } from '../../src/project/project';
 
 describe('project files', () => {
   it('round-trip audio, marking, motion, avatars and view', async () => {

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { setWebmDuration, webmDuration, WebmError } from '../../src/formats/webm';
+import { setWebmDuration, WebmError, webmDuration } from '../../src/formats/webm';
 
 /** EBML element: id bytes, 1-byte size (< 127), payload. */
 const el = (id: number[], payload: number[]) => [...id, 0x80 | payload.length, ...payload];

@@ -34,18 +34,20 @@ All joint values are clipped to the layout's joint limits.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.signal import find_peaks
 
 from .. import contracts
-from ..marking import frame_runs, true_runs
+from ..marking import true_runs
 from . import gestures
+from .attention import Timeline, listener_gaze, micro_saccades, speaker_gaze, timeline
 from .smoothing import smooth
 
 FPS = contracts.FPS
+PEOPLE = contracts.PEOPLE
+CHANNELS = contracts.CHANNELS
 
 
 @dataclass(frozen=True)
@@ -66,20 +68,6 @@ class BehaviorConfig:
     beat_prominence_db: float = 6.0  # energy peak prominence that makes a beat
     beat_min_gap_s: float = 0.28
     gestures: gestures.GestureConfig = gestures.GestureConfig()  # arms and hands (s2m.data.gestures)
-
-
-def seat_yaw_table() -> np.ndarray:
-    """[3, 3] yaw (degrees) at which seat p sees seat q, relative to p's forward (to the centre)."""
-    pos = np.array(contracts.seat_positions())
-    out = np.zeros((3, 3))
-    for p in range(3):
-        fwd = -pos[p] / np.linalg.norm(pos[p])
-        left = np.array([fwd[2], 0.0, -fwd[0]])  # local +X in world (root rotated by azimuth + 180°)
-        for q in range(3):
-            if p != q:
-                d = pos[q] - pos[p]
-                out[p, q] = math.degrees(math.atan2(d @ left, d @ fwd))
-    return out
 
 
 def _limits() -> tuple[np.ndarray, np.ndarray]:
@@ -117,6 +105,76 @@ def find_beats(edb: np.ndarray, speaking: np.ndarray, cfg: BehaviorConfig) -> np
     return peaks[speaking[peaks] > 0.5]
 
 
+def _gaze_chain(m: np.ndarray, tgt_yaw, tgt_pitch, micro, cfg: BehaviorConfig) -> None:
+    """Eyes lead, head + neck follow, the torso a little (adds to m [F, 44])."""
+    eye_t = smooth(tgt_yaw, 0.03)
+    head_chain = smooth(tgt_yaw * cfg.head_share, 0.2)
+    body = smooth(tgt_yaw * cfg.body_share, 0.6)
+    m[:, CH["head.y"]] = head_chain * 0.65
+    m[:, CH["neck.y"]] = head_chain * 0.35
+    m[:, CH["upperChest.y"]] = body * 0.4
+    m[:, CH["chest.y"]] = body * 0.35
+    m[:, CH["spine.y"]] = body * 0.25
+    m[:, CH["gaze.yaw"]] = eye_t - head_chain - body + micro[:, 0]
+    pitch_eye = smooth(tgt_pitch, 0.03)
+    pitch_head = smooth(tgt_pitch * 0.5, 0.2)
+    m[:, CH["head.x"]] += pitch_head * 0.7
+    m[:, CH["neck.x"]] += pitch_head * 0.3
+    m[:, CH["gaze.pitch"]] = pitch_eye - pitch_head + micro[:, 1]
+
+
+def _sway_and_breath(m: np.ndarray, tl: Timeline, rng) -> None:
+    """Postural sway, breathing and a slow head drift (everyone)."""
+    t = tl.t
+    ph = rng.uniform(0, 2 * np.pi, 6)
+    fr = rng.uniform(0.1, 0.28, 3)
+    breath = rng.uniform(0.22, 0.3)
+    m[:, CH["spine.x"]] += 1.2 * np.sin(2 * np.pi * fr[0] * t + ph[0]) + 0.8
+    m[:, CH["spine.z"]] += 1.0 * np.sin(2 * np.pi * fr[1] * t + ph[1])
+    m[:, CH["hips.z"]] += 0.6 * np.sin(2 * np.pi * fr[2] * t + ph[2])
+    m[:, CH["chest.x"]] += -0.9 * np.sin(2 * np.pi * breath * t + ph[3])
+    for side, s in (("left", 1), ("right", -1)):
+        m[:, CH[f"{side}Shoulder.z"]] += s * 0.7 * np.sin(2 * np.pi * breath * t + ph[3])
+    drift = smooth(rng.normal(0, 1, (tl.F, 3)), 0.8) * np.array([3.0, 3.0, 2.5])
+    m[:, CH["head.x"]] += drift[:, 0]
+    m[:, CH["head.y"]] += drift[:, 1]
+    m[:, CH["head.z"]] += drift[:, 2]
+
+
+def _arms(m, p: int, tl: Timeline, energy, tgt_yaw, rng, events: dict, cfg: BehaviorConfig) -> None:
+    """Arms and hands (s2m.data.gestures): rest postures, shifts, self-adaptors, gesture phrases; the speaker leans
+    in a little."""
+    speaking = (tl.spk == p).astype(float)
+    beats = find_beats(energy, speaking, cfg)
+    pose, pulses = gestures.arms(
+        p, tl.F, speaking, beats, smooth(tgt_yaw, 0.3), tl.turn_starts, rng, events, CH, cfg.gestures
+    )
+    arm_cols = gestures.arm_columns()
+    m[:, arm_cols] += pose[:, arm_cols]
+    m += pulses
+    m[:, CH["spine.x"]] += smooth(speaking * 2.0, 0.6)
+
+
+def _nods(m, p: int, pauses: list[tuple[int, int]], F: int, rng, events: dict, cfg: BehaviorConfig) -> None:
+    """Back-channel nods at the speakers' pauses (as a listener), carried into the shoulders and chest."""
+    for a, _b in pauses:
+        if rng.random() < cfg.nod_prob:
+            k0 = a + int(rng.uniform(0.05, 0.3) * FPS)
+            amp = rng.uniform(5, 11)
+            n_nods = 1 + int(rng.random() < 0.35)
+            period = rng.uniform(0.38, 0.55) * FPS
+            kk = np.arange(F) - k0
+            shape = np.where((kk >= 0) & (kk < n_nods * period), 0.5 * (1 - np.cos(2 * np.pi * kk / period)), 0.0)
+            m[:, CH["head.x"]] += amp * shape
+            m[:, CH["neck.x"]] += 0.3 * amp * shape
+            # the nod carries into the upper body: shoulders lift and the chest follows a little
+            lift = smooth(shape, 0.08) * rng.uniform(0.25, 0.45) * amp
+            for side, sgn in (("left", 1), ("right", -1)):
+                m[:, CH[f"{side}Shoulder.z"]] += sgn * lift
+            m[:, CH["upperChest.x"]] += 0.25 * amp * smooth(shape, 0.1)
+            events["nods"].append([p, k0 / FPS])
+
+
 def generate(
     marking: np.ndarray,
     energies: list[np.ndarray],
@@ -128,167 +186,30 @@ def generate(
 
     turn_pauses: for each interlocutor, (start, end) frames of the pauses inside
     their turns (silences between sentences); derived from energy if omitted.
+    The steps draw from one generator in a fixed order (per interlocutor: listener
+    gaze, speaker gaze, micro-saccades, sway, arms, nods), so a seed gives one motion.
     """
     rng = np.random.default_rng(seed)
-    F = marking.shape[0]
-    t = np.arange(F) / FPS
-    yaw_to = seat_yaw_table()
-    turns = frame_runs(marking)
-    # speaker at each frame (−1 in gaps), and the last/next speaker around gaps
-    spk = np.full(F, -1)
-    for a, b, p in turns:
-        spk[a:b] = p
-    last = spk.copy()
-    for k in range(1, F):
-        if last[k] < 0:
-            last[k] = last[k - 1]
-    nxt = spk.copy()
-    for k in range(F - 2, -1, -1):
-        if nxt[k] < 0:
-            nxt[k] = nxt[k + 1]
+    tl = timeline(marking)
     lo, hi = _limits()
-    motion = np.zeros((F, 3, 44))
+    motion = np.zeros((tl.F, PEOPLE, CHANNELS))
     events = {"beats": [], "nods": [], "phrases": []}
-    turn_starts = np.array([a for a, _, _ in turns], int)
-
-    for p in range(3):
-        others = [q for q in range(3) if q != p]
-        centre = float(np.mean([yaw_to[p, q] for q in others]))
-        tgt_yaw = np.zeros(F)
-        tgt_pitch = np.zeros(F)
-        # ---- gaze targets
-        k = 0
-        # As a listener: attend to the current (or last) speaker, with lag / anticipation.
-        attend = np.where(last >= 0, last, others[0])
-        attend = np.where(attend == p, -1, attend)
-        # lag: shift every change of attended speaker by a random delay (or an anticipation)
-        shifted = attend.copy()
-        changes = np.nonzero(np.diff(attend) != 0)[0] + 1
-        for c in changes:
-            if attend[c] < 0:
-                continue
-            if rng.random() < cfg.anticipate_prob:
-                d = -int(rng.uniform(0.1, 0.35) * FPS)
-            else:
-                d = int(rng.uniform(*cfg.listener_lag_s) * FPS)
-            a, b = (c, min(F, c + d)) if d > 0 else (max(0, c + d), c)
-            shifted[a:b] = attend[c - 1] if d > 0 else attend[c]
-        for q in others:
-            tgt_yaw[shifted == q] = yaw_to[p, q]
-        listening = spk != p
-        # listener aversions and glances at the other listener
-        k = 0
-        while k < F:
-            k += int(rng.exponential(1.0 / cfg.aversion_rate_hz) * FPS) + 1
-            if k >= F or not listening[k]:
-                continue
-            n = int(rng.uniform(*cfg.aversion_dur_s) * FPS)
-            tgt_yaw[k : k + n] = tgt_yaw[k] + rng.choice([-1, 1]) * rng.uniform(12, 25)
-            tgt_pitch[k : k + n] = rng.uniform(4, 12)
-        k = 0
-        while k < F:
-            k += int(rng.exponential(1.0 / cfg.other_listener_rate_hz) * FPS) + 1
-            if k >= F or not listening[k] or spk[k] < 0:
-                continue
-            other = [q for q in others if q != spk[k]]
-            n = int(rng.uniform(0.5, 1.4) * FPS)
-            tgt_yaw[k : k + n] = yaw_to[p, other[0]]
-        # As the speaker: avert at the start, alternate, look at the next speaker at the end.
-        my_turns = [(a, b) for a, b, q in turns if q == p]
-        for a, b in my_turns:
-            k = a
-            if rng.random() < cfg.speaker_avert_prob:
-                n = int(rng.uniform(*cfg.speaker_avert_s) * FPS)
-                tgt_yaw[a : min(b, a + n)] = centre + rng.choice([-1, 1]) * rng.uniform(14, 26)
-                tgt_pitch[a : min(b, a + n)] = rng.uniform(5, 12)
-                k = a + n
-            who = int(rng.integers(2))
-            while k < b:
-                n = int(rng.uniform(*cfg.speaker_dwell_s) * FPS)
-                tgt_yaw[k : min(b, k + n)] = yaw_to[p, others[who]]
-                tgt_pitch[k : min(b, k + n)] = rng.uniform(-2, 3)
-                who = 1 - who
-                k += n
-            nx = nxt[min(F - 1, b)] if b < F else -1
-            if nx >= 0 and nx != p:
-                y0 = max(a, b - int(cfg.yield_gaze_s * FPS))
-                tgt_yaw[y0:b] = yaw_to[p, nx]
-                tgt_pitch[y0:b] = 0.0
-        # micro-saccades (eyes only)
-        micro = np.zeros((F, 2))
-        k = 0
-        while k < F:
-            n = int(rng.uniform(0.3, 0.9) * FPS)
-            micro[k : k + n] = rng.normal(0, 1.2, 2)
-            k += n
-
-        m = motion[:, p, :]
-        # ---- gaze chain: eyes lead, head + neck follow, torso a little
-        eye_t = smooth(tgt_yaw, 0.03)
-        head_chain = smooth(tgt_yaw * cfg.head_share, 0.2)
-        body = smooth(tgt_yaw * cfg.body_share, 0.6)
-        m[:, CH["head.y"]] = head_chain * 0.65
-        m[:, CH["neck.y"]] = head_chain * 0.35
-        m[:, CH["upperChest.y"]] = body * 0.4
-        m[:, CH["chest.y"]] = body * 0.35
-        m[:, CH["spine.y"]] = body * 0.25
-        m[:, CH["gaze.yaw"]] = eye_t - head_chain - body + micro[:, 0]
-        pitch_eye = smooth(tgt_pitch, 0.03)
-        pitch_head = smooth(tgt_pitch * 0.5, 0.2)
-        m[:, CH["head.x"]] += pitch_head * 0.7
-        m[:, CH["neck.x"]] += pitch_head * 0.3
-        m[:, CH["gaze.pitch"]] = pitch_eye - pitch_head + micro[:, 1]
-
-        # ---- sway, breathing, slow head drift (everyone)
-        ph = rng.uniform(0, 2 * np.pi, 6)
-        fr = rng.uniform(0.1, 0.28, 3)
-        breath = rng.uniform(0.22, 0.3)
-        m[:, CH["spine.x"]] += 1.2 * np.sin(2 * np.pi * fr[0] * t + ph[0]) + 0.8
-        m[:, CH["spine.z"]] += 1.0 * np.sin(2 * np.pi * fr[1] * t + ph[1])
-        m[:, CH["hips.z"]] += 0.6 * np.sin(2 * np.pi * fr[2] * t + ph[2])
-        m[:, CH["chest.x"]] += -0.9 * np.sin(2 * np.pi * breath * t + ph[3])
-        for side, s in (("left", 1), ("right", -1)):
-            m[:, CH[f"{side}Shoulder.z"]] += s * 0.7 * np.sin(2 * np.pi * breath * t + ph[3])
-        drift = smooth(rng.normal(0, 1, (F, 3)), 0.8) * np.array([3.0, 3.0, 2.5])
-        m[:, CH["head.x"]] += drift[:, 0]
-        m[:, CH["head.y"]] += drift[:, 1]
-        m[:, CH["head.z"]] += drift[:, 2]
-
-        # ---- arms and hands (s2m.data.gestures): rest postures, shifts, self-adaptors, gesture phrases
-        speaking = (spk == p).astype(float)
-        beats = find_beats(energies[p], speaking, cfg)
-        pose, pulses = gestures.arms(
-            p, F, speaking, beats, smooth(tgt_yaw, 0.3), turn_starts, rng, events, CH, cfg.gestures
-        )
-        arm_cols = gestures.arm_columns()
-        m[:, arm_cols] += pose[:, arm_cols]
-        m += pulses
-        # speaker leans in a little
-        m[:, CH["spine.x"]] += smooth(speaking * 2.0, 0.6)
-
-        # ---- back-channel nods at the speaker's pauses (as a listener)
+    for p in range(PEOPLE):
+        tgt_yaw, tgt_pitch = listener_gaze(p, tl, rng, cfg)
+        speaker_gaze(p, tl, tgt_yaw, tgt_pitch, rng, cfg)
+        micro = micro_saccades(tl.F, rng)
+        m = motion[:, p, :]  # a view: the steps write into motion
+        _gaze_chain(m, tgt_yaw, tgt_pitch, micro, cfg)
+        _sway_and_breath(m, tl, rng)
+        _arms(m, p, tl, energies[p], tgt_yaw, rng, events, cfg)
         pauses = []
-        for q in others:
-            qp = turn_pauses[q] if turn_pauses is not None else _pauses_from_energy(energies[q], marking[:, q], cfg)
-            pauses += qp
-        for a, b in pauses:
-            if rng.random() < cfg.nod_prob:
-                k0 = a + int(rng.uniform(0.05, 0.3) * FPS)
-                amp = rng.uniform(5, 11)
-                n_nods = 1 + int(rng.random() < 0.35)
-                period = rng.uniform(0.38, 0.55) * FPS
-                kk = np.arange(F) - k0
-                shape = np.where((kk >= 0) & (kk < n_nods * period), 0.5 * (1 - np.cos(2 * np.pi * kk / period)), 0.0)
-                m[:, CH["head.x"]] += amp * shape
-                m[:, CH["neck.x"]] += 0.3 * amp * shape
-                # the nod carries into the upper body: shoulders lift and the chest follows a little
-                lift = smooth(shape, 0.08) * rng.uniform(0.25, 0.45) * amp
-                for side, sgn in (("left", 1), ("right", -1)):
-                    m[:, CH[f"{side}Shoulder.z"]] += sgn * lift
-                m[:, CH["upperChest.x"]] += 0.25 * amp * smooth(shape, 0.1)
-                events["nods"].append([p, k0 / FPS])
+        for q in (q for q in range(PEOPLE) if q != p):
+            pauses += (
+                turn_pauses[q] if turn_pauses is not None else _pauses_from_energy(energies[q], marking[:, q], cfg)
+            )
+        _nods(m, p, pauses, tl.F, rng, events, cfg)
         np.clip(m, lo, hi, out=m)
-    return motion.reshape(F, 132).astype(np.float32), events
+    return motion.reshape(tl.F, contracts.MOTION_DIM).astype(np.float32), events
 
 
 def _pauses_from_energy(edb: np.ndarray, marked: np.ndarray, cfg: BehaviorConfig) -> list[tuple[int, int]]:

@@ -1,6 +1,7 @@
 """Sessions → training samples, as the paper's section 4.
 
-    python -m s2m.data.build [--sessions data/sessions] [--out data/samples] [--hop 10] [--test-fraction 0.1] [--val-fraction 0.1]
+    python -m s2m.data.build [--sessions data/sessions] [--out data/samples] [--hop 10]
+                             [--test-fraction 0.1] [--val-fraction 0.1]
 
 Per frame: 33 speech features (s2m.features on the mixed audio), 3 marking
 flags, 132 kinematic channels. Samples are 120-frame windows starting every
@@ -28,7 +29,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -37,6 +37,7 @@ import numpy as np
 from tqdm import tqdm
 
 from .. import contracts, features
+from ..atomic import write_atomic
 from .sessions import list_sessions, load_session
 
 REPO = Path(__file__).resolve().parents[3]
@@ -51,10 +52,13 @@ def _feature_cache(folder: Path, audio: np.ndarray) -> np.ndarray:
         if f.shape[0] == features.frame_count(audio.size):
             return f
     f = features.extract(audio)
-    tmp = path.with_name(path.name + ".part.npy")
-    np.save(tmp, f)
-    tmp.replace(path)
+    write_atomic(path, lambda tmp: _save_npy(tmp, f))
     return f
+
+
+def _save_npy(path: Path, a: np.ndarray) -> None:
+    with open(path, "wb") as fh:  # a file handle: np.save would append .npy to a path
+        np.save(fh, a)
 
 
 SPLITS = ("train", "val", "test")
@@ -111,8 +115,7 @@ def main(argv=None) -> int:
             parts[split].append((f[lo_:hi_], s.marking[lo_:hi_], s.motion[lo_:hi_], st, s.name, lo_))
             row[f"{split}_windows"] = int(st.size)
         summary.append(row)
-    cat = lambda k, split: np.concatenate([p[k] for p in parts[split]])  # noqa: E731
-    train_f, train_m = cat(0, "train"), cat(2, "train")
+    train_f, train_m = _cat(parts, 0, "train"), _cat(parts, 2, "train")
     fmean, fstd = train_f.mean(0), train_f.std(0)
     fstd = np.where(fstd > 1e-6, fstd, 1.0)
     mmin, mmax = train_m.min(0), train_m.max(0)
@@ -120,10 +123,37 @@ def main(argv=None) -> int:
     # (h + 1)/2 output cannot reach; centre it at 0.5 with a 1° span instead.
     flat = mmax - mmin <= 1e-6
     mmin, mmax = np.where(flat, mmin - 0.5, mmin), np.where(flat, mmax + 0.5, mmax)
+    imported = sum(1 for f in folders if _session_info(f).get("imported"))
+    stats = write_atomic(
+        a.out, lambda tmp: _write_samples(tmp, a, parts, folders, summary, imported, fmean, fstd, mmin, mmax)
+    )
+    counts = stats["counts"]
+    total = sum(c["frames"] for c in counts.values())
+    names = contracts.all_channel_names()
+    print(
+        f"{len(folders)} sessions ({imported} imported), {total} frames ({total / contracts.FPS / 60:.1f} min); "
+        "samples: " + ", ".join(f"{k} {counts[k]['windows']}" for k in SPLITS) + f" (window {T}, hop {a.hop})"
+    )
+    widest = np.argsort(-(mmax - mmin))[:6]
+    print("widest channel ranges (deg): " + ", ".join(f"{names[i]} [{mmin[i]:.0f}, {mmax[i]:.0f}]" for i in widest))
+    print(f"corpus digest {stats['digest']}")
+    print(f"wrote {a.out} in {time.time() - t0:.0f} s")
+    return 0
+
+
+def _cat(parts: dict, k: int, split: str) -> np.ndarray:
+    """Field k (0 speech, 1 marking, 2 motion) of every session's block of a split, in session order."""
+    return np.concatenate([p[k] for p in parts[split]])
+
+
+def _session_info(folder: Path) -> dict:
+    p = Path(folder) / "session.json"
+    return json.loads(p.read_text()) if p.exists() else {}
+
+
+def _write_samples(tmp: Path, a, parts, folders, summary, imported, fmean, fstd, mmin, mmax) -> dict:
+    """The split arrays and stats.json into the folder tmp; returns the stats."""
     span = mmax - mmin
-    tmp = a.out.with_name(a.out.name + ".part")
-    if tmp.exists():
-        shutil.rmtree(tmp)
     counts, blocks = {}, {}
     for split in SPLITS:
         d = tmp / split
@@ -135,9 +165,9 @@ def main(argv=None) -> int:
                 {"session": name, "first": int(first), "frames": int(feats.shape[0]), "row": int(offs)}
             )
             offs += feats.shape[0]
-        np.save(d / "speech.npy", ((cat(0, split) - fmean) / fstd).astype(np.float32))
-        np.save(d / "marking.npy", cat(1, split).astype(np.float32))
-        np.save(d / "motion.npy", np.clip((cat(2, split) - mmin) / span, 0.0, 1.0).astype(np.float32))
+        np.save(d / "speech.npy", ((_cat(parts, 0, split) - fmean) / fstd).astype(np.float32))
+        np.save(d / "marking.npy", _cat(parts, 1, split).astype(np.float32))
+        np.save(d / "motion.npy", np.clip((_cat(parts, 2, split) - mmin) / span, 0.0, 1.0).astype(np.float32))
         np.save(d / "starts.npy", np.concatenate(starts).astype(np.int64))
         counts[split] = {"frames": int(offs), "windows": int(sum(x.size for x in starts))}
     stats = {
@@ -150,6 +180,7 @@ def main(argv=None) -> int:
         "test_fraction": a.test_fraction,
         "val_fraction": a.val_fraction,
         "sessions": summary,
+        "imported_sessions": imported,  # sessions from s2m.data.import (the rest are synthetic)
         "blocks": blocks,
         "counts": counts,
         "source": str(a.sessions.name),
@@ -157,21 +188,7 @@ def main(argv=None) -> int:
         "digest": corpus_digest(folders),
     }
     (tmp / "stats.json").write_text(json.dumps(stats, indent=1))
-    if a.out.exists():
-        shutil.rmtree(a.out)
-    tmp.rename(a.out)
-    total = sum(c["frames"] for c in counts.values())
-    names = contracts.all_channel_names()
-    print(
-        f"{len(folders)} sessions, {total} frames ({total / contracts.FPS / 60:.1f} min); samples: "
-        + ", ".join(f"{k} {counts[k]['windows']}" for k in SPLITS)
-        + f" (window {T}, hop {a.hop})"
-    )
-    widest = np.argsort(-(mmax - mmin))[:6]
-    print("widest channel ranges (deg): " + ", ".join(f"{names[i]} [{mmin[i]:.0f}, {mmax[i]:.0f}]" for i in widest))
-    print(f"corpus digest {stats['digest']}")
-    print(f"wrote {a.out} in {time.time() - t0:.0f} s")
-    return 0
+    return stats
 
 
 if __name__ == "__main__":

@@ -33,6 +33,8 @@ import numpy as np
 from .. import contracts
 from .smoothing import smooth, FPS
 
+C = contracts.CHANNELS  # channels per interlocutor (44)
+
 SIDES = (("left", 1), ("right", -1))
 
 
@@ -69,7 +71,7 @@ def _rest_poses(F: int, rng: np.random.Generator, cfg: GestureConfig, turn_chang
         kind = (kind + 1 + int(rng.integers(2))) % 3
         last = s
     kind_at[last:] = kind
-    rest = np.zeros((F, 44))
+    rest = np.zeros((F, C))
     for side, s in SIDES:
         rest[:, CH[f"{side}UpperArm.z"]] = -s * np.select([kind_at == 1, kind_at == 2], [66.0, 70.0], 76.0)
         rest[:, CH[f"{side}UpperArm.x"]] = np.select([kind_at == 1, kind_at == 2], [-18.0, -10.0], -3.0)
@@ -86,7 +88,7 @@ def _adaptors(
     F = rest.shape[0]
     tgt = rest.copy()
     on = np.zeros(F)
-    rub = np.zeros((F, 44))
+    rub = np.zeros((F, C))
     t = np.arange(F) / FPS
     k = int(rng.exponential(1.0 / cfg.adaptor_rate_hz) * FPS)
     while k < F:
@@ -155,7 +157,7 @@ def arms(
     ad_tgt, ad_on, rub = _adaptors(rest, listening, rng, cfg, CH, events.setdefault("adaptors", []), p)
     gest = rest.copy()
     in_phrase = np.zeros(F)
-    pulses = np.zeros((F, 44))
+    pulses = np.zeros((F, C))
     frames = np.arange(F)
     for ph_beats in _phrases(beats, cfg.beat_phrase_gap_s):
         a = max(0, ph_beats[0] - int(0.4 * FPS))
@@ -202,7 +204,7 @@ def arms(
     w_ad = smooth(ad_on, 0.22)[:, None]
     base = (1 - w_ad) * smooth(rest, 0.35) + w_ad * smooth(ad_tgt, 0.22)
     pose = (1 - w_ph) * base + w_ph * smooth(gest, 0.12) + w_ad * smooth(rub, 0.05)
-    pose += smooth(rng.normal(0, 1, (F, 44)), 0.35) * cfg.fidget_deg
+    pose += smooth(rng.normal(0, 1, (F, C)), 0.35) * cfg.fidget_deg
     return pose, pulses
 
 

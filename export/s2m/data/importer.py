@@ -11,8 +11,10 @@ SRC folder:
                               omitted: derived from the per-interlocutor recordings by voice activity
   p0_gaze.csv …               optional: time,yaw,pitch (degrees, eye-in-head) per interlocutor
 
-Writes mix.wav (16 kHz), marking.csv, motion.npy [frames, 132] at 30 fps, session.json,
-into OUT.part and renames it when complete.
+Per-person recordings are mixed as the app mixes them (s2m.audio.mix_tracks: the sum, scaled down when it would
+clip). BVH Euler angles are unwrapped along time and clipped to the layout's joint limits, with a warning that
+counts the clipped values per joint. Writes mix.wav (16 kHz), marking.csv, motion.npy [frames, 132] at 30 fps,
+session.json, into OUT.part and renames it when complete.
 """
 
 from __future__ import annotations
@@ -20,19 +22,21 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import shutil
+import warnings
 from pathlib import Path
 
 import numpy as np
 import soundfile as sf
 
 from .. import contracts, features
+from ..atomic import write_atomic
 from ..audio import load as load_audio
-from ..generate import read_labels
+from ..audio import mix_tracks
+from ..labels import LabelError, format_csv, read_labels
 from ..marking import true_runs
 from .behavior import energy_db
-from .bvh import BVHError, read_bvh, to_layout
-from .sessions import SessionError, check_no_overlap, write_marking_csv
+from .bvh import BVHError, JointLimitWarning, read_bvh, to_layout
+from .sessions import SessionError, check_no_overlap
 
 REPO = Path(__file__).resolve().parents[3]
 FPS = contracts.FPS
@@ -93,7 +97,7 @@ def import_session(src: Path, out: Path) -> dict:
         tracks = [load_audio(p) for p in per]
         n = max(t.size for t in tracks)
         tracks = [np.pad(t, (0, n - t.size)) for t in tracks]
-        mix = tracks[0] + tracks[1] + tracks[2]
+        mix = mix_tracks(tracks)  # scaled when the sum would clip, as the app mixes them
     else:
         raise SessionError(f"{src}: no audio: add mix.wav, or p0.wav, p1.wav and p2.wav")
     frames = features.frame_count(mix.size)
@@ -112,11 +116,11 @@ def import_session(src: Path, out: Path) -> dict:
             )
         parts.append(_resample_motion(m, fps_in, frames))
     if (src / "labels.txt").exists():
-        segs = read_labels(src / "labels.txt")
         mpath = src / "labels.txt"
+        segs = read_labels(mpath, duration=seconds)
     elif (src / "marking.csv").exists():
-        segs = read_labels(src / "marking.csv")
         mpath = src / "marking.csv"
+        segs = read_labels(mpath, duration=seconds)
     elif tracks is not None:
         segs = vad_marking(tracks, frames)
         mpath = src / "(voice activity)"
@@ -128,18 +132,16 @@ def import_session(src: Path, out: Path) -> dict:
     for a, b_, w in segs:
         if b_ > seconds + 0.5 or a < 0:
             raise SessionError(f"{mpath}: segment {a:.2f}–{b_:.2f} s lies outside the audio (0–{seconds:.2f} s)")
-    tmp = out.with_name(out.name + ".part")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir(parents=True)
-    sf.write(tmp / "mix.wav", mix, features.SR, subtype="PCM_16")
-    write_marking_csv(tmp / "marking.csv", segs)
-    np.save(tmp / "motion.npy", np.concatenate(parts, axis=1))
     info = {"source": src.name, "seconds": seconds, "frames": frames, "turns": len(segs), "imported": True}
-    (tmp / "session.json").write_text(json.dumps(info, indent=1))
-    if out.exists():
-        shutil.rmtree(out)
-    tmp.rename(out)
+
+    def write(tmp: Path) -> None:
+        tmp.mkdir(parents=True)
+        sf.write(tmp / "mix.wav", mix, features.SR, subtype="PCM_16")
+        (tmp / "marking.csv").write_text(format_csv(segs), encoding="utf-8")
+        np.save(tmp / "motion.npy", np.concatenate(parts, axis=1))
+        (tmp / "session.json").write_text(json.dumps(info, indent=1))
+
+    write_atomic(Path(out), write)
     return info
 
 
@@ -151,11 +153,16 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
     out = a.out or REPO / "data" / "imported" / a.src.name
-    try:
-        info = import_session(a.src, out)
-    except (SessionError, BVHError, features.AudioError) as e:
-        print(f"error: {e}")
-        return 2
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", JointLimitWarning)
+        try:
+            info = import_session(a.src, out)
+        except (SessionError, LabelError, BVHError, features.AudioError) as e:
+            print(f"error: {e}")
+            return 2
+        finally:
+            for w in caught:
+                print(f"warning: {w.message}")
     print(
         f"imported {a.src} → {out}: {info['seconds']:.1f} s, {info['frames']} frames, {info['turns']} speaker segments"
     )

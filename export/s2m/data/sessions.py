@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import numpy as np
 
 from .. import contracts, features
 from ..audio import load as load_audio
+from ..labels import read_labels
 from ..marking import rasterize
 
 
@@ -26,44 +26,17 @@ class Session:
     segments: list
 
 
-def read_marking_csv(path: Path) -> list[tuple[float, float, int]]:
-    segs = []
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
-    if not rows or [c.strip().lower() for c in rows[0]] != ["start", "end", "speaker"]:
-        raise SessionError(f"{path}:1: expected the header 'start,end,speaker'")
-    for i, row in enumerate(rows[1:], start=2):
-        if not row or not "".join(row).strip():
-            continue
-        try:
-            a, b, w = float(row[0]), float(row[1]), int(row[2])
-        except (ValueError, IndexError):
-            raise SessionError(
-                f"{path}:{i}: expected 'start,end,speaker' with numbers, got {','.join(row)!r}"
-            ) from None
-        if not (0 <= a < b) or w not in (0, 1, 2):
-            raise SessionError(f"{path}:{i}: need 0 ≤ start < end and speaker 0, 1 or 2")
-        segs.append((a, b, w))
-    return segs
-
-
-def write_marking_csv(path: Path, segs) -> None:
-    """Segments (start, end, speaker) → CSV 'start,end,speaker' (the format read_marking_csv reads)."""
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["start", "end", "speaker"])
-        for a, b, q in segs:
-            w.writerow([f"{a:.4f}", f"{b:.4f}", q])
-
-
 def check_no_overlap(segs, path: Path) -> None:
-    s = sorted(segs)
-    for (a0, b0, w0), (a1, b1, w1) in zip(s, s[1:]):
-        if a1 < b0 - 1e-6 and w0 != w1:
+    """Refuse two different speakers at once: a sweep by start time against the latest end seen so far."""
+    reach = None  # (end, speaker) of the segment that reaches furthest among those started so far
+    for a, b, w in sorted(segs):
+        if reach is not None and a < reach[0] - 1e-6 and w != reach[1]:
             raise SessionError(
-                f"{path}: speakers {w0} and {w1} overlap at {a1:.2f}–{min(b0, b1):.2f} s; "
+                f"{path}: speakers {reach[1]} and {w} overlap at {a:.2f}–{min(reach[0], b):.2f} s; "
                 "the model assumes one speaker at a time — fix the marking"
             )
+        if reach is None or b > reach[0]:
+            reach = (b, w)
 
 
 def load_session(folder: Path) -> Session:
@@ -86,7 +59,7 @@ def load_session(folder: Path) -> Session:
     if motion.shape[0] < frames:
         motion = np.concatenate([motion, np.repeat(motion[-1:], frames - motion.shape[0], 0)])
     motion = motion[:frames]
-    segs = read_marking_csv(folder / "marking.csv")
+    segs = read_labels(folder / "marking.csv")
     check_no_overlap(segs, folder / "marking.csv")
     if segs and max(b for _, b, _ in segs) > audio.size / features.SR + 0.5:
         raise SessionError(

@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -26,10 +25,11 @@ import soundfile as sf
 from tqdm import tqdm
 
 from .. import contracts, features
-from ..audio import resample
+from ..atomic import write_atomic
+from ..audio import mix_tracks, resample
+from ..labels import write_labels
 from ..marking import rasterize
 from . import behavior
-from .sessions import write_marking_csv
 from .language import sentence
 
 REPO = Path(__file__).resolve().parents[3]
@@ -107,18 +107,21 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
             break
     tail = int(0.5 * SR)
     per = [np.concatenate(tr + [np.zeros(tail, np.float32)]) for tr in tracks]
-    mix = per[0] + per[1] + per[2]
+    mix = mix_tracks(per)  # one speaker at a time: the plain sum (scaled only if it would clip)
     frames = features.frame_count(mix.size)
     marking = rasterize(segs, frames)
     energies = [behavior.energy_db(x, frames) for x in per]
-    f = lambda s: int(round(s * contracts.FPS / SR))  # noqa: E731  (samples → frames)
-    turn_pauses = [[(f(a), f(b)) for a, b in pp] for pp in pauses]
+
+    def frame(n: int) -> int:  # samples → frames
+        return int(round(n * contracts.FPS / SR))
+
+    turn_pauses = [[(frame(a), frame(b)) for a, b in pp] for pp in pauses]
     motion, events = behavior.generate(marking, energies, seed=int(rng.integers(2**31)), turn_pauses=turn_pauses)
     out.mkdir(parents=True)
     sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
     for q in range(3):
         sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
-    write_marking_csv(out / "marking.csv", segs)
+    write_labels(out / "marking.csv", segs, csv=True)
     np.save(out / "motion.npy", motion)
     (out / "events.json").write_text(json.dumps(events))
     info = {
@@ -137,12 +140,7 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
 
 def _job(args):
     idx, seed, seconds, female, final = args
-    tmp = final.with_name(final.name + ".part")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    info = render_session(idx, seed, seconds, female, tmp)
-    tmp.rename(final)
-    return info
+    return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, female, tmp))
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,101 @@
+/**
+ * S2MClient.extractFeatures against fake feature Workers that answer when the
+ * test says so: overlapping calls each get their own answer (request ids), in
+ * whatever order the Workers reply.
+ */
+import { afterEach, beforeEach, describe, expect, it } from 'vitest';
+import { SPEECH_DIM } from '../../src/contracts';
+import type { FromFeatures, ToFeatures } from '../../src/features/protocol';
+import { S2MClient } from '../../src/inference/client';
+
+/** A Worker stand-in: records what it is sent; `reply` delivers a message as the real Worker would. */
+class FakeWorker {
+  static all: FakeWorker[] = [];
+  onmessage: ((e: MessageEvent) => void) | null = null;
+  onerror: ((e: ErrorEvent) => void) | null = null;
+  readonly received: ToFeatures[] = [];
+  readonly url: string;
+  constructor(url: URL | string) {
+    this.url = String(url);
+    FakeWorker.all.push(this);
+  }
+  postMessage(m: ToFeatures): void {
+    this.received.push(m);
+  }
+  reply(m: FromFeatures): void {
+    this.onmessage?.({ data: m } as MessageEvent);
+  }
+  terminate(): void {}
+}
+
+const realWorker = globalThis.Worker;
+const realNavigator = Object.getOwnPropertyDescriptor(globalThis, 'navigator');
+
+beforeEach(() => {
+  FakeWorker.all = [];
+  (globalThis as { Worker: unknown }).Worker = FakeWorker;
+  // one feature Worker, so that both calls go to the same one
+  Object.defineProperty(globalThis, 'navigator', { value: { hardwareConcurrency: 1 }, configurable: true });
+});
+afterEach(() => {
+  (globalThis as { Worker: unknown }).Worker = realWorker;
+  if (realNavigator) Object.defineProperty(globalThis, 'navigator', realNavigator);
+});
+
+/** Answer an extract request with features whose every value is `fill`. */
+function answer(w: FakeWorker, req: ToFeatures, fill: number): void {
+  const frames = req.k1 - req.k0;
+  w.reply({ type: 'progress', id: req.id, done: frames, total: frames });
+  const data = new Float32Array(frames * SPEECH_DIM).fill(fill);
+  w.reply({ type: 'features', id: req.id, frames, dim: SPEECH_DIM, data, ms: 1 });
+}
+
+const within = <T>(p: Promise<T>, ms: number): Promise<T> =>
+  Promise.race([p, new Promise<T>((_, reject) => setTimeout(() => reject(new Error(`no answer in ${ms} ms`)), ms))]);
+
+describe('S2MClient.extractFeatures', () => {
+  it('two overlapping calls each resolve with their own features, answered in reverse order', async () => {
+    const client = new S2MClient();
+    const w = FakeWorker.all.find((x) => x.url.includes('features'));
+    if (!w) throw new Error('no feature Worker was created');
+    const progress: number[][] = [];
+    const first = client.extractFeatures(new Float32Array(16000), (d, t) => progress.push([1, d, t]));
+    const second = client.extractFeatures(new Float32Array(8000), (d, t) => progress.push([2, d, t]));
+    expect(w.received).toHaveLength(2);
+    const [r1, r2] = w.received;
+    expect(r1.id).not.toBe(r2.id);
+    answer(w, r2, 2);
+    answer(w, r1, 1);
+    const [a, b] = await within(Promise.all([first, second]), 1000);
+    expect(a.frames).toBe(31);
+    expect(b.frames).toBe(16);
+    expect(a.data.every((v) => v === 1)).toBe(true);
+    expect(b.data.every((v) => v === 2)).toBe(true);
+    expect(progress).toEqual([
+      [2, 16, 16],
+      [1, 31, 31],
+    ]);
+  });
+
+  it('an error rejects only its own call', async () => {
+    const client = new S2MClient();
+    const w = FakeWorker.all.find((x) => x.url.includes('features'));
+    if (!w) throw new Error('no feature Worker was created');
+    const first = client.extractFeatures(new Float32Array(16000));
+    const second = client.extractFeatures(new Float32Array(16000));
+    const [r1, r2] = w.received;
+    w.reply({ type: 'error', id: r1.id, message: 'broken slice' });
+    answer(w, r2, 3);
+    await expect(within(first, 1000)).rejects.toThrow('broken slice');
+    expect((await within(second, 1000)).data[0]).toBe(3);
+  });
+
+  it('a Worker that fails to run rejects what it was asked', async () => {
+    const client = new S2MClient();
+    const w = FakeWorker.all.find((x) => x.url.includes('features'));
+    if (!w) throw new Error('no feature Worker was created');
+    const call = client.extractFeatures(new Float32Array(16000));
+    w.onerror?.({ message: 'SyntaxError: unexpected token' } as ErrorEvent);
+    await expect(within(call, 1000)).rejects.toThrow(/feature Worker failed.*unexpected token/);
+  });
+});

@@ -1,0 +1,51 @@
+/**
+ * Autosave: changes are batched for 300 ms and written to IndexedDB (the
+ * parts that changed only). A failed save keeps the parts pending, says so
+ * once, and retries with the next change.
+ */
+import { els } from './dom';
+import { store } from './services';
+import { state } from './state';
+import { say } from './status';
+
+export type Part = 'audio' | 'motion' | 'avatars' | 'doc';
+
+const pending = new Set<Part>();
+let timer = 0;
+let failed = false;
+/** Reads the view (playhead, zoom, scroll) at save time; set by the timeline panel. */
+let viewOf: () => { zoom: number; scroll: number } = () => ({ zoom: 1, scroll: 0 });
+
+export function setViewSource(f: () => { zoom: number; scroll: number }): void {
+  viewOf = f;
+}
+
+export function persist(...parts: Part[]): void {
+  if (state.restoring) return;
+  for (const p of parts) pending.add(p);
+  clearTimeout(timer);
+  timer = window.setTimeout(() => void flushSave(), 300);
+}
+
+export async function flushSave(): Promise<void> {
+  const parts = [...pending];
+  pending.clear();
+  if (!parts.length) return;
+  const { zoom, scroll } = viewOf();
+  state.project.view = { ...state.project.view, time: els.player.currentTime || 0, zoom, scroll };
+  try {
+    await store.save(state.project, parts);
+    els.saveState.textContent = `saved ${new Date().toLocaleTimeString()}`;
+    els.saveState.classList.remove('error');
+    if (failed) say('Autosave works again: your work is saved in this browser.', 'info');
+    failed = false;
+  } catch (e) {
+    for (const p of parts) pending.add(p); // retry with the next change
+    els.saveState.textContent = 'not saved';
+    els.saveState.classList.add('error');
+    if (!failed) say((e as Error).message, 'error');
+    failed = true;
+  }
+}
+
+window.addEventListener('pagehide', () => void flushSave());

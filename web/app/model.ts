@@ -1,0 +1,25 @@
+/** Loading the bundled model (models/manifest.json names the default) and saying what it is. */
+import { describeModel } from '../../src/model/meta';
+import { $, els } from './dom';
+import { refreshButtons } from './motion';
+import { client } from './services';
+import { errorText, say } from './status';
+
+export async function loadModel(): Promise<void> {
+  try {
+    const res = await fetch('models/manifest.json');
+    if (!res.ok) throw new Error('models/manifest.json is missing from this build (public/models/ holds the model).');
+    const manifest = (await res.json()) as { default: string };
+    const meta = await client.load(`models/${manifest.default}`, document.baseURI);
+    els.badge.textContent = meta.trained ? `model: ${meta.name}` : `untrained model: ${meta.name}`;
+    els.badge.title = describeModel(meta);
+    els.badge.classList.toggle('untrained', !meta.trained);
+    const threads = `${client.threads} thread${client.threads === 1 ? '' : 's'}`;
+    $('model-about').textContent =
+      `${describeModel(meta)}. Inference runs in your browser (onnxruntime-web, WASM, ${threads}).`;
+  } catch (e) {
+    els.badge.textContent = 'model failed to load';
+    say(`The model could not be loaded: ${errorText(e)}`, 'error');
+  }
+  refreshButtons();
+}

@@ -1,0 +1,35 @@
+/**
+ * The motion shown on the stage and the Generate button's state: whether
+ * there is motion, and whether it is up to date with the marking.
+ */
+import type { MotionClip } from '../../src/motion/clip';
+import { sameSegments } from '../../src/timeline/edit';
+import { els } from './dom';
+import { client, stage } from './services';
+import { state } from './state';
+
+/** Whether the motion was generated from the marking as it is now. */
+export function motionUpToDate(): boolean {
+  return !!state.clip && sameSegments(state.project.motion?.segments, state.project.segments);
+}
+
+export function refreshButtons(): void {
+  const stale = !!state.clip && !motionUpToDate();
+  const b = els.generate;
+  b.textContent = !state.clip ? 'Generate motion' : stale ? 'Update motion (marking changed)' : 'Motion up to date ✓';
+  b.title = !state.clip
+    ? 'Generate the three avatars’ motion from the recording and the marking'
+    : stale
+      ? 'The marking changed since the motion was generated: regenerate the windows it touches'
+      : 'The motion matches the marking; press to generate it again';
+  b.classList.toggle('stale', stale);
+  b.disabled = !state.audio || !state.features || !client.meta || state.running !== null;
+  els.play.disabled = !state.audio;
+}
+
+/** Show `c` (or no motion: everyone at rest) with its marking. */
+export function setClip(c: MotionClip | null, marking: Float32Array | null): void {
+  state.clip = c;
+  stage.setMotion(c, marking);
+  refreshButtons();
+}

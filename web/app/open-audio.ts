@@ -1,0 +1,111 @@
+/**
+ * Opening a recording: check it completely (decode, features) without
+ * touching the open project, then — once it is known to be valid and the user
+ * agreed — make it the project's recording.
+ */
+import { type DecodedAudio, decodeAudio } from '../../src/audio/decode';
+import { FPS, WINDOW } from '../../src/contracts';
+import type { Segment } from '../../src/motion/marking';
+import type { StoredFile } from '../../src/project/project';
+import { persist } from './autosave';
+import { els, onFiles } from './dom';
+import { refreshButtons, setClip } from './motion';
+import { mayReplace } from './replace';
+import { client } from './services';
+import { type Features, state } from './state';
+import { clearMessages, errorText, fmtTime, say, setProgress } from './status';
+import { showLoop, timeline } from './timeline-panel';
+
+export interface CheckedAudio {
+  file: StoredFile;
+  decoded: DecodedAudio;
+  features: Features & { ms: number };
+}
+
+export async function fileOf(f: File): Promise<StoredFile> {
+  return { name: f.name, type: f.type, bytes: await f.arrayBuffer() };
+}
+
+/** Decode `file` and extract its features. Changes nothing; throws a readable error. */
+export async function checkAudio(file: StoredFile): Promise<CheckedAudio> {
+  setProgress(-1, `Decoding ${file.name}…`);
+  try {
+    const decoded = await decodeAudio(file.bytes, file.name);
+    setProgress(0, 'Extracting speech features…');
+    const features = await client.extractFeatures(decoded.mono16k, (d, t) =>
+      setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
+    );
+    return { file, decoded, features };
+  } finally {
+    setProgress(null);
+  }
+}
+
+/** Make the checked recording the project's: player, waveform, state. Its marking and motion are the caller's. */
+export function useAudio({ file, decoded, features }: CheckedAudio): void {
+  state.audio = decoded;
+  state.features = features;
+  state.cache = null;
+  state.project.audio = file;
+  if (els.player.src) URL.revokeObjectURL(els.player.src);
+  els.player.src = URL.createObjectURL(new Blob([file.bytes], { type: file.type || 'audio/*' }));
+  timeline.setAudio(decoded.mono16k, decoded.duration);
+  setProgress(
+    null,
+    `${file.name}: ${fmtTime(decoded.duration)}.`,
+    `${features.frames} frames at ${FPS} fps; speech features in ${features.ms.toFixed(0)} ms.`,
+  );
+  if (decoded.peak < 1e-3)
+    say(
+      'The recording is silent (its peak is below −60 dBFS). The avatars can only listen; check the file or the microphone.',
+      'warn',
+    );
+  if (features.frames < WINDOW)
+    say(
+      `The recording is ${decoded.duration.toFixed(1)} s, shorter than one generator window (${(WINDOW / FPS).toFixed(0)} s); it is padded with silence and the motion trimmed to its length.`,
+      'warn',
+    );
+  refreshButtons();
+}
+
+/** A new recording is open: `segments` (or none), no motion, no loop. */
+export function freshProject(segments: Segment[]): void {
+  timeline.setSegments(segments, false);
+  state.project.motion = null;
+  setClip(null, null);
+  state.project.view.loop = null;
+  showLoop();
+  els.sampleAbout.hidden = true;
+  persist('audio', 'motion', 'doc');
+}
+
+/**
+ * Check `file`, ask (unless `ask` is false: the user agreed already), then open
+ * it as a new project with `segments`. False when it was refused or declined.
+ */
+export async function openRecording(file: StoredFile, segments: Segment[] = [], ask = true): Promise<boolean> {
+  let checked: CheckedAudio;
+  try {
+    checked = await checkAudio(file);
+  } catch (e) {
+    say(`${errorText(e)} Your current project is unchanged.`, 'error');
+    return false;
+  }
+  if (ask && !mayReplace(`Opening ${file.name}`)) {
+    setProgress(null, `${file.name} was not opened; your project is unchanged.`);
+    return false;
+  }
+  useAudio(checked);
+  freshProject(segments);
+  return true;
+}
+
+export function installOpenAudio(): void {
+  onFiles('file', async ([f]) => {
+    clearMessages();
+    if (await openRecording(await fileOf(f)))
+      say(
+        'Now mark who speaks when (hold 1, 2 or 3 while it plays, or drag on a lane), or import labels, then press Generate.',
+      );
+  });
+}

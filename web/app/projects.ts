@@ -1,0 +1,164 @@
+/**
+ * Whole projects: restore the autosaved one, open a .s2m file, start a new
+ * one, open the sample. A project is checked completely (its format, its
+ * recording decoded) before it replaces the open one.
+ */
+import { PEOPLE } from '../../src/contracts';
+import { rasterizeMarking } from '../../src/motion/marking';
+import { decodeProject, emptyProject, type Project } from '../../src/project/project';
+import { parseLabels } from '../../src/timeline/labels';
+import { persist } from './autosave';
+import { $, els, onFiles } from './dom';
+import { generate } from './generate';
+import { refreshButtons, setClip } from './motion';
+import { type CheckedAudio, checkAudio, freshProject, useAudio } from './open-audio';
+import { setSpeed } from './playback';
+import { mayReplace, rememberSampleSegments, SAMPLE_NAME, sampleLabels, sampleMissing } from './replace';
+import { resetSeats, setAvatar } from './seats';
+import { client, store } from './services';
+import { restoreCamera, setGaze } from './stage-panel';
+import { state } from './state';
+import { clearMessages, errorText, say, setProgress } from './status';
+import { markingChanged, showLoop, timeline } from './timeline-panel';
+
+/** Replace the open project with `p` (its recording already checked). Not autosaved while it is applied. */
+async function applyProject(p: Project, checked: CheckedAudio | null, how: string): Promise<void> {
+  const wasRestoring = state.restoring;
+  state.restoring = true;
+  try {
+    resetSeats();
+    state.project = { ...p, view: { ...p.view } };
+    if (checked) useAudio(checked);
+    else {
+      state.audio = null;
+      state.features = null;
+      state.cache = null;
+    }
+    timeline.setSegments(p.segments, false);
+    const frames = state.features?.frames;
+    if (p.motion && frames)
+      setClip({ frames: p.motion.frames, data: p.motion.data }, rasterizeMarking(p.segments, frames));
+    else setClip(null, null);
+    for (let i = 0; i < PEOPLE; i++) if (p.avatars[i].kind === 'vrm') await setAvatar(i, p.avatars[i]);
+    restoreCamera(p.view.camera, p.view.orbit);
+    timeline.setView(p.view.zoom, p.view.scroll);
+    setGaze(!!p.view.gaze);
+    setSpeed(p.view.speed);
+    showLoop();
+    if (state.audio) els.player.currentTime = Math.min(p.view.time, state.audio.duration);
+    timeline.setPlayhead(els.player.currentTime);
+    markingChanged();
+    setProgress(null, how);
+  } finally {
+    state.restoring = wasRestoring;
+  }
+}
+
+/** Check a project's recording (null when it has none). */
+const checkProjectAudio = (p: Project) => (p.audio ? checkAudio(p.audio) : Promise.resolve(null));
+
+async function openProjectFile(f: File): Promise<void> {
+  clearMessages();
+  let p: Project;
+  let checked: CheckedAudio | null;
+  try {
+    p = decodeProject(await f.arrayBuffer(), f.name);
+    checked = await checkProjectAudio(p);
+  } catch (e) {
+    setProgress(null, '');
+    return void say(`${errorText(e)} Your current project is unchanged.`, 'error');
+  }
+  if (!mayReplace(`Opening ${f.name}`)) return;
+  await applyProject(p, checked, `Opened ${f.name}.`);
+  els.sampleAbout.hidden = true;
+  persist('audio', 'motion', 'avatars', 'doc');
+}
+
+async function newProject(): Promise<void> {
+  if (
+    !confirm(
+      'Start a new project? The open recording, marking and motion are removed from this browser (export a project file first to keep them).',
+    )
+  )
+    return;
+  await store.clear().catch(() => {});
+  resetSeats();
+  state.project = emptyProject();
+  state.audio = null;
+  state.features = null;
+  state.cache = null;
+  els.player.removeAttribute('src');
+  els.player.load();
+  timeline.setAudio(new Float32Array(0), 0);
+  timeline.setSegments([], false);
+  setClip(null, null);
+  showLoop();
+  clearMessages();
+  els.sampleAbout.hidden = true;
+  setProgress(null, 'New project. Open an audio file (or per-person recordings) to begin.');
+  refreshButtons();
+  persist('audio', 'motion', 'avatars', 'doc');
+}
+
+/** Open the sample conversation and generate its motion (once the model is loaded). */
+export async function openSample(modelReady: Promise<void>): Promise<void> {
+  clearMessages();
+  setProgress(-1, 'Loading the sample conversation…');
+  const [audioRes, infoRes] = await Promise.all(
+    ['samples/conversation.ogg', 'samples/sample.json'].map((u) => fetch(u)),
+  );
+  const labels = await sampleLabels();
+  if (!audioRes.ok) throw sampleMissing();
+  const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
+  const checked = await checkAudio({ name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
+  const segs = parseLabels(labels, 'conversation.txt', checked.decoded.duration);
+  rememberSampleSegments(segs); // untouched, it is not the user's work
+  useAudio(checked);
+  freshProject(segs);
+  els.sampleAbout.hidden = false;
+  els.sampleAbout.textContent = `Sample: ${info?.what ?? 'a three-party conversation synthesized by the project.'} Its marking is the true turn plan.`;
+  await modelReady;
+  if (client.meta) await generate();
+  persist('audio', 'motion', 'doc');
+  say(
+    'This is the sample conversation, made by the project. Press Play (or Space) to watch; open your own recording with "Open audio".',
+  );
+}
+
+/** Restore the autosaved project, or open the sample when there is none. */
+export async function restoreOrSample(modelReady: Promise<void>): Promise<void> {
+  sampleLabels()
+    .then((t) => rememberSampleSegments(parseLabels(t)))
+    .catch(() => {}); // without the sample, every marking counts as the user's work
+  let saved: Project | null = null;
+  try {
+    saved = await store.load();
+  } catch (e) {
+    say(`Your saved work could not be read (${errorText(e)}); starting with the sample.`, 'warn');
+  }
+  try {
+    if (saved) {
+      const checked = await checkProjectAudio(saved);
+      await applyProject(
+        saved,
+        checked,
+        `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`,
+      );
+    }
+    state.restoring = false;
+    if (!saved) await openSample(modelReady);
+  } catch (e) {
+    setProgress(null, '');
+    say(errorText(e), 'error');
+  } finally {
+    state.restoring = false;
+  }
+}
+
+export function installProjects(modelReady: Promise<void>): void {
+  onFiles('project', ([f]) => openProjectFile(f));
+  $('new').addEventListener('click', () => void newProject());
+  $('sample').addEventListener('click', () => {
+    if (mayReplace('Opening the sample')) void openSample(modelReady).catch((e) => say(errorText(e), 'error'));
+  });
+}

@@ -1,0 +1,67 @@
+/**
+ * A small read-only hook on window.__s2m for the browser tests and for
+ * embedding developers: the page's state, bone rotations, gaze, motion.
+ */
+
+import { BONES } from '../../src/avatar/rig';
+import { MOTION_DIM } from '../../src/contracts';
+import { sampleClip } from '../../src/motion/clip';
+import { flushSave } from './autosave';
+import { els } from './dom';
+import { client, stage } from './services';
+import { state } from './state';
+import { timeline } from './timeline-panel';
+
+const round3 = (v: number) => Math.round(v * 1000) / 1000;
+type Rotations = [string, number[] | null][];
+
+function snapshot() {
+  const { project, audio, features, clip } = state;
+  return {
+    model: client.meta?.name ?? null,
+    trained: client.meta?.trained ?? null,
+    frames: features?.frames ?? 0,
+    motionFrames: clip?.frames ?? 0,
+    segments: project.segments.map((s) => ({ ...s })),
+    threads: client.threads,
+    isolated: globalThis.crossOriginIsolated,
+    audio: project.audio?.name ?? null,
+    duration: audio?.duration ?? 0,
+    loop: project.view.loop,
+    speed: project.view.speed,
+    camera: project.view.camera,
+    cameraPosition: stage.camera.position.toArray().map(round3),
+    avatars: stage.avatars.map((a) => a.label),
+    saved: els.saveState.textContent,
+    view: timeline.view,
+    overlaps: timeline.editor.overlaps().length,
+    snapping: timeline.snapping,
+    busy: state.running !== null || !!state.busy,
+    restoring: state.restoring,
+  };
+}
+
+export const hook = {
+  state: snapshot,
+  boneRotations: (p: number): Rotations =>
+    BONES.map((b): Rotations[number] => [b.name, stage.avatars[p].bone(b.name)?.quaternion.toArray() ?? null]),
+  rawBoneRotations: (p: number): Rotations =>
+    BONES.map((b): Rotations[number] => [b.name, stage.avatars[p].rawBone(b.name)?.quaternion.toArray() ?? null]),
+  renderAt: (t: number) => stage.render(t),
+  /** World-space gaze of p at time t: origin and unit direction. */
+  gazeAt: (p: number, t: number) => {
+    if (!state.clip) return null;
+    const r = stage.gazeRay(p, sampleClip(state.clip, p, t));
+    return { origin: r.origin.toArray(), dir: r.dir.toArray() };
+  },
+  motionAt: (k: number) =>
+    state.clip ? Array.from(state.clip.data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM)) : null,
+  flushSave,
+};
+
+export type S2MHook = typeof hook;
+export type S2MState = ReturnType<typeof snapshot>;
+
+export function installTestHook(): void {
+  (window as unknown as { __s2m: S2MHook }).__s2m = hook;
+}
