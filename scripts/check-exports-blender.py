@@ -33,7 +33,8 @@ def rot(axis: str, deg: float) -> np.ndarray:
 
 
 def parse(path: str):
-    tok = open(path).read().split()
+    with open(path) as fh:
+        tok = fh.read().split()
     joints, stack, i = [], [], 0
     while tok[i] != "MOTION":
         t = tok[i]

@@ -1,6 +1,6 @@
 /**
  * One interlocutor's motion as BVH on the avatar skeleton (contracts/skeleton.json),
- * the TypeScript twin of export/s2m/data/bvh.py `write_bvh`: centimetres, +Y up,
+ * the TypeScript twin of export/s2m/data/bvh/writer.py `write_bvh`: centimetres, +Y up,
  * facing +Z, every joint 'Yrotation Xrotation Zrotation' (BVH composes listed
  * rotations left to right, R = Ry·Rx·Rz = three.js Euler 'YXZ', so the layout's
  * degrees are written unchanged). Blender: File ▸ Import ▸ Motion Capture (.bvh),
@@ -11,11 +11,12 @@
  * together stand in the conversation: root position = seat + hip height, root
  * Yrotation = hips yaw + seat facing (Ry(θ)·Ry(y)·Rx·Rz = Ry(θ + y)·Rx·Rz).
  * Without it every root is at the origin facing +Z and all channels are the
- * layout's own values (what export/s2m/data/bvh.py writes and reads).
+ * layout's own values (what export/s2m/data/bvh/ writes and reads).
  */
+
+import skeletonJson from '../../contracts/skeleton.json';
 import { CHANNELS, FPS, layout, MOTION_DIM, seatFacingDeg, seatPosition } from '../contracts';
 import type { MotionClip } from '../motion/clip';
-import skeletonJson from '../../contracts/skeleton.json';
 import { requireMotion } from './require-motion';
 
 interface BoneSpec {

@@ -18,7 +18,7 @@ export interface App {
   url: string;
   browser: Browser;
   page: Page;
-  /** Replace `page` by a new page in a new browser context (fresh storage), loaded and ready. */
+  /** Start `page` over as a first visit (its site storage deleted), loaded and ready. */
   fresh(viewport?: { width: number; height: number }): Promise<Page>;
   consoleErrors: string[];
   /** How confirm() dialogs are answered (accept by default); `dialogs` counts them. */
@@ -62,30 +62,47 @@ export async function openApp(path = ''): Promise<App> {
   });
   const consoleErrors: string[] = [];
   const control = { acceptDialogs: true, dialogs: [] as string[] };
-  /** A page in a context of its own (its own IndexedDB): no test sees what another left behind. */
-  const newPage = async (viewport = { width: 1280, height: 800 }): Promise<Page> => {
-    const page = await (await browser.newContext({ viewport })).newPage();
-    page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
-    page.on('pageerror', (e) => consoleErrors.push(String(e)));
-    page.on('dialog', (d) => {
-      control.dialogs.push(d.message());
-      void (control.acceptDialogs ? d.accept() : d.dismiss());
-    });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  page.on('dialog', (d) => {
+    control.dialogs.push(d.message());
+    void (control.acceptDialogs ? d.accept() : d.dismiss());
+  });
+  const load = async () => {
     await page.goto(url + path);
     if (path === '' || path.startsWith('?') || path.startsWith('index')) await waitReady(page);
-    return page;
   };
+  await load();
   const app: App = {
     url,
     browser,
-    page: await newPage(),
-    async fresh(viewport) {
-      const old = app.page;
-      app.page = await newPage(viewport);
-      await old.context().close();
+    page,
+    /**
+     * A first visit again: leave the app (a same-origin page without scripts), delete its storage (IndexedDB,
+     * local and session storage), load it anew. The page's JavaScript starts from nothing; only the HTTP and
+     * compiled-code caches stay, as for a returning visitor who cleared the site's data (3 s, against 9 s for a
+     * new browser context that compiles the WASM again).
+     */
+    async fresh(viewport = { width: 1280, height: 800 }) {
+      await page.goto(`${url}models/manifest.json`);
+      await page.evaluate(async () => {
+        localStorage.clear();
+        sessionStorage.clear();
+        for (const d of await indexedDB.databases())
+          if (d.name)
+            await new Promise((resolve, reject) => {
+              const q = indexedDB.deleteDatabase(d.name as string);
+              q.onsuccess = resolve;
+              q.onerror = () => reject(q.error);
+              q.onblocked = () => reject(new Error(`deleting IndexedDB ${d.name} is blocked`));
+            });
+      });
+      await page.setViewportSize(viewport);
       consoleErrors.length = 0;
       control.acceptDialogs = true;
-      return app.page;
+      await load();
+      return page;
     },
     consoleErrors,
     get acceptDialogs() {

@@ -5,11 +5,11 @@ import { join } from 'node:path';
 import * as THREE from 'three';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { describe, expect, it } from 'vitest';
+import { BONES } from '../../src/avatar/rig';
 import { CHANNELS, layout, MOTION_DIM, seatPosition } from '../../src/contracts';
 import { writeBvh } from '../../src/formats/bvh';
-import { ExportError } from '../../src/formats/require-motion';
 import { channelsCsv, channelsJson } from '../../src/formats/channels';
-import { BONES } from '../../src/avatar/rig';
+import { ExportError } from '../../src/formats/require-motion';
 import { jointQuaternion, movingMotion as motion } from './motion-fixture';
 
 describe('BVH export', () => {
@@ -56,9 +56,9 @@ describe('BVH export', () => {
       const back = JSON.parse(execFileSync('.venv/bin/python', ['-c', code, file], { encoding: 'utf8' })) as number[][];
       expect(back).toHaveLength(30);
       let worst = 0;
-      back.forEach((row, k) =>
-        row.forEach((v, c) => (worst = Math.max(worst, Math.abs(v - clip.data[k * MOTION_DIM + CHANNELS + c])))),
-      );
+      for (const [k, row] of back.entries())
+        for (const [c, v] of row.entries())
+          worst = Math.max(worst, Math.abs(v - clip.data[k * MOTION_DIM + CHANNELS + c]));
       expect(worst).toBeLessThan(0.5);
     },
   );
