@@ -7,7 +7,7 @@ Synthesizes one short three-party session with the corpus generator
 app shows on a first visit and what its voice-activity test listens to:
 
     conversation.ogg        the mix (Ogg Opus, 16 kHz mono)
-    p1.ogg, p2.ogg, p3.ogg  each interlocutor alone (for automatic marking)
+    P1.ogg, P2.ogg, P3.ogg  each interlocutor alone (for automatic marking; named as the page names people)
     conversation.txt        the true speaker marking as an Audacity label track
     sample.json             voices, duration, turns
 
@@ -57,14 +57,16 @@ def main(argv=None) -> int:
                 f"seed {a.seed}: only interlocutors {sorted(q + 1 for q in speakers)} speak; try another --seed"
             )
         a.out.mkdir(parents=True, exist_ok=True)
-        for src, dst in [("mix", "conversation")] + [(f"p{q}", f"p{q + 1}") for q in range(3)]:
+        for src, dst in [("mix", "conversation")] + [(f"p{q}", f"P{q + 1}") for q in range(3)]:
             y, sr = sf.read(session / f"{src}.wav", dtype="float32")
             sf.write(a.out / f"{dst}.ogg", y, sr, format="OGG", subtype="OPUS")
         write_labels(a.out / "conversation.txt", segs)
         shutil.copy(session / "marking.csv", a.out / "conversation.csv")
     meta = {
-        "what": "A sample three-party conversation synthesized by the project (python -m s2m.sample): "
-        "eSpeak NG voices, turns planned by s2m.data.synth. Not a recording of people.",
+        # shown on the page: in the user's words (the commands are in "madeBy")
+        "what": "A sample three-party conversation synthesized by the project: three computer voices (eSpeak NG) "
+        "taking turns as the project's behaviour model plans them. Not a recording of people.",
+        "madeBy": "python -m s2m.sample (turns planned by s2m.data.synth)",
         "seconds": round(info["seconds"], 3),
         "turns": info["turns"],
         "voices": info["voices"],

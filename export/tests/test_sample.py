@@ -22,7 +22,7 @@ def test_committed_sample_is_consistent():
     mix, sr = sf.read(SAMPLES / "conversation.ogg", dtype="float32")
     assert abs(len(mix) / sr - info["seconds"]) < 0.05
     for q in range(3):
-        y, sr_q = sf.read(SAMPLES / f"p{q + 1}.ogg", dtype="float32")
+        y, sr_q = sf.read(SAMPLES / f"P{q + 1}.ogg", dtype="float32")
         assert abs(len(y) / sr_q - info["seconds"]) < 0.05
 
 

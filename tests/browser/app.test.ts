@@ -1,18 +1,15 @@
+/**
+ * The app end to end as built and served: the bundled model, a trained model's gestures on the sample,
+ * an upload marked and generated, partial regeneration, and bad input that neither asks nor replaces.
+ */
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { afterAll, beforeAll, beforeEach, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { CHANNELS, MOTION_DIM, PEOPLE } from '../../src/contracts';
-import { type App, dragOnLane as drag, OUT, openApp, speechLike, wavBytes } from './harness';
+import { app, useFreshApp } from './app-helpers';
+import { dragOnLane as drag, OUT, speechLike, wavBytes } from './harness';
 
-let app: App;
-let tests = 0;
-beforeAll(async () => {
-  app = await openApp();
-});
-beforeEach(async () => {
-  if (tests++ > 0) await app.fresh(); // each test starts from a first visit in fresh storage
-});
-afterAll(async () => app?.close());
+useFreshApp();
 
 const state = () => app.page.evaluate(() => window.__s2m.state());
 

@@ -12,7 +12,7 @@ import { describe, expect, it } from 'vitest';
 import { CHANNELS, layout, seatPosition } from '../../src/contracts';
 import { webmDuration } from '../../src/formats/webm';
 import { jointQuaternion } from '../unit/motion-fixture';
-import { app, bytesOf, exportItem, S, shot, useFreshApp, waitText } from './editor-helpers';
+import { app, bytesOf, exportItem, S, shot, useFreshApp, waitText } from './app-helpers';
 import { dragOnLane, OUT, speechLike, timelinePoint, waitReady, wavBytes } from './harness';
 
 useFreshApp();

@@ -19,7 +19,7 @@ import {
   shot,
   useFreshApp,
   waitText,
-} from './editor-helpers';
+} from './app-helpers';
 import { dragOnLane, OUT, speechLike, waitReady, wavBytes } from './harness';
 import { buildVrm } from './vrm-fixture';
 
@@ -133,7 +133,7 @@ describe('the editor: avatars, labels, VAD, microphone, storage (headless Chromi
     const dir = join(process.cwd(), 'public', 'samples');
     await page.setInputFiles(
       '#per-person',
-      ['p1.ogg', 'p2.ogg', 'p3.ogg'].map((f) => join(dir, f)),
+      ['P1.ogg', 'P2.ogg', 'P3.ogg'].map((f) => join(dir, f)),
     );
     await waitText('#status', /Marked \d+ turns by voice activity/, page, 120_000);
     const found = (await S()).segments;

@@ -6,7 +6,7 @@
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { app, S, type Seg, shot, useFreshApp, waitText } from './editor-helpers';
+import { app, S, type Seg, shot, useFreshApp, waitText } from './app-helpers';
 import { dragOnLane, OUT, speechLike, wavBytes } from './harness';
 
 useFreshApp();

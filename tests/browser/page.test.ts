@@ -6,18 +6,11 @@
  */
 import { join } from 'node:path';
 import type { Page } from 'playwright-core';
-import { afterAll, beforeAll, beforeEach, describe, expect, it } from 'vitest';
-import { type App, OUT, openApp, speechLike, timelinePoint, wavBytes } from './harness';
+import { describe, expect, it } from 'vitest';
+import { app, useFreshApp } from './app-helpers';
+import { OUT, speechLike, timelinePoint, wavBytes } from './harness';
 
-let app: App;
-let tests = 0;
-beforeAll(async () => {
-  app = await openApp();
-});
-beforeEach(async () => {
-  if (tests++ > 0) await app.fresh();
-});
-afterAll(async () => app?.close());
+useFreshApp();
 
 const state = (page: Page = app.page) => page.evaluate(() => window.__s2m.state());
 const waitText = (sel: string, re: RegExp, page: Page = app.page, timeout = 60_000) =>
@@ -61,6 +54,8 @@ describe('the page (headless Chromium)', () => {
     const status = (await page.textContent('#status'))!;
     expect(status).not.toMatch(/\d+ ms|frames|windows|python/);
     expect(await page.textContent('#status-details')).toMatch(/windows.* ms/);
+    // what is rendered (closed disclosures are not) has no commands, module names or timings
+    expect(await page.evaluate(() => document.body.innerText)).not.toMatch(/python|s2m\.|\d+ ms\b|\bwindows?\b/);
     expect(await page.locator('#model-about').isVisible()).toBe(false); // inside the closed "About the model"
     await page.click('#about-model summary');
     expect(await page.locator('#model-about').isVisible()).toBe(true);

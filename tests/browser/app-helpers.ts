@@ -1,5 +1,5 @@
 /**
- * What the editor's browser tests share: one app per file, a fresh first visit
+ * What the app's browser tests share: one app per file, a fresh first visit
  * (the sample, generated, in new storage) before every test so that no test
  * depends on another's leftovers, and small helpers over window.__s2m.
  */
