@@ -75,7 +75,7 @@ def _time(s: str) -> float:
 
 
 def _fmt_s(t: float) -> str:
-    return f"{t:.2f}"
+    return to_fixed(t, 2)  # as JavaScript rounds (12.125 → 12.13), so both languages say the same
 
 
 def parse_labels(text: str, name: str = "the label file", duration: float | None = None) -> list[Segment]:
@@ -96,7 +96,7 @@ def parse_labels(text: str, name: str = "the label file", duration: float | None
     csv = first is not None and _CSV_HEADER.fullmatch(_trim(lines[first])) is not None
 
     def fail(i: int, code: str, msg: str):
-        raise LabelError(f"{name}, line {i + 1}: {msg}.", code, i + 1)
+        raise LabelError(f"{name}, line {i + 1}: {msg}{'' if msg[-1:] in '.?!' else '.'}", code, i + 1)
 
     if not csv and first is not None and "," in lines[first] and "\t" not in lines[first]:
         fail(

@@ -35,8 +35,8 @@ export const MIN_SECONDS = 0.5;
  * A WAV whose data chunk announces more bytes than the file holds was cut off
  * (an interrupted download or copy): decoders play the part that is there,
  * which would open a silent 0.0 s "recording". Returns the announced and the
- * present seconds, or null when the file is not a truncated WAV. A size of 0
- * or 0xFFFFFFFF is the streaming writers' "unknown" and is not counted.
+ * present seconds, or null when the file is not a truncated WAV. Sizes of 0
+ * or ≥ 0x7FFFF000 are streaming writers' "unknown" and are not counted.
  */
 export function wavTruncation(bytes: ArrayBuffer): { announced: number; present: number } | null {
   const v = new DataView(bytes);
@@ -50,7 +50,8 @@ export function wavTruncation(bytes: ArrayBuffer): { announced: number; present:
     if (id === 0x64617461) {
       // 'data'
       const present = bytes.byteLength - at - 8;
-      if (size === 0 || size === 0xffffffff || size <= present || bytesPerSecond === 0) return null;
+      // 0, 0xFFFFFFFF and ≥ 0x7FFFF000 are streaming writers' "size unknown" placeholders, not a promise
+      if (size === 0 || size >= 0x7ffff000 || size <= present || bytesPerSecond === 0) return null;
       return { announced: size / bytesPerSecond, present: present / bytesPerSecond };
     }
     at += 8 + size + (size & 1);

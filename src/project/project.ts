@@ -45,6 +45,7 @@ export const DEFAULT_VIEW: ProjectView = {
   zoom: 0,
   scroll: 0,
   gaze: false,
+  orbit: null,
 };
 
 export function emptyProject(): Project {
@@ -54,6 +55,32 @@ export function emptyProject(): Project {
     motion: null,
     avatars: Array.from({ length: PEOPLE }, () => ({ kind: 'procedural' as const })),
     view: { ...DEFAULT_VIEW },
+  };
+}
+
+const finite = (v: unknown): v is number => typeof v === 'number' && Number.isFinite(v);
+const vec3 = (v: unknown): v is [number, number, number] => Array.isArray(v) && v.length === 3 && v.every(finite);
+
+/**
+ * The saved view, field by field: a field that is missing or not what it should be takes its default (the view is
+ * a convenience; a damaged one must not stop the recording, marking and motion from opening).
+ */
+export function readView(v: Partial<ProjectView> | undefined): ProjectView {
+  const o = (v ?? {}) as Record<string, unknown>;
+  const loop = o.loop as unknown[] | null | undefined;
+  const orbit = o.orbit as { position?: unknown; target?: unknown } | null | undefined;
+  return {
+    camera: typeof o.camera === 'string' ? o.camera : DEFAULT_VIEW.camera,
+    time: finite(o.time) && o.time >= 0 ? o.time : DEFAULT_VIEW.time,
+    speed: finite(o.speed) && o.speed > 0 && o.speed <= 4 ? o.speed : DEFAULT_VIEW.speed,
+    loop:
+      Array.isArray(loop) && loop.length === 2 && finite(loop[0]) && finite(loop[1]) && loop[0] < loop[1]
+        ? [loop[0], loop[1]]
+        : null,
+    zoom: finite(o.zoom) && o.zoom >= 0 ? o.zoom : DEFAULT_VIEW.zoom,
+    scroll: finite(o.scroll) && o.scroll >= 0 ? o.scroll : DEFAULT_VIEW.scroll,
+    gaze: o.gaze === true,
+    orbit: orbit && vec3(orbit.position) && vec3(orbit.target) ? { position: orbit.position, target: orbit.target } : null,
   };
 }
 
@@ -166,6 +193,6 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
     segments: (segs as Segment[]).map((s) => ({ start: Number(s.start), end: Number(s.end), who: Number(s.who) })),
     motion,
     avatars,
-    view: { ...DEFAULT_VIEW, ...(j.view ?? {}) },
+    view: readView(j.view),
   };
 }

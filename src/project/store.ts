@@ -6,7 +6,7 @@
  * mode) raises StoreError with what to do; the work in memory is untouched.
  */
 import { PEOPLE } from '../contracts';
-import { type AvatarChoice, emptyProject, type Project, type StoredFile } from './project';
+import { type AvatarChoice, emptyProject, type Project, readView, type StoredFile } from './project';
 
 const DB = 's2m-net-web';
 const STORE = 'autosave';
@@ -104,7 +104,7 @@ export class ProjectStore {
       (_, i) => (all.get(`avatar${i}`) as AvatarChoice) ?? { kind: 'procedural' },
     );
     p.segments = doc.segments ?? [];
-    p.view = { ...p.view, ...doc.view };
+    p.view = readView(doc.view);
     return p;
   }
 

@@ -78,7 +78,7 @@ export function parseLabels(text: string, fileName = 'the label file', duration?
   const first = lines.findIndex((l) => trim(l) !== '');
   const csv = first >= 0 && /^start[ \t]*,[ \t]*end[ \t]*,[ \t]*speaker$/i.test(trim(lines[first]));
   const fail = (i: number, code: LabelErrorCode, msg: string): never => {
-    throw new LabelError(`${fileName}, line ${i + 1}: ${msg}.${UNCHANGED}`, code, i + 1);
+    throw new LabelError(`${fileName}, line ${i + 1}: ${msg}${/[.?!]$/.test(msg) ? '' : '.'}${UNCHANGED}`, code, i + 1);
   };
   if (!csv && first >= 0 && lines[first].includes(',') && !lines[first].includes('\t'))
     fail(

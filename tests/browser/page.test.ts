@@ -55,6 +55,7 @@ describe('the page (headless Chromium)', () => {
     expect(status).not.toMatch(/\d+ ms|frames|windows|python/);
     expect(await page.textContent('#status-details')).toMatch(/windows.* ms/);
     // what is rendered (closed disclosures are not) has no commands, module names or timings
+    // biome-ignore lint/performance/useDomNodeTextContent: the rendered text (closed disclosures left out) is the point
     expect(await page.evaluate(() => document.body.innerText)).not.toMatch(/python|s2m\.|\d+ ms\b|\bwindows?\b/);
     expect(await page.locator('#model-about').isVisible()).toBe(false); // inside the closed "About the model"
     await page.click('#about-model summary');

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
 import { MOTION_DIM } from '../../src/contracts';
-import { decodeProject, emptyProject, encodeProject, ProjectError } from '../../src/project/project';
+import { DEFAULT_VIEW, decodeProject, emptyProject, encodeProject, ProjectError, readView } from '../../src/project/project';
 
 describe('project files', () => {
   it('round-trip audio, marking, motion, avatars and view', async () => {
@@ -14,7 +14,7 @@ describe('project files', () => {
     p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3, gaze: true };
     const back = decodeProject(await encodeProject(p).arrayBuffer());
     expect(back.segments).toEqual(p.segments);
-    expect(back.view).toEqual(p.view);
+    expect(back.view).toEqual({ ...p.view, orbit: p.view.orbit ?? null });
     expect(Array.from(back.motion!.data)).toEqual(Array.from(data));
     expect(back.motion!.model).toBe('s2m-small');
     expect(new Uint8Array(back.audio!.bytes)).toEqual(new Uint8Array(p.audio.bytes));
@@ -38,5 +38,21 @@ describe('project files', () => {
     expect(m.length).toBe(3);
     expect(Math.max(...m)).toBeCloseTo(1, 6);
     expect(m[2]).toBeCloseTo(0.3 / 1.6, 6);
+  });
+});
+
+describe('readView: a damaged saved view takes its defaults field by field', () => {
+  it('keeps what is valid and replaces what is not', () => {
+    const v = readView({
+      camera: 'close1',
+      speed: Number.NaN,
+      time: 3,
+      loop: [5, 2],
+      zoom: -1,
+      orbit: { position: [1, 2, 3], target: [0, 1] } as never,
+    });
+    expect(v).toEqual({ ...DEFAULT_VIEW, camera: 'close1', time: 3 });
+    expect(readView({ speed: '2' as never, gaze: 1 as never, loop: [1, 2] }).loop).toEqual([1, 2]);
+    expect(readView(undefined)).toEqual(DEFAULT_VIEW);
   });
 });

@@ -20,8 +20,21 @@ export function setViewSource(f: () => { zoom: number; scroll: number }): void {
   viewOf = f;
 }
 
+/** Once a kept, unreadable saved project is released, the next save writes every part (nothing of it may stay). */
+let saveAll = false;
+export function releaseKeptSave(): void {
+  if (state.keptSaved === null) return;
+  state.keptSaved = null;
+  saveAll = true;
+  els.saveState.textContent = '';
+}
+
 export function persist(...parts: Part[]): void {
-  if (state.restoring) return;
+  if (state.restoring || state.keptSaved !== null) return;
+  if (saveAll) {
+    parts = ['audio', 'motion', 'avatars', 'doc'];
+    saveAll = false;
+  }
   for (const p of parts) pending.add(p);
   clearTimeout(timer);
   timer = window.setTimeout(() => void flushSave(), 300);

@@ -7,6 +7,7 @@ import { refreshButtons, setClip } from './motion';
 import { client } from './services';
 import { state } from './state';
 import { clearMessages, errorText, isAbort, say, setProgress } from './status';
+import { markingChanged } from './timeline-panel';
 
 export async function generate(): Promise<void> {
   const { audio, features } = state;
@@ -29,21 +30,27 @@ export async function generate(): Promise<void> {
   let first = 0;
   setProgress(0, 'Generating motion…');
   state.cache ??= new WindowCache(features.frames, meta.io.inferenceHop);
+  /** The job's result belongs to this recording only: if another replaced it meanwhile, the result is dropped. */
+  const current = () => state.audio === audio;
   const job = client.generate(features.data, marking, features.frames, state.cache, {
     onPartial: (c, done, total) => {
+      if (!current()) return;
       if (!first) first = performance.now() - t0;
       setClip(c, marking);
       setProgress(done / total, `Generating motion… ${Math.round((100 * done) / total)}%`);
     },
-    onProgress: (done, total) => setProgress(done / total, `Generating motion… ${Math.round((100 * done) / total)}%`),
+    onProgress: (done, total) =>
+      current() && setProgress(done / total, `Generating motion… ${Math.round((100 * done) / total)}%`),
   });
   state.running = job.id;
   els.cancel.hidden = false;
   refreshButtons();
   try {
     const c = await job.done;
+    if (!current()) return;
     state.project.motion = { frames: c.frames, data: c.data, model: meta.name, trained: meta.trained, segments };
     setClip(c, marking);
+    markingChanged(); // the overlap warning comes back after the messages were cleared
     persist('motion');
     const which =
       job.computed === job.total
@@ -55,11 +62,14 @@ export async function generate(): Promise<void> {
       `${c.frames} frames, ${which}, in ${(performance.now() - t0).toFixed(0)} ms (first window playable after ${first.toFixed(0)} ms).`,
     );
   } catch (e) {
+    if (!current()) return;
     setProgress(null, isAbort(e) ? 'Generation cancelled.' : '');
     if (!isAbort(e)) say(errorText(e), 'error');
   } finally {
-    state.running = null;
-    els.cancel.hidden = true;
+    if (state.running === job.id) {
+      state.running = null;
+      els.cancel.hidden = true;
+    }
     refreshButtons();
   }
 }

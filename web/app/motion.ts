@@ -27,6 +27,11 @@ export function refreshButtons(): void {
   els.play.disabled = !state.audio;
 }
 
+/** Stop a generation under way (its recording is being replaced: its result must not land in the new project). */
+export function cancelGeneration(): void {
+  if (state.running !== null) client.cancel(state.running);
+}
+
 /** Show `c` (or no motion: everyone at rest) with its marking. */
 export function setClip(c: MotionClip | null, marking: Float32Array | null): void {
   state.clip = c;

@@ -9,7 +9,7 @@ import type { Segment } from '../../src/motion/marking';
 import type { StoredFile } from '../../src/project/project';
 import { persist } from './autosave';
 import { els, onFiles } from './dom';
-import { refreshButtons, setClip } from './motion';
+import { cancelGeneration, refreshButtons, setClip } from './motion';
 import { mayReplace } from './replace';
 import { client } from './services';
 import { type Features, state } from './state';
@@ -43,6 +43,7 @@ export async function checkAudio(file: StoredFile): Promise<CheckedAudio> {
 
 /** Make the checked recording the project's: player, waveform, state. Its marking and motion are the caller's. */
 export function useAudio({ file, decoded, features }: CheckedAudio): void {
+  cancelGeneration();
   state.audio = decoded;
   state.features = features;
   state.cache = null;
@@ -66,6 +67,18 @@ export function useAudio({ file, decoded, features }: CheckedAudio): void {
       'warn',
     );
   refreshButtons();
+}
+
+/** No recording (a project without one, or a new project): player and waveform empty, no generation under way. */
+export function clearAudio(): void {
+  cancelGeneration();
+  state.audio = null;
+  state.features = null;
+  state.cache = null;
+  if (els.player.src) URL.revokeObjectURL(els.player.src);
+  els.player.removeAttribute('src');
+  els.player.load();
+  timeline.setAudio(new Float32Array(0), 0);
 }
 
 /** A new recording is open: `segments` (or none), no motion, no loop. */

@@ -7,11 +7,11 @@ import { PEOPLE } from '../../src/contracts';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { decodeProject, emptyProject, type Project } from '../../src/project/project';
 import { parseLabels } from '../../src/timeline/labels';
-import { persist } from './autosave';
+import { persist, releaseKeptSave } from './autosave';
 import { $, els, onFiles } from './dom';
 import { generate } from './generate';
 import { refreshButtons, setClip } from './motion';
-import { type CheckedAudio, checkAudio, freshProject, useAudio } from './open-audio';
+import { type CheckedAudio, checkAudio, clearAudio, freshProject, useAudio } from './open-audio';
 import { setSpeed } from './playback';
 import { mayReplace, rememberSampleSegments, SAMPLE_NAME, sampleLabels, sampleMissing } from './replace';
 import { resetSeats, setAvatar } from './seats';
@@ -29,11 +29,7 @@ async function applyProject(p: Project, checked: CheckedAudio | null, how: strin
     resetSeats();
     state.project = { ...p, view: { ...p.view } };
     if (checked) useAudio(checked);
-    else {
-      state.audio = null;
-      state.features = null;
-      state.cache = null;
-    }
+    else clearAudio();
     timeline.setSegments(p.segments, false);
     const frames = state.features?.frames;
     if (p.motion && frames)
@@ -82,14 +78,10 @@ async function newProject(): Promise<void> {
   )
     return;
   await store.clear().catch(() => {});
+  releaseKeptSave(); // the saved work that could not be opened is gone now, as the question said
   resetSeats();
   state.project = emptyProject();
-  state.audio = null;
-  state.features = null;
-  state.cache = null;
-  els.player.removeAttribute('src');
-  els.player.load();
-  timeline.setAudio(new Float32Array(0), 0);
+  clearAudio();
   timeline.setSegments([], false);
   setClip(null, null);
   showLoop();
@@ -100,24 +92,29 @@ async function newProject(): Promise<void> {
   persist('audio', 'motion', 'avatars', 'doc');
 }
 
-/** Open the sample conversation and generate its motion (once the model is loaded). */
-export async function openSample(modelReady: Promise<void>): Promise<void> {
+/**
+ * Open the sample conversation (checked first, then — when `ask` — the user is asked) and generate its motion
+ * once the model is loaded, unless the user opened something else meanwhile.
+ */
+export async function openSample(modelReady: Promise<void>, ask = false): Promise<void> {
   clearMessages();
   setProgress(-1, 'Loading the sample conversation…');
-  const [audioRes, infoRes] = await Promise.all(
-    ['samples/conversation.ogg', 'samples/sample.json'].map((u) => fetch(u)),
-  );
+  const urls = ['samples/conversation.ogg', 'samples/sample.json'];
+  const [audioRes, infoRes] = await Promise.all(urls.map((u) => fetch(u)));
   const labels = await sampleLabels();
   if (!audioRes.ok) throw sampleMissing();
   const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
-  const checked = await checkAudio({ name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() });
+  const file = { name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() };
+  const checked = await checkAudio(file);
   const segs = parseLabels(labels, 'conversation.txt', checked.decoded.duration);
-  rememberSampleSegments(segs); // untouched, it is not the user's work
+  if (ask && !mayReplace('Opening the sample')) return void setProgress(null, 'Your project is unchanged.');
   useAudio(checked);
   freshProject(segs);
+  rememberSampleSegments(state.project.segments, true); // untouched, it is not the user's work
   els.sampleAbout.hidden = false;
   els.sampleAbout.textContent = `Sample: ${info?.what ?? 'a three-party conversation synthesized by the project.'} Its marking is the true turn plan.`;
   await modelReady;
+  if (state.project.audio !== file) return; // the user opened something else while the model loaded
   if (client.meta) await generate();
   persist('audio', 'motion', 'doc');
   say(
@@ -125,40 +122,47 @@ export async function openSample(modelReady: Promise<void>): Promise<void> {
   );
 }
 
-/** Restore the autosaved project, or open the sample when there is none. */
+/** Restore the autosaved project, or open the sample when there is none (or it cannot be opened: then it is kept). */
 export async function restoreOrSample(modelReady: Promise<void>): Promise<void> {
   sampleLabels()
     .then((t) => rememberSampleSegments(parseLabels(t)))
     .catch(() => {}); // without the sample, every marking counts as the user's work
   let saved: Project | null = null;
+  let unreadable: string | null = null;
   try {
     saved = await store.load();
-  } catch (e) {
-    say(`Your saved work could not be read (${errorText(e)}); starting with the sample.`, 'warn');
-  }
-  try {
     if (saved) {
       const checked = await checkProjectAudio(saved);
-      await applyProject(
-        saved,
-        checked,
-        `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`,
-      );
+      const how = `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`;
+      await applyProject(saved, checked, how);
     }
-    state.restoring = false;
-    if (!saved) await openSample(modelReady);
+  } catch (e) {
+    unreadable = errorText(e);
+  }
+  state.restoring = false;
+  if (unreadable !== null) {
+    // kept: nothing is autosaved over it until the user agrees to replace it or starts a new project
+    state.keptSaved = unreadable;
+    els.saveState.textContent = 'autosave paused';
+  }
+  try {
+    if (!saved || unreadable !== null) await openSample(modelReady);
   } catch (e) {
     setProgress(null, '');
     say(errorText(e), 'error');
-  } finally {
-    state.restoring = false;
   }
+  if (unreadable !== null)
+    say(
+      `Your work saved in this browser could not be opened (${unreadable}). It is kept, and autosave is paused so that nothing overwrites it: Export ▸ Project keeps what you do now; opening something new or New project replaces it (you will be asked).`,
+      'warn',
+    );
 }
 
 export function installProjects(modelReady: Promise<void>): void {
   onFiles('project', ([f]) => openProjectFile(f));
   $('new').addEventListener('click', () => void newProject());
-  $('sample').addEventListener('click', () => {
-    if (mayReplace('Opening the sample')) void openSample(modelReady).catch((e) => say(errorText(e), 'error'));
-  });
+  $('sample').addEventListener(
+    'click',
+    () => void openSample(modelReady, true).catch((e) => say(errorText(e), 'error')),
+  );
 }

@@ -5,10 +5,13 @@ import { MicRecorder } from '../mic';
 import { $ } from './dom';
 import { openRecording } from './open-audio';
 import { mayReplace } from './replace';
+import { state } from './state';
 import { clearMessages, errorText, fmtTime, say, setProgress } from './status';
 
 const mic = new MicRecorder();
 let ticker = 0;
+/** The marking when recording started (the user agreed to replace it then; edits made since are asked about again). */
+let agreedTo = '';
 
 function extension(type: string): string {
   return type.includes('ogg') ? 'ogg' : type.includes('mp4') ? 'm4a' : 'webm';
@@ -16,6 +19,7 @@ function extension(type: string): string {
 
 async function start(button: HTMLButtonElement): Promise<void> {
   if (!mayReplace('Recording a new conversation')) return;
+  agreedTo = JSON.stringify(state.project.segments);
   clearMessages();
   try {
     await mic.start();
@@ -46,7 +50,8 @@ async function stop(button: HTMLButtonElement): Promise<void> {
     }
     const stamp = new Date().toISOString().slice(0, 19).replace('T', ' ').replace(/:/g, '-');
     const name = `recording ${stamp}.${extension(r.type)}`;
-    if (!(await openRecording({ name, type: r.type, bytes: r.bytes }, r.segments, false))) return;
+    const ask = JSON.stringify(state.project.segments) !== agreedTo; // marked more while it recorded
+    if (!(await openRecording({ name, type: r.type, bytes: r.bytes }, r.segments, ask))) return;
     say(
       r.segments.length
         ? `Recorded ${r.seconds.toFixed(1)} s with ${r.segments.length} marked segments; check them, then press Generate.`

@@ -5,6 +5,7 @@
  */
 import type { Segment } from '../../src/motion/marking';
 import { sameSegments } from '../../src/timeline/edit';
+import { releaseKeptSave } from './autosave';
 import { state } from './state';
 
 export const SAMPLE_NAME = 'sample conversation.ogg';
@@ -21,8 +22,9 @@ export const sampleLabels = (): Promise<string> =>
     return r.text();
   }));
 
-export function rememberSampleSegments(segs: Segment[]): void {
-  sampleSegments ??= segs;
+/** The sample's marking as the editor holds it (`exact`: from the opened sample, which wins over the early parse). */
+export function rememberSampleSegments(segs: Segment[], exact = false): void {
+  if (exact || !sampleSegments) sampleSegments = segs.map((s) => ({ ...s }));
 }
 
 export const sampleMissing = (): Error => new Error(SAMPLE_MISSING);
@@ -34,9 +36,19 @@ export function hasUserWork(): boolean {
   return !(p.audio.name === SAMPLE_NAME && sampleSegments && sameSegments(sampleSegments, p.segments));
 }
 
-/** Ask before `what` replaces the user's work; true when there is none or they agree. */
+/** Ask before `what` replaces the user's work (or the saved work that could not be opened); true when they agree. */
 export function mayReplace(what: string): boolean {
   const p = state.project;
+  if (state.keptSaved !== null) {
+    if (
+      !confirm(
+        `${what} replaces the work saved in this browser, which could not be opened (${state.keptSaved}). Continue?`,
+      )
+    )
+      return false;
+    releaseKeptSave();
+    return true;
+  }
   return (
     !hasUserWork() ||
     confirm(

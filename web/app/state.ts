@@ -26,4 +26,9 @@ export const state = {
   busy: null as AbortController | null,
   /** True while a saved or opened project is being applied: changes then are not autosaved. */
   restoring: true,
+  /**
+   * Why the work saved in this browser could not be opened, while it is kept: autosave is paused (so it is not
+   * overwritten) until the user agrees to replace it or starts a new project. Null when there is nothing kept.
+   */
+  keptSaved: null as string | null,
 };

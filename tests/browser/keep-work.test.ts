@@ -1,0 +1,97 @@
+/**
+ * Nothing the user made is lost when what is saved or running cannot be used:
+ * saved work that no longer opens is kept (autosave paused) until the user
+ * agrees to replace it; a generation under way does not land in the next
+ * recording; the overlap warning survives a Generate.
+ */
+import type { Page } from 'playwright-core';
+import { describe, expect, it } from 'vitest';
+import { app, useFreshApp, waitText } from './app-helpers';
+import { dragOnLane, speechLike, waitReady, wavBytes } from './harness';
+
+useFreshApp();
+
+const state = (page: Page = app.page) => page.evaluate(() => window.__s2m.state());
+
+/** Replace the autosaved recording with `bytes` (as an older build might have saved it), keeping the marking. */
+async function corruptSavedAudio(page: Page, bytes: number[]): Promise<void> {
+  await page.evaluate(async (b) => {
+    const db = await new Promise<IDBDatabase>((resolve, reject) => {
+      const q = indexedDB.open('s2m-net-web', 1);
+      q.onsuccess = () => resolve(q.result);
+      q.onerror = () => reject(q.error);
+    });
+    await new Promise<void>((resolve, reject) => {
+      const t = db.transaction('autosave', 'readwrite');
+      t.objectStore('autosave').put({ name: 'cut.wav', type: 'audio/wav', bytes: Uint8Array.from(b).buffer }, 'audio');
+      t.oncomplete = () => resolve();
+      t.onerror = () => reject(t.error);
+    });
+    db.close();
+  }, bytes);
+}
+
+describe('keeping the user’s work (headless Chromium)', () => {
+  it('saved work that no longer opens is kept: autosave pauses, and replacing it asks first', async () => {
+    const page = app.page;
+    await dragOnLane(page, 1, 0.9, 0.95); // the user's marking, autosaved
+    await page.evaluate(() => window.__s2m.flushSave());
+    const marked = (await state()).segments;
+    await corruptSavedAudio(page, [...wavBytes([speechLike(5, 16000, 2)], 16000).subarray(0, 1000)]);
+    await page.reload();
+    await waitReady(page);
+    await waitText('#messages', /saved in this browser could not be opened .*cut off.*It is kept/);
+    expect(await page.textContent('#save-state')).toBe('autosave paused');
+    // the page goes on (the sample), and what the user does now is not saved over the kept work
+    await page.click('[data-cam="close1"]');
+    await dragOnLane(page, 0, 0.05, 0.1);
+    await page.evaluate(() => window.__s2m.flushSave());
+    await page.reload();
+    await waitReady(page);
+    await waitText('#messages', /could not be opened/); // still there: nothing overwrote it
+    // opening a recording asks about the kept work; declining keeps it
+    app.acceptDialogs = false;
+    const n = app.dialogs.length;
+    const file = { name: 'new.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(4, 16000, 3)], 16000) };
+    await page.setInputFiles('#file', file);
+    await expect.poll(() => app.dialogs.length, { timeout: 30_000 }).toBe(n + 1);
+    expect(app.dialogs.at(-1)).toMatch(/replaces the work saved in this browser, which could not be opened/);
+    expect((await state()).audio).toBe('sample conversation.ogg');
+    // agreeing replaces it, and autosave resumes with every part
+    app.acceptDialogs = true;
+    await page.setInputFiles('#file', file);
+    await page.waitForFunction(() => window.__s2m.state().audio === 'new.wav');
+    await page.evaluate(() => window.__s2m.flushSave());
+    await page.reload();
+    await waitReady(page);
+    expect((await state()).audio).toBe('new.wav');
+    expect(await page.textContent('#messages')).not.toMatch(/could not be opened/);
+    expect(marked.length).toBeGreaterThan(0);
+  });
+
+  it('a generation under way does not land in the recording opened meanwhile', async () => {
+    const page = app.page;
+    const long = { name: 'long.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(900, 16000, 5)], 16000) };
+    await page.setInputFiles('#file', long);
+    await page.waitForFunction(() => window.__s2m.state().audio === 'long.wav', null, { timeout: 120_000 });
+    await dragOnLane(page, 0, 0.05, 0.9);
+    // 15 minutes are 300 windows (seconds of work); the 4 s file is checked and opened while they run
+    const short = { name: 'short.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(4, 16000, 6)], 16000) };
+    await Promise.all([page.click('#generate'), page.setInputFiles('#file', short)]);
+    await page.waitForFunction(() => window.__s2m.state().audio === 'short.wav', null, { timeout: 60_000 });
+    await page.waitForFunction(() => !window.__s2m.state().busy, null, { timeout: 60_000 });
+    await page.waitForTimeout(500);
+    const s = await state();
+    expect(s.motionFrames).toBe(0);
+    expect(await page.textContent('#generate')).toBe('Generate motion');
+  });
+
+  it('the overlap warning stays after Generate', async () => {
+    const page = app.page;
+    await dragOnLane(page, 2, 0.1, 0.2); // P3 inside P2's first turn
+    await waitText('#messages', /marked for two people at once/);
+    await page.click('#generate');
+    await waitText('#status', /Motion ready/);
+    expect(await page.textContent('#messages')).toMatch(/marked for two people at once/);
+  });
+});
