@@ -89,5 +89,5 @@ export function writeBvh(clip: MotionClip, person: number, opts: { atSeat?: bool
     }
     lines.push(row.join(' '));
   }
-  return lines.join('\n') + '\n';
+  return `${lines.join('\n')}\n`;
 }

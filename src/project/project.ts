@@ -80,7 +80,8 @@ export function readView(v: Partial<ProjectView> | undefined): ProjectView {
     zoom: finite(o.zoom) && o.zoom >= 0 ? o.zoom : DEFAULT_VIEW.zoom,
     scroll: finite(o.scroll) && o.scroll >= 0 ? o.scroll : DEFAULT_VIEW.scroll,
     gaze: o.gaze === true,
-    orbit: orbit && vec3(orbit.position) && vec3(orbit.target) ? { position: orbit.position, target: orbit.target } : null,
+    orbit:
+      orbit && vec3(orbit.position) && vec3(orbit.target) ? { position: orbit.position, target: orbit.target } : null,
   };
 }
 

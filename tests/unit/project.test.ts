@@ -1,7 +1,14 @@
 import { describe, expect, it } from 'vitest';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
 import { MOTION_DIM } from '../../src/contracts';
-import { DEFAULT_VIEW, decodeProject, emptyProject, encodeProject, ProjectError, readView } from '../../src/project/project';
+import {
+  DEFAULT_VIEW,
+  decodeProject,
+  emptyProject,
+  encodeProject,
+  ProjectError,
+  readView,
+} from '../../src/project/project';
 
 describe('project files', () => {
   it('round-trip audio, marking, motion, avatars and view', async () => {
