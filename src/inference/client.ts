@@ -28,6 +28,10 @@ export class S2MClient {
   private readonly inference: Worker;
   private readonly features: Worker[];
   private nextId = 1;
+  /** A number per features array the page generated from (one per recording), and the one the Worker holds. */
+  private readonly recordings = new WeakMap<Float32Array, number>();
+  private nextRecording = 1;
+  private sentRecording = 0;
   private readonly inferenceListeners = new Set<(m: FromInference) => void>();
   /** The feature requests in flight, by id, per feature Worker (several calls may overlap). */
   private readonly featureRequests: Map<number, FeatureRequest>[];
@@ -184,9 +188,21 @@ export class S2MClient {
       };
       this.inferenceListeners.add(l);
     });
-    const f = features.slice();
     const mk = marking.slice();
-    this.post({ type: 'generate', id, features: f, frames, marking: mk, starts: missing }, [f.buffer, mk.buffer]);
+    let recording = this.recordings.get(features);
+    if (recording === undefined) {
+      recording = this.nextRecording++;
+      this.recordings.set(features, recording);
+    }
+    if (recording !== this.sentRecording) {
+      // the Worker gets this recording's features once (a transferred copy); later generations send the marking only
+      const f = features.slice();
+      this.sentRecording = recording;
+      this.post({ type: 'generate', id, recording, features: f, frames, marking: mk, starts: missing }, [
+        f.buffer,
+        mk.buffer,
+      ]);
+    } else this.post({ type: 'generate', id, recording, frames, marking: mk, starts: missing }, [mk.buffer]);
     return { id, computed: missing.length, total: starts.length, done };
   }
 

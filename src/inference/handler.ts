@@ -15,12 +15,32 @@ export type Fetcher = (
   url: string,
 ) => Promise<{ ok: boolean; status: number; arrayBuffer(): Promise<ArrayBuffer>; text(): Promise<string> }>;
 
-const BATCH = 8;
+/**
+ * Windows per run after the first (which is one window, for an early first frame). Measured in Node on this
+ * 2-core machine, onnxruntime-web WASM, bundled model, 2 threads: 15.5 ms per window at batch 1, 6.3 at 8,
+ * 3.8 at 24 and at 72 (native onnxruntime: 1.0–1.4). So the app's earlier 8 left ~1.6× on the table.
+ */
+const BATCH = 24;
 
 export function createInferenceHandler(post: Post, fetcher: Fetcher) {
   let session: GeneratorSession | null = null;
   let meta: ModelMeta | null = null;
   const cancelled = new Set<number>();
+  /** The current recording's normalised features (one recording at a time: memory stays bounded). */
+  let held: { recording: number | undefined; frames: number; norm: Float32Array } | null = null;
+
+  function normalised(msg: Extract<ToInference, { type: 'generate' }>, m: ModelMeta): Float32Array {
+    if (msg.features) {
+      const { mean, std } = m.featureStats;
+      const norm = msg.features; // transferred to this Worker: normalised in place, no copy
+      for (let i = 0; i < norm.length; i++) norm[i] = (norm[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
+      held = { recording: msg.recording, frames: msg.frames, norm };
+      return norm;
+    }
+    if (!held || held.recording !== msg.recording || held.frames !== msg.frames)
+      throw new Error('The speech features of this recording were not sent to the inference Worker; generate again.');
+    return held.norm;
+  }
 
   async function load(msg: Extract<ToInference, { type: 'load' }>): Promise<void> {
     const metaRes = await fetcher(msg.metaUrl);
@@ -49,9 +69,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
   async function generate(msg: Extract<ToInference, { type: 'generate' }>): Promise<void> {
     if (!session || !meta) throw new Error('The model is not loaded yet.');
     const t0 = performance.now();
-    const { mean, std } = meta.featureStats;
-    const norm = new Float32Array(msg.features.length);
-    for (let i = 0; i < norm.length; i++) norm[i] = (msg.features[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
+    const norm = normalised(msg, meta);
     // All windows, or only those the page asks for (the rest are cached there).
     const starts = msg.starts ?? planWindows(msg.frames, WINDOW, meta.io.inferenceHop);
     let w = 0;

@@ -3,7 +3,19 @@ import type { ModelMeta } from '../model/meta';
 
 export type ToInference =
   | { type: 'load'; modelUrl: string; metaUrl: string; wasmPaths?: string; numThreads: number }
-  | { type: 'generate'; id: number; features: Float32Array; frames: number; marking: Float32Array; starts?: number[] }
+  /**
+   * `features` ([frames × 33], raw) come once per recording, with a `recording` number; later generations for the
+   * same recording leave them out and the Worker reuses its normalised copy.
+   */
+  | {
+      type: 'generate';
+      id: number;
+      recording?: number;
+      features?: Float32Array;
+      frames: number;
+      marking: Float32Array;
+      starts?: number[];
+    }
   | { type: 'cancel'; id: number };
 
 export type FromInference =

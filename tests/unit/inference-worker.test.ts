@@ -52,6 +52,28 @@ describe('inference Worker protocol with the bundled model (onnxruntime-web WASM
     expect(msgs.at(-1)?.type).toBe('done');
   });
 
+  it("takes a recording's features once: a later generation sends the marking only and gets the same motion", async () => {
+    const { onnx, json } = bundledModel();
+    const { msgs, handle } = harness();
+    await handle({ type: 'load', modelUrl: onnx, metaUrl: json, numThreads: 1 });
+    const frames = 390;
+    const raw = new Float32Array(frames * SPEECH_DIM).map((_, i) => Math.sin(i * 0.01));
+    const marking = new Float32Array(frames * PEOPLE);
+    for (let k = 0; k < frames; k++) marking[k * PEOPLE + (k < 200 ? 0 : 2)] = 1;
+    const motion = (id: number) =>
+      msgs
+        .filter((m): m is Extract<FromInference, { type: 'windows' }> => m.type === 'windows' && m.id === id)
+        .flatMap((w) => Array.from(w.data));
+    await handle({ type: 'generate', id: 1, recording: 7, features: raw.slice(), frames, marking });
+    await handle({ type: 'generate', id: 2, recording: 7, frames, marking }); // no features: reused
+    expect(motion(2)).toEqual(motion(1));
+    expect(motion(2).length).toBe(4 * WINDOW * MOTION_DIM);
+    // another recording's number without its features is refused with a message, not a guess
+    await handle({ type: 'generate', id: 3, recording: 8, frames, marking });
+    expect(msgs.at(-1)).toMatchObject({ type: 'error', id: 3 });
+    expect((msgs.at(-1) as { message: string }).message).toMatch(/features of this recording were not sent/);
+  });
+
   it('reports a missing metadata file and a truncated model clearly', async () => {
     const { onnx } = bundledModel();
     const { msgs, handle } = harness();
