@@ -2,10 +2,14 @@
 // post-processing) in headless Chromium for the paper's Table 1 lengths, side
 // by side with native onnxruntime (Python) on this machine and the paper's
 // totals; then the paper-size preset (an untrained export, for timing) and a
-// 60-minute recording's peak memory. A benchmark that prints numbers, not a test.
+// 60-minute recording's peak memory. The bundled model runs as shipped (float32) and as its int8 dynamic
+// quantization (python -m s2m.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
+// the README's table is pasted from what it prints. A benchmark that prints numbers, not a test.
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { cpus, totalmem } from 'node:os';
 import { join } from 'node:path';
+import { writeBenchFiles } from './bench-report.mjs';
 import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, serveAndLaunch } from './setup.mjs';
 import { speechWav } from './speech.mjs';
 
@@ -24,17 +28,29 @@ if (!longOnly) {
     stdio: 'inherit',
     cwd: root,
   });
+  console.log('› quantizing the bundled generator to int8 (dynamic, weights only)…');
+  execFileSync(py, ['-m', 's2m.quantize', '--model', join('public/models', bundled), '--out', tmp], {
+    stdio: ['ignore', 'ignore', 'inherit'],
+    cwd: root,
+  });
+  copyFileSync(join(root, 'public/models', `${bundled}.json`), join(tmp, `${bundled}-int8.json`));
 }
 const { url, browser, close } = await serveAndLaunch(chromium);
 
 const PAPER = { 97.1: 0.151, 145.1: 0.235, 214.2: 0.355 };
+const PAPER_MS = Object.fromEntries(Object.entries(PAPER).map(([s, t]) => [s, t * 1000]));
 const lengths = quick ? [97.1] : [97.1, 145.1, 214.2];
 
 // Large inputs are served by the preview server itself (dist/bench-data/): a
 // Playwright route with a body of ~100 MB closes the page.
 const data = join(root, 'dist', 'bench-data');
 mkdirSync(data, { recursive: true });
-if (!longOnly) for (const f of ['paper-timing.onnx', 'paper-timing.json']) copyFileSync(join(tmp, f), join(data, f));
+const int8 = `${bundled}-int8`;
+if (!longOnly)
+  for (const f of ['paper-timing.onnx', 'paper-timing.json', `${int8}.onnx`, `${int8}.json`])
+    copyFileSync(join(tmp, f), join(data, f));
+const machine = `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}), ${Math.round(totalmem() / 2 ** 30)} GiB, no GPU used; headless Chromium ${browser.version()}`;
+const rows = [];
 
 async function browserRun(stem, seconds) {
   const wav = join(data, `${seconds}.wav`);
@@ -56,11 +72,18 @@ function nativeRun(model, secs) {
   );
 }
 
-for (const [label, stem, model] of longOnly
+for (const [label, stem, model, name, variant] of longOnly
   ? []
   : [
-      [`bundled (${bundled})`, `models/${bundled}`, join(root, 'public/models', bundled)],
-      ['paper preset (untrained, timing only)', 'bench-data/paper-timing', join(tmp, 'paper-timing')],
+      [`bundled (${bundled}, float32)`, `models/${bundled}`, join(root, 'public/models', bundled), bundled, 'float32'],
+      [`bundled (${bundled}, int8)`, `bench-data/${int8}`, join(tmp, int8), bundled, 'int8'],
+      [
+        'paper preset (untrained, timing only)',
+        'bench-data/paper-timing',
+        join(tmp, 'paper-timing'),
+        'paper preset',
+        'float32',
+      ],
     ]) {
   const native = nativeRun(model, lengths);
   console.log(`\n${label}, headless Chromium (onnxruntime-web WASM) vs native onnxruntime, this machine:`);
@@ -80,6 +103,19 @@ for (const [label, stem, model] of longOnly
       continue;
     }
     const n = native[i];
+    rows.push({
+      model: name,
+      variant,
+      audioSeconds: s,
+      decodeMs: r.decodeMs,
+      featuresMs: r.featuresMs,
+      inferenceMs: r.inferenceMs,
+      postMs: r.postMs,
+      totalMs: r.totalMs,
+      firstPlayableMs: r.firstPlayableMs,
+      nativeInferenceMs: n.inference_ms,
+      paperTotalMs: PAPER[s] * 1000,
+    });
     console.log(
       `| ${s} | ${r.windows} | ${r.decodeMs.toFixed(0)} | ${r.featuresMs.toFixed(0)} | ${r.inferenceMs.toFixed(0)} | ${r.postMs.toFixed(0)} | ${r.totalMs.toFixed(0)} | ${(PAPER[s] * 1000).toFixed(0)} | ${(r.totalMs / (PAPER[s] * 1000)).toFixed(2)} | ${r.firstPlayableMs.toFixed(0)} | ${n.inference_ms.toFixed(0)} | ${(r.inferenceMs / n.inference_ms).toFixed(2)} |`,
     );
@@ -100,6 +136,28 @@ function chromiumRssMiB() {
   }
 }
 
+let pythonMs = null;
+if (!longOnly) {
+  // the Python reference a researcher would batch files with: the whole process, startup included
+  const s = 214.2;
+  const wav = join(data, `${s}.wav`);
+  if (!existsSync(wav)) writeFileSync(wav, speechWav(s));
+  const labels = join(tmp, 'bench-labels.txt');
+  const lines = [];
+  for (let t = 0, w = 0; t < s; t += 5, w = (w + 1) % 3) lines.push(`${t}\t${Math.min(s, t + 4.7)}\tP${w + 1}`);
+  writeFileSync(labels, `${lines.join('\n')}\n`);
+  const t0 = performance.now();
+  execFileSync(py, ['-m', 's2m.generate', wav, '--marking', labels, '-o', join(tmp, 'bench-motion.npy')], {
+    cwd: root,
+    stdio: 'ignore',
+  });
+  pythonMs = performance.now() - t0;
+  console.log(
+    `\nPython reference (python -m s2m.generate, native onnxruntime), ${s} s of audio: ${pythonMs.toFixed(0)} ms for the whole process, interpreter start and imports included`,
+  );
+}
+
+let long = null;
 if (!quick) {
   let peak = 0;
   const idle = chromiumRssMiB();
@@ -110,7 +168,12 @@ if (!quick) {
     `\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`,
   );
   console.log(
-    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? `${(r.memoryBytes / 2 ** 20).toFixed(0)} MiB` : 'unavailable'}; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB`,
+    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, ${((r.totalMs / 3600) * 214.2).toFixed(0)} ms per 214.2 s of audio, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? `${(r.memoryBytes / 2 ** 20).toFixed(0)} MiB` : 'unavailable'}; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB`,
   );
+  long = { minutes: 60, totalMs: r.totalMs, idleMiB: idle, peakMiB: peak };
+}
+if (!longOnly && !quick) {
+  writeBenchFiles(root, { machine, pythonGenerateMs214: pythonMs, rows, long }, PAPER_MS);
+  console.log('\nwrote docs/bench.json and docs/bench.svg');
 }
 await close();

@@ -2,8 +2,9 @@
 
     python -m s2m.bench --model public/models/<name> --seconds 97.1 145.1 214.2
 
-Prints JSON: per length, the generator time for its windows (batches of 8, as
-the browser Worker) and the Python post-processing time, on this machine.
+Prints JSON: per length, the generator time for its windows (batched as the
+browser Worker batches them: one window, then contracts.INFERENCE_BATCH) and the
+Python post-processing time, on this machine.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def main(argv=None) -> int:
     so.intra_op_num_threads = a.threads
     sess = ort.InferenceSession(f"{a.model}.onnx", so, providers=["CPUExecutionProvider"])
     md = json.loads(Path(f"{a.model}.json").read_text())
-    T, hop = contracts.WINDOW, md["io"]["inferenceHop"]
+    T, hop, B = contracts.WINDOW, md["io"]["inferenceHop"], contracts.INFERENCE_BATCH
     rng = np.random.default_rng(0)
     sess.run(None, {"speech": np.zeros((1, T, 33), np.float32), "marking": np.zeros((1, T, 3), np.float32)})
     rows = []
@@ -44,7 +45,11 @@ def main(argv=None) -> int:
         best = 1e9
         for _ in range(3):
             t0 = time.perf_counter()
-            outs = [sess.run(None, {"speech": sp[i : i + 8], "marking": mk[i : i + 8]})[0] for i in range(0, n, 8)]
+            bounds = [0, *range(1, n, B), n]
+            outs = [
+                sess.run(None, {"speech": sp[i:j], "marking": mk[i:j]})[0]
+                for i, j in zip(bounds, bounds[1:], strict=False)
+            ]
             best = min(best, time.perf_counter() - t0)
         w = np.concatenate(outs)
         t0 = time.perf_counter()

@@ -61,6 +61,7 @@ def seat_positions() -> list[tuple[float, float, float]]:
 
 
 WINDOW = load("generator-io")["windowFrames"]  # frames per generator window (120)
+INFERENCE_BATCH = load("generator-io")["inferenceBatch"]  # windows per run after the first (24), as the browser
 SPEECH_DIM = len(load("features")["names"])  # 33
 MARKING_DIM = load("motion-layout")["interlocutors"]  # 3
 MOTION_DIM = MARKING_DIM * load("motion-layout")["channelsPerInterlocutor"]  # 132

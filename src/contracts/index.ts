@@ -42,6 +42,7 @@ export const generatorIO = ioJson as unknown as {
   windowFrames: number;
   inferenceHop: number;
   trainingHop: number;
+  inferenceBatch: number;
   inputs: { name: string; dtype: string; shape: (string | number)[] }[];
   outputs: { name: string; dtype: string; shape: (string | number)[] }[];
 };

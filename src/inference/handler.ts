@@ -4,7 +4,7 @@
  * features + marking into generator windows, streamed to the page batch by
  * batch (the first batch is a single window, so motion is playable early).
  */
-import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 import { type ModelMeta, validateMeta } from '../model/meta';
 import { createGeneratorSession, type GeneratorSession } from './ort';
 import type { FromInference, ToInference } from './protocol';
@@ -15,12 +15,8 @@ export type Fetcher = (
   url: string,
 ) => Promise<{ ok: boolean; status: number; arrayBuffer(): Promise<ArrayBuffer>; text(): Promise<string> }>;
 
-/**
- * Windows per run after the first (which is one window, for an early first frame). Measured in Node on this
- * 2-core machine, onnxruntime-web WASM, bundled model, 2 threads: 15.5 ms per window at batch 1, 6.3 at 8,
- * 3.8 at 24 and at 72 (native onnxruntime: 1.0–1.4). So the app's earlier 8 left ~1.6× on the table.
- */
-const BATCH = 24;
+/** Windows per run after the first (one window, for an early first frame): contracts/generator-io.json says why. */
+const BATCH = generatorIO.inferenceBatch;
 
 export function createInferenceHandler(post: Post, fetcher: Fetcher) {
   let session: GeneratorSession | null = null;
