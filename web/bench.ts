@@ -5,16 +5,24 @@ import { featureConfig } from '../src/contracts';
 import { extractFeatures } from '../src/features/extract';
 import { frameCentre, frameCount, windowAt } from '../src/features/framing';
 import { mfccInto } from '../src/features/meyda-mfcc';
-import { Yin } from '../src/features/yin';
+import { Mfcc } from '../src/features/mfcc';
+import { Yin, YinReference } from '../src/features/yin';
 
 async function fetchF32(url: string): Promise<Float32Array> {
   return new Float32Array(await (await fetch(url)).arrayBuffer());
 }
 
-/** Whole-file feature extraction of the audio at url: total, and the MFCC and F0 parts measured separately. */
+/** One client (its feature Workers) for every features() call. */
+let client: import('../src/inference/client').S2MClient | undefined;
+
+/**
+ * Whole-file feature extraction of the audio at url: total, and the F0 and
+ * MFCC parts measured separately, for the fast paths the app uses (Yin, Mfcc)
+ * and for the references they are tested against (YinReference, meyda).
+ */
 async function features(url: string, repeats = 3) {
   const x = await fetchF32(url);
-  extractFeatures(x.subarray(0, 16000 * 5)); // warm-up (JIT, meyda filterbank)
+  extractFeatures(x.subarray(0, 16000 * 5)); // warm-up (JIT)
   const times: number[] = [];
   for (let r = 0; r < repeats; r++) {
     const t0 = performance.now();
@@ -22,17 +30,52 @@ async function features(url: string, repeats = 3) {
     times.push(performance.now() - t0);
   }
   const frames = frameCount(x.length, featureConfig.sampleRate);
-  const yin = new Yin(featureConfig);
   const w1 = new Float32Array(featureConfig.f0.bufferSize);
   const w2 = new Float32Array(featureConfig.mfcc.bufferSize);
   const out = new Float32Array(40);
-  let t0 = performance.now();
-  for (let k = 0; k < frames; k++) yin.f0(windowAt(x, frameCentre(k, 16000), w1));
-  const f0Ms = performance.now() - t0;
-  t0 = performance.now();
-  for (let k = 0; k < frames; k++) mfccInto(featureConfig, windowAt(x, frameCentre(k, 16000), w2), out, 0);
-  const mfccMs = performance.now() - t0;
-  return { seconds: x.length / 16000, frames, ms: Math.min(...times), f0Ms, mfccMs };
+  const best = (run: () => void, n: number) => {
+    let b = Number.POSITIVE_INFINITY;
+    for (let r = 0; r < n; r++) {
+      const t0 = performance.now();
+      run();
+      b = Math.min(b, performance.now() - t0);
+    }
+    return b;
+  };
+  const yin = new Yin(featureConfig);
+  const f0Ms = best(() => {
+    for (let k = 0; k < frames; k++) yin.f0(windowAt(x, frameCentre(k, 16000), w1));
+  }, repeats);
+  const mfcc = new Mfcc(featureConfig);
+  const mfccMs = best(() => {
+    for (let k = 0; k < frames; k++) mfcc.compute(windowAt(x, frameCentre(k, 16000), w2), out, 0);
+  }, repeats);
+  const yinRef = new YinReference(featureConfig);
+  const f0RefMs = best(() => {
+    for (let k = 0; k < frames; k++) yinRef.f0(windowAt(x, frameCentre(k, 16000), w1));
+  }, 1);
+  const meydaMs = best(() => {
+    for (let k = 0; k < frames; k++) mfccInto(featureConfig, windowAt(x, frameCentre(k, 16000), w2), out, 0);
+  }, 1);
+  // As the app runs it: the frames split over the feature Workers (≤ 2), audio transferred to each.
+  const { S2MClient } = await import('../src/inference/client');
+  client ??= new S2MClient();
+  const c = client;
+  await c.extractFeatures(x.slice(0, 16000 * 5)); // warm-up (Worker start, JIT)
+  const workersMs = [];
+  for (let r = 0; r < repeats; r++) workersMs.push((await c.extractFeatures(x.slice())).ms);
+  return {
+    seconds: x.length / 16000,
+    frames,
+    ms: Math.min(...times),
+    workersMs: Math.min(...workersMs),
+    workers: navigator.hardwareConcurrency >= 2 ? 2 : 1,
+    f0Ms,
+    mfccMs,
+    f0RefMs,
+    meydaMs,
+    yinFallbacks: yin.fallbacks / repeats,
+  };
 }
 
 /** Decode a file as the app does and extract its features (browser tests of decoding, rates, channels). */

@@ -2,10 +2,17 @@
  * Speech features F0 + MFCC 0–31 per 30 fps frame (contracts/features.json).
  * Pure and DOM-free: whole-signal extraction and a streaming extractor that
  * gives identical numbers for the same signal fed in chunks of any size.
+ *
+ * MFCC come from the allocation-free Mfcc (src/features/mfcc.ts), which
+ * reproduces meyda 5.6.3 (max |diff| 0 on every test signal, 1e-4 allowed:
+ * tests/unit/features-mfcc.test.ts); meyda
+ * itself stays available as the reference and fallback: `mfccInto` in
+ * src/features/meyda-mfcc.ts has the same signature as Mfcc.compute plus cfg.
+ * F0 comes from the O(N log N) Yin, equal to YinReference (src/features/yin.ts).
  */
 import { type FeatureConfig, featureConfig } from '../contracts';
 import { frameCentre, frameCount, windowAt } from './framing';
-import { mfccInto } from './meyda-mfcc';
+import { Mfcc } from './mfcc';
 import { Yin } from './yin';
 
 export class AudioInputError extends Error {
@@ -30,12 +37,14 @@ const EMPTY = 'The audio is empty (0 samples). Choose a recording that has sound
 class FrameComputer {
   readonly dim: number;
   private readonly yin: Yin;
+  private readonly mfcc: Mfcc;
   private readonly mfccBuf: Float32Array;
   private readonly f0Buf: Float32Array;
 
   constructor(private readonly cfg: FeatureConfig) {
     this.dim = cfg.names.length;
     this.yin = new Yin(cfg);
+    this.mfcc = new Mfcc(cfg);
     this.mfccBuf = new Float32Array(cfg.mfcc.bufferSize);
     this.f0Buf = new Float32Array(cfg.f0.bufferSize);
   }
@@ -44,7 +53,7 @@ class FrameComputer {
   compute(x: Float32Array, offset: number, k: number, out: Float32Array, row: number): void {
     const c = frameCentre(k, this.cfg.sampleRate);
     out[row * this.dim] = this.yin.f0(windowAt(x, c, this.f0Buf, offset));
-    mfccInto(this.cfg, windowAt(x, c, this.mfccBuf, offset), out, row * this.dim + 1);
+    this.mfcc.compute(windowAt(x, c, this.mfccBuf, offset), out, row * this.dim + 1);
   }
 }
 
@@ -61,14 +70,47 @@ export function extractFrameRange(
   k1: number,
   cfg: FeatureConfig = featureConfig,
 ): FeatureMatrix {
-  checkFinite(x, offset, cfg.sampleRate);
-  const fc = new FrameComputer(cfg);
-  const end = Math.min(k1, frameCount(total, cfg.sampleRate));
-  const n = Math.max(0, end - k0);
-  const data = new Float32Array(n * fc.dim);
-  // Samples past the recording's end are zeros; x may stop earlier than the last window.
-  for (let i = 0; i < n; i++) fc.compute(x, offset, k0 + i, data, i);
-  return { frames: n, dim: fc.dim, data };
+  const r = new RangeExtractor(x, offset, total, cfg);
+  const n = r.frameCount(k0, k1);
+  const data = new Float32Array(n * r.dim);
+  r.rows(k0, k0 + n, data, 0);
+  return { frames: n, dim: r.dim, data };
+}
+
+/**
+ * extractFrameRange in pieces (the feature Worker's path, for progress): the
+ * samples are checked once, the tables built once, rows written in place.
+ */
+export class RangeExtractor {
+  private readonly fc: FrameComputer;
+  private readonly end: number; // frames of the recording
+
+  /** Throws AudioInputError for a NaN or infinite sample in x. */
+  constructor(
+    private readonly x: Float32Array,
+    private readonly offset: number,
+    total: number,
+    cfg: FeatureConfig = featureConfig,
+  ) {
+    checkFinite(x, offset, cfg.sampleRate);
+    this.fc = new FrameComputer(cfg);
+    this.end = frameCount(total, cfg.sampleRate);
+  }
+
+  get dim(): number {
+    return this.fc.dim;
+  }
+
+  /** How many of frames [k0, k1) the recording has. */
+  frameCount(k0: number, k1: number): number {
+    return Math.max(0, Math.min(k1, this.end) - k0);
+  }
+
+  /** Rows of frames [k0, k1) (within the recording) into out from row `row` on. */
+  rows(k0: number, k1: number, out: Float32Array, row: number): void {
+    // Samples past the recording's end are zeros; x may stop earlier than the last window.
+    for (let k = k0; k < k1; k++) this.fc.compute(this.x, this.offset, k, out, row + k - k0);
+  }
 }
 
 /** Whole-signal extraction: mono samples at cfg.sampleRate → [frames × 33]. */

@@ -1,6 +1,6 @@
 /// <reference lib="webworker" />
 import { featureConfig } from '../contracts';
-import { extractFrameRange } from './extract';
+import { RangeExtractor } from './extract';
 import type { FromFeatures, ToFeatures } from './protocol';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -10,22 +10,16 @@ scope.onmessage = (e: MessageEvent<ToFeatures>) => {
   const { id, samples, offset, total, k0, k1 } = e.data;
   try {
     const t0 = performance.now();
+    const r = new RangeExtractor(samples, offset, total, featureConfig);
+    const frames = r.frameCount(k0, k1);
+    const data = new Float32Array(frames * r.dim);
     // In slices of 1024 frames, so that progress reaches the page.
-    const parts = [];
-    for (let a = k0; a < k1; a += 1024) {
-      parts.push(extractFrameRange(samples, offset, total, a, Math.min(k1, a + 1024), featureConfig));
-      post({ type: 'progress', id, done: Math.min(k1, a + 1024) - k0, total: k1 - k0 });
+    for (let a = 0; a < frames; a += 1024) {
+      const b = Math.min(frames, a + 1024);
+      r.rows(k0 + a, k0 + b, data, a);
+      post({ type: 'progress', id, done: b, total: k1 - k0 });
     }
-    const data = new Float32Array(parts.reduce((n, p) => n + p.data.length, 0));
-    let o = 0;
-    for (const p of parts) {
-      data.set(p.data, o);
-      o += p.data.length;
-    }
-    const f = { frames: k1 - k0, dim: featureConfig.names.length, data };
-    post({ type: 'features', id, frames: f.frames, dim: f.dim, data: f.data, ms: performance.now() - t0 }, [
-      f.data.buffer,
-    ]);
+    post({ type: 'features', id, frames: k1 - k0, dim: r.dim, data, ms: performance.now() - t0 }, [data.buffer]);
   } catch (err) {
     post({ type: 'error', id, message: (err as Error).message });
   }

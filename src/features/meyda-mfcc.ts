@@ -1,5 +1,9 @@
 /**
- * The one module that imports meyda (pinned 5.6.3). Meyda is a shared
+ * The one module that imports meyda (pinned 5.6.3). The feature path uses the
+ * allocation-free src/features/mfcc.ts, which reproduces these numbers
+ * (tests/unit/features-mfcc.test.ts); this stays the reference and the
+ * fallback: to compute with meyda itself, call mfccInto(cfg, frame, out, offset)
+ * where src/features/extract.ts calls Mfcc.compute(frame, out, offset). Meyda is a shared
  * singleton whose mel filterbank is built on the first extract and goes stale
  * if bufferSize or sampleRate change afterwards (docs/field-notes.md), so it is
  * configured exactly once per realm, here, and a second configuration is refused.

@@ -6,7 +6,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { SPEECH_DIM } from '../../src/contracts';
-import { extractFeatures, extractFrameRange, StreamingExtractor } from '../../src/features/extract';
+import { extractFeatures, extractFrameRange, RangeExtractor, StreamingExtractor } from '../../src/features/extract';
 import { sampleRange } from '../../src/features/framing';
 import { readWav } from './wav';
 
@@ -107,5 +107,17 @@ describe('frame ranges (one per Worker) equal whole-file extraction', () => {
       o += p.length;
     }
     expect(all).toEqual(whole.data);
+  });
+  it('in slices written in place, as the feature Worker does', () => {
+    const { samples } = readWav(`${DIR}/espeak_female.wav`);
+    const whole = extractFeatures(samples);
+    const [k0, k1] = [11, whole.frames + 5]; // past the end: clipped to the recording
+    const [a, b] = sampleRange(samples.length, k0, k1);
+    const r = new RangeExtractor(samples.slice(a, b), a, samples.length);
+    const n = r.frameCount(k0, k1);
+    expect(n).toBe(whole.frames - k0);
+    const data = new Float32Array(n * r.dim);
+    for (let i = 0; i < n; i += 7) r.rows(k0 + i, k0 + Math.min(n, i + 7), data, i);
+    expect(data).toEqual(whole.data.subarray(k0 * r.dim));
   });
 });
