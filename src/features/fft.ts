@@ -4,6 +4,10 @@
  * transform allocates nothing. Complex data are interleaved (re, im, re, im…),
  * which makes a real signal of length 2m the complex input of an m-point FFT
  * as it is.
+ *
+ * About 315 lines, knowingly: the complex FFT and the real FFT built on it
+ * share their tables and their unrolled first stages; split, each half would
+ * only make sense with the other open beside it.
  */
 
 /**
