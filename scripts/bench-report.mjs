@@ -1,5 +1,5 @@
 // What `npm run bench` writes besides its tables: docs/bench.json (the issue-13 schema) and docs/bench.svg
-// (total time against audio length per model variant, with a least-squares line through the origin-free fit).
+// (total time against audio length per model variant and the paper's totals, each with its least-squares line).
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 
@@ -59,7 +59,7 @@ export function benchSvg(rows, paper) {
     out.push(`<line x1="${X(0)}" y1="${Y(Math.max(0, a))}" x2="${X(xMax)}" y2="${Y(a + b * xMax)}" stroke="${c}"/>`);
     for (const p of pts) out.push(`<circle cx="${X(p.audioSeconds)}" cy="${Y(p.totalMs)}" r="4" fill="${c}"/>`);
     out.push(
-      `<text x="${m.l + 10}" y="${m.t + 16 + 16 * i}" fill="${c}">${name}: ${b.toFixed(2)} ms per audio second + ${a.toFixed(0)} ms</text>`,
+      `<text x="${m.l + 10}" y="${m.t + 16 + 16 * i}" fill="${c}">${name}: ${b.toFixed(2)} ms per audio second ${a < 0 ? '−' : '+'} ${Math.abs(a).toFixed(0)} ms</text>`,
     );
   });
   out.push('</svg>');

@@ -107,6 +107,7 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const { assembleMotion } = await import('../src/post/assemble');
   const client = new S2MClient();
   const meta = await client.load(modelStem, document.baseURI);
+  await client.warmUp(); // as the page does while the model loads
   const bytes = await (await fetch(audioUrl)).arrayBuffer();
   const t0 = performance.now();
   const audio = await decodeAudio(bytes, 'bench.wav');

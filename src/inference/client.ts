@@ -85,6 +85,17 @@ export class S2MClient {
     });
   }
 
+  /**
+   * Start the feature Workers and let their code get compiled on a second of tone, so that the user's first
+   * recording is featurised at full speed (the page calls it while the model loads).
+   */
+  async warmUp(): Promise<void> {
+    const sr = featureConfig.sampleRate;
+    await this.extractFeatures(
+      Float32Array.from({ length: sr }, (_, i) => 0.1 * Math.sin((2 * Math.PI * 150 * i) / sr)),
+    );
+  }
+
   async extractFeatures(
     samples: Float32Array,
     onProgress?: (done: number, total: number) => void,

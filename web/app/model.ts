@@ -6,6 +6,7 @@ import { client } from './services';
 import { errorText, say } from './status';
 
 export async function loadModel(): Promise<void> {
+  void client.warmUp().catch(() => {}); // the feature Workers compile while the model loads
   try {
     const res = await fetch('models/manifest.json');
     if (!res.ok) throw new Error('models/manifest.json is missing from this build (public/models/ holds the model).');
