@@ -86,7 +86,7 @@ async function decodeAndExtract(url: string, name: string) {
     const f = extractFeatures(d.mono16k);
     return {
       ok: true,
-      channels: d.buffer.numberOfChannels,
+      channels: d.channels,
       sampleRate: d.sourceRate,
       samples16k: d.mono16k.length,
       frames: f.frames,

@@ -12,7 +12,9 @@ export class AudioDecodeError extends Error {
 }
 
 export interface DecodedAudio {
-  buffer: AudioBuffer;
+  /** Channels in the file (the decoded AudioBuffer itself is not kept: it would hold every channel for as long as
+   * the recording is open, several times the 16 kHz mono the app works on). */
+  channels: number;
   mono16k: Float32Array;
   duration: number;
   peak: number;
@@ -97,5 +99,11 @@ export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
   // decodeAudioData has resampled every channel to the context's rate (16 kHz).
-  return { buffer, mono16k: mono, duration: buffer.duration, peak, sourceRate: sourceRate(bytes) ?? buffer.sampleRate };
+  return {
+    channels: buffer.numberOfChannels,
+    mono16k: mono,
+    duration: buffer.duration,
+    peak,
+    sourceRate: sourceRate(bytes) ?? buffer.sampleRate,
+  };
 }
