@@ -47,16 +47,19 @@ export const generatorIO = ioJson as unknown as {
   outputs: { name: string; dtype: string; shape: (string | number)[] }[];
 };
 
+/** Post-processing settings a model's metadata carries (contracts/model-meta.json has the defaults). */
+export interface PostConfig {
+  savgolWindow: number;
+  savgolOrder: number;
+  concatEpsilon: number;
+  overlap: number;
+  join?: 'algorithm1' | 'crossfade';
+}
+
 export const metaFormat = metaJson as unknown as {
   format: string;
   required: string[];
-  post: {
-    savgolWindow: number;
-    savgolOrder: number;
-    concatEpsilon: number;
-    overlap: number;
-    join?: 'algorithm1' | 'crossfade';
-  };
+  post: PostConfig;
 };
 
 /** Where people look (contracts/geometry.json; src/motion/gaze.ts implements it). */

@@ -1,5 +1,5 @@
 /** Model metadata (<name>.json beside <name>.onnx): types and validation (twin: export/s2m/meta.py). */
-import { allChannelNames, type FeatureConfig, MOTION_DIM, metaFormat, SPEECH_DIM } from '../contracts';
+import { allChannelNames, type FeatureConfig, MOTION_DIM, metaFormat, type PostConfig, SPEECH_DIM } from '../contracts';
 
 export interface ModelMeta {
   format: string;
@@ -12,13 +12,7 @@ export interface ModelMeta {
   layout: { channels: string[]; eulerOrder: string; units: string };
   motionRange: { min: number[]; max: number[] };
   io: { windowFrames: number; inferenceHop: number };
-  post: {
-    savgolWindow: number;
-    savgolOrder: number;
-    concatEpsilon: number;
-    overlap: number;
-    join?: 'algorithm1' | 'crossfade';
-  };
+  post: PostConfig;
   training: Record<string, unknown> & { data?: string };
   metrics: Record<string, unknown>;
   commit: string;
