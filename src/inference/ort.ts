@@ -38,7 +38,13 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
   const threads = configure(opts);
   let session: ort.InferenceSession;
   try {
-    session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
+    session = await ort.InferenceSession.create(bytes, {
+      executionProviders: ['wasm'],
+      graphOptimizationLevel: 'all',
+      // no busy-waiting between runs (spares the 2 cores the feature Workers share; measured in Node, 2 threads,
+      // batch 24: 3.9 ms per window without spinning against 5.0 with it)
+      extra: { session: { intra_op: { allow_spinning: '0' } } },
+    });
   } catch (e) {
     throw new ModelLoadError(
       `The model file could not be loaded (${(e as Error).message ?? e}). It may be truncated or not an ONNX file: re-export it with \`python -m s2m.export\`.`,
