@@ -70,6 +70,17 @@ export function describeScores(meta: ModelMeta): string {
   return s;
 }
 
+/**
+ * The line the page shows without opening anything: what trained the model and how it scores, in plain words
+ * (the metadata's parentheses, which name commands and tools, are left to "About the model").
+ */
+export function plainModelLine(meta: ModelMeta): string {
+  if (!meta.trained) return 'Untrained model (random weights): the motion is not learned from data.';
+  const data = (meta.training.data ?? 'unknown data').replace(/\s*\([^)]*\)/g, '');
+  const scores = describeScores(meta);
+  return `The model was trained on ${data}${scores ? `. On ${scores.replace(/^held-out test: /, 'held-out conversations, ')}` : ''}.`;
+}
+
 /** What to show the user about the model: name, what trained it and how it scores; "untrained" plainly when it is. */
 export function describeModel(meta: ModelMeta): string {
   if (!meta.trained) return `${meta.name} — untrained model (random weights): the motion is not learned from data`;

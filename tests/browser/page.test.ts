@@ -57,6 +57,11 @@ describe('the page (headless Chromium)', () => {
     // what is rendered (closed disclosures are not) has no commands, module names or timings
     // biome-ignore lint/performance/useDomNodeTextContent: the rendered text (closed disclosures left out) is the point
     expect(await page.evaluate(() => document.body.innerText)).not.toMatch(/python|s2m\.|\d+ ms\b|\bwindows?\b/);
+    // what trained the model and how it scores is said plainly, without opening anything
+    expect(await page.locator('#model-plain').isVisible()).toBe(true);
+    expect(await page.textContent('#model-plain')).toMatch(
+      /^The model was trained on the project's synthetic .*arms move/,
+    );
     expect(await page.locator('#model-about').isVisible()).toBe(false); // inside the closed "About the model"
     await page.click('#about-model summary');
     expect(await page.locator('#model-about').isVisible()).toBe(true);

@@ -1,6 +1,6 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { describeModel, describeScores, validateMeta } from '../../src/model/meta';
+import { describeModel, describeScores, plainModelLine, validateMeta } from '../../src/model/meta';
 import { bundledModel } from './bundled';
 
 describe('model description shown in the app', () => {
@@ -19,5 +19,25 @@ describe('model description shown in the app', () => {
     expect(describeScores({ ...meta, metrics: {} })).toBe('');
     expect(describeModel({ ...meta, metrics: {} })).not.toContain('held-out');
     expect(describeModel({ ...meta, trained: false })).toMatch(/untrained model \(random weights\)/);
+  });
+});
+
+describe('plainModelLine: what trained the model and how it scores, without commands', () => {
+  it('drops the parentheses (commands, tools) and keeps the data and the scores', () => {
+    const meta = {
+      trained: true,
+      name: 'm',
+      training: { data: "the project's synthetic corpus (python -m s2m.data.synth: eSpeak NG); 92 min in all" },
+      metrics: {
+        test: { energy_ratio: 3.49, beat_align: 0.28, beat_align_chance: 0.26 },
+        groundTruth: { energy_ratio: 7.16, beat_align: 0.93 },
+      },
+    } as unknown as Parameters<typeof plainModelLine>[0];
+    const line = plainModelLine(meta);
+    expect(line).toBe(
+      "The model was trained on the project's synthetic corpus; 92 min in all. On held-out conversations, speakers' arms move 3.5× their listeners' (ground truth 7.2×); beat alignment 0.28 (chance 0.26, ground truth 0.93).",
+    );
+    expect(line).not.toMatch(/python|s2m\./);
+    expect(plainModelLine({ ...meta, trained: false })).toMatch(/^Untrained model/);
   });
 });

@@ -1,5 +1,5 @@
 /** Loading the bundled model (models/manifest.json names the default) and saying what it is. */
-import { describeModel } from '../../src/model/meta';
+import { describeModel, plainModelLine } from '../../src/model/meta';
 import { $, els } from './dom';
 import { refreshButtons } from './motion';
 import { client } from './services';
@@ -16,6 +16,7 @@ export async function loadModel(): Promise<void> {
     els.badge.title = describeModel(meta);
     els.badge.classList.toggle('untrained', !meta.trained);
     const threads = `${client.threads} thread${client.threads === 1 ? '' : 's'}`;
+    $('model-plain').textContent = plainModelLine(meta);
     $('model-about').textContent =
       `${describeModel(meta)}. Inference runs in your browser (onnxruntime-web, WASM, ${threads}).`;
   } catch (e) {
