@@ -127,6 +127,7 @@ export async function waitReady(page: Page): Promise<void> {
 
 /** Page-space point of time fraction f (of the whole recording, unzoomed) on a timeline lane (-1 = waveform). */
 export async function timelinePoint(page: Page, lane: number, f: number): Promise<{ x: number; y: number }> {
+  await page.locator('#timeline').scrollIntoViewIfNeeded(); // as a user scrolls to it on a small screen
   const box = (await page.locator('#timeline').boundingBox())!;
   const { w, h } = await page.evaluate(() => {
     const c = document.getElementById('timeline') as HTMLCanvasElement;
