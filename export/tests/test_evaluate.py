@@ -27,39 +27,16 @@ def model(quick_corpus, tmp_path_factory):
         )
     )
     args = ["--data", str(quick_corpus / "samples"), "--sessions", str(quick_corpus / "sessions")]
-    assert (
-        export.main(
-            [
-                "--checkpoint",
-                str(d / "run/best.pt"),
-                "--out",
-                str(d),
-                "--name",
-                "m",
-                "--data",
-                str(quick_corpus / "samples"),
-            ]
+
+    def export_model(*extra: str) -> int:
+        return export.main(
+            ["--checkpoint", str(d / "run/best.pt"), "--out", str(d), "--name", "m", *extra]
+            + ["--data", str(quick_corpus / "samples")]
         )
-        == 0
-    )
+
+    assert export_model() == 0
     assert evaluate(["--model", str(d / "m.onnx"), "--out", str(d / "ev"), *args]) == 0
-    assert (
-        export.main(
-            [
-                "--checkpoint",
-                str(d / "run/best.pt"),
-                "--out",
-                str(d),
-                "--name",
-                "m",
-                "--metrics",
-                str(d / "ev/metrics.json"),
-                "--data",
-                str(quick_corpus / "samples"),
-            ]
-        )
-        == 0
-    )
+    assert export_model("--metrics", str(d / "ev/metrics.json")) == 0
     return d / "m.onnx", args
 
 

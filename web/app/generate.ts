@@ -28,6 +28,8 @@ export async function generate(): Promise<void> {
   const marking = rasterizeMarking(segments, features.frames);
   const t0 = performance.now();
   let first = 0;
+  const progress = (done: number, total: number) =>
+    setProgress(done / total, `Generating motion… ${Math.round((100 * done) / total)}%`);
   setProgress(0, 'Generating motion…');
   state.cache ??= new WindowCache(features.frames, meta.io.inferenceHop);
   /** The job's result belongs to this recording only: if another replaced it meanwhile, the result is dropped. */
@@ -37,10 +39,9 @@ export async function generate(): Promise<void> {
       if (!current()) return;
       if (!first) first = performance.now() - t0;
       setClip(c, marking);
-      setProgress(done / total, `Generating motion… ${Math.round((100 * done) / total)}%`);
+      progress(done, total);
     },
-    onProgress: (done, total) =>
-      current() && setProgress(done / total, `Generating motion… ${Math.round((100 * done) / total)}%`),
+    onProgress: (done, total) => current() && progress(done, total),
   });
   state.running = job.id;
   els.cancel.hidden = false;
