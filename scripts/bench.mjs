@@ -28,12 +28,11 @@ if (!longOnly) {
     stdio: 'inherit',
     cwd: root,
   });
-  console.log('› quantizing the bundled generator to int8 (dynamic, weights only)…');
+  console.log('› quantizing the bundled generator to int8 (dynamic, weights only; writes its own metadata)…');
   execFileSync(py, ['-m', 's2m.quantize', '--model', join('public/models', bundled), '--out', tmp], {
     stdio: ['ignore', 'ignore', 'inherit'],
     cwd: root,
   });
-  copyFileSync(join(root, 'public/models', `${bundled}.json`), join(tmp, `${bundled}-int8.json`));
 }
 const { url, browser, close } = await serveAndLaunch(chromium);
 
@@ -52,10 +51,11 @@ if (!longOnly)
 const machine = `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}), ${Math.round(totalmem() / 2 ** 30)} GiB, no GPU used; headless Chromium ${browser.version()}`;
 const rows = [];
 
-async function browserRun(stem, seconds) {
+async function browserRun(stem, seconds, onStage = () => {}) {
   const wav = join(data, `${seconds}.wav`);
   if (!existsSync(wav)) writeFileSync(wav, speechWav(seconds));
   const page = await browser.newPage();
+  page.on('console', (m) => m.text().startsWith('bench-stage ') && onStage(m.text().split(' ')[1]));
   await page.goto(`${url}bench.html`);
   await page.waitForFunction(() => window.__bench?.pipeline);
   const res = await page.evaluate(([a, m]) => window.__bench.pipeline(a, m), [`${url}bench-data/${seconds}.wav`, stem]);
@@ -121,16 +121,24 @@ for (const [label, stem, model, name, variant] of longOnly
     );
   }
 }
-/** Resident memory of all Chromium processes (browser, renderer, Workers' threads, GPU), MiB. */
-function chromiumRssMiB() {
+/**
+ * Memory of all Chromium processes (browser, renderer and its Workers' threads, GPU, utilities), MiB: the sum of
+ * their proportional set sizes (/proc/PID/smaps_rollup), so that pages the processes share (the zygote's, libraries)
+ * count once; a sum of resident sizes counts them in every process (a blank page adds ~430 MiB of RSS that way).
+ */
+function chromiumMiB() {
   try {
-    const out = execSync('ps -eo rss=,comm=', { encoding: 'utf8' });
-    return (
-      out
-        .split('\n')
-        .filter((l) => /chrom/i.test(l))
-        .reduce((n, l) => n + Number(l.trim().split(/\s+/)[0] || 0), 0) / 1024
-    );
+    const out = execSync('ps -eo pid=,comm=', { encoding: 'utf8' });
+    let kb = 0;
+    for (const l of out.split('\n')) {
+      const [pid, comm] = l.trim().split(/\s+/);
+      if (!pid || !/chrom/i.test(comm ?? '')) continue;
+      try {
+        const m = readFileSync(`/proc/${pid}/smaps_rollup`, 'utf8').match(/^Pss:\s+(\d+) kB/m);
+        kb += m ? Number(m[1]) : 0;
+      } catch {} // the process ended meanwhile
+    }
+    return kb / 1024;
   } catch {
     return NaN;
   }
@@ -159,18 +167,24 @@ if (!longOnly) {
 
 let long = null;
 if (!quick) {
-  let peak = 0;
-  const idle = chromiumRssMiB();
-  const timer = setInterval(() => (peak = Math.max(peak, chromiumRssMiB())), 250);
+  // idle: before the page opens, and with the page open, its model loaded and warm, before the recording is fetched
+  // timed alone first: reading every process's memory takes CPU from the 2 cores
   const r = await browserRun(`models/${bundled}`, 3600);
+  let peak = 0;
+  let appIdle = NaN;
+  const idle = chromiumMiB();
+  const timer = setInterval(() => (peak = Math.max(peak, chromiumMiB())), 100);
+  await browserRun(`models/${bundled}`, 3600, (stage) => {
+    if (stage === 'loaded') appIdle = chromiumMiB();
+  });
   clearInterval(timer);
   console.log(
-    `\n60-minute recording: peak resident memory of Chromium's processes ${peak.toFixed(0)} MiB (${idle.toFixed(0)} MiB before the page opened)`,
+    `\n60-minute recording: peak memory of Chromium's processes (PSS) ${peak.toFixed(0)} MiB; ${appIdle.toFixed(0)} MiB with the page open and its model loaded (+${(peak - appIdle).toFixed(0)} MiB for the recording), ${idle.toFixed(0)} MiB before the page opened`,
   );
   console.log(
-    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, ${((r.totalMs / 3600) * 214.2).toFixed(0)} ms per 214.2 s of audio, total ${(r.totalMs / 1000).toFixed(1)} s; memory (measureUserAgentSpecificMemory) ${r.memoryBytes ? `${(r.memoryBytes / 2 ** 20).toFixed(0)} MiB` : 'unavailable'}; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB`,
+    `\n60-minute recording: ${r.frames} frames, ${r.windows} windows, ${((r.totalMs / 3600) * 214.2).toFixed(0)} ms per 214.2 s of audio, total ${(r.totalMs / 1000).toFixed(1)} s; motion itself ${((r.frames * 132 * 4) / 2 ** 20).toFixed(0)} MiB, 16 kHz audio ${(((r.frames / 30) * 16000 * 4) / 2 ** 20).toFixed(0)} MiB, the WAV file ${(((r.frames / 30) * 16000 * 2) / 2 ** 20).toFixed(0)} MiB`,
   );
-  long = { minutes: 60, totalMs: r.totalMs, idleMiB: idle, peakMiB: peak };
+  long = { minutes: 60, totalMs: r.totalMs, idleMiB: idle, appIdleMiB: appIdle, peakMiB: peak, measure: 'PSS' };
 }
 if (!longOnly && !quick) {
   writeBenchFiles(root, { machine, pythonGenerateMs214: pythonMs, rows, long }, PAPER_MS);

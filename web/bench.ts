@@ -97,7 +97,25 @@ async function decodeAndExtract(url: string, name: string) {
   }
 }
 
-(window as unknown as { __bench: unknown }).__bench = { features, decodeAndExtract };
+/** decodeAudio (WAVs in pieces) against one whole-file decodeAudioData of the same bytes: length and max |Δ|. */
+async function piecesVsWhole(url: string) {
+  const bytes = await (await fetch(url)).arrayBuffer();
+  const d = await decodeAudio(bytes, 'pieces.wav');
+  const whole = await new OfflineAudioContext(1, 1, featureConfig.sampleRate).decodeAudioData(bytes.slice(0));
+  const c = whole.numberOfChannels;
+  const ref = new Float32Array(whole.length);
+  for (let ch = 0; ch < c; ch++) {
+    const x = whole.getChannelData(ch);
+    for (let i = 0; i < x.length; i++) ref[i] += x[i];
+  }
+  if (c > 1) for (let i = 0; i < ref.length; i++) ref[i] /= c;
+  let maxAbs = 0;
+  for (let i = 0; i < Math.min(ref.length, d.mono16k.length); i++)
+    maxAbs = Math.max(maxAbs, Math.abs(ref[i] - d.mono16k[i]));
+  return { pieces: d.mono16k.length, whole: ref.length, maxAbs, shared: d.mono16k.buffer instanceof SharedArrayBuffer };
+}
+
+(window as unknown as { __bench: unknown }).__bench = { features, decodeAndExtract, piecesVsWhole };
 
 /** The whole pipeline as the app runs it (Workers), stage by stage, for the audio at url. */
 async function pipeline(audioUrl: string, modelStem: string) {
@@ -108,12 +126,18 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const client = new S2MClient();
   const meta = await client.load(modelStem, document.baseURI);
   await client.warmUp(); // as the page does while the model loads
+  const mark = (stage: string) => console.info(`bench-stage ${stage}`); // scripts/bench.mjs times memory by these
+  mark('loaded');
+  await new Promise((r) => setTimeout(r, 500)); // the bench reads the page's idle memory now (untimed)
   const bytes = await (await fetch(audioUrl)).arrayBuffer();
+  mark('fetched');
   const t0 = performance.now();
   const audio = await decodeAudio(bytes, 'bench.wav');
   const t1 = performance.now();
+  mark('decoded');
   const f = await client.extractFeatures(audio.mono16k);
   const t2 = performance.now();
+  mark('features');
   const segs = [];
   for (let s = 0, w = 0; s < audio.duration; s += 5, w = (w + 1) % 3)
     segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
@@ -123,10 +147,11 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const job = client.generate(f.data, marking, f.frames, cache, { onPartial: () => (first ||= performance.now()) });
   const clip = await job.done;
   const t3 = performance.now();
+  mark('generated');
   const { starts, keys } = cache.plan(marking);
   const all = cache.leading(starts, keys);
   const p0 = performance.now();
-  assembleMotion(all.data, all.count, f.frames, meta);
+  assembleMotion(all.windows, all.count, f.frames, meta);
   const postMs = performance.now() - p0;
   let memory: number | null = null;
   const m = performance as unknown as { measureUserAgentSpecificMemory?: () => Promise<{ bytes: number }> };

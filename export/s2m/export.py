@@ -230,6 +230,7 @@ def main(argv=None) -> int:
         )
         md["exportParityMaxAbs"] = err
         md["post"]["join"] = a.join
+        meta.stamp(md, tmp)
         meta.validate(md)
         return md
 

@@ -31,6 +31,7 @@ def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.
 
     md = json.loads(Path(f"{model_stem}.json").read_text())
     meta_mod.validate(md)
+    meta_mod.check_model_file(md, Path(f"{model_stem}.onnx"))
     sess = ort.InferenceSession(f"{model_stem}.onnx", providers=["CPUExecutionProvider"])
     f = features.extract(audio16k)
     frames = f.shape[0]
@@ -77,7 +78,11 @@ def main(argv=None) -> int:
     except LabelError as e:
         print(f"error: {e}")
         return 2
-    motion = generate(x, rasterize(segs, frames), stem)
+    try:
+        motion = generate(x, rasterize(segs, frames), stem)
+    except (meta_mod.MetadataError, FileNotFoundError) as e:
+        print(f"error: {stem}: {e}")
+        return 2
     np.save(a.out, motion)
     frames, channels = motion.shape
     print(f"wrote {a.out}: {frames} frames × {channels} channels ({frames / contracts.FPS:.1f} s)")

@@ -7,6 +7,7 @@ the same fields in the browser.
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import subprocess
 from pathlib import Path
 
@@ -54,13 +55,16 @@ def build(
     motion_max,
     training: dict,
     metrics: dict,
+    variant: str = "float32",
 ) -> dict:
+    """The metadata of a model; stamp() adds the .onnx file's size and hash once it is written."""
     mm = contracts.load("model-meta")
     io = contracts.load("generator-io")
     return {
         "format": mm["format"],
         "name": name,
         "trained": trained,
+        "variant": variant,
         "preset": preset,
         "sizes": cfg.to_dict(),
         "features": contracts.load("features"),
@@ -80,6 +84,40 @@ def build(
     }
 
 
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def stamp(meta: dict, onnx_path: Path) -> dict:
+    """Record which .onnx this metadata describes (its size and SHA-256)."""
+    meta["onnxBytes"] = Path(onnx_path).stat().st_size
+    meta["onnxSha256"] = file_sha256(onnx_path)
+    return meta
+
+
+def check_model_file(meta: dict, onnx_path: Path) -> None:
+    """Raise MetadataError unless onnx_path is the file the metadata describes (size, then SHA-256)."""
+    onnx_path = Path(onnx_path)
+    if not onnx_path.exists():
+        raise MetadataError(f"{onnx_path} is missing: the {meta['variant']} model its metadata describes")
+    size = onnx_path.stat().st_size
+    fix = "download or copy it again, or export the model and its metadata together (python -m s2m.export)"
+    if size != meta["onnxBytes"]:
+        raise MetadataError(
+            f"{onnx_path} is {size} bytes but its metadata describes a {meta['variant']} model of "
+            f"{meta['onnxBytes']} bytes (a truncated file, or another model or variant); {fix}"
+        )
+    if file_sha256(onnx_path) != meta["onnxSha256"]:
+        raise MetadataError(
+            f"{onnx_path} is not the {meta['variant']} model its metadata describes (SHA-256 differs: "
+            f"another model or variant under this name); {fix}"
+        )
+
+
 def validate(meta: dict) -> None:
     """Raise MetadataError naming the first problem."""
     mm = contracts.load("model-meta")
@@ -90,6 +128,13 @@ def validate(meta: dict) -> None:
     missing = [k for k in mm["required"] if k not in meta]
     if missing:
         raise MetadataError(f"model metadata lacks {', '.join(missing)}")
+    if meta["variant"] not in mm["variants"]:
+        raise MetadataError(f"unknown model variant {meta['variant']!r}; known: {', '.join(mm['variants'])}")
+    sha = meta["onnxSha256"]
+    if not (isinstance(sha, str) and len(sha) == 64 and all(c in "0123456789abcdef" for c in sha)):
+        raise MetadataError("onnxSha256 must be the 64 lower-case hex digits of the .onnx file's SHA-256")
+    if not (isinstance(meta["onnxBytes"], int) and meta["onnxBytes"] > 0):
+        raise MetadataError("onnxBytes must be the .onnx file's size in bytes (a positive integer)")
     if meta["layout"]["channels"] != contracts.all_channel_names():
         raise MetadataError("the model's motion layout differs from contracts/motion-layout.json")
     n_feat = len(contracts.load("features")["names"])

@@ -28,6 +28,7 @@ def onnx_method(path: Path, stats: dict):
     md = json.loads(Path(f"{stem}.json").read_text())
     try:
         meta_mod.validate(md)
+        meta_mod.check_model_file(md, Path(f"{stem}.onnx"))
     except meta_mod.MetadataError as e:
         raise EvalError(f"{stem}.json: {e}") from None
     corpus_features = stats.get("features", contracts.load("features"))

@@ -2,8 +2,10 @@
 
     python -m s2m.quantize --model public/models/<name> [--data data/samples]
 
-Writes <tmp>/<name>-int8.onnx (onnxruntime.quantization.quantize_dynamic, weights
-int8) and prints size, native speed and the L2 change on the held-out split;
+Writes <out>/<name>-int8.onnx (onnxruntime.quantization.quantize_dynamic, weights
+int8) with its metadata <name>-int8.json (variant int8, the float model's
+statistics, its own size and hash) and prints size, native speed and the L2
+change on the held-out split;
 scripts/bench-quant.mjs measures onnxruntime-web speed. Not shipped unless the
 metrics hold (see the README's model section).
 """
@@ -17,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import meta as meta_mod
+from .atomic import write_atomic
 from .dataset import Windows
 
 
@@ -33,6 +37,15 @@ def main(argv=None) -> int:
     src = Path(f"{a.model}.onnx")
     dst = a.out / f"{src.stem}-int8.onnx"
     quantize_dynamic(str(src), str(dst), weight_type=QuantType.QInt8)
+    md = json.loads(Path(f"{a.model}.json").read_text())
+    meta_mod.validate(md)
+    md.update(name=f"{md['name']}-int8", variant="int8")
+    md["training"] = {**md["training"], "quantizedFrom": f"{src.name} (onnxruntime quantize_dynamic, int8 weights)"}
+    md["metrics"] = {}  # the float model's scores are not this model's: evaluate it (python -m s2m.evaluate --model …)
+    meta_mod.stamp(md, dst)
+    meta_mod.validate(md)
+    text = json.dumps(md, indent=1) + "\n"
+    write_atomic(dst.with_suffix(".json"), lambda tmp: tmp.write_text(text, encoding="utf-8"))
     te = Windows(a.data, "test")
     idx = np.arange(0, len(te), max(1, len(te) // 256))
     s, m, y = (t.numpy() for t in te.batch(idx))

@@ -61,7 +61,8 @@ def test_cli_writes_model_and_valid_metadata(tmp_path):
     assert export.main(["--preset", "tiny", "--out", str(tmp_path), "--name", "t"]) == 0
     md = json.loads((tmp_path / "t.json").read_text())
     meta.validate(md)
-    assert md["trained"] is False and "untrained" in md["training"]["data"]
+    meta.check_model_file(md, tmp_path / "t.onnx")  # the metadata describes the file written beside it
+    assert md["trained"] is False and "untrained" in md["training"]["data"] and md["variant"] == "float32"
     sess = ort.InferenceSession(str(tmp_path / "t.onnx"))
     assert [i.name for i in sess.get_inputs()] == ["speech", "marking"]
     y = sess.run(None, {"speech": np.zeros((2, 120, 33), np.float32), "marking": np.zeros((2, 120, 3), np.float32)})[0]
@@ -86,6 +87,53 @@ def test_metadata_validation_names_the_problem():
         meta.validate({k: v for k, v in md.items() if k != "post"})
     with pytest.raises(meta.MetadataError, match="motion layout differs"):
         meta.validate({**md, "layout": {**md["layout"], "channels": md["layout"]["channels"][::-1]}})
+
+
+def test_a_model_file_other_than_its_metadata_describes_is_refused_by_name(tmp_path):
+    """The twin of checkModelFile (src/model/meta.ts): truncated, another variant under the name, missing."""
+    name = json.loads((export.REPO / "public/models/manifest.json").read_text())["default"]
+    src = export.REPO / "public/models" / f"{name}.onnx"
+    md = json.loads(src.with_suffix(".json").read_text())
+    meta.check_model_file(md, src)
+    data = src.read_bytes()
+    (tmp_path / "cut.onnx").write_bytes(data[:100_000])
+    with pytest.raises(meta.MetadataError, match="is 100000 bytes but its metadata describes a float32 model"):
+        meta.check_model_file(md, tmp_path / "cut.onnx")
+    (tmp_path / "other.onnx").write_bytes(data[:-1] + bytes([data[-1] ^ 1]))
+    with pytest.raises(meta.MetadataError, match="not the float32 model its metadata describes"):
+        meta.check_model_file(md, tmp_path / "other.onnx")
+    with pytest.raises(meta.MetadataError, match="missing: the int8 model"):
+        meta.check_model_file({**md, "variant": "int8"}, tmp_path / "absent.onnx")
+    with pytest.raises(meta.MetadataError, match="unknown model variant 'int4'"):
+        meta.validate({**md, "variant": "int4"})
+    with pytest.raises(meta.MetadataError, match="onnxSha256 must be"):
+        meta.validate({**md, "onnxSha256": "abc"})
+
+
+def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, capsys):
+    from s2m import generate
+
+    name = json.loads((export.REPO / "public/models/manifest.json").read_text())["default"]
+    src = export.REPO / "public/models" / name
+    (tmp_path / "m.json").write_text(src.with_suffix(".json").read_text())
+    (tmp_path / "m.onnx").write_bytes(src.with_suffix(".onnx").read_bytes()[:5000])
+    import soundfile as sf
+
+    sf.write(tmp_path / "a.wav", np.zeros(16000, np.float32), 16000)
+    (tmp_path / "l.txt").write_text("0\t0.5\tP1\n")
+    rc = generate.main(
+        [
+            str(tmp_path / "a.wav"),
+            "--marking",
+            str(tmp_path / "l.txt"),
+            "--model",
+            str(tmp_path / "m"),
+            "-o",
+            str(tmp_path / "o.npy"),
+        ]
+    )
+    assert rc == 2 and "is 5000 bytes but its metadata describes" in capsys.readouterr().out
+    assert not (tmp_path / "o.npy").exists()
 
 
 def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path):

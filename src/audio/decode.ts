@@ -3,9 +3,11 @@
  * decoded straight at 16 kHz (decodeAudioData resamples every channel to the
  * context's rate), then the channels are averaged — the contract's "mean of
  * channels", not the Web Audio speaker downmix; both steps are linear, so the
- * order does not matter. Playback uses the file itself (an <audio> element).
+ * order does not matter. WAV files are decoded in pieces (wav-chunks.ts), other
+ * formats whole. Playback uses the file itself (an <audio> element).
  */
 import { featureConfig } from '../contracts';
+import { decodeWavInPieces, wavLayout } from './wav-chunks';
 
 export class AudioDecodeError extends Error {
   override name = 'AudioDecodeError';
@@ -61,9 +63,21 @@ export function wavTruncation(bytes: ArrayBuffer): { announced: number; present:
   return null;
 }
 
+/**
+ * Samples the feature Workers can read without a copy each: shared memory where the page is cross-origin isolated
+ * (as the app is, for its two inference threads), else an ordinary array (the Workers then get copies).
+ */
+export function sharedSamples(n: number): Float32Array {
+  const shared = typeof SharedArrayBuffer !== 'undefined' && globalThis.crossOriginIsolated === true;
+  return shared ? new Float32Array(new SharedArrayBuffer(n * 4)) : new Float32Array(n);
+}
+
 export function mixToMono(buf: AudioBuffer): Float32Array {
-  if (buf.numberOfChannels === 1) return buf.getChannelData(0); // no copy for mono files
-  const out = new Float32Array(buf.length);
+  const out = sharedSamples(buf.length);
+  if (buf.numberOfChannels === 1) {
+    out.set(buf.getChannelData(0)); // the AudioBuffer itself is dropped after decoding
+    return out;
+  }
   for (let c = 0; c < buf.numberOfChannels; c++) {
     const d = buf.getChannelData(c);
     for (let i = 0; i < d.length; i++) out[i] += d[i];
@@ -80,30 +94,40 @@ export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise
     throw new AudioDecodeError(
       `"${fileName}" is cut off: its header announces ${cut.announced.toFixed(1)} s of audio but the file holds only ${cut.present.toFixed(1)} s (an interrupted download or copy?). Copy or export the recording again.`,
     );
-  const ctx = new OfflineAudioContext(1, 1, featureConfig.sampleRate);
-  let buffer: AudioBuffer;
+  const sr = featureConfig.sampleRate;
+  // decodeAudioData detaches what it is given, hence the copies (the caller keeps its bytes)
+  const decode = (b: ArrayBuffer) => new OfflineAudioContext(1, 1, sr).decodeAudioData(b);
+  const wav = wavLayout(bytes);
+  let mono: Float32Array;
+  let channels: number;
   try {
-    buffer = await ctx.decodeAudioData(bytes.slice(0));
-  } catch {
+    if (wav && wav.data.bytes > 0) {
+      ({ mono, channels } = await decodeWavInPieces(bytes, wav, sr, decode, sharedSamples));
+    } else {
+      const buffer = await decode(bytes.slice(0));
+      mono = mixToMono(buffer);
+      channels = buffer.numberOfChannels;
+    }
+  } catch (e) {
+    if (e instanceof RangeError) {
+      // an allocation the tab was refused: the decoded audio alone needs 4 bytes per sample at 16 kHz
+      const minutes = wav ? wav.data.bytes / wav.blockAlign / wav.rate / 60 : null;
+      throw new AudioDecodeError(
+        `"${fileName}" is too long for the memory this browser tab may use${minutes ? ` (${minutes.toFixed(0)} minutes need about ${Math.ceil((minutes * 60 * sr * 4 * 2.5) / 2 ** 20)} MiB)` : ''}. Close other tabs and try again, or split the recording into parts of an hour or less; nothing open was changed.`,
+      );
+    }
     throw new AudioDecodeError(
       `"${fileName}" could not be decoded as audio. Choose a WAV, MP3, OGG, FLAC, WebM or M4A recording.`,
     );
   }
-  if (buffer.length === 0)
+  const duration = mono.length / sr; // decodeAudioData resampled every channel to the context's rate (16 kHz)
+  if (mono.length === 0)
     throw new AudioDecodeError(`"${fileName}" decodes to no samples. Choose a recording that has sound in it.`);
-  if (buffer.duration < MIN_SECONDS)
+  if (duration < MIN_SECONDS)
     throw new AudioDecodeError(
-      `"${fileName}" is only ${buffer.duration.toFixed(2)} s long; a conversation needs at least ${MIN_SECONDS} s. Choose the full recording.`,
+      `"${fileName}" is only ${duration.toFixed(2)} s long; a conversation needs at least ${MIN_SECONDS} s. Choose the full recording.`,
     );
-  const mono = mixToMono(buffer);
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
-  // decodeAudioData has resampled every channel to the context's rate (16 kHz).
-  return {
-    channels: buffer.numberOfChannels,
-    mono16k: mono,
-    duration: buffer.duration,
-    peak,
-    sourceRate: sourceRate(bytes) ?? buffer.sampleRate,
-  };
+  return { channels, mono16k: mono, duration, peak, sourceRate: sourceRate(bytes) ?? sr };
 }

@@ -59,8 +59,12 @@ export interface PostConfig {
 export const metaFormat = metaJson as unknown as {
   format: string;
   required: string[];
+  variants: ModelVariant[];
   post: PostConfig;
 };
+
+/** How the generator's weights are stored: as exported, or int8 by python -m s2m.quantize. */
+export type ModelVariant = 'float32' | 'int8';
 
 /** Where people look (contracts/geometry.json; src/motion/gaze.ts implements it). */
 export const geometry = geometryJson as unknown as {

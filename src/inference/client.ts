@@ -127,9 +127,12 @@ export class S2MClient {
             if (m.type === 'features') resolve(m.data);
             else reject(new Error(m.message));
           });
-          const slice = samples.slice(a, b);
-          const msg: ToFeatures = { type: 'extract', id, samples: slice, offset: a, total: samples.length, k0, k1 };
-          w.postMessage(msg, [slice.buffer]);
+          // Shared audio (decodeAudio's, on a cross-origin isolated page) is read in place; else each Worker gets
+          // its own range, transferred.
+          const shared = samples.buffer instanceof SharedArrayBuffer;
+          const range = shared ? samples.subarray(a, b) : samples.slice(a, b);
+          const msg: ToFeatures = { type: 'extract', id, samples: range, offset: a, total: samples.length, k0, k1 };
+          w.postMessage(msg, shared ? [] : [range.buffer]);
         });
       }),
     );
@@ -159,9 +162,9 @@ export class S2MClient {
     const id = this.nextId++;
     const { starts, missing, keys } = cache.plan(marking);
     const partial = () => {
-      const { data, count } = cache.leading(starts, keys);
+      const { windows, count } = cache.leading(starts, keys);
       const covered = Math.min(frames, (count - 1) * meta.io.inferenceHop + WINDOW);
-      return { clip: assembleMotion(data, count, covered, meta), count };
+      return { clip: assembleMotion(windows, count, covered, meta), count };
     };
     if (missing.length === 0) {
       const { clip } = partial();
@@ -170,19 +173,23 @@ export class S2MClient {
     }
     let received = 0;
     let lastPartial = -Infinity;
+    let receivedAtPartial = 0;
     const done = new Promise<MotionClip>((resolve, reject) => {
       const l = (m: FromInference) => {
         if (!('id' in m) || m.id !== id) return;
         if (m.type === 'windows') {
           m.starts.forEach((s, i) => {
-            cache.put(s, keys.get(s)!, m.data.slice(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM));
+            // views into the transferred batch, not copies
+            cache.put(s, keys.get(s)!, m.data.subarray(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM));
           });
           received += m.count;
           const last = received === missing.length;
-          // Re-assemble for playback at most every 250 ms (and at the end): each assembly is O(length).
-          if (last || performance.now() - lastPartial > 250) {
+          // Re-assemble for playback at most every 250 ms, once the playable part has doubled, and at the end:
+          // each assembly is O(length), so a long recording costs O(length · log windows) of copies, not O(length²).
+          if (last || (performance.now() - lastPartial > 250 && received >= 2 * receivedAtPartial)) {
             const { clip, count } = partial();
             lastPartial = performance.now();
+            receivedAtPartial = received;
             if (count > 0) cb.onPartial?.(clip, received, missing.length);
             if (last) {
               this.inferenceListeners.delete(l);

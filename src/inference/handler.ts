@@ -5,7 +5,7 @@
  * batch (the first batch is a single window, so motion is playable early).
  */
 import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
-import { type ModelMeta, validateMeta } from '../model/meta';
+import { checkModelFile, type ModelMeta, validateMeta } from '../model/meta';
 import { createGeneratorSession, type GeneratorSession } from './ort';
 import type { FromInference, ToInference } from './protocol';
 import { planWindows, sliceWindow } from './windows';
@@ -52,8 +52,13 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
     }
     meta = validateMeta(raw, msg.metaUrl);
     const res = await fetcher(msg.modelUrl);
-    if (!res.ok) throw new Error(`The model ${msg.modelUrl} is missing (HTTP ${res.status}).`);
-    session = await createGeneratorSession(new Uint8Array(await res.arrayBuffer()), {
+    if (!res.ok)
+      throw new Error(
+        `The ${meta.variant} model ${msg.modelUrl} is missing (HTTP ${res.status}); its metadata is there. Put the .onnx beside its .json.`,
+      );
+    const bytes = new Uint8Array(await res.arrayBuffer());
+    await checkModelFile(meta, bytes, msg.modelUrl);
+    session = await createGeneratorSession(bytes, {
       numThreads: msg.numThreads,
       wasmPaths: msg.wasmPaths,
     });

@@ -37,14 +37,17 @@ export class WindowCache {
   }
 
   /**
-   * The leading run of windows whose outputs match `keys`, concatenated
-   * [n × 120 × 132], and n. Stops at the first missing window.
+   * The leading run of windows whose outputs match `keys` (the cached arrays
+   * themselves, [120 × 132] each, not copied), and n. Stops at the first
+   * missing window.
    */
-  leading(starts: number[], keys: Map<number, string>): { data: Float32Array; count: number } {
-    let n = 0;
-    while (n < starts.length && this.outputs.get(starts[n])?.key === keys.get(starts[n])) n++;
-    const data = new Float32Array(n * WINDOW * MOTION_DIM);
-    for (let i = 0; i < n; i++) data.set(this.outputs.get(starts[i])!.data, i * WINDOW * MOTION_DIM);
-    return { data, count: n };
+  leading(starts: number[], keys: Map<number, string>): { windows: Float32Array[]; count: number } {
+    const windows: Float32Array[] = [];
+    for (const s of starts) {
+      const o = this.outputs.get(s);
+      if (o?.key !== keys.get(s)) break;
+      windows.push(o!.data);
+    }
+    return { windows, count: windows.length };
   }
 }

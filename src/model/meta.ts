@@ -1,10 +1,23 @@
 /** Model metadata (<name>.json beside <name>.onnx): types and validation (twin: export/s2m/meta.py). */
-import { allChannelNames, type FeatureConfig, MOTION_DIM, metaFormat, type PostConfig, SPEECH_DIM } from '../contracts';
+import {
+  allChannelNames,
+  type FeatureConfig,
+  MOTION_DIM,
+  type ModelVariant,
+  metaFormat,
+  type PostConfig,
+  SPEECH_DIM,
+} from '../contracts';
 
 export interface ModelMeta {
   format: string;
   name: string;
   trained: boolean;
+  /** float32 as exported, or int8 (python -m s2m.quantize). */
+  variant: ModelVariant;
+  /** The .onnx file this metadata describes: its size and SHA-256 (checked before the model is loaded). */
+  onnxBytes: number;
+  onnxSha256: string;
   preset: string;
   sizes: Record<string, number>;
   features: FeatureConfig;
@@ -23,6 +36,25 @@ export class ModelMetaError extends Error {
   override name = 'ModelMetaError';
 }
 
+/**
+ * Throws ModelMetaError unless bytes are the .onnx file the metadata describes (size, then SHA-256): a truncated
+ * download, or another model or variant saved under this name, is refused by name before onnxruntime sees it.
+ * Twin: meta.check_model_file in export/s2m/meta.py.
+ */
+export async function checkModelFile(meta: ModelMeta, bytes: Uint8Array, source: string): Promise<void> {
+  const fix = 'Download or copy it again, or export the model and its metadata together (`python -m s2m.export`).';
+  if (bytes.byteLength !== meta.onnxBytes)
+    throw new ModelMetaError(
+      `${source} is ${bytes.byteLength} bytes but its metadata describes a ${meta.variant} model of ${meta.onnxBytes} bytes (a truncated file, or another model or variant). ${fix}`,
+    );
+  const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', bytes as Uint8Array<ArrayBuffer>));
+  const hex = Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join('');
+  if (hex !== meta.onnxSha256)
+    throw new ModelMetaError(
+      `${source} is not the ${meta.variant} model its metadata describes (SHA-256 differs: another model or variant under this name). ${fix}`,
+    );
+}
+
 /** Returns the metadata typed, or throws ModelMetaError saying what is wrong and what to do. */
 export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta {
   const fix = 'Re-export the model with `python -m s2m.export`.';
@@ -37,6 +69,14 @@ export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta
   const missing = metaFormat.required.filter((k) => !(k in m));
   if (missing.length) throw new ModelMetaError(`${source} lacks ${missing.join(', ')}. ${fix}`);
   const meta = m as unknown as ModelMeta;
+  if (!metaFormat.variants.includes(meta.variant))
+    throw new ModelMetaError(
+      `${source} has variant ${JSON.stringify(meta.variant)}; this app runs ${metaFormat.variants.join(' or ')}. ${fix}`,
+    );
+  if (typeof meta.onnxSha256 !== 'string' || !/^[0-9a-f]{64}$/.test(meta.onnxSha256))
+    throw new ModelMetaError(`${source}: onnxSha256 must be the 64 hex digits of the .onnx file's SHA-256. ${fix}`);
+  if (!Number.isInteger(meta.onnxBytes) || meta.onnxBytes <= 0)
+    throw new ModelMetaError(`${source}: onnxBytes must be the .onnx file's size in bytes. ${fix}`);
   const names = allChannelNames();
   const ch = meta.layout?.channels;
   if (!Array.isArray(ch) || ch.length !== names.length || ch.some((c, i) => c !== names[i])) {
@@ -83,7 +123,8 @@ export function plainModelLine(meta: ModelMeta): string {
 
 /** What to show the user about the model: name, what trained it and how it scores; "untrained" plainly when it is. */
 export function describeModel(meta: ModelMeta): string {
-  if (!meta.trained) return `${meta.name} — untrained model (random weights): the motion is not learned from data`;
+  if (!meta.trained)
+    return `${meta.name} (${meta.variant}) — untrained model (random weights): the motion is not learned from data`;
   const scores = describeScores(meta);
-  return `${meta.name} — trained on ${meta.training.data ?? 'unknown data'}${scores ? `; ${scores}` : ''}`;
+  return `${meta.name} (${meta.variant}) — trained on ${meta.training.data ?? 'unknown data'}${scores ? `; ${scores}` : ''}`;
 }

@@ -7,8 +7,13 @@ export interface MotionClip {
 }
 
 /** Model output in [0, 1] → degrees with the per-channel range of the model metadata. */
-export function denormalize(norm: Float32Array, min: ArrayLike<number>, max: ArrayLike<number>): Float32Array {
-  const out = new Float32Array(norm.length);
+export function denormalize(
+  norm: Float32Array,
+  min: ArrayLike<number>,
+  max: ArrayLike<number>,
+  inPlace = false,
+): Float32Array {
+  const out = inPlace ? norm : new Float32Array(norm.length);
   for (let i = 0; i < norm.length; i++) {
     const c = i % MOTION_DIM;
     out[i] = min[c] + norm[i] * (max[c] - min[c]);

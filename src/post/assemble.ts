@@ -11,9 +11,15 @@ import { savgol } from './savgol';
 
 /**
  * windows: [n × T × 132] normalised model outputs, in window order (window i
- * starts at frame i·hop). Returns the clip of `frames` frames.
+ * starts at frame i·hop), either concatenated or one array per window (the
+ * window cache's, not copied). Returns the clip of `frames` frames.
  */
-export function assembleMotion(windows: Float32Array, nWindows: number, frames: number, meta: ModelMeta): MotionClip {
+export function assembleMotion(
+  windows: Float32Array | readonly Float32Array[],
+  nWindows: number,
+  frames: number,
+  meta: ModelMeta,
+): MotionClip {
   const T = meta.io.windowFrames;
   const { overlap, concatEpsilon, savgolWindow, savgolOrder } = meta.post;
   const join = meta.post.join ?? 'algorithm1';
@@ -21,14 +27,14 @@ export function assembleMotion(windows: Float32Array, nWindows: number, frames: 
     throw new Error('model metadata: windowFrames − inferenceHop must equal post.overlap');
   const joinedFrames = (nWindows - 1) * (T - overlap) + T;
   const norm = new Float32Array(joinedFrames * MOTION_DIM);
+  const win = (w: number): Float32Array =>
+    windows instanceof Float32Array ? windows.subarray(w * T * MOTION_DIM, (w + 1) * T * MOTION_DIM) : windows[w];
   for (let p = 0; p < PEOPLE; p++) {
     const series = Array.from({ length: nWindows }, (_, w) => {
       const d = new Float32Array(T * CHANNELS);
+      const x = win(w);
       for (let t = 0; t < T; t++)
-        d.set(
-          windows.subarray((w * T + t) * MOTION_DIM + p * CHANNELS, (w * T + t) * MOTION_DIM + (p + 1) * CHANNELS),
-          t * CHANNELS,
-        );
+        d.set(x.subarray(t * MOTION_DIM + p * CHANNELS, t * MOTION_DIM + (p + 1) * CHANNELS), t * CHANNELS);
       return { frames: T, channels: CHANNELS, data: d };
     });
     const joined = concatenate(series, overlap, concatEpsilon, join);
@@ -37,5 +43,8 @@ export function assembleMotion(windows: Float32Array, nWindows: number, frames: 
       norm.set(smooth.subarray(t * CHANNELS, (t + 1) * CHANNELS), t * MOTION_DIM + p * CHANNELS);
   }
   const n = Math.min(frames, joinedFrames);
-  return { frames: n, data: denormalize(norm.subarray(0, n * MOTION_DIM), meta.motionRange.min, meta.motionRange.max) };
+  return {
+    frames: n,
+    data: denormalize(norm.subarray(0, n * MOTION_DIM), meta.motionRange.min, meta.motionRange.max, true),
+  };
 }

@@ -37,7 +37,8 @@ describe('the app end to end (built, served by vite preview, headless Chromium)'
     if (s.trained) {
       expect(badge).not.toMatch(/untrained/);
       const about = await app.page.textContent('#model-about');
-      expect(about).toMatch(/ — trained on the project's synthetic three-party corpus/);
+      expect(about).toMatch(/\(float32\) — trained on the project's synthetic three-party corpus/);
+      expect(badge).toMatch(/^model: .+ \(float32\)$/); // the shipped variant, stated without opening anything
       expect(about).toMatch(/held-out test: speakers' arms move [\d.]+× their listeners'/);
       await app.page.click('#about-model summary'); // behind "About the model"
       expect(await app.page.locator('#model-about').isVisible()).toBe(true);

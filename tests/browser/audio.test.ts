@@ -68,6 +68,66 @@ describe('decoding any rate and channel count', () => {
   });
 });
 
+describe('long WAVs decode in pieces (bounded memory), equal to one whole-file decode', () => {
+  for (const [sr, ch] of [
+    [44100, 2],
+    [48000, 1],
+    [22050, 1],
+    [16000, 1],
+    [8000, 1],
+  ] as const) {
+    it(`${sr} Hz, ${ch} channel${ch > 1 ? 's' : ''}, 130 s (three pieces)`, async () => {
+      const n = sr * 130;
+      let s = 1;
+      const chans = Array.from({ length: ch }, (_, c) =>
+        Float32Array.from({ length: n }, (_, i) => {
+          s = (s * 16807) % 2147483647;
+          return 0.3 * Math.sin(i * 0.013 * (1 + c + i / n)) + 0.2 * (s / 2147483647 - 0.5);
+        }),
+      );
+      files.set(`long${sr}.wav`, wavBytes(chans, sr));
+      const r = await app.page.evaluate(
+        (u) => (window.__bench.piecesVsWhole as (u: string) => Promise<Record<string, number | boolean>>)(u),
+        `${app.url}files/long${sr}.wav`,
+      );
+      expect(r.pieces).toBe(r.whole);
+      expect(r.maxAbs as number).toBeLessThanOrEqual(1.2e-7); // a float ulp at these amplitudes
+      expect(r.shared).toBe(true); // the feature Workers read it in place
+    });
+  }
+});
+
+describe('a recording too long for the memory the tab is granted', () => {
+  it('says so, with the size it needed and what to do, instead of freezing or a decoder error', async () => {
+    files.set('big.wav', tone(16000, 1, 90));
+    const r = await app.page.evaluate(async (u) => {
+      const Real = SharedArrayBuffer;
+      const refuse = (n: number) => {
+        if (n > 4_000_000) throw new RangeError('Array buffer allocation failed');
+      };
+      // the browser refuses any allocation of the recording's size (as a tab near its memory limit does)
+      (globalThis as { SharedArrayBuffer: unknown }).SharedArrayBuffer = class extends Real {
+        constructor(n: number) {
+          refuse(n);
+          super(n);
+        }
+      };
+      try {
+        return await (window.__bench.decodeAndExtract as (u: string, n: string) => Promise<{ error?: string }>)(
+          u,
+          'big.wav',
+        );
+      } finally {
+        (globalThis as { SharedArrayBuffer: unknown }).SharedArrayBuffer = Real;
+      }
+    }, `${app.url}files/big.wav`);
+    expect(r.error).toMatch(
+      /"big\.wav" is too long for the memory this browser tab may use \(2 minutes need about \d+ MiB\)/,
+    );
+    expect(r.error).toMatch(/split the recording into parts/);
+  });
+});
+
 describe('browser resampler vs the Python loader', () => {
   it('44.1 kHz stereo speech: feature differences (printed)', async () => {
     files.set('s.wav', readFileSync('tests/vectors/resample/speech44k_stereo.wav'));

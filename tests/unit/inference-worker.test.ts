@@ -84,7 +84,26 @@ describe('inference Worker protocol with the bundled model (onnxruntime-web WASM
     writeFileSync(cut, readFileSync(onnx).subarray(0, 100_000));
     await handle({ type: 'load', modelUrl: cut, metaUrl: bundledModel().json, numThreads: 1 });
     expect(msgs[1]).toMatchObject({ type: 'error' });
-    expect((msgs[1] as { message: string }).message).toMatch(/could not be loaded.*truncated/);
+    expect((msgs[1] as { message: string }).message).toMatch(/is 100000 bytes but its metadata describes .* truncated/);
+  });
+
+  it('refuses a model file that is not the variant its metadata describes, and a missing variant file', async () => {
+    const { onnx, json } = bundledModel();
+    const dir = mkdtempSync(join(tmpdir(), 's2m-'));
+    const other = readFileSync(onnx);
+    other[other.length - 1] ^= 1; // same size, another file (an int8 file saved under the float32 name reads the same)
+    writeFileSync(join(dir, 'swapped.onnx'), other);
+    const meta = JSON.parse(readFileSync(json, 'utf8'));
+    writeFileSync(join(dir, 'v.json'), JSON.stringify({ ...meta, variant: 'int4' }));
+    const { msgs, handle } = harness();
+    await handle({ type: 'load', modelUrl: join(dir, 'swapped.onnx'), metaUrl: json, numThreads: 1 });
+    await handle({ type: 'load', modelUrl: onnx, metaUrl: join(dir, 'v.json'), numThreads: 1 });
+    await handle({ type: 'load', modelUrl: join(dir, 'int8.onnx'), metaUrl: json, numThreads: 1 });
+    const text = msgs.map((m) => (m as { message?: string }).message ?? '');
+    expect(msgs.map((m) => m.type)).toEqual(['error', 'error', 'error']);
+    expect(text[0]).toMatch(/is not the float32 model its metadata describes \(SHA-256 differs/);
+    expect(text[1]).toMatch(/variant "int4"; this app runs float32 or int8/);
+    expect(text[2]).toMatch(/The float32 model .*int8\.onnx is missing \(HTTP 404\)/);
   });
 
   it('refuses metadata of an unknown format or another layout', async () => {

@@ -32,6 +32,7 @@ describe('window cache: editing the marking regenerates only the windows it touc
     for (const s of p2.missing) expect(s <= 929 && s + 120 > 900).toBe(true);
     const lead = c.leading(p2.starts, p2.keys);
     expect(lead.count).toBe(p2.starts.indexOf(p2.missing[0]));
-    expect(lead.data[0]).toBe(0);
+    expect(lead.windows.length).toBe(lead.count);
+    expect(lead.windows[0][0]).toBe(0);
   });
 });
