@@ -62,7 +62,7 @@ export function ensurePython() {
   }
   console.log('› creating .venv and installing the s2m package (first run: torch brings ~5 GB, a few minutes)…');
   if (!existsSync(py)) run(base, ['-m', 'venv', join(root, '.venv')]);
-  run(py, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', '-e', 'export[test]']);
+  run(py, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', '-e', 'export[train,test]']);
   stamp('python', d);
   return py;
 }

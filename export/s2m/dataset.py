@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
 from . import contracts
+
+if TYPE_CHECKING:
+    import torch
 
 T = contracts.WINDOW
 
@@ -30,7 +33,9 @@ class Windows:
         return int(self.starts.size)
 
     def batch(self, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Windows idx → speech [B, T, 33], marking [B, T, 3], motion [B, T, 132]."""
+        """Windows idx → speech [B, T, 33], marking [B, T, 3], motion [B, T, 132] (torch: training only)."""
+        import torch
+
         rows = self.starts[idx][:, None] + np.arange(T)[None, :]  # [B, T]
         return (
             torch.from_numpy(np.ascontiguousarray(self.speech[rows])),
