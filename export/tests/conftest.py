@@ -24,3 +24,59 @@ def quick_corpus(tmp_path_factory) -> Path:
     ):
         subprocess.run([sys.executable, *cmd], check=True, capture_output=True)
     return root
+
+
+def _pg_bin() -> Path:
+    """Debian's PostgreSQL server programs (scripts/setup.mjs ensurePostgres installs them for npm test)."""
+    import glob
+    import os
+
+    where = os.environ.get("S2M_PG_BIN")
+    found = [where] if where else sorted(glob.glob("/usr/lib/postgresql/*/bin"), reverse=True)
+    for d in found:
+        if d and (Path(d) / "initdb").exists():
+            return Path(d)
+    raise RuntimeError(
+        "PostgreSQL's server programs (initdb, pg_ctl) are not installed: npm test installs them (apt-get install "
+        "postgresql); or set S2M_PG_BIN to their folder"
+    )
+
+
+@pytest.fixture(scope="session")
+def postgres_url(tmp_path_factory):
+    """A throwaway PostgreSQL server on loopback (its own cluster in a temporary folder), for the study host."""
+    import os
+    import pwd
+    import socket
+
+    import shutil
+    import tempfile
+
+    bin_ = _pg_bin()
+    root = Path(tempfile.mkdtemp(prefix="s2m-pg-"))  # under /tmp itself: the postgres user must reach it
+    data = root / "data"
+    user = None
+    if os.geteuid() == 0:  # PostgreSQL refuses to run as root: the cluster belongs to the postgres user
+        user = pwd.getpwnam("postgres")
+        os.chown(root, user.pw_uid, user.pw_gid)
+
+    def as_owner(args):
+        if user is None:
+            return args
+        return ["runuser", "-u", "postgres", "--", *args]
+
+    subprocess.run(as_owner([str(bin_ / "initdb"), "-D", str(data), "-U", "s2m", "-A", "trust", "--no-sync",
+                             "-E", "UTF8"]), check=True, capture_output=True)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    opts = f"-p {port} -k {root} -c listen_addresses=127.0.0.1 -c max_connections=200 -c fsync=on"
+    subprocess.run(as_owner([str(bin_ / "pg_ctl"), "-D", str(data), "-o", opts, "-w", "-l", str(root / "log"),
+                             "start"]), check=True, capture_output=True)
+    subprocess.run(as_owner([str(bin_ / "createdb"), "-h", "127.0.0.1", "-p", str(port), "-U", "s2m", "study"]),
+                   check=True, capture_output=True)
+    try:
+        yield f"postgresql+psycopg://s2m@127.0.0.1:{port}/study"
+    finally:
+        subprocess.run(as_owner([str(bin_ / "pg_ctl"), "-D", str(data), "-m", "fast", "stop"]), capture_output=True)
+        shutil.rmtree(root, ignore_errors=True)

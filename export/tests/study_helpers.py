@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import socket
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -97,6 +100,27 @@ def serving(spec: dict, folder: Path, db_url: str, **kw):
         server.should_exit = True
         t.join(10)
         store.engine.dispose()
+
+
+def server_process(folder: Path, db_url: str, *extra: str) -> tuple[subprocess.Popen, str]:
+    """`python -m s2m.study serve` itself, in its own process (a dummy page in folder/dist); returns it and its URL."""
+    dist = folder / "dist"
+    dist.mkdir(exist_ok=True)
+    (dist / "study.html").write_text("<!doctype html><title>study</title>")
+    env = {**os.environ, "S2M_STUDY_PASSWORD": "pw", "PYTHONPATH": str(Path(__file__).parents[1])}
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "s2m.study", "serve", str(folder), "--db", db_url, "--port", str(port), "--dist",
+         str(dist), *extra], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    base = f"http://127.0.0.1:{port}"
+    for _ in range(400):
+        try:
+            if httpx.get(f"{base}/api/study").status_code == 200:
+                return proc, base
+        except httpx.HTTPError:
+            time.sleep(0.05)
+    proc.kill()
+    raise AssertionError(proc.stdout.read().decode())
 
 
 class Participant:

@@ -198,11 +198,7 @@ def make_app(
         outcome = await run_in_threadpool(store.save_response, p["id"], body)
         if outcome == "conflict":
             return error(409, f"Trial {body['trial']} was already answered differently; answers are not changed.")
-        answered = await run_in_threadpool(store.answered, p["id"])
-        return JSONResponse(
-            {"stored": outcome == "stored", "duplicate": outcome == "duplicate", "state": state(p, answered)},
-            headers=NO_STORE,
-        )
+        return JSONResponse({"stored": outcome == "stored", "duplicate": outcome == "duplicate"}, headers=NO_STORE)
 
     async def post_finish(request: Request) -> Response:
         p, _, err = await participant(request)
