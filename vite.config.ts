@@ -20,7 +20,9 @@ export default defineConfig({
     emptyOutDir: true,
     target: 'es2022',
     chunkSizeWarningLimit: 2000,
-    rollupOptions: { input: { main: 'web/index.html', bench: 'web/bench.html', embed: 'web/embed.html' } },
+    rollupOptions: {
+      input: { main: 'web/index.html', bench: 'web/bench.html', embed: 'web/embed.html', study: 'web/study.html' },
+    },
   },
   server: { headers: isolation, port: 5173 },
   preview: { headers: isolation, port: 4173 },

@@ -4,7 +4,7 @@
 
 import { execFileSync, spawnSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -65,6 +65,26 @@ export function ensurePython() {
   run(py, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', '-e', 'export[train,test]']);
   stamp('python', d);
   return py;
+}
+
+/** Debian's PostgreSQL server programs, for the study host's tests (each test run starts its own cluster). */
+export function ensurePostgres() {
+  const found = () =>
+    existsSync('/usr/lib/postgresql') &&
+    readdirSync('/usr/lib/postgresql').some((v) => existsSync(`/usr/lib/postgresql/${v}/bin/initdb`));
+  if (process.env.S2M_PG_BIN || found()) return;
+  console.log('› installing PostgreSQL (apt-get install postgresql) for the study host tests…');
+  const sudo = process.getuid?.() === 0 ? [] : ['sudo'];
+  const apt = (args) =>
+    run(sudo.length ? 'sudo' : 'apt-get', [...(sudo.length ? ['apt-get'] : []), ...args], {
+      env: { ...process.env, DEBIAN_FRONTEND: 'noninteractive' },
+    });
+  apt(['update', '-qq']);
+  apt(['install', '-y', '-qq', 'postgresql']);
+  if (!found()) {
+    console.error('PostgreSQL could not be installed; install it (apt-get install postgresql) or set S2M_PG_BIN.');
+    process.exit(1);
+  }
 }
 
 export function ensureChromium() {

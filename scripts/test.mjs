@@ -1,10 +1,11 @@
 // `npm test`: install what is missing, then run every test: Python (pytest),
-// TypeScript (typecheck + vitest), browser (vitest + playwright-core + Chromium).
-import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, run } from './setup.mjs';
+// TypeScript (typecheck + vitest), browser (vitest + playwright-core + Chromium); PostgreSQL for the study host.
+import { ensureChromium, ensureNode, ensureOrtAssets, ensurePostgres, ensurePython, run } from './setup.mjs';
 
 ensureNode();
 const py = ensurePython();
 const chromium = ensureChromium();
+ensurePostgres();
 ensureOrtAssets();
 const t0 = Date.now();
 const step = (name, cmd, args, env = {}) => {

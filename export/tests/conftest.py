@@ -47,9 +47,8 @@ def postgres_url(tmp_path_factory):
     """A throwaway PostgreSQL server on loopback (its own cluster in a temporary folder), for the study host."""
     import os
     import pwd
-    import socket
-
     import shutil
+    import socket
     import tempfile
 
     bin_ = _pg_bin()

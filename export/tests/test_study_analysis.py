@@ -60,7 +60,7 @@ def test_no_preference_is_not_found():
     rng = np.random.default_rng(3)
     rows = []
     for p in range(30):
-        for k in range(6):
+        for _ in range(6):
             w = rng.choice(["A", "B", "tie"], p=[0.4, 0.4, 0.2])
             rows.append({"kind": "pair", "participant": p, "a": "A", "b": "B", "left": "A", "right": "B",
                          "winner": w, "chosen_side": {"A": "left", "B": "right", "tie": "undecided"}[w]})

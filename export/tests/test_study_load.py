@@ -67,7 +67,8 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
 
 @pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
 def test_a_thousand_concurrent_sessions_lose_and_duplicate_nothing(backend, tmp_path, request):
-    url = f"sqlite:///{tmp_path / 'db.sqlite'}" if backend == "sqlite" else fresh(request.getfixturevalue("postgres_url"))
+    sqlite = f"sqlite:///{tmp_path / 'db.sqlite'}"
+    url = sqlite if backend == "sqlite" else fresh(request.getfixturevalue("postgres_url"))
     spec = small_spec(tmp_path / "s", trials=2, attention=0, clips=5)  # 10 pairs, 2 each: 200 showings per pair
     proc, base = server_process(tmp_path / "s", url, "--ip-rate", "0")  # its own process, as deployed
     try:

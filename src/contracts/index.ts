@@ -10,6 +10,7 @@ import geometryJson from '../../contracts/geometry.json';
 import metaJson from '../../contracts/model-meta.json';
 import layoutJson from '../../contracts/motion-layout.json';
 import skeletonJson from '../../contracts/skeleton.json';
+import studyJson from '../../contracts/study.json';
 
 export interface JointSpec {
   name: string;
@@ -123,3 +124,12 @@ export function jointOffset(name: string): number {
   }
   throw new Error(`unknown joint ${name}`);
 }
+
+/** The study host's shared constants (contracts/study.json; export/s2m/study reads the same file). */
+export const studyContract = studyJson as unknown as {
+  format: string;
+  scales: Record<string, string[]>;
+  scaleLabels: Record<string, string>;
+  events: string[];
+  tokenHeader: string;
+};

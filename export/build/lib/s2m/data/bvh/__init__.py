@@ -1,0 +1,19 @@
+"""BVH in and out: reader (parse any hierarchy), writer (the app's skeleton), retarget (any rig → the layout)."""
+
+from .reader import BVH, BVHError, Joint, read_bvh
+from .retarget import NAME_MAPS, REQUIRED, JointLimitWarning, limit_report, resolve_map, to_layout
+from .writer import write_bvh
+
+__all__ = [
+    "BVH",
+    "BVHError",
+    "Joint",
+    "NAME_MAPS",
+    "REQUIRED",
+    "JointLimitWarning",
+    "limit_report",
+    "read_bvh",
+    "resolve_map",
+    "to_layout",
+    "write_bvh",
+]

@@ -1,0 +1,183 @@
+"""Generate the synthetic three-party conversation corpus.
+
+    python -m s2m.data.synth [--out data/sessions] [--sessions 10] [--minutes 8 10] [--seed 0] [--quick]
+
+Each session: three interlocutors (all male or all female voices, like the
+paper's sessions), non-overlapping turns of eSpeak NG speech, and motion from
+the rule-based behavior model (s2m.data.behavior). A session folder holds
+mix.wav, p0.wav … p2.wav (16 kHz), marking.csv, motion.npy [frames, 132]
+(degrees), events.json and session.json. Folders are written under a temporary
+name and renamed when complete; existing complete sessions are kept (resume).
+Reruns with the same seed give identical files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import soundfile as sf
+from tqdm import tqdm
+
+from .. import contracts, features
+from ..atomic import write_atomic
+from ..audio import mix_tracks, resample
+from ..labels import write_labels
+from ..marking import rasterize
+from . import behavior
+from .language import sentence
+
+REPO = Path(__file__).resolve().parents[3]
+SR = features.SR
+
+MALE = [("en-us+m1", 38), ("en-us+m3", 48), ("en+m4", 42), ("en-us+m7", 34), ("en+m2", 52)]
+FEMALE = [("en-us+f1", 62), ("en-us+f3", 70), ("en+f2", 66), ("en-us+f4", 76), ("en+f5", 58)]
+
+
+def _voices(rng: np.random.Generator, female: bool) -> list[dict]:
+    pool = FEMALE if female else MALE
+    pick = rng.choice(len(pool), 3, replace=False)
+    return [
+        {
+            "voice": pool[i][0],
+            "pitch": int(pool[i][1] + rng.integers(-4, 5)),
+            "rate": int(rng.integers(150, 186)),
+            "range": int(rng.integers(40, 75)),
+        }
+        for i in pick
+    ]
+
+
+def plan_turns(rng: np.random.Generator, seconds: float) -> list[dict]:
+    """Turn-taking plan: who speaks, how many sentences, the gap before the turn."""
+    turns, t, who, prev = [], 0.5, int(rng.integers(3)), -1
+    while t < seconds:
+        n = int(rng.choice([1, 2, 3, 4], p=[0.45, 0.3, 0.15, 0.1]))
+        gap = float(rng.uniform(1.2, 2.8) if rng.random() < 0.1 else rng.uniform(0.15, 0.7))
+        turns.append({"who": who, "sentences": [sentence(rng) for _ in range(n)], "gap": gap})
+        t += gap + 2.2 * n
+        # Next speaker: rarely the same after a pause; otherwise prefer the one who spoke before (a reply).
+        if rng.random() < 0.08:
+            nxt = who
+        else:
+            others = [q for q in range(3) if q != who]
+            nxt = prev if prev in others and rng.random() < 0.6 else others[int(rng.integers(2))]
+        prev, who = who, nxt
+    return turns
+
+
+def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path) -> dict:
+    """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state)."""
+    from .. import tts
+
+    rng = np.random.default_rng([seed, idx])
+    voices = _voices(rng, female)
+    plan = plan_turns(rng, seconds)
+    tracks = [[] for _ in range(3)]
+    segs, pauses = [], [[] for _ in range(3)]
+    pos = 0  # samples at 16 kHz
+    for turn in plan:
+        gap = int(turn["gap"] * SR)
+        for q in range(3):
+            tracks[q].append(np.zeros(gap, np.float32))
+        pos += gap
+        start = pos
+        v = voices[turn["who"]]
+        for j, text in enumerate(turn["sentences"]):
+            y, sr = tts.synthesize_isolated(text, v["voice"], v["rate"], v["pitch"], v["range"])
+            y = resample(y, sr, SR)
+            nz = np.nonzero(np.abs(y) > 1e-4)[0]
+            y = y[nz[0] : nz[-1] + 1] if nz.size else y
+            if j > 0:
+                p = int(rng.uniform(0.2, 0.6) * SR)
+                for q in range(3):
+                    tracks[q].append(np.zeros(p, np.float32))
+                pauses[turn["who"]].append((pos, pos + p))
+                pos += p
+            for q in range(3):
+                tracks[q].append(y if q == turn["who"] else np.zeros_like(y))
+            pos += y.size
+        segs.append((start / SR, pos / SR, turn["who"]))
+        if pos >= seconds * SR:
+            break
+    tail = int(0.5 * SR)
+    per = [np.concatenate(tr + [np.zeros(tail, np.float32)]) for tr in tracks]
+    mix = mix_tracks(per)  # one speaker at a time: the plain sum (scaled only if it would clip)
+    frames = features.frame_count(mix.size)
+    marking = rasterize(segs, frames)
+    energies = [behavior.energy_db(x, frames) for x in per]
+
+    def frame(n: int) -> int:  # samples → frames
+        return int(round(n * contracts.FPS / SR))
+
+    turn_pauses = [[(frame(a), frame(b)) for a, b in pp] for pp in pauses]
+    motion, events = behavior.generate(marking, energies, seed=int(rng.integers(2**31)), turn_pauses=turn_pauses)
+    out.mkdir(parents=True)
+    sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
+    for q in range(3):
+        sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
+    write_labels(out / "marking.csv", segs, csv=True)
+    np.save(out / "motion.npy", motion)
+    (out / "events.json").write_text(json.dumps(events))
+    info = {
+        "index": idx,
+        "seed": seed,
+        "seconds": mix.size / SR,
+        "frames": frames,
+        "female": female,
+        "voices": voices,
+        "turns": len(segs),
+        "channels": contracts.all_channel_names(),
+    }
+    (out / "session.json").write_text(json.dumps(info, indent=1))
+    return info
+
+
+def _job(args):
+    idx, seed, seconds, female, final = args
+    return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, female, tmp))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.data.synth", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--out", type=Path, default=REPO / "data" / "sessions")
+    ap.add_argument("--sessions", type=int, default=10)
+    ap.add_argument("--minutes", type=float, nargs=2, default=(8.0, 10.0), metavar=("MIN", "MAX"))
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--quick", action="store_true", help="2 sessions of 40 s (tests)")
+    a = ap.parse_args(argv)
+    if a.quick:
+        a.sessions, a.minutes = 2, (40 / 60, 40 / 60)
+    rng = np.random.default_rng(a.seed)
+    lengths = rng.uniform(a.minutes[0], a.minutes[1], a.sessions) * 60
+    a.out.mkdir(parents=True, exist_ok=True)
+    jobs = []
+    for i in range(a.sessions):
+        final = a.out / f"session{i:02d}"
+        if (final / "session.json").exists():
+            continue
+        jobs.append((i, a.seed, float(lengths[i]), i % 2 == 1, final))
+    t0 = time.time()
+    if jobs:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(min(a.jobs, len(jobs)), maxtasksperchild=1) as pool:
+            for info in tqdm(
+                pool.imap_unordered(_job, jobs), total=len(jobs), desc="sessions", unit="session", file=sys.stdout
+            ):
+                tqdm.write(
+                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, {'female' if info['female'] else 'male'}"
+                )
+    print(f"{a.sessions} sessions in {a.out} ({len(a.sessions and jobs)} new) in {time.time() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,61 @@
+"""Checkpoint selection on the validation split (the test split is only for the report).
+
+Criterion, and why. L2 alone picks the motion nearest the mean: on this corpus
+the L2-best checkpoints are the stillest ones (issue 11: the epoch-3 checkpoint
+had the best L2 and arms 100× too still). What the product needs is motion
+whose poses and dynamics are distributed like the ground truth's, while still
+tracking it. So the score is the sum of the two Fréchet distances (poses,
+velocities) each divided by the mean-pose baseline's on the same blocks, and a
+checkpoint qualifies only while its L2 stays below the mean pose's (otherwise
+it is noise shaped like motion). Lower is better; non-qualifying checkpoints
+rank after every qualifying one, by L2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import contracts, metrics
+from .generate import run_windows
+
+POST = contracts.load("model-meta")["post"]
+IO = contracts.load("generator-io")
+NORM_MD = {
+    "io": {"windowFrames": contracts.WINDOW, "inferenceHop": IO["inferenceHop"]},
+    "post": POST,
+    "motionRange": {"min": [0.0] * contracts.MOTION_DIM, "max": [1.0] * contracts.MOTION_DIM},
+}
+
+
+def generate_blocks(gen, blocks, post: dict | None = None) -> list[np.ndarray]:
+    """The app's pipeline (windows 120/90, the join, Savitzky–Golay) on each block → normalised motion [F, 132].
+    post: the model's post-processing (its metadata's `post`); default the contract's (Algorithm 1)."""
+    md = NORM_MD if post is None else {**NORM_MD, "post": post}
+    return [run_windows(gen, b.speech, b.marking, md) for b in blocks]
+
+
+def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> dict:
+    span = hi - lo
+    P = np.concatenate([lo + y * span for y in outs])
+    G = np.concatenate([lo + b.motion * span for b in blocks])
+    V = np.concatenate([np.diff(lo + y * span, axis=0) for y in outs])
+    Vg = np.concatenate([np.diff(lo + b.motion * span, axis=0) for b in blocks])
+    ratio = np.mean(
+        [metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks, strict=True)]
+    )
+    return {
+        "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks, strict=True)])),
+        "fd_pose": metrics.frechet(P, G),
+        "fd_vel": metrics.frechet(V, Vg),
+        "energy_ratio": float(ratio),
+    }
+
+
+def mean_pose_reference(blocks, mean: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> dict:
+    return scores([np.broadcast_to(mean, b.motion.shape).astype(np.float32) for b in blocks], blocks, lo, hi)
+
+
+def criterion(s: dict, ref: dict) -> float:
+    if s["l2"] >= ref["l2"]:
+        return 1e6 + s["l2"]
+    return s["fd_pose"] / ref["fd_pose"] + s["fd_vel"] / ref["fd_vel"]

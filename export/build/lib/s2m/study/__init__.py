@@ -1,0 +1,1 @@
+"""Paired-comparison user studies of generated motion: build, serve, analyze (python -m s2m.study)."""

@@ -1,0 +1,121 @@
+"""python -m s2m.study build | serve | analyze — host a paired-comparison user study (no PyTorch needed).
+
+build   --preset paper --out studies/paper            the paper's design from the held-out corpus split
+serve   studies/paper [--db URL] [--port 8765]        the participant page, the API, the researcher's dashboard
+analyze studies/paper [--db URL | --data export.json] [--out DIR] [--simulate N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import secrets
+import sys
+from pathlib import Path
+
+from .spec import SpecError
+from .spec import load as load_spec
+
+REPO = Path(__file__).resolve().parents[3]
+
+
+def default_db(folder: Path) -> str:
+    return f"sqlite:///{(Path(folder) / 'study.sqlite').resolve()}"
+
+
+def cmd_serve(a) -> int:
+    import uvicorn
+
+    from .db import Store
+    from .server import make_app
+
+    spec = load_spec(a.spec)
+    password = os.environ.get("S2M_STUDY_PASSWORD") or secrets.token_urlsafe(12)
+    dist = Path(a.dist) if a.dist else REPO / "dist"
+    if not (dist / "study.html").exists():
+        print(f"error: {dist}/study.html is missing: build the page first (npm run build)", file=sys.stderr)
+        return 2
+    store = Store(a.db or default_db(a.spec))
+    app = make_app(spec, Path(a.spec), store, password=password, dist=dist, origins=tuple(a.origin),
+                   rate_ip=(a.ip_rate, 6 * a.ip_rate) if a.ip_rate > 0 else None)
+    shown = "(from S2M_STUDY_PASSWORD)" if os.environ.get("S2M_STUDY_PASSWORD") else password
+    print(
+        f"study {spec['id']}: participants at http://{a.host}:{a.port}/study.html ; researcher at "
+        f"http://{a.host}:{a.port}/admin (user any, password {shown}); database {store.url.split('@')[-1]}",
+        flush=True,
+    )
+    uvicorn.run(
+        app,
+        host=a.host,
+        port=a.port,
+        log_level="warning",
+        proxy_headers=a.behind_proxy,
+        forwarded_allow_ips="*" if a.behind_proxy else None,
+    )
+    return 0
+
+
+def cmd_analyze(a) -> int:
+    from . import analyze
+
+    spec = load_spec(a.spec)
+    if a.simulate:
+        print(analyze.simulate_md(spec, a.simulate, a.prefer, a.ties))
+        return 0
+    if a.data:
+        data = json.loads(Path(a.data).read_text())
+    else:
+        from .db import Store
+
+        data = Store(a.db or default_db(a.spec)).export(spec["id"])
+    out = Path(a.out or Path(a.spec) / "report")
+    res = analyze.write(spec, data, out, bootstrap=a.bootstrap)
+    print(f"wrote {out / 'report.md'} ({res['participants']['included']} participants included)")
+    return 0
+
+
+def cmd_build(a) -> int:
+    from . import build
+
+    return build.main(a)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.study", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    b = sub.add_parser("build", help="make a study spec and its stimuli")
+    from .build import add_arguments
+
+    add_arguments(b)
+    s = sub.add_parser("serve", help="host the study")
+    s.add_argument("spec", type=Path)
+    s.add_argument("--db", help="database URL (default: SQLite in the spec's folder; postgresql://… for scale)")
+    s.add_argument("--host", default="127.0.0.1")
+    s.add_argument("--port", type=int, default=8765)
+    s.add_argument("--dist", help="the built page (default: the repository's dist/, from npm run build)")
+    s.add_argument("--origin", action="append", default=[], help="another origin the page is served from")
+    s.add_argument("--ip-rate", type=float, default=20,
+                   help="requests per second from one address (bursts of 6×; 0: no limit, e.g. a lab behind one NAT)")
+    s.add_argument("--behind-proxy", action="store_true", help="trust X-Forwarded-For/-Proto (a reverse proxy)")
+    z = sub.add_parser("analyze", help="the statistics report")
+    z.add_argument("spec", type=Path)
+    z.add_argument("--db")
+    z.add_argument("--data", type=Path, help="an /admin/export.json download instead of the database")
+    z.add_argument("--out", type=Path)
+    z.add_argument("--bootstrap", type=int, default=1000)
+    z.add_argument("--simulate", type=int, metavar="N", help="power for N participants, before launch")
+    z.add_argument("--prefer", type=float, default=0.7, help="assumed preference for --simulate")
+    z.add_argument("--ties", type=float, default=0.2, help="assumed share of undecided for --simulate")
+    a = ap.parse_args(argv)
+    try:
+        return {"build": cmd_build, "serve": cmd_serve, "analyze": cmd_analyze}[a.cmd](a)
+    except SpecError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

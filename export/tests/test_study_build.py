@@ -1,0 +1,58 @@
+"""python -m s2m.study build from a corpus's held-out split, and the study host without PyTorch."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from s2m.study.__main__ import main
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_build_makes_every_conditions_stimuli_for_held_out_clips(quick_corpus, tmp_path):
+    out = tmp_path / "study"
+    rc = main([
+        "build", "--condition", f"s2m={REPO / 'public/models/s2m-small-frames'}", "--condition", "gt=ground-truth",
+        "--condition", "mean=mean-pose", "--condition", "rnd=random-clip", "--contrast", "s2m:gt",
+        "--contrast", "s2m:mean", "--contrast", "gt:rnd", "--clips", "2", "--seconds", "4", "6",
+        "--data", str(quick_corpus / "samples"), "--sessions", str(quick_corpus / "sessions"), "--out", str(out),
+    ])
+    assert rc == 0
+    spec = json.loads((out / "spec.json").read_text())
+    assert spec["format"] == "s2m-study/1" and spec["trialsPerParticipant"] == 6
+    assert spec["conditions"][0]["variant"] == "float32" and len(spec["conditions"][0]["onnxSha256"]) == 64
+    for clip in spec["clips"]:
+        assert 4 <= clip["seconds"] <= 6 and clip["source"]["split"] == "test"
+        motions = {c: np.fromfile(out / p, "<f4").reshape(clip["frames"], 132) for c, p in clip["motion"].items()}
+        assert not np.allclose(motions["s2m"], motions["gt"])  # generated, not copied
+        assert np.ptp(motions["mean"], axis=0).max() == 0  # held still
+        assert (out / clip["audio"]).stat().st_size > 1000
+        assert (out / "stimuli" / clip["id"] / "s2m-P1.bvh").read_text().startswith("HIERARCHY")
+    assert main(["build", "--preset", "paper", "--data", str(tmp_path / "none"), "--out", str(tmp_path / "x")]) == 2
+
+
+def test_the_study_host_runs_without_pytorch(tmp_path):
+    """Serve, analyze and simulate import nothing of torch (it is the train extra): checked with torch made
+    unimportable in a fresh interpreter."""
+    code = (
+        "import sys\n"
+        "class NoTorch:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name == 'torch' or name.startswith('torch.'):\n"
+        "            raise ImportError('torch is not installed')\n"
+        "sys.meta_path.insert(0, NoTorch())\n"
+        "sys.path.insert(0, 'tests')\n"
+        "from study_helpers import small_spec\n"
+        "from pathlib import Path\n"
+        "import s2m.study.server, s2m.study.analyze, s2m.study.build, s2m.study.db\n"
+        "import s2m.methods, s2m.selection, s2m.splits, s2m.data.bvh.writer  # what build uses\n"
+        "from s2m.study.__main__ import main\n"
+        f"small_spec(Path({str(tmp_path / 's')!r}))\n"
+        f"raise SystemExit(main(['analyze', {str(tmp_path / 's')!r}, '--simulate', '10']))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], cwd=REPO / "export", capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "power" in r.stdout

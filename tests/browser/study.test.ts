@@ -1,0 +1,166 @@
+/**
+ * A participant takes a whole study in headless Chromium, against the real study server (python -m s2m.study serve
+ * on the built page): consent, instructions, sound check, every paired trial (answers locked until the pair has
+ * played), a reload mid-study that resumes at the same trial with the earlier answers kept, and the completion code.
+ */
+import { type ChildProcess, execFileSync, spawn } from 'node:child_process';
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { type Browser, chromium, type Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { chromiumPath } from './harness';
+
+const py = resolve('.venv/bin/python');
+let server: ChildProcess;
+let base = '';
+let browser: Browser;
+let dir = '';
+
+type StudyPage = {
+  step: string;
+  trial: number;
+  beeps?: number;
+  state: { total: number; schedule: { kind: string; expect?: string }[] };
+};
+const studyState = (page: Page) => page.evaluate(() => (window as unknown as { __study: StudyPage }).__study);
+
+async function get(
+  path: string,
+  token?: string,
+): Promise<{ state: { answered: Record<string, string>; next: number } }> {
+  const r = await fetch(`${base}${path}`, { headers: token ? { 'X-Study-Token': token } : {} });
+  return r.json();
+}
+
+beforeAll(async () => {
+  dir = mkdtempSync(join(tmpdir(), 's2m-study-'));
+  // a small study: 2 contrasts × 2 clips of 1 s (silence) with one attention check and the identical pair
+  execFileSync(
+    py,
+    [
+      '-c',
+      `import sys; sys.path.insert(0, 'export/tests'); from study_helpers import small_spec; from pathlib import Path; small_spec(Path(sys.argv[1]), clips=2)`,
+      join(dir, 's'),
+    ],
+    { env: { ...process.env, PYTHONPATH: 'export' } },
+  );
+  const port = 20000 + Math.floor(Math.random() * 20000);
+  server = spawn(py, ['-m', 's2m.study', 'serve', join(dir, 's'), '--port', String(port), '--dist', 'dist'], {
+    env: { ...process.env, PYTHONPATH: 'export', S2M_STUDY_PASSWORD: 'pw' },
+    stdio: 'inherit',
+  });
+  base = `http://127.0.0.1:${port}`;
+  for (let i = 0; i < 200; i++) {
+    try {
+      if ((await fetch(`${base}/api/study`)).ok) break;
+    } catch {}
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  browser = await chromium.launch({
+    executablePath: chromiumPath(),
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--enable-unsafe-swiftshader',
+      '--use-angle=swiftshader',
+      '--autoplay-policy=no-user-gesture-required',
+    ],
+  });
+}, 60_000);
+
+afterAll(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+async function answerTrial(page: Page): Promise<void> {
+  const s = await studyState(page);
+  const trial = s.state.schedule[s.trial];
+  const first = page.locator('#answers button').first();
+  await expect(first.isDisabled()).resolves.toBe(true); // locked until the pair has played to the end
+  await page.click('#play');
+  await page.waitForFunction(() => !document.querySelector<HTMLButtonElement>('#answers button')?.disabled, null, {
+    timeout: 20_000,
+  });
+  let choice = 'left';
+  if (trial.kind === 'attention') {
+    const note = await page.textContent('#trial .note'); // the instruction shown over the pair while it played
+    expect(note).toMatch(/Attention check: for this page, please answer “(Left|Right)”/);
+    choice = /“Left”/.test(note!) ? 'left' : 'right';
+  }
+  await page.click(`#answers button[data-choice="${choice}"]`);
+  await page.waitForFunction((t) => {
+    const st = (window as unknown as { __study: StudyPage }).__study;
+    return (st.trial !== t && st.step === 'trial') || st.step === 'done';
+  }, s.trial);
+}
+
+describe('the participant page with the study server', () => {
+  it('takes a whole study; a reload resumes at the same trial with earlier answers kept', async () => {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const page = await context.newPage();
+    const errors: string[] = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(`${base}/study.html`);
+    await page.click('#agree');
+    await page.click('#begin');
+    const beeps = (await studyState(page)).beeps!;
+    await page.click('#beeps');
+    await page.click(`#beep-answers button[data-n="${beeps === 2 ? 3 : 2}"]`); // a wrong count is refused
+    await expect(page.textContent('#beep-feedback')).resolves.toMatch(/not the number/);
+    await page.click(`#beep-answers button[data-n="${beeps}"]`);
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+    const total = (await studyState(page)).state.total;
+    expect(total).toBe(6); // 4 pairs, an attention check, the identical pair
+    await answerTrial(page);
+    await answerTrial(page);
+    const token = await page.evaluate(() => Object.entries(localStorage).find(([k]) => k.endsWith(':token'))?.[1]);
+    const before = await get('/api/state', token);
+    expect(Object.keys(before.state.answered)).toHaveLength(2);
+    await page.reload();
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+    expect((await studyState(page)).trial).toBe(2); // the same trial, not the start
+    expect(await page.evaluate(() => (document.getElementById('progress') as HTMLProgressElement).value)).toBe(2);
+    for (let i = 2; i < total; i++) await answerTrial(page);
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'done');
+    await expect(page.textContent('#done-code')).resolves.toBe('Your completion code: OKCODE');
+    const after = await get('/api/state', token);
+    expect(Object.keys(after.state.answered)).toHaveLength(total);
+    for (const [k, v] of Object.entries(before.state.answered)) expect(after.state.answered[k]).toBe(v);
+    const csv = await (
+      await fetch(`${base}/admin/export.csv`, { headers: { Authorization: `Basic ${btoa('r:pw')}` } })
+    ).text();
+    const lines = csv.trim().split('\n');
+    expect(lines).toHaveLength(total + 1);
+    const head = lines[0].split(',');
+    const row = Object.fromEntries(lines[1].split(',').map((v, i) => [head[i], v]));
+    expect(row.plays).toBe('1'); // every interaction is logged per trial
+    expect(Number(row.first_end_ms)).toBeGreaterThan(Number(row.first_play_ms));
+    expect(Number(row.response_ms)).toBeGreaterThan(0);
+    expect(errors).toEqual([]);
+    await context.close();
+  }, 120_000);
+
+  it('a window below the minimum size says so and continues once it is large enough', async () => {
+    const context = await browser.newContext({ viewport: { width: 800, height: 500 } });
+    const page = await context.newPage();
+    await page.goto(`${base}/study.html`);
+    await expect(page.locator('#message-text')).toBeTruthy();
+    await page.waitForFunction(() => /at least 1024 × 600/.test(document.getElementById('message-text')!.textContent!));
+    await page.setViewportSize({ width: 1280, height: 800 });
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'consent');
+    await context.close();
+  });
+
+  it('a server that cannot be reached says so and offers a reload', async () => {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const page = await context.newPage();
+    await page.route('**/api/study', (r) => r.fulfill({ status: 503, body: '' }));
+    await page.goto(`${base}/study.html`);
+    await page.waitForFunction(() => !document.getElementById('message')!.hidden);
+    await expect(page.textContent('#message-text')).resolves.toMatch(/could not be loaded \(HTTP 503\).*reload/);
+    await expect(page.isVisible('#reload')).resolves.toBe(true);
+    await context.close();
+  });
+});

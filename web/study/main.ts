@@ -1,0 +1,122 @@
+/**
+ * The participant page (served by python -m s2m.study serve): consent, instructions, a sound check, the paired
+ * trials of the server's schedule, and the completion code. The server holds the answers; a reload resumes at the
+ * first unanswered trial with the earlier ones kept.
+ */
+import { Api, type Spec, type State, StudyError } from './api';
+import { soundCheck } from './sound-check';
+import { runTrial } from './trial';
+
+const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+const sections = ['message', 'consent', 'instructions', 'audio-check', 'trial', 'done'];
+const show = (id: string) => {
+  for (const s of sections) $(s).hidden = s !== id;
+};
+const page = { step: 'loading', trial: -1, spec: null as Spec | null, state: null as State | null };
+(window as unknown as { __study: unknown }).__study = page; // what the browser test reads
+
+function fail(message: string, reload = true): void {
+  page.step = 'message';
+  $('message-text').textContent = message;
+  $('reload').hidden = !reload;
+  $('reload').onclick = () => location.reload();
+  show('message');
+}
+
+const click = (id: string) => new Promise<void>((r) => ($(id).onclick = () => r()));
+
+function viewportProblem(spec: Spec): string | null {
+  const { minWidth, minHeight, desktopOnly } = spec.display;
+  if (desktopOnly && matchMedia('(pointer: coarse)').matches && !matchMedia('(pointer: fine)').matches)
+    return 'This study needs a desktop or laptop computer with a mouse or trackpad; please open the link there.';
+  if (innerWidth < minWidth || innerHeight < minHeight)
+    return `This study needs a window of at least ${minWidth} × ${minHeight} pixels (yours is ${innerWidth} × ${innerHeight}). Make the window larger (or leave full screen off) — the page continues by itself.`;
+  return null;
+}
+
+async function waitForViewport(spec: Spec): Promise<void> {
+  let why = viewportProblem(spec);
+  while (why) {
+    fail(why, false);
+    await new Promise((r) => addEventListener('resize', r, { once: true }));
+    why = viewportProblem(spec);
+  }
+}
+
+async function main(): Promise<void> {
+  const spec = await Api.spec();
+  page.spec = spec;
+  $('title').textContent = spec.title;
+  document.title = spec.title;
+  const q = new URLSearchParams(location.search);
+  const prolific =
+    spec.recruitment.mode === 'prolific'
+      ? {
+          PROLIFIC_PID: q.get('PROLIFIC_PID') ?? '',
+          STUDY_ID: q.get('STUDY_ID') ?? '',
+          SESSION_ID: q.get('SESSION_ID') ?? '',
+        }
+      : null;
+  // the Prolific id stays out of the address bar (and of history) once read
+  if (q.has('PROLIFIC_PID')) history.replaceState(null, '', location.pathname);
+  await waitForViewport(spec);
+  const api = new Api(spec.id);
+  const consentKey = `s2m-study:${spec.id}:consent`;
+  if (!api.token || !localStorage.getItem(consentKey)) {
+    page.step = 'consent';
+    $('consent-text').textContent = spec.texts.consent;
+    show('consent');
+    $('agree').focus();
+    await click('agree');
+    localStorage.setItem(consentKey, '1');
+  }
+  let state = await api.session(prolific);
+  page.state = state;
+  const progress = $<HTMLProgressElement>('progress');
+  const setProgress = () => {
+    progress.max = state.total;
+    progress.value = Object.keys(state.answered).length;
+  };
+  setProgress();
+  if (state.next === 0) {
+    page.step = 'instructions';
+    $('instructions-text').textContent = spec.texts.instructions;
+    show('instructions');
+    $('begin').focus();
+    await click('begin');
+    if (spec.checks.audioCheck) {
+      page.step = 'sound-check';
+      show('audio-check');
+      await soundCheck();
+    }
+  }
+  $('question').textContent = spec.texts.question;
+  const clips = new Map(spec.clips.map((c) => [c.id, c]));
+  for (let i = state.next; i < state.total; i++) {
+    const trial = state.schedule[i];
+    if (trial.id in state.answered) continue;
+    page.step = 'loading-trial';
+    page.trial = i;
+    show('trial');
+    const a = await runTrial(trial, clips.get(trial.clip)!, spec.scale, () => (page.step = 'trial'));
+    await api.answer({ trial: trial.id, ...a });
+    state = { ...state, answered: { ...state.answered, [trial.id]: a.choice }, next: i + 1 };
+    page.state = state;
+    setProgress();
+  }
+  const done = await api.finish();
+  page.step = 'done';
+  $('done-text').textContent = done.status === 'completed' ? spec.texts.thanks : spec.texts.screenedOut;
+  $('done-code').textContent = `Your completion code: ${done.code}`;
+  if (done.redirect) {
+    const a = $<HTMLAnchorElement>('done-link');
+    a.href = done.redirect;
+    a.hidden = false;
+  }
+  show('done');
+}
+
+main().catch((e) => {
+  const m = e instanceof StudyError ? e.message : `Something went wrong: ${(e as Error).message ?? e}.`;
+  fail(`${m} Your earlier answers are saved; reload to continue.`);
+});
