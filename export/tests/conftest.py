@@ -64,16 +64,25 @@ def postgres_url(tmp_path_factory):
             return args
         return ["runuser", "-u", "postgres", "--", *args]
 
-    subprocess.run(as_owner([str(bin_ / "initdb"), "-D", str(data), "-U", "s2m", "-A", "trust", "--no-sync",
-                             "-E", "UTF8"]), check=True, capture_output=True)
+    subprocess.run(
+        as_owner([str(bin_ / "initdb"), "-D", str(data), "-U", "s2m", "-A", "trust", "--no-sync", "-E", "UTF8"]),
+        check=True,
+        capture_output=True,
+    )
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     opts = f"-p {port} -k {root} -c listen_addresses=127.0.0.1 -c max_connections=200 -c fsync=on"
-    subprocess.run(as_owner([str(bin_ / "pg_ctl"), "-D", str(data), "-o", opts, "-w", "-l", str(root / "log"),
-                             "start"]), check=True, capture_output=True)
-    subprocess.run(as_owner([str(bin_ / "createdb"), "-h", "127.0.0.1", "-p", str(port), "-U", "s2m", "study"]),
-                   check=True, capture_output=True)
+    subprocess.run(
+        as_owner([str(bin_ / "pg_ctl"), "-D", str(data), "-o", opts, "-w", "-l", str(root / "log"), "start"]),
+        check=True,
+        capture_output=True,
+    )
+    subprocess.run(
+        as_owner([str(bin_ / "createdb"), "-h", "127.0.0.1", "-p", str(port), "-U", "s2m", "study"]),
+        check=True,
+        capture_output=True,
+    )
     try:
         yield f"postgresql+psycopg://s2m@127.0.0.1:{port}/study"
     finally:

@@ -110,8 +110,24 @@ def server_process(folder: Path, db_url: str, *extra: str) -> tuple[subprocess.P
     env = {**os.environ, "S2M_STUDY_PASSWORD": "pw", "PYTHONPATH": str(Path(__file__).parents[1])}
     port = free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "s2m.study", "serve", str(folder), "--db", db_url, "--port", str(port), "--dist",
-         str(dist), *extra], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        [
+            sys.executable,
+            "-m",
+            "s2m.study",
+            "serve",
+            str(folder),
+            "--db",
+            db_url,
+            "--port",
+            str(port),
+            "--dist",
+            str(dist),
+            *extra,
+        ],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+    )
     base = f"http://127.0.0.1:{port}"
     for _ in range(400):
         try:

@@ -45,8 +45,10 @@ def test_planted_preference_is_recovered_and_balance_is_exact(tmp_path):
     assert res["participants"]["included"] == 40
     for c in res["contrasts"]:
         share = c["wins"] / (c["wins"] + c["losses"])
-        print(f"A vs {c['b']}: {c['wins']}/{c['ties']}/{c['losses']}, share {share:.2f}, p_t {c['p_t']:.2g}, "
-              f"p_holm {c['p_t_holm']:.2g}, Wilcoxon {c['p_wilcoxon']:.2g}, binomial {c['p_binomial']:.2g}")
+        print(
+            f"A vs {c['b']}: {c['wins']}/{c['ties']}/{c['losses']}, share {share:.2f}, p_t {c['p_t']:.2g}, "
+            f"p_holm {c['p_t_holm']:.2g}, Wilcoxon {c['p_wilcoxon']:.2g}, binomial {c['p_binomial']:.2g}"
+        )
         assert 0.6 < share < 0.8  # planted 0.7
         assert c["p_t_holm"] < 0.01 and c["p_binomial_holm"] < 0.01 and c["p_wilcoxon"] < 0.01
     bt = {b["condition"]: b for b in res["bradleyTerry"]}
@@ -62,8 +64,18 @@ def test_no_preference_is_not_found():
     for p in range(30):
         for _ in range(6):
             w = rng.choice(["A", "B", "tie"], p=[0.4, 0.4, 0.2])
-            rows.append({"kind": "pair", "participant": p, "a": "A", "b": "B", "left": "A", "right": "B",
-                         "winner": w, "chosen_side": {"A": "left", "B": "right", "tie": "undecided"}[w]})
+            rows.append(
+                {
+                    "kind": "pair",
+                    "participant": p,
+                    "a": "A",
+                    "b": "B",
+                    "left": "A",
+                    "right": "B",
+                    "winner": w,
+                    "chosen_side": {"A": "left", "B": "right", "tie": "undecided"}[w],
+                }
+            )
     c = stats.contrast_counts(rows, "A", "B")
     t = stats.tests(c)
     assert t["p_t"] > 0.05 and t["p_binomial"] > 0.05

@@ -14,12 +14,36 @@ REPO = Path(__file__).resolve().parents[2]
 
 def test_build_makes_every_conditions_stimuli_for_held_out_clips(quick_corpus, tmp_path):
     out = tmp_path / "study"
-    rc = main([
-        "build", "--condition", f"s2m={REPO / 'public/models/s2m-small-frames'}", "--condition", "gt=ground-truth",
-        "--condition", "mean=mean-pose", "--condition", "rnd=random-clip", "--contrast", "s2m:gt",
-        "--contrast", "s2m:mean", "--contrast", "gt:rnd", "--clips", "2", "--seconds", "4", "6",
-        "--data", str(quick_corpus / "samples"), "--sessions", str(quick_corpus / "sessions"), "--out", str(out),
-    ])
+    rc = main(
+        [
+            "build",
+            "--condition",
+            f"s2m={REPO / 'public/models/s2m-small-frames'}",
+            "--condition",
+            "gt=ground-truth",
+            "--condition",
+            "mean=mean-pose",
+            "--condition",
+            "rnd=random-clip",
+            "--contrast",
+            "s2m:gt",
+            "--contrast",
+            "s2m:mean",
+            "--contrast",
+            "gt:rnd",
+            "--clips",
+            "2",
+            "--seconds",
+            "4",
+            "6",
+            "--data",
+            str(quick_corpus / "samples"),
+            "--sessions",
+            str(quick_corpus / "sessions"),
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0
     spec = json.loads((out / "spec.json").read_text())
     assert spec["format"] == "s2m-study/1" and spec["trialsPerParticipant"] == 6

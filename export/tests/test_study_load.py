@@ -40,8 +40,9 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
                 return r
 
         t_start = time.perf_counter()
-        starts = await asyncio.gather(*[req("POST", "/api/session", json={}, headers={"Origin": base})
-                                        for _ in range(SESSIONS)])
+        starts = await asyncio.gather(
+            *[req("POST", "/api/session", json={}, headers={"Origin": base}) for _ in range(SESSIONS)]
+        )
         assert [r.status_code for r in starts] == [201] * SESSIONS
         sessions = [(r.json()["token"], r.json()["state"]["schedule"]) for r in starts]
         rng = np.random.default_rng(0)
@@ -59,8 +60,9 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
             acked[trial] = choice
 
         await asyncio.gather(*[answer(*jobs[i]) for i in order])
-        fin = await asyncio.gather(*[req("POST", "/api/finish", headers={"Origin": base, "X-Study-Token": tok})
-                                     for tok, _ in sessions])
+        fin = await asyncio.gather(
+            *[req("POST", "/api/finish", headers={"Origin": base, "X-Study-Token": tok}) for tok, _ in sessions]
+        )
         assert {r.json()["status"] for r in fin} == {"completed"}
         return acked, lat, time.perf_counter() - t_start
 
@@ -94,6 +96,8 @@ def test_a_thousand_concurrent_sessions_lose_and_duplicate_nothing(backend, tmp_
                 shown[(t["contrast"], t["clip"])] = shown.get((t["contrast"], t["clip"]), 0) + 1
     assert sorted(shown.values()) == [200] * 10  # balance under concurrency
     lat_ms = np.asarray(lat) * 1e3
-    print(f"\n{backend}: {SESSIONS} sessions, {len(lat)} requests in {wall:.1f} s = {len(lat) / wall:.0f} req/s; "
-          f"latency p50 {np.percentile(lat_ms, 50):.0f} ms, p95 {np.percentile(lat_ms, 95):.0f} ms "
-          f"({IN_FLIGHT} in flight, loopback, 2 cores shared by clients, server and database)")
+    print(
+        f"\n{backend}: {SESSIONS} sessions, {len(lat)} requests in {wall:.1f} s = {len(lat) / wall:.0f} req/s; "
+        f"latency p50 {np.percentile(lat_ms, 50):.0f} ms, p95 {np.percentile(lat_ms, 95):.0f} ms "
+        f"({IN_FLIGHT} in flight, loopback, 2 cores shared by clients, server and database)"
+    )

@@ -37,8 +37,15 @@ def cmd_serve(a) -> int:
         print(f"error: {dist}/study.html is missing: build the page first (npm run build)", file=sys.stderr)
         return 2
     store = Store(a.db or default_db(a.spec))
-    app = make_app(spec, Path(a.spec), store, password=password, dist=dist, origins=tuple(a.origin),
-                   rate_ip=(a.ip_rate, 6 * a.ip_rate) if a.ip_rate > 0 else None)
+    app = make_app(
+        spec,
+        Path(a.spec),
+        store,
+        password=password,
+        dist=dist,
+        origins=tuple(a.origin),
+        rate_ip=(a.ip_rate, 6 * a.ip_rate) if a.ip_rate > 0 else None,
+    )
     shown = "(from S2M_STUDY_PASSWORD)" if os.environ.get("S2M_STUDY_PASSWORD") else password
     print(
         f"study {spec['id']}: participants at http://{a.host}:{a.port}/study.html ; researcher at "
@@ -97,8 +104,12 @@ def main(argv=None) -> int:
     s.add_argument("--port", type=int, default=8765)
     s.add_argument("--dist", help="the built page (default: the repository's dist/, from npm run build)")
     s.add_argument("--origin", action="append", default=[], help="another origin the page is served from")
-    s.add_argument("--ip-rate", type=float, default=20,
-                   help="requests per second from one address (bursts of 6×; 0: no limit, e.g. a lab behind one NAT)")
+    s.add_argument(
+        "--ip-rate",
+        type=float,
+        default=20,
+        help="requests per second from one address (bursts of 6×; 0: no limit, e.g. a lab behind one NAT)",
+    )
     s.add_argument("--behind-proxy", action="store_true", help="trust X-Forwarded-For/-Proto (a reverse proxy)")
     z = sub.add_parser("analyze", help="the statistics report")
     z.add_argument("spec", type=Path)
