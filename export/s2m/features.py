@@ -187,9 +187,16 @@ def extract(x: np.ndarray) -> np.ndarray:
     f = frame_count(x.shape[0])
     centres = frame_centres(f)
     out = np.empty((f, DIM), dtype=np.float32)
-    out[:, 0] = f0_frames(_frames(x, centres, CFG["f0"]["bufferSize"]))
-    out[:, 1:] = mfcc_frames(_frames(x, centres, CFG["mfcc"]["bufferSize"]))
+    # in blocks of frames: the MFCC's [frames × bands × N/2] intermediate is ~80 KB per frame, 0.5 GB for 214 s
+    # whole (which made a 214 s file take 14 s, most of it page faults); per frame the numbers are the same
+    for k in range(0, f, EXTRACT_BLOCK):
+        c = centres[k : k + EXTRACT_BLOCK]
+        out[k : k + c.size, 0] = f0_frames(_frames(x, c, CFG["f0"]["bufferSize"]))
+        out[k : k + c.size, 1:] = mfcc_frames(_frames(x, c, CFG["mfcc"]["bufferSize"]))
     return out
+
+
+EXTRACT_BLOCK = 512  # frames per block in extract()
 
 
 def normalize(feats: np.ndarray, mean, std) -> np.ndarray:

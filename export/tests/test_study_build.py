@@ -80,3 +80,52 @@ def test_the_study_host_runs_without_pytorch(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], cwd=REPO / "export", capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "power" in r.stdout
+
+
+def test_build_from_your_own_recording_and_marking(tmp_path):
+    out = tmp_path / "own"
+    sample = REPO / "public/samples"
+    rc = main(
+        [
+            "build",
+            "--condition",
+            f"s2m={REPO / 'public/models/s2m-small-frames'}",
+            "--condition",
+            f"jin={REPO / 'public/models/jin2019-small'}",
+            "--contrast",
+            "s2m:jin",
+            "--recording",
+            str(sample / "conversation.ogg"),
+            str(sample / "conversation.txt"),
+            "--seconds",
+            "10",
+            "12",
+            "--out",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    spec = json.loads((out / "spec.json").read_text())
+    (clip,) = spec["clips"]
+    assert clip["frames"] == 12 * 30 and clip["source"]["recording"] == "conversation.ogg"
+    assert clip["marking"] and {m["who"] for m in clip["marking"]} <= {0, 1, 2}
+    a = np.fromfile(out / clip["motion"]["s2m"], "<f4").reshape(360, 132)
+    b = np.fromfile(out / clip["motion"]["jin"], "<f4").reshape(360, 132)
+    assert np.abs(a - b).mean() > 0.1  # two models, two motions
+    bad = main(
+        [
+            "build",
+            "--condition",
+            f"s2m={REPO / 'public/models/s2m-small-frames'}",
+            "--condition",
+            "gt=ground-truth",
+            "--contrast",
+            "s2m:gt",
+            "--recording",
+            str(sample / "conversation.ogg"),
+            str(sample / "conversation.txt"),
+            "--out",
+            str(tmp_path / "bad"),
+        ]
+    )
+    assert bad == 2 and not (tmp_path / "bad").exists()  # no ground truth for a recording; nothing half-written

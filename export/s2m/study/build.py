@@ -1,8 +1,9 @@
 """python -m s2m.study build: a study spec and its stimuli from conditions and held-out clips.
 
 Conditions are exported models (any <name>.onnx + .json of python -m s2m.export) or references: ground-truth,
-mean-pose, random-clip. Clips are segments of 10–20 s of the corpus's test split, chosen with the seed; every
-condition's motion is generated (or taken) for exactly that clip, with the clip's own audio and marking.
+mean-pose, random-clip. Clips are segments of 10–20 s of the corpus's test split, chosen with the seed, or your
+own recordings with their marking (--recording AUDIO LABELS); every condition's motion is generated (or taken) for
+exactly that clip, with the clip's own audio and marking.
 `--preset paper` is the paper's design (section 9.2): the bundled model against Jin et al. 2019, 5 clip pairs,
 left/right and order randomised per participant, more natural / undecided / the other.
 """
@@ -18,6 +19,7 @@ import soundfile as sf
 
 from .. import contracts
 from ..atomic import write_atomic
+from .sources import corpus_sources, marking_segments, recording_sources
 from .spec import REFERENCES, make
 
 REPO = Path(__file__).resolve().parents[3]
@@ -46,6 +48,15 @@ def add_arguments(p) -> None:
     p.add_argument("--title", default="Which conversation looks more natural?")
     p.add_argument("--data", type=Path, default=REPO / "data/samples", help="the corpus samples (s2m.data.build)")
     p.add_argument("--sessions", type=Path, default=REPO / "data/sessions", help="the corpus sessions (audio)")
+    p.add_argument(
+        "--recording",
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("AUDIO", "LABELS"),
+        help="your own recording and its marking (Audacity labels or CSV) as a clip, instead of the "
+        "corpus's (repeatable; the first MAX seconds of each; references need the corpus)",
+    )
     p.add_argument("--out", type=Path, required=True)
 
 
@@ -59,67 +70,41 @@ def preset(a) -> None:
         a.contrast = a.contrast or ["s2m:jin2019"]
 
 
-def marking_segments(marking: np.ndarray) -> list[dict]:
-    out = []
-    for p in range(marking.shape[1]):
-        on = np.flatnonzero(np.diff(np.r_[0, marking[:, p] > 0.5, 0].astype(int)))
-        for s, e in zip(on[::2], on[1::2], strict=True):
-            out.append({"start": s / contracts.FPS, "end": e / contracts.FPS, "who": p})
-    return sorted(out, key=lambda x: x["start"])
-
-
-def choose_clips(blocks, n: int, lo_s: float, hi_s: float, rng: random.Random) -> list[tuple[int, int, int]]:
-    """(block, first frame, frames) of n clips, not overlapping one another."""
-    taken: dict[int, list[tuple[int, int]]] = {}
-    order = list(range(len(blocks)))
-    rng.shuffle(order)
-    out = []
-    for tries in range(200 * n):
-        if len(out) == n:
-            break
-        b = order[tries % len(order)]
-        frames = int(round(rng.uniform(lo_s, hi_s) * contracts.FPS))
-        room = blocks[b].speech.shape[0] - frames
-        if room < 0:
-            continue
-        s = rng.randint(0, room)
-        if any(s < e and t < s + frames for t, e in taken.get(b, [])):
-            continue
-        taken.setdefault(b, []).append((s, s + frames))
-        out.append((b, s, frames))
-    if len(out) < n:
-        raise SystemExit(f"error: the test split holds only {len(out)} clips of {lo_s:g}–{hi_s:g} s; ask for fewer")
-    return out
-
-
 def main(a) -> int:
     from ..data.bvh.writer import write_bvh
+    from ..meta import MetadataError, check_model_file, validate
     from ..methods import EvalError, onnx_method
-    from ..selection import generate_blocks
-    from ..splits import Block, SplitError, load_blocks
+    from ..splits import SplitError, load_blocks
 
     preset(a)
     if not a.condition or not a.contrast:
         print("error: give --preset paper, or --condition ID=… (two or more) and --contrast A:B", flush=True)
         return 2
-    try:
-        blocks, stats = load_blocks(a.data, "test")
-    except SplitError as e:
-        print(f"error: {e}")
-        return 2
-    lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
-    conds, gens = [], {}
+    blocks = stats = None
+    if not a.recording:
+        try:
+            blocks, stats = load_blocks(a.data, "test")
+        except SplitError as e:
+            print(f"error: {e}")
+            return 2
+    conds, gens, stems = [], {}, {}
     for c in a.condition:
         cid, _, what = c.partition("=")
         if what in REFERENCES:
             conds.append({"id": cid, "kind": "reference", "reference": what, "label": cid})
             continue
         try:
-            gen, md = onnx_method(Path(what), stats)
-        except EvalError as e:
+            if stats is not None:
+                gen, md = onnx_method(Path(what), stats)
+                gens[cid] = (gen, md)
+            else:
+                md = json.loads(Path(f"{what}.json").read_text())
+                validate(md)
+                check_model_file(md, Path(f"{what}.onnx"))
+            stems[cid] = Path(what)
+        except (EvalError, MetadataError, OSError, json.JSONDecodeError) as e:
             print(f"error: condition {cid}: {e}")
             return 2
-        gens[cid] = (gen, md)
         conds.append(
             {
                 "id": cid,
@@ -131,42 +116,33 @@ def main(a) -> int:
                 "trained": md["trained"],
             }
         )
+    refs = [c["reference"] for c in conds if c["kind"] == "reference"]
+    if a.recording and refs:
+        print(f"error: {', '.join(refs)} need(s) the corpus's clips; with --recording every condition is a model")
+        return 2
     contrasts = [c.split(":", 1) for c in a.contrast]
     rng = random.Random(a.seed)
-    picks = choose_clips(blocks, a.clips, a.seconds[0], a.seconds[1], rng)
-    mean_pose = None
+    from ..audio import AudioError
+    from ..labels import LabelError
+
+    try:
+        sources = recording_sources(a, stems) if a.recording else corpus_sources(a, blocks, stats, gens, rng)
+    except (AudioError, LabelError) as e:
+        print(f"error: {e}")
+        return 2
     out = Path(a.out)
     study_id = a.id or out.resolve().name
 
     def write_all(tmp: Path) -> dict:
-        nonlocal mean_pose
         clips = []
-        for k, (bi, s, n) in enumerate(picks):
-            b = blocks[bi]
-            seg = Block(b.session, b.first + s, b.speech[s : s + n], b.marking[s : s + n], b.motion[s : s + n], None)
+        for k, src in enumerate(sources):
             cid = f"c{k + 1}"
             d = tmp / "stimuli" / cid
             d.mkdir(parents=True)
-            x, sr = sf.read(a.sessions / b.session / "mix.wav", dtype="float32")
-            t0 = int(round(seg.first / contracts.FPS * sr))
-            sf.write(d / "audio.wav", x[t0 : t0 + int(round(n / contracts.FPS * sr))], sr, subtype="PCM_16")
+            sf.write(d / "audio.wav", src.audio, src.sr, subtype="PCM_16")
             motion = {}
             for cond in conds:
-                if cond["kind"] == "model":
-                    gen, md = gens[cond["id"]]
-                    y = generate_blocks(gen, [seg], md["post"])[0]
-                elif cond["reference"] == "ground-truth":
-                    y = seg.motion
-                elif cond["reference"] == "mean-pose":
-                    if mean_pose is None:
-                        mean_pose = np.load(Path(a.data) / "train" / "motion.npy", mmap_mode="r").mean(axis=0)
-                    y = np.repeat(mean_pose[None], n, axis=0)
-                else:  # random-clip: another block's motion of the same length, seeded
-                    others = [o for o in range(len(blocks)) if o != bi and blocks[o].motion.shape[0] >= n] or [bi]
-                    o = rng.choice(others)
-                    st = rng.randint(0, blocks[o].motion.shape[0] - n)
-                    y = blocks[o].motion[st : st + n]
-                deg = (lo + np.asarray(y, np.float32) * (hi - lo)).astype("<f4")
+                deg = np.asarray(src.motion(cond), "<f4")
                 (d / f"{cond['id']}.f32").write_bytes(deg.tobytes())
                 for p in range(contracts.PEOPLE):
                     ch = contracts.CHANNELS
@@ -175,17 +151,12 @@ def main(a) -> int:
             clips.append(
                 {
                     "id": cid,
-                    "frames": n,
-                    "seconds": n / contracts.FPS,
+                    "frames": src.frames,
+                    "seconds": src.frames / contracts.FPS,
                     "audio": f"stimuli/{cid}/audio.wav",
                     "motion": motion,
-                    "marking": marking_segments(seg.marking),
-                    "source": {
-                        "split": "test",
-                        "session": b.session,
-                        "firstFrame": int(seg.first),
-                        "corpus": stats.get("digest", ""),
-                    },
+                    "marking": marking_segments(src.marking),
+                    "source": src.source,
                 }
             )
         recruitment = {"mode": "prolific", "studyId": a.prolific_study} if a.prolific_study else {"mode": "anonymous"}
