@@ -100,7 +100,7 @@ async function decodeAndExtract(url: string, name: string) {
 /** decodeAudio (WAVs in pieces) against one whole-file decodeAudioData of the same bytes: length and max |Δ|. */
 async function piecesVsWhole(url: string) {
   const bytes = await (await fetch(url)).arrayBuffer();
-  const d = await decodeAudio(bytes, 'pieces.wav');
+  const d = await decodeAudio(bytes, 'pieces.wav', { piecesOverSeconds: 0 }); // in pieces whatever the length
   const whole = await new OfflineAudioContext(1, 1, featureConfig.sampleRate).decodeAudioData(bytes.slice(0));
   const c = whole.numberOfChannels;
   const ref = new Float32Array(whole.length);

@@ -34,6 +34,7 @@ def small_spec(
     timeout=60,
     attention=1,
     seed=7,
+    identical=True,
 ) -> dict:
     folder.mkdir(parents=True, exist_ok=True)
     cl = []
@@ -65,6 +66,7 @@ def small_spec(
         scale=scale,
         seed=seed,
         attention=attention,
+        identical_pair=identical,
         recruitment={"mode": "prolific", "studyId": "a" * 24} if prolific else {"mode": "anonymous"},
         slot_timeout_minutes=timeout,
         codes={"success": "OKCODE", "screenout": "SCREENED"},

@@ -71,7 +71,8 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
 def test_a_thousand_concurrent_sessions_lose_and_duplicate_nothing(backend, tmp_path, request):
     sqlite = f"sqlite:///{tmp_path / 'db.sqlite'}"
     url = sqlite if backend == "sqlite" else fresh(request.getfixturevalue("postgres_url"))
-    spec = small_spec(tmp_path / "s", trials=2, attention=0, clips=5)  # 10 pairs, 2 each: 200 showings per pair
+    # 20 pairs (2 contrasts × 10 clips), one trial each (no checks): 50 showings per pair; 3 requests per session
+    spec = small_spec(tmp_path / "s", trials=1, attention=0, clips=10, identical=False)
     proc, base = server_process(tmp_path / "s", url, "--ip-rate", "0")  # its own process, as deployed
     try:
         acked, lat, wall = asyncio.run(crowd(base))
@@ -94,7 +95,7 @@ def test_a_thousand_concurrent_sessions_lose_and_duplicate_nothing(backend, tmp_
         for t in p["schedule"]:
             if t["kind"] == "pair":
                 shown[(t["contrast"], t["clip"])] = shown.get((t["contrast"], t["clip"]), 0) + 1
-    assert sorted(shown.values()) == [200] * 10  # balance under concurrency
+    assert sorted(shown.values()) == [50] * 20  # balance under concurrency
     lat_ms = np.asarray(lat) * 1e3
     print(
         f"\n{backend}: {SESSIONS} sessions, {len(lat)} requests in {wall:.1f} s = {len(lat) / wall:.0f} req/s; "

@@ -3,8 +3,8 @@
  * decoded straight at 16 kHz (decodeAudioData resamples every channel to the
  * context's rate), then the channels are averaged — the contract's "mean of
  * channels", not the Web Audio speaker downmix; both steps are linear, so the
- * order does not matter. WAV files are decoded in pieces (wav-chunks.ts), other
- * formats whole. Playback uses the file itself (an <audio> element).
+ * order does not matter. WAV files over 10 minutes are decoded in pieces
+ * (wav-chunks.ts), everything else whole. Playback uses the file itself (an <audio> element).
  */
 import { featureConfig } from '../contracts';
 import { decodeWavInPieces, wavLayout } from './wav-chunks';
@@ -86,7 +86,14 @@ export function mixToMono(buf: AudioBuffer): Float32Array {
   return out;
 }
 
-export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise<DecodedAudio> {
+/** WAVs longer than this are decoded in pieces (wav-chunks.ts); shorter ones whole, which is ~40 ms faster for 214 s. */
+export const PIECES_OVER_SECONDS = 600;
+
+export async function decodeAudio(
+  bytes: ArrayBuffer,
+  fileName: string,
+  opts: { piecesOverSeconds?: number } = {},
+): Promise<DecodedAudio> {
   if (bytes.byteLength === 0)
     throw new AudioDecodeError(`"${fileName}" is empty (0 bytes). Choose a recording that has sound in it.`);
   const cut = wavTruncation(bytes);
@@ -101,7 +108,8 @@ export async function decodeAudio(bytes: ArrayBuffer, fileName: string): Promise
   let mono: Float32Array;
   let channels: number;
   try {
-    if (wav && wav.data.bytes > 0) {
+    const over = opts.piecesOverSeconds ?? PIECES_OVER_SECONDS;
+    if (wav && wav.data.bytes > 0 && wav.data.bytes / wav.blockAlign / wav.rate > over) {
       ({ mono, channels } = await decodeWavInPieces(bytes, wav, sr, decode, sharedSamples));
     } else {
       const buffer = await decode(bytes.slice(0));
