@@ -29,15 +29,25 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
     sem = asyncio.Semaphore(IN_FLIGHT)
     lat: list[float] = []
     acked: dict[str, str] = {}
+    retries: list[str] = []
     limits = httpx.Limits(max_connections=IN_FLIGHT, max_keepalive_connections=IN_FLIGHT)
     async with httpx.AsyncClient(timeout=120, limits=limits) as http:
 
         async def req(method, path, **kw):
+            """A request as the page makes it: retried after a dropped connection (answers are idempotent, so a
+            retry after a lost response stores nothing twice — the assertions below check exactly that)."""
             async with sem:
-                t0 = time.perf_counter()
-                r = await http.request(method, f"{base}{path}", **kw)
-                lat.append(time.perf_counter() - t0)
-                return r
+                for attempt in range(3):
+                    t0 = time.perf_counter()
+                    try:
+                        r = await http.request(method, f"{base}{path}", **kw)
+                    except httpx.TransportError:
+                        retries.append(path)
+                        if attempt == 2:
+                            raise
+                        continue
+                    lat.append(time.perf_counter() - t0)
+                    return r
 
         t_start = time.perf_counter()
         starts = await asyncio.gather(
@@ -64,6 +74,8 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
             *[req("POST", "/api/finish", headers={"Origin": base, "X-Study-Token": tok}) for tok, _ in sessions]
         )
         assert {r.json()["status"] for r in fin} == {"completed"}
+        if retries:
+            print(f"({len(retries)} request(s) retried after a dropped connection)")
         return acked, lat, time.perf_counter() - t_start
 
 

@@ -59,11 +59,15 @@ export class Api {
   private async call<T>(method: string, path: string, body?: unknown): Promise<T> {
     const headers: Record<string, string> = { 'Content-Type': 'application/json' };
     if (this.token) headers[contract.tokenHeader] = this.token;
-    let r: Response;
-    try {
-      r = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
-    } catch {
-      throw new StudyError('The study server cannot be reached; check your connection.', 0);
+    let r: Response | null = null;
+    // a dropped connection is retried (every request is idempotent: an answer sent twice is stored once)
+    for (let attempt = 0; r === null; attempt++) {
+      try {
+        r = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
+      } catch {
+        if (attempt === 3) throw new StudyError('The study server cannot be reached; check your connection.', 0);
+        await new Promise((res) => setTimeout(res, 500 * 2 ** attempt));
+      }
     }
     const data = (await r.json().catch(() => ({}))) as T & { error?: string };
     if (!r.ok) throw new StudyError(data.error ?? `The study server answered ${r.status}.`, r.status);

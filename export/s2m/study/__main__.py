@@ -57,6 +57,7 @@ def cmd_serve(a) -> int:
         host=a.host,
         port=a.port,
         log_level="warning",
+        timeout_keep_alive=30,  # a participant's page idles between answers; keep its connection
         proxy_headers=a.behind_proxy,
         forwarded_allow_ips="*" if a.behind_proxy else None,
     )
