@@ -21,7 +21,13 @@ export default defineConfig({
     target: 'es2022',
     chunkSizeWarningLimit: 2000,
     rollupOptions: {
-      input: { main: 'web/index.html', bench: 'web/bench.html', embed: 'web/embed.html', study: 'web/study.html' },
+      input: {
+        main: 'web/index.html',
+        bench: 'web/bench.html',
+        embed: 'web/embed.html',
+        study: 'web/study.html',
+        studyRender: 'web/study-render.html',
+      },
     },
   },
   server: { headers: isolation, port: 5173 },

@@ -1,19 +1,23 @@
-// `npm run study -- <build|serve|analyze> …`: python -m s2m.study with what it needs installed first — the
-// Python environment, the built participant page (for serve), and the synthetic corpus (for a build from the
+// `npm run study -- <build|render|serve|analyze> …`: python -m s2m.study with what it needs installed first — the
+// Python environment, the built participant page (for serve and render), and the synthetic corpus (for a build from the
 // corpus's held-out clips, made once: python -m s2m.data.synth && python -m s2m.data.build).
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { ensureNode, ensureOrtAssets, ensurePython, root, run } from './setup.mjs';
 
 const args = process.argv.slice(2);
-if (!['build', 'serve', 'analyze'].includes(args[0])) {
+if (!['build', 'serve', 'analyze', 'render'].includes(args[0])) {
   console.log(
-    'usage: npm run study -- build --preset paper --out studies/paper | serve studies/paper | analyze studies/paper',
+    'usage: npm run study -- build --preset paper --out studies/paper | render studies/paper | serve studies/paper | analyze studies/paper',
   );
   process.exit(2);
 }
 const py = ensurePython();
-if (args[0] === 'serve' && !args.includes('--dist') && !existsSync(join(root, 'dist', 'study.html'))) {
+if (
+  ['serve', 'render'].includes(args[0]) &&
+  !args.includes('--dist') &&
+  !existsSync(join(root, 'dist', 'study-render.html'))
+) {
   ensureNode();
   ensureOrtAssets();
   run('npx', ['vite', 'build', '--logLevel', 'warn']);
@@ -24,4 +28,7 @@ if (fromCorpus && !existsSync(join(root, 'data', 'samples', 'stats.json'))) {
   run(py, ['-m', 's2m.data.synth']);
   run(py, ['-m', 's2m.data.build']);
 }
-run(py, ['-m', 's2m.study', ...args]);
+if (args[0] === 'render') {
+  const { renderStudy } = await import('./study-render.mjs');
+  await renderStudy(py, args[1]);
+} else run(py, ['-m', 's2m.study', ...args]);

@@ -129,3 +129,19 @@ def test_build_from_your_own_recording_and_marking(tmp_path):
         ]
     )
     assert bad == 2 and not (tmp_path / "bad").exists()  # no ground truth for a recording; nothing half-written
+
+
+def test_a_webm_spec_needs_every_conditions_video(tmp_path):
+    import pytest
+    from study_helpers import small_spec
+
+    from s2m.study.spec import SpecError, validate
+
+    spec = small_spec(tmp_path / "s", clips=1, conditions=("A", "B"), contrasts=(("A", "B"),))
+    with pytest.raises(SpecError, match="has no video for 'A'"):
+        validate({**spec, "stimuli": "webm"}, tmp_path / "s")
+    with pytest.raises(SpecError, match="stimuli must be"):
+        validate({**spec, "stimuli": "mp4"})
+    clip = {**spec["clips"][0], "video": {"A": "stimuli/c1/A.webm", "B": "stimuli/c1/B.webm"}}
+    with pytest.raises(SpecError, match="A.webm is missing"):
+        validate({**spec, "stimuli": "webm", "clips": [clip]}, tmp_path / "s")

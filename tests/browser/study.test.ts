@@ -4,7 +4,7 @@
  * played), a reload mid-study that resumes at the same trial with the earlier answers kept, and the completion code.
  */
 import { type ChildProcess, execFileSync, spawn } from 'node:child_process';
-import { mkdtempSync } from 'node:fs';
+import { mkdtempSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { type Browser, chromium, type Page } from 'playwright-core';
@@ -33,6 +33,27 @@ async function get(
   return r.json();
 }
 
+/** `python -m s2m.study serve` on a free port; resolves once it answers (a first run compiles the package: slow). */
+async function startServer(folder: string): Promise<{ url: string; proc: ChildProcess }> {
+  const port = 20000 + Math.floor(Math.random() * 20000);
+  const proc = spawn(py, ['-m', 's2m.study', 'serve', folder, '--port', String(port), '--dist', 'dist'], {
+    env: { ...process.env, PYTHONPATH: 'export', S2M_STUDY_PASSWORD: 'pw' },
+    stdio: 'inherit',
+  });
+  let exited: number | null = null;
+  proc.on('exit', (code) => (exited = code ?? -1));
+  const url = `http://127.0.0.1:${port}`;
+  for (let i = 0; i < 900; i++) {
+    if (exited !== null) throw new Error(`the study server exited (${exited}) before answering`);
+    try {
+      if ((await fetch(`${url}/api/study`)).ok) return { url, proc };
+    } catch {}
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  proc.kill();
+  throw new Error('the study server did not answer within 90 s');
+}
+
 beforeAll(async () => {
   dir = mkdtempSync(join(tmpdir(), 's2m-study-'));
   // a small study: 2 contrasts × 2 clips of 1 s (silence) with one attention check and the identical pair
@@ -45,18 +66,7 @@ beforeAll(async () => {
     ],
     { env: { ...process.env, PYTHONPATH: 'export' } },
   );
-  const port = 20000 + Math.floor(Math.random() * 20000);
-  server = spawn(py, ['-m', 's2m.study', 'serve', join(dir, 's'), '--port', String(port), '--dist', 'dist'], {
-    env: { ...process.env, PYTHONPATH: 'export', S2M_STUDY_PASSWORD: 'pw' },
-    stdio: 'inherit',
-  });
-  base = `http://127.0.0.1:${port}`;
-  for (let i = 0; i < 200; i++) {
-    try {
-      if ((await fetch(`${base}/api/study`)).ok) break;
-    } catch {}
-    await new Promise((r) => setTimeout(r, 100));
-  }
+  ({ url: base, proc: server } = await startServer(join(dir, 's')));
   browser = await chromium.launch({
     executablePath: chromiumPath(),
     args: [
@@ -67,7 +77,7 @@ beforeAll(async () => {
       '--autoplay-policy=no-user-gesture-required',
     ],
   });
-}, 60_000);
+}, 120_000);
 
 afterAll(async () => {
   await browser?.close();
@@ -163,4 +173,50 @@ describe('the participant page with the study server', () => {
     await expect(page.isVisible('#reload')).resolves.toBe(true);
     await context.close();
   });
+
+  it('pre-rendered WebM stimuli (npm run study -- render): two videos follow the one audio clock', async () => {
+    const folder = join(dir, 'webm');
+    execFileSync(
+      py,
+      [
+        '-c',
+        `import sys; sys.path.insert(0, 'export/tests'); from study_helpers import small_spec; from pathlib import Path; small_spec(Path(sys.argv[1]), clips=1, conditions=('A', 'B'), contrasts=(('A', 'B'),), attention=0, identical=False)`,
+        folder,
+      ],
+      { env: { ...process.env, PYTHONPATH: 'export' } },
+    );
+    execFileSync(process.execPath, ['scripts/study.mjs', 'render', folder], { stdio: 'inherit' });
+    const spec = JSON.parse(readFileSync(join(folder, 'spec.json'), 'utf8'));
+    expect(spec.stimuli).toBe('webm');
+    expect(statSync(join(folder, spec.clips[0].video.A)).size).toBeGreaterThan(1000);
+    const { url, proc: srv } = await startServer(folder);
+    try {
+      const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+      const page = await context.newPage();
+      await page.goto(`${url}/study.html`);
+      await page.click('#agree');
+      await page.click('#begin');
+      const beeps = (await studyState(page)).beeps!;
+      await page.click('#beeps');
+      await page.click(`#beep-answers button[data-n="${beeps}"]`);
+      await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+      expect(await page.isVisible('#left-video')).toBe(true);
+      expect(await page.isVisible('#left')).toBe(false);
+      await page.click('#play');
+      await page.waitForFunction(() => !document.querySelector<HTMLButtonElement>('#answers button')?.disabled, null, {
+        timeout: 20_000,
+      });
+      const t = await page.evaluate(() => [
+        (document.getElementById('left-video') as HTMLVideoElement).currentTime,
+        (document.getElementById('right-video') as HTMLVideoElement).currentTime,
+      ]);
+      expect(t[0]).toBeGreaterThan(0.5); // both videos played with the audio (1 s clip)
+      expect(t[1]).toBeGreaterThan(0.5);
+      await page.click('#answers button[data-choice="left"]');
+      await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'done');
+      await context.close();
+    } finally {
+      srv.kill();
+    }
+  }, 120_000);
 });

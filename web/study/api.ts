@@ -15,6 +15,8 @@ export interface Clip {
   seconds: number;
   audio: string;
   motion: Record<string, string>;
+  /** Pre-rendered videos per condition (spec.stimuli 'webm'). */
+  video?: Record<string, string>;
   marking: { start: number; end: number; who: number }[];
 }
 export interface Spec {
@@ -26,6 +28,7 @@ export interface Spec {
   recruitment: { mode: 'prolific' | 'anonymous' };
   checks: { audioCheck?: boolean };
   display: { minWidth: number; minHeight: number; desktopOnly: boolean };
+  stimuli?: 'live' | 'webm';
 }
 export interface State {
   participant: number;

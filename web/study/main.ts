@@ -98,7 +98,13 @@ async function main(): Promise<void> {
     page.step = 'loading-trial';
     page.trial = i;
     show('trial');
-    const a = await runTrial(trial, clips.get(trial.clip)!, spec.scale, () => (page.step = 'trial'));
+    const a = await runTrial(
+      trial,
+      clips.get(trial.clip)!,
+      spec.scale,
+      () => (page.step = 'trial'),
+      spec.stimuli === 'webm',
+    );
     await api.answer({ trial: trial.id, ...a });
     state = { ...state, answered: { ...state.answered, [trial.id]: a.choice }, next: i + 1 };
     page.state = state;

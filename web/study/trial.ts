@@ -37,15 +37,33 @@ export interface Answer {
 }
 
 /** Show the trial; resolves with the participant's answer. */
-export async function runTrial(trial: Trial, clip: Clip, scale: number, onShown: () => void): Promise<Answer> {
-  const [l, r] = await Promise.all([
-    motionOf(clip.motion[trial.left], clip.frames),
-    motionOf(clip.motion[trial.right], clip.frames),
-  ]);
-  const [sl, sr] = theStages();
-  const marking = rasterizeMarking(clip.marking, clip.frames);
-  sl.setMotion(l, marking);
-  sr.setMotion(r, marking);
+export async function runTrial(
+  trial: Trial,
+  clip: Clip,
+  scale: number,
+  onShown: () => void,
+  videos = false,
+): Promise<Answer> {
+  const vids = [$<HTMLVideoElement>('left-video'), $<HTMLVideoElement>('right-video')];
+  for (const [i, id] of ['left', 'right'].entries()) {
+    $(id).hidden = videos;
+    vids[i].hidden = !videos;
+  }
+  let sl: Stage | null = null;
+  let sr: Stage | null = null;
+  if (videos) {
+    vids[0].src = clip.video![trial.left];
+    vids[1].src = clip.video![trial.right];
+  } else {
+    const [l, r] = await Promise.all([
+      motionOf(clip.motion[trial.left], clip.frames),
+      motionOf(clip.motion[trial.right], clip.frames),
+    ]);
+    [sl, sr] = theStages();
+    const marking = rasterizeMarking(clip.marking, clip.frames);
+    sl.setMotion(l, marking);
+    sr.setMotion(r, marking);
+  }
   const audio = $<HTMLAudioElement>('audio');
   audio.src = clip.audio;
   const t0 = performance.now();
@@ -62,8 +80,15 @@ export async function runTrial(trial: Trial, clip: Clip, scale: number, onShown:
   let raf = 0;
   const draw = () => {
     const t = audio.currentTime;
-    sl.render(t);
-    sr.render(t);
+    sl?.render(t);
+    sr?.render(t);
+    if (videos)
+      for (const v of vids) {
+        // the videos follow the one audio clock
+        if (Math.abs(v.currentTime - t) > 0.05) v.currentTime = Math.min(t, v.duration || t);
+        if (!audio.paused && !audio.ended && v.paused) void v.play().catch(() => {});
+        if ((audio.paused || audio.ended) && !v.paused) v.pause();
+      }
     const show = note !== null && t > 0.25 * clip.seconds && (t < 0.85 * clip.seconds || audio.ended);
     for (const n of notes) {
       n.hidden = !show;
@@ -146,6 +171,7 @@ export async function runTrial(trial: Trial, clip: Clip, scale: number, onShown:
   } finally {
     cancelAnimationFrame(raf);
     audio.pause();
+    for (const v of vids) v.pause();
     audio.removeEventListener('ended', onEnded);
     audio.removeEventListener('seeked', onSeek);
     audio.removeEventListener('pause', onPause);

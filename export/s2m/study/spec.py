@@ -91,12 +91,17 @@ def validate(spec: dict, folder: Path | None = None) -> dict:
         raise SpecError(f"trialsPerParticipant must be 1–{n_items} (contrasts × clips)")
     if spec["recruitment"].get("mode") not in ("prolific", "anonymous"):
         raise SpecError("recruitment.mode must be 'prolific' or 'anonymous'")
+    stimuli = spec.get("stimuli", "live")
+    if stimuli not in ("live", "webm"):
+        raise SpecError("stimuli must be 'live' (three.js stages) or 'webm' (videos from npm run study -- render)")
     for clip in spec["clips"]:
         for cond in conds:
             if cond not in clip["motion"]:
                 raise SpecError(f"clip {clip['id']!r} has no motion for condition {cond!r}")
+            if stimuli == "webm" and cond not in clip.get("video", {}):
+                raise SpecError(f"clip {clip['id']!r} has no video for {cond!r}; render them: npm run study -- render")
         if folder is not None:
-            for rel in [clip["audio"], *clip["motion"].values()]:
+            for rel in [clip["audio"], *clip["motion"].values(), *(clip.get("video", {}).values())]:
                 if not (folder / rel).exists():
                     raise SpecError(f"{folder / rel} is missing (the spec's stimuli); build the study again")
     return spec
@@ -158,5 +163,6 @@ def make(
             "recruitment": recruitment or {"mode": "anonymous"},
             "slotTimeoutMinutes": slot_timeout_minutes,
             "display": {"minWidth": 1024, "minHeight": 600, "desktopOnly": True},
+            "stimuli": "live",
         }
     )

@@ -1,0 +1,48 @@
+/**
+ * Pre-rendered stimuli (npm run study -- render FOLDER, scripts/study-render.mjs): each condition's motion on the
+ * participant page's stage, camera and avatars, recorded in real time to a silent WebM (the page plays the clip's
+ * audio beside it, as it does for the live stages).
+ */
+import { setWebmDuration } from '../../src/formats/webm';
+import { rasterizeMarking } from '../../src/motion/marking';
+import { Stage } from '../../src/stage/stage';
+import type { Spec } from './api';
+
+const canvas = document.getElementById('stage') as HTMLCanvasElement;
+const stage = new Stage(canvas);
+stage.resize(canvas.width, canvas.height);
+stage.setCamera('overview');
+
+async function render(clipId: string, condition: string): Promise<number[]> {
+  const spec = (await (await fetch('api/study')).json()) as Spec;
+  const clip = spec.clips.find((c) => c.id === clipId);
+  if (!clip) throw new Error(`no clip ${clipId}`);
+  const data = new Float32Array(await (await fetch(clip.motion[condition])).arrayBuffer());
+  stage.setMotion({ frames: clip.frames, data }, rasterizeMarking(clip.marking, clip.frames));
+  const mime = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8'].find((m) => MediaRecorder.isTypeSupported(m));
+  if (!mime) throw new Error('this browser cannot record WebM (MediaRecorder with VP8/VP9)');
+  stage.render(0);
+  const stream = canvas.captureStream(30);
+  const rec = new MediaRecorder(stream, { mimeType: mime, videoBitsPerSecond: 3_000_000 });
+  const chunks: Blob[] = [];
+  rec.ondataavailable = (e) => e.data.size && chunks.push(e.data);
+  const stopped = new Promise<void>((r) => (rec.onstop = () => r()));
+  rec.start(250);
+  const t0 = performance.now();
+  await new Promise<void>((resolve) => {
+    const tick = () => {
+      const t = (performance.now() - t0) / 1000;
+      stage.render(Math.min(t, clip.seconds));
+      if (t >= clip.seconds) resolve();
+      else requestAnimationFrame(tick);
+    };
+    tick();
+  });
+  rec.stop();
+  await stopped;
+  for (const t of stream.getTracks()) t.stop();
+  const bytes = setWebmDuration(new Uint8Array(await new Blob(chunks).arrayBuffer()), clip.seconds);
+  return Array.from(bytes);
+}
+
+(window as unknown as { __render: typeof render }).__render = render;
