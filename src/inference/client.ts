@@ -129,7 +129,7 @@ export class S2MClient {
           });
           // Shared audio (decodeAudio's, on a cross-origin isolated page) is read in place; else each Worker gets
           // its own range, transferred.
-          const shared = samples.buffer instanceof SharedArrayBuffer;
+          const shared = typeof SharedArrayBuffer !== 'undefined' && samples.buffer instanceof SharedArrayBuffer;
           const range = shared ? samples.subarray(a, b) : samples.slice(a, b);
           const msg: ToFeatures = { type: 'extract', id, samples: range, offset: a, total: samples.length, k0, k1 };
           w.postMessage(msg, shared ? [] : [range.buffer]);
