@@ -27,6 +27,7 @@ export default defineConfig({
         embed: 'web/embed.html',
         study: 'web/study.html',
         studyRender: 'web/study-render.html',
+        element: 'web/element.html',
       },
     },
   },

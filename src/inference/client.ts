@@ -224,6 +224,17 @@ export class S2MClient {
     return { id, computed: missing.length, total: starts.length, done };
   }
 
+  /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
+  dispose(): void {
+    this.inference.terminate();
+    for (const w of this.features) w.terminate();
+    for (const l of [...this.inferenceListeners])
+      l({ type: 'error', message: 'The client was disposed.' } as FromInference);
+    for (const pending of this.featureRequests)
+      for (const request of [...pending.values()])
+        request({ type: 'error', id: -1, message: 'The client was disposed.' });
+  }
+
   cancel(id: number): void {
     this.post({ type: 'cancel', id });
   }

@@ -106,6 +106,14 @@ export class Stage {
     this.setCamera('overview');
   }
 
+  /** Free the avatars and the WebGL context (the canvas is left to its owner). */
+  dispose(): void {
+    for (const a of this.avatars) a.dispose();
+    this.controls.dispose();
+    this.renderer.dispose();
+    this.renderer.forceContextLoss();
+  }
+
   /** Put an avatar on seat p (the previous one is disposed). */
   setAvatar(p: number, avatar: StageAvatar): void {
     const old = this.avatars[p];
