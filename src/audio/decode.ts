@@ -7,7 +7,7 @@
  * (wav-chunks.ts), everything else whole. Playback uses the file itself (an <audio> element).
  */
 import { featureConfig } from '../contracts';
-import { decodeWavInPieces, wavLayout } from './wav-chunks';
+import { DATA, decodeWavInPieces, FMT, riffChunks, sizeUnknown, wavLayout } from './wav-chunks';
 
 export class AudioDecodeError extends Error {
   override name = 'AudioDecodeError';
@@ -26,10 +26,9 @@ export interface DecodedAudio {
 
 /** The sample rate in a WAV header, or null for other containers. */
 function sourceRate(bytes: ArrayBuffer): number | null {
-  const v = new DataView(bytes);
-  if (bytes.byteLength < 28 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645)
-    return null;
-  return v.getUint32(24, true);
+  for (const { id, at, v } of riffChunks(bytes))
+    if (id === FMT && at + 16 <= bytes.byteLength) return v.getUint32(at + 12, true);
+  return null;
 }
 
 /** The shortest recording the page opens: shorter ones cannot be marked or animated meaningfully. */
@@ -43,22 +42,15 @@ export const MIN_SECONDS = 0.5;
  * or ≥ 0x7FFFF000 are streaming writers' "unknown" and are not counted.
  */
 export function wavTruncation(bytes: ArrayBuffer): { announced: number; present: number } | null {
-  const v = new DataView(bytes);
-  if (bytes.byteLength < 12 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645)
-    return null;
   let bytesPerSecond = 0;
-  for (let at = 12; at + 8 <= bytes.byteLength; ) {
-    const id = v.getUint32(at, false);
-    const size = v.getUint32(at + 4, true);
-    if (id === 0x666d7420 && at + 20 <= bytes.byteLength) bytesPerSecond = v.getUint32(at + 16, true); // 'fmt '
-    if (id === 0x64617461) {
-      // 'data'
+  for (const { id, at, size, v } of riffChunks(bytes)) {
+    if (id === FMT && at + 20 <= bytes.byteLength) bytesPerSecond = v.getUint32(at + 16, true);
+    if (id === DATA) {
       const present = bytes.byteLength - at - 8;
-      // 0, 0xFFFFFFFF and ≥ 0x7FFFF000 are streaming writers' "size unknown" placeholders, not a promise
-      if (size === 0 || size >= 0x7ffff000 || size <= present || bytesPerSecond === 0) return null;
+      // a size its writer did not know yet (0xFFFFFFFF among them) promises nothing
+      if (sizeUnknown(size) || size <= present || bytesPerSecond === 0) return null;
       return { announced: size / bytesPerSecond, present: present / bytesPerSecond };
     }
-    at += 8 + size + (size & 1);
   }
   return null;
 }

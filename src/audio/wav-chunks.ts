@@ -23,31 +23,41 @@ export interface WavLayout {
   blockAlign: number;
 }
 
+export const FMT = 0x666d7420; // 'fmt '
+export const DATA = 0x64617461; // 'data'
+
+/** The chunks of a RIFF/WAVE file in order (id, offset of its 8-byte header, declared size); none if not a WAV. */
+export function* riffChunks(bytes: ArrayBuffer): Generator<{ id: number; at: number; size: number; v: DataView }> {
+  const v = new DataView(bytes);
+  if (bytes.byteLength < 12 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645) return;
+  for (let at = 12; at + 8 <= bytes.byteLength; ) {
+    const size = v.getUint32(at + 4, true);
+    yield { id: v.getUint32(at, false), at, size, v };
+    at += 8 + size + (size & 1);
+  }
+}
+
+/** A data size that streaming writers put in the header when the length is not known yet (0, or ≥ 0x7FFFF000). */
+export const sizeUnknown = (size: number): boolean => size === 0 || size >= 0x7ffff000;
+
 /** Where the samples of a RIFF/WAVE file lie, or null (not a WAV, or a header this reader does not trust). */
 export function wavLayout(bytes: ArrayBuffer): WavLayout | null {
-  const v = new DataView(bytes);
-  if (bytes.byteLength < 12 || v.getUint32(0, false) !== 0x52494646 || v.getUint32(8, false) !== 0x57415645)
-    return null;
   let fmt: WavLayout['fmt'] | null = null;
   let rate = 0;
   let channels = 0;
   let blockAlign = 0;
-  for (let at = 12; at + 8 <= bytes.byteLength; ) {
-    const id = v.getUint32(at, false);
-    const size = v.getUint32(at + 4, true);
-    if (id === 0x666d7420 && at + 24 <= bytes.byteLength) {
-      // 'fmt '
+  for (const { id, at, size, v } of riffChunks(bytes)) {
+    if (id === FMT && at + 24 <= bytes.byteLength) {
       fmt = { at, bytes: 8 + size };
       channels = v.getUint16(at + 10, true);
       rate = v.getUint32(at + 12, true);
       blockAlign = v.getUint16(at + 20, true);
-    } else if (id === 0x64617461) {
-      // 'data': sizes that are streaming writers' "unknown" placeholders are left to the browser's decoder
-      if (!fmt || size === 0 || size >= 0x7ffff000 || !(rate > 0) || !(channels > 0) || !(blockAlign > 0)) return null;
+    } else if (id === DATA) {
+      // a size not known to its writer is left to the browser's decoder (decoded whole)
+      if (!fmt || sizeUnknown(size) || !(rate > 0) || !(channels > 0) || !(blockAlign > 0)) return null;
       const present = Math.min(size, bytes.byteLength - at - 8);
       return { fmt, data: { at: at + 8, bytes: present - (present % blockAlign) }, rate, channels, blockAlign };
     }
-    at += 8 + size + (size & 1);
   }
   return null;
 }

@@ -14,6 +14,26 @@ export function chromiumPath(): string {
   return p;
 }
 
+/** Headless Chromium as every browser test runs it (software WebGL, audio that may play), plus `extra` flags. */
+export function launchChromium(extra: string[] = []): Promise<Browser> {
+  return chromium.launch({
+    executablePath: chromiumPath(),
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--enable-unsafe-swiftshader',
+      '--use-angle=swiftshader',
+      '--autoplay-policy=no-user-gesture-required',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--no-first-run',
+      '--disable-sync',
+      '--disable-quic',
+      ...extra,
+    ],
+  });
+}
+
 export interface App {
   url: string;
   browser: Browser;
@@ -42,24 +62,11 @@ export async function openApp(path = ''): Promise<App> {
     logLevel: 'warn',
   });
   const url = server.resolvedUrls!.local[0];
-  const browser = await chromium.launch({
-    executablePath: chromiumPath(),
-    args: [
-      '--no-sandbox',
-      '--disable-gpu',
-      '--enable-unsafe-swiftshader',
-      '--use-angle=swiftshader',
-      '--autoplay-policy=no-user-gesture-required',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--no-first-run',
-      '--disable-sync',
-      '--disable-quic',
-      '--use-fake-ui-for-media-stream',
-      '--use-fake-device-for-media-stream',
-      `--use-file-for-fake-audio-capture=${mic}%noloop`,
-    ],
-  });
+  const browser = await launchChromium([
+    '--use-fake-ui-for-media-stream',
+    '--use-fake-device-for-media-stream',
+    `--use-file-for-fake-audio-capture=${mic}%noloop`,
+  ]);
   const consoleErrors: string[] = [];
   const control = { acceptDialogs: true, dialogs: [] as string[] };
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });

@@ -151,12 +151,14 @@ export async function runTrial(
   };
   play.onclick = onPlay;
   $('fullscreen').onclick = onFull;
-  audio.addEventListener('ended', onEnded);
-  audio.addEventListener('seeked', onSeek);
-  audio.addEventListener('pause', onPause);
-  window.addEventListener('blur', onBlur);
-  window.addEventListener('focus', onFocus);
-  window.addEventListener('keydown', onKey);
+  const listening = new AbortController(); // every listener of this trial ends with it
+  const on = { signal: listening.signal };
+  audio.addEventListener('ended', onEnded, on);
+  audio.addEventListener('seeked', onSeek, on);
+  audio.addEventListener('pause', onPause, on);
+  window.addEventListener('blur', onBlur, on);
+  window.addEventListener('focus', onFocus, on);
+  window.addEventListener('keydown', onKey, on);
   play.focus();
   onShown();
   try {
@@ -172,12 +174,7 @@ export async function runTrial(
     cancelAnimationFrame(raf);
     audio.pause();
     for (const v of vids) v.pause();
-    audio.removeEventListener('ended', onEnded);
-    audio.removeEventListener('seeked', onSeek);
-    audio.removeEventListener('pause', onPause);
-    window.removeEventListener('blur', onBlur);
-    window.removeEventListener('focus', onFocus);
-    window.removeEventListener('keydown', onKey);
+    listening.abort();
     for (const n of notes) n.hidden = true;
   }
 }
