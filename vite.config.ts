@@ -28,6 +28,7 @@ export default defineConfig({
         study: 'web/study.html',
         studyRender: 'web/study-render.html',
         element: 'web/element.html',
+        live: 'web/live.html',
       },
     },
   },

@@ -1,66 +1,30 @@
 /**
- * <s2m-conversation>: a recording and who speaks when → three avatars conversing, in one custom element.
+ * <s2m-conversation>: a recording and who speaks when, or live streams → three avatars conversing, in one element.
  *
- *   <s2m-conversation src="talk.ogg" labels="talk.txt" model="models/s2m-small-frames" camera="overview"
- *                     autoplay controls></s2m-conversation>
+ *   <s2m-conversation src="talk.ogg" labels="talk.txt" camera="overview" autoplay controls></s2m-conversation>
  *
  * Attributes: src (audio URL), labels (Audacity labels or CSV URL), model (URL stem of <name>.onnx + .json; default
- * the manifest's under models/), camera (a stage preset), autoplay, controls. Methods: generate(), play(), pause(),
- * seek(t), setMarking(segments). Events: ready (model loaded), progress ({stage, done, total}), motion ({frames}),
- * error ({message}) — a failure is an event, never an exception thrown into the host page. CSS parts: stage, audio,
- * status. Every element on a page with the same model shares one client (one model load, one set of Workers); the
- * Workers end when the last such element leaves the DOM.
+ * the manifest's under <assets>models/), assets (where ort/, vad/, models/ are; default the page's folder), avatars
+ * (up to three VRM URLs, "-" keeps a seat's built-in one), camera (a stage preset), autoplay, controls. Methods:
+ * generate(), play(), pause(), seek(t), setMarking(segments), setStreams(streams), setHeld(who, down). Events:
+ * ready, progress, motion, live, status, avatars, error ({message}: a failure is an event, never an exception
+ * thrown into the host page). CSS parts: stage, audio, status. Elements with the same model share one client
+ * (src/element/shared-clients.ts).
  */
 import { decodeAudio } from '../audio/decode';
-import { S2MClient } from '../inference/client';
 import { WindowCache } from '../inference/window-cache';
-import type { ModelMeta } from '../model/meta';
+import { LiveSession } from '../live/session';
 import type { MotionClip } from '../motion/clip';
 import { rasterizeMarking, type Segment } from '../motion/marking';
 import { CAMERA_PRESETS, type CameraPreset, Stage } from '../stage/stage';
 import { parseLabels } from '../timeline/labels';
+import { fetchAvatar, parseAvatars } from './avatars';
+import { acquire, modelStem, release, type Shared } from './shared-clients';
 
-interface Shared {
-  client: S2MClient;
-  meta: Promise<ModelMeta>;
-  users: number;
-}
-const clients = new Map<string, Shared>();
-/** Model loads so far, per page (the browser test checks that elements share one). */
-export const modelLoads = { count: 0 };
-/** Clients alive (each holds its Workers): 0 once every element has left the DOM. */
-export const liveClients = (): number => clients.size;
-
-async function modelStem(attr: string | null): Promise<string> {
-  if (attr) return new URL(attr, document.baseURI).href;
-  const r = await fetch(new URL('models/manifest.json', document.baseURI));
-  if (!r.ok) throw new Error('models/manifest.json is missing: give the element a model attribute.');
-  const { default: name } = (await r.json()) as { default: string };
-  return new URL(`models/${name}`, document.baseURI).href;
-}
-
-function acquire(stem: string): Shared {
-  let s = clients.get(stem);
-  if (!s) {
-    const client = new S2MClient();
-    modelLoads.count++;
-    s = { client, meta: client.load(stem, document.baseURI), users: 0 };
-    clients.set(stem, s);
-  }
-  s.users++;
-  return s;
-}
-
-function release(stem: string): void {
-  const s = clients.get(stem);
-  if (s && --s.users === 0) {
-    clients.delete(stem);
-    s.client.dispose();
-  }
-}
+export { liveClients, modelLoads } from './shared-clients';
 
 export class S2MConversation extends HTMLElement {
-  static observedAttributes = ['src', 'labels', 'model', 'camera', 'controls'];
+  static observedAttributes = ['src', 'labels', 'model', 'camera', 'controls', 'avatars', 'assets'];
   private readonly canvas = document.createElement('canvas');
   private readonly audio = document.createElement('audio');
   private readonly status = document.createElement('div');
@@ -74,6 +38,9 @@ export class S2MConversation extends HTMLElement {
   private job: number | null = null;
   private loaded = '';
   private connected = false;
+  private live: LiveSession | null = null;
+  private readonly livePose = { frames: 1, data: new Float32Array(132) };
+  private readonly liveMarks = new Float32Array(3);
 
   constructor() {
     super();
@@ -98,10 +65,15 @@ export class S2MConversation extends HTMLElement {
       const w = this.canvas.clientWidth;
       if (w && this.stage && this.canvas.width !== Math.round(w * devicePixelRatio))
         this.stage.resize(w, Math.round((w * 9) / 16));
-      this.stage?.render(this.audio.currentTime);
+      const live = this.live?.pose(this.livePose.data, this.liveMarks);
+      if (live) {
+        this.stage?.setMotion(this.livePose, this.liveMarks);
+        this.stage?.render(0);
+      } else this.stage?.render(this.audio.currentTime);
       this.raf = requestAnimationFrame(frame);
     };
     frame();
+    if (this.getAttribute('avatars')) void this.loadAvatars();
     if (this.getAttribute('src')) void this.generate();
   }
 
@@ -109,6 +81,8 @@ export class S2MConversation extends HTMLElement {
     this.connected = false;
     cancelAnimationFrame(this.raf);
     this.audio.pause();
+    this.live?.stop();
+    this.live = null;
     if (this.job !== null && this.shared) this.shared.s.client.cancel(this.job);
     this.job = null;
     if (this.shared) release(this.shared.stem);
@@ -122,7 +96,8 @@ export class S2MConversation extends HTMLElement {
     if (old === value || !this.connected) return;
     if (name === 'camera') this.applyCamera();
     else if (name === 'controls') this.audio.controls = value !== null;
-    else void this.generate();
+    else if (name === 'avatars') void this.loadAvatars();
+    else if (name !== 'assets' || this.getAttribute('src')) void this.generate();
   }
 
   /** Load (once), featurise the audio, mark it, and generate; resolves with the motion, or null after an error event. */
@@ -130,16 +105,10 @@ export class S2MConversation extends HTMLElement {
     try {
       const src = this.getAttribute('src');
       if (!src) throw new Error('Give the element a src attribute (the recording).');
-      const stem = await modelStem(this.getAttribute('model'));
-      if (this.shared?.stem !== stem) {
-        if (this.shared) release(this.shared.stem);
-        this.shared = { stem, s: acquire(stem) };
-        this.loaded = '';
-      }
-      const { client } = this.shared.s;
-      const meta = await this.shared.s.meta;
-      this.emit('ready', { model: meta.name, variant: meta.variant, threads: client.threads });
-      const key = `${stem}|${src}|${this.getAttribute('labels') ?? ''}`;
+      const shared = await this.model();
+      const { client } = shared;
+      const meta = await shared.meta;
+      const key = `${this.shared?.stem}|${src}|${this.getAttribute('labels') ?? ''}`;
       if (this.loaded !== key) {
         this.say('Decoding the recording…');
         const r = await fetch(new URL(src, document.baseURI));
@@ -168,6 +137,63 @@ export class S2MConversation extends HTMLElement {
       this.emit('error', { message });
       return null;
     }
+  }
+
+  /**
+   * Live mode: one MediaStream per participant (3; their voice activity marks who speaks) or one mixed stream (1;
+   * mark with setHeld, e.g. keys 1/2/3 held). null stops it. Resolves true once live motion runs, false after an
+   * error event (bad streams, no model, assets missing).
+   */
+  async setStreams(streams: MediaStream[] | null): Promise<boolean> {
+    this.live?.stop();
+    this.live = null;
+    if (!streams) {
+      this.stage?.setMotion(this.clip, null);
+      return true;
+    }
+    try {
+      const shared = await this.model();
+      await shared.meta;
+      this.audio.pause();
+      this.say('Starting live motion…');
+      this.live = await LiveSession.start({
+        streams,
+        client: shared.client,
+        assets: this.assets,
+        onStatus: (message) => {
+          this.say(message);
+          this.emit('status', { message });
+        },
+        onError: (message) => {
+          this.say(message);
+          this.emit('error', { message });
+        },
+        onFrames: (f) =>
+          this.emit('live', { first: f.first, count: f.count, speaking: Array.from(f.marking.subarray(-3)) }),
+      });
+      if (!this.connected) {
+        this.live.stop();
+        this.live = null;
+        return false;
+      }
+      this.say(streams.length === 1 ? 'Live: hold 1, 2 or 3 while that person speaks.' : 'Live.');
+      return true;
+    } catch (e) {
+      const message = (e as Error).message ?? String(e);
+      this.say(message);
+      this.emit('error', { message });
+      return false;
+    }
+  }
+
+  /** One mixed stream: participant who (0–2) speaks while held. */
+  setHeld(who: number, down: boolean): void {
+    this.live?.setHeld(who, down);
+  }
+
+  /** The live session (stats, the shown frame), or null. */
+  get liveSession(): LiveSession | null {
+    return this.live;
   }
 
   /** Who speaks when (seconds; who 0–2); regenerates only the windows the change touches. */
@@ -219,6 +245,44 @@ export class S2MConversation extends HTMLElement {
     this.emit('motion', { frames: clip.frames });
     if (this.hasAttribute('autoplay')) void this.play();
     return clip;
+  }
+
+  /** Where ort/, vad/ and models/ are: the assets attribute (relative to the page), else the page's folder. */
+  get assets(): string {
+    return new URL(this.getAttribute('assets') ?? './', document.baseURI).href;
+  }
+
+  /** The shared client of this element's model (loaded once per page); emits ready. */
+  private async model(): Promise<Shared> {
+    const stem = await modelStem(this.getAttribute('model'), this.assets);
+    if (this.shared?.stem !== stem) {
+      if (this.shared) release(this.shared.stem);
+      this.shared = { stem, s: acquire(stem, this.assets) };
+      this.loaded = '';
+    }
+    const { client, meta } = this.shared.s;
+    const m = await meta;
+    this.emit('ready', { model: m.name, variant: m.variant, threads: client.threads });
+    return this.shared.s;
+  }
+
+  private async loadAvatars(): Promise<void> {
+    try {
+      const urls = parseAvatars(this.getAttribute('avatars'));
+      await Promise.all(
+        urls.map(async (url, seat) => {
+          if (!url) return;
+          const avatar = await fetchAvatar(url, seat, document.baseURI);
+          if (this.stage) this.stage.setAvatar(seat, avatar);
+          else avatar.dispose();
+        }),
+      );
+      this.emit('avatars', { seats: urls.map((u) => u !== null) });
+    } catch (e) {
+      const message = (e as Error).message ?? String(e);
+      this.say(message);
+      this.emit('error', { message });
+    }
   }
 
   private applyCamera(): void {

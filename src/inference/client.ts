@@ -225,6 +225,13 @@ export class S2MClient {
   }
 
   /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
+  /** A port on which live mode's Worker asks the loaded model for single windows (src/live/live.worker.ts). */
+  livePort(): MessagePort {
+    const { port1, port2 } = new MessageChannel();
+    this.post({ type: 'attach', port: port2 }, [port2]);
+    return port1;
+  }
+
   dispose(): void {
     this.inference.terminate();
     for (const w of this.features) w.terminate();

@@ -7,7 +7,7 @@
 import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 import { checkModelFile, type ModelMeta, validateMeta } from '../model/meta';
 import { createGeneratorSession, type GeneratorSession } from './ort';
-import type { FromInference, ToInference } from './protocol';
+import type { FromInference, LiveWindowReply, LiveWindowRequest, ToInference } from './protocol';
 import { planWindows, sliceWindow } from './windows';
 
 export type Post = (msg: FromInference, transfer?: Transferable[]) => void;
@@ -24,6 +24,35 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
   const cancelled = new Set<number>();
   /** The current recording's normalised features (one recording at a time: memory stays bounded). */
   let held: { recording: number | undefined; frames: number; norm: Float32Array } | null = null;
+  /** One generator run at a time: live windows take turns with a recording's batches. */
+  let turn: Promise<unknown> = Promise.resolve();
+  const run = (speech: Float32Array, marking: Float32Array, b: number): Promise<Float32Array> => {
+    const s = session;
+    if (!s) return Promise.reject(new Error('The model is not loaded yet.'));
+    const r = turn.then(() => s.run(speech, marking, b));
+    turn = r.catch(() => undefined);
+    return r;
+  };
+
+  /** Live mode: one window of raw features, normalised here, run between a recording's batches. */
+  async function liveWindow(m: LiveWindowRequest): Promise<Float32Array> {
+    if (!meta) throw new Error('The model is not loaded yet.');
+    const { mean, std } = meta.featureStats;
+    const speech = m.speech;
+    for (let i = 0; i < speech.length; i++) speech[i] = (speech[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
+    return (await run(speech, m.marking, 1)).slice(0, WINDOW * MOTION_DIM);
+  }
+
+  function attach(port: MessagePort): void {
+    port.onmessage = async (e: MessageEvent<LiveWindowRequest>) => {
+      try {
+        const motion = await liveWindow(e.data);
+        port.postMessage({ id: e.data.id, motion } satisfies LiveWindowReply, [motion.buffer]);
+      } catch (err) {
+        port.postMessage({ id: e.data.id, error: (err as Error).message ?? String(err) } satisfies LiveWindowReply);
+      }
+    };
+  }
 
   function normalised(msg: Extract<ToInference, { type: 'generate' }>, m: ModelMeta): Float32Array {
     if (msg.features) {
@@ -45,8 +74,13 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
         `The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.export\`.`,
       );
     let raw: unknown;
+    const text = await metaRes.text();
+    if (/^\s*</.test(text))
+      throw new Error(
+        `The model metadata ${msg.metaUrl} is missing: the server answered with an HTML page (as servers that answer every path with their index page do). Check the model attribute or put <name>.json and <name>.onnx there.`,
+      );
     try {
-      raw = JSON.parse(await metaRes.text());
+      raw = JSON.parse(text);
     } catch {
       throw new Error(`The model metadata ${msg.metaUrl} is not valid JSON; re-export with \`python -m s2m.export\`.`);
     }
@@ -86,7 +120,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
         sliceWindow(norm, msg.frames, SPEECH_DIM, starts[w + i], WINDOW, speech, i * WINDOW * SPEECH_DIM);
         sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
       }
-      const out = (await session.run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
+      const out = (await run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
       post(
         {
           type: 'windows',
@@ -111,6 +145,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
       if (msg.type === 'load') await load(msg);
       else if (msg.type === 'generate') await generate(msg);
       else if (msg.type === 'cancel') cancelled.add(msg.id);
+      else if (msg.type === 'attach') attach(msg.port);
     } catch (e) {
       post({ type: 'error', id: 'id' in msg ? msg.id : undefined, message: (e as Error).message ?? String(e) });
     }

@@ -4,6 +4,7 @@
  */
 import * as ort from 'onnxruntime-web/wasm';
 import { featureConfig, generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { VAD_FRAME } from '../vad/segments';
 
 export interface SessionOptions {
   /** URL prefix of ort-wasm-simd-threaded.{mjs,wasm}; the browser build serves them from ort/. */
@@ -83,10 +84,16 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
 export interface VadSession {
   /** Speech probability of each 512-sample frame of `samples` (16 kHz), in order; state runs across the whole call. */
   probabilities(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<Float32Array>;
+  /** A stream of its own (its own recurrent state and context): step() takes the next 512 samples. */
+  stream(): VadStream;
   release(): Promise<void>;
 }
 
-export const VAD_FRAME = 512;
+export interface VadStream {
+  /** Speech probability of the next frame (VAD_FRAME samples at 16 kHz; a shorter last frame is zero-padded). */
+  step(frame: Float32Array): Promise<number>;
+}
+
 const VAD_CONTEXT = 64;
 
 export async function createVadSession(bytes: Uint8Array, opts: SessionOptions): Promise<VadSession> {
@@ -100,25 +107,33 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
     );
   }
   const sr = new ort.Tensor('int64', BigInt64Array.from([BigInt(featureConfig.sampleRate)]), []);
+  const stream = (): VadStream => {
+    let state: ort.Tensor = new ort.Tensor('float32', new Float32Array(2 * 128), [2, 1, 128]);
+    let context = new Float32Array(VAD_CONTEXT); // the previous frame's last 64 samples (zeros before the first)
+    return {
+      async step(frame) {
+        const buf = new Float32Array(VAD_CONTEXT + VAD_FRAME);
+        buf.set(context);
+        buf.set(frame.subarray(0, VAD_FRAME), VAD_CONTEXT);
+        context = buf.slice(VAD_FRAME, VAD_FRAME + VAD_CONTEXT);
+        const res = await session.run({ input: new ort.Tensor('float32', buf, [1, buf.length]), state, sr });
+        state = res.stateN as ort.Tensor;
+        return (res.output.data as Float32Array)[0];
+      },
+    };
+  };
   return {
     async probabilities(samples, onProgress) {
       const n = Math.ceil(samples.length / VAD_FRAME);
       const out = new Float32Array(n);
-      let state: ort.Tensor = new ort.Tensor('float32', new Float32Array(2 * 128), [2, 1, 128]);
-      const buf = new Float32Array(VAD_CONTEXT + VAD_FRAME);
+      const s = stream();
       for (let i = 0; i < n; i++) {
-        buf.copyWithin(0, VAD_FRAME, VAD_FRAME + VAD_CONTEXT); // the previous frame's last 64 samples
-        if (i === 0) buf.fill(0, 0, VAD_CONTEXT);
-        const frame = samples.subarray(i * VAD_FRAME, Math.min(samples.length, (i + 1) * VAD_FRAME));
-        buf.fill(0, VAD_CONTEXT);
-        buf.set(frame, VAD_CONTEXT);
-        const res = await session.run({ input: new ort.Tensor('float32', buf.slice(), [1, buf.length]), state, sr });
-        state = res.stateN as ort.Tensor;
-        out[i] = (res.output.data as Float32Array)[0];
+        out[i] = await s.step(samples.subarray(i * VAD_FRAME, Math.min(samples.length, (i + 1) * VAD_FRAME)));
         if (onProgress && i % 256 === 0) onProgress(i, n);
       }
       return out;
     },
+    stream,
     release: () => session.release(),
   };
 }

@@ -16,7 +16,13 @@ export type ToInference =
       marking: Float32Array;
       starts?: number[];
     }
-  | { type: 'cancel'; id: number };
+  | { type: 'cancel'; id: number }
+  /** A port for live mode's Worker: single windows on request (LiveWindowRequest), answered on the same port. */
+  | { type: 'attach'; port: MessagePort };
+
+/** Live mode: one window of raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion. */
+export type LiveWindowRequest = { id: number; speech: Float32Array; marking: Float32Array };
+export type LiveWindowReply = { id: number; motion: Float32Array } | { id: number; error: string };
 
 export type FromInference =
   | { type: 'ready'; meta: ModelMeta; threads: number; warmupMs: number }

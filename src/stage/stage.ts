@@ -25,6 +25,11 @@ export const CAMERA_PRESETS = [
 ] as const;
 export type CameraPreset = (typeof CAMERA_PRESETS)[number];
 
+function rendererName(gl: WebGLRenderingContext | WebGL2RenderingContext): string {
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  return String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
+}
+
 export class Stage {
   readonly renderer: THREE.WebGLRenderer;
   readonly scene = new THREE.Scene();
@@ -40,13 +45,18 @@ export class Stage {
   private readonly pose = new Float32Array(CHANNELS);
   private lastRender = performance.now();
   private readonly gazeArrows: THREE.ArrowHelper[] = [];
+  /** The browser draws WebGL in software (no GPU): shadows are off. */
+  readonly software: boolean;
   /** Show where each interlocutor looks (an arrow from between the eyes). */
   showGaze = false;
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(2, globalThis.devicePixelRatio ?? 1));
-    this.renderer.shadowMap.enabled = true;
+    // Software WebGL (SwiftShader, llvmpipe: no GPU, or one the browser blocks) spends most of a frame on the
+    // shadow map, holding the main thread that live mode and the audio UI need: no shadows there.
+    this.software = /swiftshader|llvmpipe|software/i.test(rendererName(this.renderer.getContext()));
+    this.renderer.shadowMap.enabled = !this.software;
     this.scene.background = new THREE.Color(0x1d2330);
     this.scene.add(new THREE.HemisphereLight(0xdfe8ff, 0x3a3028, 1.4));
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);

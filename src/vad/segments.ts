@@ -18,8 +18,11 @@ export interface VadOptions {
   pad: number;
 }
 
+/** Silero v5's frame: 512 samples of 16 kHz audio (32 ms). */
+export const VAD_FRAME = 512;
+
 export const DEFAULT_VAD: VadOptions = {
-  frameSeconds: 512 / featureConfig.sampleRate, // Silero's 512-sample frames of the app's 16 kHz audio
+  frameSeconds: VAD_FRAME / featureConfig.sampleRate, // Silero's 512-sample frames of the app's 16 kHz audio
   on: 0.5,
   off: 0.35,
   minSilence: 0.7,

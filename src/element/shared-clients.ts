@@ -1,0 +1,51 @@
+/**
+ * One S2MClient (one model load, one set of Workers) per model for every <s2m-conversation> on a page; the
+ * Workers end when the last element using that model leaves the DOM.
+ */
+import { S2MClient } from '../inference/client';
+import type { ModelMeta } from '../model/meta';
+
+export interface Shared {
+  client: S2MClient;
+  meta: Promise<ModelMeta>;
+  users: number;
+}
+const clients = new Map<string, Shared>();
+/** Model loads so far, per page (the browser test checks that elements share one). */
+export const modelLoads = { count: 0 };
+/** Clients alive (each holds its Workers): 0 once every element has left the DOM. */
+export const liveClients = (): number => clients.size;
+
+/** The model's URL stem: the attribute (relative to the page), else the manifest's default under <assets>models/. */
+export async function modelStem(attr: string | null, assets: string): Promise<string> {
+  if (attr) return new URL(attr, document.baseURI).href;
+  const manifest = new URL('models/manifest.json', assets);
+  const r = await fetch(manifest);
+  if (!r.ok)
+    throw new Error(
+      `${manifest.href} is missing (HTTP ${r.status}): copy the assets beside the page (npx s2m-net-web-assets public/), set the element's assets attribute to where they are, or give it a model attribute.`,
+    );
+  const { default: name } = (await r.json()) as { default: string };
+  return new URL(`models/${name}`, assets).href;
+}
+
+/** The shared client of a model (stem), created and loaded on first use; assets: where ort/ is. */
+export function acquire(stem: string, assets: string): Shared {
+  let s = clients.get(stem);
+  if (!s) {
+    const client = new S2MClient();
+    modelLoads.count++;
+    s = { client, meta: client.load(stem, assets), users: 0 };
+    clients.set(stem, s);
+  }
+  s.users++;
+  return s;
+}
+
+export function release(stem: string): void {
+  const s = clients.get(stem);
+  if (s && --s.users === 0) {
+    clients.delete(stem);
+    s.client.dispose();
+  }
+}

@@ -1,0 +1,220 @@
+/**
+ * The live pipeline's logic, without the Worker global or ORT (tests drive it with stand-ins): audio of one or
+ * three participants at 16 kHz in, motion frames out.
+ *
+ * - voice activity per participant (Silero, 512-sample frames) → LiveMarker → who speaks at each frame; with one
+ *   mixed stream the marking comes from held keys instead (setHeld);
+ * - speech features of the mix (the conversation the model hears), incrementally (StreamingExtractor);
+ * - every `tick` frames, once both are known that far, one generator window over the last WINDOW frames; its newest
+ *   frames are joined on (LiveJoiner) and sent out in degrees with the marking they were generated with.
+ *
+ * A generation still running when the next tick is due is not queued: the next one covers every frame since, so a
+ * slow machine drops resolution, never falls behind (`lagFrames` measures it; `dropped` counts catch-ups).
+ */
+import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { StreamingExtractor } from '../features/extract';
+import { VAD_FRAME } from '../vad/segments';
+import { LiveJoiner } from './join';
+import { LiveMarker } from './marker';
+
+export interface LiveDeps {
+  /** Speech probability of participant `who`'s next VAD frame. */
+  vad(who: number, frame: Float32Array): Promise<number>;
+  /** One generator window: raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion [WINDOW × 132]. */
+  generate(speech: Float32Array, marking: Float32Array): Promise<Float32Array>;
+}
+
+export interface LiveFrames {
+  first: number;
+  count: number;
+  /** [count × 132] degrees. */
+  motion: Float32Array;
+  /** [count × 3] who speaks, as the generator was told. */
+  marking: Float32Array;
+  /** Frames of audio heard but not yet in motion when these were sent. */
+  lagFrames: number;
+  generateMs: number;
+}
+
+export interface LiveOptions {
+  /** 3: one stream per participant (VAD marks); 1: one mixed stream (held keys mark). */
+  streams: 1 | 3;
+  tick: number;
+  motionMin: ArrayLike<number>;
+  motionMax: ArrayLike<number>;
+}
+
+export class LiveEngine {
+  readonly markers = Array.from({ length: PEOPLE }, () => new LiveMarker());
+  private readonly extractor = new StreamingExtractor();
+  private features = new Float32Array(0); // the last WINDOW frames' raw features
+  private featureFrames = 0;
+  private readonly vadBuf: Float32Array[] = [];
+  private readonly vadFill: number[] = [];
+  private readonly joiner = new LiveJoiner(MOTION_DIM);
+  private generated = 0; // frames of motion sent
+  private busy = false;
+  private queue: Float32Array[][] = [];
+  private pumping: Promise<void> | null = null;
+  private readonly held = [0, 0, 0];
+  private heldMarks: number[][] = [[], [], []];
+  dropped = 0;
+  closed = false;
+
+  constructor(
+    private readonly deps: LiveDeps,
+    private readonly opts: LiveOptions,
+    private readonly onFrames: (f: LiveFrames) => void,
+    private readonly onError: (e: Error) => void,
+  ) {
+    for (let p = 0; p < opts.streams; p++) {
+      this.vadBuf.push(new Float32Array(VAD_FRAME));
+      this.vadFill.push(0);
+    }
+  }
+
+  /** Hold or release participant who's key (one mixed stream): they speak from the frame being heard now. */
+  setHeld(who: number, down: boolean): void {
+    this.held[who] = down ? 1 : 0;
+  }
+
+  /** Frames of audio heard so far (features). */
+  get heard(): number {
+    return this.featureFrames;
+  }
+
+  /** Next chunk: one Float32Array per stream, 16 kHz, equal lengths. Processed in order, asynchronously. */
+  push(channels: Float32Array[]): void {
+    if (this.closed) return;
+    this.queue.push(channels);
+    this.pumping ??= this.pump().finally(() => {
+      this.pumping = null;
+    });
+  }
+
+  /** Resolves when everything pushed so far is processed (tests). */
+  async drain(): Promise<void> {
+    while (this.pumping) await this.pumping;
+  }
+
+  close(): void {
+    this.closed = true;
+    this.queue = [];
+  }
+
+  private async pump(): Promise<void> {
+    try {
+      while (this.queue.length && !this.closed) {
+        const channels = this.queue.shift()!;
+        await this.hear(channels);
+        this.maybeGenerate();
+      }
+    } catch (e) {
+      this.closed = true;
+      this.onError(e as Error);
+    }
+  }
+
+  private async hear(channels: Float32Array[]): Promise<void> {
+    const n = channels[0].length;
+    const mix = new Float32Array(n);
+    for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i] / channels.length;
+    const f = this.extractor.push(mix);
+    if (f.frames) this.appendFeatures(f.data, f.frames);
+    if (this.opts.streams === 1) {
+      for (let p = 0; p < PEOPLE; p++)
+        while (this.heldMarks[p].length < this.featureFrames) this.heldMarks[p].push(this.held[p]);
+      return;
+    }
+    for (let p = 0; p < this.opts.streams; p++) {
+      const ch = channels[p];
+      let i = 0;
+      while (i < n) {
+        const take = Math.min(VAD_FRAME - this.vadFill[p], n - i);
+        this.vadBuf[p].set(ch.subarray(i, i + take), this.vadFill[p]);
+        this.vadFill[p] += take;
+        i += take;
+        if (this.vadFill[p] === VAD_FRAME) {
+          this.markers[p].push(await this.deps.vad(p, this.vadBuf[p]));
+          this.vadFill[p] = 0;
+        }
+      }
+    }
+  }
+
+  private appendFeatures(data: Float32Array, frames: number): void {
+    const keep = Math.min(WINDOW, this.featureFrames + frames);
+    const next = new Float32Array(keep * SPEECH_DIM);
+    const all = new Float32Array(this.features.length + data.length);
+    all.set(this.features);
+    all.set(data, this.features.length);
+    next.set(all.subarray(all.length - keep * SPEECH_DIM));
+    this.features = next;
+    this.featureFrames += frames;
+  }
+
+  private mark(p: number, k: number): number {
+    return this.opts.streams === 1 ? (this.heldMarks[p][k] ?? 0) : this.markers[p].at(k);
+  }
+
+  /** Frames known for both the features and the marking. */
+  private known(): number {
+    if (this.opts.streams === 1) return this.featureFrames;
+    return Math.min(this.featureFrames, ...this.markers.map((m) => m.frames));
+  }
+
+  private maybeGenerate(): void {
+    const n = this.known();
+    if (this.busy || n - this.generated < this.opts.tick || n < 2) return;
+    this.busy = true;
+    void this.generateTo(n)
+      .catch((e) => {
+        this.closed = true;
+        this.onError(e as Error);
+      })
+      .finally(() => {
+        this.busy = false;
+      });
+  }
+
+  private async generateTo(n: number): Promise<void> {
+    const t0 = performance.now();
+    // The window ends at frame n; before the first frame it repeats frame 0 (the stream's own start).
+    const have = Math.min(WINDOW, this.featureFrames);
+    const speech = new Float32Array(WINDOW * SPEECH_DIM);
+    const marking = new Float32Array(WINDOW * PEOPLE);
+    const lastHeld = this.featureFrames - 1;
+    for (let r = 0; r < WINDOW; r++) {
+      const k = Math.max(0, n - WINDOW + r);
+      const row = Math.max(0, Math.min(have - 1, have - 1 - (lastHeld - k)));
+      speech.set(this.features.subarray(row * SPEECH_DIM, (row + 1) * SPEECH_DIM), r * SPEECH_DIM);
+      for (let p = 0; p < PEOPLE; p++) marking[r * PEOPLE + p] = this.mark(p, k);
+    }
+    const told = marking.slice(); // the generator may take (transfer) its inputs
+    const out = await this.deps.generate(speech, marking);
+    if (this.closed) return;
+    let count = n - this.generated;
+    if (count > WINDOW - 2) {
+      this.dropped++;
+      this.generated = n - (WINDOW - 2);
+      count = WINDOW - 2;
+    }
+    const motion = this.joiner.append(out, count);
+    const { motionMin: lo, motionMax: hi } = this.opts;
+    for (let i = 0; i < motion.length; i++) {
+      const c = i % MOTION_DIM;
+      motion[i] = lo[c] + motion[i] * (hi[c] - lo[c]);
+    }
+    const first = this.generated;
+    this.generated = n;
+    this.onFrames({
+      first,
+      count,
+      motion,
+      marking: told.slice((WINDOW - count) * PEOPLE),
+      lagFrames: this.featureFrames - n,
+      generateMs: performance.now() - t0,
+    });
+    this.maybeGenerate();
+  }
+}

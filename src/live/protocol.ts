@@ -1,0 +1,29 @@
+/** Messages between the page (LiveSession) and live mode's Worker. */
+import type { LiveFrames } from './engine';
+
+export type ToLive =
+  | {
+      type: 'start';
+      streams: 1 | 3;
+      tick: number;
+      /** The AudioContext's rate: the Worker resamples to 16 kHz. */
+      sampleRate: number;
+      vadModelUrl: string;
+      wasmPaths: string;
+      motionMin: number[];
+      motionMax: number[];
+      /** From S2MClient.livePort(): the loaded generator. */
+      generator: MessagePort;
+      /** From the capture worklet: { channels: Float32Array[] } per block. */
+      audio: MessagePort;
+    }
+  | { type: 'held'; who: number; down: boolean }
+  | { type: 'stop' };
+
+export type FromLive =
+  | { type: 'ready' }
+  | ({ type: 'frames'; heard: number; vadMs: number /** Context time of stream frame 0. */; t0: number } & LiveFrames)
+  | { type: 'error'; message: string };
+
+/** What the capture worklet posts to the Worker, one block of each input (participant) at the context's rate. */
+export type CaptureBlock = { channels: Float32Array[]; t: number };

@@ -1,0 +1,162 @@
+/**
+ * Live mode in web/live.html: a simulated three-person call (the sample's three voices over loopback WebRTC)
+ * drives the avatars; prints the latency from each speech onset to the speaker shown speaking and to the
+ * listeners' gaze (the bench measures it longer); bad inputs are error or status events, and stopping ends the
+ * Worker and the AudioContext.
+ */
+import { afterAll, beforeAll, expect, it } from 'vitest';
+import { type App, launchChromium, openApp } from './harness';
+
+type Live = {
+  startCall(
+    loops?: number,
+  ): Promise<{ onsets: { who: number; at: number }[]; startedAt: number; seconds: number } | null>;
+  stop(): void;
+  el: HTMLElement & {
+    setStreams(s: MediaStream[] | null): Promise<boolean>;
+    liveSession: { stats(): Record<string, number> } | null;
+  };
+  latency(
+    onsets: unknown,
+    startedAt: number,
+  ): {
+    speaker: { n: number; p50: number; p95: number };
+    gaze: { n: number; p50: number; p95: number };
+    armRatio: { n: number; p50: number; p95: number };
+    samples: number;
+    animationFps: number;
+  };
+};
+declare global {
+  interface Window {
+    __live: Live;
+  }
+}
+
+let app: App;
+beforeAll(async () => {
+  app = await openApp('live.html');
+});
+afterAll(async () => app?.close());
+
+it('a simulated call moves the avatars live, the speaker shown speaking soon after each onset', async () => {
+  const { page } = app;
+  // a small stage: software WebGL (no GPU here) would otherwise hold the main thread ~0.1 s a frame
+  await page.evaluate(() => {
+    window.__live.el.style.width = '160px';
+  });
+  const call = await page.evaluate(() => window.__live.startCall(1));
+  expect(call, await page.evaluate(() => document.getElementById('error')!.textContent)).not.toBeNull();
+  await page.waitForTimeout(call!.seconds * 1000 + 1500);
+  const r = await page.evaluate((c) => window.__live.latency(c.onsets, c.startedAt), call!);
+  const stats = await page.evaluate(() => window.__live.el.liveSession?.stats());
+  console.log(`live latency (headless Chromium, this machine): ${JSON.stringify(r)} stats ${JSON.stringify(stats)}`);
+  expect(r.samples).toBeGreaterThan(call!.seconds * 5); // a pose was there to show all along
+  expect(r.speaker.n).toBe(call!.onsets.length); // every turn's speaker was shown speaking
+  expect(r.speaker.p95).toBeLessThan(1500); // the bench reports it against the 250 ms goal
+  expect(r.armRatio.p50).toBeGreaterThan(1.5); // speakers' arms move more once they speak than while they listened
+  page.evaluate(() => window.__live.stop());
+  expect(app.consoleErrors, app.consoleErrors.join('\n')).toEqual([]);
+}, 120_000);
+
+it('one microphone for everyone: the held key marks who speaks', async () => {
+  const { page } = app;
+  await page.evaluate(() => {
+    const w = window as unknown as { __speaking: string[] };
+    w.__speaking = [];
+    window.__live.el.addEventListener('live', (e) =>
+      w.__speaking.push((e as CustomEvent<{ speaking: number[] }>).detail.speaking.join('')),
+    );
+  });
+  await page.click('#mic');
+  await page.waitForFunction(() => (window as unknown as { __speaking: string[] }).__speaking.length > 10, null, {
+    timeout: 60_000,
+  });
+  await page.keyboard.down('Digit2');
+  await page.waitForTimeout(1500);
+  await page.keyboard.up('Digit2');
+  await page.waitForTimeout(1000);
+  const seen = await page.evaluate(() => (window as unknown as { __speaking: string[] }).__speaking);
+  expect(seen[0]).toBe('000');
+  expect(seen).toContain('010');
+  expect(seen.at(-1)).toBe('000');
+  expect(seen.some((s) => s !== '000' && s !== '010')).toBe(false);
+  await page.click('#stop');
+  expect(await page.evaluate(() => window.__live.el.liveSession)).toBeNull();
+});
+
+it('bad input: wrong streams, a muted and an ended track, a model that 404s, removal mid-session', async () => {
+  const { page } = app;
+  const out = await page.evaluate(async () => {
+    type El = HTMLElement & {
+      setStreams(s: MediaStream[] | null): Promise<boolean>;
+      liveSession: { isStopped: boolean } | null;
+    };
+    const messages: string[] = [];
+    const make = (attrs: Record<string, string> = {}) => {
+      const el = document.createElement('s2m-conversation') as El;
+      for (const [k, v] of Object.entries(attrs)) el.setAttribute(k, v);
+      el.style.width = '160px';
+      el.addEventListener('error', (e) => messages.push(`error: ${(e as unknown as CustomEvent).detail.message}`));
+      el.addEventListener('status', (e) => messages.push(`status: ${(e as CustomEvent).detail.message}`));
+      document.body.append(el);
+      return el;
+    };
+    const ctx = new AudioContext({ sampleRate: 48000 });
+    const voice = () => {
+      const d = ctx.createMediaStreamDestination();
+      const o = ctx.createOscillator();
+      o.connect(d);
+      o.start();
+      return d.stream;
+    };
+    const el = make();
+    const r: Record<string, unknown> = {};
+    r.none = await el.setStreams([]);
+    r.videoOnly = await el.setStreams([document.createElement('canvas').captureStream()]);
+    const three = [voice(), voice(), voice()];
+    r.started = await el.setStreams(three);
+    three[1].getAudioTracks()[0].enabled = false;
+    await new Promise((res) => setTimeout(res, 1200));
+    three[2].getAudioTracks()[0].stop();
+    await new Promise((res) => setTimeout(res, 1200));
+    const session = el.liveSession;
+    el.remove(); // mid-session: live mode ends with the element
+    r.stoppedOnRemove = session?.isStopped === true && el.liveSession === null;
+    const missing = make({ model: 'models/no-such-model' });
+    r.missingModel = await missing.setStreams([voice()]);
+    missing.remove();
+    void ctx.close();
+    return { r, messages };
+  });
+  expect(out.r.none).toBe(false);
+  expect(out.r.videoOnly).toBe(false);
+  expect(out.r.started).toBe(true);
+  expect(out.r.stoppedOnRemove).toBe(true);
+  expect(out.r.missingModel).toBe(false);
+  const text = out.messages.join('\n');
+  expect(text).toMatch(/one stream per participant \(3\) or one mixed stream \(1\), not 0/);
+  expect(text).toMatch(/The mixed stream has no audio track/);
+  expect(text).toMatch(/Participant 2 is muted/);
+  expect(text).toMatch(/Participant 3's stream ended: heard as silence/);
+  expect(text).toMatch(/no-such-model\.json is missing: the server answered with an HTML page/);
+  expect(
+    app.consoleErrors.filter((e) => !/404/.test(e)),
+    app.consoleErrors.join('\n'),
+  ).toEqual([]);
+}, 120_000);
+
+it('a microphone permission denied is said on the page, with the fix', async () => {
+  // a browser with a (fake) microphone but no automatic yes to the permission prompt: headless answers no
+  const browser = await launchChromium(['--use-fake-device-for-media-stream']);
+  try {
+    const page = await (await browser.newContext()).newPage();
+    await page.goto(`${app.url}live.html`);
+    await page.click('#mic');
+    await page.waitForFunction(() => document.getElementById('error')!.textContent !== '', null, { timeout: 30_000 });
+    expect(await page.textContent('#error')).toMatch(/The microphone was not allowed: allow it for this page/);
+    expect(await page.isDisabled('#mic')).toBe(false); // nothing started; try again after allowing
+  } finally {
+    await browser.close();
+  }
+});

@@ -1,0 +1,156 @@
+/**
+ * Live mode's pure parts: the streaming resampler, the causal VAD marking (twin of speechSegments +
+ * rasterizeMarking), the seam join, and the engine with stand-in VAD and generator.
+ */
+import { describe, expect, it } from 'vitest';
+import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
+import { LiveEngine, type LiveFrames } from '../../src/live/engine';
+import { LiveJoiner } from '../../src/live/join';
+import { LiveMarker } from '../../src/live/marker';
+import { StreamResampler } from '../../src/live/resample';
+import { rasterizeMarking } from '../../src/motion/marking';
+import { speechSegments } from '../../src/vad/segments';
+
+const tone = (rate: number, hz: number, seconds: number) =>
+  Float32Array.from({ length: Math.round(rate * seconds) }, (_, i) => 0.5 * Math.sin((2 * Math.PI * hz * i) / rate));
+
+function chunked(r: StreamResampler, x: Float32Array, sizes: number[]): Float32Array {
+  const parts: Float32Array[] = [];
+  let i = 0;
+  for (let j = 0; i < x.length; j++) {
+    const n = sizes[j % sizes.length];
+    parts.push(r.push(x.subarray(i, i + n)));
+    i += n;
+  }
+  const out = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
+  let o = 0;
+  for (const p of parts) {
+    out.set(p, o);
+    o += p.length;
+  }
+  return out;
+}
+
+describe('StreamResampler', () => {
+  it.each([48000, 44100, 22050, 8000])('%i Hz → 16 kHz keeps a 440 Hz tone (error < 1e-3 after the start)', (rate) => {
+    const y = new StreamResampler(rate, 16000).push(tone(rate, 440, 1));
+    const ideal = tone(16000, 440, 1);
+    expect(Math.abs(y.length - 16000)).toBeLessThan(200);
+    let err = 0;
+    for (let i = 400; i < y.length; i++) err = Math.max(err, Math.abs(y[i] - ideal[i]));
+    expect(err).toBeLessThan(1e-3);
+  });
+
+  it('gives the same samples in chunks of any size as in one push', () => {
+    const x = tone(48000, 300, 0.5);
+    const whole = new StreamResampler(48000, 16000).push(x);
+    const parts = chunked(new StreamResampler(48000, 16000), x, [128, 7, 1000, 333]);
+    expect(parts.length).toBe(whole.length);
+    for (let i = 0; i < whole.length; i++) expect(parts[i]).toBeCloseTo(whole[i], 6);
+  });
+
+  it('removes a tone above the new Nyquist rate (no aliasing into the MFCC bands)', () => {
+    const y = new StreamResampler(48000, 16000).push(tone(48000, 11000, 1));
+    const rms = Math.sqrt(y.subarray(400).reduce((s, v) => s + v * v, 0) / (y.length - 400));
+    expect(rms).toBeLessThan(0.01 * (0.5 / Math.SQRT2));
+  });
+});
+
+describe('LiveMarker', () => {
+  const F = 512 / 16000;
+  const probs = (seconds: number, speech: [number, number][]) => {
+    const p = new Float32Array(Math.ceil(seconds / F)).fill(0.05);
+    for (const [a, b] of speech) for (let i = Math.floor(a / F); i < Math.ceil(b / F); i++) p[i] = 0.9;
+    return p;
+  };
+
+  it('ends up with the offline marking (speechSegments → rasterizeMarking) of the same probabilities', () => {
+    const p = probs(12, [
+      [1, 3],
+      [3.4, 4], // a pause shorter than minSilence: one turn
+      [6, 8.5],
+    ]);
+    const m = new LiveMarker();
+    for (const v of p) m.push(v);
+    const offline = rasterizeMarking(speechSegments(p, 0, 12), m.frames);
+    let diff = 0;
+    for (let k = 0; k < m.frames; k++) diff += Math.abs(m.at(k) - offline[k * PEOPLE]);
+    expect(diff).toBe(0);
+  });
+
+  it('marks a turn from its onset as soon as the onset frame is seen, back to the onset less the pad', () => {
+    const m = new LiveMarker();
+    const p = probs(3, [[1, 2]]);
+    let k = 0;
+    for (; k < p.length && !m.isSpeaking; k++) m.push(p[k]);
+    expect(k * F - 1).toBeLessThan(F + 1e-9); // detected within one VAD frame
+    expect(m.at(m.frames - 1)).toBe(1); // the newest frame known is the speaker's already
+    expect(m.at(27)).toBe(0);
+  });
+});
+
+describe('LiveJoiner', () => {
+  it('is continuous at each seam and converges on the new window', () => {
+    const C = 2;
+    const W = 20;
+    const j = new LiveJoiner(C, 4);
+    const win = (v: number) => new Float32Array(W * C).fill(v);
+    const a = j.append(win(0), 3);
+    expect(Array.from(a)).toEqual([0, 0, 0, 0, 0, 0]);
+    const b = j.append(win(1), 10); // every frame of the new window says 1: a jump of 1 at the seam
+    expect(b[0]).toBeLessThan(0.25); // the first new frame stays near the shown 0
+    for (let i = 1; i < 10; i++) expect(b[i * C]).toBeGreaterThan(b[(i - 1) * C]);
+    expect(b[9 * C]).toBeGreaterThan(0.9);
+  });
+});
+
+describe('LiveEngine (stand-in VAD and generator)', () => {
+  it('marks the participant who speaks and sends every frame once, in order, from the generator', async () => {
+    const sr = 16000;
+    const seconds = 6;
+    const voice = tone(sr, 180, seconds);
+    // participant 1 speaks from 2 s to 4 s; the stand-in VAD says speech where the frame has energy
+    const tracks = [0, 1, 2].map((p) => voice.map((v, i) => (p === 1 && i >= 2 * sr && i < 4 * sr ? v : 0)));
+    const vad = async (_who: number, f: Float32Array) => (f.reduce((s, v) => s + v * v, 0) > 1 ? 0.9 : 0.05);
+    // the stand-in generator: participant p's channel 0 = their marking at each row (in [0, 1])
+    const generate = async (_speech: Float32Array, marking: Float32Array) => {
+      expect(_speech.length).toBe(WINDOW * SPEECH_DIM);
+      const out = new Float32Array(WINDOW * MOTION_DIM);
+      for (let r = 0; r < WINDOW; r++)
+        for (let p = 0; p < PEOPLE; p++) out[r * MOTION_DIM + p * 44] = marking[r * PEOPLE + p];
+      return out;
+    };
+    const got: LiveFrames[] = [];
+    const errors: Error[] = [];
+    const min = new Float32Array(MOTION_DIM);
+    const max = new Float32Array(MOTION_DIM).fill(1);
+    const e = new LiveEngine(
+      { vad, generate },
+      { streams: 3, tick: 3, motionMin: min, motionMax: max },
+      (f) => got.push(f),
+      (x) => errors.push(x),
+    );
+    const chunk = 160; // 10 ms, as an AudioWorklet delivers
+    for (let i = 0; i < voice.length; i += chunk) {
+      e.push(tracks.map((t) => t.subarray(i, i + chunk)));
+      await e.drain();
+      await new Promise((r) => setTimeout(r, 0));
+    }
+    expect(errors).toEqual([]);
+    let next = 0;
+    for (const f of got) {
+      expect(f.first).toBe(next);
+      next += f.count;
+    }
+    expect(next).toBeGreaterThan(seconds * 30 - 12); // within the window lookahead and a tick of the end
+    const speaking = (k: number) => {
+      const f = got.find((g) => k >= g.first && k < g.first + g.count)!;
+      return f.marking[(k - f.first) * PEOPLE + 1];
+    };
+    expect(speaking(55)).toBe(0);
+    expect(speaking(62)).toBe(1);
+    expect(speaking(115)).toBe(1);
+    expect(speaking(160)).toBe(0);
+    expect(e.dropped).toBe(0);
+  });
+});

@@ -1,0 +1,154 @@
+/**
+ * The Live page (web/live.html): live motion from a simulated call (three recordings over loopback WebRTC, the
+ * sample conversation's three voices) or one microphone marked with held keys 1/2/3. window.__live lets the
+ * browser test and the bench run a call and read its latency (web/live/measure.ts).
+ */
+import { defineS2MConversation, type S2MConversation } from '../src/element/conversation';
+import { describeModel } from '../src/model/meta';
+import { parseLabels } from '../src/timeline/labels';
+import { type SimulatedCall, simulateCall } from './live/call';
+import { measureLatency, type Onset, quantile, type Shown } from './live/measure';
+
+defineS2MConversation();
+const el = document.getElementById('live') as S2MConversation;
+const $ = (id: string) => document.getElementById(id) as HTMLElement;
+const buttons = {
+  call: $('call') as HTMLButtonElement,
+  mic: $('mic') as HTMLButtonElement,
+  stop: $('stop') as HTMLButtonElement,
+};
+let call: SimulatedCall | null = null;
+let mic: MediaStream | null = null;
+let shown: Shown[] = [];
+let recording = false;
+let statsTimer = 0;
+
+el.addEventListener('error', (e) => {
+  $('error').textContent = (e as unknown as CustomEvent<{ message: string }>).detail.message;
+});
+el.addEventListener('ready', (e) => {
+  const d = (e as CustomEvent<{ model: string; variant: string; threads: number }>).detail;
+  $('model-line').textContent = `Model: ${d.model} (${d.variant}), ${d.threads} thread${d.threads === 1 ? '' : 's'}.`;
+});
+
+function running(on: boolean): void {
+  buttons.call.disabled = on;
+  buttons.mic.disabled = on;
+  buttons.stop.disabled = !on;
+  clearInterval(statsTimer);
+  if (on)
+    statsTimer = window.setInterval(() => {
+      const s = el.liveSession?.stats();
+      if (s)
+        $('stats').textContent =
+          `generator ${s.generateMsP50.toFixed(0)} ms per window (p95 ${s.generateMsP95.toFixed(0)}), ` +
+          `CPU for live motion ${(s.cpuShare * 100).toFixed(0)} % of one core, shown ${((s.delayFrames / 30) * 1000).toFixed(0)} ms behind the audio` +
+          (s.dropped ? `, ${s.dropped} frames skipped to keep up` : '');
+    }, 1000);
+}
+
+/**
+ * Record the pose the stage shows at each instant (every 10 ms, for the latency measure: the pipeline's latency,
+ * not this machine's frame rate; software WebGL in a headless test draws a few frames a second), and count
+ * animation frames to report that rate beside it.
+ */
+let animationFrames = 0;
+function countFrames(): void {
+  animationFrames++;
+  requestAnimationFrame(countFrames);
+}
+requestAnimationFrame(countFrames);
+setInterval(() => {
+  const s = el.liveSession;
+  const p = s?.pose();
+  if (p && s && recording)
+    shown.push({
+      wall: performance.now(),
+      heardAt: s.frameWall(p.frame),
+      pose: p.pose.slice(),
+      marking: p.marking.slice(),
+    });
+}, 10);
+
+async function startCall(loops = 1): Promise<{ onsets: Onset[]; startedAt: number; seconds: number } | null> {
+  stop();
+  $('error').textContent = '';
+  const labels = await (await fetch('samples/conversation.txt')).text();
+  const turns = parseLabels(labels, 'samples/conversation.txt');
+  call = await simulateCall(['samples/P1.ogg', 'samples/P2.ogg', 'samples/P3.ogg'], loops);
+  shown = [];
+  animationFrames = 0;
+  recording = true;
+  if (!(await el.setStreams(call.streams))) return null;
+  running(true);
+  const startedAt = call.play();
+  const per = call.seconds / loops;
+  const onsets = Array.from({ length: loops }, (_, l) =>
+    turns.map((t) => ({ who: t.who, at: t.start + l * per })),
+  ).flat();
+  return { onsets, startedAt, seconds: call.seconds };
+}
+
+async function startMic(): Promise<void> {
+  stop();
+  $('error').textContent = '';
+  try {
+    mic = await navigator.mediaDevices.getUserMedia({ audio: { echoCancellation: true, noiseSuppression: true } });
+  } catch (e) {
+    const name = (e as DOMException).name;
+    $('error').textContent =
+      name === 'NotAllowedError'
+        ? 'The microphone was not allowed: allow it for this page (the icon in the address bar) and press the button again.'
+        : name === 'NotFoundError'
+          ? 'No microphone was found: connect one and press the button again.'
+          : `The microphone could not be opened (${(e as Error).message}).`;
+    return;
+  }
+  if (await el.setStreams([mic])) running(true);
+}
+
+function stop(): void {
+  recording = false;
+  void el.setStreams(null);
+  call?.close();
+  call = null;
+  for (const t of mic?.getTracks() ?? []) t.stop();
+  mic = null;
+  running(false);
+}
+
+const KEYS: Record<string, number> = { Digit1: 0, Digit2: 1, Digit3: 2, Numpad1: 0, Numpad2: 1, Numpad3: 2 };
+for (const type of ['keydown', 'keyup'] as const)
+  window.addEventListener(type, (e) => {
+    const who = KEYS[e.code];
+    if (who !== undefined && !e.repeat) el.setHeld(who, type === 'keydown');
+  });
+buttons.call.onclick = () => void startCall();
+buttons.mic.onclick = () => void startMic();
+buttons.stop.onclick = stop;
+void fetch('models/manifest.json')
+  .then((r) => r.json())
+  .then((m: { default: string }) => fetch(`models/${m.default}.json`))
+  .then((r) => r.json())
+  .then((meta) => {
+    $('model-line').title = describeModel(meta);
+  })
+  .catch(() => undefined);
+
+(window as unknown as { __live: unknown }).__live = {
+  startCall,
+  startMic,
+  stop,
+  el,
+  latency(onsets: Onset[], startedAt: number) {
+    const l = measureLatency(shown, onsets, startedAt);
+    const q = (xs: number[]) => ({ n: xs.length, p50: quantile(xs, 0.5), p95: quantile(xs, 0.95) });
+    return {
+      speaker: q(l.speakerMs),
+      gaze: q(l.gazeMs),
+      armRatio: q(l.armRatio),
+      samples: shown.length,
+      animationFps: animationFrames / ((performance.now() - startedAt) / 1000),
+    };
+  },
+};
