@@ -116,7 +116,7 @@ export function ensureOrtAssets() {
 }
 
 /** Build the app, serve it with `vite preview` and launch headless Chromium (for the benchmark scripts). */
-export async function serveAndLaunch(chromium) {
+export async function serveAndLaunch(chromium, extraArgs = []) {
   run('npx', ['vite', 'build', '--logLevel', 'warn']);
   const { preview } = await import('vite');
   const { chromium: pw } = await import('playwright-core');
@@ -129,6 +129,7 @@ export async function serveAndLaunch(chromium) {
       '--disable-background-networking',
       '--disable-component-update',
       '--no-first-run',
+      ...extraArgs,
     ],
   });
   return {

@@ -12,6 +12,7 @@ export { channelsCsv, channelsJson } from './formats/channels';
 export { writeGlb } from './formats/gltf';
 export { S2MClient } from './inference/client';
 export { WindowCache } from './inference/window-cache';
+export { checkStreams, LiveError, type LiveOptions, LiveSession } from './live/session';
 export { describeModel, type ModelMeta, ModelMetaError } from './model/meta';
 export { type MotionClip, sampleClip } from './motion/clip';
 export { lookedAt } from './motion/gaze';

@@ -7,7 +7,7 @@ import { defineS2MConversation, type S2MConversation } from '../src/element/conv
 import { describeModel } from '../src/model/meta';
 import { parseLabels } from '../src/timeline/labels';
 import { type SimulatedCall, simulateCall } from './live/call';
-import { measureLatency, type Onset, quantile, type Shown } from './live/measure';
+import { measureLatency, quantile, type Shown, turnOnsets } from './live/measure';
 
 defineS2MConversation();
 const el = document.getElementById('live') as S2MConversation;
@@ -20,14 +20,21 @@ const buttons = {
 let call: SimulatedCall | null = null;
 let mic: MediaStream | null = null;
 let shown: Shown[] = [];
+/** Frames as they arrive from the Worker (the latency a hidden tab still has: no drawing there). */
+let arrived: { wall: number; heardAt: number; speaking: number[] }[] = [];
+el.addEventListener('live', (e) => {
+  const s = el.liveSession;
+  if (recording && s)
+    arrived.push({ wall: performance.now(), heardAt: s.frameWall(e.detail.first), speaking: e.detail.speaking });
+});
 let recording = false;
 let statsTimer = 0;
 
 el.addEventListener('error', (e) => {
-  $('error').textContent = (e as unknown as CustomEvent<{ message: string }>).detail.message;
+  $('error').textContent = e.detail.message;
 });
 el.addEventListener('ready', (e) => {
-  const d = (e as CustomEvent<{ model: string; variant: string; threads: number }>).detail;
+  const d = e.detail;
   $('model-line').textContent = `Model: ${d.model} (${d.variant}), ${d.threads} thread${d.threads === 1 ? '' : 's'}.`;
 });
 
@@ -70,23 +77,22 @@ setInterval(() => {
     });
 }, 10);
 
-async function startCall(loops = 1): Promise<{ onsets: Onset[]; startedAt: number; seconds: number } | null> {
+let startedAt = 0;
+/** A simulated call of the sample `loops` times; resolves with its length and its number of turns. */
+async function startCall(loops = 1): Promise<{ turns: number; seconds: number } | null> {
   stop();
   $('error').textContent = '';
   const labels = await (await fetch('samples/conversation.txt')).text();
   const turns = parseLabels(labels, 'samples/conversation.txt');
   call = await simulateCall(['samples/P1.ogg', 'samples/P2.ogg', 'samples/P3.ogg'], loops);
   shown = [];
+  arrived = [];
   animationFrames = 0;
   recording = true;
   if (!(await el.setStreams(call.streams))) return null;
   running(true);
-  const startedAt = call.play();
-  const per = call.seconds / loops;
-  const onsets = Array.from({ length: loops }, (_, l) =>
-    turns.map((t) => ({ who: t.who, at: t.start + l * per })),
-  ).flat();
-  return { onsets, startedAt, seconds: call.seconds };
+  startedAt = call.play();
+  return { turns: turns.length * loops, seconds: call.seconds };
 }
 
 async function startMic(): Promise<void> {
@@ -140,11 +146,20 @@ void fetch('models/manifest.json')
   startMic,
   stop,
   el,
-  latency(onsets: Onset[], startedAt: number) {
-    const l = measureLatency(shown, onsets, startedAt);
+  /** Latency from each turn's audible onset in the streams (run before stop()). */
+  latency() {
+    const s = el.liveSession;
+    const onsets = turnOnsets(shown, s ? s.audibleOnsets : []);
+    const l = measureLatency(shown, onsets);
+    const arrival = onsets
+      .map((o) => arrived.find((x) => x.wall >= o.wall && x.heardAt >= o.wall - 100 && x.speaking[o.who] > 0.5))
+      .map((a, i) => (a ? a.wall - onsets[i].wall : Number.NaN))
+      .filter((x) => !Number.isNaN(x));
     const q = (xs: number[]) => ({ n: xs.length, p50: quantile(xs, 0.5), p95: quantile(xs, 0.95) });
     return {
+      onsets: onsets.length,
       speaker: q(l.speakerMs),
+      arrival: q(arrival),
       gaze: q(l.gazeMs),
       armRatio: q(l.armRatio),
       samples: shown.length,

@@ -11,19 +11,34 @@
  * thrown into the host page). CSS parts: stage, audio, status. Elements with the same model share one client
  * (src/element/shared-clients.ts).
  */
-import { decodeAudio } from '../audio/decode';
 import { WindowCache } from '../inference/window-cache';
 import { LiveSession } from '../live/session';
 import type { MotionClip } from '../motion/clip';
 import { rasterizeMarking, type Segment } from '../motion/marking';
 import { CAMERA_PRESETS, type CameraPreset, Stage } from '../stage/stage';
-import { parseLabels } from '../timeline/labels';
 import { fetchAvatar, parseAvatars } from './avatars';
+import type { Listener, S2MConversationEvents } from './events';
+import { fetchRecording } from './recording';
 import { acquire, modelStem, release, type Shared } from './shared-clients';
 
+export type { S2MConversationEvents } from './events';
 export { liveClients, modelLoads } from './shared-clients';
 
 export class S2MConversation extends HTMLElement {
+  override addEventListener<K extends keyof S2MConversationEvents>(
+    type: K,
+    listener: Listener<K>,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  override addEventListener(
+    type: string,
+    listener: EventListenerOrEventListenerObject,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  override addEventListener(type: string, listener: unknown, options?: boolean | AddEventListenerOptions): void {
+    super.addEventListener(type, listener as EventListenerOrEventListenerObject, options);
+  }
+
   static observedAttributes = ['src', 'labels', 'model', 'camera', 'controls', 'avatars', 'assets'];
   private readonly canvas = document.createElement('canvas');
   private readonly audio = document.createElement('audio');
@@ -39,6 +54,8 @@ export class S2MConversation extends HTMLElement {
   private loaded = '';
   private connected = false;
   private live: LiveSession | null = null;
+  private visibility: IntersectionObserver | null = null;
+  private onScreen = true;
   private readonly livePose = { frames: 1, data: new Float32Array(132) };
   private readonly liveMarks = new Float32Array(3);
 
@@ -61,16 +78,23 @@ export class S2MConversation extends HTMLElement {
     this.stage ??= new Stage(this.canvas);
     this.applyCamera();
     this.audio.controls = this.hasAttribute('controls');
+    // Draw only while the stage is on screen: a hidden or scrolled-away element would queue frames nobody sees
+    // (with software WebGL, seconds of them: the next page load waited ~25 s for the queue).
+    this.visibility ??= new IntersectionObserver((entries) => {
+      this.onScreen = entries.some((e) => e.isIntersecting);
+    });
+    this.visibility.observe(this.canvas);
     const frame = () => {
+      this.raf = requestAnimationFrame(frame);
       const w = this.canvas.clientWidth;
-      if (w && this.stage && this.canvas.width !== Math.round(w * devicePixelRatio))
+      if (!w || !this.onScreen) return;
+      if (this.stage && this.canvas.width !== Math.round(w * devicePixelRatio))
         this.stage.resize(w, Math.round((w * 9) / 16));
       const live = this.live?.pose(this.livePose.data, this.liveMarks);
       if (live) {
         this.stage?.setMotion(this.livePose, this.liveMarks);
         this.stage?.render(0);
       } else this.stage?.render(this.audio.currentTime);
-      this.raf = requestAnimationFrame(frame);
     };
     frame();
     if (this.getAttribute('avatars')) void this.loadAvatars();
@@ -80,6 +104,7 @@ export class S2MConversation extends HTMLElement {
   disconnectedCallback(): void {
     this.connected = false;
     cancelAnimationFrame(this.raf);
+    this.visibility?.disconnect();
     this.audio.pause();
     this.live?.stop();
     this.live = null;
@@ -111,18 +136,10 @@ export class S2MConversation extends HTMLElement {
       const key = `${this.shared?.stem}|${src}|${this.getAttribute('labels') ?? ''}`;
       if (this.loaded !== key) {
         this.say('Decoding the recording…');
-        const r = await fetch(new URL(src, document.baseURI));
-        if (!r.ok) throw new Error(`The recording ${src} could not be loaded (HTTP ${r.status}).`);
-        const bytes = await r.arrayBuffer();
-        const name = src.split('/').pop() ?? src;
-        const decoded = await decodeAudio(bytes, name);
-        this.audio.src = URL.createObjectURL(new Blob([bytes]));
-        const labels = this.getAttribute('labels');
-        if (labels) {
-          const l = await fetch(new URL(labels, document.baseURI));
-          if (!l.ok) throw new Error(`The labels ${labels} could not be loaded (HTTP ${l.status}).`);
-          this.segments = parseLabels(await l.text(), labels, decoded.duration);
-        }
+        const rec = await fetchRecording(src, this.getAttribute('labels'));
+        this.audio.src = URL.createObjectURL(new Blob([rec.bytes]));
+        if (rec.segments) this.segments = rec.segments;
+        const decoded = rec.decoded;
         this.features = await client.extractFeatures(decoded.mono16k, (done, total) =>
           this.emit('progress', { stage: 'features', done, total }),
         );
@@ -131,10 +148,7 @@ export class S2MConversation extends HTMLElement {
       }
       return await this.run();
     } catch (e) {
-      if ((e as Error).name === 'AbortError') return null;
-      const message = (e as Error).message ?? String(e);
-      this.say(message);
-      this.emit('error', { message });
+      if ((e as Error).name !== 'AbortError') this.fail(e);
       return null;
     }
   }
@@ -164,10 +178,7 @@ export class S2MConversation extends HTMLElement {
           this.say(message);
           this.emit('status', { message });
         },
-        onError: (message) => {
-          this.say(message);
-          this.emit('error', { message });
-        },
+        onError: (message) => this.fail(new Error(message)),
         onFrames: (f) =>
           this.emit('live', { first: f.first, count: f.count, speaking: Array.from(f.marking.subarray(-3)) }),
       });
@@ -179,9 +190,7 @@ export class S2MConversation extends HTMLElement {
       this.say(streams.length === 1 ? 'Live: hold 1, 2 or 3 while that person speaks.' : 'Live.');
       return true;
     } catch (e) {
-      const message = (e as Error).message ?? String(e);
-      this.say(message);
-      this.emit('error', { message });
+      this.fail(e);
       return false;
     }
   }
@@ -266,23 +275,36 @@ export class S2MConversation extends HTMLElement {
     return this.shared.s;
   }
 
+  /** Each seat's VRM (seats that fail keep their built-in avatar, each failure an error event); then `avatars`. */
   private async loadAvatars(): Promise<void> {
+    let urls: (string | null)[];
     try {
-      const urls = parseAvatars(this.getAttribute('avatars'));
-      await Promise.all(
-        urls.map(async (url, seat) => {
-          if (!url) return;
-          const avatar = await fetchAvatar(url, seat, document.baseURI);
-          if (this.stage) this.stage.setAvatar(seat, avatar);
-          else avatar.dispose();
-        }),
-      );
-      this.emit('avatars', { seats: urls.map((u) => u !== null) });
+      urls = parseAvatars(this.getAttribute('avatars'));
     } catch (e) {
-      const message = (e as Error).message ?? String(e);
-      this.say(message);
-      this.emit('error', { message });
+      this.fail(e);
+      return;
     }
+    const loaded = await Promise.all(
+      urls.map(async (url, seat) => {
+        if (!url) return false;
+        try {
+          const avatar = await fetchAvatar(url, seat, document.baseURI);
+          if (!this.stage) avatar.dispose();
+          else this.stage.setAvatar(seat, avatar);
+          return !!this.stage;
+        } catch (e) {
+          this.fail(e);
+          return false;
+        }
+      }),
+    );
+    this.emit('avatars', { seats: loaded });
+  }
+
+  private fail(e: unknown): void {
+    const message = (e as Error).message ?? String(e);
+    this.say(message);
+    this.emit('error', { message });
   }
 
   private applyCamera(): void {

@@ -11,11 +11,14 @@
  * A generation still running when the next tick is due is not queued: the next one covers every frame since, so a
  * slow machine drops resolution, never falls behind (`lagFrames` measures it; `dropped` counts catch-ups).
  */
-import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { FPS, featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 import { StreamingExtractor } from '../features/extract';
 import { VAD_FRAME } from '../vad/segments';
 import { LiveJoiner } from './join';
 import { LiveMarker } from './marker';
+
+const QUIET_RMS = 0.003; // −50 dBFS
+const LOUD_ONSET_RMS = 0.01; // −40 dBFS
 
 export interface LiveDeps {
   /** Speech probability of participant `who`'s next VAD frame. */
@@ -31,6 +34,9 @@ export interface LiveFrames {
   motion: Float32Array;
   /** [count × 3] who speaks, as the generator was told. */
   marking: Float32Array;
+  /** Audible onsets since the last frames (a participant's stream turning loud after ≥ 0.3 s quiet): the latency
+   * measure's start, at the frame (fractional) where the loud VAD frame began. */
+  onsets: { who: number; frame: number }[];
   /** Frames of audio heard but not yet in motion when these were sent. */
   lagFrames: number;
   generateMs: number;
@@ -58,6 +64,9 @@ export class LiveEngine {
   private pumping: Promise<void> | null = null;
   private readonly held = [0, 0, 0];
   private heldMarks: number[][] = [[], [], []];
+  private readonly vadFrames = [0, 0, 0];
+  private readonly quietFor = [0, 0, 0];
+  private onsets: { who: number; frame: number }[] = [];
   dropped = 0;
   closed = false;
 
@@ -135,10 +144,24 @@ export class LiveEngine {
         this.vadFill[p] += take;
         i += take;
         if (this.vadFill[p] === VAD_FRAME) {
-          this.markers[p].push(await this.deps.vad(p, this.vadBuf[p]));
+          const buf = this.vadBuf[p];
+          const rms = Math.sqrt(buf.reduce((s, v) => s + v * v, 0) / VAD_FRAME);
+          this.audible(p, rms);
+          this.markers[p].push(await this.deps.vad(p, buf), rms);
           this.vadFill[p] = 0;
         }
       }
+    }
+  }
+
+  /** Onsets of sound in each participant's stream (for measuring latency, not for marking). */
+  private audible(p: number, rms: number): void {
+    const i = this.vadFrames[p]++;
+    if (rms < QUIET_RMS) this.quietFor[p]++;
+    else if (rms >= LOUD_ONSET_RMS) {
+      if (this.quietFor[p] * VAD_FRAME >= 0.3 * featureConfig.sampleRate)
+        this.onsets.push({ who: p, frame: ((i * VAD_FRAME) / featureConfig.sampleRate) * FPS });
+      this.quietFor[p] = 0;
     }
   }
 
@@ -212,6 +235,7 @@ export class LiveEngine {
       count,
       motion,
       marking: told.slice((WINDOW - count) * PEOPLE),
+      onsets: this.onsets.splice(0),
       lagFrames: this.featureFrames - n,
       generateMs: performance.now() - t0,
     });

@@ -3,8 +3,12 @@
  * off, minSilence, pad) run causally: a turn starts at the first VAD frame with p ≥ on (its frames are marked back
  * to that onset, less the pad, so the generator sees the turn from its first syllable) and ends once p < off has
  * lasted minSilence (the marking is of turns, not words). minSpeech cannot be waited for live: it would add its
- * 0.25 s to every onset; a short false start is marked.
+ * 0.25 s to every onset; a short false start is marked. A frame that is loud (RMS ≥ LOUD_RMS, −34 dBFS) starts a
+ * turn already at p ≥ off: soft onsets cross `on` a few frames late (measured: 1–3 frames after Opus), and each
+ * participant's own stream is quiet while they listen.
  */
+export const LOUD_RMS = 0.02;
+
 import { FPS } from '../contracts';
 import { DEFAULT_VAD, type VadOptions } from '../vad/segments';
 
@@ -20,14 +24,14 @@ export class LiveMarker {
     this.o = { ...DEFAULT_VAD, ...o };
   }
 
-  /** Feed the next VAD frame's probability; returns the first 30 fps frame whose marking changed, or -1. */
-  push(p: number): number {
+  /** Feed the next VAD frame's probability (and RMS); returns the first 30 fps frame whose marking changed, or -1. */
+  push(p: number, rms = 0): number {
     const i = this.vadFrames++;
     const { frameSeconds, on, off, minSilence, pad } = this.o;
     const endFrame = Math.floor((i + 1) * frameSeconds * FPS); // frames that start before this VAD frame's end
     let changed = -1;
     if (!this.speaking) {
-      if (p >= on) {
+      if (p >= on || (p >= off && rms >= LOUD_RMS)) {
         this.speaking = true;
         this.silentSince = -1;
         changed = Math.max(0, Math.ceil((i * frameSeconds - pad) * FPS - 1e-9)); // as rasterizeMarking rounds

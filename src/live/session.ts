@@ -65,11 +65,11 @@ export class LiveSession {
   private readonly undo: (() => void)[] = [];
   private stopped = false;
   private started = false;
-  /** Counters for stats(). */
-  private readonly gen: number[] = [];
-  private vadMs = 0;
-  private since = performance.now();
+  /** The last 10 s of generator runs, for stats(). */
+  private recent: { t: number; gen: number; vad: number; lag: number }[] = [];
   private dropped = 0;
+  /** Sound onsets in each participant's stream (performance.now() ms of the audio's capture): latency measures. */
+  readonly audibleOnsets: { who: number; wall: number }[] = [];
 
   private constructor(
     private readonly o: LiveOptions,
@@ -155,7 +155,7 @@ export class LiveSession {
     return { frame: f, pose: out, marking: marks };
   }
 
-  /** Load and lag since the last call: generator time, VAD time, their CPU share, the display delay. */
+  /** Load and lag over the last 10 s: generator time per window, its and VAD's CPU share, the display delay. */
   stats(): {
     generateMsP50: number;
     generateMsP95: number;
@@ -169,21 +169,27 @@ export class LiveSession {
       const s = [...xs].sort((x, y) => x - y);
       return s.length ? s[Math.min(s.length - 1, Math.floor(p * s.length))] : 0;
     };
-    const wall = performance.now() - this.since;
-    const busy = this.gen.reduce((s, x) => s + x, 0) + this.vadMs;
-    const out = {
-      generateMsP50: q(this.gen, 0.5),
-      generateMsP95: q(this.gen, 0.95),
+    const r = this.recent;
+    const wall = r.length > 1 ? r[r.length - 1].t - r[0].t : 0;
+    const busy = r.slice(1).reduce((s, x) => s + x.gen + x.vad, 0);
+    return {
+      generateMsP50: q(
+        r.map((x) => x.gen),
+        0.5,
+      ),
+      generateMsP95: q(
+        r.map((x) => x.gen),
+        0.95,
+      ),
       cpuShare: wall > 0 ? busy / wall : 0,
-      lagFramesP95: q(this.lags, 0.95),
+      lagFramesP95: q(
+        r.map((x) => x.lag),
+        0.95,
+      ),
       delayFrames: this.delay,
       dropped: this.dropped,
       generated: this.generated,
     };
-    this.gen.length = 0;
-    this.vadMs = 0;
-    this.since = performance.now();
-    return out;
   }
 
   /** End live mode: the Worker terminated, the capture and its AudioContext closed, track listeners removed. */
@@ -213,6 +219,8 @@ export class LiveSession {
     else {
       this.t0 = m.t0;
       this.t0Wall = performance.now() - (this.ctx.currentTime - m.t0) * 1000;
+      for (const o of m.onsets)
+        if (this.audibleOnsets.length < 10_000) this.audibleOnsets.push({ who: o.who, wall: this.frameWall(o.frame) });
       for (let j = 0; j < m.count; j++) {
         const k = (m.first + j) % HISTORY;
         this.motion.set(m.motion.subarray(j * MOTION_DIM, (j + 1) * MOTION_DIM), k * MOTION_DIM);
@@ -220,10 +228,11 @@ export class LiveSession {
       }
       if (m.first > this.generated) this.dropped += m.first - this.generated;
       this.generated = m.first + m.count;
-      this.gen.push(m.generateMs);
-      this.vadMs += m.vadMs;
       // the lag of the newest frame behind the audio heard now, in frames; delay follows its recent maximum
       const lag = (this.ctx.currentTime - this.t0) * FPS - this.generated;
+      const now = performance.now();
+      this.recent.push({ t: now, gen: m.generateMs, vad: m.vadMs, lag });
+      while (this.recent.length && this.recent[0].t < now - 10_000) this.recent.shift();
       this.lags.push(lag);
       if (this.lags.length > 20) this.lags.shift();
       const target = Math.max(1, Math.max(...this.lags) + 0.5);

@@ -6,6 +6,7 @@
 import { join } from 'node:path';
 import { afterAll, beforeAll, expect, it } from 'vitest';
 import { type App, OUT, openApp } from './harness';
+import { buildVrm } from './vrm-fixture';
 
 type El = HTMLElement & {
   motion: { frames: number } | null;
@@ -65,6 +66,33 @@ it('a bad src is an error event with the reason, never an exception in the host 
   // the preview server answers unknown paths with its page (200), so this is the decoder's refusal
   expect(r.message).toMatch(/nope\.ogg.*(could not be loaded \(HTTP 404\)|could not be decoded as audio)/);
   expect(r.result).toBeNull();
+});
+
+it('avatars: a VRM per seat; a seat whose file is missing keeps its own, with an error event naming it', async () => {
+  const vrm = buildVrm('1.0', { mesh: true });
+  await app.page.route('**/avatars/*', (route) =>
+    route.request().url().endsWith('/one.vrm')
+      ? route.fulfill({ status: 200, body: vrm, contentType: 'model/gltf-binary' })
+      : route.fulfill({ status: 404 }),
+  );
+  const r = await app.page.evaluate(async () => {
+    const el = document.createElement('s2m-conversation');
+    const errors: string[] = [];
+    el.addEventListener('error', (e) => errors.push(e.detail.message));
+    const done = new Promise<boolean[]>((res) => el.addEventListener('avatars', (e) => res(e.detail.seats)));
+    el.setAttribute('avatars', 'avatars/one.vrm - avatars/missing.vrm');
+    document.body.append(el);
+    const seats = await done;
+    el.setAttribute('avatars', 'a b c d'); // four files for three seats
+    await new Promise((res) => setTimeout(res, 200));
+    el.remove();
+    return { seats, errors };
+  });
+  expect(r.seats).toEqual([true, false, false]);
+  expect(r.errors[0]).toMatch(
+    /avatar for seat 3 \(avatars\/missing\.vrm\) could not be loaded \(HTTP 404\); that seat keeps/,
+  );
+  expect(r.errors[1]).toMatch(/names 4 files; give at most three/);
 });
 
 it('removing every element mid-generation ends cleanly and ends the shared Workers', async () => {

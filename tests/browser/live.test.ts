@@ -8,18 +8,15 @@ import { afterAll, beforeAll, expect, it } from 'vitest';
 import { type App, launchChromium, openApp } from './harness';
 
 type Live = {
-  startCall(
-    loops?: number,
-  ): Promise<{ onsets: { who: number; at: number }[]; startedAt: number; seconds: number } | null>;
+  startCall(loops?: number): Promise<{ turns: number; seconds: number } | null>;
   stop(): void;
   el: HTMLElement & {
     setStreams(s: MediaStream[] | null): Promise<boolean>;
     liveSession: { stats(): Record<string, number> } | null;
   };
-  latency(
-    onsets: unknown,
-    startedAt: number,
-  ): {
+  latency(): {
+    onsets: number;
+    arrival: { n: number; p50: number; p95: number };
     speaker: { n: number; p50: number; p95: number };
     gaze: { n: number; p50: number; p95: number };
     armRatio: { n: number; p50: number; p95: number };
@@ -48,14 +45,15 @@ it('a simulated call moves the avatars live, the speaker shown speaking soon aft
   const call = await page.evaluate(() => window.__live.startCall(1));
   expect(call, await page.evaluate(() => document.getElementById('error')!.textContent)).not.toBeNull();
   await page.waitForTimeout(call!.seconds * 1000 + 1500);
-  const r = await page.evaluate((c) => window.__live.latency(c.onsets, c.startedAt), call!);
+  const r = await page.evaluate(() => window.__live.latency());
   const stats = await page.evaluate(() => window.__live.el.liveSession?.stats());
   console.log(`live latency (headless Chromium, this machine): ${JSON.stringify(r)} stats ${JSON.stringify(stats)}`);
   expect(r.samples).toBeGreaterThan(call!.seconds * 5); // a pose was there to show all along
-  expect(r.speaker.n).toBe(call!.onsets.length); // every turn's speaker was shown speaking
+  expect(r.onsets).toBe(call!.turns); // each turn's onset was heard in the streams
+  expect(r.speaker.n).toBe(r.onsets); // and its speaker shown speaking
   expect(r.speaker.p95).toBeLessThan(1500); // the bench reports it against the 250 ms goal
   expect(r.armRatio.p50).toBeGreaterThan(1.5); // speakers' arms move more once they speak than while they listened
-  page.evaluate(() => window.__live.stop());
+  await page.evaluate(() => window.__live.stop());
   expect(app.consoleErrors, app.consoleErrors.join('\n')).toEqual([]);
 }, 120_000);
 

@@ -89,6 +89,20 @@ describe('LiveMarker', () => {
   });
 });
 
+describe('LiveMarker with loudness', () => {
+  it('starts a turn at p ≥ off when the frame is loud, not when it is quiet', () => {
+    const quiet = new LiveMarker();
+    quiet.push(0.4, 0.001);
+    expect(quiet.isSpeaking).toBe(false);
+    const loud = new LiveMarker();
+    loud.push(0.4, 0.05);
+    expect(loud.isSpeaking).toBe(true);
+    const noise = new LiveMarker();
+    noise.push(0.1, 0.3); // loud but not speech-like: no turn
+    expect(noise.isSpeaking).toBe(false);
+  });
+});
+
 describe('LiveJoiner', () => {
   it('is continuous at each seam and converges on the new window', () => {
     const C = 2;
@@ -152,5 +166,9 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
     expect(speaking(115)).toBe(1);
     expect(speaking(160)).toBe(0);
     expect(e.dropped).toBe(0);
+    const onsets = got.flatMap((g) => g.onsets);
+    expect(onsets).toHaveLength(1); // participant 1's stream turned audible once, at 2 s
+    expect(onsets[0].who).toBe(1);
+    expect(Math.abs(onsets[0].frame - 60)).toBeLessThan(1);
   });
 });

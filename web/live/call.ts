@@ -67,7 +67,12 @@ export async function simulateCall(urls: string[], loops = 1): Promise<Simulated
     play,
     seconds: seconds * loops,
     close() {
-      for (const s of sources) s.stop();
+      for (const s of sources)
+        try {
+          s.stop(); // throws if its scheduled stop (a looped call's end) was already set
+        } catch {
+          s.disconnect();
+        }
       for (const el of sinks) el.srcObject = null;
       a.close();
       b.close();

@@ -1,6 +1,7 @@
 /**
- * Latency of live motion, measured on what the page shows: for each speech onset (a turn's start in the call's
- * labels, sent at a known performance.now()), the time until
+ * Latency of live motion, measured on what the page shows. An onset is a participant's stream turning audible
+ * (LiveSession.audibleOnsets: the capture time of the loud audio, i.e. the speech as it arrived in the stream)
+ * while they were shown listening — a turn, not a pause inside one. From each, the time until
  * - the speaker is shown with a pose generated knowing they speak (the marking the generator was given), and
  * - both listeners are shown looking at the speaker (src/motion/gaze.ts lookedAt), when they were not already;
  * and how much the speaker's arms move in the 2 s after the onset against the 2 s before (they listened then).
@@ -18,8 +19,8 @@ export interface Shown {
 }
 export interface Onset {
   who: number;
-  /** Seconds into the call. */
-  at: number;
+  /** performance.now() ms at which the onset's audio was captured. */
+  wall: number;
 }
 export interface Latency {
   speakerMs: number[];
@@ -43,10 +44,18 @@ function armSpeed(shown: Shown[], who: number, t0: number, t1: number): number {
   return n ? s / n : 0;
 }
 
-export function measureLatency(shown: Shown[], onsets: Onset[], startedAt: number): Latency {
+/** Onsets of turns: the participant was shown listening just before (the last 5 samples). */
+export function turnOnsets(shown: Shown[], onsets: Onset[]): Onset[] {
+  return onsets.filter((o) => {
+    const before = shown.filter((s) => s.wall < o.wall).slice(-5);
+    return before.length > 0 && before.every((s) => s.marking[o.who] < 0.5);
+  });
+}
+
+export function measureLatency(shown: Shown[], onsets: Onset[]): Latency {
   const out: Latency = { speakerMs: [], gazeMs: [], armRatio: [] };
   for (const o of onsets) {
-    const wall = startedAt + o.at * 1000;
+    const wall = o.wall;
     const after = shown.filter((s) => s.wall >= wall);
     // shown speaking, in a frame heard after the onset was sent (not the end of an earlier turn of theirs)
     const spoke = after.find((s) => s.heardAt >= wall - 100 && s.marking[o.who] > 0.5);

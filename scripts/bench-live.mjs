@@ -1,0 +1,97 @@
+// `npm run bench:live [-- --minutes N]`: live mode in headless Chromium on this machine, the sample's three voices
+// sent as a simulated call over loopback WebRTC (web/live.html). Prints, from each speech onset:
+//   speaker  → the speaker shown with a pose generated knowing they speak (p50/p95 ms; goal p95 ≤ 250)
+//   arrival  → those frames arriving from the Worker (what a hidden tab still has)
+//   gaze     → both listeners shown looking at the speaker (goal ≤ 500 ms), and the offline pipeline's own
+//              gaze timing on the same labels as its baseline (s2m.generate, no live constraints)
+//   arms     → the speaker's arm motion in the 2 s after the onset ÷ the 2 s before (listening)
+// in three runs: stage drawn (1280×800), stage hidden (the pipeline without software WebGL: no GPU here), and the
+// tab in the background; then a long run (N minutes, default 3) printing the backlog each 30 s. The CPU share is
+// the generator's and VAD's busy time over wall time. Writes docs/bench-live.json. A benchmark, not a test.
+import { execFileSync } from 'node:child_process';
+import { writeFileSync } from 'node:fs';
+import { cpus, totalmem } from 'node:os';
+import { join } from 'node:path';
+import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, serveAndLaunch } from './setup.mjs';
+
+ensureNode();
+ensureOrtAssets();
+const py = ensurePython();
+const chromium = ensureChromium();
+const arg = (name, d) => {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? Number(process.argv[i + 1]) : d;
+};
+const minutes = arg('--minutes', 3);
+const { url, browser, close } = await serveAndLaunch(chromium, [
+  '--enable-unsafe-swiftshader',
+  '--use-angle=swiftshader',
+  '--autoplay-policy=no-user-gesture-required',
+]);
+const machine = `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}), ${Math.round(totalmem() / 2 ** 30)} GiB, no GPU (software WebGL); headless Chromium ${browser.version()}`;
+console.log(`machine: ${machine}`);
+
+// One tab for every run, navigated between them: in headless Chromium a new tab opened after another tab ran
+// live mode and closed took ~26 s to load (docs/field-notes.md).
+const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+
+async function run(label, { loops = 2, hidden = false, background = false, every = 0 } = {}) {
+  await page.goto(`${url}live.html`, { waitUntil: 'domcontentloaded', timeout: 120_000 });
+  if (hidden) await page.evaluate(() => (window.__live.el.style.display = 'none'));
+  const call = await page.evaluate((n) => window.__live.startCall(n), loops);
+  if (!call) throw new Error(await page.textContent('#error'));
+  let other = null;
+  if (background) {
+    other = await page.context().newPage();
+    await other.goto('about:blank');
+    await other.bringToFront();
+  }
+  const backlog = [];
+  const t0 = Date.now();
+  while (Date.now() - t0 < call.seconds * 1000 + 1500) {
+    await new Promise((r) => setTimeout(r, every ? every * 1000 : 1000));
+    if (every) {
+      const s = await page.evaluate(() => window.__live.el.liveSession?.stats());
+      if (s) {
+        backlog.push({ at: Math.round((Date.now() - t0) / 1000), ...s });
+        console.log(
+          `  ${label} ${Math.round((Date.now() - t0) / 1000)} s: lag p95 ${s.lagFramesP95.toFixed(1)} frames, ` +
+            `generator p50 ${s.generateMsP50.toFixed(0)} ms, CPU ${(100 * s.cpuShare).toFixed(0)} % of a core, skipped ${s.dropped}`,
+        );
+      }
+    }
+  }
+  if (other) {
+    await page.bringToFront();
+    await other.close();
+  }
+  const stats = await page.evaluate(() => window.__live.el.liveSession?.stats());
+  const r = await page.evaluate(() => window.__live.latency());
+  await page.evaluate(() => window.__live.stop());
+  const f = (q) => (q.n ? `p50 ${q.p50.toFixed(0)} / p95 ${q.p95.toFixed(0)} ms (n ${q.n})` : 'none');
+  console.log(
+    `${label}: speaker ${f(r.speaker)}; arrival ${f(r.arrival)}; gaze ${f(r.gaze)}; arms after/before p50 ${r.armRatio.p50?.toFixed(1)}; ` +
+      `${r.animationFps.toFixed(0)} frames drawn per s; generator p50 ${stats?.generateMsP50.toFixed(0)} ms, CPU ${(100 * (stats?.cpuShare ?? 0)).toFixed(0)} % of a core, delay ${(((stats?.delayFrames ?? 0) / 30) * 1000).toFixed(0)} ms`,
+  );
+  return { label, ...r, stats, backlog };
+}
+
+// The offline pipeline's gaze timing on the same labels: the baseline for the listeners' turn.
+const offline = JSON.parse(
+  execFileSync(py, ['-m', 's2m.live_baseline', 'public/samples/conversation.ogg', 'public/samples/conversation.txt'], {
+    cwd: root,
+    encoding: 'utf8',
+  }),
+);
+console.log(
+  `offline (s2m.generate, whole recording, exact labels): listeners both look at the speaker after ${offline.gazeMs.map((x) => x.toFixed(0)).join(', ')} ms`,
+);
+
+const runs = [];
+runs.push(await run('stage drawn'));
+runs.push(await run('stage hidden', { hidden: true }));
+runs.push(await run('tab in background', { background: true }));
+runs.push(await run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }));
+await close();
+writeFileSync(join(root, 'docs/bench-live.json'), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
+console.log('wrote docs/bench-live.json');
