@@ -6,7 +6,8 @@
 //              gaze timing on the same labels as its baseline (s2m.generate, no live constraints)
 //   arms     → the speaker's arm motion in the 2 s after the onset ÷ the 2 s before (listening)
 // in three runs: stage drawn (1280×800), stage hidden (the pipeline without software WebGL: no GPU here), and the
-// tab in the background; then a long run (N minutes, default 3) printing the backlog each 30 s. The CPU share is
+// tab in the background; then a long run (N minutes, default 3; `--long-only` runs only it, into
+// docs/bench-live-long.json) printing the backlog each 30 s. The CPU share is
 // the generator's and VAD's busy time over wall time. Writes docs/bench-live.json. A benchmark, not a test.
 import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
@@ -33,7 +34,8 @@ console.log(`machine: ${machine}`);
 
 // One tab for every run, navigated between them: in headless Chromium a new tab opened after another tab ran
 // live mode and closed took ~26 s to load (docs/field-notes.md).
-const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+const page = await context.newPage();
 
 async function run(label, { loops = 2, hidden = false, background = false, every = 0 } = {}) {
   await page.goto(`${url}live.html`, { waitUntil: 'domcontentloaded', timeout: 120_000 });
@@ -42,9 +44,10 @@ async function run(label, { loops = 2, hidden = false, background = false, every
   if (!call) throw new Error(await page.textContent('#error'));
   let other = null;
   if (background) {
-    other = await page.context().newPage();
+    other = await context.newPage();
     await other.goto('about:blank');
     await other.bringToFront();
+    console.log(`  the live tab is now ${await page.evaluate(() => document.visibilityState)}`);
   }
   const backlog = [];
   const t0 = Date.now();
@@ -88,10 +91,12 @@ console.log(
 );
 
 const runs = [];
-runs.push(await run('stage drawn'));
-runs.push(await run('stage hidden', { hidden: true }));
-runs.push(await run('tab in background', { background: true }));
+if (!process.argv.includes('--long-only')) {
+  runs.push(await run('stage drawn'));
+  runs.push(await run('stage hidden', { hidden: true }));
+  runs.push(await run('tab in background', { background: true }));
+}
 runs.push(await run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }));
 await close();
-writeFileSync(join(root, 'docs/bench-live.json'), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
+writeFileSync(join(root, process.argv.includes('--long-only') ? 'docs/bench-live-long.json' : 'docs/bench-live.json'), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
 console.log('wrote docs/bench-live.json');

@@ -66,6 +66,7 @@ it('one microphone for everyone: the held key marks who speaks', async () => {
       w.__speaking.push((e as CustomEvent<{ speaking: number[] }>).detail.speaking.join('')),
     );
   });
+  await page.evaluate(() => window.__live.stop()); // whatever the previous test left running
   await page.click('#mic');
   await page.waitForFunction(() => (window as unknown as { __speaking: string[] }).__speaking.length > 10, null, {
     timeout: 60_000,
@@ -150,7 +151,8 @@ it('a microphone permission denied is said on the page, with the fix', async () 
   try {
     const page = await (await browser.newContext()).newPage();
     await page.goto(`${app.url}live.html`);
-    await page.click('#mic');
+    await page.evaluate(() => window.__live.stop()); // whatever the previous test left running
+  await page.click('#mic');
     await page.waitForFunction(() => document.getElementById('error')!.textContent !== '', null, { timeout: 30_000 });
     expect(await page.textContent('#error')).toMatch(/The microphone was not allowed: allow it for this page/);
     expect(await page.isDisabled('#mic')).toBe(false); // nothing started; try again after allowing

@@ -44,12 +44,9 @@ function armSpeed(shown: Shown[], who: number, t0: number, t1: number): number {
   return n ? s / n : 0;
 }
 
-/** Onsets of turns: the participant was shown listening just before (the last 5 samples). */
+/** Onsets of turns: the participant was not shown speaking just before (the last 5 samples, if any). */
 export function turnOnsets(shown: Shown[], onsets: Onset[]): Onset[] {
-  return onsets.filter((o) => {
-    const before = shown.filter((s) => s.wall < o.wall).slice(-5);
-    return before.length > 0 && before.every((s) => s.marking[o.who] < 0.5);
-  });
+  return onsets.filter((o) => shown.filter((s) => s.wall < o.wall).slice(-5).every((s) => s.marking[o.who] < 0.5));
 }
 
 export function measureLatency(shown: Shown[], onsets: Onset[]): Latency {
