@@ -98,5 +98,8 @@ if (!process.argv.includes('--long-only')) {
 }
 runs.push(await run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }));
 await close();
-writeFileSync(join(root, process.argv.includes('--long-only') ? 'docs/bench-live-long.json' : 'docs/bench-live.json'), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
+writeFileSync(
+  join(root, process.argv.includes('--long-only') ? 'docs/bench-live-long.json' : 'docs/bench-live.json'),
+  `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`,
+);
 console.log('wrote docs/bench-live.json');

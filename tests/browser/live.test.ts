@@ -151,8 +151,7 @@ it('a microphone permission denied is said on the page, with the fix', async () 
   try {
     const page = await (await browser.newContext()).newPage();
     await page.goto(`${app.url}live.html`);
-    await page.evaluate(() => window.__live.stop()); // whatever the previous test left running
-  await page.click('#mic');
+    await page.click('#mic');
     await page.waitForFunction(() => document.getElementById('error')!.textContent !== '', null, { timeout: 30_000 });
     expect(await page.textContent('#error')).toMatch(/The microphone was not allowed: allow it for this page/);
     expect(await page.isDisabled('#mic')).toBe(false); // nothing started; try again after allowing

@@ -46,7 +46,12 @@ function armSpeed(shown: Shown[], who: number, t0: number, t1: number): number {
 
 /** Onsets of turns: the participant was not shown speaking just before (the last 5 samples, if any). */
 export function turnOnsets(shown: Shown[], onsets: Onset[]): Onset[] {
-  return onsets.filter((o) => shown.filter((s) => s.wall < o.wall).slice(-5).every((s) => s.marking[o.who] < 0.5));
+  return onsets.filter((o) =>
+    shown
+      .filter((s) => s.wall < o.wall)
+      .slice(-5)
+      .every((s) => s.marking[o.who] < 0.5),
+  );
 }
 
 export function measureLatency(shown: Shown[], onsets: Onset[]): Latency {
