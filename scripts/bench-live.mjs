@@ -5,8 +5,8 @@
 //   gaze     → both listeners shown looking at the speaker (goal ≤ 500 ms), and the offline pipeline's own
 //              gaze timing on the same labels as its baseline (s2m.generate, no live constraints)
 //   arms     → the speaker's arm motion in the 2 s after the onset ÷ the 2 s before (listening)
-// in three runs: stage drawn (1280×800), stage hidden (the pipeline without software WebGL: no GPU here), and the
-// tab in the background; then a long run (N minutes, default 3; `--long-only` runs only it, into
+// in three runs: stage drawn (1280×800), stage hidden (the pipeline without software WebGL: no GPU here), and
+// another tab in front; then a long run (N minutes, default 3; `--long-only` runs only it, into
 // docs/bench-live-long.json) printing the backlog each 30 s. The CPU share is
 // the generator's and VAD's busy time over wall time. Writes docs/bench-live.json. A benchmark, not a test.
 import { execFileSync } from 'node:child_process';
@@ -94,7 +94,9 @@ const runs = [];
 if (!process.argv.includes('--long-only')) {
   runs.push(await run('stage drawn'));
   runs.push(await run('stage hidden', { hidden: true }));
-  runs.push(await run('tab in background', { background: true }));
+  // Another tab brought to front: headless Chromium keeps `document.visibilityState` "visible" but gives this tab
+  // about one animation frame a second; live mode's frames still arrive (the worklet feeds the Worker directly).
+  runs.push(await run('another tab in front', { background: true }));
 }
 runs.push(await run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }));
 await close();

@@ -187,7 +187,8 @@ export class S2MConversation extends HTMLElement {
         this.live = null;
         return false;
       }
-      this.say(streams.length === 1 ? 'Live: hold 1, 2 or 3 while that person speaks.' : 'Live.');
+      if (!this.live.waitingForGesture)
+        this.say(streams.length === 1 ? 'Live: hold 1, 2 or 3 while that person speaks.' : 'Live.');
       return true;
     } catch (e) {
       this.fail(e);

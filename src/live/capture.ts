@@ -68,7 +68,9 @@ export async function startCapture(ctx: AudioContext, streams: MediaStream[], po
   const mute = ctx.createGain();
   mute.gain.value = 0;
   node.connect(mute).connect(ctx.destination); // pulled by the graph, heard by no one
-  if (ctx.state !== 'running') await ctx.resume();
+  // Without a user gesture the browser may hold the context suspended: resume() then waits for one (the session
+  // says so), so it is not awaited past a second.
+  if (ctx.state !== 'running') await Promise.race([ctx.resume(), new Promise((r) => setTimeout(r, 1000))]);
   return {
     ctx,
     node,

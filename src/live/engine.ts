@@ -126,8 +126,11 @@ export class LiveEngine {
 
   private async hear(channels: Float32Array[]): Promise<void> {
     const n = channels[0].length;
+    // The conversation as the model hears it offline: the sum of the tracks (src/audio/wav.ts mixTracks, which
+    // scales a clipping mix down by its peak; live cannot see the peak ahead, so it clamps).
     const mix = new Float32Array(n);
-    for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i] / channels.length;
+    for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i];
+    if (channels.length > 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);
     if (this.opts.streams === 1) {

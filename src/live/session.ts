@@ -114,6 +114,7 @@ export class LiveSession {
       await ready;
       s.capture = await startCapture(s.ctx, o.streams, audio.port1);
       s.watchTracks();
+      if (s.ctx.state !== 'running') s.awaitGesture();
       return s;
     } catch (e) {
       s.stop();
@@ -207,6 +208,11 @@ export class LiveSession {
     void this.ctx.close().catch(() => undefined);
   }
 
+  /** The browser holds the audio until the page is used (see onStatus). */
+  get waitingForGesture(): boolean {
+    return this.ctx.state !== 'running' && !this.stopped;
+  }
+
   get isStopped(): boolean {
     return this.stopped;
   }
@@ -244,6 +250,21 @@ export class LiveSession {
   private fail(message: string): void {
     if (!this.started) this.ready(new LiveError(message));
     else this.o.onError?.(message);
+  }
+
+  /** The browser holds audio until the page is used: say so, and resume on the first click or key. */
+  private awaitGesture(): void {
+    this.o.onStatus?.(
+      'The browser holds audio until the page is clicked or a key is pressed: live motion starts then.',
+    );
+    const go = () => {
+      void this.ctx.resume().then(() => this.o.onStatus?.('Live.'));
+      for (const t of ['pointerdown', 'keydown']) document.removeEventListener(t, go, true);
+    };
+    for (const t of ['pointerdown', 'keydown']) document.addEventListener(t, go, true);
+    this.undo.push(() => {
+      for (const t of ['pointerdown', 'keydown']) document.removeEventListener(t, go, true);
+    });
   }
 
   /** Track events, and a poll: a track stopped by its page ends without an event. */

@@ -17,6 +17,7 @@ const root = process.cwd();
 const app = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8'));
 let dir = '';
 let server: StaticServer;
+let plain: StaticServer;
 let browser: Browser;
 
 function sh(cmd: string, args: string[], cwd: string): string {
@@ -105,23 +106,41 @@ api().catch((e) => w.errors.push(String(e)));
       include: ['main.ts'],
     }),
   );
+  // A page with no bundler at all: an import map for three.js, one module script, the element.
+  writeFileSync(
+    join(dir, 'plain.html'),
+    `<!doctype html><html><head><meta charset="utf-8"><link rel="icon" href="data:,">
+<script type="importmap">{"imports": {"three": "./node_modules/three/build/three.module.js",
+  "three/examples/jsm/": "./node_modules/three/examples/jsm/"}}</script></head><body>
+<s2m-conversation src="public/samples/conversation.ogg" labels="public/samples/conversation.txt" assets="public/">
+</s2m-conversation>
+<script type="module">
+  import './node_modules/s2m-net-web/dist/element.js';
+  window.errors = [];
+  const el = document.querySelector('s2m-conversation');
+  el.addEventListener('motion', (e) => { window.motionFrames = e.detail.frames; window.apiFrames = e.detail.frames; });
+  el.addEventListener('error', (e) => window.errors.push(e.detail.message));
+</script></body></html>`,
+  );
   sh('npx', ['tsc', '-p', '.'], dir); // the package's types check a user's code
   sh('npx', ['vite', 'build', '--logLevel', 'warn'], dir);
   server = await serveStatic(join(dir, 'dist'));
+  plain = await serveStatic(dir);
   browser = await launchChromium();
 }, 600_000);
 
 afterAll(async () => {
   await browser?.close();
   server?.close();
+  plain?.close();
   if (dir) rmSync(dir, { recursive: true, force: true });
 });
 
-it('installed from its tarball into a Vite project, the element and the API generate motion', async () => {
+async function generated(url: string): Promise<{ motionFrames: number; apiFrames: number; errors: string[] }> {
   const page = await browser.newPage();
   const errors: string[] = [];
   page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(server.url);
+  await page.goto(url);
   await page.waitForFunction(
     () => {
       const w = window as unknown as { motionFrames?: number; apiFrames?: number; errors: string[] };
@@ -134,8 +153,19 @@ it('installed from its tarball into a Vite project, the element and the API gene
     const w = window as unknown as { motionFrames: number; apiFrames: number; errors: string[] };
     return { motionFrames: w.motionFrames, apiFrames: w.apiFrames, errors: w.errors };
   });
+  await page.close();
+  return { ...got, errors: [...got.errors, ...errors] };
+}
+
+it('installed from its tarball into a Vite project, the element and the API generate motion', async () => {
+  const got = await generated(server.url);
   expect(got.errors).toEqual([]);
   expect(got.motionFrames).toBeGreaterThan(900); // 34.6 s at 30 fps
   expect(got.apiFrames).toBe(got.motionFrames);
-  expect(errors).toEqual([]);
+}, 200_000);
+
+it('without a bundler: an import map for three.js and one module script', async () => {
+  const got = await generated(`${plain.url}plain.html`);
+  expect(got.errors).toEqual([]);
+  expect(got.motionFrames).toBeGreaterThan(900);
 }, 200_000);
