@@ -54,6 +54,7 @@ export class S2MConversation extends HTMLElement {
   private loaded = '';
   private connected = false;
   private live: LiveSession | null = null;
+  private liveCalls = 0;
   private visibility: IntersectionObserver | null = null;
   private onScreen = true;
   private readonly livePose = { frames: 1, data: new Float32Array(132) };
@@ -106,6 +107,7 @@ export class S2MConversation extends HTMLElement {
     cancelAnimationFrame(this.raf);
     this.visibility?.disconnect();
     this.audio.pause();
+    this.liveCalls++;
     this.live?.stop();
     this.live = null;
     if (this.job !== null && this.shared) this.shared.s.client.cancel(this.job);
@@ -159,6 +161,7 @@ export class S2MConversation extends HTMLElement {
    * error event (bad streams, no model, assets missing).
    */
   async setStreams(streams: MediaStream[] | null): Promise<boolean> {
+    const call = ++this.liveCalls; // a later call (or leaving the page) supersedes this one
     this.live?.stop();
     this.live = null;
     if (!streams) {
@@ -170,7 +173,7 @@ export class S2MConversation extends HTMLElement {
       await shared.meta;
       this.audio.pause();
       this.say('Starting live motion…');
-      this.live = await LiveSession.start({
+      const session = await LiveSession.start({
         streams,
         client: shared.client,
         assets: this.assets,
@@ -182,12 +185,12 @@ export class S2MConversation extends HTMLElement {
         onFrames: (f) =>
           this.emit('live', { first: f.first, count: f.count, speaking: Array.from(f.marking.subarray(-3)) }),
       });
-      if (!this.connected) {
-        this.live.stop();
-        this.live = null;
+      if (!this.connected || call !== this.liveCalls) {
+        session.stop(); // the element left the page, or a later setStreams came first
         return false;
       }
-      if (!this.live.waitingForGesture)
+      this.live = session;
+      if (!session.waitingForGesture)
         this.say(streams.length === 1 ? 'Live: hold 1, 2 or 3 while that person speaks.' : 'Live.');
       return true;
     } catch (e) {

@@ -17,17 +17,22 @@ let ports: MessagePort[] = [];
 let t0 = -1; // context time of the first sample heard
 const post = (m: FromLive, transfer: Transferable[] = []) => scope.postMessage(m, transfer);
 
-async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
+async function vadStreams(m: Extract<ToLive, { type: 'start' }>): Promise<VadStream[]> {
   const r = await fetch(m.vadModelUrl);
   if (!r.ok)
     throw new Error(
       `The voice-activity model ${m.vadModelUrl} is missing (HTTP ${r.status}); copy the assets (vad/) beside the page.`,
     );
-  const vadSession = await createVadSession(new Uint8Array(await r.arrayBuffer()), {
+  const session = await createVadSession(new Uint8Array(await r.arrayBuffer()), {
     numThreads: 1,
     wasmPaths: m.wasmPaths,
   });
-  const vads: VadStream[] = Array.from({ length: m.streams }, () => vadSession.stream());
+  return Array.from({ length: m.streams }, () => session.stream());
+}
+
+async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
+  // One mixed stream is marked by held keys: no voice-activity model to load.
+  const vads: VadStream[] = m.streams === 3 ? await vadStreams(m) : [];
   let vadMs = 0;
   const pending = new Map<number, { resolve: (x: Float32Array) => void; reject: (e: Error) => void }>();
   let nextId = 1;

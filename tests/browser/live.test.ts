@@ -122,6 +122,13 @@ it('bad input: wrong streams, a muted and an ended track, a model that 404s, rem
     const session = el.liveSession;
     el.remove(); // mid-session: live mode ends with the element
     r.stoppedOnRemove = session?.isStopped === true && el.liveSession === null;
+    const twice = make(); // two calls at once: the later one wins, the earlier session does not linger
+    const [first, second] = await Promise.all([
+      twice.setStreams([voice(), voice(), voice()]),
+      twice.setStreams([voice()]),
+    ]);
+    r.twice = { first, second, streams: (twice.liveSession as unknown as { streams: number } | null)?.streams };
+    twice.remove();
     const missing = make({ model: 'models/no-such-model' });
     r.missingModel = await missing.setStreams([voice()]);
     missing.remove();
@@ -133,6 +140,7 @@ it('bad input: wrong streams, a muted and an ended track, a model that 404s, rem
   expect(out.r.started).toBe(true);
   expect(out.r.stoppedOnRemove).toBe(true);
   expect(out.r.missingModel).toBe(false);
+  expect(out.r.twice).toEqual({ first: false, second: true, streams: 1 });
   const text = out.messages.join('\n');
   expect(text).toMatch(/one stream per participant \(3\) or one mixed stream \(1\), not 0/);
   expect(text).toMatch(/The mixed stream has no audio track/);
