@@ -1,6 +1,7 @@
 /** The element's `avatars` attribute: up to three VRM URLs, one per seat ("-" keeps that seat's built-in avatar). */
 import type { StageAvatar } from '../avatar/avatar';
 import { loadVrmAvatar } from '../avatar/vrm';
+import type { Stage } from '../stage/stage';
 
 export function parseAvatars(attr: string | null): (string | null)[] {
   const urls = (attr ?? '')
@@ -24,4 +25,37 @@ export async function fetchAvatar(url: string, seat: number, base: string): Prom
       `The avatar for seat ${seat + 1} (${url}) could not be loaded (HTTP ${r.status}); that seat keeps its built-in avatar.`,
     );
   return loadVrmAvatar(await r.arrayBuffer(), url.split('/').pop() ?? url);
+}
+
+/**
+ * Put each seat's VRM on the stage; a seat that fails keeps its avatar and reports through `fail`. Resolves with
+ * which seats got theirs, or null when the attribute itself is wrong (reported too).
+ */
+export async function loadSeatAvatars(
+  attr: string | null,
+  stage: () => Stage | null,
+  fail: (e: unknown) => void,
+): Promise<boolean[] | null> {
+  let urls: (string | null)[];
+  try {
+    urls = parseAvatars(attr);
+  } catch (e) {
+    fail(e);
+    return null;
+  }
+  return Promise.all(
+    urls.map(async (url, seat) => {
+      if (!url) return false;
+      try {
+        const avatar = await fetchAvatar(url, seat, document.baseURI);
+        const s = stage();
+        if (s) s.setAvatar(seat, avatar);
+        else avatar.dispose(); // the element left the page meanwhile
+        return !!s;
+      } catch (e) {
+        fail(e);
+        return false;
+      }
+    }),
+  );
 }

@@ -16,7 +16,7 @@ import { LiveSession } from '../live/session';
 import type { MotionClip } from '../motion/clip';
 import { rasterizeMarking, type Segment } from '../motion/marking';
 import { CAMERA_PRESETS, type CameraPreset, Stage } from '../stage/stage';
-import { fetchAvatar, parseAvatars } from './avatars';
+import { loadSeatAvatars } from './avatars';
 import type { Listener, S2MConversationEvents } from './events';
 import { fetchRecording } from './recording';
 import { acquire, modelStem, release, type Shared } from './shared-clients';
@@ -281,28 +281,12 @@ export class S2MConversation extends HTMLElement {
 
   /** Each seat's VRM (seats that fail keep their built-in avatar, each failure an error event); then `avatars`. */
   private async loadAvatars(): Promise<void> {
-    let urls: (string | null)[];
-    try {
-      urls = parseAvatars(this.getAttribute('avatars'));
-    } catch (e) {
-      this.fail(e);
-      return;
-    }
-    const loaded = await Promise.all(
-      urls.map(async (url, seat) => {
-        if (!url) return false;
-        try {
-          const avatar = await fetchAvatar(url, seat, document.baseURI);
-          if (!this.stage) avatar.dispose();
-          else this.stage.setAvatar(seat, avatar);
-          return !!this.stage;
-        } catch (e) {
-          this.fail(e);
-          return false;
-        }
-      }),
+    const seats = await loadSeatAvatars(
+      this.getAttribute('avatars'),
+      () => this.stage,
+      (e) => this.fail(e),
     );
-    this.emit('avatars', { seats: loaded });
+    if (seats) this.emit('avatars', { seats });
   }
 
   private fail(e: unknown): void {
