@@ -7,13 +7,15 @@ const isolation = {
   'Cross-Origin-Embedder-Policy': 'require-corp',
 };
 
+// ORT's own wasm + glue are served from public/ort/ (scripts/copy-ort.mjs); this condition picks the ORT build
+// that does not embed a second copy. The package's build (vite.lib.config.ts) uses it too.
+export const ortExternWasm = { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] };
+
 export default defineConfig({
   root: 'web',
   publicDir: '../public',
   base: './',
-  // ORT's own wasm + glue are served from public/ort/ (scripts/copy-ort.mjs);
-  // this condition picks the ORT build that does not embed a second copy.
-  resolve: { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] },
+  resolve: ortExternWasm,
   worker: { format: 'es' },
   build: {
     outDir: '../dist',

@@ -1,4 +1,5 @@
-import { defaultClientConditions, defineConfig, type Plugin } from 'vite';
+import { defineConfig, type Plugin } from 'vite';
+import { ortExternWasm } from './vite.config';
 
 // The npm package (pkg/): src/index.ts in Vite's library mode, ESM only. three.js is the host page's (a peer
 // dependency, left external); onnxruntime-web, meyda and three-vrm are bundled, ORT in its build that loads its
@@ -23,7 +24,7 @@ export default defineConfig({
   base: './',
   publicDir: false,
   plugins: [bundlerVisibleWorkers()],
-  resolve: { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] },
+  resolve: ortExternWasm,
   worker: { format: 'es' },
   build: {
     outDir: 'pkg/dist',

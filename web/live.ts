@@ -4,10 +4,11 @@
  * browser test and the bench run a call and read its latency (web/live/measure.ts).
  */
 import { defineS2MConversation, type S2MConversation } from '../src/element/conversation';
+import { quantile } from '../src/live/quantile';
 import { describeModel } from '../src/model/meta';
 import { parseLabels } from '../src/timeline/labels';
 import { type SimulatedCall, simulateCall } from './live/call';
-import { measureLatency, quantile, type Shown, turnOnsets } from './live/measure';
+import { measureLatency, type Shown, turnOnsets } from './live/measure';
 
 defineS2MConversation();
 const el = document.getElementById('live') as S2MConversation;

@@ -11,6 +11,7 @@
  * thrown into the host page). CSS parts: stage, audio, status. Elements with the same model share one client
  * (src/element/shared-clients.ts).
  */
+import { MOTION_DIM, PEOPLE } from '../contracts';
 import { WindowCache } from '../inference/window-cache';
 import { LiveSession } from '../live/session';
 import type { MotionClip } from '../motion/clip';
@@ -57,8 +58,8 @@ export class S2MConversation extends HTMLElement {
   private liveCalls = 0;
   private visibility: IntersectionObserver | null = null;
   private onScreen = true;
-  private readonly livePose = { frames: 1, data: new Float32Array(132) };
-  private readonly liveMarks = new Float32Array(3);
+  private readonly livePose = { frames: 1, data: new Float32Array(MOTION_DIM) };
+  private readonly liveMarks = new Float32Array(PEOPLE);
 
   constructor() {
     super();
@@ -169,8 +170,7 @@ export class S2MConversation extends HTMLElement {
       return true;
     }
     try {
-      const shared = await this.model();
-      await shared.meta;
+      const shared = await this.model(); // loaded: model() waits for its metadata
       this.audio.pause();
       this.say('Starting live motion…');
       const session = await LiveSession.start({

@@ -18,6 +18,13 @@ export type Fetcher = (
 /** Windows per run after the first (one window, for an early first frame): contracts/generator-io.json says why. */
 const BATCH = generatorIO.inferenceBatch;
 
+/** Raw features [frames × 33] → z-scores with the model's training statistics, in place. */
+function normaliseInPlace(x: Float32Array, m: ModelMeta): Float32Array {
+  const { mean, std } = m.featureStats;
+  for (let i = 0; i < x.length; i++) x[i] = (x[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
+  return x;
+}
+
 export function createInferenceHandler(post: Post, fetcher: Fetcher) {
   let session: GeneratorSession | null = null;
   let meta: ModelMeta | null = null;
@@ -37,10 +44,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
   /** Live mode: one window of raw features, normalised here, run between a recording's batches. */
   async function liveWindow(m: LiveWindowRequest): Promise<Float32Array> {
     if (!meta) throw new Error('The model is not loaded yet.');
-    const { mean, std } = meta.featureStats;
-    const speech = m.speech;
-    for (let i = 0; i < speech.length; i++) speech[i] = (speech[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
-    return (await run(speech, m.marking, 1)).slice(0, WINDOW * MOTION_DIM);
+    return (await run(normaliseInPlace(m.speech, meta), m.marking, 1)).slice(0, WINDOW * MOTION_DIM);
   }
 
   function attach(port: MessagePort): void {
@@ -56,9 +60,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
 
   function normalised(msg: Extract<ToInference, { type: 'generate' }>, m: ModelMeta): Float32Array {
     if (msg.features) {
-      const { mean, std } = m.featureStats;
-      const norm = msg.features; // transferred to this Worker: normalised in place, no copy
-      for (let i = 0; i < norm.length; i++) norm[i] = (norm[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
+      const norm = normaliseInPlace(msg.features, m); // transferred to this Worker: no copy
       held = { recording: msg.recording, frames: msg.frames, norm };
       return norm;
     }

@@ -9,10 +9,11 @@
  *   frames are joined on (LiveJoiner) and sent out in degrees with the marking they were generated with.
  *
  * A generation still running when the next tick is due is not queued: the next one covers every frame since, so a
- * slow machine drops resolution, never falls behind (`lagFrames` measures it; `dropped` counts catch-ups).
+ * slow machine drops resolution, never falls behind (`dropped` counts catch-ups).
  */
 import { FPS, featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 import { StreamingExtractor } from '../features/extract';
+import { denormalize } from '../motion/clip';
 import { VAD_FRAME } from '../vad/segments';
 import { LiveJoiner } from './join';
 import { LiveMarker } from './marker';
@@ -37,8 +38,6 @@ export interface LiveFrames {
   /** Audible onsets since the last frames (a participant's stream turning loud after ≥ 0.3 s quiet): the latency
    * measure's start, at the frame (fractional) where the loud VAD frame began. */
   onsets: { who: number; frame: number }[];
-  /** Frames of audio heard but not yet in motion when these were sent. */
-  lagFrames: number;
   generateMs: number;
 }
 
@@ -51,7 +50,7 @@ export interface LiveOptions {
 }
 
 export class LiveEngine {
-  readonly markers = Array.from({ length: PEOPLE }, () => new LiveMarker());
+  private readonly markers = Array.from({ length: PEOPLE }, () => new LiveMarker());
   private readonly extractor = new StreamingExtractor();
   private features = new Float32Array(0); // the last WINDOW frames' raw features
   private featureFrames = 0;
@@ -85,11 +84,6 @@ export class LiveEngine {
   /** Hold or release participant who's key (one mixed stream): they speak from the frame being heard now. */
   setHeld(who: number, down: boolean): void {
     this.held[who] = down ? 1 : 0;
-  }
-
-  /** Frames of audio heard so far (features). */
-  get heard(): number {
-    return this.featureFrames;
   }
 
   /** Next chunk: one Float32Array per stream, 16 kHz, equal lengths. Processed in order, asynchronously. */
@@ -216,30 +210,24 @@ export class LiveEngine {
       speech.set(this.features.subarray(row * SPEECH_DIM, (row + 1) * SPEECH_DIM), r * SPEECH_DIM);
       for (let p = 0; p < PEOPLE; p++) marking[r * PEOPLE + p] = this.mark(p, k);
     }
-    const told = marking.slice(); // the generator may take (transfer) its inputs
-    const out = await this.deps.generate(speech, marking);
-    if (this.closed) return;
     let count = n - this.generated;
     if (count > WINDOW - 2) {
       this.dropped++;
       this.generated = n - (WINDOW - 2);
       count = WINDOW - 2;
     }
-    const motion = this.joiner.append(out, count);
-    const { motionMin: lo, motionMax: hi } = this.opts;
-    for (let i = 0; i < motion.length; i++) {
-      const c = i % MOTION_DIM;
-      motion[i] = lo[c] + motion[i] * (hi[c] - lo[c]);
-    }
+    const told = marking.slice((WINDOW - count) * PEOPLE); // the generator may take (transfer) its inputs
+    const out = await this.deps.generate(speech, marking);
+    if (this.closed) return;
+    const motion = denormalize(this.joiner.append(out, count), this.opts.motionMin, this.opts.motionMax, true);
     const first = this.generated;
     this.generated = n;
     this.onFrames({
       first,
       count,
       motion,
-      marking: told.slice((WINDOW - count) * PEOPLE),
+      marking: told,
       onsets: this.onsets.splice(0),
-      lagFrames: this.featureFrames - n,
       generateMs: performance.now() - t0,
     });
     this.maybeGenerate();

@@ -58,7 +58,7 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
     { vad, generate },
     { streams: m.streams, tick: m.tick, motionMin: m.motionMin, motionMax: m.motionMax },
     (f) => {
-      post({ type: 'frames', heard: engine?.heard ?? 0, vadMs, t0, ...f }, [f.motion.buffer, f.marking.buffer]);
+      post({ type: 'frames', vadMs, t0, ...f }, [f.motion.buffer, f.marking.buffer]);
       vadMs = 0;
     },
     (e) => post({ type: 'error', message: `Live motion stopped: ${e.message}` }),

@@ -22,7 +22,8 @@ export type ToLive =
 
 export type FromLive =
   | { type: 'ready' }
-  | ({ type: 'frames'; heard: number; vadMs: number /** Context time of stream frame 0. */; t0: number } & LiveFrames)
+  /** t0: the context time of stream frame 0; vadMs: VAD time since the last frames. */
+  | ({ type: 'frames'; vadMs: number; t0: number } & LiveFrames)
   | { type: 'error'; message: string };
 
 /** What the capture worklet posts to the Worker, one block of each input (participant) at the context's rate. */

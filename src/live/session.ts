@@ -12,6 +12,7 @@ import { FPS, MOTION_DIM, PEOPLE } from '../contracts';
 import type { S2MClient } from '../inference/client';
 import { type Capture, startCapture } from './capture';
 import type { FromLive, ToLive } from './protocol';
+import { quantile } from './quantile';
 
 export interface LiveOptions {
   /** One MediaStream per participant (3), or one mixed stream (1) marked with setHeld (keys 1/2/3). */
@@ -61,7 +62,6 @@ export class LiveSession {
   private t0 = -1;
   private t0Wall = 0;
   private delay = 4;
-  private lags: number[] = [];
   private readonly undo: (() => void)[] = [];
   private stopped = false;
   private started = false;
@@ -166,10 +166,7 @@ export class LiveSession {
     dropped: number;
     generated: number;
   } {
-    const q = (xs: number[], p: number) => {
-      const s = [...xs].sort((x, y) => x - y);
-      return s.length ? s[Math.min(s.length - 1, Math.floor(p * s.length))] : 0;
-    };
+    const q = (xs: number[], p: number) => (xs.length ? quantile(xs, p) : 0);
     const r = this.recent;
     const wall = r.length > 1 ? r[r.length - 1].t - r[0].t : 0;
     const busy = r.slice(1).reduce((s, x) => s + x.gen + x.vad, 0);
@@ -239,9 +236,7 @@ export class LiveSession {
       const now = performance.now();
       this.recent.push({ t: now, gen: m.generateMs, vad: m.vadMs, lag });
       while (this.recent.length && this.recent[0].t < now - 10_000) this.recent.shift();
-      this.lags.push(lag);
-      if (this.lags.length > 20) this.lags.shift();
-      const target = Math.max(1, Math.max(...this.lags) + 0.5);
+      const target = Math.max(1, Math.max(...this.recent.slice(-20).map((x) => x.lag)) + 0.5);
       this.delay += (target - this.delay) * (target > this.delay ? 0.5 : 0.05);
       this.o.onFrames?.(m);
     }

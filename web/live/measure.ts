@@ -75,8 +75,3 @@ export function measureLatency(shown: Shown[], onsets: Onset[]): Latency {
   }
   return out;
 }
-
-export function quantile(xs: number[], p: number): number {
-  const s = [...xs].sort((x, y) => x - y);
-  return s.length ? s[Math.min(s.length - 1, Math.floor(p * s.length))] : Number.NaN;
-}
