@@ -54,7 +54,9 @@ from . import contracts
 
 @dataclass(frozen=True)
 class ModelConfig:
-    arch: str = "s2m"  # 's2m' (the paper's generator) | 'jin2019' (separate speaker and listener models)
+    arch: str = (
+        "s2m"  # 's2m' (the paper's) | 'jin2019' (speaker + listener models) | 'conv-gan' | 'tokens' (s2m.gesture)
+    )
     speech_dim: int = contracts.SPEECH_DIM  # F0 + 32 MFCC per frame (33)
     marking_dim: int = contracts.MARKING_DIM  # one speaker-marking flag per interlocutor (3)
     motion_dim: int = contracts.MOTION_DIM  # 3 × 44 kinematic channels (132)
@@ -73,6 +75,10 @@ class ModelConfig:
     frame_context: int = 0  # width of the per-frame encoder projection fed to the decoder (0: off, the paper)
     lookahead: int = 0  # frames ahead of step t whose encoder output the decoder sees (with frame_context)
     disc_speech: bool = False  # the discriminator also sees the speech features (the paper: marking only)
+    conv_width: int = 128  # s2m.gesture trunk: channels of its convolutions
+    conv_layers: int = 8  # s2m.gesture trunk: dilated residual blocks at 15 fps (dilations 1, 2, 4, … 32, 1, …)
+    snippet: int = 10  # tokens: frames per motion snippet (even; one snippet starts every snippet/2 frames)
+    codebook: int = 512  # tokens: codewords (k-means centroids of the training split's arm snippets)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -112,6 +118,10 @@ PRESETS: dict[str, ModelConfig] = {
     "jin2019": ModelConfig(
         arch="jin2019", fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256, disc_hidden=128, dropout=0.2
     ),
+    # Issue 21's non-regressive generators (s2m.gesture): a temporal-convolution trunk with an adversarial head
+    # (patch discriminator that sees the speech, feature matching, speed profile) or a motion-token head.
+    "conv-gan": ModelConfig(arch="conv-gan", disc_hidden=128),
+    "tokens": ModelConfig(arch="tokens"),
     # For tests only: tiny and fast.
     "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1),
 }
@@ -128,6 +138,13 @@ def preset(name: str, **overrides) -> ModelConfig:
 
 def expected_generator_params(c: ModelConfig) -> int:
     """Parameter count of the generator computed from the sizes alone."""
+    if c.arch in ("conv-gan", "tokens"):
+        i, w = c.speech_dim + c.marking_dim, c.conv_width
+        n = (i * 4 * w + w) + c.conv_layers * (w * w * 3 + w + w * w + w) + (i * 5 * w + w) + (w * w * 3 + w)
+        n += w * c.motion_dim + c.motion_dim
+        if c.arch == "tokens":
+            n += w * c.marking_dim * c.codebook + c.marking_dim * c.codebook
+        return n
     if c.arch == "jin2019":
         return 2 * expected_generator_params(replace(c, arch="s2m", motion_dim=c.motion_dim // 3))
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import contracts, metrics, post, report
+from . import arms, contracts, metrics, post, report
 from .baselines import Baselines
 from .data.behavior import BehaviorConfig, find_beats
 from .dataset import Windows
@@ -60,6 +60,8 @@ def block_metrics(d: np.ndarray, b, starts, beats_cfg: BehaviorConfig) -> dict:
         "ratio_per": metrics.per_interlocutor_ratio(d, b.marking),
     }
     out["seam_share"], out["seam_frames"] = metrics.seam_energy_share(d, starts)
+    for key, rows in arm_rows(d, b.marking, b.energy).items():
+        out[key] = rows
     if b.energy is not None:
         beats = [(p, int(f)) for p in range(3) for f in find_beats(b.energy[:, p], b.marking[:, p], beats_cfg)]
         out["beat_align"], out["beat_align_chance"] = metrics.beat_alignment(d, b.marking, beats)
@@ -70,6 +72,14 @@ def block_metrics(d: np.ndarray, b, starts, beats_cfg: BehaviorConfig) -> dict:
             np.mean([metrics.speech_motion_correlation(d, b.marking, b.energy, shift=s)[0] for s in shifts])
         )
     return out
+
+
+def arm_rows(d: np.ndarray, marking: np.ndarray, energy: np.ndarray | None) -> dict:
+    """s2m.arms' speaking-arm measures as per-interlocutor lists (nan where an interlocutor has too few frames)."""
+    rows = arms.speaking_arms(d, marking, energy)
+    nan = float("nan")
+    keys = ("speed2", "pose_std") + (("corr",) if energy is not None else ())
+    return {f"arms_{k}_per": [nan if r[k] is None else r[k] for r in rows] for k in keys}
 
 
 def evaluate_method(
@@ -93,7 +103,7 @@ def evaluate_method(
     with warnings.catch_warnings():  # an interlocutor who never speaks in the split has no ratio (nan), not an error
         warnings.simplefilter("ignore", RuntimeWarning)
         out = {
-            k: (np.nanmean(np.asarray(v, float), axis=0).tolist() if k.startswith("ratio_per") else float(np.mean(v)))
+            k: (np.nanmean(np.asarray(v, float), axis=0).tolist() if "_per" in k else float(np.mean(v)))
             for k, v in res.items()
         }
     out["fd_pose"] = metrics.frechet(np.concatenate(P), np.concatenate(Pg))
@@ -140,6 +150,12 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "results")
     ap.add_argument("--no-baselines", action="store_true")
     ap.add_argument(
+        "--split",
+        choices=["test", "val"],
+        default="test",
+        help="the held-out test split (the report) or the validation split (comparing candidates; never the test)",
+    )
+    ap.add_argument(
         "--runs",
         action="append",
         default=[],
@@ -152,7 +168,7 @@ def main(argv=None) -> int:
         ap.error("give at least one --model (an exported .onnx) or --checkpoint")
     t0 = time.time()
     try:
-        blocks, stats = load_blocks(a.data, "test", a.sessions)
+        blocks, stats = load_blocks(a.data, a.split, a.sessions)
         methods, sources = {}, {}
         for spec in a.model:
             label, path = spec.split("=", 1) if "=" in spec else (None, spec)
@@ -195,7 +211,7 @@ def main(argv=None) -> int:
         )
     first = next(iter(methods))
     runs = dict(r.split("=", 1) for r in a.runs)
-    summary = report.write(a.out, results, sources, blocks, stats, first, time.time() - t0, runs)
+    summary = report.write(a.out, results, sources, blocks, stats, first, time.time() - t0, runs, a.split)
     print(f"evaluated {len(methods)} methods in {time.time() - t0:.0f} s → {a.out}")
     if a.check:
         md = sources[first].get("meta", {})

@@ -28,6 +28,52 @@ class ParityError(RuntimeError):
     """The exported graph does not compute what the torch generator computes."""
 
 
+class ContractError(RuntimeError):
+    """The exported graph's inputs or outputs differ from contracts/generator-io.json."""
+
+
+def _io_rows(values) -> list[tuple[str, str, list]]:
+    """(name, type, shape) per graph input/output; a symbolic first axis is the batch 'B', others unknown '?'."""
+    return [
+        (v.name, v.type, [d if isinstance(d, int) else ("B" if i == 0 else "?") for i, d in enumerate(v.shape)])
+        for v in values
+    ]
+
+
+def _same_shape(got: list, want: list) -> bool:
+    return len(got) == len(want) and all(g == w or (g == "?" and w != "B") for g, w in zip(got, want, strict=True))
+
+
+def check_io(path: Path) -> None:
+    """Raise ContractError naming every difference between the graph's inputs/outputs and the contract's."""
+    import onnxruntime as ort
+
+    io = contracts.load("generator-io")
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    dtype = {"float32": "tensor(float)"}
+    diffs = []
+    for kind, got in (("inputs", _io_rows(sess.get_inputs())), ("outputs", _io_rows(sess.get_outputs()))):
+        want = [(w["name"], dtype[w["dtype"]], w["shape"]) for w in io[kind]]
+        if [g[0] for g in got] != [w[0] for w in want]:
+            diffs.append(f"{kind} are {[g[0] for g in got]}, the contract's {[w[0] for w in want]}")
+            continue
+        for g, w in zip(got, want, strict=True):
+            if g[1] != w[1] or not _same_shape(g[2], w[2]):
+                diffs.append(f"{kind[:-1]} {g[0]!r} is {g[1]} {g[2]}, the contract's {w[1]} {w[2]}")
+    if not diffs:  # declared shapes may leave axes unknown: run it on the contract's inputs (batch 3)
+        feed = {i["name"]: np.zeros([3 if d == "B" else d for d in i["shape"]], np.float32) for i in io["inputs"]}
+        for o, got in zip(io["outputs"], sess.run(None, feed), strict=True):
+            want = [3 if d == "B" else d for d in o["shape"]]
+            if list(got.shape) != want:
+                diffs.append(f"output {o['name']!r} has shape {list(got.shape)} at batch 3, the contract's {want}")
+    if diffs:
+        raise ContractError(
+            "the generator's ONNX interface differs from contracts/generator-io.json: "
+            + "; ".join(diffs)
+            + "; nothing written (the app feeds exactly the contract's inputs)"
+        )
+
+
 def export_onnx(gen: torch.nn.Module, path: Path, opset: int = 17) -> None:
     gen.eval()
     io = contracts.load("generator-io")
@@ -165,8 +211,9 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--join",
         choices=["algorithm1", "crossfade"],
-        default="algorithm1",
-        help="how the app joins windows: the paper's Algorithm 1 (default) or the crossfade (s2m.post)",
+        help="how the app joins windows: the paper's Algorithm 1 or the crossfade (s2m.post); default Algorithm 1 "
+        "for the paper's seq2seq generators, the crossfade for the convolutional ones (s2m.gesture), which are "
+        "trained and selected with it",
     )
     ap.add_argument(
         "--machine",
@@ -213,6 +260,7 @@ def main(argv=None) -> int:
 
     def write_onnx(tmp: Path) -> dict:  # the graph, checked against torch, and its metadata (validated)
         export_onnx(gen, tmp)
+        check_io(tmp)
         err = check_parity(gen, tmp)
         if err > 1e-5:
             raise ParityError(f"onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written")
@@ -229,14 +277,14 @@ def main(argv=None) -> int:
             metrics=metrics,
         )
         md["exportParityMaxAbs"] = err
-        md["post"]["join"] = a.join
+        md["post"]["join"] = a.join or ("crossfade" if cfg.arch in ("conv-gan", "tokens") else "algorithm1")
         meta.stamp(md, tmp)
         meta.validate(md)
         return md
 
     try:
         md = write_atomic(onnx_path, write_onnx)
-    except ParityError as e:
+    except (ParityError, ContractError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     err = md["exportParityMaxAbs"]

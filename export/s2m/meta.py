@@ -118,6 +118,22 @@ def check_model_file(meta: dict, onnx_path: Path) -> None:
         )
 
 
+def _validate_structure(sizes: dict, structures: dict) -> None:
+    """The generator structure (sizes.arch) is known and its metadata states the sizes it needs."""
+    arch = sizes.get("arch", "s2m") if isinstance(sizes, dict) else None
+    known = sorted(k for k in structures if not k.startswith("$"))
+    if arch not in known:
+        raise MetadataError(
+            f"sizes.arch is {arch!r}, a generator structure this code does not know ({', '.join(known)})"
+        )
+    lacking = [k for k in structures[arch] if not (isinstance(sizes.get(k), int) and sizes[k] > 0)]
+    if lacking:
+        raise MetadataError(
+            f"sizes lacks {', '.join(lacking)} (positive integers), which a {arch!r} generator needs; "
+            "export the model again with python -m s2m.export"
+        )
+
+
 def validate(meta: dict) -> None:
     """Raise MetadataError naming the first problem."""
     mm = contracts.load("model-meta")
@@ -135,6 +151,9 @@ def validate(meta: dict) -> None:
         raise MetadataError("onnxSha256 must be the 64 lower-case hex digits of the .onnx file's SHA-256")
     if not (isinstance(meta["onnxBytes"], int) and meta["onnxBytes"] > 0):
         raise MetadataError("onnxBytes must be the .onnx file's size in bytes (a positive integer)")
+    _validate_structure(meta["sizes"], mm["structures"])
+    if any(not (isinstance(x, (int, float)) and x > 0) for x in meta["featureStats"]["std"]):
+        raise MetadataError("featureStats.std holds a value that is not positive (z-scores would divide by it)")
     if meta["layout"]["channels"] != contracts.all_channel_names():
         raise MetadataError("the model's motion layout differs from contracts/motion-layout.json")
     n_feat = len(contracts.load("features")["names"])

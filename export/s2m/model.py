@@ -133,8 +133,12 @@ def make_generator(c: ModelConfig, use_transform: bool = True) -> nn.Module:
         from .jin2019 import SpeakerListener
 
         return SpeakerListener(c, use_transform)
+    if c.arch in ("conv-gan", "tokens"):
+        from .gesture import ConvGenerator, TokenGenerator
+
+        return ConvGenerator(c) if c.arch == "conv-gan" else TokenGenerator(c)
     if c.arch != "s2m":
-        raise ValueError(f"unknown generator arch {c.arch!r}; known: 's2m', 'jin2019'")
+        raise ValueError(f"unknown generator arch {c.arch!r}; known: 's2m', 'jin2019', 'conv-gan', 'tokens'")
     return Generator(c, use_transform)
 
 

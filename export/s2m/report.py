@@ -79,6 +79,18 @@ def tables(results: dict, first: str) -> list[str]:
         L.append(
             f"| {n} | {_f(r.get('gaze_at_speaker'))} | {_f(r.get('energy_ratio'))} | {per} | {beat} | {corr} | {seam} |"
         )
+    L += [
+        "",
+        "Speaking arms (s2m.arms), per interlocutor P1 / P2 / P3, over the frames where that one speaks: median "
+        "speed² (deg/frame)², pose std (deg), and the best-lag (0–15 frames) correlation of arm acceleration with "
+        "their own speech energy.",
+        "",
+        "| method | median speed² | pose std | acceleration–energy correlation |",
+        "|---|---|---|---|",
+    ]
+    for n, r in rows.items():
+        cells = [" / ".join(_f(x) for x in r.get(f"arms_{k}_per", [])) or "—" for k in ("speed2", "pose_std", "corr")]
+        L.append(f"| {n} | " + " | ".join(cells) + " |")
     ch = [(n, r) for n, r in results.items() if "change_silence" in r]
     if ch:
         L += [
@@ -115,6 +127,22 @@ def goals(results: dict, first: str) -> list[str]:
     def goal(text, ok, detail):
         out.append(f"| {text} | {'**met**' if ok else 'not met'} | {detail} |")
 
+    for key, what in (("speed2", "median speed²"), ("pose_std", "pose std")):
+        m, t = r.get(f"arms_{key}_per", []), g.get(f"arms_{key}_per", [])
+        pairs = [(a, b) for a, b in zip(m, t, strict=True) if not (math.isnan(a) or math.isnan(b)) and b > 0]
+        goal(
+            f"speaking arms' {what} ≥ 0.5× the ground truth's, each interlocutor",
+            bool(pairs) and all(a >= 0.5 * b for a, b in pairs),
+            ", ".join(f"P{i + 1} {a / b:.2f}×" for i, (a, b) in enumerate(pairs)),
+        )
+    m, t = r.get("arms_corr_per", []), g.get("arms_corr_per", [])
+    if m:
+        pairs = [(a, b) for a, b in zip(m, t, strict=True) if not (math.isnan(a) or math.isnan(b))]
+        goal(
+            "speech–arm acceleration correlation ≥ half the ground truth's, each interlocutor",
+            bool(pairs) and all(a >= 0.5 * b for a, b in pairs),
+            ", ".join(f"P{i + 1} {a:.3f} vs {b:.3f}" for i, (a, b) in enumerate(pairs)),
+        )
     per, per_gt = r.get("ratio_per", []), g.get("ratio_per", [])
     dev = [abs(a / b - 1) for a, b in zip(per, per_gt, strict=True) if b and not math.isnan(a)]
     goal(
@@ -165,11 +193,19 @@ def goals(results: dict, first: str) -> list[str]:
             f"L2 {r['l2']:.4f} vs {jin['l2']:.4f}, poses {r['fd_pose']:.0f} vs {jin['fd_pose']:.0f}, "
             f"velocities {r['fd_vel']:.2f} vs {jin['fd_vel']:.2f}",
         )
-    return ["| goal (issue 11) | | numbers |", "|---|---|---|"] + out
+    return ["| goal | | numbers |", "|---|---|---|"] + out
 
 
 def write(
-    out: Path, results: dict, sources: dict, blocks, stats: dict, first: str, seconds: float, runs: dict | None = None
+    out: Path,
+    results: dict,
+    sources: dict,
+    blocks,
+    stats: dict,
+    first: str,
+    seconds: float,
+    runs: dict | None = None,
+    split: str = "test",
 ) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
@@ -190,11 +226,17 @@ def write(
     }
     (out / "metrics.json").write_text(json.dumps(summary, indent=1))
     lines = [
-        "# Evaluation on the held-out synthetic test split",
+        f"# Evaluation on the held-out synthetic {'test' if split == 'test' else 'validation'} split",
         "",
-        f"Written by `python -m s2m.evaluate`. Test: the last 10 % of each of {len(blocks)} sessions, {frames} frames "
-        f"({frames / contracts.FPS / 60:.1f} min), never used for training or checkpoint selection, generated as "
-        "the app does (windows 120 / hop 90, each model's join — exported models as their metadata says, checkpoints "
+        f"Written by `python -m s2m.evaluate --split {split}`. "
+        + (
+            f"Test: the last 10 % of each of {len(blocks)} sessions, {frames} frames "
+            f"({frames / contracts.FPS / 60:.1f} min), never used for training or checkpoint selection, generated as "
+            if split == "test"
+            else f"Validation: the 10 % before the test block of each of {len(blocks)} sessions, {frames} frames "
+            f"({frames / contracts.FPS / 60:.1f} min), never used for training (it selects checkpoints), generated as "
+        )
+        + "the app does (windows 120 / hop 90, each model's join — exported models as their metadata says, checkpoints "
         "the paper's Algorithm 1 — then Savitzky–Golay). Models: "
         + "; ".join(f"**{k}** ({v.get('model') or v.get('checkpoint')})" for k, v in src.items())
         + ".",

@@ -230,7 +230,17 @@ class Run:
         return sc
 
 
-VAL_FIELDS = ["step", "epoch", "l2", "fd_pose", "fd_vel", "energy_ratio", "criterion"]
+VAL_FIELDS = [
+    "step",
+    "epoch",
+    "l2",
+    "fd_pose",
+    "fd_vel",
+    "energy_ratio",
+    "criterion",
+    "arm_speed_ratio",
+    "arm_std_ratio",
+]
 
 
 def _validate_and_log(run: Run) -> None:
@@ -238,7 +248,7 @@ def _validate_and_log(run: Run) -> None:
     v = run.validate()
     new = not (run.out / "val.csv").exists()
     with open(run.out / "val.csv", "a", newline="") as vf:
-        w = csv.DictWriter(vf, fieldnames=VAL_FIELDS)
+        w = csv.DictWriter(vf, fieldnames=VAL_FIELDS, extrasaction="ignore")
         if new:
             w.writeheader()
         w.writerow({**v, "epoch": run.step / run.steps_per_epoch})

@@ -62,6 +62,8 @@ export const metaFormat = metaJson as unknown as {
   required: string[];
   variants: ModelVariant[];
   post: PostConfig;
+  /** Generator structures (sizes.arch) and the sizes each one's metadata must state as positive integers. */
+  structures: Record<string, string[]>;
 };
 
 /** How the generator's weights are stored: as exported, or int8 by python -m s2m.quantize. */

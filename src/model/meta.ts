@@ -19,7 +19,8 @@ export interface ModelMeta {
   onnxBytes: number;
   onnxSha256: string;
   preset: string;
-  sizes: Record<string, number>;
+  /** The generator's configuration; `arch` names its structure (contracts/model-meta.json `structures`). */
+  sizes: Record<string, number | string | boolean>;
   features: FeatureConfig;
   featureStats: { mean: number[]; std: number[] };
   layout: { channels: string[]; eulerOrder: string; units: string };
@@ -55,6 +56,26 @@ export async function checkModelFile(meta: ModelMeta, bytes: Uint8Array, source:
     );
 }
 
+/** Throws unless sizes.arch is a known generator structure and states the sizes that structure needs. */
+function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string): void {
+  const arch = String(sizes?.arch ?? 's2m');
+  const known = Object.keys(metaFormat.structures).filter((k) => !k.startsWith('$'));
+  if (!known.includes(arch)) {
+    throw new ModelMetaError(
+      `${source}: sizes.arch is ${JSON.stringify(arch)}, a generator structure this app does not know (${known.sort().join(', ')}). ${fix}`,
+    );
+  }
+  const lacking = metaFormat.structures[arch].filter((k) => {
+    const v = sizes[k];
+    return !(typeof v === 'number' && Number.isInteger(v) && v > 0);
+  });
+  if (lacking.length) {
+    throw new ModelMetaError(
+      `${source}: sizes lacks ${lacking.join(', ')} (positive integers), which a ${JSON.stringify(arch)} generator needs. ${fix}`,
+    );
+  }
+}
+
 /** Returns the metadata typed, or throws ModelMetaError saying what is wrong and what to do. */
 export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta {
   const fix = 'Re-export the model with `python -m s2m.export`.';
@@ -77,6 +98,7 @@ export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta
     throw new ModelMetaError(`${source}: onnxSha256 must be the 64 hex digits of the .onnx file's SHA-256. ${fix}`);
   if (!Number.isInteger(meta.onnxBytes) || meta.onnxBytes <= 0)
     throw new ModelMetaError(`${source}: onnxBytes must be the .onnx file's size in bytes. ${fix}`);
+  checkStructure(meta.sizes, source, fix);
   const names = allChannelNames();
   const ch = meta.layout?.channels;
   if (!Array.isArray(ch) || ch.length !== names.length || ch.some((c, i) => c !== names[i])) {
@@ -95,7 +117,22 @@ export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta
   return meta;
 }
 
-type TestRow = { energy_ratio?: number; beat_align?: number; beat_align_chance?: number };
+type TestRow = {
+  energy_ratio?: number;
+  beat_align?: number;
+  beat_align_chance?: number;
+  /** Speaking arms' median speed² per interlocutor (s2m.arms); null where one speaks too little. */
+  arms_speed2_per?: (number | null)[];
+};
+
+/** Geometric mean over interlocutors of model / ground truth (both finite and positive); null when none. */
+function armSpeedRatio(t: TestRow, g: TestRow): number | null {
+  const rs = (t.arms_speed2_per ?? [])
+    .map((v, i) => [v, g.arms_speed2_per?.[i]] as const)
+    .filter(([a, b]) => typeof a === 'number' && typeof b === 'number' && a > 0 && b > 0)
+    .map(([a, b]) => Math.log((a as number) / (b as number)));
+  return rs.length ? Math.exp(rs.reduce((x, y) => x + y, 0) / rs.length) : null;
+}
 
 /** How the model scores on its held-out test split (s2m.evaluate, stored by s2m.export), in words; '' if unknown. */
 export function describeScores(meta: ModelMeta): string {
@@ -107,6 +144,8 @@ export function describeScores(meta: ModelMeta): string {
   if (typeof t.beat_align === 'number' && typeof t.beat_align_chance === 'number' && typeof g.beat_align === 'number') {
     s += `; beat alignment ${t.beat_align.toFixed(2)} (chance ${t.beat_align_chance.toFixed(2)}, ground truth ${g.beat_align.toFixed(2)})`;
   }
+  const speed = armSpeedRatio(t, g);
+  if (speed !== null) s += `; speaking arms move at ${speed.toFixed(2)}× the ground truth's median speed²`;
   return s;
 }
 

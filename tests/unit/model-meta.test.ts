@@ -41,3 +41,28 @@ describe('plainModelLine: what trained the model and how it scores, without comm
     expect(plainModelLine({ ...meta, trained: false })).toMatch(/^Untrained model/);
   });
 });
+
+describe('generator structures (shared vector tests/vectors/meta-structures.json, twin of export/s2m/meta.py)', () => {
+  const base = JSON.parse(readFileSync(bundledModel().json, 'utf8'));
+  const { cases } = JSON.parse(readFileSync('tests/vectors/meta-structures.json', 'utf8')) as {
+    cases: { sizes: Record<string, unknown>; error: string | null }[];
+  };
+  it.each(cases)('sizes $sizes → $error', ({ sizes, error }) => {
+    const run = () => validateMeta({ ...base, sizes }, 'm.json');
+    if (error === null) expect(run).not.toThrow();
+    else expect(run).toThrow(new RegExp(`^m\\.json: .*${error.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}`));
+  });
+});
+
+describe('describeScores: the speaking arms against the ground truth', () => {
+  it('states their median speed² ratio (geometric mean over interlocutors with numbers)', () => {
+    const meta = {
+      trained: true,
+      metrics: {
+        test: { energy_ratio: 9, arms_speed2_per: [4, 9, null] },
+        groundTruth: { energy_ratio: 10, arms_speed2_per: [16, 9, 3] },
+      },
+    } as unknown as Parameters<typeof describeScores>[0];
+    expect(describeScores(meta)).toContain("speaking arms move at 0.50× the ground truth's median speed²");
+  });
+});

@@ -192,12 +192,14 @@ def arms(
             events["beats"].append([p, bt / FPS])
             sig = rng.uniform(0.06, 0.09) * FPS
             g = np.exp(-0.5 * ((frames - bt) / sig) ** 2)
-            a_st = rng.uniform(9, 16) * amp
+            # stroke size: 1.5× and the upper arm's share 0.6 (was 9–16° and 0.3) bring the speaking arms' median
+            # speed² to within 3× of a real motion-capture speaker's (docs/results/corpus-vs-mocap.md)
+            a_st = rng.uniform(13.5, 24) * amp
             for side, s in sides:
                 # stroke: forearm and hand drop to the apex at the beat, then rebound
                 pulses[:, CH[f"{side}LowerArm.y"]] += s * a_st * g
                 pulses[:, CH[f"{side}Hand.x"]] += 0.8 * a_st * g
-                pulses[:, CH[f"{side}UpperArm.x"]] += 0.3 * a_st * g
+                pulses[:, CH[f"{side}UpperArm.x"]] += 0.6 * a_st * g
             if rng.random() < 0.5:
                 pulses[:, CH["head.x"]] += rng.uniform(2.5, 5.0) * g
     w_ph = smooth(in_phrase, 0.16)[:, None]

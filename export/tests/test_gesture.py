@@ -1,0 +1,182 @@
+"""The non-regressive generators (s2m.gesture), their training (s2m.train_gesture) and the speaking-arm measures."""
+
+import numpy as np
+import onnx
+import pytest
+import torch
+
+from s2m import arms, codebook, contracts, export
+from s2m.config import expected_generator_params, preset
+from s2m.gesture import ARM, PatchDiscriminator, arm_index, hann
+from s2m.model import make_generator
+from s2m.train_gesture import GestureTrainConfig, train
+
+SMALL = {"conv_width": 16, "conv_layers": 2, "codebook": 8, "disc_hidden": 8}
+
+
+def _gen(name: str, seed: int = 0):
+    torch.manual_seed(seed)
+    return make_generator(preset(name, **SMALL)).eval()
+
+
+@pytest.mark.parametrize("name", ["conv-gan", "tokens"])
+def test_shapes_range_and_parameter_count(name):
+    for c in (preset(name), preset(name, **SMALL)):
+        g = make_generator(c).eval()
+        with torch.no_grad():
+            y = g(torch.randn(3, 120, 33), torch.zeros(3, 120, 3))
+        assert y.shape == (3, 120, 132)
+        assert float(y.min()) >= 0.0 and float(y.max()) <= 1.0
+        assert sum(p.numel() for p in g.parameters()) == expected_generator_params(c)
+
+
+def test_periodic_hann_at_half_hop_sums_to_one():
+    w = hann(10)
+    assert torch.allclose(w[:5] + w[5:], torch.ones(5), atol=1e-6)
+
+
+def test_tokens_overlap_add_is_continuous_and_exact():
+    """A constant codeword gives that constant on every frame; two codewords meet without a step (the blend of
+    adjacent snippets moves by at most one codeword difference × the window's slope per frame)."""
+    g = _gen("tokens")
+    L = g.c.snippet
+    g.codebook.zero_()
+    g.codebook[1] = 0.25
+    g.codebook[2] = 0.75
+    tok = torch.ones(1, 3, g.n, dtype=torch.long)
+    assert torch.allclose(g.decode_tokens(tok), torch.full((1, 120, 54), 0.25), atol=1e-6)
+    tok[:, :, 12:] = 2
+    arms_ = g.decode_tokens(tok)[0, :, 0]
+    assert float(arms_[0]) == pytest.approx(0.25) and float(arms_[-1]) == pytest.approx(0.75)
+    assert float(arms_.diff().abs().max()) <= 0.5 * float((hann(L)[1:] - hann(L)[:-1]).abs().max()) + 1e-6
+
+
+def test_tokens_put_arms_on_the_arm_channels_only():
+    g = _gen("tokens")
+    base = torch.zeros(2, 120, 132)
+    out = g.compose(base, torch.ones(2, 120, 54))
+    assert out[:, :, arm_index()].eq(1).all() and out.sum() == 2 * 120 * 54
+
+
+@pytest.mark.parametrize("name", ["conv-gan", "tokens"])
+def test_export_parity_and_contract(tmp_path, name):
+    g = _gen(name, seed=4)
+    if name == "tokens":
+        g.codebook.copy_(torch.rand_like(g.codebook))
+    path = tmp_path / "g.onnx"
+    export.export_onnx(g, path)
+    export.check_io(path)
+    ops = {n.op_type for n in onnx.load(str(path)).graph.node}
+    assert "Conv" in ops and "LSTM" not in ops
+    assert export.check_parity(g, path, batch_sizes=(1, 4)) <= 1e-5
+
+
+def test_export_refuses_a_graph_off_the_contract(tmp_path):
+    class Wrong(torch.nn.Module):
+        def forward(self, speech, marking):
+            return speech[:, :, :1].repeat(1, 1, 131)
+
+    path = tmp_path / "w.onnx"
+    export.export_onnx(Wrong(), path)
+    with pytest.raises(export.ContractError, match=r"output 'motion' is tensor\(float\) \['B', 120, 131\]"):
+        export.check_io(path)
+
+
+def test_discriminator_patches():
+    d = PatchDiscriminator(preset("conv-gan", **SMALL))
+    logits, feats = d(torch.rand(2, 120, 132), torch.zeros(2, 120, 3), torch.randn(2, 120, 33))
+    assert logits.shape == (2, 16) and len(feats) == 4
+
+
+def test_codebook_kmeans_recovers_separated_clusters():
+    rng = np.random.default_rng(0)
+    centres = rng.random((4, 6)) * 10
+    x = np.concatenate([c + 0.01 * rng.standard_normal((50, 6)) for c in centres])
+    c, err = codebook.kmeans(x, 4, seed=1)
+    assert err < 1e-3
+    assert np.allclose(np.sort(c[:, 0]), np.sort(centres[:, 0]), atol=0.01)
+
+
+def test_speaking_arm_measures_on_a_known_motion():
+    """P1 speaks the first half and waves an arm channel by ±10° at 1 Hz; P2 the second half, still."""
+    F = 300
+    m = np.zeros((F, 132))
+    t = np.arange(F)
+    m[:, arm_index(0)[0]] = 10 * np.sin(2 * np.pi * t / 30)
+    mark = np.zeros((F, 3), np.float32)
+    mark[:150, 0], mark[150:, 1] = 1, 1
+    rows = arms.speaking_arms(m, mark)
+    i = np.arange(149)  # the steps into P1's speaking frames 1…149
+    w = 2 * np.pi / 30
+    assert rows[0]["speed2"] == pytest.approx(np.median((10 * (np.sin(w * (i + 1)) - np.sin(w * i))) ** 2))
+    assert rows[0]["pose_std"] == pytest.approx(10 / np.sqrt(2) / len(ARM), rel=0.05)
+    assert rows[1]["speed2"] == 0 and rows[2]["speed2"] is None  # P3 never speaks
+
+
+def _gcfg(corpus, out, **kw):
+    base = dict(
+        data=str(corpus / "samples"),
+        sessions=str(corpus / "sessions"),
+        out=str(out),
+        model_overrides='{"conv_width": 16, "conv_layers": 2, "codebook": 8, "disc_hidden": 8}',
+        batch=8,
+        steps=6,
+        val_every=3,
+        checkpoint_every=3,
+        log_every=1,
+    )
+    base.update(kw)
+    return GestureTrainConfig(**base)
+
+
+@pytest.mark.parametrize("name", ["conv-gan", "tokens"])
+def test_training_validates_and_resumes_exactly(quick_corpus, tmp_path, name):
+    """6 steps straight == 3 steps + resume + 3 steps, bit for bit; best.pt holds the validation scores."""
+    train(_gcfg(quick_corpus, tmp_path / "a", preset=name))
+    train(_gcfg(quick_corpus, tmp_path / "b", preset=name, steps=3))
+    train(_gcfg(quick_corpus, tmp_path / "b", preset=name), resume=True)
+    a = torch.load(tmp_path / "a" / "ckpt.pt", weights_only=False)
+    b = torch.load(tmp_path / "b" / "ckpt.pt", weights_only=False)
+    assert a["step"] == b["step"] == 6
+    for k, v in a["generator"].items():
+        assert torch.equal(v, b["generator"][k]), k
+    best = torch.load(tmp_path / "a" / "best.pt", weights_only=False)
+    assert {"criterion", "arm_speed_ratio", "fd_pose"} <= set(best["val"])
+    assert (tmp_path / "a" / "val.csv").read_text().startswith("step,l2,")
+
+
+def test_criterion_ranks_a_still_model_after_a_moving_one():
+    from s2m.selection import criterion
+
+    ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
+    base = {"l2": 0.025, "fd_pose": 60.0, "fd_vel": 6.0}
+    still = {**base, "arm_speed_ratio": 0.03, "arm_std_ratio": 0.4, "arm_corr": 0.0, "arm_corr_truth": 0.3}
+    moving = {**base, "arm_speed_ratio": 0.9, "arm_std_ratio": 0.8, "arm_corr": 0.25, "arm_corr_truth": 0.3}
+    assert criterion(moving, ref) < criterion(still, ref)
+    assert criterion({**moving, "arm_speed_ratio": 1.0, "arm_std_ratio": 1.0, "arm_corr": 0.3}, ref) == pytest.approx(
+        1.2
+    )
+
+
+def test_arm_index_covers_each_interlocutors_last_18_channels():
+    ch = contracts.MOTION_DIM // 3
+    assert arm_index() == [ch * p + c for p in range(3) for c in range(26, 44)]
+
+
+def test_metadata_structure_vector():
+    """The twin of tests/unit/model-meta.test.ts on tests/vectors/meta-structures.json."""
+    import json
+    from pathlib import Path
+
+    from s2m import meta
+
+    repo = Path(__file__).resolve().parents[2]
+    name = json.loads((repo / "public/models/manifest.json").read_text())["default"]
+    base = json.loads((repo / "public/models" / f"{name}.json").read_text())
+    for case in json.loads((repo / "tests/vectors/meta-structures.json").read_text())["cases"]:
+        md = {**base, "sizes": case["sizes"]}
+        if case["error"] is None:
+            meta.validate(md)
+        else:
+            with pytest.raises(meta.MetadataError, match=case["error"]):
+                meta.validate(md)
