@@ -45,11 +45,9 @@ try {
   await page.setInputFiles('#labels', labels);
   await page.waitForFunction(() => window.__s2m.state().segments.length > 0, null, { timeout: 30_000 });
   await page.click('#generate');
-  await page.waitForFunction(
-    () => window.__s2m.state().motionFrames > 0 && !window.__s2m.state().busy,
-    null,
-    { timeout: 180_000 },
-  );
+  await page.waitForFunction(() => window.__s2m.state().motionFrames > 0 && !window.__s2m.state().busy, null, {
+    timeout: 180_000,
+  });
   await page.click(`[data-cam="${values.camera}"]`).catch(() => {});
   const segs = await page.evaluate(() => window.__s2m.state().segments);
   const files = [];
@@ -61,34 +59,37 @@ try {
     files.push({ file, label: `${t.toFixed(1)} s · ${who === undefined ? 'nobody' : `P${who + 1}`} speaks` });
   }
   // contact sheet: the frames in a grid, drawn by the page itself
-  const sheet = await page.evaluate(async (items) => {
-    const imgs = await Promise.all(
-      items.map(
-        ({ data }) =>
-          new Promise((ok) => {
-            const im = new Image();
-            im.onload = () => ok(im);
-            im.src = `data:image/png;base64,${data}`;
-          }),
-      ),
-    );
-    const w = 320;
-    const h = Math.round((imgs[0].height / imgs[0].width) * w);
-    const cols = 4;
-    const c = document.createElement('canvas');
-    c.width = cols * w;
-    c.height = Math.ceil(imgs.length / cols) * h;
-    const g = c.getContext('2d');
-    imgs.forEach((im, i) => {
-      g.drawImage(im, (i % cols) * w, Math.floor(i / cols) * h, w, h);
-      g.fillStyle = 'rgba(0,0,0,0.6)';
-      g.fillRect((i % cols) * w, Math.floor(i / cols) * h, w, 22);
-      g.fillStyle = '#fff';
-      g.font = '14px sans-serif';
-      g.fillText(items[i].label, (i % cols) * w + 6, Math.floor(i / cols) * h + 16);
-    });
-    return c.toDataURL('image/png').split(',')[1];
-  }, files.map((f) => ({ data: readFileSync(f.file).toString('base64'), label: f.label })));
+  const sheet = await page.evaluate(
+    async (items) => {
+      const imgs = await Promise.all(
+        items.map(
+          ({ data }) =>
+            new Promise((ok) => {
+              const im = new Image();
+              im.onload = () => ok(im);
+              im.src = `data:image/png;base64,${data}`;
+            }),
+        ),
+      );
+      const w = 320;
+      const h = Math.round((imgs[0].height / imgs[0].width) * w);
+      const cols = 4;
+      const c = document.createElement('canvas');
+      c.width = cols * w;
+      c.height = Math.ceil(imgs.length / cols) * h;
+      const g = c.getContext('2d');
+      imgs.forEach((im, i) => {
+        g.drawImage(im, (i % cols) * w, Math.floor(i / cols) * h, w, h);
+        g.fillStyle = 'rgba(0,0,0,0.6)';
+        g.fillRect((i % cols) * w, Math.floor(i / cols) * h, w, 22);
+        g.fillStyle = '#fff';
+        g.font = '14px sans-serif';
+        g.fillText(items[i].label, (i % cols) * w + 6, Math.floor(i / cols) * h + 16);
+      });
+      return c.toDataURL('image/png').split(',')[1];
+    },
+    files.map((f) => ({ data: readFileSync(f.file).toString('base64'), label: f.label })),
+  );
   const { writeFileSync } = await import('node:fs');
   writeFileSync(join(out, 'sheet.png'), Buffer.from(sheet, 'base64'));
   console.log(`wrote ${files.length} frames and ${join(out, 'sheet.png')}`);

@@ -53,17 +53,19 @@ class GestureTrainConfig:
     data: str = "data/samples"  # folder written by s2m.data.build
     sessions: str = "data/sessions"  # session folders (their per-person audio gives validation's speech energy)
     out: str = "runs/conv-gan"  # run folder
-    steps: int = 6000  # training steps
+    steps: int = 4500  # training steps
     batch: int = 32  # windows per step
     lr: float = 3e-4  # Adam learning rate of the generator (constant, then linear decay over the last 30 %)
     lr_d: float = 2e-4  # Adam learning rate of the discriminator
-    body_l1: float = 10.0  # weight of L1 on the non-arm channels
-    arm_l1: float = 1.0  # weight of L1 on the arm channels (conv-gan)
+    body_l1: float = 40.0  # weight of L1 on the non-arm channels (10 let the adversarial term lift the body's L2)
+    arm_l1: float = 0.25  # weight of L1 on the arm channels (conv-gan; low: L1 pulls the arms to their median)
     speed: float = 10.0  # weight of the arm speed-profile term (conv-gan)
     spread: float = 10.0  # weight of the arm spread term: L1 of each arm channel's std over the window (conv-gan)
-    adv: float = 1.0  # weight of the adversarial term (conv-gan)
-    fm: float = 3.0  # weight of discriminator feature matching (conv-gan)
+    adv: float = 2.0  # weight of the adversarial term (conv-gan)
+    fm: float = 2.0  # weight of discriminator feature matching (conv-gan)
     ce: float = 1.0  # weight of the token cross-entropy (tokens)
+    adv_on_body: int = 0  # 1: the discriminator judges the generated body too; 0: the arms only, on the real body
+    init: str = ""  # start from this checkpoint's generator and discriminator weights (fresh optimisers, step 0)
     val_every: int = 250  # steps between validation runs (0: none)
     checkpoint_every: int = 250  # steps between checkpoints
     log_every: int = 10  # steps between metrics rows
@@ -119,6 +121,11 @@ class GestureRun:
         if self.mcfg.arch == "tokens":
             cb = codebook.fit(self.data.motion, self.data.starts, T, self.mcfg.snippet, self.mcfg.codebook, cfg.seed)
             self.G.codebook.copy_(torch.from_numpy(cb))
+        if cfg.init:
+            ck = torch.load(_path(cfg.init), map_location="cpu", weights_only=False)
+            self.G.load_state_dict(ck["generator"])
+            if self.D is not None:
+                self.D.load_state_dict(ck["discriminator"])
         self.optG = torch.optim.Adam(self.G.parameters(), lr=cfg.lr, betas=(0.5, 0.999))
         self.optD = torch.optim.Adam(self.D.parameters(), lr=cfg.lr_d, betas=(0.5, 0.999)) if self.D else None
         self.rng = np.random.default_rng(cfg.seed)
@@ -196,16 +203,20 @@ class GestureRun:
     def _gan_step(self, speech, marking, y) -> dict:
         cfg = self.cfg
         y_hat = self.G(speech, marking)
+        if not cfg.adv_on_body:  # the discriminator sees the generated arms on the real body: no adversarial
+            judged = y * self.body + y_hat * (1 - self.body)  # gradient on the body, which L1 regresses
+        else:
+            judged = y_hat
         # discriminator (least squares: real → 1, generated → 0)
         self.optD.zero_grad(set_to_none=True)
         real, _ = self.D(y, marking, speech)
-        fake, _ = self.D(y_hat.detach(), marking, speech)
+        fake, _ = self.D(judged.detach(), marking, speech)
         d_loss = ((real - 1) ** 2).mean() + (fake**2).mean()
         d_loss.backward()
         self.optD.step()
         # generator
         self.optG.zero_grad(set_to_none=True)
-        fake, f_fake = self.D(y_hat, marking, speech)
+        fake, f_fake = self.D(judged, marking, speech)
         with torch.no_grad():
             _, f_real = self.D(y, marking, speech)
         adv = ((fake - 1) ** 2).mean()

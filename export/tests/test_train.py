@@ -123,7 +123,8 @@ def test_validation_keeps_the_best_checkpoint(quick_corpus, tmp_path):
     rows = (tmp_path / "val.csv").read_text().splitlines()
     assert rows[0].startswith("step,epoch,l2,fd_pose,fd_vel,energy_ratio,criterion") and len(rows) == 3
     best = torch.load(tmp_path / "best.pt", weights_only=False)
-    crit = [float(r.split(",")[-1]) for r in rows[1:]]
+    col = rows[0].split(",").index("criterion")
+    crit = [float(r.split(",")[col]) for r in rows[1:]]
     assert best["val"]["criterion"] == pytest.approx(min(crit))
     m = (tmp_path / "metrics.csv").read_text().splitlines()
     col = m[0].split(",").index("loss_o")
