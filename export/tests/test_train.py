@@ -166,11 +166,14 @@ def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
     assert len(m["methods"]) == 5
     # nan is allowed only where it means "not defined": an interlocutor who never speaks in this short test split,
     # and a correlation of motion that does not move (the mean pose)
-    maybe_nan = {"ratio_per", "ratio_per_gt"}
+    # (also the speaking-arm measures of an interlocutor who speaks under a second here)
+    maybe_nan = {"ratio_per", "ratio_per_gt"} | {
+        f"arms_{a}_per{t}" for a in ("speed2", "pose_std", "corr") for t in ("", "_gt")
+    }
     for name, vals in m["methods"].items():
         for k, v in vals.items():
             xs = np.ravel(list(v.values()) if isinstance(v, dict) else v).astype(float)
-            if "mean pose" in name and k in ("speech_corr", "speech_corr_chance", "seam_share"):
+            if "mean pose" in name and k in ("speech_corr", "speech_corr_chance", "seam_share", "arms_corr_per"):
                 assert np.isnan(xs).all(), (name, k)  # a still pose has no correlation, and says so
             elif k in maybe_nan:
                 assert np.isfinite(xs).any(), (name, k)
