@@ -183,4 +183,4 @@ def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
     assert gt["beat_align"] > gt["beat_align_chance"] and gt["speech_corr"] > gt["speech_corr_chance"]
     assert 0 < m["methods"]["ours"]["seam_frames"] < 0.3
     text = (tmp_path / "report/README.md").read_text()
-    assert "| goal (issue 11) |" in text and "not met" in text  # 4 steps meet no goal, and the report says so
+    assert "| goal |" in text and "not met" in text  # 4 steps meet no goal, and the report says so
