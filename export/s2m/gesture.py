@@ -67,7 +67,7 @@ class Trunk(nn.Module):
         i, w = c.speech_dim + c.marking_dim, c.conv_width
         self.down = nn.Conv1d(i, w, 4, stride=2, padding=1)
         self.blocks = nn.Sequential(*(ResBlock(w, 3, 2 ** (k % 6), c.leaky_slope) for k in range(c.conv_layers)))
-        self.skip = nn.Conv1d(i, w, 5, padding=2)
+        self.direct = nn.Conv1d(i, w, 5, padding=2)
         self.up = nn.Conv1d(w, w, 3, padding=1)
         self.act = nn.LeakyReLU(c.leaky_slope)
 
@@ -75,7 +75,7 @@ class Trunk(nn.Module):
         x = torch.cat([speech, marking], dim=-1).transpose(1, 2)  # [B, 36, T]
         h = self.blocks(self.down(x))  # [B, W, T/2]
         h = torch.repeat_interleave(h, 2, dim=2)  # [B, W, T]
-        return self.act(self.up(self.act(h + self.skip(x))))  # [B, W, T]
+        return self.act(self.up(self.act(h + self.direct(x))))  # [B, W, T]
 
 
 class ConvGenerator(nn.Module):

@@ -47,6 +47,7 @@ from .dataset import Windows
 from .meta import git_commit
 from .model import Discriminator, make_generator
 from .plots import plot_curves
+from .runlog import RowLog
 from .splits import SplitError, load_blocks
 
 REPO = Path(__file__).resolve().parents[2]
@@ -293,19 +294,14 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         fh = None
         if lead:  # metrics.csv: a new file, or appended to on resume
             fh = stack.enter_context(open(log_path, "a" if resume and log_path.exists() else "w", newline=""))
-        writer = None
+        rows = RowLog(fh) if fh else None
         try:
             while run.step < total:
                 m = run.train_step()
                 bar.update(1)
                 if lead and (run.step % cfg.log_every == 0 or run.step == total):
                     m["wall_s"] = time.time() - t0
-                    if writer is None:
-                        writer = csv.DictWriter(fh, fieldnames=list(m))
-                        if fh.tell() == 0:
-                            writer.writeheader()
-                    writer.writerow(m)
-                    fh.flush()
+                    rows.write(m)
                     bar.set_postfix(
                         d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}"
                     )

@@ -40,6 +40,7 @@ from .config import preset as get_preset
 from .dataset import Windows
 from .gesture import ARM, PatchDiscriminator, arm_index
 from .meta import git_commit
+from .runlog import RowLog
 from .splits import load_blocks
 
 T = contracts.WINDOW
@@ -307,18 +308,12 @@ def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     log = run.out / "metrics.csv"
     t0 = time.time()
     with open(log, "a" if resume and log.exists() else "w", newline="") as fh:
-        writer = None
+        rows = RowLog(fh)
         try:
             while run.step < cfg.steps:
                 m = run.train_step()
                 if run.step % cfg.log_every == 0:
-                    m["wall_s"] = time.time() - t0
-                    if writer is None:
-                        writer = csv.DictWriter(fh, fieldnames=list(m))
-                        if fh.tell() == 0:
-                            writer.writeheader()
-                    writer.writerow(m)
-                    fh.flush()
+                    rows.write({**m, "wall_s": time.time() - t0})
                 if run.step % cfg.checkpoint_every == 0:
                     run.save()
                 if run.val is not None and (run.step % cfg.val_every == 0 or run.step == cfg.steps):
