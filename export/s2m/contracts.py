@@ -35,6 +35,11 @@ def load(name: str) -> dict:
         return json.load(f)
 
 
+def tolerance(vector: str) -> dict:
+    """How closely a fresh computation must match the committed vector `vector` (contracts/tolerances.json)."""
+    return load("tolerances")["vectors"][vector]
+
+
 def channel_names() -> list[str]:
     """The 44 channel names of one interlocutor, in order (e.g. 'head.x', 'gaze.yaw')."""
     layout = load("motion-layout")

@@ -218,9 +218,10 @@ def main(argv=None) -> int:
         want = md.get("training", {}).get("samples", {}).get("digest")
         if want and want != stats.get("digest"):
             print(
-                f"note: this corpus (digest {stats.get('digest')[:12]}…) is not byte-identical to the one {first} was "
-                f"trained on ({want[:12]}…): eSpeak NG's female voices differ slightly between runs (s2m.tts); "
-                "comparing the numbers within the tolerance"
+                f"warning: this corpus (digest {stats.get('digest')[:12]}…) is not the one {first} was trained on "
+                f"({want[:12]}…): it was built by other code or from other sessions (the corpus is byte-identical on "
+                "every x86-64 machine: tests/vectors/corpus.json); comparing the numbers within the tolerance",
+                file=sys.stderr,
             )
         return report.check(summary["methods"][first], md.get("metrics", {}))
     return 0

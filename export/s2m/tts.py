@@ -43,6 +43,7 @@ def _load():
     if rate <= 0:
         raise RuntimeError("eSpeak NG failed to initialise (espeakng-loader's data folder unreadable?)")
     lib.espeak_SetSynthCallback(_collect)
+    lib.espeak_ng_SetRandSeed.argtypes = [ctypes.c_long]
     lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
     lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
     lib.espeak_Synth.argtypes = [
@@ -72,8 +73,10 @@ def synthesize(
     with _lock:
         lib = _load()
         _spoke = True
-        # eSpeak NG seeds libc's rand() from the clock (breath/flutter noise of some voices):
-        # reseed for repeatable output.
+        # eSpeak NG seeds its own noise generator (the breath of the female variants) from time(NULL) when it
+        # initialises, and older builds use libc's rand(): reseed both before every utterance, so the samples
+        # depend on the arguments only, in any process, on any day.
+        lib.espeak_ng_SetRandSeed(1)
         ctypes.CDLL(None).srand(1)
         if lib.espeak_SetVoiceByName(voice.encode()) != 0:
             raise ValueError(f"eSpeak NG has no voice {voice!r}")
@@ -104,10 +107,8 @@ def synthesize_isolated(
     eSpeak NG keeps state between calls (the voice before changes the next utterance), so a corpus synthesized
     in one process depends on the order of its utterances. Each fork starts from the same pristine state, so
     within one process the samples depend on the arguments only, at a fork's cost (~ms) instead of a spawn's.
-    Measured limit: the male variants (m1–m7) give the same bytes in every process, the female variants
-    (f2, f3, f5) differ slightly from one process to the next (state eSpeak NG reads that a fork does not
-    reset), so corpus sessions with female voices are not byte-identical across runs; s2m.evaluate --check
-    therefore compares the numbers within a tolerance. POSIX only; the caller must not have called
+    With the noise generator reseeded per utterance (synthesize()), every voice, male and female, gives the same
+    bytes in every process (test_corpus.py). POSIX only; the caller must not have called
     synthesize() itself in this process.
     """
     import os

@@ -28,6 +28,82 @@ OUT = REPO / "tests" / "vectors"
 SR = features.SR
 
 
+def differences(a, b, relative: float, absolute: float, path: str = "") -> list[str]:
+    """Where two JSON trees differ: structure and non-numbers exactly, numbers within absolute + relative·|b|."""
+    if isinstance(a, bool) or isinstance(b, bool) or not (isinstance(a, (int, float)) and isinstance(b, (int, float))):
+        if isinstance(a, dict) and isinstance(b, dict):
+            if a.keys() != b.keys():
+                return [f"{path}: keys {sorted(a)} vs {sorted(b)}"]
+            return [d for k in a for d in differences(a[k], b[k], relative, absolute, f"{path}.{k}")]
+        if isinstance(a, list) and isinstance(b, list):
+            if len(a) != len(b):
+                return [f"{path}: {len(a)} vs {len(b)} items"]
+            pairs = enumerate(zip(a, b, strict=True))
+            return [d for i, (x, y) in pairs for d in differences(x, y, relative, absolute, f"{path}[{i}]")]
+        return [] if a == b else [f"{path}: {a!r} vs {b!r}"]
+    return [] if abs(a - b) <= absolute + relative * abs(b) else [f"{path}: {a!r} vs {b!r}"]
+
+
+def contracts_vector_differences() -> list[str]:
+    """contracts_vector() against tests/vectors/contracts.json, within the stated tolerance."""
+    t = contracts.tolerance("contracts")
+    committed = json.loads((OUT / "contracts.json").read_text())
+    return differences(committed, json.loads(json.dumps(contracts_vector())), t["relative"], t["absolute"])
+
+
+def feature_vector_differences() -> list[str]:
+    """s2m.features on every committed feature input against its committed frames, within the stated tolerance."""
+    t = contracts.tolerance("features")
+    out, frames, agree = [], 0, 0
+    for name in json.loads((OUT / "features" / "index.json").read_text()):
+        x, sr = sf.read(OUT / "features" / f"{name}.wav", dtype="float32")
+        want = np.fromfile(OUT / "features" / f"{name}.f32", dtype="<f4").reshape(-1, features.DIM)
+        got = features.extract(x) if sr == SR else None
+        if got is None or got.shape != want.shape:
+            out.append(f"{name}: shape {None if got is None else got.shape} vs {want.shape}")
+            continue
+        worst = float(np.abs(got[:, 1:] - want[:, 1:]).max())
+        if worst > t["mfccAbsolute"]:
+            out.append(f"{name}: MFCC/energy differ by {worst:.2e} > {t['mfccAbsolute']}")
+        both = (got[:, 0] > 0) & (want[:, 0] > 0)
+        if both.any() and np.abs(got[both, 0] - want[both, 0]).max() > t["f0Hz"]:
+            out.append(f"{name}: F0 differs by more than {t['f0Hz']} Hz")
+        frames, agree = frames + got.shape[0], agree + int(np.sum((got[:, 0] > 0) == (want[:, 0] > 0)))
+    if frames and agree / frames < t["voicingAgreement"]:
+        out.append(f"voicing agrees on {agree / frames:.4f} of frames < {t['voicingAgreement']}")
+    return out
+
+
+def gaze_vector_differences() -> list[str]:
+    """s2m.geometry.gaze_vector() against tests/vectors/gaze.json, within the stated tolerance."""
+    from . import geometry
+
+    t = contracts.tolerance("gaze")
+    want = json.loads(geometry.VECTOR.read_text())
+    got = json.loads(json.dumps(geometry.gaze_vector()))
+    if [f["name"] for f in got["frames"]] != [f["name"] for f in want["frames"]]:
+        return ["gaze: the frames differ"]
+    out = differences(want["toleranceDeg"], got["toleranceDeg"], 0.0, 0.0, "gaze.toleranceDeg")
+    for g, w in zip(got["frames"], want["frames"], strict=True):
+        at = f"gaze[{w['name']}]"
+        out += differences(w["motion"], g["motion"], 0.0, 0.0, at + ".motion")
+        out += differences(w["lookedAt"], g["lookedAt"], 0.0, 0.0, at + ".lookedAt")
+        for k in ("origin", "dir"):
+            out += differences(w[k], g[k], 0.0, t["positionAbsolute"], f"{at}.{k}")
+        out += differences(w["anglesDeg"], g["anglesDeg"], 0.0, t["angleDegAbsolute"], at + ".anglesDeg")
+    return out
+
+
+def freshness() -> dict[str, list[str]]:
+    """Every committed vector this package computes, recomputed here and compared within its stated tolerance:
+    {vector: differences} (all empty when current)."""
+    return {
+        "contracts": contracts_vector_differences(),
+        "features": feature_vector_differences(),
+        "gaze": gaze_vector_differences(),
+    }
+
+
 def write_f32_wav(path: Path, x: np.ndarray, sr: int = SR) -> None:
     """Mono float32 WAV with a plain header (libsndfile adds a PEAK chunk with a timestamp, so its files differ
     on every run)."""
@@ -208,7 +284,9 @@ def main() -> int:
     (OUT / "features" / "index.json").write_text(json.dumps(index, indent=1) + "\n")
     resample_case()
     pipeline_case()
-    return 0
+    from . import geometry
+
+    return geometry.main([])
 
 
 if __name__ == "__main__":

@@ -6,50 +6,24 @@ import pytest
 import soundfile as sf
 
 from s2m import audio, contracts, features, marking
-from s2m.vectors import contracts_vector
+from s2m.vectors import differences, freshness
 
 VEC = Path(__file__).resolve().parents[2] / "tests" / "vectors"
 
 
 def test_committed_vectors_reproduce():
-    index = json.loads((VEC / "features" / "index.json").read_text())
-    assert len(index) >= 10
-    for name in index:
-        x, sr = sf.read(VEC / "features" / f"{name}.wav", dtype="float32")
-        assert sr == features.SR
-        want = np.fromfile(VEC / "features" / f"{name}.f32", dtype="<f4").reshape(-1, 33)
-        got = features.extract(x)
-        assert got.shape == want.shape, name
-        assert np.abs(got[:, 1:] - want[:, 1:]).max() <= 1e-4, name
-        assert np.array_equal(got[:, 0] > 0, want[:, 0] > 0), name
-
-
-def _close(a, b, path="") -> list[str]:
-    """Where two JSON trees differ: structure and non-numbers exactly, numbers within 1e-9 relative + 1e-12.
-    Floats computed through LAPACK (scipy's savgol_filter) differ in the last bits between CPU families (an Intel
-    Xeon and an AMD EPYC: 4e-15 to 1.7e-13), so an exact comparison fails on one of them."""
-    if isinstance(a, bool) or isinstance(b, bool) or not (isinstance(a, (int, float)) and isinstance(b, (int, float))):
-        if isinstance(a, dict) and isinstance(b, dict):
-            if a.keys() != b.keys():
-                return [f"{path}: keys {sorted(a)} vs {sorted(b)}"]
-            return [d for k in a for d in _close(a[k], b[k], f"{path}.{k}")]
-        if isinstance(a, list) and isinstance(b, list):
-            if len(a) != len(b):
-                return [f"{path}: {len(a)} vs {len(b)} items"]
-            return [d for i, (x, y) in enumerate(zip(a, b, strict=True)) for d in _close(x, y, f"{path}[{i}]")]
-        return [] if a == b else [f"{path}: {a!r} vs {b!r}"]
-    return [] if abs(a - b) <= 1e-12 + 1e-9 * abs(b) else [f"{path}: {a!r} vs {b!r}"]
-
-
-def test_contract_vector_is_current():
-    committed = json.loads((VEC / "contracts.json").read_text())
-    diffs = _close(committed, json.loads(json.dumps(contracts_vector())))
-    assert not diffs, "run python -m s2m.vectors: " + "; ".join(diffs[:5])
+    """Every committed vector file is what the code computes, within contracts/tolerances.json."""
+    assert len(json.loads((VEC / "features" / "index.json").read_text())) >= 10
+    diffs = freshness()
+    assert not any(diffs.values()), "run npm run vectors: " + "; ".join(d for v in diffs.values() for d in v[:5])
 
 
 def test_vector_comparison_tolerates_last_bits_only():
-    assert not _close({"x": [1.0, 2.0]}, {"x": [1.0 + 1e-13, 2.0]})
-    assert _close({"x": [1.0]}, {"x": [1.001]}) and _close({"x": 1}, {"y": 1}) and _close(["a"], ["b"])
+    t = contracts.tolerance("contracts")
+    close = lambda a, b: differences(a, b, t["relative"], t["absolute"])  # noqa: E731
+    assert not close({"x": [1.0, 2.0]}, {"x": [1.0 + 1e-13, 2.0]})
+    assert close({"x": [1.0]}, {"x": [1.001]}) and close({"x": 1}, {"y": 1}) and close(["a"], ["b"])
+    assert close([None], [0.0]) and not close([None, True], [None, True])
 
 
 def test_f0_of_tones():

@@ -5,23 +5,16 @@ import json
 import numpy as np
 
 from s2m import contracts, geometry, metrics
+from s2m.vectors import gaze_vector_differences
 
 VEC = json.loads(geometry.VECTOR.read_text())
 
 
 def test_committed_vectors_are_what_the_code_computes():
-    """tests/vectors/gaze.json (also read by tests/unit/gaze.test.ts) is current: `python -m s2m.geometry`."""
-    fresh = geometry.gaze_vector()
-    assert VEC["toleranceDeg"] == fresh["toleranceDeg"] == contracts.load("geometry")["gaze"]["lookAtToleranceDeg"]
-    assert [f["name"] for f in VEC["frames"]] == [f["name"] for f in fresh["frames"]]
-    for got, want in zip(fresh["frames"], VEC["frames"], strict=True):
-        assert got["motion"] == want["motion"]
-        np.testing.assert_allclose(got["origin"], want["origin"], atol=1e-12)
-        np.testing.assert_allclose(got["dir"], want["dir"], atol=1e-12)
-        a = np.array(got["anglesDeg"], dtype=float)
-        b = np.array(want["anglesDeg"], dtype=float)
-        np.testing.assert_allclose(a, b, atol=1e-9, equal_nan=True)
-        assert got["lookedAt"] == want["lookedAt"], got["name"]
+    """tests/vectors/gaze.json (also read by tests/unit/gaze.test.ts) is current (npm run vectors), within
+    contracts/tolerances.json; its look-at tolerance is the contract's."""
+    assert VEC["toleranceDeg"] == contracts.load("geometry")["gaze"]["lookAtToleranceDeg"]
+    assert not gaze_vector_differences()
 
 
 def test_rest_pose_eyes_and_forward():

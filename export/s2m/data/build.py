@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .. import contracts, features
+from .. import contracts, features, portable
 from ..atomic import write_atomic
 from .sessions import list_sessions, load_session
 
@@ -192,4 +192,5 @@ def _write_samples(tmp: Path, a, parts, folders, summary, imported, fmean, fstd,
 
 
 if __name__ == "__main__":
+    portable.reexec_pinned()  # the same bytes on every x86-64 machine
     raise SystemExit(main())

@@ -24,7 +24,7 @@ import numpy as np
 import soundfile as sf
 from tqdm import tqdm
 
-from .. import contracts, features
+from .. import contracts, features, portable
 from ..atomic import write_atomic
 from ..audio import mix_tracks, resample
 from ..labels import write_labels
@@ -180,4 +180,5 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
+    portable.reexec_pinned()  # the same bytes on every x86-64 machine
     raise SystemExit(main())
