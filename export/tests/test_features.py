@@ -118,4 +118,4 @@ def test_python_reference_reproduces_the_committed_pipeline_case():
         x, marking.rasterize(segs, features.frame_count(x.size)), export.REPO / "public/models" / case["model"]
     )
     want = np.fromfile(d / "expected.f32", dtype="<f4").reshape(got.shape)
-    assert np.abs(got - want).max() < 1e-3
+    assert np.abs(got - want).max() < contracts.tolerance("pipeline")["pythonDegAbsolute"]

@@ -1,14 +1,18 @@
 /**
  * The TypeScript features against the committed vectors made by the Python
- * twin (python -m s2m.vectors): MFCC max |diff| ≤ 1e-4; F0 within 0.5 Hz on
- * frames both call voiced; identical voicing on ≥ 99.5 % of all frames.
+ * twin (python -m s2m.vectors), within contracts/tolerances.json: MFCC max
+ * |diff| ≤ 1e-4; F0 within 0.5 Hz on frames both call voiced; identical voicing
+ * on ≥ 99.5 % of all frames.
  */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { SPEECH_DIM } from '../../src/contracts';
 import { extractFeatures, extractFrameRange, RangeExtractor, StreamingExtractor } from '../../src/features/extract';
 import { sampleRange } from '../../src/features/framing';
+import { TOLERANCES } from './tolerances';
 import { readWav } from './wav';
+
+const TOL = TOLERANCES.features;
 
 const DIR = 'tests/vectors/features';
 const index = JSON.parse(readFileSync(`${DIR}/index.json`, 'utf8')) as Record<
@@ -50,8 +54,8 @@ describe('features equal the Python twin on the shared vectors', () => {
         const b = want[k * SPEECH_DIM];
         if (a > 0 && b > 0) f0Max = Math.max(f0Max, Math.abs(a - b));
       }
-      expect(mfccMax).toBeLessThanOrEqual(1e-4);
-      expect(f0Max).toBeLessThanOrEqual(0.5);
+      expect(mfccMax).toBeLessThanOrEqual(TOL.mfccAbsolute);
+      expect(f0Max).toBeLessThanOrEqual(TOL.f0Hz);
     });
   }
   it('voicing decisions agree on ≥ 99.5 % of frames', () => {
@@ -67,7 +71,7 @@ describe('features equal the Python twin on the shared vectors', () => {
       }
     }
     expect(totalFrames).toBeGreaterThan(500);
-    expect(agree / totalFrames).toBeGreaterThanOrEqual(0.995);
+    expect(agree / totalFrames).toBeGreaterThanOrEqual(TOL.voicingAgreement);
   });
 });
 

@@ -13,6 +13,9 @@ import { buildAvatar } from '../../src/avatar/rig';
 import { CHANNELS, MOTION_DIM, PEOPLE, seatFacingDeg, seatFacingRad, seatPosition } from '../../src/contracts';
 import { angleToDeg, gazeAngles, gazeRay, LOOK_AT_TOLERANCE_DEG, lookedAt } from '../../src/motion/gaze';
 import { movingMotion } from './motion-fixture';
+import { TOLERANCES } from './tolerances';
+
+const TOL = TOLERANCES.gaze;
 
 interface VectorFrame {
   name: string;
@@ -40,13 +43,13 @@ describe('gaze: the same numbers as the Python twin (tests/vectors/gaze.json)', 
       for (let p = 0; p < PEOPLE; p++) {
         const r = gazeRay(p, own(f.motion, p));
         for (let i = 0; i < 3; i++) {
-          expect(r.origin[i]).toBeCloseTo(f.origin[p][i], 12);
-          expect(r.dir[i]).toBeCloseTo(f.dir[p][i], 12);
+          expect(Math.abs(r.origin[i] - f.origin[p][i])).toBeLessThanOrEqual(TOL.positionAbsolute);
+          expect(Math.abs(r.dir[i] - f.dir[p][i])).toBeLessThanOrEqual(TOL.positionAbsolute);
         }
         gazeAngles(f.motion, p).forEach((a, q) => {
           const want = f.anglesDeg[p][q];
           if (want === null) expect(a).toBeNaN();
-          else expect(a).toBeCloseTo(want, 9);
+          else expect(Math.abs(a - want)).toBeLessThanOrEqual(TOL.angleDegAbsolute);
         });
         expect(lookedAt(f.motion, p)).toBe(f.lookedAt[p]);
       }

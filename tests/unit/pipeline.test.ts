@@ -13,6 +13,7 @@ import type { FromInference } from '../../src/inference/protocol';
 import { validateMeta } from '../../src/model/meta';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { assembleMotion } from '../../src/post/assemble';
+import { TOLERANCES } from './tolerances';
 import { readWav } from './wav';
 
 const DIR = 'tests/vectors/pipeline';
@@ -69,6 +70,6 @@ describe('TypeScript pipeline equals the Python reference', () => {
     console.log(
       `pipeline: ${clip.frames} frames × ${PEOPLE} interlocutors; max |TS − Python| / range = ${worst.toExponential(2)}`,
     );
-    expect(worst).toBeLessThanOrEqual(1e-4);
+    expect(worst).toBeLessThanOrEqual(TOLERANCES.pipeline.rangeFraction);
   });
 });
