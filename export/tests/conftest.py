@@ -88,3 +88,20 @@ def postgres_url(tmp_path_factory):
     finally:
         subprocess.run(as_owner([str(bin_ / "pg_ctl"), "-D", str(data), "-m", "fast", "stop"]), capture_output=True)
         shutil.rmtree(root, ignore_errors=True)
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def study_db(request, tmp_path) -> str:
+    """The study host's database, once on SQLite (a file in the test's folder) and once on PostgreSQL (the
+    throwaway server above, emptied first)."""
+    if request.param == "sqlite":
+        return f"sqlite:///{tmp_path / 'study.sqlite'}"
+    from sqlalchemy import create_engine
+
+    from s2m.study import db
+
+    url = request.getfixturevalue("postgres_url")
+    engine = create_engine(url)
+    db.md.drop_all(engine)
+    engine.dispose()
+    return url

@@ -1,9 +1,12 @@
 """The study's database: SQLite (WAL, fully synchronous: an acknowledged trial survives a crash) or PostgreSQL.
 
 Tables: participants (one row per study and participant id, the schedule stored at assignment), assignments (the
-schedule's paired items, for balance counts), responses (one row per participant and trial; its body as received,
-canonical JSON). Assignment is serialised: a lock in this process and, on PostgreSQL, a transaction-level advisory
-lock, so that several server processes on one database keep the balance.
+schedule's paired items), balance (per study: how often each item is in a schedule that holds its slot, and each
+contrast's A-left minus A-right, kept in the same transaction as every assignment and every release, so that
+assigning a session reads one row per item, not every assignment), responses (one row per participant and trial;
+its body as received, canonical JSON, with the server's time since the previous answer and whether that was
+shorter than the trial's minimum). Assignment and release are serialised: a lock in this process and, on
+PostgreSQL, a transaction-level advisory lock, so that several server processes on one database keep the balance.
 """
 
 from __future__ import annotations
@@ -19,16 +22,19 @@ from sqlalchemy import (
     Column,
     Float,
     ForeignKey,
+    Index,
     Integer,
     MetaData,
     String,
     Table,
     Text,
     UniqueConstraint,
+    bindparam,
     create_engine,
     event,
     func,
     insert,
+    inspect,
     select,
     text,
     update,
@@ -77,7 +83,19 @@ responses = Table(
     Column("response_ms", Float, nullable=False),
     Column("body", Text, nullable=False),
     Column("created", Float, nullable=False),
+    Column("server_ms", Float),  # ms from the previous answer (or the session's start) to this one, by the server
+    Column("too_fast", Boolean),  # server_ms below the trial's minimum plausible time
     UniqueConstraint("participant", "trial"),
+)
+balance = Table(
+    "balance",
+    md,
+    Column("study", String(80), primary_key=True),
+    Column("key", String(160), primary_key=True),  # item:<contrast>:<clip> (times shown) | side:<contrast>
+    Column("value", Integer, nullable=False),  # times shown | A left minus A right
+)
+active_by_time = Index(
+    "ix_participants_study_status_seen", participants.c.study, participants.c.status, participants.c.last_seen
 )
 
 COUNTING = ("active", "completed")  # schedules that hold slots; expired and screened-out ones release theirs
@@ -89,6 +107,34 @@ def token_hash(token: str) -> str:
 
 class Conflict(Exception):
     """A second session for a participant id that already has one."""
+
+
+def balance_delta(schedules: list[list[dict]], sign: int) -> dict[str, int]:
+    """The balance rows these schedules add (sign +1, at assignment) or take away (−1, at release)."""
+    shown, a_left = schedule.counts(schedules)
+    return {**{f"item:{k}": sign * v for k, v in shown.items()}, **{f"side:{c}": sign * v for c, v in a_left.items()}}
+
+
+def balance_keys(spec: dict) -> list[str]:
+    return [f"item:{it.key}" for it in schedule.items(spec)] + [f"side:{c}" for c in range(len(spec["contrasts"]))]
+
+
+def write_balance(c, spec: dict, shown: dict[str, int], a_left: dict[int, int]) -> None:
+    """A study's balance rows, every key of its spec, from counts (shown, a_left as schedule.assign takes them)."""
+    have = {"item:" + k: v for k, v in shown.items()} | {f"side:{k}": v for k, v in a_left.items()}
+    c.execute(insert(balance), [{"study": spec["id"], "key": k, "value": have.get(k, 0)} for k in balance_keys(spec)])
+
+
+def add_balance(c, study: str, delta: dict[str, int]) -> None:
+    """Apply a balance delta (keys in sorted order, so that concurrent writers lock rows in one order)."""
+    rows = [{"s": study, "k": k, "d": d} for k, d in sorted(delta.items()) if d]
+    if rows:
+        c.execute(
+            update(balance)
+            .where(balance.c.study == bindparam("s"), balance.c.key == bindparam("k"))
+            .values(value=balance.c.value + bindparam("d")),
+            rows,
+        )
 
 
 class Store:
@@ -110,34 +156,44 @@ class Store:
         else:
             self.engine = create_engine(url, pool_size=10, max_overflow=20, pool_pre_ping=True)
         md.create_all(self.engine)
+        self._upgrade()
         self.lock = threading.Lock()
+
+    def _upgrade(self) -> None:
+        """Bring a database made by an earlier version up to these tables (columns and index added, data kept)."""
+        have = {col["name"] for col in inspect(self.engine).get_columns("responses")}
+        with self.engine.begin() as c:
+            for name, kind in (("server_ms", "FLOAT"), ("too_fast", "BOOLEAN")):
+                if name not in have:
+                    exists = "" if self.sqlite else "IF NOT EXISTS "
+                    c.execute(text(f"ALTER TABLE responses ADD COLUMN {exists}{name} {kind}"))
+            c.execute(
+                text(f"CREATE INDEX IF NOT EXISTS {active_by_time.name} ON participants (study, status, last_seen)")
+            )
+
+    def _serialise(self, c, study: str) -> None:
+        """Across server processes on PostgreSQL: one assignment or release of a study at a time."""
+        if not self.sqlite:
+            c.execute(text("SELECT pg_advisory_xact_lock(hashtext(:s))"), {"s": study})
 
     # — participants —
     def create_participant(self, spec: dict, *, pid: str, mode: str, token: str, prolific=None, ua="") -> dict:
-        """Assign a schedule and store the participant, or raise Conflict if pid already has a session."""
+        """Assign a schedule and store the participant, or raise Conflict if pid already has a session.
+
+        Reads one balance row per item (not the study's assignments): the cost does not grow with participants."""
         now = time.time()
         with self.lock, self.engine.begin() as c:
-            if not self.sqlite:
-                c.execute(text("SELECT pg_advisory_xact_lock(hashtext(:s))"), {"s": spec["id"]})
+            self._serialise(c, spec["id"])
             if c.execute(
                 select(participants.c.id).where(participants.c.study == spec["id"], participants.c.pid == pid)
             ).first():
                 raise Conflict(pid)
-            self._expire(c, spec, now)
+            self._expire(c, spec, now)  # on SQLite, this first write also takes the database's write lock
             serial = (
                 c.execute(select(func.max(participants.c.serial)).where(participants.c.study == spec["id"])).scalar()
                 or 0
             ) + 1
-            rows = c.execute(
-                select(assignments.c.item, assignments.c.contrast, assignments.c.a_left)
-                .join(participants, participants.c.id == assignments.c.participant)
-                .where(participants.c.study == spec["id"], participants.c.status.in_(COUNTING))
-            ).all()
-            shown: dict[str, int] = {}
-            a_left: dict[int, int] = {}
-            for item, contrast, left in rows:
-                shown[item] = shown.get(item, 0) + 1
-                a_left[contrast] = a_left.get(contrast, 0) + (1 if left else -1)
+            shown, a_left = self._balance(c, spec)
             sched = schedule.assign(spec, serial, shown, a_left)
             try:
                 pk = c.execute(
@@ -172,19 +228,53 @@ class Store:
                         for t in pairs
                     ],
                 )
+            add_balance(c, spec["id"], balance_delta([sched], +1))
         return self.participant_by_token(token)
+
+    def _balance(self, c, spec: dict) -> tuple[dict[str, int], dict[int, int]]:
+        """shown and a_left from the balance rows; a study without them (a database of an earlier version) gets them
+        once, counted from its assignments."""
+        rows = dict(c.execute(select(balance.c.key, balance.c.value).where(balance.c.study == spec["id"])).all())
+        if not rows:
+            shown, a_left = self._count_assignments(c, spec["id"])
+            write_balance(c, spec, shown, a_left)
+            return shown, a_left
+        missing = [k for k in balance_keys(spec) if k not in rows]
+        if missing:
+            c.execute(insert(balance), [{"study": spec["id"], "key": k, "value": 0} for k in missing])
+        shown = {k[5:]: v for k, v in rows.items() if k.startswith("item:")}
+        a_left = {int(k[5:]): v for k, v in rows.items() if k.startswith("side:")}
+        return shown, a_left
+
+    def _count_assignments(self, c, study: str) -> tuple[dict[str, int], dict[int, int]]:
+        shown: dict[str, int] = {}
+        a_left: dict[int, int] = {}
+        for item, contrast, left in c.execute(
+            select(assignments.c.item, assignments.c.contrast, assignments.c.a_left)
+            .join(participants, participants.c.id == assignments.c.participant)
+            .where(participants.c.study == study, participants.c.status.in_(COUNTING))
+        ):
+            shown[item] = shown.get(item, 0) + 1
+            a_left[contrast] = a_left.get(contrast, 0) + (1 if left else -1)
+        return shown, a_left
 
     def _expire(self, c, spec: dict, now: float) -> None:
         """Release the slots of participants silent for longer than the spec's timeout."""
-        c.execute(
-            update(participants)
-            .where(
-                participants.c.study == spec["id"],
-                participants.c.status == "active",
-                participants.c.last_seen < now - 60 * spec["slotTimeoutMinutes"],
+        stale = (
+            c.execute(
+                update(participants)
+                .where(
+                    participants.c.study == spec["id"],
+                    participants.c.status == "active",
+                    participants.c.last_seen < now - 60 * spec["slotTimeoutMinutes"],
+                )
+                .values(status="expired", finished=now)
+                .returning(participants.c.schedule)
             )
-            .values(status="expired")
+            .scalars()
+            .all()
         )
+        add_balance(c, spec["id"], balance_delta(stale, -1))
 
     def participant_by_token(self, token: str) -> dict | None:
         with self.engine.connect() as c:
@@ -192,16 +282,29 @@ class Store:
             return dict(r) if r else None
 
     def touch(self, pk: int) -> None:
-        with self.engine.begin() as c:
-            c.execute(update(participants).where(participants.c.id == pk).values(last_seen=time.time()))
-
-    def finish(self, pk: int, status: str, code: str | None) -> None:
+        """The participant is still there (the page's heartbeat): the slot's silence starts again."""
         with self.engine.begin() as c:
             c.execute(
                 update(participants)
                 .where(participants.c.id == pk, participants.c.status == "active")
-                .values(status=status, code=code, finished=time.time())
+                .values(last_seen=time.time())
             )
+
+    def finish(self, pk: int, status: str, code: str | None) -> None:
+        """End an active session (completed, screened_out, expired); the last two release the slot's items."""
+        with self.engine.begin() as c:
+            if not self.sqlite:
+                c.execute(
+                    text("SELECT pg_advisory_xact_lock(hashtext(study)) FROM participants WHERE id = :pk"), {"pk": pk}
+                )
+            row = c.execute(
+                update(participants)
+                .where(participants.c.id == pk, participants.c.status == "active")
+                .values(status=status, code=code, finished=time.time())
+                .returning(participants.c.study, participants.c.schedule)
+            ).first()
+            if row is not None and status not in COUNTING:
+                add_balance(c, row.study, balance_delta([row.schedule], -1))
 
     # — responses —
     def answered(self, pk: int) -> dict[str, dict]:
@@ -209,12 +312,24 @@ class Store:
             rows = c.execute(select(responses.c.trial, responses.c.body).where(responses.c.participant == pk)).all()
         return {t: json.loads(b) for t, b in rows}
 
-    def save_response(self, pk: int, body: dict) -> str:
-        """'stored', 'duplicate' (the same body again: idempotent) or 'conflict' (another answer to the trial)."""
-        canon = json.dumps(body, sort_keys=True, separators=(",", ":"))
+    def save_response(self, pk: int, body: dict, min_ms: float = 0.0) -> str:
+        """'stored', 'duplicate' (the same body again: idempotent) or 'conflict' (another answer to the trial).
+
+        A stored answer carries the server's time since the participant's previous answer (or the session's
+        start), measured under the participant's row lock, and whether it was below min_ms (too fast to have
+        watched the pair)."""
+        canon = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
         now = time.time()
         try:
             with self.engine.begin() as c:
+                start = c.execute(
+                    update(participants)
+                    .where(participants.c.id == pk)
+                    .values(last_seen=now)
+                    .returning(participants.c.created)
+                ).scalar()
+                prev = c.execute(select(func.max(responses.c.created)).where(responses.c.participant == pk)).scalar()
+                elapsed = max(0.0, (now - max(start, prev or start)) * 1e3)
                 c.execute(
                     insert(responses).values(
                         participant=pk,
@@ -223,9 +338,10 @@ class Store:
                         response_ms=float(body["responseMs"]),
                         body=canon,
                         created=now,
+                        server_ms=elapsed,
+                        too_fast=elapsed < min_ms,
                     )
                 )
-                c.execute(update(participants).where(participants.c.id == pk).values(last_seen=now))
             return "stored"
         except IntegrityError:
             with self.engine.connect() as c:
@@ -235,17 +351,54 @@ class Store:
             return "duplicate" if old == canon else "conflict"
 
     # — researcher —
+    def status(self, study: str) -> dict:
+        """The study's progress without reading every schedule: participants by status, answers, and how often each
+        item is in a schedule that holds its slot (the balance rows)."""
+        with self.engine.connect() as c:
+            by = dict(
+                c.execute(
+                    select(participants.c.status, func.count())
+                    .where(participants.c.study == study)
+                    .group_by(participants.c.status)
+                ).all()
+            )
+            answers = c.execute(
+                select(func.count())
+                .select_from(responses)
+                .join(participants, participants.c.id == responses.c.participant)
+                .where(participants.c.study == study)
+            ).scalar()
+            shown = dict(
+                c.execute(
+                    select(balance.c.key, balance.c.value).where(balance.c.study == study, balance.c.key.like("item:%"))
+                ).all()
+            )
+        return {"participants": by, "answers": answers, "shown": {k[5:]: v for k, v in shown.items()}}
+
     def export(self, study: str) -> dict:
         with self.engine.connect() as c:
-            ps = [dict(r) for r in c.execute(select(participants).where(participants.c.study == study)).mappings()]
+            ps = [
+                dict(r)
+                for r in c.execute(
+                    select(participants).where(participants.c.study == study).order_by(participants.c.id)
+                ).mappings()
+            ]
             rs = c.execute(
                 select(responses)
                 .join(participants, participants.c.id == responses.c.participant)
                 .where(participants.c.study == study)
+                .order_by(responses.c.id)
             ).mappings()
             by: dict[int, list] = {}
             for r in rs:
-                by.setdefault(r["participant"], []).append({**json.loads(r["body"]), "savedAt": r["created"]})
+                by.setdefault(r["participant"], []).append(
+                    {
+                        **json.loads(r["body"]),
+                        "savedAt": r["created"],
+                        "serverMs": r["server_ms"],
+                        "tooFast": r["too_fast"],
+                    }
+                )
         for p in ps:
             p.pop("token_hash", None)
             p["responses"] = by.get(p["id"], [])
