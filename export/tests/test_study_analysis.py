@@ -1,6 +1,7 @@
 """Simulated participants with a planted preference through the real HTTP API: the schedule's balance holds exactly
 and the analysis recovers the preference; the statistics on known cases; a server killed mid-study loses nothing."""
 
+import re
 import signal
 
 import httpx
@@ -26,7 +27,7 @@ def test_planted_preference_is_recovered_and_balance_is_exact(tmp_path):
     spec = small_spec(tmp_path / "s", trials=3)  # 6 pairs, 3 per participant: 40 participants see each pair 20 times
     # every simulated participant is on loopback: one address, so the per-address limit is off here
     with serving(spec, tmp_path / "s", f"sqlite:///{tmp_path / 'db.sqlite'}", rate_ip=None) as (base, store):
-        run_participants(base, 40, prefer="A")
+        run_participants(base, 40, prefer=store.app.state.study.blind.token["A"])  # the page sees A's token
         data = store.export(spec["id"])
     shown: dict = {}
     a_left: dict = {}
@@ -47,10 +48,12 @@ def test_planted_preference_is_recovered_and_balance_is_exact(tmp_path):
         share = c["wins"] / (c["wins"] + c["losses"])
         print(
             f"A vs {c['b']}: {c['wins']}/{c['ties']}/{c['losses']}, share {share:.2f}, p_t {c['p_t']:.2g}, "
-            f"p_holm {c['p_t_holm']:.2g}, Wilcoxon {c['p_wilcoxon']:.2g}, binomial {c['p_binomial']:.2g}"
+            f"p_holm {c['p_t_holm']:.2g}, Wilcoxon {c['p_wilcoxon']:.2g}, sign {c['p_sign']:.2g}"
         )
         assert 0.6 < share < 0.8  # planted 0.7
-        assert c["p_t_holm"] < 0.01 and c["p_binomial_holm"] < 0.01 and c["p_wilcoxon"] < 0.01
+        assert c["p_t_holm"] < 0.01 and c["p_wilcoxon"] < 0.01
+        assert c["p_sign_holm"] < 0.05  # one vote per participant (1–2 trials each): the weaker test
+    assert res["warning"] is None and res["participants"]["needed"]["participants"] <= 40
     bt = {b["condition"]: b for b in res["bradleyTerry"]}
     assert bt["A"]["logStrength"] > bt["B"]["logStrength"] and bt["A"]["ci95"][0] > bt["B"]["ci95"][1]
     assert res["position"]["p"] > 0.01  # no side was planted
@@ -78,7 +81,7 @@ def test_no_preference_is_not_found():
             )
     c = stats.contrast_counts(rows, "A", "B")
     t = stats.tests(c)
-    assert t["p_t"] > 0.05 and t["p_binomial"] > 0.05
+    assert t["p_t"] > 0.05 and t["p_sign"] > 0.05
 
 
 def test_holm_and_bradley_terry_on_known_cases():
@@ -124,3 +127,59 @@ def test_killing_the_server_mid_study_loses_no_saved_trial(tmp_path):
     finally:
         proc.kill()
         proc.wait()
+
+
+def always_a(token_a: str):
+    def pick(t: dict) -> str:
+        if t["kind"] == "attention":
+            return t["expect"]
+        return "left" if t["left"] == token_a else "right" if t["right"] == token_a else "undecided"
+
+    return pick
+
+
+def test_two_participants_who_always_chose_a_are_too_few(tmp_path, study_db):
+    """The report says so first (with the number a power simulation asks for), gives no infinite t, no interval of
+    zero width, and counts each participant once in the sign test."""
+    spec = small_spec(tmp_path / "s")
+    with serving(spec, tmp_path / "s", study_db, rate_ip=None) as (base, store):
+        pick = always_a(store.app.state.study.blind.token["A"])
+        for _ in range(2):
+            p = Participant(base)
+            p.start()
+            for t in p.state["schedule"]:
+                assert p.answer(t["id"], pick(t)).status_code == 200
+            assert p.finish().json()["status"] == "completed"
+        data = store.export(spec["id"])
+    res = analyze.write(spec, data, tmp_path / "report", bootstrap=50)
+    need = res["participants"]["needed"]["participants"]
+    assert need > 2 and res["warning"].startswith("Too few participants") and f"about {need}" in res["warning"]
+    for c in res["contrasts"]:
+        assert (c["wins"], c["losses"]) == (6, 0)
+        assert np.isnan(c["t"]) and np.isnan(c["p_t"]) and "no variance" in c["undefined"]
+        assert c["votes_a"] == 2 and c["p_sign"] == pytest.approx(0.5)  # two votes, not six trials
+    assert all(np.isnan(b["ci95"]).all() for b in res["bradleyTerry"])
+    assert "2 participant(s)" in res["bradleyTerryInterval"]
+    report = (tmp_path / "report" / "report.md").read_text()
+    assert report.index("Too few participants") < report.index("| contrast |")
+    assert not re.search(r"\binf\b|∞", report) and "undefined (no variance)" in report
+    assert "[0.00, 0.00]" not in report and "| undefined |" in report
+
+
+def test_the_sign_test_counts_participants_not_trials():
+    rows = [{"kind": "pair", "participant": 0, "a": "A", "b": "B", "winner": "A"}] * 20
+    rows += [{"kind": "pair", "participant": k, "a": "A", "b": "B", "winner": "B"} for k in range(1, 7)]
+    t = stats.tests(stats.contrast_counts(rows, "A", "B"))
+    assert (t["votes_a"], t["votes_b"], t["votes_even"]) == (1, 6, 0)
+    assert t["p_sign"] == pytest.approx(0.125)  # pooled over trials, 20 of 26 for A would have read p ≈ 0.009
+
+
+def test_participants_who_all_answered_alike_give_no_zero_width_interval():
+    rows = [
+        {"kind": "pair", "participant": k, "left": "A", "right": "B", "winner": "A"}
+        for k in range(10)
+        for _ in range(3)
+    ]
+    ci, why = stats.bt_bootstrap(rows, ["A", "B"], n=50)
+    assert np.isnan(ci).all() and "alike" in why
+    assert stats.power(2, 1, 0.99, 0.0, 0.05, runs=200) == 0.0  # no variance is not a finding, even for power

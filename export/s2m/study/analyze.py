@@ -1,9 +1,12 @@
 """The study report: python -m s2m.study analyze SPEC (--db URL | --data export.json) [--out DIR] [--simulate N].
 
 Included: participants who finished and passed the attention checks (others are counted, with the reason).
-Per contrast: win/tie/loss (figure like the paper's Fig. 13), the paper's two-tailed paired t-test, Wilcoxon
-signed-rank, binomial test on non-tie trials, Holm across contrasts; Bradley–Terry log-strengths with a
-participant-cluster bootstrap 95 % interval; position (left/right) bias; the identical-pair trial; exclusions.
+Answers the server flagged too_fast are left out (and counted). Per contrast: win/tie/loss (figure like the paper's
+Fig. 13), the paper's two-tailed paired t-test, Wilcoxon signed-rank, a sign test with one vote per participant,
+Holm across contrasts (a test without variance is undefined, not infinite); Bradley–Terry log-strengths with a
+participant-cluster bootstrap 95 % interval (undefined for too few or identical participants); position
+(left/right) bias; the identical-pair trial; exclusions. Below the participants a power simulation says the design
+needs, the report says so first.
 """
 
 from __future__ import annotations
@@ -20,6 +23,31 @@ def fmt_p(p: float) -> str:
     return "—" if math.isnan(p) else ("< 0.001" if p < 0.001 else f"{p:.3f}")
 
 
+PLAN = {"prefer": 0.7, "ties": 0.2, "power": 0.8}  # the effect the minimum number of participants is sized for
+
+
+def needed(spec: dict, prefer: float = PLAN["prefer"], ties: float = PLAN["ties"]) -> dict:
+    """The participants a study of this design needs (power PLAN["power"] for the paired t-test at α = 0.05 over
+    the contrasts, Bonferroni), by the simulation of --simulate."""
+    k = len(spec["contrasts"])
+    per = max(1, int(round(spec["trialsPerParticipant"] / k)))
+    n = stats.participants_needed(per, prefer, ties, 0.05 / k, PLAN["power"], seed=spec["seed"])
+    return {"participants": n, "trialsPerContrast": per, "prefer": prefer, "ties": ties, "alpha": 0.05 / k}
+
+
+def too_few(included: int, need: dict) -> str | None:
+    n = need["participants"]
+    if n is not None and included >= n:
+        return None
+    want = f"about {n}" if n is not None else "more than 2,000"
+    return (
+        f"Too few participants for inference: {included} included, and a --simulate power analysis says this "
+        f"design needs {want} (power {PLAN['power']:.0%} to find a {need['prefer']:.0%} preference with "
+        f"{need['ties']:.0%} undecided at α = {need['alpha']:.3g}). The numbers below describe these participants; "
+        "do not report their p-values as findings."
+    )
+
+
 def analyze(spec: dict, data: dict, bootstrap: int = 1000) -> dict:
     ps = data["participants"]
     included = {p["serial"] for p in ps if p["status"] == "completed"}
@@ -28,29 +56,35 @@ def analyze(spec: dict, data: dict, bootstrap: int = 1000) -> dict:
         "did not finish (active or expired)": sum(p["status"] in ("active", "expired") for p in ps),
     }
     all_rows = tidy_rows(spec, data)
-    rows = [r for r in all_rows if r["participant"] in included]
+    kept = [r for r in all_rows if r["participant"] in included]
+    rows = [r for r in kept if not r["too_fast"]]
     finished = [p for p in ps if p["status"] in ("completed", "screened_out")]
     att = [r for r in all_rows if r["kind"] == "attention" and r["participant"] in {p["serial"] for p in finished}]
     contrasts = []
     for a, b in spec["contrasts"]:
         c = stats.contrast_counts(rows, a, b)
         contrasts.append({**{k: v for k, v in c.items() if k != "perParticipant"}, **stats.tests(c)})
-    for key in ("p_t", "p_binomial"):
+    for key in ("p_t", "p_sign"):
         for c, adj in zip(contrasts, stats.holm([c[key] for c in contrasts]), strict=True):
             c[f"{key}_holm"] = adj
     conds = [c["id"] for c in spec["conditions"]]
     used = sorted({x for ab in spec["contrasts"] for x in ab}, key=conds.index)
     bt = stats.bradley_terry(rows, used)
-    ci = stats.bt_bootstrap(rows, used, n=bootstrap, seed=spec["seed"])
+    ci, ci_undefined = stats.bt_bootstrap(rows, used, n=bootstrap, seed=spec["seed"])
     sanity = [r for r in rows if r["kind"] == "sanity"]
+    need = needed(spec)
+    fast = [r for r in kept if r["too_fast"]]
     return {
-        "participants": {"total": len(ps), "included": len(included), "excluded": excluded},
+        "participants": {"total": len(ps), "included": len(included), "excluded": excluded, "needed": need},
+        "warning": too_few(len(included), need),
+        "tooFast": {"answers": len(fast), "participants": len({r["participant"] for r in fast})},
         "attention": {"checks": len(att), "passed": sum(r["chosen_side"] == r["expect"] for r in att)},
         "contrasts": contrasts,
         "bradleyTerry": [
             {"condition": c, "logStrength": float(s), "ci95": [float(x) for x in lo_hi]}
             for c, s, lo_hi in zip(used, bt, ci, strict=True)
         ],
+        "bradleyTerryInterval": ci_undefined,
         "position": stats.position_bias(rows),
         "identicalPair": {"trials": len(sanity), "undecided": sum(r["chosen_side"] == "undecided" for r in sanity)},
     }
@@ -87,47 +121,67 @@ def plot(spec: dict, res: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def t_cell(c: dict) -> str:
+    if math.isnan(c["t"]):
+        return "undefined (no variance)" if c["undefined"] and "variance" in c["undefined"] else "—"
+    return f"{c['t']:.2f} ({c['df']})"
+
+
 def report_md(spec: dict, res: dict, fig_name: str) -> str:
     label = {c["id"]: c.get("label", c["id"]) for c in spec["conditions"]}
-    P = res["participants"]
-    lines = [
-        f"# Study report: {spec.get('title', spec['id'])}",
-        "",
+    P, fast = res["participants"], res["tooFast"]
+    lines = [f"# Study report: {spec.get('title', spec['id'])}", ""]
+    if res["warning"]:
+        lines += [f"> **{res['warning']}**", ""]
+    lines += [
         f"Participants: {P['total']} in all, **{P['included']} included**. Excluded: "
         + ", ".join(f"{v} {k}" for k, v in P["excluded"].items())
         + ".",
         f"Attention checks: {res['attention']['passed']} of {res['attention']['checks']} answered as instructed "
         "(finished participants).",
+        f"Answers too fast to have watched the pair (server time below the trial's minimum, column too_fast): "
+        f"{fast['answers']} from {fast['participants']} included participant(s), left out of everything below.",
         "",
         f"![answers per contrast]({fig_name})",
         "",
-        "| contrast | A chosen | undecided | B chosen | paired t (df) | p (t) | p Holm | Wilcoxon p | binomial p "
-        "(non-ties) | binomial p Holm | d_z |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| contrast | A chosen | undecided | B chosen | paired t (df) | p (t) | p Holm | Wilcoxon p | participants "
+        "for A / B / even | sign test p | sign p Holm | d_z |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    notes = []
     for c in res["contrasts"]:
-        t = "—" if math.isnan(c["t"]) else f"{c['t']:.2f} ({c['df']})"
         dz = "—" if math.isnan(c["effect_dz"]) else f"{c['effect_dz']:.2f}"
+        name = f"{label[c['a']]} (A) vs {label[c['b']]} (B)"
         lines.append(
-            f"| {label[c['a']]} (A) vs {label[c['b']]} (B) | {c['wins']} | {c['ties']} | {c['losses']} | {t} | "
-            f"{fmt_p(c['p_t'])} | {fmt_p(c['p_t_holm'])} | {fmt_p(c['p_wilcoxon'])} | {fmt_p(c['p_binomial'])} | "
-            f"{fmt_p(c['p_binomial_holm'])} | {dz} |"
+            f"| {name} | {c['wins']} | {c['ties']} | {c['losses']} | {t_cell(c)} | "
+            f"{fmt_p(c['p_t'])} | {fmt_p(c['p_t_holm'])} | {fmt_p(c['p_wilcoxon'])} | "
+            f"{c['votes_a']} / {c['votes_b']} / {c['votes_even']} | {fmt_p(c['p_sign'])} | "
+            f"{fmt_p(c['p_sign_holm'])} | {dz} |"
         )
+        if c["undefined"]:
+            notes.append(f"- {name}: {c['undefined']}.")
     lines += [
         "",
+        *notes,
+        "" if notes else None,
         "The paired t-test is the paper's (per participant: times A chosen against times B chosen, two-tailed); "
-        "Wilcoxon signed-rank uses the same differences with zero differences split between the signs; the binomial "
-        "test counts the trials that were not undecided. Holm adjusts across the contrasts.",
+        "Wilcoxon signed-rank uses the same differences with zero differences split between the signs; the sign "
+        "test gives each participant one vote (the side they chose more often; a participant with as many of each "
+        "abstains), so that trials of one participant are not counted as independent. Holm adjusts across the "
+        "contrasts.",
         "",
         "## Bradley–Terry (all contrasts together; ties count half to each side)",
         "",
         "| condition | log-strength | 95 % interval (participants resampled) |",
         "|---|---|---|",
     ]
+    lines = [x for x in lines if x is not None]
     for b in res["bradleyTerry"]:
         lo, hi = b["ci95"]
-        ci = "—" if math.isnan(lo) else f"[{lo:.2f}, {hi:.2f}]"
+        ci = "undefined" if math.isnan(lo) else f"[{lo:.2f}, {hi:.2f}]"
         lines.append(f"| {label[b['condition']]} | {b['logStrength']:.2f} | {ci} |")
+    if res["bradleyTerryInterval"]:
+        lines += ["", f"The intervals are undefined: {res['bradleyTerryInterval']}."]
     pos, same = res["position"], res["identicalPair"]
     share = "—" if math.isnan(pos["share"]) else f"{100 * pos['share']:.1f} %"
     lines += [
@@ -146,10 +200,12 @@ def simulate_md(spec: dict, participants: int, prefer: float, ties: float) -> st
     per = max(1, int(round(trials)))
     alpha = 0.05 / k
     pw = stats.power(participants, per, prefer, ties, alpha, seed=spec["seed"])
+    n = needed(spec, prefer, ties)["participants"]
     return (
         f"Power by simulation: {participants} participants × {per} trials per contrast, preference {prefer:.0%} "
         f"for one condition, {ties:.0%} undecided, two-tailed paired t-test at α = {alpha:.3g} "
-        f"(0.05 over {k} contrast{'s' if k > 1 else ''}): **power {pw:.2f}** (2,000 simulated studies)."
+        f"(0.05 over {k} contrast{'s' if k > 1 else ''}): **power {pw:.2f}** (2,000 simulated studies). "
+        f"Power {PLAN['power']:.0%} takes {n if n is not None else 'more than 2,000'} participants."
     )
 
 

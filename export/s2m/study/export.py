@@ -1,4 +1,8 @@
-"""The researcher's views of the data: a tidy per-trial table, the study's progress, and the dashboard page."""
+"""The researcher's views of the data: a tidy per-trial table, the study's progress, and the dashboard page.
+
+too_fast marks an answer the server received sooner after the participant's previous one (or the session's start)
+than the trial's minimum plausible time (the spec's minTrialSeconds, or the clip's length): server_ms is that time.
+"""
 
 from __future__ import annotations
 
@@ -33,6 +37,8 @@ COLUMNS = [
     "fullscreen",
     "first_play_ms",
     "first_end_ms",
+    "server_ms",
+    "too_fast",
     "saved_at",
 ]
 
@@ -86,6 +92,8 @@ def rows(spec: dict, data: dict) -> list[dict]:
                     "fullscreen": kinds.count("fullscreen"),
                     "first_play_ms": first("play"),
                     "first_end_ms": first("ended"),
+                    "server_ms": r.get("serverMs"),
+                    "too_fast": bool(r.get("tooFast")),
                     "saved_at": r["savedAt"],
                 }
             )
@@ -101,19 +109,18 @@ def tidy_csv(spec: dict, data: dict) -> str:
     return buf.getvalue()
 
 
-def status(spec: dict, data: dict) -> dict:
-    by = {}
-    for p in data["participants"]:
-        by[p["status"]] = by.get(p["status"], 0) + 1
-    shown: dict[str, int] = {}
-    for p in data["participants"]:
-        if p["status"] in ("active", "completed"):
-            for t in p["schedule"]:
-                if t["kind"] == "pair":
-                    k = f"{'/'.join(spec['contrasts'][t['contrast']])} · {t['clip']}"
-                    shown[k] = shown.get(k, 0) + 1
-    answers = sum(len(p["responses"]) for p in data["participants"])
-    return {"study": spec["id"], "participants": by, "answers": answers, "itemsShown": dict(sorted(shown.items()))}
+def status(spec: dict, counts: dict) -> dict:
+    """The dashboard's numbers from Store.status (counts kept by the database, not a full export)."""
+    shown = {}
+    for key, n in counts["shown"].items():
+        contrast, _, clip = key.partition(":")
+        shown[f"{'/'.join(spec['contrasts'][int(contrast)])} · {clip}"] = n
+    return {
+        "study": spec["id"],
+        "participants": dict(sorted(counts["participants"].items())),
+        "answers": counts["answers"],
+        "itemsShown": dict(sorted(shown.items())),
+    }
 
 
 def dashboard_html(spec: dict, st: dict) -> str:

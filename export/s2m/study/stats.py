@@ -1,4 +1,5 @@
-"""The statistics of paired-comparison studies: per-contrast tests, Holm, Bradley–Terry, position bias, power.
+"""The statistics of paired-comparison studies: per-contrast tests, Holm, Bradley–Terry, position bias, power and
+the participants a study needs.
 
 Every function takes the tidy rows of s2m.study.export (one per answered trial) of the included participants.
 """
@@ -33,33 +34,45 @@ def contrast_counts(rows: list[dict], a: str, b: str) -> dict:
 
 def tests(c: dict) -> dict:
     """The paper's two-tailed paired t-test (per participant: times a chosen vs times b chosen), Wilcoxon
-    signed-rank on the same differences (zero differences split between the signs), and a binomial test on the
-    trials that were not ties."""
+    signed-rank on the same differences (zero differences split between the signs), and a sign test with one vote
+    per participant (the side they chose more often; even participants abstain), so that a participant with many
+    trials weighs no more than one with few.
+
+    A test that cannot be computed is NaN with the reason in `undefined`: fewer than two participants, or no variance
+    (every participant's difference the same — t would be infinite)."""
     m = c["perParticipant"]
+    d = m[:, 0] - m[:, 2] if len(m) else np.zeros(0)
+    votes_a, votes_b = int((d > 0).sum()), int((d < 0).sum())
     out = {
         "t": math.nan,
         "df": max(0, len(m) - 1),
         "p_t": math.nan,
         "p_wilcoxon": math.nan,
-        "p_binomial": math.nan,
-        "mean_diff": math.nan,
+        "p_sign": math.nan,
+        "votes_a": votes_a,
+        "votes_b": votes_b,
+        "votes_even": int(len(d) - votes_a - votes_b),
+        "mean_diff": float(d.mean()) if len(d) else math.nan,
         "effect_dz": math.nan,
+        "undefined": None,
     }
-    n_decided = c["wins"] + c["losses"]
-    if n_decided:
-        out["p_binomial"] = float(st.binomtest(c["wins"], n_decided, 0.5).pvalue)
-    if len(m) >= 2:
-        d = m[:, 0] - m[:, 2]
-        out["mean_diff"] = float(d.mean())
-        sd = d.std(ddof=1)
-        if sd > 0:
-            r = st.ttest_rel(m[:, 0], m[:, 2])
-            out["t"], out["p_t"] = float(r.statistic), float(r.pvalue)
-            out["effect_dz"] = float(d.mean() / sd)
-        elif d.mean() != 0:  # every participant differs by the same amount: no variance, the test is degenerate
-            out["t"], out["p_t"] = math.copysign(math.inf, d.mean()), 0.0
-        if np.any(d != 0):
-            out["p_wilcoxon"] = float(st.wilcoxon(d, zero_method="zsplit").pvalue)
+    if votes_a + votes_b:
+        out["p_sign"] = float(st.binomtest(votes_a, votes_a + votes_b, 0.5).pvalue)
+    if len(m) < 2:
+        out["undefined"] = f"{len(m)} participant(s) answered this contrast; the paired tests need at least 2"
+        return out
+    sd = d.std(ddof=1)
+    if sd > 0:
+        r = st.ttest_rel(m[:, 0], m[:, 2])
+        out["t"], out["p_t"] = float(r.statistic), float(r.pvalue)
+        out["effect_dz"] = float(d.mean() / sd)
+    else:
+        out["undefined"] = (
+            f"every participant's difference is {d[0]:g} (no variance): the t-test is undefined, not infinitely "
+            "significant"
+        )
+    if np.any(d != 0):
+        out["p_wilcoxon"] = float(st.wilcoxon(d, zero_method="zsplit").pvalue)
     return out
 
 
@@ -104,22 +117,33 @@ def bradley_terry(rows: list[dict], conditions: list[str], iters: int = 500) -> 
     return np.log(p) - np.log(p).mean()
 
 
-def bt_bootstrap(rows: list[dict], conditions: list[str], n: int = 1000, seed: int = 0) -> np.ndarray:
-    """95 % percentile intervals [k, 2] of the log-strengths, resampling participants (clusters) with replacement."""
+MIN_BOOTSTRAP_PARTICIPANTS = 5
+
+
+def bt_bootstrap(
+    rows: list[dict], conditions: list[str], n: int = 1000, seed: int = 0
+) -> tuple[np.ndarray, str | None]:
+    """95 % percentile intervals [k, 2] of the log-strengths, resampling participants (clusters) with replacement,
+    and why they are undefined (NaN) if they are: fewer than MIN_BOOTSTRAP_PARTICIPANTS participants, or every
+    resample alike (participants who all answered the same way: an interval of zero width says nothing)."""
     rng = np.random.default_rng(seed)
     by: dict[int, list[dict]] = {}
     for r in rows:
         by.setdefault(r["participant"], []).append(r)
     groups = list(by.values())
-    if len(groups) < 2:
-        return np.full((len(conditions), 2), math.nan)
+    undefined = np.full((len(conditions), 2), math.nan)
+    if len(groups) < MIN_BOOTSTRAP_PARTICIPANTS:
+        return undefined, f"{len(groups)} participant(s): a resampling interval needs {MIN_BOOTSTRAP_PARTICIPANTS}"
     draws = np.array(
         [
             bradley_terry([r for g in rng.integers(0, len(groups), len(groups)) for r in groups[g]], conditions, 200)
             for _ in range(n)
         ]
     )
-    return np.percentile(draws, [2.5, 97.5], axis=0).T
+    ci = np.percentile(draws, [2.5, 97.5], axis=0).T
+    if np.any(ci[:, 1] - ci[:, 0] < 1e-9):
+        return undefined, "every resample of the participants gives the same strengths (they all answered alike)"
+    return ci, None
 
 
 def position_bias(rows: list[dict]) -> dict:
@@ -135,15 +159,33 @@ def power(
 ) -> float:
     """Share of simulated studies in which the paired t-test finds the preference (two-tailed, p < alpha): each of
     `participants` answers `trials` pairs of the contrast, choosing the preferred condition with probability
-    prefer·(1 − ties), the other (1 − prefer)·(1 − ties), undecided with probability ties."""
+    prefer·(1 − ties), the other (1 − prefer)·(1 − ties), undecided with probability ties. A study without variance
+    (the t-test undefined, see tests) does not count as found."""
+    if participants < 2:
+        return 0.0
     rng = np.random.default_rng(seed)
-    probs = [prefer * (1 - ties), ties, (1 - prefer) * (1 - ties)]
-    hits = 0
-    for _ in range(runs):
-        m = rng.multinomial(trials, probs, size=participants)
-        d = m[:, 0] - m[:, 2]
-        if d.std(ddof=1) == 0:
-            hits += int(d.mean() != 0)
-            continue
-        hits += int(st.ttest_rel(m[:, 0], m[:, 2]).pvalue < alpha)
-    return hits / runs
+    m = rng.multinomial(trials, [prefer * (1 - ties), ties, (1 - prefer) * (1 - ties)], size=(runs, participants))
+    d = (m[..., 0] - m[..., 2]).astype(float)  # [runs, participants]
+    sd = d.std(axis=1, ddof=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = d.mean(axis=1) / (sd / math.sqrt(participants))
+    p = 2 * st.t.sf(np.abs(t), participants - 1)
+    return float(np.mean((sd > 0) & (p < alpha)))
+
+
+def participants_needed(
+    trials: int, prefer: float, ties: float, alpha: float, target: float = 0.8, most: int = 2000, seed: int = 0
+) -> int | None:
+    """The fewest participants whose simulated power (see power) reaches target; None if more than `most`."""
+    lo, hi = 1, 2
+    while power(hi, trials, prefer, ties, alpha, runs=1000, seed=seed) < target:
+        lo, hi = hi, hi * 2
+        if hi > most:
+            return None
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if power(mid, trials, prefer, ties, alpha, runs=1000, seed=seed) >= target:
+            hi = mid
+        else:
+            lo = mid
+    return hi
