@@ -18,6 +18,7 @@ import soundfile as sf
 import uvicorn
 
 from s2m.study.db import Store
+from s2m.study.net import server_config
 from s2m.study.server import make_app
 from s2m.study.spec import make
 
@@ -35,7 +36,11 @@ def small_spec(
     attention=1,
     seed=7,
     identical=True,
+    min_trial_seconds: float | None = 0,
+    timed_out: str | None = None,
 ) -> dict:
+    """A study of `clips` one-second clips of silence. min_trial_seconds defaults to 0 here (simulated participants
+    answer at once; None: the product's default, the clip's length)."""
     folder.mkdir(parents=True, exist_ok=True)
     cl = []
     for k in range(clips):
@@ -69,7 +74,8 @@ def small_spec(
         identical_pair=identical,
         recruitment={"mode": "prolific", "studyId": "a" * 24} if prolific else {"mode": "anonymous"},
         slot_timeout_minutes=timeout,
-        codes={"success": "OKCODE", "screenout": "SCREENED"},
+        codes={"success": "OKCODE", "screenout": "SCREENED", **({"timedOut": timed_out} if timed_out else {})},
+        min_trial_seconds=min_trial_seconds,
     )
     (folder / "spec.json").write_text(json.dumps(spec))
     return spec
@@ -82,13 +88,15 @@ def free_port() -> int:
 
 
 @contextlib.contextmanager
-def serving(spec: dict, folder: Path, db_url: str, **kw):
-    """The app on a real uvicorn server in a thread; yields (base URL, store)."""
+def serving(spec: dict, folder: Path, db_url: str, header_seconds: float | None = None, **kw):
+    """The app on a real uvicorn server in a thread, with serve's settings (s2m.study.net.server_config); yields
+    (base URL, store)."""
     store = Store(db_url)
     app = make_app(spec, folder, store, password=kw.pop("password", "pw"), **kw)
+    store.app = app  # what a test inspects of the running app (its rate limiters)
     port = free_port()
     server = uvicorn.Server(
-        uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", limit_concurrency=2000, backlog=2048)
+        server_config(app, host="127.0.0.1", port=port, header_seconds=header_seconds, max_connections=2000)
     )
     t = threading.Thread(target=server.run, daemon=True)
     t.start()
@@ -179,8 +187,8 @@ class Participant:
 
 
 def choose(trial: dict, prefer: str | None, rng: np.random.Generator, p: float = 0.7) -> str:
-    """A simulated answer: the attention check as instructed; otherwise `prefer` with probability p (of the
-    decided answers), undecided 10 % of the time."""
+    """A simulated answer: the attention check as instructed; otherwise `prefer` (a condition's token, as the page
+    sees it) with probability p (of the decided answers), undecided 10 % of the time."""
     if trial["kind"] == "attention":
         return trial["expect"]
     if trial["kind"] == "sanity" or rng.random() < 0.1:

@@ -164,7 +164,10 @@ def test_stale_slots_are_released(tmp_path):
             c.execute(text("update participants set last_seen = last_seen - 3600"))
         b, c_ = Participant(base), Participant(base)
         b.start(), c_.start()
-        pairs = sorted((t["contrast"], t["clip"]) for p in (b, c_) for t in p.state["schedule"] if t["kind"] == "pair")
+        data = store.export("t-study")  # the researcher's view: the schedules with their contrasts
+        pairs = sorted(
+            (t["contrast"], t["clip"]) for p in data["participants"][1:] for t in p["schedule"] if t["kind"] == "pair"
+        )
         assert pairs == sorted((k, f"c{i}") for k in (0, 1) for i in (1, 2, 3))
         assert httpx.get(f"{base}/api/state", headers=a.headers()).status_code == 410
         data = store.export("t-study")

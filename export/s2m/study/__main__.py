@@ -1,7 +1,8 @@
 """python -m s2m.study build | serve | analyze — host a paired-comparison user study (no PyTorch needed).
 
 build   --preset paper --out studies/paper            the paper's design from the held-out corpus split
-serve   studies/paper [--db URL] [--port 8765]        the participant page, the API, the researcher's dashboard
+serve   studies/paper [--db URL] [--port 8765] [--origin URL] [--trusted-proxy ADDR]
+                                                      the participant page, the API, the researcher's dashboard
 analyze studies/paper [--db URL | --data export.json] [--out DIR] [--simulate N]
 """
 
@@ -24,12 +25,39 @@ def default_db(folder: Path) -> str:
     return f"sqlite:///{(Path(folder) / 'study.sqlite').resolve()}"
 
 
+def serve_problem(a) -> str | None:
+    """Why these serve options are refused, or None."""
+    from .net import NetError, check_origin, is_loopback, networks
+
+    if a.behind_proxy:
+        return (
+            "--behind-proxy is gone: it believed any client's X-Forwarded-For. Name the proxy instead: "
+            "--trusted-proxy 127.0.0.1 (its address as this server sees it; repeatable)"
+        )
+    try:
+        a.origin = [check_origin(o) for o in a.origin]
+        networks(tuple(a.trusted_proxy))
+    except NetError as e:
+        return str(e)
+    if not is_loopback(a.host) and not a.origin:
+        return (
+            f"--host {a.host} reaches beyond this machine: name the address participants open with --origin "
+            f"(e.g. --origin http://{a.host if a.host not in ('0.0.0.0', '::') else 'HOSTNAME'}:{a.port}); the "
+            "server answers only to the host names of its origins and loopback's"
+        )
+    return None
+
+
 def cmd_serve(a) -> int:
     import uvicorn
 
     from .db import Store
+    from .net import server_config
     from .server import make_app
 
+    if (why := serve_problem(a)) is not None:
+        print(f"error: {why}", file=sys.stderr)
+        return 2
     spec = load_spec(a.spec)
     password = os.environ.get("S2M_STUDY_PASSWORD") or secrets.token_urlsafe(12)
     dist = Path(a.dist) if a.dist else REPO / "dist"
@@ -44,6 +72,7 @@ def cmd_serve(a) -> int:
         password=password,
         dist=dist,
         origins=tuple(a.origin),
+        trusted_proxies=tuple(a.trusted_proxy),
         rate_ip=(a.ip_rate, 6 * a.ip_rate) if a.ip_rate > 0 else None,
     )
     shown = "(from S2M_STUDY_PASSWORD)" if os.environ.get("S2M_STUDY_PASSWORD") else password
@@ -52,15 +81,7 @@ def cmd_serve(a) -> int:
         f"http://{a.host}:{a.port}/admin (user any, password {shown}); database {store.url.split('@')[-1]}",
         flush=True,
     )
-    uvicorn.run(
-        app,
-        host=a.host,
-        port=a.port,
-        log_level="warning",
-        timeout_keep_alive=30,  # a participant's page idles between answers; keep its connection
-        proxy_headers=a.behind_proxy,
-        forwarded_allow_ips="*" if a.behind_proxy else None,
-    )
+    uvicorn.Server(server_config(app, host=a.host, port=a.port, max_connections=a.max_connections)).run()
     return 0
 
 
@@ -80,6 +101,8 @@ def cmd_analyze(a) -> int:
     out = Path(a.out or Path(a.spec) / "report")
     res = analyze.write(spec, data, out, bootstrap=a.bootstrap)
     print(f"wrote {out / 'report.md'} ({res['participants']['included']} participants included)")
+    if res["warning"]:
+        print(f"warning: {res['warning']}", file=sys.stderr)
     return 0
 
 
@@ -104,14 +127,30 @@ def main(argv=None) -> int:
     s.add_argument("--host", default="127.0.0.1")
     s.add_argument("--port", type=int, default=8765)
     s.add_argument("--dist", help="the built page (default: the repository's dist/, from npm run build)")
-    s.add_argument("--origin", action="append", default=[], help="another origin the page is served from")
+    s.add_argument(
+        "--origin",
+        action="append",
+        default=[],
+        metavar="URL",
+        help="a public origin of the page, e.g. https://study.example.org (repeatable; needed with a --host beyond "
+        "loopback): the server answers only to these host names and loopback's, and takes answers from these origins",
+    )
     s.add_argument(
         "--ip-rate",
         type=float,
         default=20,
         help="requests per second from one address (bursts of 6×; 0: no limit, e.g. a lab behind one NAT)",
     )
-    s.add_argument("--behind-proxy", action="store_true", help="trust X-Forwarded-For/-Proto (a reverse proxy)")
+    s.add_argument(
+        "--trusted-proxy",
+        action="append",
+        default=[],
+        metavar="ADDR",
+        help="a reverse proxy's address or network (repeatable): its X-Forwarded-For and X-Forwarded-Proto are "
+        "believed, nobody else's",
+    )
+    s.add_argument("--max-connections", type=int, default=1000, help="open connections before new ones get 503")
+    s.add_argument("--behind-proxy", action="store_true", help=argparse.SUPPRESS)
     z = sub.add_parser("analyze", help="the statistics report")
     z.add_argument("spec", type=Path)
     z.add_argument("--db")

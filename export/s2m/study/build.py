@@ -20,7 +20,7 @@ import soundfile as sf
 from .. import contracts
 from ..atomic import write_atomic
 from .sources import corpus_sources, marking_segments, recording_sources
-from .spec import REFERENCES, make
+from .spec import REFERENCES, make, new_codes
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -43,6 +43,16 @@ def add_arguments(p) -> None:
     p.add_argument("--no-identical-pair", action="store_true", help="leave out the identical-pair sanity trial")
     p.add_argument("--prolific-study", help="Prolific's STUDY_ID (recruit on Prolific; default: anonymous link)")
     p.add_argument("--timeout", type=int, default=60, help="minutes of silence before a slot is released")
+    p.add_argument(
+        "--timed-out-code",
+        help="the code shown to a participant whose slot expired (on Prolific: the study's 'timed out' completion "
+        "code; without it they are asked to return the study)",
+    )
+    p.add_argument(
+        "--min-trial-seconds",
+        type=float,
+        help="answers sooner than this after the previous one are flagged too_fast (default: the clip's length)",
+    )
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--id", help="the study's id (default: the output folder's name)")
     p.add_argument("--title", default="Which conversation looks more natural?")
@@ -173,6 +183,8 @@ def main(a) -> int:
             identical_pair=not a.no_identical_pair,
             recruitment=recruitment,
             slot_timeout_minutes=a.timeout,
+            codes={**new_codes(), **({"timedOut": a.timed_out_code} if a.timed_out_code else {})},
+            min_trial_seconds=a.min_trial_seconds,
         )
         (tmp / "spec.json").write_text(json.dumps(spec, indent=1) + "\n", encoding="utf-8")
         return spec

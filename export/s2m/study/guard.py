@@ -1,33 +1,42 @@
-"""What the study server checks before it reads a request: rate, size, origin, and the Prolific parameters."""
+"""What the study server checks before it reads a request: rate, size, time to send it, origin, the session token's
+shape, and the Prolific parameters."""
 
 from __future__ import annotations
 
+import asyncio
 import re
 import threading
 import time
+from collections import OrderedDict
 
 from .spec import study_contract
 
+TOKEN = re.compile(r"[A-Za-z0-9_-]{43}")  # secrets.token_urlsafe(32), what the server hands out
+
 
 class Buckets:
-    """Token buckets by key (an IP, a session token): `rate` requests per second, bursts of `burst`."""
+    """Token buckets by key (an address, a participant): `rate` requests per second, bursts of `burst`.
 
-    def __init__(self, rate: float, burst: float):
-        self.rate, self.burst = rate, burst
-        self.state: dict[str, tuple[float, float]] = {}
+    At most `capacity` keys are remembered, the least recently seen forgotten first (a forgotten key starts again
+    with a full bucket), so no stream of new keys grows the server's memory."""
+
+    def __init__(self, rate: float, burst: float, capacity: int = 50_000):
+        self.rate, self.burst, self.capacity = rate, burst, capacity
+        self.state: OrderedDict[object, tuple[float, float]] = OrderedDict()
         self.lock = threading.Lock()
 
-    def allow(self, key: str) -> bool:
+    def __len__(self) -> int:
+        return len(self.state)
+
+    def allow(self, key: object) -> bool:
         now = time.monotonic()
         with self.lock:
-            tokens, at = self.state.get(key, (self.burst, now))
+            tokens, at = self.state.pop(key, (self.burst, now))
             tokens = min(self.burst, tokens + (now - at) * self.rate)
             ok = tokens >= 1
             self.state[key] = (tokens - 1 if ok else tokens, now)
-            if len(self.state) > 100_000:  # forget keys idle long enough to be full again
-                full = [k for k, (t, a) in self.state.items() if t + (now - a) * self.rate >= self.burst]
-                for k in full:
-                    del self.state[k]
+            while len(self.state) > self.capacity:
+                self.state.popitem(last=False)
             return ok
 
 
@@ -35,27 +44,50 @@ class BodyTooLarge(Exception):
     pass
 
 
-async def read_capped(request, cap: int) -> bytes:
-    """The request body, refusing more than cap bytes whether or not Content-Length says so."""
+class BodyTooSlow(Exception):
+    pass
+
+
+async def read_capped(request, cap: int, seconds: float) -> bytes:
+    """The request body, refusing more than cap bytes (whether or not Content-Length says so) and a body not
+    wholly received within `seconds`."""
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > cap:
         raise BodyTooLarge()
-    chunks, n = [], 0
-    async for chunk in request.stream():
-        n += len(chunk)
-        if n > cap:
-            raise BodyTooLarge()
-        chunks.append(chunk)
-    return b"".join(chunks)
+
+    async def read() -> bytes:
+        chunks, n = [], 0
+        async for chunk in request.stream():
+            n += len(chunk)
+            if n > cap:
+                raise BodyTooLarge()
+            chunks.append(chunk)
+        return b"".join(chunks)
+
+    try:
+        return await asyncio.wait_for(read(), seconds)
+    except TimeoutError:
+        raise BodyTooSlow() from None
 
 
-def same_origin(request, extra: tuple[str, ...] = ()) -> bool:
-    """A state-changing request must come from a page of this server (or an origin the researcher named)."""
+def origin_problem(request, origins: tuple[str, ...] = ()) -> str | None:
+    """Why a state-changing request is refused as not coming from the study's page, or None.
+
+    The page's origin is the server's own (scheme and Host; the Host is one the server answers to, checked for
+    every request) or one the researcher listed with --origin."""
     origin = request.headers.get("origin")
     if origin is None:
-        return False
+        return "Requests must come from the study's own page (the Origin header is missing)."
     own = f"{request.url.scheme}://{request.headers.get('host', '')}"
-    return origin == own or origin in extra
+    if origin == own or origin in origins:
+        return None
+    if origin.partition("://")[2] == own.partition("://")[2]:
+        return (
+            f"The page's origin {origin} differs from this server's {own} only in its scheme: behind an HTTPS proxy, "
+            "have the proxy send X-Forwarded-Proto and start the server with --trusted-proxy (the proxy's address), "
+            f"or list the origin: --origin {origin}."
+        )
+    return f"Requests must come from the study's own page; {origin} is not one of its origins."
 
 
 PROLIFIC_KEYS = ("PROLIFIC_PID", "STUDY_ID", "SESSION_ID")

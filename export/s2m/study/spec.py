@@ -1,6 +1,7 @@
 """The study spec (contracts/study.json's format): what `build` writes, `serve` hosts and `analyze` reads.
 
-A spec is a folder: spec.json and stimuli/<clip>/ (audio.wav, <condition>.f32 motion [frames × 132] degrees,
+A spec is a folder: spec.json, blind.key (the secret behind the participant-facing condition tokens, made by the
+server on first use, s2m.study.blind) and stimuli/<clip>/ (audio.wav, <condition>.f32 motion [frames × 132] degrees,
 little-endian float32, the layout of contracts/motion-layout.json, and <condition>.bvh per interlocutor for Blender).
 """
 
@@ -89,6 +90,12 @@ def validate(spec: dict, folder: Path | None = None) -> dict:
     n_items = len(spec["contrasts"]) * len(spec["clips"])
     if not 1 <= spec["trialsPerParticipant"] <= n_items:
         raise SpecError(f"trialsPerParticipant must be 1–{n_items} (contrasts × clips)")
+    least = spec.get("minTrialSeconds")
+    if least is not None and (isinstance(least, bool) or not isinstance(least, (int, float)) or not 0 <= least <= 3600):
+        raise SpecError("minTrialSeconds must be a number of seconds from 0 to 3600 (leave it out: the clip's length)")
+    timed_out = spec["completion"].get("timedOut")
+    if timed_out is not None and not (isinstance(timed_out, str) and re.fullmatch(r"[A-Za-z0-9_-]{1,80}", timed_out)):
+        raise SpecError("completion.timedOut must be a code of 1–80 letters, digits, '_' or '-'")
     if spec["recruitment"].get("mode") not in ("prolific", "anonymous"):
         raise SpecError("recruitment.mode must be 'prolific' or 'anonymous'")
     stimuli = spec.get("stimuli", "live")
@@ -119,11 +126,6 @@ def load(folder: Path) -> dict:
     return validate(spec, path.parent)
 
 
-def public(spec: dict) -> dict:
-    """What the participant page may see: no completion codes."""
-    return {k: v for k, v in spec.items() if k != "completion"}
-
-
 def make(
     *,
     id: str,
@@ -139,8 +141,11 @@ def make(
     recruitment: dict | None = None,
     slot_timeout_minutes: int = 60,
     codes: dict | None = None,
+    min_trial_seconds: float | None = None,
 ) -> dict:
-    """A spec from its parts (clips already carry their stimuli paths); validated."""
+    """A spec from its parts (clips already carry their stimuli paths); validated. codes: success, screenout and,
+    optionally, timedOut (shown to a participant whose slot expired: on Prolific, a "timed out" completion code)."""
+    extra = {} if min_trial_seconds is None else {"minTrialSeconds": min_trial_seconds}
     return validate(
         {
             "format": study_contract()["format"],
@@ -164,5 +169,13 @@ def make(
             "slotTimeoutMinutes": slot_timeout_minutes,
             "display": {"minWidth": 1024, "minHeight": 600, "desktopOnly": True},
             "stimuli": "live",
+            **extra,
         }
     )
+
+
+def min_trial_ms(spec: dict, clip: dict) -> float:
+    """The shortest plausible time for one trial of this clip: the spec's minTrialSeconds, or the clip's length
+    (the answers open only after the pair has played to its end)."""
+    least = spec.get("minTrialSeconds")
+    return 1e3 * (clip["seconds"] if least is None else least)
