@@ -1,4 +1,7 @@
-/** The study server's API (export/s2m/study/server.py): the session token in a header, never in the URL. */
+/**
+ * The study server's API (export/s2m/study/server.py): the session token in a header, never in the URL. The page
+ * sees conditions only as opaque tokens (the trials' left and right, the keys of each clip's motion and videos).
+ */
 import { studyContract as contract } from '../../src/contracts';
 
 export interface Trial {
@@ -29,6 +32,8 @@ export interface Spec {
   checks: { audioCheck?: boolean };
   display: { minWidth: number; minHeight: number; desktopOnly: boolean };
   stimuli?: 'live' | 'webm';
+  /** How often the open page tells the server it is still there. */
+  heartbeatSeconds: number;
 }
 export interface State {
   participant: number;
@@ -46,10 +51,15 @@ export class StudyError extends Error {
   constructor(
     message: string,
     readonly status: number,
+    /** The server's answer (an expired session's carries its code and redirect). */
+    readonly data: { code?: string | null; redirect?: string | null; expired?: boolean } = {},
   ) {
     super(message);
   }
 }
+
+/** The server released this session's slot after a long silence (410): the study ends here, no reload. */
+export const isExpired = (e: unknown): e is StudyError => e instanceof StudyError && e.status === 410;
 
 const tokenKey = (study: string) => `s2m-study:${study}:token`;
 
@@ -73,7 +83,12 @@ export class Api {
       }
     }
     const data = (await r.json().catch(() => ({}))) as T & { error?: string };
-    if (!r.ok) throw new StudyError(data.error ?? `The study server answered ${r.status}.`, r.status);
+    if (!r.ok)
+      throw new StudyError(
+        data.error ?? `The study server answered ${r.status}.`,
+        r.status,
+        data as StudyError['data'],
+      );
     return data;
   }
 
@@ -101,6 +116,11 @@ export class Api {
 
   answer(body: { trial: string; choice: string; responseMs: number; events: StudyEvent[] }) {
     return this.call<{ stored: boolean; duplicate: boolean }>('POST', 'api/trials', body);
+  }
+
+  /** The page is still open: the server keeps the slot (its silence starts again). */
+  heartbeat() {
+    return this.call<{ status: string }>('POST', 'api/heartbeat');
   }
 
   finish() {

@@ -1,9 +1,11 @@
 /**
  * The participant page (served by python -m s2m.study serve): consent, instructions, a sound check, the paired
  * trials of the server's schedule, and the completion code. The server holds the answers; a reload resumes at the
- * first unanswered trial with the earlier ones kept.
+ * first unanswered trial with the earlier ones kept. While a session is open the page sends a heartbeat, so time
+ * on the instructions, the sound check or a long trial keeps the slot; a session the server expired anyway ends on
+ * its own page (the spec's timed-out code or what to do on Prolific), not in a reload loop.
  */
-import { Api, type Spec, type State, StudyError } from './api';
+import { Api, isExpired, type Spec, type State, StudyError } from './api';
 import { soundCheck } from './sound-check';
 import { runTrial } from './trial';
 
@@ -24,6 +26,29 @@ function fail(message: string, reload = true): void {
 }
 
 const click = (id: string) => new Promise<void>((r) => ($(id).onclick = () => r()));
+
+/** The end of a session the server expired: its message, the timed-out code if the study has one, no reload. */
+function expired(e: StudyError): void {
+  page.step = 'expired';
+  $('done-title').textContent = 'This session has ended';
+  $('done-text').textContent = e.message;
+  $('done-code').textContent = e.data.code ? `Your code: ${e.data.code}` : '';
+  const a = $<HTMLAnchorElement>('done-link');
+  a.hidden = !e.data.redirect;
+  if (e.data.redirect) a.href = e.data.redirect;
+  show('done');
+}
+
+/** Tell the server, while the page is open, that the participant is still here. */
+function keepAlive(api: Api, seconds: number): void {
+  const timer = setInterval(() => {
+    api.heartbeat().catch((e) => {
+      if (!isExpired(e)) return; // a missed beat is retried by the next one
+      clearInterval(timer);
+      expired(e);
+    });
+  }, seconds * 1000);
+}
 
 function viewportProblem(spec: Spec): string | null {
   const { minWidth, minHeight, desktopOnly } = spec.display;
@@ -72,6 +97,7 @@ async function main(): Promise<void> {
   }
   let state = await api.session(prolific);
   page.state = state;
+  keepAlive(api, spec.heartbeatSeconds);
   const progress = $<HTMLProgressElement>('progress');
   const setProgress = () => {
     progress.max = state.total;
@@ -123,6 +149,8 @@ async function main(): Promise<void> {
 }
 
 main().catch((e) => {
+  if (page.step === 'expired') return;
+  if (isExpired(e)) return expired(e);
   const m = e instanceof StudyError ? e.message : `Something went wrong: ${(e as Error).message ?? e}.`;
   fail(`${m} Your earlier answers are saved; reload to continue.`);
 });

@@ -1,7 +1,9 @@
 /**
  * Pre-rendered stimuli (npm run study -- render FOLDER, scripts/study-render.mjs): each condition's motion on the
  * participant page's stage, camera and avatars, recorded in real time to a silent WebM (the page plays the clip's
- * audio beside it, as it does for the live stages).
+ * audio beside it, as it does for the live stages). It reads the researcher's spec and stimuli under their real
+ * condition ids (/admin/spec.json, /admin/stimuli/…), so it needs the study password; the participant page sees
+ * only the blinded names.
  */
 import { setWebmDuration } from '../../src/formats/webm';
 import { rasterizeMarking } from '../../src/motion/marking';
@@ -14,10 +16,15 @@ stage.resize(canvas.width, canvas.height);
 stage.setCamera('overview');
 
 async function render(clipId: string, condition: string): Promise<number[]> {
-  const spec = (await (await fetch('api/study')).json()) as Spec;
+  const r = await fetch('admin/spec.json');
+  if (!r.ok)
+    throw new Error(
+      `the researcher's spec needs the study password (HTTP ${r.status}): open this page with it (HTTP Basic)`,
+    );
+  const spec = (await r.json()) as Spec;
   const clip = spec.clips.find((c) => c.id === clipId);
   if (!clip) throw new Error(`no clip ${clipId}`);
-  const data = new Float32Array(await (await fetch(clip.motion[condition])).arrayBuffer());
+  const data = new Float32Array(await (await fetch(`admin/${clip.motion[condition]}`)).arrayBuffer());
   stage.setMotion({ frames: clip.frames, data }, rasterizeMarking(clip.marking, clip.frames));
   const mime = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8'].find((m) => MediaRecorder.isTypeSupported(m));
   if (!mime) throw new Error('this browser cannot record WebM (MediaRecorder with VP8/VP9)');

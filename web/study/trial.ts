@@ -7,6 +7,7 @@ import type { MotionClip } from '../../src/motion/clip';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
 import { type Clip, type StudyEvent, scaleLabels, scales, type Trial } from './api';
+import { SeekLog } from './seeks';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
@@ -113,12 +114,11 @@ export async function runTrial(
   status.textContent = 'Play the pair; the answers open once it has played to the end.';
   const play = $<HTMLButtonElement>('play');
   play.textContent = 'Play (space)';
-  let ownSeek = false;
+  const seeks = new SeekLog();
   const onPlay = () => {
     plays++;
     log(plays > 1 ? 'replay' : 'play');
-    ownSeek = audio.currentTime !== 0;
-    audio.currentTime = 0;
+    if (seeks.rewind(audio.currentTime)) audio.currentTime = 0;
     void audio.play().catch((e) => (status.textContent = `The audio cannot play: ${(e as Error).message}`));
   };
   const onEnded = () => {
@@ -128,10 +128,7 @@ export async function runTrial(
     status.textContent = 'Which looks more natural? You may play the pair again.';
     play.textContent = 'Play again (space)';
   };
-  const onSeek = () => {
-    if (ownSeek) ownSeek = false;
-    else log('seek');
-  };
+  const onSeek = () => seeks.seeked() && log('seek');
   const onPause = () => !audio.ended && log('pause');
   const onBlur = () => log('blur');
   const onFocus = () => log('focus');
