@@ -57,8 +57,8 @@ def test_check_fails_when_the_numbers_differ(model, quick_corpus, tmp_path, caps
     shutil.copy(onnx, other.with_suffix(".onnx"))
     other.with_suffix(".json").write_text(json.dumps(md))
     assert evaluate(["--model", str(other.with_suffix(".onnx")), "--out", str(tmp_path / "ev"), "--check", *args]) == 1
-    out = capsys.readouterr().out
-    assert "not byte-identical" in out and "check FAILED" in out and "l2:" in out
+    cap = capsys.readouterr()
+    assert "is not the one" in cap.err and "check FAILED" in cap.out and "l2:" in cap.out
 
 
 def test_bad_inputs_name_the_fix(model, quick_corpus, tmp_path, capsys):
