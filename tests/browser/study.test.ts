@@ -1,10 +1,11 @@
 /**
  * A participant takes a whole study in headless Chromium, against the real study server (python -m s2m.study serve
  * on the built page): consent, instructions, sound check, every paired trial (answers locked until the pair has
- * played), a reload mid-study that resumes at the same trial with the earlier answers kept, and the completion code.
+ * played), a reload mid-study that resumes at the same trial with the earlier answers kept, and the completion code;
+ * no request of the page names a condition; the heartbeat, and a session the server expired ending on its own page.
  */
 import { type ChildProcess, execFileSync, spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { mkdtempSync, readFileSync, statSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
@@ -75,6 +76,41 @@ afterAll(async () => {
   server?.kill();
 });
 
+/**
+ * What `npm run study -- render` does (scripts/study-render.mjs), with the study password the render page needs to
+ * read the researcher's spec: each clip × condition recorded to WebM, and the spec switched to the videos.
+ */
+async function renderWebm(folder: string): Promise<void> {
+  const specPath = join(folder, 'spec.json');
+  const spec = JSON.parse(readFileSync(specPath, 'utf8'));
+  const { url, proc } = await startServer(folder);
+  try {
+    const context = await browser.newContext({
+      viewport: { width: 960, height: 600 },
+      httpCredentials: { username: 'render', password: 'pw' },
+    });
+    const page = await context.newPage();
+    await page.goto(`${url}/study-render.html`);
+    await page.waitForFunction(() => (window as unknown as { __render?: unknown }).__render);
+    for (const clip of spec.clips) {
+      clip.video = {};
+      for (const cond of spec.conditions) {
+        const bytes = await page.evaluate(
+          ([c, k]) => (window as unknown as { __render: (c: string, k: string) => Promise<number[]> }).__render(c, k),
+          [clip.id, cond.id],
+        );
+        const rel = `stimuli/${clip.id}/${cond.id}.webm`;
+        writeFileSync(join(folder, rel), Buffer.from(bytes));
+        clip.video[cond.id] = rel;
+      }
+    }
+    writeFileSync(specPath, JSON.stringify({ ...spec, stimuli: 'webm' }));
+    await context.close();
+  } finally {
+    proc.kill();
+  }
+}
+
 async function answerTrial(page: Page): Promise<void> {
   const s = await studyState(page);
   const trial = s.state.schedule[s.trial];
@@ -103,6 +139,8 @@ describe('the participant page with the study server', () => {
     const page = await context.newPage();
     const errors: string[] = [];
     page.on('pageerror', (e) => errors.push(e.message));
+    const urls: string[] = [];
+    page.on('request', (r) => urls.push(r.url()));
     await page.goto(`${base}/study.html`);
     await page.click('#agree');
     await page.click('#begin');
@@ -137,6 +175,10 @@ describe('the participant page with the study server', () => {
     const head = lines[0].split(',');
     const row = Object.fromEntries(lines[1].split(',').map((v, i) => [head[i], v]));
     expect(row.plays).toBe('1'); // every interaction is logged per trial
+    expect(lines.slice(1).map((l) => l.split(',')[head.indexOf('seeks')])).toEqual(Array(total).fill('0')); // play only
+    const stimuli = urls.filter((u) => u.includes('/stimuli/'));
+    expect(stimuli.some((u) => u.endsWith('.f32'))).toBe(true);
+    for (const u of stimuli) expect(u).toMatch(/\/stimuli\/c\d+\/([0-9a-f]{20}\.f32|audio\.wav)$/); // blinded names only
     expect(Number(row.first_end_ms)).toBeGreaterThan(Number(row.first_play_ms));
     expect(Number(row.response_ms)).toBeGreaterThan(0);
     expect(errors).toEqual([]);
@@ -165,6 +207,51 @@ describe('the participant page with the study server', () => {
     await context.close();
   });
 
+  it('the open page beats a heartbeat; a session the server expired ends on its own page, no reload', async () => {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const page = await context.newPage();
+    await page.route('**/api/study', async (r) => {
+      const spec = await (await r.fetch()).json();
+      await r.fulfill({ json: { ...spec, heartbeatSeconds: 0.3 } });
+    });
+    let beats = 0;
+    await page.route('**/api/heartbeat', (r) =>
+      ++beats < 3
+        ? r.continue()
+        : r.fulfill({
+            status: 410,
+            json: {
+              error: 'This session expired after a long pause.',
+              expired: true,
+              code: 'TIMEDOUT1',
+              redirect: 'https://app.prolific.com/submissions/complete?cc=TIMEDOUT1',
+            },
+          }),
+    );
+    await page.goto(`${base}/study.html`);
+    await page.click('#agree');
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'expired', null, {
+      timeout: 20_000,
+    }); // on the instructions: the beats went on, the third was told the session had expired
+    expect(beats).toBe(3);
+    await expect(page.textContent('#done-text')).resolves.toMatch(/expired after a long pause/);
+    await expect(page.textContent('#done-code')).resolves.toBe('Your code: TIMEDOUT1');
+    await expect(page.getAttribute('#done-link', 'href')).resolves.toMatch(/cc=TIMEDOUT1$/);
+    await expect(page.isVisible('#reload')).resolves.toBe(false);
+    await page.unroute('**/api/heartbeat');
+    await page.route('**/api/session', (r) =>
+      r.fulfill({
+        status: 410,
+        json: { error: 'This session expired after a long pause.', expired: true, code: null, redirect: null },
+      }),
+    );
+    await page.reload(); // the same end, not a reload loop
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'expired');
+    await expect(page.isVisible('#reload')).resolves.toBe(false);
+    await expect(page.isVisible('#done-link')).resolves.toBe(false);
+    await context.close();
+  });
+
   it('pre-rendered WebM stimuli (npm run study -- render): two videos follow the one audio clock', async () => {
     const folder = join(dir, 'webm');
     execFileSync(
@@ -176,7 +263,7 @@ describe('the participant page with the study server', () => {
       ],
       { env: { ...process.env, PYTHONPATH: 'export' } },
     );
-    execFileSync(process.execPath, ['scripts/study.mjs', 'render', folder], { stdio: 'inherit' });
+    await renderWebm(folder);
     const spec = JSON.parse(readFileSync(join(folder, 'spec.json'), 'utf8'));
     expect(spec.stimuli).toBe('webm');
     expect(statSync(join(folder, spec.clips[0].video.A)).size).toBeGreaterThan(1000);
