@@ -10,6 +10,9 @@ import { CHANNELS, layout, PEOPLE, seatFacingRad, seatPosition } from '../contra
 import { type MotionClip, sampleClip } from '../motion/clip';
 import { gazeRay } from '../motion/gaze';
 
+/** How long the stage keeps drawing after its last change (ms): a VRM's spring bones come to rest. */
+const SETTLE_MS = 1000;
+
 /** The paper's colours: red, green, yellow. */
 export const PERSON_COLORS = [0xd9534f, 0x4caf50, 0xf2c230];
 
@@ -47,8 +50,10 @@ export class Stage {
   private readonly gazeArrows: THREE.ArrowHelper[] = [];
   /** The browser draws WebGL in software (no GPU): shadows are off. */
   readonly software: boolean;
-  /** Show where each interlocutor looks (an arrow from between the eyes). */
-  showGaze = false;
+  private gazeShown = false;
+  /** The time last drawn, and until when (performance.now()) every call draws even at the same time. */
+  private drawnT = Number.NaN;
+  private drawUntil = 0;
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -112,8 +117,28 @@ export class Stage {
       seat.add(this.avatars[p].root);
     }
     this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.addEventListener('change', () => this.invalidate());
     this.controls.target.set(0, 1.2, 0);
     this.setCamera('overview');
+  }
+
+  /** Show where each interlocutor looks (an arrow from between the eyes). */
+  get showGaze(): boolean {
+    return this.gazeShown;
+  }
+  set showGaze(on: boolean) {
+    this.gazeShown = on;
+    this.invalidate();
+  }
+
+  /**
+   * Draw on the next render() calls even if the time has not moved: something on the stage changed. The stage
+   * draws only when its picture can change (the time moved, or for `ms` after a change, so that a VRM's spring
+   * bones settle), not on every animation frame: a paused stage costs no CPU or GPU, which in software WebGL is
+   * most of a core, taken from the feature and inference Workers.
+   */
+  invalidate(ms = SETTLE_MS): void {
+    this.drawUntil = Math.max(this.drawUntil, performance.now() + ms);
   }
 
   /** Free the avatars and the WebGL context (the canvas is left to its owner). */
@@ -131,6 +156,7 @@ export class Stage {
     old.dispose();
     this.avatars[p] = avatar;
     this.seats[p].add(avatar.root);
+    this.invalidate();
   }
 
   setCamera(preset: CameraPreset): void {
@@ -155,6 +181,7 @@ export class Stage {
       }
     }
     this.controls.update();
+    this.invalidate();
   }
 
   setMotion(clip: MotionClip | null, marking: Float32Array | null): void {
@@ -165,19 +192,24 @@ export class Stage {
       this.pose.fill(0);
       for (const a of this.avatars) a.pose(this.pose);
     }
+    this.invalidate();
   }
 
   resize(width: number, height: number): void {
     this.renderer.setSize(width, height, false);
     this.camera.aspect = width / height;
     this.camera.updateProjectionMatrix();
+    this.invalidate();
   }
 
-  /** Pose everyone for time t (seconds) and draw. */
+  /** Pose everyone for time t (seconds) and draw, unless the picture would be the one already drawn. */
   render(t: number): void {
     const now = performance.now();
     const dt = Math.min(0.1, (now - this.lastRender) / 1000);
     this.lastRender = now;
+    if (t === this.drawnT && now > this.drawUntil) return;
+    if (t !== this.drawnT) this.invalidate();
+    this.drawnT = t;
     const k = Math.floor(t * layout.fps);
     for (let p = 0; p < PEOPLE; p++) {
       const a = this.avatars[p];

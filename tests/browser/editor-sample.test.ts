@@ -20,6 +20,15 @@ describe('the editor: first visit and playback (headless Chromium)', () => {
     expect(s.motionFrames).toBe(s.frames);
     expect(await app.page.textContent('#sample-about')).toMatch(/synthesized by the project/);
     expect(await app.page.textContent('#model-about')).toMatch(/trained on/);
+    // Paused, the stage stops drawing once it has settled (no CPU or GPU spent on the same picture).
+    const draws = async () => (await S()).draws;
+    await app.page.waitForTimeout(1500);
+    const settled = await draws();
+    await app.page.waitForTimeout(700);
+    expect(await draws()).toBe(settled);
+    await app.page.click('button[data-cam="close0"]'); // a change draws again
+    await app.page.waitForFunction((n) => window.__s2m.state().draws > n, settled);
+    await app.page.click('button[data-cam="overview"]');
     // Play: the audio clock runs and the avatars follow it.
     await app.page.click('#play');
     await app.page.waitForFunction(
@@ -30,6 +39,7 @@ describe('the editor: first visit and playback (headless Chromium)', () => {
     await app.page.click('#play');
     const t = await app.page.evaluate(() => (document.getElementById('player') as HTMLAudioElement).currentTime);
     expect(t).toBeGreaterThan(0.6);
+    expect(await draws()).toBeGreaterThan(settled + 10); // playing: a frame per animation frame
     // Gaze: the listeners look at whoever speaks (world-space rays from the stage's forward kinematics).
     const angles = await app.page.evaluate(() => {
       const h = window.__s2m;

@@ -38,6 +38,8 @@ function snapshot() {
     snapping: timeline.snapping,
     busy: state.running !== null || !!state.busy,
     restoring: state.restoring,
+    /** Frames the stage has drawn: it draws only while its picture can change. */
+    draws: stage.renderer.info.render.frame,
   };
 }
 
