@@ -52,7 +52,7 @@ def plan_scans(store: db.Store, statements: list[str]) -> list[str]:
 @pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
 def test_assignment_reads_the_same_rows_at_300_and_3000_participants(backend, tmp_path, request):
     spec = bench_spec()
-    items = len(schedule.items(spec)) + len(spec["contrasts"])
+    keys = len(db.balance_keys(spec))
     runs = []
     for n in (300, 3000):
         url = (
@@ -69,7 +69,7 @@ def test_assignment_reads_the_same_rows_at_300_and_3000_participants(backend, tm
             assert plan_scans(store, statements) == []
         else:
             rows = sum(r for _, r in seen)
-            assert rows <= items + 4, seen  # one row per balance key, and a few single rows
+            assert rows <= keys + 4, seen  # one row per balance key, and a few single rows
         runs.append((len(statements), sum(r for _, r in seen)))
         store.engine.dispose()
     assert runs[0] == runs[1], runs  # the same statements and rows, ten times the participants
@@ -96,6 +96,11 @@ def test_the_balance_rows_follow_assignments_and_releases(tmp_path, study_db):
     status = store.status(spec["id"])
     assert status["participants"] == {"active": 9, "completed": 1, "screened_out": 1, "expired": 2}
     assert {k: v for k, v in status["shown"].items() if v} == recount(store, spec)
+    with store.engine.connect() as c:
+        assert (
+            dict(c.execute(text("select status, count(*) from participants group by status")).all())
+            == (status["participants"])
+        )
 
 
 def test_a_database_of_an_earlier_version_gets_its_balance_rows(tmp_path, study_db):
@@ -106,5 +111,8 @@ def test_a_database_of_an_earlier_version_gets_its_balance_rows(tmp_path, study_
         store.create_participant(spec, pid=f"p{k}", mode="anonymous", token=f"t{k}")
     with store.engine.begin() as c:
         c.execute(text("delete from balance"))  # as before the balance table existed
+    store.finish(1, "screened_out", "NO")
     store.create_participant(spec, pid="next", mode="anonymous", token="next")
-    assert {k: v for k, v in store.status(spec["id"])["shown"].items() if v} == recount(store, spec)
+    status = store.status(spec["id"])
+    assert {k: v for k, v in status["shown"].items() if v} == recount(store, spec)
+    assert status["participants"] == {"active": 5, "screened_out": 1}

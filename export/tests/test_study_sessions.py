@@ -100,3 +100,18 @@ def test_the_minimum_trial_time_is_the_specs_to_set(tmp_path):
     assert min_trial_ms({**spec, "minTrialSeconds": 2.5}, spec["clips"][0]) == 2500
     with pytest.raises(SpecError, match="minTrialSeconds"):
         small_spec(tmp_path / "t", min_trial_seconds=-1)
+
+
+def test_no_answer_is_stored_for_a_session_that_ended_meanwhile(tmp_path, study_db):
+    """The server checks the session before it reads the answer; the database checks it again as it stores it, so
+    an answer racing the session's expiry is refused, not kept."""
+    from s2m.study.db import Store
+
+    spec = small_spec(tmp_path / "s")
+    store = Store(study_db)
+    p = store.create_participant(spec, pid="p", mode="anonymous", token="t" * 43)
+    store.finish(p["id"], "expired", None)
+    body = {"trial": p["schedule"][0]["id"], "choice": "left", "responseMs": 5.0, "events": []}
+    assert store.save_response(p["id"], body) == "closed"
+    assert store.answered(p["id"]) == {}
+    store.engine.dispose()

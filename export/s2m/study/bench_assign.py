@@ -90,7 +90,7 @@ def populate(store: db.Store, spec: dict, n: int, chunk: int = 5000) -> None:
                 )
             c.execute(insert(db.participants), people)
             c.execute(insert(db.assignments), rows)
-        db.write_balance(c, spec, shown, sides)
+        db.write_balance(c, spec, shown, sides, {"completed": n})
         if not store.sqlite:  # the ids were given: PostgreSQL's sequence continues after them
             c.execute(text("SELECT setval(pg_get_serial_sequence('participants', 'id'), :n)"), {"n": n})
 
@@ -102,6 +102,8 @@ def measure(url: str, n: int, new: int) -> tuple[float, float]:
     store = db.Store(url)
     try:
         populate(store, spec, n)
+        with store.engine.begin() as c:  # as a database that has been running: the bulk load checkpointed, analysed
+            c.execute(text("PRAGMA wal_checkpoint(TRUNCATE)" if store.sqlite else "ANALYZE"))
         store.create_participant(spec, pid="warm-up", mode="anonymous", token="warm-up")
         t0 = time.perf_counter()
         for k in range(new):

@@ -21,15 +21,20 @@ PUBLIC_TRIAL = ("id", "kind", "clip", "left", "right", "expect")
 
 
 def study_key(folder: Path) -> bytes:
-    """The study's blinding secret, made (readable by its owner only) the first time it is needed."""
+    """The study's blinding secret, made (readable by its owner only) the first time it is needed. It appears
+    whole or not at all (written aside, then linked into place), so server processes starting together agree."""
     path = Path(folder) / KEY_FILE
-    try:
-        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-    except FileExistsError:
-        pass
-    else:
+    if not path.exists():
+        aside = path.with_name(f".{KEY_FILE}.{secrets.token_hex(6)}")
+        fd = os.open(aside, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
         with os.fdopen(fd, "w") as f:
             f.write(secrets.token_hex(32) + "\n")
+        try:
+            os.link(aside, path)  # fails if another process linked its key first: that one is the study's
+        except FileExistsError:
+            pass
+        finally:
+            os.unlink(aside)
     key = path.read_text().strip()
     if len(key) < 32:
         raise ValueError(f"{path} is not a blinding key (delete it before the study starts and serve again)")

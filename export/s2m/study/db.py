@@ -99,6 +99,7 @@ active_by_time = Index(
 )
 
 COUNTING = ("active", "completed")  # schedules that hold slots; expired and screened-out ones release theirs
+STATUSES = ("active", "completed", "screened_out", "expired")
 
 
 def token_hash(token: str) -> str:
@@ -115,13 +116,29 @@ def balance_delta(schedules: list[list[dict]], sign: int) -> dict[str, int]:
     return {**{f"item:{k}": sign * v for k, v in shown.items()}, **{f"side:{c}": sign * v for c, v in a_left.items()}}
 
 
+def moved(old: str, new: str, n: int = 1) -> dict[str, int]:
+    """The balance rows' participant counts when n sessions go from status old to new."""
+    return {f"status:{old}": -n, f"status:{new}": n} if n else {}
+
+
 def balance_keys(spec: dict) -> list[str]:
-    return [f"item:{it.key}" for it in schedule.items(spec)] + [f"side:{c}" for c in range(len(spec["contrasts"]))]
+    return (
+        [f"item:{it.key}" for it in schedule.items(spec)]
+        + [f"side:{c}" for c in range(len(spec["contrasts"]))]
+        + [f"status:{s}" for s in STATUSES]
+    )
 
 
-def write_balance(c, spec: dict, shown: dict[str, int], a_left: dict[int, int]) -> None:
-    """A study's balance rows, every key of its spec, from counts (shown, a_left as schedule.assign takes them)."""
-    have = {"item:" + k: v for k, v in shown.items()} | {f"side:{k}": v for k, v in a_left.items()}
+def write_balance(
+    c, spec: dict, shown: dict[str, int], a_left: dict[int, int], statuses: dict[str, int] | None = None
+) -> None:
+    """A study's balance rows, every key of its spec, from counts (shown, a_left as schedule.assign takes them;
+    statuses: participants by status)."""
+    have = (
+        {"item:" + k: v for k, v in shown.items()}
+        | {f"side:{k}": v for k, v in a_left.items()}
+        | {f"status:{k}": v for k, v in (statuses or {}).items()}
+    )
     c.execute(insert(balance), [{"study": spec["id"], "key": k, "value": have.get(k, 0)} for k in balance_keys(spec)])
 
 
@@ -228,7 +245,7 @@ class Store:
                         for t in pairs
                     ],
                 )
-            add_balance(c, spec["id"], balance_delta([sched], +1))
+            add_balance(c, spec["id"], {**balance_delta([sched], +1), "status:active": 1})
         return self.participant_by_token(token)
 
     def _balance(self, c, spec: dict) -> tuple[dict[str, int], dict[int, int]]:
@@ -237,14 +254,27 @@ class Store:
         rows = dict(c.execute(select(balance.c.key, balance.c.value).where(balance.c.study == spec["id"])).all())
         if not rows:
             shown, a_left = self._count_assignments(c, spec["id"])
-            write_balance(c, spec, shown, a_left)
+            write_balance(c, spec, shown, a_left, self._count_statuses(c, spec["id"]))
             return shown, a_left
         missing = [k for k in balance_keys(spec) if k not in rows]
         if missing:
-            c.execute(insert(balance), [{"study": spec["id"], "key": k, "value": 0} for k in missing])
+            statuses = self._count_statuses(c, spec["id"]) if any(k.startswith("status:") for k in missing) else {}
+            c.execute(
+                insert(balance),
+                [{"study": spec["id"], "key": k, "value": statuses.get(k[7:], 0)} for k in missing],
+            )
         shown = {k[5:]: v for k, v in rows.items() if k.startswith("item:")}
         a_left = {int(k[5:]): v for k, v in rows.items() if k.startswith("side:")}
         return shown, a_left
+
+    def _count_statuses(self, c, study: str) -> dict[str, int]:
+        return dict(
+            c.execute(
+                select(participants.c.status, func.count())
+                .where(participants.c.study == study)
+                .group_by(participants.c.status)
+            ).all()
+        )
 
     def _count_assignments(self, c, study: str) -> tuple[dict[str, int], dict[int, int]]:
         shown: dict[str, int] = {}
@@ -274,7 +304,7 @@ class Store:
             .scalars()
             .all()
         )
-        add_balance(c, spec["id"], balance_delta(stale, -1))
+        add_balance(c, spec["id"], {**balance_delta(stale, -1), **moved("active", "expired", len(stale))})
 
     def participant_by_token(self, token: str) -> dict | None:
         with self.engine.connect() as c:
@@ -303,8 +333,9 @@ class Store:
                 .values(status=status, code=code, finished=time.time())
                 .returning(participants.c.study, participants.c.schedule)
             ).first()
-            if row is not None and status not in COUNTING:
-                add_balance(c, row.study, balance_delta([row.schedule], -1))
+            if row is not None:
+                released = balance_delta([row.schedule], -1) if status not in COUNTING else {}
+                add_balance(c, row.study, {**released, **moved("active", status)})
 
     # — responses —
     def answered(self, pk: int) -> dict[str, dict]:
@@ -313,7 +344,8 @@ class Store:
         return {t: json.loads(b) for t, b in rows}
 
     def save_response(self, pk: int, body: dict, min_ms: float = 0.0) -> str:
-        """'stored', 'duplicate' (the same body again: idempotent) or 'conflict' (another answer to the trial).
+        """'stored', 'duplicate' (the same body again: idempotent), 'conflict' (another answer to the trial) or
+        'closed' (the session is no longer active: nothing stored).
 
         A stored answer carries the server's time since the participant's previous answer (or the session's
         start), measured under the participant's row lock, and whether it was below min_ms (too fast to have
@@ -324,10 +356,12 @@ class Store:
             with self.engine.begin() as c:
                 start = c.execute(
                     update(participants)
-                    .where(participants.c.id == pk)
+                    .where(participants.c.id == pk, participants.c.status == "active")
                     .values(last_seen=now)
                     .returning(participants.c.created)
                 ).scalar()
+                if start is None:  # the session ended (expired, finished) since the request was checked
+                    return "closed"
                 prev = c.execute(select(func.max(responses.c.created)).where(responses.c.participant == pk)).scalar()
                 elapsed = max(0.0, (now - max(start, prev or start)) * 1e3)
                 c.execute(
@@ -352,28 +386,21 @@ class Store:
 
     # — researcher —
     def status(self, study: str) -> dict:
-        """The study's progress without reading every schedule: participants by status, answers, and how often each
-        item is in a schedule that holds its slot (the balance rows)."""
+        """The study's progress from the balance rows (participants by status, how often each item is in a schedule
+        that holds its slot) and a count of the answers: no schedule or answer is read."""
         with self.engine.connect() as c:
-            by = dict(
-                c.execute(
-                    select(participants.c.status, func.count())
-                    .where(participants.c.study == study)
-                    .group_by(participants.c.status)
-                ).all()
-            )
+            rows = dict(c.execute(select(balance.c.key, balance.c.value).where(balance.c.study == study)).all())
+            by = {k[7:]: v for k, v in rows.items() if k.startswith("status:") and v}
+            if not any(k.startswith("status:") for k in rows):  # no session yet, or not since this version
+                by = self._count_statuses(c, study)
             answers = c.execute(
                 select(func.count())
                 .select_from(responses)
                 .join(participants, participants.c.id == responses.c.participant)
                 .where(participants.c.study == study)
             ).scalar()
-            shown = dict(
-                c.execute(
-                    select(balance.c.key, balance.c.value).where(balance.c.study == study, balance.c.key.like("item:%"))
-                ).all()
-            )
-        return {"participants": by, "answers": answers, "shown": {k[5:]: v for k, v in shown.items()}}
+        shown = {k[5:]: v for k, v in rows.items() if k.startswith("item:")}
+        return {"participants": by, "answers": answers, "shown": shown}
 
     def export(self, study: str) -> dict:
         with self.engine.connect() as c:

@@ -245,6 +245,8 @@ class Study:
             return error(422, f"{body['choice']!r} is not on this study's {self.spec['scale']}-level scale.")
         least = min_trial_ms(self.spec, self.clips[trial["clip"]])
         outcome = await run_in_threadpool(self.store.save_response, p["id"], body, least)
+        if outcome == "closed":
+            return error(409, "This session is finished; no more answers are taken.")
         if outcome == "conflict":
             return error(409, f"Trial {body['trial']} was already answered differently; answers are not changed.")
         return JSONResponse({"stored": outcome == "stored", "duplicate": outcome == "duplicate"}, headers=NO_STORE)
