@@ -1,12 +1,13 @@
 """The study's database: SQLite (WAL, fully synchronous: an acknowledged trial survives a crash) or PostgreSQL.
 
 Tables: participants (one row per study and participant id, the schedule stored at assignment), assignments (the
-schedule's paired items), balance (per study: how often each item is in a schedule that holds its slot, and each
-contrast's A-left minus A-right, kept in the same transaction as every assignment and every release, so that
-assigning a session reads one row per item, not every assignment), responses (one row per participant and trial;
-its body as received, canonical JSON, with the server's time since the previous answer and whether that was
-shorter than the trial's minimum). Assignment and release are serialised: a lock in this process and, on
-PostgreSQL, a transaction-level advisory lock, so that several server processes on one database keep the balance.
+schedule's paired items), balance (per study: how often each item is in a schedule that holds its slot, each
+contrast's A-left minus A-right, and the participants by status, kept in the same transaction as every assignment,
+end and release, so that assigning a session reads one row per item, not every assignment, and the dashboard reads
+no schedule), responses (one row per participant and trial; its body as received, canonical JSON, with the
+server's time since the previous answer and whether that was shorter than the trial's minimum). Assignment, ends
+and releases are serialised: a lock in this process and, on PostgreSQL, a transaction-level advisory lock, so that
+several server processes on one database keep the balance.
 """
 
 from __future__ import annotations
