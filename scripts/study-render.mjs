@@ -11,11 +11,12 @@ export async function renderStudy(py, folder) {
   const specPath = join(folder, 'spec.json');
   const spec = JSON.parse(readFileSync(specPath, 'utf8'));
   const port = 20000 + Math.floor(Math.random() * 20000);
+  const password = process.env.S2M_STUDY_PASSWORD ?? 'render'; // the render page reads the researcher's spec
   const server = spawn(py, ['-m', 's2m.study', 'serve', folder, '--port', String(port), '--dist', join(root, 'dist')], {
     env: {
       ...process.env,
       PYTHONPATH: join(root, 'export'),
-      S2M_STUDY_PASSWORD: process.env.S2M_STUDY_PASSWORD ?? 'render',
+      S2M_STUDY_PASSWORD: password,
     },
     stdio: ['ignore', 'ignore', 'inherit'],
   });
@@ -36,7 +37,10 @@ export async function renderStudy(py, folder) {
       } catch {}
       await new Promise((r) => setTimeout(r, 100));
     }
-    const page = await browser.newPage({ viewport: { width: 960, height: 600 } });
+    const page = await browser.newPage({
+      viewport: { width: 960, height: 600 },
+      httpCredentials: { username: 'render', password },
+    });
     await page.goto(`${base}/study-render.html`);
     await page.waitForFunction(() => window.__render);
     for (const clip of spec.clips) {

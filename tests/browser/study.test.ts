@@ -5,7 +5,7 @@
  * no request of the page names a condition; the heartbeat, and a session the server expired ending on its own page.
  */
 import { type ChildProcess, execFileSync, spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync, statSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
@@ -75,41 +75,6 @@ afterAll(async () => {
   await browser?.close();
   server?.kill();
 });
-
-/**
- * What `npm run study -- render` does (scripts/study-render.mjs), with the study password the render page needs to
- * read the researcher's spec: each clip × condition recorded to WebM, and the spec switched to the videos.
- */
-async function renderWebm(folder: string): Promise<void> {
-  const specPath = join(folder, 'spec.json');
-  const spec = JSON.parse(readFileSync(specPath, 'utf8'));
-  const { url, proc } = await startServer(folder);
-  try {
-    const context = await browser.newContext({
-      viewport: { width: 960, height: 600 },
-      httpCredentials: { username: 'render', password: 'pw' },
-    });
-    const page = await context.newPage();
-    await page.goto(`${url}/study-render.html`);
-    await page.waitForFunction(() => (window as unknown as { __render?: unknown }).__render);
-    for (const clip of spec.clips) {
-      clip.video = {};
-      for (const cond of spec.conditions) {
-        const bytes = await page.evaluate(
-          ([c, k]) => (window as unknown as { __render: (c: string, k: string) => Promise<number[]> }).__render(c, k),
-          [clip.id, cond.id],
-        );
-        const rel = `stimuli/${clip.id}/${cond.id}.webm`;
-        writeFileSync(join(folder, rel), Buffer.from(bytes));
-        clip.video[cond.id] = rel;
-      }
-    }
-    writeFileSync(specPath, JSON.stringify({ ...spec, stimuli: 'webm' }));
-    await context.close();
-  } finally {
-    proc.kill();
-  }
-}
 
 async function answerTrial(page: Page): Promise<void> {
   const s = await studyState(page);
@@ -263,7 +228,7 @@ describe('the participant page with the study server', () => {
       ],
       { env: { ...process.env, PYTHONPATH: 'export' } },
     );
-    await renderWebm(folder);
+    execFileSync(process.execPath, ['scripts/study.mjs', 'render', folder], { stdio: 'inherit' }); // npm run study -- render
     const spec = JSON.parse(readFileSync(join(folder, 'spec.json'), 'utf8'));
     expect(spec.stimuli).toBe('webm');
     expect(statSync(join(folder, spec.clips[0].video.A)).size).toBeGreaterThan(1000);
