@@ -52,7 +52,15 @@ try {
   const segs = await page.evaluate(() => window.__s2m.state().segments);
   const files = [];
   for (let t = Number(values.from); t <= Number(values.to) + 1e-9; t += Number(values.every)) {
-    await page.evaluate((x) => window.__s2m.renderAt(x), t);
+    // seek as a viewer would: the page's frame loop draws the stage at the player's time
+    await page.evaluate(async (x) => {
+      const player = document.getElementById('player');
+      await new Promise((ok) => {
+        player.addEventListener('seeked', ok, { once: true });
+        player.currentTime = x;
+      });
+      await new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok)));
+    }, t);
     const who = segs.find((s) => s.start <= t && t < s.end)?.who;
     const file = join(out, `t${t.toFixed(2).padStart(6, '0')}.png`);
     await page.locator('canvas').first().screenshot({ path: file });
