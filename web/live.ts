@@ -164,6 +164,8 @@ void fetch('models/manifest.json')
       gaze: q(l.gazeMs),
       armRatio: q(l.armRatio),
       samples: shown.length,
+      /** The longest time without a pose to show (ms): a live pose must be there all along. */
+      maxGapMs: shown.reduce((g, x, i) => (i ? Math.max(g, x.wall - shown[i - 1].wall) : g), 0),
       animationFps: animationFrames / ((performance.now() - startedAt) / 1000),
     };
   },
