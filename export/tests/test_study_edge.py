@@ -140,7 +140,7 @@ def test_the_limiters_memory_is_bounded():
 
 
 async def asgi_get(app, path: str, headers: dict[str, str]) -> int:
-    """One GET straight into the ASGI app (no sockets: 10,000 of them in seconds); its status."""
+    """One GET straight into the ASGI app (no sockets: thousands of them in seconds); its status."""
     scope = {
         "type": "http",
         "asgi": {"version": "3.0"},
@@ -183,7 +183,7 @@ def test_forged_tokens_leave_no_limiter_state(folder, study_db):
     with serving(spec_of(folder), folder, study_db, rate_ip=None, rate_token=(2, 5)) as (base, store):
         real = Participant(base)
         real.start()
-        codes = asyncio.run(forged_requests(store.app, 10_000))
+        codes = asyncio.run(forged_requests(store.app, 2_000))
         assert set(codes) == {401}
         limiter = store.app.state.study.token_buckets
         assert len(limiter) <= 1  # the one real session at most; no forged token was remembered

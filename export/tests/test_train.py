@@ -82,11 +82,20 @@ def test_config_rejects_unknown_keys(tmp_path):
     p.write_text(json.dumps({"epochs": 3, "learning_rate": 1}))
     with pytest.raises(SystemExit, match="unknown config keys"):
         TrainConfig.from_sources(str(p), {})
-    r = subprocess.run([sys.executable, "-m", "s2m.train", "--epochs", "3x"], capture_output=True, text=True)
-    assert r.returncode == 2, r.stderr[-2000:]  # argparse's usage error, not a crash
-    assert "argument --epochs: invalid int value: '3x'" in r.stderr and "Traceback" not in r.stderr
-    r = subprocess.run([sys.executable, "-m", "s2m.train", "--learning_rate", "1"], capture_output=True, text=True)
-    assert r.returncode == 2 and "unrecognized arguments: --learning_rate" in r.stderr, r.stderr[-2000:]
+
+
+def test_cli_refuses_bad_flags_with_a_usage_error(capsys):
+    """argparse's usage error (exit 2, a message naming the flag), not a crash; the command line's own main."""
+    from s2m.train import main
+
+    for argv, message in (
+        (["--epochs", "3x"], "argument --epochs: invalid int value: '3x'"),
+        (["--learning_rate", "1"], "unrecognized arguments: --learning_rate"),
+    ):
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        err = capsys.readouterr().err
+        assert e.value.code == 2 and message in err and "Traceback" not in err, err
 
 
 def test_learning_rate_schedule():
