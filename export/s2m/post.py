@@ -19,6 +19,10 @@ C = contracts.CHANNELS  # channels per interlocutor (44)
 
 
 def plan_windows(frames: int, window: int, hop: int) -> list[int]:
+    """Window starts covering `frames` (the last window may run past the end); refuses nothing to cover, as
+    planWindows does (tests/vectors/contracts.json "windowPlans")."""
+    if frames <= 0:
+        raise ValueError("plan_windows: no frames")
     starts = [0]
     while starts[-1] + window < frames:
         starts.append(starts[-1] + hop)

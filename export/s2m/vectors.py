@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from . import contracts, features, marking, tts
+from . import contracts, features, marking, post, tts
 from .audio import resample
 from .labels import write_labels
 
@@ -184,7 +184,32 @@ def contracts_vector() -> dict:
         "marking": {"segments": segs, "frames": 100, "flags": marking.rasterize(segs, 100).astype(int).tolist()},
         "savgol": _savgol_vector(),
         "joins": _join_vector(),
+        "windowPlans": _window_plans(),
     }
+
+
+def _window_plans() -> list[dict]:
+    """post.plan_windows on the sizes where its loop turns (one frame, a window's worth, a hop past it), and the
+    refusal of zero frames."""
+    out = []
+    for frames, window, hop in [
+        (1, 120, 90),
+        (119, 120, 90),
+        (120, 120, 90),
+        (121, 120, 90),
+        (210, 120, 90),
+        (211, 120, 90),
+        (1000, 120, 90),
+        (1000, 120, 120),
+        (0, 120, 90),
+    ]:
+        try:
+            out.append(
+                {"frames": frames, "window": window, "hop": hop, "starts": post.plan_windows(frames, window, hop)}
+            )
+        except ValueError:
+            out.append({"frames": frames, "window": window, "hop": hop, "error": True})
+    return out
 
 
 def _join_vector() -> dict:

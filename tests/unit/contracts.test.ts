@@ -11,6 +11,7 @@ import {
   seatPosition,
 } from '../../src/contracts';
 import { frameCentre, frameCount } from '../../src/features/framing';
+import { planWindows } from '../../src/inference/windows';
 import { validateMeta } from '../../src/model/meta';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { bundledModel } from './bundled';
@@ -31,6 +32,12 @@ describe('contracts agree between TypeScript and Python', () => {
         expect(v).toBeCloseTo(s[i], 12);
       });
     });
+  });
+  it('window plans (planWindows and post.plan_windows), zero frames refused by both', () => {
+    for (const c of vec.windowPlans as { frames: number; window: number; hop: number; starts?: number[] }[]) {
+      if (c.starts) expect(planWindows(c.frames, c.window, c.hop)).toEqual(c.starts);
+      else expect(() => planWindows(c.frames, c.window, c.hop)).toThrow(/no frames/);
+    }
   });
   it('frame counts and centres', () => {
     for (const [n, sr, f] of vec.frameCounts) expect(frameCount(n, sr)).toBe(f);
