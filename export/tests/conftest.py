@@ -98,10 +98,10 @@ def study_db(request, tmp_path) -> str:
         return f"sqlite:///{tmp_path / 'study.sqlite'}"
     from sqlalchemy import create_engine
 
-    from s2m.study import db
+    from s2m.study import tables
 
     url = request.getfixturevalue("postgres_url")
     engine = create_engine(url)
-    db.md.drop_all(engine)
+    tables.md.drop_all(engine)
     engine.dispose()
     return url

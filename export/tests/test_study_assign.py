@@ -7,7 +7,7 @@ import re
 import pytest
 from sqlalchemy import create_engine, event, text
 
-from s2m.study import db, schedule
+from s2m.study import balance, db, schedule, tables
 from s2m.study.bench_assign import bench_spec, populate
 
 SCANS = re.compile(r"\bSCAN (participants|assignments|responses)\b")
@@ -15,7 +15,7 @@ SCANS = re.compile(r"\bSCAN (participants|assignments|responses)\b")
 
 def fresh(url: str) -> db.Store:
     e = create_engine(url)
-    db.md.drop_all(e)
+    tables.md.drop_all(e)
     e.dispose()
     return db.Store(url)
 
@@ -52,7 +52,7 @@ def plan_scans(store: db.Store, statements: list[str]) -> list[str]:
 @pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
 def test_assignment_reads_the_same_rows_at_300_and_3000_participants(backend, tmp_path, request):
     spec = bench_spec()
-    keys = len(db.balance_keys(spec))
+    keys = len(balance.balance_keys(spec))
     runs = []
     for n in (300, 3000):
         url = (
@@ -77,16 +77,22 @@ def test_assignment_reads_the_same_rows_at_300_and_3000_participants(backend, tm
 
 def recount(store: db.Store, spec: dict) -> dict[str, int]:
     data = store.export(spec["id"])
-    shown, _ = schedule.counts([p["schedule"] for p in data["participants"] if p["status"] in db.COUNTING])
+    shown, _ = schedule.counts([p["schedule"] for p in data["participants"] if p["status"] in tables.COUNTING])
     return shown
 
 
-def test_the_balance_rows_follow_assignments_and_releases(tmp_path, study_db):
+def small_study(study_db, participants: int) -> tuple[dict, db.Store]:
+    """A 3-trial bench study on an empty database with `participants` anonymous sessions p0, p1, …"""
     spec = bench_spec()
     spec["trialsPerParticipant"] = 3
     store = fresh(study_db)
-    for k in range(12):
+    for k in range(participants):
         store.create_participant(spec, pid=f"p{k}", mode="anonymous", token=f"t{k}")
+    return spec, store
+
+
+def test_the_balance_rows_follow_assignments_and_releases(tmp_path, study_db):
+    spec, store = small_study(study_db, 12)
     store.finish(1, "screened_out", "NO")  # a screened-out schedule releases its items
     store.finish(2, "completed", "OK")  # a completed one keeps them
     store.finish(2, "screened_out", "NO")  # no second end for a session
@@ -104,11 +110,7 @@ def test_the_balance_rows_follow_assignments_and_releases(tmp_path, study_db):
 
 
 def test_a_database_of_an_earlier_version_gets_its_balance_rows(tmp_path, study_db):
-    spec = bench_spec()
-    spec["trialsPerParticipant"] = 3
-    store = fresh(study_db)
-    for k in range(5):
-        store.create_participant(spec, pid=f"p{k}", mode="anonymous", token=f"t{k}")
+    spec, store = small_study(study_db, 5)
     with store.engine.begin() as c:
         c.execute(text("delete from balance"))  # as before the balance table existed
     store.finish(1, "screened_out", "NO")

@@ -11,6 +11,7 @@ from sqlalchemy import create_engine, text
 from study_helpers import server_process, small_spec
 
 from s2m.study import db as study_db
+from s2m.study import tables
 
 SESSIONS = 1000
 IN_FLIGHT = 100  # requests open at once (bounded: the clients, the server and the database share 2 cores)
@@ -18,7 +19,7 @@ IN_FLIGHT = 100  # requests open at once (bounded: the clients, the server and t
 
 def fresh(url: str) -> str:
     e = create_engine(url)
-    study_db.md.drop_all(e)
+    tables.md.drop_all(e)
     e.dispose()
     return url
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from sqlalchemy import insert, text
 
-from . import db, schedule
+from . import balance, db, schedule, tables
 from .spec import make
 
 
@@ -88,9 +88,9 @@ def populate(store: db.Store, spec: dict, n: int, chunk: int = 5000) -> None:
                         "finished": now,
                     }
                 )
-            c.execute(insert(db.participants), people)
-            c.execute(insert(db.assignments), rows)
-        db.write_balance(c, spec, shown, sides, {"completed": n})
+            c.execute(insert(tables.participants), people)
+            c.execute(insert(tables.assignments), rows)
+        balance.write_balance(c, spec, shown, sides, {"completed": n})
         if not store.sqlite:  # the ids were given: PostgreSQL's sequence continues after them
             c.execute(text("SELECT setval(pg_get_serial_sequence('participants', 'id'), :n)"), {"n": n})
 
@@ -128,7 +128,7 @@ def main(argv=None) -> int:
             url = a.db or f"sqlite:///{Path(tmp) / f'bench-{n}.sqlite'}"
             if a.db:
                 store = db.Store(url)
-                db.md.drop_all(store.engine)
+                tables.md.drop_all(store.engine)
                 store.engine.dispose()
             per, status_ms = measure(url, n, a.new)
             ms.append(per)

@@ -17,90 +17,12 @@ import json
 import threading
 import time
 
-from sqlalchemy import (
-    JSON,
-    Boolean,
-    Column,
-    Float,
-    ForeignKey,
-    Index,
-    Integer,
-    MetaData,
-    String,
-    Table,
-    Text,
-    UniqueConstraint,
-    bindparam,
-    create_engine,
-    event,
-    func,
-    insert,
-    inspect,
-    select,
-    text,
-    update,
-)
+from sqlalchemy import create_engine, event, func, insert, inspect, select, text, update
 from sqlalchemy.exc import IntegrityError
 
 from . import schedule
-
-md = MetaData()
-participants = Table(
-    "participants",
-    md,
-    Column("id", Integer, primary_key=True, autoincrement=True),
-    Column("study", String(80), nullable=False),
-    Column("pid", String(80), nullable=False),
-    Column("mode", String(16), nullable=False),  # prolific | anonymous
-    Column("prolific_study", String(40)),
-    Column("prolific_session", String(40)),
-    Column("token_hash", String(64), nullable=False, unique=True),
-    Column("serial", Integer, nullable=False),
-    Column("status", String(16), nullable=False),  # active | completed | screened_out | expired
-    Column("schedule", JSON, nullable=False),
-    Column("created", Float, nullable=False),
-    Column("last_seen", Float, nullable=False),
-    Column("finished", Float),
-    Column("code", String(80)),
-    Column("user_agent", String(400)),
-    UniqueConstraint("study", "pid"),
-    UniqueConstraint("study", "serial"),
-)
-assignments = Table(
-    "assignments",
-    md,
-    Column("participant", Integer, ForeignKey("participants.id"), nullable=False),
-    Column("item", String(120), nullable=False),
-    Column("contrast", Integer, nullable=False),
-    Column("a_left", Boolean, nullable=False),
-)
-responses = Table(
-    "responses",
-    md,
-    Column("id", Integer, primary_key=True, autoincrement=True),
-    Column("participant", Integer, ForeignKey("participants.id"), nullable=False),
-    Column("trial", String(24), nullable=False),
-    Column("choice", String(16), nullable=False),
-    Column("response_ms", Float, nullable=False),
-    Column("body", Text, nullable=False),
-    Column("created", Float, nullable=False),
-    Column("server_ms", Float),  # ms from the previous answer (or the session's start) to this one, by the server
-    Column("too_fast", Boolean),  # server_ms below the trial's minimum plausible time
-    UniqueConstraint("participant", "trial"),
-)
-balance = Table(
-    "balance",
-    md,
-    Column("study", String(80), primary_key=True),
-    Column("key", String(160), primary_key=True),  # item:<contrast>:<clip> (times shown) | side:<contrast>
-    Column("value", Integer, nullable=False),  # times shown | A left minus A right
-)
-active_by_time = Index(
-    "ix_participants_study_status_seen", participants.c.study, participants.c.status, participants.c.last_seen
-)
-
-COUNTING = ("active", "completed")  # schedules that hold slots; expired and screened-out ones release theirs
-STATUSES = ("active", "completed", "screened_out", "expired")
+from .balance import add_balance, balance_delta, balance_keys, moved, write_balance
+from .tables import COUNTING, active_by_time, assignments, balance, md, participants, responses
 
 
 def token_hash(token: str) -> str:
@@ -109,50 +31,6 @@ def token_hash(token: str) -> str:
 
 class Conflict(Exception):
     """A second session for a participant id that already has one."""
-
-
-def balance_delta(schedules: list[list[dict]], sign: int) -> dict[str, int]:
-    """The balance rows these schedules add (sign +1, at assignment) or take away (−1, at release)."""
-    shown, a_left = schedule.counts(schedules)
-    return {**{f"item:{k}": sign * v for k, v in shown.items()}, **{f"side:{c}": sign * v for c, v in a_left.items()}}
-
-
-def moved(old: str, new: str, n: int = 1) -> dict[str, int]:
-    """The balance rows' participant counts when n sessions go from status old to new."""
-    return {f"status:{old}": -n, f"status:{new}": n} if n else {}
-
-
-def balance_keys(spec: dict) -> list[str]:
-    return (
-        [f"item:{it.key}" for it in schedule.items(spec)]
-        + [f"side:{c}" for c in range(len(spec["contrasts"]))]
-        + [f"status:{s}" for s in STATUSES]
-    )
-
-
-def write_balance(
-    c, spec: dict, shown: dict[str, int], a_left: dict[int, int], statuses: dict[str, int] | None = None
-) -> None:
-    """A study's balance rows, every key of its spec, from counts (shown, a_left as schedule.assign takes them;
-    statuses: participants by status)."""
-    have = (
-        {"item:" + k: v for k, v in shown.items()}
-        | {f"side:{k}": v for k, v in a_left.items()}
-        | {f"status:{k}": v for k, v in (statuses or {}).items()}
-    )
-    c.execute(insert(balance), [{"study": spec["id"], "key": k, "value": have.get(k, 0)} for k in balance_keys(spec)])
-
-
-def add_balance(c, study: str, delta: dict[str, int]) -> None:
-    """Apply a balance delta (keys in sorted order, so that concurrent writers lock rows in one order)."""
-    rows = [{"s": study, "k": k, "d": d} for k, d in sorted(delta.items()) if d]
-    if rows:
-        c.execute(
-            update(balance)
-            .where(balance.c.study == bindparam("s"), balance.c.key == bindparam("k"))
-            .values(value=balance.c.value + bindparam("d")),
-            rows,
-        )
 
 
 class Store:
