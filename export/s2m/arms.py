@@ -1,4 +1,4 @@
-"""Speaking-arm measures (issue 21): how much, how widely and how in time with their own speech a speaker's arms
+"""Speaking-arm measures: how much, how widely and how in time with their own speech a speaker's arms
 move, per interlocutor. They need no ground truth, so they apply to any recording and its marking.
 
 All take motion [F, 132] in degrees, marking [F, 3] and, where given, each interlocutor's own speech energy

@@ -32,7 +32,7 @@ Choices where the paper (Jin, Deng & Deng, MIG 2022, section 5) is ambiguous:
 * Frame context (frame_context, lookahead; our addition, preset `small-frames`).
   Even with dec_context the decoder sees one vector per window: the speech
   reaches frame t only through the window summary, so the beat timing is lost
-  and the arms settle into a pose per window (issue 11's diagnosis,
+  and the arms settle into a pose per window (the diagnosis,
   docs/results/diagnosis.md). With frame_context > 0 the first decoder layer
   also receives, at step t, a linear projection of the encoder's top-layer
   output at frame min(t + lookahead, T − 1): the speech up to a few frames ahead
@@ -100,7 +100,7 @@ PRESETS: dict[str, ModelConfig] = {
     # epochs in about 80 minutes on 2 CPU cores.
     "small": ModelConfig(fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256, disc_hidden=128, dropout=0.2),
     # `small` with per-frame speech context in the decoder (6 frames ahead) and a
-    # speech-conditioned discriminator: issue 11's fix for still arms and seams.
+    # speech-conditioned discriminator, against still arms and seams.
     "small-frames": ModelConfig(
         fc_hidden=256,
         fc_out=128,
@@ -118,7 +118,7 @@ PRESETS: dict[str, ModelConfig] = {
     "jin2019": ModelConfig(
         arch="jin2019", fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256, disc_hidden=128, dropout=0.2
     ),
-    # Issue 21's non-regressive generators (s2m.gesture): a temporal-convolution trunk with an adversarial head
+    # The non-regressive generators (s2m.gesture): a temporal-convolution trunk with an adversarial head
     # (patch discriminator that sees the speech, feature matching, speed profile) or a motion-token head.
     "conv-gan": ModelConfig(arch="conv-gan", disc_hidden=128),
     "tokens": ModelConfig(arch="tokens"),

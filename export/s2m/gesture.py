@@ -1,4 +1,4 @@
-"""Non-regressive generators (issue 21): a temporal-convolution trunk with two heads that do not average gestures.
+"""Non-regressive generators: a temporal-convolution trunk with two heads that do not average gestures.
 
 Why a new structure. The paper's seq2seq trained with its objective is, in practice, an L2 regression (the L2 term
 gives 76–97 % of the gradient, docs/results/diagnosis.md), and an L2 regression outputs the conditional mean: every

@@ -1,4 +1,4 @@
-"""The evaluation report: tables with every row's own chance level, the goals of issue 11 checked, plots."""
+"""The evaluation report: tables with every row's own chance level, the product's goals checked, plots."""
 
 from __future__ import annotations
 
@@ -117,7 +117,7 @@ def tables(results: dict, first: str) -> list[str]:
 
 
 def goals(results: dict, first: str) -> list[str]:
-    """Issue 11's goals, each met or not, with the numbers."""
+    """The product's goals for the motion, each met or not, with the numbers."""
     r, g = results[first], _gt(results[first])
     rnd = results.get("baseline: random clip, same marking", {})
     mean = results.get("baseline: mean pose", {})

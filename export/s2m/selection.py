@@ -1,7 +1,7 @@
 """Checkpoint selection on the validation split (the test split is only for the report).
 
 Criterion, and why. L2 alone picks the motion nearest the mean: on this corpus
-the L2-best checkpoints are the stillest ones (issue 11: the epoch-3 checkpoint
+the L2-best checkpoints are the stillest ones (measured: the epoch-3 checkpoint
 had the best L2 and arms 100× too still). What the product needs is motion
 whose poses and dynamics are distributed like the ground truth's, while still
 tracking it. So the score is the sum of the two Fréchet distances (poses,
@@ -10,7 +10,7 @@ checkpoint qualifies only while its L2 stays below the mean pose's (otherwise
 it is noise shaped like motion). Lower is better; non-qualifying checkpoints
 rank after every qualifying one, by L2.
 
-The Fréchet distances alone still let a near-still model score well (issue 21: the shipped model's speaking arms
+The Fréchet distances alone still let a near-still model score well (measured: an earlier bundled model's speaking arms
 moved 20–40× slower than the ground truth's while its Fréchet sum fell). So the criterion also adds, where the
 scores have them, |ln r| for the speaking arms' median speed² ratio and pose-std ratio to the ground truth's
 (s2m.arms; 0 when equal, +3.5 at 0.03×), and 1 − corr/corr_truth (floored at 0) for the speech–arm acceleration

@@ -70,7 +70,7 @@ export function joinInto(
  * The crossfade join (our variant, metadata `post.join: "crossfade"`): over the
  * `overlap` shared frames, out[start + j] = a + (b − a)·(j + 1)/(overlap + 1)
  * with a the motion so far and b the new window; then the window's own frames.
- * Where successive windows disagree by a steady offset (issue 11: every
+ * Where successive windows disagree by a steady offset (measured: every
  * window settles on its own pose), Algorithm 1 jumps at its least-different
  * frame, which is usually one of the window's first; the crossfade spreads the
  * difference over the whole overlap. Twin: export/s2m/post.py `crossfade_into`.
