@@ -29,14 +29,8 @@ PINNED = {
 _MARK = "S2M_PINNED_NUMERICS"
 
 
-def is_pinned(env=None) -> bool:
-    env = os.environ if env is None else env
-    return env.get(_MARK) == "1" and all(env.get(k) == v for k, v in PINNED.items())
-
-
-def pinned_env(env=None) -> dict[str, str]:
-    """env (default os.environ) with the pins set: for a subprocess that must compute portable bytes."""
-    return {**(os.environ if env is None else env), **PINNED, _MARK: "1"}
+def is_pinned() -> bool:
+    return os.environ.get(_MARK) == "1" and all(os.environ.get(k) == v for k, v in PINNED.items())
 
 
 def reexec_pinned() -> None:
@@ -46,4 +40,4 @@ def reexec_pinned() -> None:
         return
     sys.stdout.flush()
     sys.stderr.flush()
-    os.execve(sys.executable, [sys.executable, *sys.orig_argv[1:]], pinned_env())
+    os.execve(sys.executable, [sys.executable, *sys.orig_argv[1:]], {**os.environ, **PINNED, _MARK: "1"})

@@ -203,12 +203,11 @@ def _window_plans() -> list[dict]:
         (1000, 120, 120),
         (0, 120, 90),
     ]:
+        case = {"frames": frames, "window": window, "hop": hop}
         try:
-            out.append(
-                {"frames": frames, "window": window, "hop": hop, "starts": post.plan_windows(frames, window, hop)}
-            )
+            out.append({**case, "starts": post.plan_windows(frames, window, hop)})
         except ValueError:
-            out.append({"frames": frames, "window": window, "hop": hop, "error": True})
+            out.append({**case, "error": True})
     return out
 
 
