@@ -79,6 +79,8 @@ setInterval(() => {
 }, 10);
 
 let startedAt = 0;
+/** The call's turns: who starts speaking when (seconds after the call starts). */
+let turnStarts: { who: number; at: number }[] = [];
 /** A simulated call of the sample `loops` times; resolves with its length and its number of turns. */
 async function startCall(loops = 1): Promise<{ turns: number; seconds: number } | null> {
   stop();
@@ -92,6 +94,8 @@ async function startCall(loops = 1): Promise<{ turns: number; seconds: number } 
   recording = true;
   if (!(await el.setStreams(call.streams))) return null;
   running(true);
+  const loop = call.seconds / loops;
+  turnStarts = Array.from({ length: loops }, (_, l) => turns.map((t) => ({ who: t.who, at: t.start + l * loop }))).flat();
   startedAt = call.play();
   return { turns: turns.length * loops, seconds: call.seconds };
 }
@@ -157,8 +161,14 @@ void fetch('models/manifest.json')
       .map((a, i) => (a ? a.wall - onsets[i].wall : Number.NaN))
       .filter((x) => !Number.isNaN(x));
     const q = (xs: number[]) => ({ n: xs.length, p50: quantile(xs, 0.5), p95: quantile(xs, 0.95) });
+    const all = s ? s.audibleOnsets : [];
+    // a turn is heard when its speaker's stream turned audible near its labelled start (WebRTC adds tens of ms)
+    const heard = turnStarts.filter((t) =>
+      all.some((o) => o.who === t.who && Math.abs(o.wall - (startedAt + t.at * 1000) - 250) <= 550),
+    );
     return {
       onsets: onsets.length,
+      turnsHeard: heard.length,
       speaker: q(l.speakerMs),
       arrival: q(arrival),
       gaze: q(l.gazeMs),

@@ -58,7 +58,8 @@ def test_export_parity_at_other_batch_sizes(tmp_path):
 
 
 def test_cli_writes_model_and_valid_metadata(tmp_path):
-    assert export.main(["--preset", "tiny", "--out", str(tmp_path), "--name", "t"]) == 0
+    # the shipped structure (the paper's seq2seq is exported and checked in test_export_parity_of_each_architecture)
+    assert export.main(["--preset", "conv-gan", "--out", str(tmp_path), "--name", "t"]) == 0
     md = json.loads((tmp_path / "t.json").read_text())
     meta.validate(md)
     meta.check_model_file(md, tmp_path / "t.onnx")  # the metadata describes the file written beside it
@@ -139,11 +140,20 @@ def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, caps
 def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path):
     """Not '2 CPU cores' and '10 sessions, 92 min' whatever trained it: the machine the checkpoint records, and the
     sessions, minutes and digest of the corpus it was trained on."""
-    from s2m.train import TrainConfig, train
+    from s2m.train_gesture import GestureTrainConfig, train
 
     samples = quick_corpus / "samples"
-    cfg = TrainConfig(
-        preset="tiny", data=str(samples), out=str(tmp_path / "run"), batch=16, max_steps=2, val_every=0, threads=1
+    small = '{"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}'  # the shipped structure, narrow
+    cfg = GestureTrainConfig(
+        data=str(samples),
+        sessions=str(quick_corpus / "sessions"),
+        out=str(tmp_path / "run"),
+        model_overrides=small,
+        batch=8,
+        steps=2,
+        val_every=0,
+        checkpoint_every=2,
+        log_every=1,
     )
     ck_path = train(cfg)
     ck = torch.load(ck_path, weights_only=False)
@@ -160,8 +170,8 @@ def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus,
     assert st["digest"][:12] in tr["data"] and tr["samples"]["digest"] == st["digest"]
     assert "92 min" not in tr["data"] and "10 sessions" not in tr["data"]
     assert tr["steps"] == 2 and tr["wallMinutes"] is not None
-    assert export.main([*args, "--machine", "a lab machine"]) == 0
-    assert json.loads((tmp_path / "m/t.json").read_text())["training"]["machine"] == "a lab machine"
+    given = export.training_info(ck, ck_path, samples, None, "a lab machine")  # what --machine passes on
+    assert given["machine"] == "a lab machine" and given["data"] == tr["data"]
     assert not list((tmp_path / "m").glob("*.part"))
 
 

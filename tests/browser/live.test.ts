@@ -16,6 +16,7 @@ type Live = {
   };
   latency(): {
     onsets: number;
+    turnsHeard: number;
     arrival: { n: number; p50: number; p95: number };
     speaker: { n: number; p50: number; p95: number };
     gaze: { n: number; p50: number; p95: number };
@@ -54,7 +55,10 @@ it('a simulated call moves the avatars live, the speaker shown speaking soon aft
   // of the call went without a pose, not the rate (the frame rate is bench:live's to report)
   expect(r.samples).toBeGreaterThan(call!.seconds);
   expect(r.maxGapMs).toBeLessThan(2500);
-  expect(r.onsets).toBe(call!.turns); // each turn's onset was heard in the streams
+  // each turn's onset was heard in its speaker's stream near its labelled start (a pause inside a turn, or a
+  // stall of the simulated call under load, may add an onset: those are measured too, not counted as turns)
+  expect(r.turnsHeard).toBe(call!.turns);
+  expect(r.onsets).toBeGreaterThanOrEqual(call!.turns);
   expect(r.speaker.n).toBe(r.onsets); // and its speaker shown speaking (how soon: npm run bench:live, not a timed
   // test; on a 2-core AMD EPYC with software WebGL at 6 frames/s the marking's arrival alone reached p95 2.4–3.5 s
   // with the previous and the current model alike)
