@@ -95,7 +95,9 @@ async function startCall(loops = 1): Promise<{ turns: number; seconds: number } 
   if (!(await el.setStreams(call.streams))) return null;
   running(true);
   const loop = call.seconds / loops;
-  turnStarts = Array.from({ length: loops }, (_, l) => turns.map((t) => ({ who: t.who, at: t.start + l * loop }))).flat();
+  turnStarts = Array.from({ length: loops }, (_, l) =>
+    turns.map((t) => ({ who: t.who, at: t.start + l * loop })),
+  ).flat();
   startedAt = call.play();
   return { turns: turns.length * loops, seconds: call.seconds };
 }
