@@ -97,10 +97,13 @@ def gaze_vector_differences() -> list[str]:
 def freshness() -> dict[str, list[str]]:
     """Every committed vector this package computes, recomputed here and compared within its stated tolerance:
     {vector: differences} (all empty when current)."""
+    from . import life_vector  # it reads this module's helpers
+
     return {
         "contracts": contracts_vector_differences(),
         "features": feature_vector_differences(),
         "gaze": gaze_vector_differences(),
+        "life": life_vector.vector_differences(),
     }
 
 
@@ -308,8 +311,9 @@ def main() -> int:
     (OUT / "features" / "index.json").write_text(json.dumps(index, indent=1) + "\n")
     resample_case()
     pipeline_case()
-    from . import geometry
+    from . import geometry, life_vector
 
+    life_vector.write()
     return geometry.main([])
 
 

@@ -6,8 +6,8 @@
  */
 import * as THREE from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
-
 import skeletonJson from '../../contracts/skeleton.json';
+import { buildFace, type Face } from './face';
 
 interface BoneSpec {
   name: string;
@@ -22,7 +22,16 @@ export interface Avatar {
   root: THREE.Group;
   mesh: THREE.SkinnedMesh;
   bones: Map<string, THREE.Bone>;
+  /** Mouth, eyelids and brows on the head bone. */
+  face: Face;
 }
+
+/** How a built-in character looks besides its clothing colour: skin and hair. */
+export interface Look {
+  skin: THREE.ColorRepresentation;
+  hair: THREE.ColorRepresentation;
+}
+const DEFAULT_LOOK: Look = { skin: 0xe8c4a0, hair: 0x2a2a35 };
 
 interface Part {
   bone: string;
@@ -40,7 +49,7 @@ function capsuleBetween(a: THREE.Vector3, b: THREE.Vector3, radius: number): THR
 }
 
 /** Build one avatar of the given body colour. */
-export function buildAvatar(color: THREE.ColorRepresentation): Avatar {
+export function buildAvatar(color: THREE.ColorRepresentation, look: Look = DEFAULT_LOOK): Avatar {
   const bones = new Map<string, THREE.Bone>();
   const world = new Map<string, THREE.Vector3>();
   for (const spec of BONES) {
@@ -53,7 +62,8 @@ export function buildAvatar(color: THREE.ColorRepresentation): Avatar {
     if (spec.parent) bones.get(spec.parent)!.add(bone);
   }
   const body = new THREE.Color(color);
-  const skin = new THREE.Color(0xe8c4a0);
+  const skin = new THREE.Color(look.skin);
+  const hair = new THREE.Color(look.hair);
   const dark = new THREE.Color(0x2a2a35);
   const white = new THREE.Color(0xffffff);
   const w = (n: string) => world.get(n)!;
@@ -95,7 +105,7 @@ export function buildAvatar(color: THREE.ColorRepresentation): Avatar {
       hc.y + 0.012,
       hc.z - 0.006,
     ),
-    color: dark,
+    color: hair,
   });
   for (const side of ['left', 'right']) {
     const e = w(`${side}Eye`);
@@ -157,7 +167,11 @@ export function buildAvatar(color: THREE.ColorRepresentation): Avatar {
   mesh.updateMatrixWorld(true);
   mesh.bind(new THREE.Skeleton(order.map((n) => bones.get(n)!)));
   mesh.frustumCulled = false;
+  const head = bones.get('head')!;
+  const eye = (side: string) => new THREE.Vector3().subVectors(w(`${side}Eye`), w('head'));
+  const face = buildFace([eye('left'), eye('right')], look.skin, look.hair);
+  head.add(face.group);
   const root = new THREE.Group();
   root.add(mesh);
-  return { root, mesh, bones };
+  return { root, mesh, bones, face };
 }

@@ -25,6 +25,9 @@ export const REQUIRED_BONES = [
   'rightHand',
 ] as const;
 
+/** The VRM expressions the face drives, in contracts/life.json's order after mouthOpen (VRM 0.x a/i/u/e/o map to these). */
+export const FACE_EXPRESSIONS = ['aa', 'ih', 'ou', 'ee', 'oh', 'blink'] as const;
+
 export class AvatarError extends Error {
   override name = 'AvatarError';
 }
@@ -72,6 +75,9 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
   const lookup = (n: string) =>
     vrm!.humanoid.getNormalizedBoneNode(n as Parameters<VRM['humanoid']['getNormalizedBoneNode']>[0]);
   const title = vrm.meta as { name?: string; title?: string } | undefined;
+  const expr = vrm.expressionManager;
+  const has = FACE_EXPRESSIONS.map((n) => !!expr?.getExpression(n));
+  const noExpr = FACE_EXPRESSIONS.filter((_, i) => !has[i]);
   return {
     kind: 'vrm',
     label: `${title?.name ?? title?.title ?? 'VRM'} (${fileName}, VRM ${v0 ? '0.x' : '1.0'})`,
@@ -87,6 +93,10 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
           : undefined,
       }),
     update: (dt) => vrm!.update(dt),
+    face: (w) => {
+      for (let i = 0; i < FACE_EXPRESSIONS.length; i++) if (has[i]) expr!.setValue(FACE_EXPRESSIONS[i], w[i + 1]);
+    },
+    missingExpressions: noExpr,
     bone: (n) => lookup(n) ?? null,
     rawBone: (n) => vrm!.humanoid.getRawBoneNode(n as Parameters<VRM['humanoid']['getRawBoneNode']>[0]) ?? null,
     dispose: () => VRMUtils.deepDispose(vrm!.scene),

@@ -96,6 +96,13 @@ export function channelNames(): string[] {
 }
 
 /** The 132 channel names of a frame: 'p0.gaze.yaw' … 'p2.rightHand.z'. */
+/** Index of one channel ('gaze.yaw', 'chest.x') among an interlocutor's 44; throws on an unknown name. */
+export function channelIndex(name: string): number {
+  const i = channelNames().indexOf(name);
+  if (i < 0) throw new Error(`no motion channel ${name} (contracts/motion-layout.json)`);
+  return i;
+}
+
 export function allChannelNames(): string[] {
   const per = channelNames();
   return Array.from({ length: PEOPLE }, (_, p) => per.map((c) => `p${p}.${c}`)).flat();

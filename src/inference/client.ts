@@ -8,6 +8,7 @@ import { frameCount, sampleRange } from '../features/framing';
 import type { FromFeatures, ToFeatures } from '../features/protocol';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
+import { lifeFromFeatures } from '../motion/life';
 import { assembleMotion } from '../post/assemble';
 import type { FromInference, ToInference } from './protocol';
 import type { WindowCache } from './window-cache';
@@ -164,7 +165,9 @@ export class S2MClient {
     const partial = () => {
       const { windows, count } = cache.leading(starts, keys);
       const covered = Math.min(frames, (count - 1) * meta.io.inferenceHop + WINDOW);
-      return { clip: assembleMotion(windows, count, covered, meta), count };
+      const clip = assembleMotion(windows, count, covered, meta);
+      clip.life = lifeFromFeatures(features, marking, clip.data, clip.frames); // the face and idle life on top
+      return { clip, count };
     };
     if (missing.length === 0) {
       const { clip } = partial();

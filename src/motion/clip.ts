@@ -1,9 +1,12 @@
 /** A motion clip: 132 channels (degrees) at 30 fps, with denormalisation and sampling. */
 import { CHANNELS, FPS, MOTION_DIM } from '../contracts';
+import type { Life } from './life';
 
 export interface MotionClip {
   frames: number;
-  data: Float32Array; // [frames × 132] degrees
+  data: Float32Array; // [frames × 132] degrees, the generator's output after post-processing
+  /** Face and idle life added on top (src/motion/life.ts): mouths, blinks, breathing, saccades. */
+  life?: Life;
 }
 
 /** Model output in [0, 1] → degrees with the per-channel range of the model metadata. */

@@ -9,12 +9,24 @@ import { proceduralAvatar, type StageAvatar } from '../avatar/avatar';
 import { CHANNELS, layout, PEOPLE, seatFacingRad, seatPosition } from '../contracts';
 import { type MotionClip, sampleClip } from '../motion/clip';
 import { gazeRay } from '../motion/gaze';
+import { ALL_ON, applyLife, FACE_DIM, faceAt, type Life, type LifeToggles } from '../motion/life';
 
 /** How long the stage keeps drawing after its last change (ms): a VRM's spring bones come to rest. */
 const SETTLE_MS = 1000;
 
 /** The paper's colours: red, green, yellow. */
 export const PERSON_COLORS = [0xd9534f, 0x4caf50, 0xf2c230];
+/** Each built-in character's skin and hair (varied, so the three read as different people). */
+export const PERSON_LOOKS = [
+  { skin: 0xe8c4a0, hair: 0x3b2a1e },
+  { skin: 0x8d5a3b, hair: 0x16130f },
+  { skin: 0xc99470, hair: 0x6b4a2b },
+];
+
+/** Seat p's built-in character. */
+export function builtInAvatar(p: number): StageAvatar {
+  return proceduralAvatar(PERSON_COLORS[p], PERSON_LOOKS[p]);
+}
 
 /** overview; `shoulderN`: over N's shoulder toward the other two; `closeN`: N's face. */
 export const CAMERA_PRESETS = [
@@ -46,6 +58,10 @@ export class Stage {
   private clip: MotionClip | null = null;
   private marking: Float32Array | null = null;
   private readonly pose = new Float32Array(CHANNELS);
+  private life: Life | null = null;
+  private readonly faceBuf = new Float32Array(FACE_DIM);
+  /** Which parts of the face and idle life are shown (all by default). */
+  private toggles: LifeToggles = { ...ALL_ON };
   private lastRender = performance.now();
   private readonly gazeArrows: THREE.ArrowHelper[] = [];
   /** The browser draws WebGL in software (no GPU): shadows are off. */
@@ -113,7 +129,7 @@ export class Stage {
       arrow.visible = false;
       this.scene.add(arrow);
       this.gazeArrows.push(arrow);
-      this.avatars.push(proceduralAvatar(PERSON_COLORS[p]));
+      this.avatars.push(builtInAvatar(p));
       seat.add(this.avatars[p].root);
     }
     this.controls = new OrbitControls(this.camera, canvas);
@@ -184,15 +200,35 @@ export class Stage {
     this.invalidate();
   }
 
-  setMotion(clip: MotionClip | null, marking: Float32Array | null): void {
+  /** Show `clip` with its marking, and its face and idle life (src/motion/life.ts) when given. */
+  setMotion(clip: MotionClip | null, marking: Float32Array | null, life: Life | null = clip?.life ?? null): void {
     this.clip = clip;
     this.marking = marking;
+    this.life = clip ? life : null;
     if (!clip || clip.frames === 0) {
       // no motion: everyone back to the rest pose (not frozen in the last recording's last frame)
       this.pose.fill(0);
-      for (const a of this.avatars) a.pose(this.pose);
+      for (const a of this.avatars) {
+        a.pose(this.pose);
+        a.face(this.faceBuf.fill(0));
+      }
     }
     this.invalidate();
+  }
+
+  /** Turn mouths, blinks (with the gaze micro-saccades) or breathing on or off. */
+  setLifeToggles(t: Partial<LifeToggles>): void {
+    this.toggles = { ...this.toggles, ...t };
+    this.invalidate();
+  }
+
+  get lifeToggles(): LifeToggles {
+    return { ...this.toggles };
+  }
+
+  /** Person p's face weights as last shown (for tests and tools). */
+  faceWeights(p: number, t: number): Float32Array {
+    return faceAt(this.life, p, Math.floor(t * layout.fps), this.toggles, new Float32Array(FACE_DIM));
   }
 
   resize(width: number, height: number): void {
@@ -213,7 +249,12 @@ export class Stage {
     const k = Math.floor(t * layout.fps);
     for (let p = 0; p < PEOPLE; p++) {
       const a = this.avatars[p];
-      if (this.clip && this.clip.frames > 0) a.pose(sampleClip(this.clip, p, t, this.pose));
+      if (this.clip && this.clip.frames > 0) {
+        sampleClip(this.clip, p, t, this.pose);
+        if (this.life) applyLife(this.pose, this.life, p, k, this.toggles);
+        a.pose(this.pose);
+        a.face(faceAt(this.life, p, k, this.toggles, this.faceBuf));
+      }
       a.update(dt);
       this.updateGaze(p);
       this.markers[p].visible =

@@ -3,6 +3,7 @@
  * there is motion, and whether it is up to date with the marking.
  */
 import type { MotionClip } from '../../src/motion/clip';
+import { lifeFromFeatures } from '../../src/motion/life';
 import { sameSegments } from '../../src/timeline/edit';
 import { els } from './dom';
 import { client, stage } from './services';
@@ -34,6 +35,9 @@ export function cancelGeneration(): void {
 
 /** Show `c` (or no motion: everyone at rest) with its marking. */
 export function setClip(c: MotionClip | null, marking: Float32Array | null): void {
+  // a restored project's motion gets its face and idle life back from the recording (the client adds it to new motion)
+  if (c && !c.life && marking && state.features)
+    c.life = lifeFromFeatures(state.features.data, marking, c.data, Math.min(c.frames, state.features.frames));
   state.clip = c;
   stage.setMotion(c, marking);
   refreshButtons();

@@ -1,8 +1,7 @@
 /** The avatars panel: who sits in each seat (the built-in avatar or the user's VRM). */
-import { proceduralAvatar } from '../../src/avatar/avatar';
 import { PEOPLE } from '../../src/contracts';
 import type { Project } from '../../src/project/project';
-import { PERSON_COLORS } from '../../src/stage/stage';
+import { builtInAvatar, PERSON_COLORS } from '../../src/stage/stage';
 import { persist } from './autosave';
 import { $ } from './dom';
 import { fileOf } from './open-audio';
@@ -58,7 +57,13 @@ export async function setAvatar(p: number, choice: Project['avatars'][number]): 
       const { loadVrmAvatar } = await import('../../src/avatar/vrm'); // three-vrm loads only when a VRM is used
       stage.setAvatar(p, await loadVrmAvatar(choice.file.bytes, choice.file.name));
       setProgress(null, `P${p + 1} is now ${stage.avatars[p].label}.`);
-    } else stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
+      const miss = stage.avatars[p].missingExpressions ?? [];
+      if (miss.length)
+        say(
+          `${choice.file.name} has no ${miss.join(', ')} expression${miss.length > 1 ? 's' : ''}: the face skips ${miss.length > 1 ? 'them' : 'it'}; the body and the rest of the face move as usual.`,
+          'warn',
+        );
+    } else stage.setAvatar(p, builtInAvatar(p));
     state.project.avatars[p] = choice;
     persist('avatars');
   } catch (e) {
@@ -71,6 +76,6 @@ export async function setAvatar(p: number, choice: Project['avatars'][number]): 
 /** Every seat back to the built-in avatar. */
 export function resetSeats(): void {
   for (let p = 0; p < PEOPLE; p++)
-    if (state.project.avatars[p].kind !== 'procedural') stage.setAvatar(p, proceduralAvatar(PERSON_COLORS[p]));
+    if (state.project.avatars[p].kind !== 'procedural') stage.setAvatar(p, builtInAvatar(p));
   seatList();
 }
