@@ -108,9 +108,10 @@ class Person:
         b = cfg()["blink"]
         fps = contracts.FPS
         p = (b["perMinuteSpeaking"] if speaking else b["perMinuteListening"]) / 60.0 / fps
-        if self.gaze is not None and math.hypot(gaze[0] - self.gaze[0], gaze[1] - self.gaze[1]) > b[
-            "gazeShiftDegPerFrame"
-        ]:
+        if (
+            self.gaze is not None
+            and math.hypot(gaze[0] - self.gaze[0], gaze[1] - self.gaze[1]) > b["gazeShiftDegPerFrame"]
+        ):
             p = max(p, b["gazeShiftProbability"])
         if self.was_speaking and not speaking:
             p = max(p, b["turnEndProbability"])

@@ -25,6 +25,8 @@ import { acquire, modelStem, release, type Shared } from './shared-clients';
 export type { S2MConversationEvents } from './events';
 export { liveClients, modelLoads } from './shared-clients';
 
+const LIFE = ['mouths', 'blinks', 'breathing'] as const;
+
 export class S2MConversation extends HTMLElement {
   override addEventListener<K extends keyof S2MConversationEvents>(
     type: K,
@@ -40,7 +42,18 @@ export class S2MConversation extends HTMLElement {
     super.addEventListener(type, listener as EventListenerOrEventListenerObject, options);
   }
 
-  static observedAttributes = ['src', 'labels', 'model', 'camera', 'controls', 'avatars', 'assets'];
+  static observedAttributes = [
+    'src',
+    'labels',
+    'model',
+    'camera',
+    'controls',
+    'avatars',
+    'assets',
+    'mouths',
+    'blinks',
+    'breathing',
+  ];
   private readonly canvas = document.createElement('canvas');
   private readonly audio = document.createElement('audio');
   private readonly status = document.createElement('div');
@@ -79,6 +92,7 @@ export class S2MConversation extends HTMLElement {
     this.connected = true;
     this.stage ??= new Stage(this.canvas);
     this.applyCamera();
+    this.applyLife();
     this.audio.controls = this.hasAttribute('controls');
     // Draw only while the stage is on screen: a hidden or scrolled-away element would queue frames nobody sees
     // (with software WebGL, seconds of them: the next page load waited ~25 s for the queue).
@@ -123,9 +137,16 @@ export class S2MConversation extends HTMLElement {
   attributeChangedCallback(name: string, old: string | null, value: string | null): void {
     if (old === value || !this.connected) return;
     if (name === 'camera') this.applyCamera();
+    else if (LIFE.includes(name as (typeof LIFE)[number])) this.applyLife();
     else if (name === 'controls') this.audio.controls = value !== null;
     else if (name === 'avatars') void this.loadAvatars();
     else if (name !== 'assets' || this.getAttribute('src')) void this.generate();
+  }
+
+  /** mouths="off", blinks="off", breathing="off" turn that part of the face and idle life off (all on by default). */
+  private applyLife(): void {
+    const on = (k: string) => this.getAttribute(k)?.trim().toLowerCase() !== 'off';
+    this.stage?.setLifeToggles({ mouths: on('mouths'), blinks: on('blinks'), breathing: on('breathing') });
   }
 
   /** Load (once), featurise the audio, mark it, and generate; resolves with the motion, or null after an error event. */

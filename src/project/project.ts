@@ -6,6 +6,7 @@
  * (binary parts replaced by {offset, length} into what follows), the bytes.
  */
 import { MOTION_DIM, PEOPLE } from '../contracts';
+import { ALL_ON, type LifeToggles } from '../motion/life';
 import type { Segment } from '../motion/marking';
 
 export interface StoredFile {
@@ -24,6 +25,8 @@ export interface ProjectView {
   zoom: number; // seconds visible in the timeline (0 = whole recording)
   scroll: number; // seconds at the left edge
   gaze: boolean; // gaze arrows shown
+  /** Face and idle life shown: mouths, blinks (with gaze micro-saccades), breathing. */
+  life: LifeToggles;
   /** The camera as the user left it (after orbiting), or null for the preset's. */
   orbit?: { position: [number, number, number]; target: [number, number, number] } | null;
 }
@@ -45,6 +48,7 @@ export const DEFAULT_VIEW: ProjectView = {
   zoom: 0,
   scroll: 0,
   gaze: false,
+  life: { ...ALL_ON },
   orbit: null,
 };
 
@@ -80,9 +84,15 @@ export function readView(v: Partial<ProjectView> | undefined): ProjectView {
     zoom: finite(o.zoom) && o.zoom >= 0 ? o.zoom : DEFAULT_VIEW.zoom,
     scroll: finite(o.scroll) && o.scroll >= 0 ? o.scroll : DEFAULT_VIEW.scroll,
     gaze: o.gaze === true,
+    life: readLife(o.life),
     orbit:
       orbit && vec3(orbit.position) && vec3(orbit.target) ? { position: orbit.position, target: orbit.target } : null,
   };
+}
+
+function readLife(v: unknown): LifeToggles {
+  const o = (v && typeof v === 'object' ? v : {}) as Record<string, unknown>;
+  return { mouths: o.mouths !== false, blinks: o.blinks !== false, breathing: o.breathing !== false };
 }
 
 export class ProjectError extends Error {

@@ -18,7 +18,8 @@ describe('project files', () => {
     const data = Float32Array.from({ length: 3 * MOTION_DIM }, (_, i) => Math.sin(i));
     p.motion = { frames: 3, data, model: 's2m-small', trained: true };
     p.avatars[1] = { kind: 'vrm', file: { name: 'me.vrm', type: '', bytes: new Uint8Array([7, 8, 9]).buffer } };
-    p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3, gaze: true };
+    const life = { mouths: false, blinks: true, breathing: false };
+    p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3, gaze: true, life };
     const back = decodeProject(await encodeProject(p).arrayBuffer());
     expect(back.segments).toEqual(p.segments);
     expect(back.view).toEqual({ ...p.view, orbit: p.view.orbit ?? null });
@@ -61,5 +62,11 @@ describe('readView: a damaged saved view takes its defaults field by field', () 
     expect(v).toEqual({ ...DEFAULT_VIEW, camera: 'close1', time: 3 });
     expect(readView({ speed: '2' as never, gaze: 1 as never, loop: [1, 2] }).loop).toEqual([1, 2]);
     expect(readView(undefined)).toEqual(DEFAULT_VIEW);
+    // a project saved before the face toggles, or with a damaged entry, shows everything but what was turned off
+    expect(readView({ life: { mouths: false, blinks: 'no' } as never }).life).toEqual({
+      mouths: false,
+      blinks: true,
+      breathing: true,
+    });
   });
 });

@@ -16,7 +16,7 @@ import { setSpeed } from './playback';
 import { mayReplace, rememberSampleSegments, SAMPLE_NAME, sampleLabels, sampleMissing } from './replace';
 import { resetSeats, setAvatar } from './seats';
 import { client, store } from './services';
-import { restoreCamera, setGaze } from './stage-panel';
+import { restoreCamera, setGaze, setLife } from './stage-panel';
 import { state } from './state';
 import { clearMessages, errorText, say, setProgress } from './status';
 import { markingChanged, showLoop, timeline } from './timeline-panel';
@@ -39,6 +39,7 @@ async function applyProject(p: Project, checked: CheckedAudio | null, how: strin
     restoreCamera(p.view.camera, p.view.orbit);
     timeline.setView(p.view.zoom, p.view.scroll);
     setGaze(!!p.view.gaze);
+    setLife(p.view.life);
     setSpeed(p.view.speed);
     showLoop();
     if (state.audio) els.player.currentTime = Math.min(p.view.time, state.audio.duration);

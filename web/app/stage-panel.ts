@@ -1,4 +1,6 @@
 /** The stage's controls: size, camera presets and orbit (remembered in the project), the gaze rays. */
+
+import type { LifeToggles } from '../../src/motion/life';
 import { CAMERA_PRESETS, type CameraPreset } from '../../src/stage/stage';
 import { persist } from './autosave';
 import { $, els } from './dom';
@@ -40,7 +42,21 @@ export function setGaze(on: boolean): void {
   persist('doc');
 }
 
+const LIFE = ['mouths', 'blinks', 'breathing'] as const;
+
+/** Show or hide mouths, blinks or breathing (remembered in the project). */
+export function setLife(t: LifeToggles): void {
+  stage.setLifeToggles(t);
+  state.project.view.life = { ...t };
+  for (const k of LIFE) $<HTMLInputElement>(`life-${k}`).checked = t[k];
+  persist('doc');
+}
+
 export function installStagePanel(): void {
+  for (const k of LIFE)
+    $<HTMLInputElement>(`life-${k}`).addEventListener('change', (e) =>
+      setLife({ ...state.project.view.life, [k]: (e.target as HTMLInputElement).checked }),
+    );
   window.addEventListener('resize', resize);
   stage.controls.addEventListener('end', () => {
     state.project.view.orbit = {

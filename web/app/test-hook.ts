@@ -4,7 +4,7 @@
  */
 
 import { BONES } from '../../src/avatar/rig';
-import { MOTION_DIM } from '../../src/contracts';
+import { FPS, MOTION_DIM } from '../../src/contracts';
 import { sampleClip } from '../../src/motion/clip';
 import { flushSave } from './autosave';
 import { els } from './dom';
@@ -38,6 +38,7 @@ function snapshot() {
     snapping: timeline.snapping,
     busy: state.running !== null || !!state.busy,
     restoring: state.restoring,
+    life: { ...stage.lifeToggles },
     /** Frames the stage has drawn: it draws only while its picture can change. */
     draws: stage.renderer.info.render.frame,
   };
@@ -58,6 +59,20 @@ export const hook = {
   },
   motionAt: (k: number) =>
     state.clip ? Array.from(state.clip.data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM)) : null,
+  /** p's face weights (mouthOpen, aa, ih, ou, ee, oh, blink) as the stage shows them at time t. */
+  faceAt: (p: number, t: number) => Array.from(stage.faceWeights(p, t)),
+  /** p's mouth opening and blink weight at every frame of the motion, as shown (toggles applied). */
+  faceTrack: (p: number) => {
+    const n = state.clip?.frames ?? 0;
+    const mouth: number[] = [];
+    const blink: number[] = [];
+    for (let k = 0; k < n; k++) {
+      const w = stage.faceWeights(p, (k + 0.5) / FPS);
+      mouth.push(round3(w[0]));
+      blink.push(round3(w[6]));
+    }
+    return { mouth, blink };
+  },
   flushSave,
 };
 
