@@ -6,6 +6,7 @@
  */
 import lifeJson from '../../contracts/life.json';
 import { channelIndex, FPS, featureConfig, MOTION_DIM, PEOPLE } from '../contracts';
+import type { MotionClip } from './clip';
 
 export const life = lifeJson as unknown as {
   faceChannels: string[];
@@ -278,4 +279,28 @@ export function faceAt(l: Life | null, p: number, k: number, on: LifeToggles, ou
   if (on.mouths) for (let c = 0; c < 6; c++) out[c] = l.face[at + c];
   if (on.blinks) out[6] = l.face[at + 6];
   return out;
+}
+
+/** The face channel names of a frame: 'p0.face.mouthOpen' … 'p2.face.blink' (contracts/life.json). */
+export function faceChannelNames(): string[] {
+  return [0, 1, 2].flatMap((p) => life.faceChannels.map((c) => `p${p}.face.${c}`));
+}
+
+/**
+ * The motion as the stage shows it: the generator's output with the breathing and saccades added (where turned
+ * on), and the face weights [frames × 3 × 7] with the features turned off zeroed. What every export writes.
+ */
+export function shownMotion(clip: MotionClip, on: LifeToggles): { data: Float32Array; face: Float32Array | null } {
+  const l = clip.life;
+  if (!l) return { data: clip.data, face: null };
+  const data = clip.data.slice();
+  const face = new Float32Array(clip.frames * PEOPLE * FACE_DIM);
+  const w = new Float32Array(FACE_DIM);
+  const per = MOTION_DIM / PEOPLE;
+  for (let k = 0; k < clip.frames; k++)
+    for (let p = 0; p < PEOPLE; p++) {
+      applyLife(data.subarray(k * MOTION_DIM + p * per, k * MOTION_DIM + (p + 1) * per), l, p, k, on);
+      face.set(faceAt(l, p, k, on, w), (k * PEOPLE + p) * FACE_DIM);
+    }
+  return { data, face };
 }

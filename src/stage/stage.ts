@@ -184,9 +184,9 @@ export class Stage {
       const p = Number(preset.slice(-1));
       const [x, , z] = seatPosition(p);
       if (preset.startsWith('close')) {
-        // In front of p's face, looking back at it.
-        this.camera.position.set(x * 0.35, 1.6, z * 0.35);
-        this.controls.target.set(x, 1.5, z);
+        // In front of p's face, looking back at it: head and shoulders in frame, the face a little above centre.
+        this.camera.position.set(x * 0.1, 1.6, z * 0.1);
+        this.controls.target.set(x, 1.53, z);
       } else {
         // Behind and above p's shoulder, looking at the middle of the other two.
         const len = Math.hypot(x, z) || 1;

@@ -66,6 +66,97 @@ describe('the editor: first visit and playback (headless Chromium)', () => {
     expect(app.consoleErrors).toEqual([]);
   });
 
+  it('faces: each speaker’s mouth follows their own voice, listeners’ stay closed, everyone blinks; toggles', async () => {
+    const page = app.page;
+    // each person's own track, decoded by the browser: RMS per 30 fps frame
+    const env = await page.evaluate(async () => {
+      const ctx = new OfflineAudioContext(1, 16000, 16000);
+      const out: number[][] = [];
+      for (const n of [1, 2, 3]) {
+        const b = await ctx.decodeAudioData(await (await fetch(`samples/P${n}.ogg`)).arrayBuffer());
+        const x = b.getChannelData(0);
+        const hop = b.sampleRate / 30;
+        const e: number[] = [];
+        for (let k = 0; k * hop < x.length; k++) {
+          let s = 0;
+          const a = Math.floor(k * hop);
+          const z = Math.min(x.length, Math.floor((k + 1) * hop));
+          for (let i = a; i < z; i++) s += x[i] * x[i];
+          e.push(Math.sqrt(s / Math.max(1, z - a)));
+        }
+        out.push(e);
+      }
+      return out;
+    });
+    const segs = (await S()).segments;
+    const tracks = await page.evaluate(() => [0, 1, 2].map((p) => window.__s2m.faceTrack(p)));
+    const corr = (a: number[], b: number[]) => {
+      const n = a.length;
+      const ma = a.reduce((s, v) => s + v, 0) / n;
+      const mb = b.reduce((s, v) => s + v, 0) / n;
+      let sab = 0;
+      let saa = 0;
+      let sbb = 0;
+      for (let i = 0; i < n; i++) {
+        sab += (a[i] - ma) * (b[i] - mb);
+        saa += (a[i] - ma) ** 2;
+        sbb += (b[i] - mb) ** 2;
+      }
+      return sab / Math.sqrt(saa * sbb);
+    };
+    const found: string[] = [];
+    for (let p = 0; p < 3; p++) {
+      const speaking = (k: number) => segs.some((x) => x.who === p && x.start <= k / 30 && k / 30 < x.end);
+      const { mouth, blink } = tracks[p];
+      const best = Math.max(
+        ...[0, 1, 2, 3].map((lag) => {
+          const ks = mouth.map((_, k) => k).filter((k) => k >= lag && speaking(k) && k - lag < env[p].length);
+          return corr(
+            ks.map((k) => mouth[k]),
+            ks.map((k) => env[p][k - lag]),
+          );
+        }),
+      );
+      const listening = mouth.filter((_, k) => !speaking(k));
+      const open = listening.filter((m) => m > 0.1).length / listening.length;
+      let blinks = 0;
+      let run = 0;
+      let longest = 0;
+      for (const w of blink) {
+        if (w > 0.5 && run === 0) blinks++;
+        run = w > 0.5 ? run + 1 : 0;
+        longest = Math.max(longest, run);
+      }
+      found.push(`P${p + 1}: r ${best.toFixed(2)}, listening open ${(100 * open).toFixed(1)} %, ${blinks} blinks`);
+      expect(best).toBeGreaterThanOrEqual(0.6);
+      expect(open).toBeLessThan(0.05);
+      expect(blinks).toBeGreaterThanOrEqual(3); // 34 s at 15–26 a minute: 8–15 expected
+      expect((longest / 30) * 1000).toBeLessThanOrEqual(400);
+    }
+    console.log(`faces on the sample: ${found.join('; ')}`);
+    // toggles: mouths off closes every mouth (blinks go on); remembered in the project
+    const segs0who = segs[0].who;
+    const faceAt = (t: number) => page.evaluate(([p, x]) => window.__s2m.faceAt(p, x), [segs0who, t] as const);
+    const opened = async () => {
+      let m = 0;
+      for (let t = segs[0].start; t < segs[0].end; t += 0.1) m = Math.max(m, (await faceAt(t))[0]);
+      return m;
+    };
+    expect(await opened()).toBeGreaterThan(0.5);
+    await page.click('#avatars summary'); // the Avatars panel holds the toggles
+    await page.uncheck('#life-mouths');
+    expect(await opened()).toBe(0);
+    expect((await S()).life).toEqual({ mouths: false, blinks: true, breathing: true });
+    await page.check('#life-mouths');
+    expect(await opened()).toBeGreaterThan(0.5);
+    await page.click('#avatars summary');
+    await page.click('button[data-cam="close1"]');
+    await page.evaluate((t) => window.__s2m.renderAt(t), 2.0);
+    await shot('face-close1');
+    await page.click('button[data-cam="overview"]');
+    expect(app.consoleErrors).toEqual([]);
+  });
+
   it('playback at 0.5×, a loop range, zoom, and overlapping speakers warned and resolved', async () => {
     const page = app.page;
     const player = () =>

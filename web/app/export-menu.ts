@@ -3,6 +3,8 @@ import { PEOPLE } from '../../src/contracts';
 import { writeBvh } from '../../src/formats/bvh';
 import { channelsCsv, channelsJson } from '../../src/formats/channels';
 import { requireMotion } from '../../src/formats/require-motion';
+import type { MotionClip } from '../../src/motion/clip';
+import { shownMotion } from '../../src/motion/life';
 import { encodeProject } from '../../src/project/project';
 import { PERSON_COLORS } from '../../src/stage/stage';
 import { formatAudacity, formatCsv } from '../../src/timeline/labels';
@@ -28,17 +30,23 @@ function requireMarking(): void {
     throw new Error('There is no marking to export yet: mark who speaks (or import labels) first.');
 }
 
+/** The motion as shown: breathing and saccades added where the Avatars panel has them on (what every export writes). */
+function shownBody(): MotionClip {
+  const clip = requireMotion(state.clip);
+  return { frames: clip.frames, data: shownMotion(clip, state.project.view.life).data };
+}
+
 const exporters: Record<string, () => Promise<void> | void> = {
   bvh: () => {
-    const clip = requireMotion(state.clip);
+    const clip = shownBody();
     for (let p = 0; p < PEOPLE; p++)
       download(text(writeBvh(clip, p, { atSeat: true }), 'text/plain'), `${stem()}-P${p + 1}.bvh`);
     say(
-      `Exported ${stem()}-P1.bvh … P3.bvh (centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01, tick Update Scene FPS.`,
+      `Exported ${stem()}-P1.bvh … P3.bvh (the body only: BVH has no face; the channels CSV/JSON carry it. Centimetres, Y up, each at its seat facing the others). Blender: File ▸ Import ▸ Motion Capture (.bvh), scale 0.01, tick Update Scene FPS.`,
     );
   },
   glb: async () => {
-    const clip = requireMotion(state.clip);
+    const clip = shownBody();
     setProgress(-1, 'Writing the glTF scene…');
     const { writeGlb } = await import('../../src/formats/gltf');
     const glb = await writeGlb(clip, PERSON_COLORS);
@@ -51,12 +59,15 @@ const exporters: Record<string, () => Promise<void> | void> = {
   },
   csv: () => {
     const clip = requireMotion(state.clip);
-    save(text(channelsCsv(clip), 'text/csv'), `${stem()}-motion.csv`, `${clip.frames} frames × 132 channels`);
+    const on = state.project.view.life;
+    const what = `${clip.frames} frames × 132 body channels${clip.life ? ' and 21 face channels' : ''}`;
+    save(text(channelsCsv(clip, on), 'text/csv'), `${stem()}-motion.csv`, what);
   },
   json: () => {
     const clip = requireMotion(state.clip);
     const extra = { model: state.project.motion?.model, trained: state.project.motion?.trained };
-    save(text(channelsJson(clip, extra), 'application/json'), `${stem()}-motion.json`, `${clip.frames} frames`);
+    const json = channelsJson(clip, extra, state.project.view.life);
+    save(text(json, 'application/json'), `${stem()}-motion.json`, `${clip.frames} frames, body and face`);
   },
   labels: () => {
     requireMarking();
