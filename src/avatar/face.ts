@@ -10,6 +10,8 @@ export type FaceWeights = ArrayLike<number>;
 
 export interface Face {
   group: THREE.Group;
+  /** The nodes `set` moves (lips and opening by scale, lids by rotation): what an animation export keys. */
+  moving: THREE.Object3D[];
   set(w: FaceWeights): void;
   dispose(): void;
 }
@@ -54,12 +56,12 @@ export function buildFace(
     const width = MOUTH.width * (1 + 0.3 * spread - 0.3 * round);
     lips.scale.set(width * 1.12, MOUTH.lips + MOUTH.open * open, 0.008);
     inner.scale.set(width * 0.92, Math.max(1e-4, MOUTH.open * open * 0.85), 0.007);
-    inner.visible = open > 0.01;
     for (const lid of lids) lid.rotation.x = LID_REST + LID_CLOSE * w[6];
   };
   set([0, 0, 0, 0, 0, 0, 0]);
   return {
     group,
+    moving: [lips, inner, ...lids],
     set,
     dispose: () => {
       for (const g of [mouthGeom, lidGeom, browGeom]) g.dispose();

@@ -10,6 +10,7 @@ import { CHANNELS, layout, MOTION_DIM, seatPosition } from '../../src/contracts'
 import { writeBvh } from '../../src/formats/bvh';
 import { channelsCsv, channelsJson } from '../../src/formats/channels';
 import { ExportError } from '../../src/formats/require-motion';
+import { life, lifeFromFeatures } from '../../src/motion/life';
 import { jointQuaternion, movingMotion as motion } from './motion-fixture';
 
 describe('BVH export', () => {
@@ -118,5 +119,28 @@ describe('BVH export', () => {
     expect(j.frames).toHaveLength(4);
     expect(j.frames[3][131]).toBeCloseTo(clip.data[3 * MOTION_DIM + 131], 3);
     expect(j.model).toBe('m');
+  });
+
+  it('with a face: the body as shown (breathing added) and 21 face channels; toggles off zero them', () => {
+    const clip = motion(60);
+    const marking = new Float32Array(60 * 3).map((_, i) => (i % 3 === 1 ? 1 : 0));
+    const feats = new Float32Array(60 * 33).map((_, i) => (i % 33 === 1 ? (Math.floor(i / 33) % 8 < 4 ? 150 : 0) : 0));
+    clip.life = lifeFromFeatures(feats, marking, clip.data, 60);
+    const csv = channelsCsv(clip).trim().split('\n');
+    const head = csv[0].split(',');
+    expect(head).toHaveLength(1 + MOTION_DIM + 21);
+    expect(head.slice(-7)).toEqual(life.faceChannels.map((c) => `p2.face.${c}`));
+    const col = head.indexOf('p1.face.mouthOpen');
+    const opens = csv.slice(1).map((r) => Number(r.split(',')[col]));
+    expect(Math.max(...opens)).toBeGreaterThan(0.5);
+    const chest = head.indexOf('p0.chest.x');
+    const breathed = csv.slice(1).map((r, k) => Number(r.split(',')[chest]) - clip.data[k * MOTION_DIM + chest - 1]);
+    expect(Math.min(...breathed)).toBeLessThan(-0.3); // the chest extends on each inhale
+    const off = channelsCsv(clip, { mouths: false, blinks: true, breathing: false }).trim().split('\n');
+    expect(off.slice(1).every((r) => Number(r.split(',')[col]) === 0)).toBe(true);
+    expect(Number(off[20].split(',')[chest])).toBeCloseTo(clip.data[19 * MOTION_DIM + chest - 1], 3);
+    const j = JSON.parse(channelsJson(clip));
+    expect(j.faceChannels).toHaveLength(21);
+    expect(j.face).toHaveLength(60);
   });
 });

@@ -4,6 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { CHANNELS, layout, MOTION_DIM } from '../../src/contracts';
 import { writeGlb } from '../../src/formats/gltf';
 import { ExportError } from '../../src/formats/require-motion';
+import { FACE_DIM } from '../../src/motion/life';
 import { jointQuaternion, movingMotion as motion } from './motion-fixture';
 
 // GLTFExporter reads its Blob parts with FileReader, which Node lacks; the browser has it.
@@ -60,6 +61,22 @@ describe('glTF export', () => {
     // the avatars stand at their seats
     const p2 = gltf.scene.getObjectByName('P2')!;
     expect(p2.position.z).toBeCloseTo(-0.9, 3);
+  });
+
+  it('keys the faces: a mouth that opens and eyelids that close where the face weights say', async () => {
+    const clip = motion(20);
+    const face = new Float32Array(20 * 3 * FACE_DIM);
+    face[(10 * 3 + 1) * FACE_DIM] = 1; // P2's mouth wide open at frame 10
+    face[(10 * 3 + 1) * FACE_DIM + 1] = 1; // (aa)
+    face[(5 * 3 + 2) * FACE_DIM + 6] = 1; // P3's eyes closed at frame 5
+    const gltf = await new GLTFLoader().parseAsync(await writeGlb(clip, [0, 0, 0], face), '');
+    const track = (name: string) => gltf.animations[0].tracks.find((t) => t.name === name)!;
+    const lips = track('P2_face0.scale');
+    expect(lips.values[10 * 3 + 1]).toBeGreaterThan(3 * lips.values[0 * 3 + 1]); // taller at frame 10 than at rest
+    const lid = track('P3_face2.quaternion');
+    const at = (k: number) => new THREE.Quaternion().fromArray(lid.values, 4 * k);
+    expect((at(5).angleTo(at(0)) * 180) / Math.PI).toBeGreaterThan(45); // the lid swung down over the eye
+    expect(track('P1_face0.scale').values.every((v, i, a) => v === a[i % 3])).toBe(true); // P1 never moved
   });
 
   it('refuses an empty motion', async () => {

@@ -46,15 +46,16 @@ const exporters: Record<string, () => Promise<void> | void> = {
     );
   },
   glb: async () => {
-    const clip = shownBody();
+    const clip = requireMotion(state.clip);
+    const shown = shownMotion(clip, state.project.view.life);
     setProgress(-1, 'Writing the glTF scene…');
     const { writeGlb } = await import('../../src/formats/gltf');
-    const glb = await writeGlb(clip, PERSON_COLORS);
+    const glb = await writeGlb({ frames: clip.frames, data: shown.data }, PERSON_COLORS, shown.face);
     setProgress(null);
     save(
       new Blob([glb], { type: 'model/gltf-binary' }),
       `${stem()}.glb`,
-      `the three built-in avatars at their seats with one animation "conversation" (${mb(glb.byteLength)})`,
+      `the three built-in avatars at their seats with one animation "conversation", bodies and faces (${mb(glb.byteLength)})`,
     );
   },
   csv: () => {
