@@ -145,3 +145,22 @@ def test_a_webm_spec_needs_every_conditions_video(tmp_path):
     clip = {**spec["clips"][0], "video": {"A": "stimuli/c1/A.webm", "B": "stimuli/c1/B.webm"}}
     with pytest.raises(SpecError, match="A.webm is missing"):
         validate({**spec, "stimuli": "webm", "clips": [clip]}, tmp_path / "s")
+
+
+def test_a_spec_may_turn_the_face_and_idle_life_off(tmp_path):
+    import pytest
+    from study_helpers import small_spec
+
+    from s2m.study.blind import Blinding
+    from s2m.study.spec import SpecError, validate
+
+    spec = small_spec(tmp_path / "s", clips=1, conditions=("A", "B"), contrasts=(("A", "B"),))
+    assert spec["life"] == {"mouths": True, "blinks": True, "breathing": True}  # on by default
+    bodies_only = validate({**spec, "life": {"mouths": False, "blinks": False}})
+    assert Blinding(bodies_only, b"k" * 32).public_spec()["life"] == {
+        "mouths": False,
+        "blinks": False,
+    }  # the page is told
+    for bad in ({"mouth": False}, {"mouths": "no"}, ["mouths"]):
+        with pytest.raises(SpecError, match="life must map"):
+            validate({**spec, "life": bad})

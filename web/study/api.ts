@@ -32,6 +32,8 @@ export interface Spec {
   checks: { audioCheck?: boolean };
   display: { minWidth: number; minHeight: number; desktopOnly: boolean };
   stimuli?: 'live' | 'webm';
+  /** Face and idle life on both stages (all on where the spec says nothing). */
+  life?: Partial<{ mouths: boolean; blinks: boolean; breathing: boolean }>;
   /** How often the open page tells the server it is still there. */
   heartbeatSeconds: number;
 }

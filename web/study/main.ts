@@ -6,6 +6,7 @@
  * its own page (the spec's timed-out code or what to do on Prolific), not in a reload loop.
  */
 import { Api, isExpired, type Spec, type State, StudyError } from './api';
+import { specLife } from './life';
 import { soundCheck } from './sound-check';
 import { runTrial } from './trial';
 
@@ -130,6 +131,7 @@ async function main(): Promise<void> {
       spec.scale,
       () => (page.step = 'trial'),
       spec.stimuli === 'webm',
+      specLife(spec.life),
     );
     await api.answer({ trial: trial.id, ...a });
     state = { ...state, answered: { ...state.answered, [trial.id]: a.choice }, next: i + 1 };

@@ -9,6 +9,7 @@ import { setWebmDuration } from '../../src/formats/webm';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
 import type { Spec } from './api';
+import { addLife, specLife } from './life';
 
 const canvas = document.getElementById('stage') as HTMLCanvasElement;
 const stage = new Stage(canvas);
@@ -25,7 +26,11 @@ async function render(clipId: string, condition: string): Promise<number[]> {
   const clip = spec.clips.find((c) => c.id === clipId);
   if (!clip) throw new Error(`no clip ${clipId}`);
   const data = new Float32Array(await (await fetch(`admin/${clip.motion[condition]}`)).arrayBuffer());
-  stage.setMotion({ frames: clip.frames, data }, rasterizeMarking(clip.marking, clip.frames));
+  const motion = { frames: clip.frames, data };
+  const marking = rasterizeMarking(clip.marking, clip.frames);
+  await addLife(`admin/${clip.audio}`, marking, [motion]); // the faces, as the participant page shows them
+  stage.setLifeToggles(specLife(spec.life));
+  stage.setMotion(motion, marking);
   const mime = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8'].find((m) => MediaRecorder.isTypeSupported(m));
   if (!mime) throw new Error('this browser cannot record WebM (MediaRecorder with VP8/VP9)');
   stage.render(0);

@@ -4,9 +4,11 @@
  * logged with its time since the trial was shown.
  */
 import type { MotionClip } from '../../src/motion/clip';
+import { ALL_ON, type LifeToggles } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
 import { type Clip, type StudyEvent, scaleLabels, scales, type Trial } from './api';
+import { addLife } from './life';
 import { SeekLog } from './seeks';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -44,6 +46,7 @@ export async function runTrial(
   scale: number,
   onShown: () => void,
   videos = false,
+  life: LifeToggles = ALL_ON,
 ): Promise<Answer> {
   const vids = [$<HTMLVideoElement>('left-video'), $<HTMLVideoElement>('right-video')];
   for (const [i, id] of ['left', 'right'].entries()) {
@@ -62,6 +65,8 @@ export async function runTrial(
     ]);
     [sl, sr] = theStages();
     const marking = rasterizeMarking(clip.marking, clip.frames);
+    await addLife(clip.audio, marking, [l, r]);
+    for (const s of [sl, sr]) s.setLifeToggles(life);
     sl.setMotion(l, marking);
     sr.setMotion(r, marking);
   }

@@ -92,6 +92,7 @@ class Blinding:
             "checks": s.get("checks", {}),
             "display": s.get("display", {}),
             "stimuli": s.get("stimuli", "live"),
+            "life": s.get("life", {}),
             "heartbeatSeconds": heartbeat_seconds(s),
             "clips": clips,
         }

@@ -55,6 +55,9 @@ def new_codes() -> dict:
     return {"success": f"S2M{secrets.token_hex(4).upper()}", "screenout": f"S2MX{secrets.token_hex(3).upper()}"}
 
 
+LIFE = ("mouths", "blinks", "breathing")  # the face and idle life a study may turn off (contracts/life.json)
+
+
 def validate(spec: dict, folder: Path | None = None) -> dict:
     """Raise SpecError naming the first problem; returns spec."""
     c = study_contract()
@@ -98,6 +101,9 @@ def validate(spec: dict, folder: Path | None = None) -> dict:
         raise SpecError("completion.timedOut must be a code of 1–80 letters, digits, '_' or '-'")
     if spec["recruitment"].get("mode") not in ("prolific", "anonymous"):
         raise SpecError("recruitment.mode must be 'prolific' or 'anonymous'")
+    life = spec.get("life", {})
+    if not isinstance(life, dict) or any(k not in LIFE or not isinstance(v, bool) for k, v in life.items()):
+        raise SpecError(f"life must map some of {list(LIFE)} to true or false (all are on where it says nothing)")
     stimuli = spec.get("stimuli", "live")
     if stimuli not in ("live", "webm"):
         raise SpecError("stimuli must be 'live' (three.js stages) or 'webm' (videos from npm run study -- render)")
@@ -169,6 +175,7 @@ def make(
             "slotTimeoutMinutes": slot_timeout_minutes,
             "display": {"minWidth": 1024, "minHeight": 600, "desktopOnly": True},
             "stimuli": "live",
+            "life": {k: True for k in LIFE},
             **extra,
         }
     )
