@@ -75,6 +75,7 @@ setInterval(() => {
       heardAt: s.frameWall(p.frame),
       pose: p.pose.slice(),
       marking: p.marking.slice(),
+      mouth: Array.from({ length: 3 }, (_, q) => s.face()?.face[q * 7] ?? 0),
     });
 }, 10);
 
@@ -163,6 +164,11 @@ void fetch('models/manifest.json')
       .map((a, i) => (a ? a.wall - onsets[i].wall : Number.NaN))
       .filter((x) => !Number.isNaN(x));
     const q = (xs: number[]) => ({ n: xs.length, p50: quantile(xs, 0.5), p95: quantile(xs, 0.95) });
+    // speech onset → the speaker's mouth shown open (it follows the audio heard, ahead of the generated body)
+    const mouthMs = onsets
+      .map((o) => shown.find((x) => x.wall >= o.wall && (x.mouth?.[o.who] ?? 0) > 0.3))
+      .map((x, i) => (x ? x.wall - onsets[i].wall : Number.NaN))
+      .filter((x) => !Number.isNaN(x));
     const all = s ? s.audibleOnsets : [];
     // a turn is heard when its speaker's stream turned audible near its labelled start (WebRTC adds tens of ms)
     const heard = turnStarts.filter((t) =>
@@ -173,6 +179,7 @@ void fetch('models/manifest.json')
       turnsHeard: heard.length,
       speaker: q(l.speakerMs),
       arrival: q(arrival),
+      mouth: q(mouthMs),
       gaze: q(l.gazeMs),
       armRatio: q(l.armRatio),
       samples: shown.length,

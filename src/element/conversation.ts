@@ -108,7 +108,7 @@ export class S2MConversation extends HTMLElement {
         this.stage.resize(w, Math.round((w * 9) / 16));
       const live = this.live?.pose(this.livePose.data, this.liveMarks);
       if (live) {
-        this.stage?.setMotion(this.livePose, this.liveMarks);
+        this.stage?.setMotion(this.livePose, this.liveMarks, this.live?.face() ?? null);
         this.stage?.render(0);
       } else this.stage?.render(this.audio.currentTime);
     };

@@ -15,6 +15,7 @@ import { FPS, featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../c
 import { StreamingExtractor } from '../features/extract';
 import { denormalize } from '../motion/clip';
 import { VAD_FRAME } from '../vad/segments';
+import { type LiveFace, LiveFaces } from './faces';
 import { LiveJoiner } from './join';
 import { LiveMarker } from './marker';
 
@@ -66,6 +67,7 @@ export class LiveEngine {
   private readonly vadFrames = [0, 0, 0];
   private readonly quietFor = [0, 0, 0];
   private onsets: { who: number; frame: number }[] = [];
+  private readonly faces: LiveFaces | null;
   dropped = 0;
   closed = false;
 
@@ -74,7 +76,10 @@ export class LiveEngine {
     private readonly opts: LiveOptions,
     private readonly onFrames: (f: LiveFrames) => void,
     private readonly onError: (e: Error) => void,
+    /** The face and idle life of each new frame, as soon as its audio is heard (src/live/faces.ts). */
+    private readonly onFace?: (f: LiveFace) => void,
   ) {
+    this.faces = onFace ? new LiveFaces(opts.streams) : null;
     for (let p = 0; p < opts.streams; p++) {
       this.vadBuf.push(new Float32Array(VAD_FRAME));
       this.vadFill.push(0);
@@ -127,11 +132,14 @@ export class LiveEngine {
     if (channels.length > 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);
-    if (this.opts.streams === 1) {
+    if (this.opts.streams === 1)
       for (let p = 0; p < PEOPLE; p++)
         while (this.heldMarks[p].length < this.featureFrames) this.heldMarks[p].push(this.held[p]);
-      return;
+    if (this.faces) {
+      const face = this.faces.push(channels, f, this.heldMarks);
+      if (face.count) this.onFace?.(face);
     }
+    if (this.opts.streams === 1) return;
     for (let p = 0; p < this.opts.streams; p++) {
       const ch = channels[p];
       let i = 0;

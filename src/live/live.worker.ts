@@ -62,6 +62,7 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
       vadMs = 0;
     },
     (e) => post({ type: 'error', message: `Live motion stopped: ${e.message}` }),
+    (f) => post({ type: 'face', ...f }, [f.face.buffer, f.breath.buffer, f.saccade.buffer]),
   );
   const resamplers = Array.from(
     { length: m.streams },

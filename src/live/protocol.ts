@@ -1,5 +1,6 @@
 /** Messages between the page (LiveSession) and live mode's Worker. */
 import type { LiveFrames } from './engine';
+import type { LiveFace } from './faces';
 
 export type ToLive =
   | {
@@ -24,6 +25,8 @@ export type FromLive =
   | { type: 'ready' }
   /** t0: the context time of stream frame 0; vadMs: VAD time since the last frames. */
   | ({ type: 'frames'; vadMs: number; t0: number } & LiveFrames)
+  /** The face and idle life of frames just heard (before their motion is generated). */
+  | ({ type: 'face' } & LiveFace)
   | { type: 'error'; message: string };
 
 /** What the capture worklet posts to the Worker, one block of each input (participant) at the context's rate. */

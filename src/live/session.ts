@@ -10,7 +10,9 @@
  */
 import { FPS, MOTION_DIM, PEOPLE } from '../contracts';
 import type { S2MClient } from '../inference/client';
+import { FACE_DIM, type Life } from '../motion/life';
 import { type Capture, startCapture } from './capture';
+import type { LiveFace } from './faces';
 import type { FromLive, ToLive } from './protocol';
 import { quantile } from './quantile';
 
@@ -214,11 +216,34 @@ export class LiveSession {
     return this.stopped;
   }
 
+  /** The newest frame of face and idle life heard, as a one-frame Life for the stage (null before any). */
+  face(): Life | null {
+    return this.faceFrame < 0 ? null : this.faceNow;
+  }
+
+  private readonly faceNow: Life = {
+    frames: 1,
+    face: new Float32Array(PEOPLE * FACE_DIM),
+    breath: new Float32Array(PEOPLE),
+    saccade: new Float32Array(PEOPLE * 2),
+  };
+  private faceFrame = -1;
+
+  private onFace(m: LiveFace): void {
+    if (!m.count) return;
+    const j = m.count - 1;
+    this.faceNow.face.set(m.face.subarray(j * PEOPLE * FACE_DIM, (j + 1) * PEOPLE * FACE_DIM));
+    this.faceNow.breath.set(m.breath.subarray(j * PEOPLE, (j + 1) * PEOPLE));
+    this.faceNow.saccade.set(m.saccade.subarray(j * PEOPLE * 2, (j + 1) * PEOPLE * 2));
+    this.faceFrame = m.first + j;
+  }
+
   private onMessage(m: FromLive): void {
     if (m.type === 'ready') {
       this.started = true;
       this.ready();
     } else if (m.type === 'error') this.fail(m.message);
+    else if (m.type === 'face') this.onFace(m);
     else {
       this.t0 = m.t0;
       this.t0Wall = performance.now() - (this.ctx.currentTime - m.t0) * 1000;

@@ -18,6 +18,7 @@ type Live = {
     onsets: number;
     turnsHeard: number;
     arrival: { n: number; p50: number; p95: number };
+    mouth: { n: number; p50: number; p95: number };
     speaker: { n: number; p50: number; p95: number };
     gaze: { n: number; p50: number; p95: number };
     armRatio: { n: number; p50: number; p95: number };
@@ -62,6 +63,7 @@ it('a simulated call moves the avatars live, the speaker shown speaking soon aft
   expect(r.speaker.n).toBe(r.onsets); // and its speaker shown speaking (how soon: npm run bench:live, not a timed
   // test; on a 2-core AMD EPYC with software WebGL at 6 frames/s the marking's arrival alone reached p95 2.4–3.5 s
   // with the previous and the current model alike)
+  expect(r.mouth.n).toBeGreaterThanOrEqual(call!.turns); // every speaker's mouth opened (how soon: bench:live)
   expect(r.armRatio.p50).toBeGreaterThan(1.5); // speakers' arms move more once they speak than while they listened
   await page.evaluate(() => window.__live.stop());
   expect(app.consoleErrors, app.consoleErrors.join('\n')).toEqual([]);

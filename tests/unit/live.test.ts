@@ -5,9 +5,11 @@
 import { describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
+import type { LiveFace } from '../../src/live/faces';
 import { LiveJoiner } from '../../src/live/join';
 import { LiveMarker } from '../../src/live/marker';
 import { StreamResampler } from '../../src/live/resample';
+import { FACE_DIM } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { speechSegments } from '../../src/vad/segments';
 
@@ -138,11 +140,13 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
     const errors: Error[] = [];
     const min = new Float32Array(MOTION_DIM);
     const max = new Float32Array(MOTION_DIM).fill(1);
+    const faces: LiveFace[] = [];
     const e = new LiveEngine(
       { vad, generate },
       { streams: 3, tick: 3, motionMin: min, motionMax: max },
       (f) => got.push(f),
       (x) => errors.push(x),
+      (f) => faces.push(f),
     );
     const chunk = 160; // 10 ms, as an AudioWorklet delivers
     for (let i = 0; i < voice.length; i += chunk) {
@@ -170,5 +174,20 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
     expect(onsets).toHaveLength(1); // participant 1's stream turned audible once, at 2 s
     expect(onsets[0].who).toBe(1);
     expect(Math.abs(onsets[0].frame - 60)).toBeLessThan(1);
+    // faces, frame by frame as the audio is heard: participant 1's mouth opens within 3 frames of the onset (its own
+    // stream, before any marking), the others' never
+    let k = 0;
+    const open: number[][] = [[], [], []];
+    for (const f of faces) {
+      expect(f.first).toBe(k);
+      k += f.count;
+      for (let j = 0; j < f.count; j++) for (let p = 0; p < 3; p++) open[p].push(f.face[(j * 3 + p) * FACE_DIM]);
+    }
+    expect(k).toBeGreaterThan(seconds * 30 - 3);
+    const firstOpen = open[1].findIndex((v) => v > 0.3);
+    expect(firstOpen).toBeGreaterThanOrEqual(59);
+    expect(firstOpen).toBeLessThanOrEqual(63);
+    expect(Math.max(...open[0], ...open[2])).toBe(0);
+    expect(Math.max(...open[1].slice(130))).toBeLessThan(0.05); // closed again after 4 s
   });
 });
