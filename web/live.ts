@@ -75,7 +75,6 @@ setInterval(() => {
       heardAt: s.frameWall(p.frame),
       pose: p.pose.slice(),
       marking: p.marking.slice(),
-      mouth: Array.from({ length: 3 }, (_, q) => s.face()?.face[q * 7] ?? 0),
     });
 }, 10);
 
@@ -164,9 +163,11 @@ void fetch('models/manifest.json')
       .map((a, i) => (a ? a.wall - onsets[i].wall : Number.NaN))
       .filter((x) => !Number.isNaN(x));
     const q = (xs: number[]) => ({ n: xs.length, p50: quantile(xs, 0.5), p95: quantile(xs, 0.95) });
-    // speech onset → the speaker's mouth shown open (it follows the audio heard, ahead of the generated body)
+    // speech onset → the speaker's mouth known open on the page (it follows the audio heard, ahead of the generated
+    // body; the stage shows it at its next frame)
+    const opened = s ? s.mouthOpened : [];
     const mouthMs = onsets
-      .map((o) => shown.find((x) => x.wall >= o.wall && (x.mouth?.[o.who] ?? 0) > 0.3))
+      .map((o) => opened.find((x) => x.who === o.who && x.wall >= o.wall - 100))
       .map((x, i) => (x ? x.wall - onsets[i].wall : Number.NaN))
       .filter((x) => !Number.isNaN(x));
     const all = s ? s.audibleOnsets : [];

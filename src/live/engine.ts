@@ -94,6 +94,8 @@ export class LiveEngine {
   /** Next chunk: one Float32Array per stream, 16 kHz, equal lengths. Processed in order, asynchronously. */
   push(channels: Float32Array[]): void {
     if (this.closed) return;
+    // own streams: the faces at once, not behind the VAD's queue (a mouth must lead the body)
+    if (this.faces && this.opts.streams === 3) this.face(channels, { frames: 0, data: new Float32Array(0) });
     this.queue.push(channels);
     this.pumping ??= this.pump().finally(() => {
       this.pumping = null;
@@ -135,11 +137,10 @@ export class LiveEngine {
     if (this.opts.streams === 1)
       for (let p = 0; p < PEOPLE; p++)
         while (this.heldMarks[p].length < this.featureFrames) this.heldMarks[p].push(this.held[p]);
-    if (this.faces) {
-      const face = this.faces.push(channels, f, this.heldMarks);
-      if (face.count) this.onFace?.(face);
+    if (this.opts.streams === 1) {
+      this.face(channels, f);
+      return;
     }
-    if (this.opts.streams === 1) return;
     for (let p = 0; p < this.opts.streams; p++) {
       const ch = channels[p];
       let i = 0;
@@ -157,6 +158,12 @@ export class LiveEngine {
         }
       }
     }
+  }
+
+  private face(channels: Float32Array[], mix: { frames: number; data: Float32Array }): void {
+    if (!this.faces) return;
+    const face = this.faces.push(channels, mix, this.heldMarks);
+    if (face.count) this.onFace?.(face);
   }
 
   /** Onsets of sound in each participant's stream (for measuring latency, not for marking). */

@@ -229,8 +229,19 @@ export class LiveSession {
   };
   private faceFrame = -1;
 
+  /** When (performance.now() ms) each person's mouth was known to open (crossing 0.3): the mouth latency measure. */
+  readonly mouthOpened: { who: number; wall: number }[] = [];
+  private readonly wasOpen = [false, false, false];
+
   private onFace(m: LiveFace): void {
     if (!m.count) return;
+    const now = performance.now();
+    for (let j = 0; j < m.count; j++)
+      for (let p = 0; p < PEOPLE; p++) {
+        const open = m.face[(j * PEOPLE + p) * FACE_DIM] > 0.3;
+        if (open && !this.wasOpen[p] && this.mouthOpened.length < 10_000) this.mouthOpened.push({ who: p, wall: now });
+        this.wasOpen[p] = open;
+      }
     const j = m.count - 1;
     this.faceNow.face.set(m.face.subarray(j * PEOPLE * FACE_DIM, (j + 1) * PEOPLE * FACE_DIM));
     this.faceNow.breath.set(m.breath.subarray(j * PEOPLE, (j + 1) * PEOPLE));

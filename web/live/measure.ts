@@ -16,8 +16,6 @@ export interface Shown {
   heardAt: number;
   pose: Float32Array;
   marking: Float32Array;
-  /** Each person's mouth opening as shown (0–1). */
-  mouth?: number[];
 }
 export interface Onset {
   who: number;
