@@ -1,6 +1,6 @@
 /**
- * The built-in avatar's face parts that move: a mouth shaped by the five vowels, upper eyelids that blink, and
- * brows. Rigid meshes on the head bone (the skinned body keeps its one-bone-per-part rule); positions are in the
+ * The built-in avatar's face parts that move: a mouth shaped by the five vowels and upper eyelids that blink
+ * (the brows are part of the body mesh). Rigid meshes on the head bone (the skinned body keeps its one-bone-per-part rule); positions are in the
  * head bone's frame, which is the T-pose world frame moved to the head.
  */
 import * as THREE from 'three';
@@ -21,16 +21,12 @@ const MOUTH = { y: 0.034, z: 0.084, width: 0.026, lips: 0.007, open: 0.022 };
 const LID_REST = -0.4;
 const LID_CLOSE = 1.35;
 
-export function buildFace(
-  eyes: THREE.Vector3[],
-  skin: THREE.ColorRepresentation,
-  hair: THREE.ColorRepresentation,
-): Face {
+export function buildFace(eyes: THREE.Vector3[], skin: THREE.ColorRepresentation): Face {
   const group = new THREE.Group();
+  group.name = 'face';
   const lipMat = new THREE.MeshStandardMaterial({ color: 0xa8505a, roughness: 0.55 });
   const innerMat = new THREE.MeshStandardMaterial({ color: 0x2a0c10, roughness: 0.9 });
   const lidMat = new THREE.MeshStandardMaterial({ color: skin, roughness: 0.7 });
-  const browMat = new THREE.MeshStandardMaterial({ color: hair, roughness: 0.9 });
   const mouthGeom = new THREE.SphereGeometry(1, 20, 10);
   const lips = new THREE.Mesh(mouthGeom, lipMat);
   lips.position.set(0, MOUTH.y, MOUTH.z);
@@ -38,15 +34,10 @@ export function buildFace(
   inner.position.set(0, MOUTH.y, MOUTH.z + 0.005);
   group.add(lips, inner);
   const lidGeom = new THREE.SphereGeometry(0.0232, 16, 8, 0, Math.PI * 2, 0, Math.PI * 0.5);
-  const browGeom = new THREE.BoxGeometry(0.032, 0.006, 0.008);
   const lids = eyes.map((e) => {
     const lid = new THREE.Mesh(lidGeom, lidMat);
     lid.position.copy(e);
     group.add(lid);
-    const brow = new THREE.Mesh(browGeom, browMat);
-    brow.position.set(e.x, e.y + 0.03, e.z + 0.012);
-    brow.rotation.z = Math.sign(e.x) * 0.12;
-    group.add(brow);
     return lid;
   });
   const set = (w: FaceWeights) => {
@@ -64,8 +55,8 @@ export function buildFace(
     moving: [lips, inner, ...lids],
     set,
     dispose: () => {
-      for (const g of [mouthGeom, lidGeom, browGeom]) g.dispose();
-      for (const m of [lipMat, innerMat, lidMat, browMat]) m.dispose();
+      for (const g of [mouthGeom, lidGeom]) g.dispose();
+      for (const m of [lipMat, innerMat, lidMat]) m.dispose();
     },
   };
 }

@@ -119,6 +119,13 @@ export function buildAvatar(color: THREE.ColorRepresentation, look: Look = DEFAU
       geometry: new THREE.SphereGeometry(0.011, 10, 8).translate(e.x, e.y, e.z + 0.016),
       color: dark,
     });
+    parts.push({
+      bone: 'head',
+      geometry: new THREE.BoxGeometry(0.032, 0.006, 0.008)
+        .rotateZ(Math.sign(e.x) * 0.12)
+        .translate(e.x, e.y + 0.03, e.z + 0.012),
+      color: hair,
+    });
     seg(`${side}Shoulder`, `${side}UpperArm`, 0.06, body);
     seg(`${side}UpperArm`, `${side}LowerArm`, 0.05, body);
     seg(`${side}LowerArm`, `${side}Hand`, 0.04, skin);
@@ -169,7 +176,7 @@ export function buildAvatar(color: THREE.ColorRepresentation, look: Look = DEFAU
   mesh.frustumCulled = false;
   const head = bones.get('head')!;
   const eye = (side: string) => new THREE.Vector3().subVectors(w(`${side}Eye`), w('head'));
-  const face = buildFace([eye('left'), eye('right')], look.skin, look.hair);
+  const face = buildFace([eye('left'), eye('right')], look.skin);
   head.add(face.group);
   const root = new THREE.Group();
   root.add(mesh);

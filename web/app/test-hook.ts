@@ -74,6 +74,8 @@ export const hook = {
     return { mouth, blink };
   },
   flushSave,
+  /** The stage itself, for tools (npm run bench:stage hides the faces to measure what they cost). */
+  stage,
 };
 
 export type S2MHook = typeof hook;
