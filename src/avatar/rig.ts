@@ -48,6 +48,22 @@ function capsuleBetween(a: THREE.Vector3, b: THREE.Vector3, radius: number): THR
   return g;
 }
 
+/** A palm, four slightly curled fingers and a thumb, rigid on the hand bone (the channels drive no fingers). */
+function handParts(bone: string, h: THREE.Vector3, s: number, skin: THREE.Color): Part[] {
+  const parts: Part[] = [
+    { bone, geometry: new THREE.BoxGeometry(0.07, 0.024, 0.07).translate(h.x + 0.04 * s, h.y, h.z), color: skin },
+  ];
+  [0.07, 0.078, 0.074, 0.06].forEach((len, i) => {
+    const a = new THREE.Vector3(h.x + 0.075 * s, h.y, h.z + 0.026 - i * 0.017);
+    const b = a.clone().add(new THREE.Vector3(len * s, -0.012, 0));
+    parts.push({ bone, geometry: capsuleBetween(a, b, 0.0075), color: skin });
+  });
+  const thumb = new THREE.Vector3(h.x + 0.03 * s, h.y - 0.004, h.z + 0.036);
+  const tip = thumb.clone().add(new THREE.Vector3(0.035 * s, -0.01, 0.03));
+  parts.push({ bone, geometry: capsuleBetween(thumb, tip, 0.009), color: skin });
+  return parts;
+}
+
 /** Build one avatar of the given body colour. */
 export function buildAvatar(color: THREE.ColorRepresentation, look: Look = DEFAULT_LOOK): Avatar {
   const bones = new Map<string, THREE.Bone>();
@@ -131,11 +147,7 @@ export function buildAvatar(color: THREE.ColorRepresentation, look: Look = DEFAU
     seg(`${side}LowerArm`, `${side}Hand`, 0.04, skin);
     const h = w(`${side}Hand`);
     const s = side === 'left' ? 1 : -1;
-    parts.push({
-      bone: `${side}Hand`,
-      geometry: new THREE.BoxGeometry(0.09, 0.025, 0.07).translate(h.x + 0.05 * s, h.y, h.z),
-      color: skin,
-    });
+    parts.push(...handParts(`${side}Hand`, h, s, skin));
     seg(`${side}UpperLeg`, `${side}LowerLeg`, 0.07, dark);
     seg(`${side}LowerLeg`, `${side}Foot`, 0.055, dark);
     const f = w(`${side}Foot`);
