@@ -15,6 +15,8 @@ export interface StageAvatar {
   face(w: ArrayLike<number>): void;
   /** Face expressions this avatar lacks (a VRM without some of aa, ih, ou, ee, oh, blink): those are skipped. */
   missingExpressions?: readonly string[];
+  /** The VRM expressions the face drives and their weights now (a VRM only). */
+  expressionWeights?(): Record<string, number>;
   /** A humanoid bone by its VRM name (for tests and tools), or null. */
   bone(name: string): THREE.Object3D | null;
   /** The node that is rendered for that bone (a VRM's raw bone; the same node for the built-in avatar). */

@@ -97,6 +97,8 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
       for (let i = 0; i < FACE_EXPRESSIONS.length; i++) if (has[i]) expr!.setValue(FACE_EXPRESSIONS[i], w[i + 1]);
     },
     missingExpressions: noExpr,
+    expressionWeights: () =>
+      Object.fromEntries(FACE_EXPRESSIONS.filter((_, i) => has[i]).map((n) => [n, expr!.getValue(n) ?? 0])),
     bone: (n) => lookup(n) ?? null,
     rawBone: (n) => vrm!.humanoid.getRawBoneNode(n as Parameters<VRM['humanoid']['getRawBoneNode']>[0]) ?? null,
     dispose: () => VRMUtils.deepDispose(vrm!.scene),

@@ -29,8 +29,23 @@ describe('the editor: avatars, labels, VAD, microphone, storage (headless Chromi
   it('VRM 1.0 and 0.x avatars load per seat and move; unreadable or incomplete VRMs are refused and the seat keeps its avatar', async () => {
     const page = app.page;
     await page.click('#avatars summary');
-    await page.setInputFiles('#vrm-0', { name: 'one.vrm', mimeType: 'model/gltf-binary', buffer: buildVrm('1.0') });
+    const withSome = buildVrm('1.0', { expressions: ['aa', 'blink'] });
+    await page.setInputFiles('#vrm-0', { name: 'one.vrm', mimeType: 'model/gltf-binary', buffer: withSome });
     await waitText('#seat-label-0', /Test VRM 1.0 \(one.vrm, VRM 1.0\)/);
+    // the expressions it lacks are named once; the ones it has are driven
+    await waitText('#messages', /one.vrm has no ih, ou, ee, oh expressions: the face skips them/);
+    const weights = await page.evaluate(() => {
+      const h = window.__s2m;
+      const p1 = h.state().segments.find((x) => x.who === 0)!; // P1 (this seat) speaks
+      let aa = 0;
+      for (let t = p1.start; t < Math.min(p1.end, p1.start + 3); t += 0.1) {
+        h.renderAt(t);
+        aa = Math.max(aa, h.stage.avatars[0].expressionWeights?.().aa ?? 0);
+      }
+      return { aa, keys: Object.keys(h.stage.avatars[0].expressionWeights?.() ?? {}) };
+    });
+    expect(weights.keys).toEqual(['aa', 'blink']);
+    expect(weights.aa).toBeGreaterThan(0.3); // its mouth moves with P1's speech
     await page.setInputFiles('#vrm-2', { name: 'zero.vrm', mimeType: 'model/gltf-binary', buffer: buildVrm('0.x') });
     await waitText('#seat-label-2', /VRM 0.x/);
     for (const raw of [false, true]) {

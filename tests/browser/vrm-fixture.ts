@@ -12,7 +12,10 @@ interface Gltf extends Record<string, unknown> {
   scenes: { nodes: number[] }[];
 }
 
-export function buildVrm(version: '1.0' | '0.x', opts: { drop?: string[]; mesh?: boolean } = {}): Buffer {
+export function buildVrm(
+  version: '1.0' | '0.x',
+  opts: { drop?: string[]; mesh?: boolean; expressions?: string[] } = {},
+): Buffer {
   const bones = skeleton.bones;
   const index = new Map(bones.map((b, i) => [b.name, i]));
   const nodes = bones.map((b) => ({
@@ -41,6 +44,10 @@ export function buildVrm(version: '1.0' | '0.x', opts: { drop?: string[]; mesh?:
           licenseUrl: 'https://vrm.dev/licenses/1.0/',
         },
         humanoid: { humanBones: Object.fromEntries(kept.map((b) => [b.name, { node: index.get(b.name) }])) },
+        // preset expressions without binds: three-vrm registers them, so the face drives them by name
+        ...(opts.expressions
+          ? { expressions: { preset: Object.fromEntries(opts.expressions.map((n) => [n, {}])) } }
+          : {}),
       },
     };
   } else {
