@@ -4,8 +4,9 @@
  */
 import { describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
+import { StreamingExtractor } from '../../src/features/extract';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
-import type { LiveFace } from '../../src/live/faces';
+import { type LiveFace, LiveFaces } from '../../src/live/faces';
 import { LiveJoiner } from '../../src/live/join';
 import { LiveMarker } from '../../src/live/marker';
 import { StreamResampler } from '../../src/live/resample';
@@ -189,5 +190,25 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
     expect(firstOpen).toBeLessThanOrEqual(63);
     expect(Math.max(...open[0], ...open[2])).toBe(0);
     expect(Math.max(...open[1].slice(130))).toBeLessThan(0.05); // closed again after 4 s
+  });
+});
+
+describe('LiveFaces', () => {
+  it('one mixed stream: the mix drives only whoever holds their key', () => {
+    const sr = 16000;
+    const voice = tone(sr, 180, 3).map((v, i) => (Math.floor(i / 2000) % 2 ? v : v * 0.01)); // syllable-like bursts
+    const faces = new LiveFaces(1);
+    const x = new StreamingExtractor();
+    const held: number[][] = [[], [], []];
+    const open: number[][] = [[], [], []];
+    for (let i = 0; i < voice.length; i += 320) {
+      const chunk = voice.subarray(i, i + 320);
+      const mix = x.push(chunk);
+      for (let k = 0; k < mix.frames; k++) for (let p = 0; p < 3; p++) held[p].push(p === 2 ? 1 : 0);
+      const f = faces.push([chunk], mix, held);
+      for (let j = 0; j < f.count; j++) for (let p = 0; p < 3; p++) open[p].push(f.face[(j * 3 + p) * FACE_DIM]);
+    }
+    expect(Math.max(...open[2])).toBeGreaterThan(0.5);
+    expect(Math.max(...open[0], ...open[1])).toBe(0);
   });
 });
