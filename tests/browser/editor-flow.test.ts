@@ -84,6 +84,8 @@ describe('the editor: full flow (headless Chromium)', () => {
     expect(bvhs.map((d) => d.suggestedFilename()).sort()).toEqual(['mine-P1.bvh', 'mine-P2.bvh', 'mine-P3.bvh']);
     const frames = [0, 45, 200, s.frames - 1];
     const motion = await page.evaluate((ks) => ks.map((k) => window.__s2m.motionAt(k) as number[]), frames);
+    // the exports carry the body as shown: the generator's motion with the breathing and eye movements added
+    const shown = await page.evaluate((ks) => ks.map((k) => window.__s2m.shownMotionAt(k) as number[]), frames);
     let worst = 0;
     for (const d of bvhs) {
       const p = Number(d.suggestedFilename().match(/P(\d)/)![1]) - 1;
@@ -91,7 +93,7 @@ describe('the editor: full flow (headless Chromium)', () => {
       frames.forEach((k, fi) => {
         let off = p * CHANNELS;
         for (const j of layout.joints) {
-          const want = jointQuaternion(j.name, motion[fi].slice(off, off + j.axes.length));
+          const want = jointQuaternion(j.name, shown[fi].slice(off, off + j.axes.length));
           // the root is turned to face the centre from its seat (writeBvh atSeat)
           if (j.name === 'hips')
             want.premultiply(
@@ -132,7 +134,7 @@ describe('the editor: full flow (headless Chromium)', () => {
     const [csv] = await exportItem('csv');
     const rows = (await bytesOf(csv)).toString('utf8').trim().split('\n');
     expect(rows).toHaveLength(s.frames + 1);
-    expect(rows[0].split(',')).toHaveLength(133);
+    expect(rows[0].split(',')).toHaveLength(1 + 132 + 21); // time, the body, the faces
     // WebM of a loop range (Shift+drag on the waveform), with a duration and seekable
     await dragOnLane(page, -1, 0.1, 0.25, true);
     const loop = (await S()).loop!;

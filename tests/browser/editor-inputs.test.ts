@@ -38,7 +38,7 @@ describe('the editor: avatars, labels, VAD, microphone, storage (headless Chromi
       const h = window.__s2m;
       const p1 = h.state().segments.find((x) => x.who === 0)!; // P1 (this seat) speaks
       let aa = 0;
-      for (let t = p1.start; t < Math.min(p1.end, p1.start + 3); t += 0.1) {
+      for (let t = p1.start; t < Math.min(p1.end, p1.start + 3); t += 0.25) {
         h.renderAt(t);
         aa = Math.max(aa, h.stage.avatars[0].expressionWeights?.().aa ?? 0);
       }

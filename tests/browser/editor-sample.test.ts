@@ -3,13 +3,90 @@
  * listeners looking at the speaker; playback speed, loops, zoom, overlapping
  * speakers; exports before there is motion. Screenshots: test-output/browser/editor-*.png.
  */
-import { writeFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { app, S, type Seg, shot, useFreshApp, waitText } from './app-helpers';
 import { dragOnLane, OUT, speechLike, wavBytes } from './harness';
 
 useFreshApp();
+
+function corr(a: number[], b: number[]): number {
+  const n = a.length;
+  const ma = a.reduce((s, v) => s + v, 0) / n;
+  const mb = b.reduce((s, v) => s + v, 0) / n;
+  let sab = 0;
+  let saa = 0;
+  let sbb = 0;
+  for (let i = 0; i < n; i++) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) ** 2;
+    sbb += (b[i] - mb) ** 2;
+  }
+  return sab / Math.sqrt(saa * sbb);
+}
+
+/** RMS per 30 fps frame of each recording (a URL the page fetches, or the file's bytes), decoded by the browser. */
+const envelopes = (sources: (string | { base64: string })[]) =>
+  app.page.evaluate(async (us) => {
+    const ctx = new OfflineAudioContext(1, 16000, 16000);
+    const out: number[][] = [];
+    for (const u of us) {
+      const bytes =
+        typeof u === 'string'
+          ? await (await fetch(u)).arrayBuffer()
+          : Uint8Array.from(atob(u.base64), (c) => c.charCodeAt(0)).buffer;
+      const b = await ctx.decodeAudioData(bytes);
+      const x = b.getChannelData(0);
+      const hop = b.sampleRate / 30;
+      const e: number[] = [];
+      for (let k = 0; k * hop < x.length; k++) {
+        let s = 0;
+        const a = Math.floor(k * hop);
+        const z = Math.min(x.length, Math.floor((k + 1) * hop));
+        for (let i = a; i < z; i++) s += x[i] * x[i];
+        e.push(Math.sqrt(s / Math.max(1, z - a)));
+      }
+      out.push(e);
+    }
+    return out;
+  }, sources);
+
+/**
+ * Each person's mouth (as the stage shows it) against their own speech envelope over their speaking frames, best
+ * lag 0–3 frames; the share of their listening frames with the mouth open; their blinks and the longest.
+ */
+async function faceMeasures(env: number[][]): Promise<{ r: number; open: number; blinks: number; longest: number }[]> {
+  const segs = (await S()).segments;
+  const tracks = await app.page.evaluate(() => [0, 1, 2].map((p) => window.__s2m.faceTrack(p)));
+  return tracks.map(({ mouth, blink }, p) => {
+    const speaking = (k: number) => segs.some((x) => x.who === p && x.start <= k / 30 && k / 30 < x.end);
+    const r = Math.max(
+      ...[0, 1, 2, 3].map((lag) => {
+        const ks = mouth.map((_, k) => k).filter((k) => k >= lag && speaking(k) && k - lag < env[p].length);
+        return corr(
+          ks.map((k) => mouth[k]),
+          ks.map((k) => env[p][k - lag]),
+        );
+      }),
+    );
+    const listening = mouth.filter((_, k) => !speaking(k));
+    let blinks = 0;
+    let run = 0;
+    let longest = 0;
+    for (const w of blink) {
+      if (w > 0.5 && run === 0) blinks++;
+      run = w > 0.5 ? run + 1 : 0;
+      longest = Math.max(longest, run);
+    }
+    return {
+      r,
+      open: listening.filter((m) => m > 0.1).length / listening.length,
+      blinks,
+      longest: (longest / 30) * 1000,
+    };
+  });
+}
 
 describe('the editor: first visit and playback (headless Chromium)', () => {
   it('a first visit shows the sample conversation, generated and ready to play', async () => {
@@ -68,70 +145,16 @@ describe('the editor: first visit and playback (headless Chromium)', () => {
 
   it('faces: each speaker’s mouth follows their own voice, listeners’ stay closed, everyone blinks; toggles', async () => {
     const page = app.page;
-    // each person's own track, decoded by the browser: RMS per 30 fps frame
-    const env = await page.evaluate(async () => {
-      const ctx = new OfflineAudioContext(1, 16000, 16000);
-      const out: number[][] = [];
-      for (const n of [1, 2, 3]) {
-        const b = await ctx.decodeAudioData(await (await fetch(`samples/P${n}.ogg`)).arrayBuffer());
-        const x = b.getChannelData(0);
-        const hop = b.sampleRate / 30;
-        const e: number[] = [];
-        for (let k = 0; k * hop < x.length; k++) {
-          let s = 0;
-          const a = Math.floor(k * hop);
-          const z = Math.min(x.length, Math.floor((k + 1) * hop));
-          for (let i = a; i < z; i++) s += x[i] * x[i];
-          e.push(Math.sqrt(s / Math.max(1, z - a)));
-        }
-        out.push(e);
-      }
-      return out;
-    });
     const segs = (await S()).segments;
-    const tracks = await page.evaluate(() => [0, 1, 2].map((p) => window.__s2m.faceTrack(p)));
-    const corr = (a: number[], b: number[]) => {
-      const n = a.length;
-      const ma = a.reduce((s, v) => s + v, 0) / n;
-      const mb = b.reduce((s, v) => s + v, 0) / n;
-      let sab = 0;
-      let saa = 0;
-      let sbb = 0;
-      for (let i = 0; i < n; i++) {
-        sab += (a[i] - ma) * (b[i] - mb);
-        saa += (a[i] - ma) ** 2;
-        sbb += (b[i] - mb) ** 2;
-      }
-      return sab / Math.sqrt(saa * sbb);
-    };
-    const found: string[] = [];
-    for (let p = 0; p < 3; p++) {
-      const speaking = (k: number) => segs.some((x) => x.who === p && x.start <= k / 30 && k / 30 < x.end);
-      const { mouth, blink } = tracks[p];
-      const best = Math.max(
-        ...[0, 1, 2, 3].map((lag) => {
-          const ks = mouth.map((_, k) => k).filter((k) => k >= lag && speaking(k) && k - lag < env[p].length);
-          return corr(
-            ks.map((k) => mouth[k]),
-            ks.map((k) => env[p][k - lag]),
-          );
-        }),
-      );
-      const listening = mouth.filter((_, k) => !speaking(k));
-      const open = listening.filter((m) => m > 0.1).length / listening.length;
-      let blinks = 0;
-      let run = 0;
-      let longest = 0;
-      for (const w of blink) {
-        if (w > 0.5 && run === 0) blinks++;
-        run = w > 0.5 ? run + 1 : 0;
-        longest = Math.max(longest, run);
-      }
-      found.push(`P${p + 1}: r ${best.toFixed(2)}, listening open ${(100 * open).toFixed(1)} %, ${blinks} blinks`);
-      expect(best).toBeGreaterThanOrEqual(0.6);
-      expect(open).toBeLessThan(0.05);
-      expect(blinks).toBeGreaterThanOrEqual(3); // 34 s at 15–26 a minute: 8–15 expected
-      expect((longest / 30) * 1000).toBeLessThanOrEqual(400);
+    const m = await faceMeasures(await envelopes(['samples/P1.ogg', 'samples/P2.ogg', 'samples/P3.ogg']));
+    const found = m.map(
+      (x, p) => `P${p + 1}: r ${x.r.toFixed(2)}, listening open ${(100 * x.open).toFixed(1)} %, ${x.blinks} blinks`,
+    );
+    for (const x of m) {
+      expect(x.r).toBeGreaterThanOrEqual(0.6);
+      expect(x.open).toBeLessThan(0.05);
+      expect(x.blinks).toBeGreaterThanOrEqual(3); // 34 s at 15–26 a minute: 8–15 expected
+      expect(x.longest).toBeLessThanOrEqual(400);
     }
     console.log(`faces on the sample: ${found.join('; ')}`);
     // toggles: mouths off closes every mouth (blinks go on); remembered in the project
@@ -155,6 +178,43 @@ describe('the editor: first visit and playback (headless Chromium)', () => {
     await shot('face-close1');
     await page.click('button[data-cam="overview"]');
     expect(app.consoleErrors).toEqual([]);
+  });
+
+  it('faces on a real recording (an AMI meeting excerpt marked from its RTTM): mouths follow the speaker', async () => {
+    const page = app.page;
+    const bytes = readFileSync('assets/realspeech/ami_trn04.flac');
+    const seats: Record<string, number> = { MEE075: 0, MEE076: 1, MEO074: 2 }; // assets/realspeech/conversations.json
+    const csv = ['start,end,speaker'];
+    for (const line of readFileSync('assets/realspeech/ami_trn04.rttm', 'utf8').split('\n')) {
+      const f = line.split(/\s+/);
+      if (f[0] === 'SPEAKER' && f[7] in seats)
+        csv.push(`${f[3]},${(Number(f[3]) + Number(f[4])).toFixed(3)},${seats[f[7]]}`);
+    }
+    await page.setInputFiles('#file', { name: 'ami_trn04.flac', mimeType: 'audio/flac', buffer: bytes });
+    await page.waitForFunction(() => window.__s2m.state().audio === 'ami_trn04.flac', null, { timeout: 60_000 });
+    await page.setInputFiles('#labels', { name: 'ami.csv', mimeType: 'text/csv', buffer: Buffer.from(csv.join('\n')) });
+    await page.waitForFunction((n) => window.__s2m.state().segments.length === n, csv.length - 1);
+    await page.click('#generate');
+    await page.waitForFunction(() => window.__s2m.state().motionFrames > 0 && !window.__s2m.state().busy, null, {
+      timeout: 120_000,
+    });
+    // one mixed recording: each person's own speech is the mix over the frames they are marked speaking
+    const [mix] = await envelopes([{ base64: bytes.toString('base64') }]);
+    const m = await faceMeasures([mix, mix, mix]);
+    console.log(
+      `faces on ami_trn04: ${m.map((x) => `r ${x.r.toFixed(2)}, listening open ${(100 * x.open).toFixed(1)} %`).join('; ')}`,
+    );
+    for (const x of m) {
+      expect(x.r).toBeGreaterThanOrEqual(0.6);
+      expect(x.open).toBeLessThan(0.05);
+      expect(x.longest).toBeLessThanOrEqual(400);
+    }
+    await page.click('#sample'); // back to the sample for the tests that follow
+    await page.waitForFunction(
+      () => window.__s2m.state().audio === 'sample conversation.ogg' && window.__s2m.state().motionFrames > 0,
+      null,
+      { timeout: 120_000 },
+    );
   });
 
   it('playback at 0.5×, a loop range, zoom, and overlapping speakers warned and resolved', async () => {

@@ -6,6 +6,7 @@
 import { BONES } from '../../src/avatar/rig';
 import { FPS, MOTION_DIM } from '../../src/contracts';
 import { sampleClip } from '../../src/motion/clip';
+import { shownMotion } from '../../src/motion/life';
 import { flushSave } from './autosave';
 import { els } from './dom';
 import { client, stage } from './services';
@@ -59,6 +60,11 @@ export const hook = {
   },
   motionAt: (k: number) =>
     state.clip ? Array.from(state.clip.data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM)) : null,
+  /** Frame k as shown and exported: with the breathing and eye movements the Avatars panel has on. */
+  shownMotionAt: (k: number) =>
+    state.clip
+      ? Array.from(shownMotion(state.clip, state.project.view.life).data.subarray(k * MOTION_DIM, (k + 1) * MOTION_DIM))
+      : null,
   /** p's face weights (mouthOpen, aa, ih, ou, ee, oh, blink) as the stage shows them at time t. */
   faceAt: (p: number, t: number) => Array.from(stage.faceWeights(p, t)),
   /** p's mouth opening and blink weight at every frame of the motion, as shown (toggles applied). */
