@@ -11,7 +11,7 @@ features, its marking and the generated gaze), and per interlocutor
   the AMI meetings, overlapped speech makes this an approximation);
 - the share of their listening frames with the mouth open (opening > 0.1);
 - blinks a minute while speaking and while listening (a blink: the lid weight rising above 0.5), and the longest.
-Goals (contracts/life.json, the issue that asked for them): correlation ≥ 0.6, listeners open < 5 %, blink rates
+Goals: correlation ≥ 0.6, listeners open < 5 %, blink rates
 in the cited human ranges, no blink over 400 ms. Writes <out>/README.md and metrics.json.
 """
 
