@@ -60,7 +60,7 @@ export class StudyError extends Error {
   }
 }
 
-/** The server released this session's slot after a long silence (410): the study ends here, no reload. */
+/** The server released this participant's slot after a long silence (410): the study ends here, no reload. */
 export const isExpired = (e: unknown): e is StudyError => e instanceof StudyError && e.status === 410;
 
 const tokenKey = (study: string) => `s2m-study:${study}:token`;

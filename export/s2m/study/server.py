@@ -146,7 +146,7 @@ class Study:
         if p is None or p["study"] != self.spec["id"]:
             raise Problem(error(401, "The session token is not valid for this study."))
         if self.token_buckets is not None and not self.token_buckets.allow(p["id"]):
-            raise Problem(error(429, "Too many requests in this session; wait a few seconds.", **{"Retry-After": "5"}))
+            raise Problem(error(429, "Too many requests from this participant; wait a few seconds.", **{"Retry-After": "5"}))
         if p["status"] == "active" and time.time() - p["last_seen"] > self.timeout:
             await run_in_threadpool(self.store.finish, p["id"], "expired", None)
             p["status"] = "expired"
@@ -240,7 +240,7 @@ class Study:
             return error(422, f"The answer is malformed at {where}: {e.message}")
         trial = next((t for t in p["schedule"] if t["id"] == body["trial"]), None)
         if trial is None:
-            return error(403, f"Trial {body['trial']} is not in this session's schedule.")
+            return error(403, f"Trial {body['trial']} is not in this participant's schedule.")
         if body["choice"] not in self.allowed:
             return error(422, f"{body['choice']!r} is not on this study's {self.spec['scale']}-level scale.")
         least = min_trial_ms(self.spec, self.clips[trial["clip"]])
