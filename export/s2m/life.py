@@ -167,15 +167,19 @@ def compute(levels, tilts, voiced, marking, gaze, seed: int = 0) -> dict[str, np
     return {"face": face, "breath": breath, "saccade": sacc}
 
 
+def mix_inputs(feats: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every person's level, tilt and voicing [F × 3] from one mix's features [F × 33] (a mix repeats them)."""
+    names = contracts.load("features")["names"]
+    m = cfg()["mouth"]
+    col = lambda c: np.repeat(feats[:, names.index(c)][:, None], 3, 1)  # noqa: E731
+    return col(m["levelFeature"]), col(m["tiltFeature"]), col("f0") > 0
+
+
 def from_features(feats: np.ndarray, marking: np.ndarray, motion: np.ndarray, seed: int = 0) -> dict[str, np.ndarray]:
     """Life from one recording's features [F × 33] (the mix: every person's mouth follows it while they are marked),
     its marking [F × 3] and the generated motion [F × 132] (degrees)."""
-    names = contracts.load("features")["names"]
-    m = cfg()["mouth"]
     f = min(len(feats), len(marking), len(motion))
-    lv = np.repeat(feats[:f, names.index(m["levelFeature"])][:, None], 3, 1)
-    tl = np.repeat(feats[:f, names.index(m["tiltFeature"])][:, None], 3, 1)
-    vo = np.repeat((feats[:f, names.index("f0")] > 0)[:, None], 3, 1)
+    lv, tl, vo = mix_inputs(feats[:f])
     gz = motion[:f].reshape(f, 3, -1)[:, :, :2]
     return compute(lv, tl, vo, marking[:f], gz, seed)
 

@@ -29,14 +29,11 @@ def _gaze(f: int, rng) -> np.ndarray:
 
 
 def _sample() -> dict:
-    from . import audio, features, labels, marking
+    from . import features, life_report
 
-    tracks = [audio.load(REPO / "public" / "samples" / f"P{i}.ogg") for i in (1, 2, 3)]
-    feats = features.extract(audio.mix_tracks(tracks))[:FRAMES]
-    mark = marking.rasterize(labels.read_labels(REPO / "public" / "samples" / "conversation.txt"), FRAMES)
-    names = contracts.load("features")["names"]
-    rep = lambda c: np.repeat(feats[:, names.index(c)][:, None], 3, 1)  # noqa: E731
-    return {"levels": rep("mfcc0"), "tilts": rep("mfcc1"), "voiced": rep("f0") > 0, "marking": mark}
+    _, mix, mark = life_report.sample(REPO)
+    levels, tilts, voiced = life.mix_inputs(features.extract(mix)[:FRAMES])
+    return {"levels": levels, "tilts": tilts, "voiced": voiced, "marking": mark[:FRAMES]}
 
 
 def _own_levels(rng) -> dict:

@@ -9,6 +9,7 @@
 import { type VRM, VRMLoaderPlugin, VRMUtils } from '@pixiv/three-vrm';
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { life } from '../motion/life';
 import type { StageAvatar } from './avatar';
 import { applyPose } from './driver';
 
@@ -25,8 +26,9 @@ export const REQUIRED_BONES = [
   'rightHand',
 ] as const;
 
-/** The VRM expressions the face drives, in contracts/life.json's order after mouthOpen (VRM 0.x a/i/u/e/o map to these). */
-export const FACE_EXPRESSIONS = ['aa', 'ih', 'ou', 'ee', 'oh', 'blink'] as const;
+/** The VRM expressions the face drives: contracts/life.json's face channels after mouthOpen, named as VRM 1.0 names
+ * them (VRM 0.x's a/i/u/e/o map to these). */
+export const FACE_EXPRESSIONS = life.faceChannels.slice(1);
 
 export class AvatarError extends Error {
   override name = 'AvatarError';

@@ -19,6 +19,8 @@ import { type LiveFace, LiveFaces } from './faces';
 import { LiveJoiner } from './join';
 import { LiveMarker } from './marker';
 
+/** No mix rows: own streams' faces come from their own extractors (src/live/faces.ts). */
+const NO_ROWS = { frames: 0, data: new Float32Array(0) };
 const QUIET_RMS = 0.003; // −50 dBFS
 const LOUD_ONSET_RMS = 0.01; // −40 dBFS
 
@@ -95,7 +97,7 @@ export class LiveEngine {
   push(channels: Float32Array[]): void {
     if (this.closed) return;
     // own streams: the faces at once, not behind the VAD's queue (a mouth must lead the body)
-    if (this.faces && this.opts.streams === 3) this.face(channels, { frames: 0, data: new Float32Array(0) });
+    if (this.faces && this.opts.streams === 3) this.face(channels, NO_ROWS);
     this.queue.push(channels);
     this.pumping ??= this.pump().finally(() => {
       this.pumping = null;
@@ -134,10 +136,9 @@ export class LiveEngine {
     if (channels.length > 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);
-    if (this.opts.streams === 1)
+    if (this.opts.streams === 1) {
       for (let p = 0; p < PEOPLE; p++)
         while (this.heldMarks[p].length < this.featureFrames) this.heldMarks[p].push(this.held[p]);
-    if (this.opts.streams === 1) {
       this.face(channels, f);
       return;
     }

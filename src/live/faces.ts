@@ -5,12 +5,13 @@
  * stream stays closed); with one mixed stream, the mix drives whoever holds their key. Blinks are not tied to gaze
  * shifts here (the gaze is generated later).
  */
-import { PEOPLE, SPEECH_DIM } from '../contracts';
+import { featureConfig, PEOPLE, SPEECH_DIM } from '../contracts';
 import { StreamingExtractor } from '../features/extract';
 import { FACE_DIM, life, PersonLife } from '../motion/life';
 
-const LEVEL = 1; // mfcc0 (contracts/life.json levelFeature) in the feature row
-const TILT = 2; // mfcc1
+const LEVEL = featureConfig.names.indexOf(life.mouth.levelFeature);
+const TILT = featureConfig.names.indexOf(life.mouth.tiltFeature);
+const F0 = featureConfig.names.indexOf('f0');
 
 export interface LiveFace {
   /** Index of the first frame (30 fps, from the start of the streams). */
@@ -28,8 +29,6 @@ export class LiveFaces {
   private frames = 0;
 
   constructor(private readonly streams: 1 | 3) {
-    if (life.mouth.levelFeature !== 'mfcc0' || life.mouth.tiltFeature !== 'mfcc1')
-      throw new Error('contracts/life.json names other features than live faces read');
     this.own = streams === 3 ? [0, 1, 2].map(() => new StreamingExtractor()) : [];
   }
 
@@ -55,7 +54,7 @@ export class LiveFaces {
         out.breath[i] = this.people[p].step(
           row[LEVEL],
           row[TILT],
-          row[0] > 0,
+          row[F0] > 0,
           speaking,
           0,
           0,

@@ -146,7 +146,9 @@ class Study:
         if p is None or p["study"] != self.spec["id"]:
             raise Problem(error(401, "The session token is not valid for this study."))
         if self.token_buckets is not None and not self.token_buckets.allow(p["id"]):
-            raise Problem(error(429, "Too many requests from this participant; wait a few seconds.", **{"Retry-After": "5"}))
+            raise Problem(
+                error(429, "Too many requests from this participant; wait a few seconds.", **{"Retry-After": "5"})
+            )
         if p["status"] == "active" and time.time() - p["last_seen"] > self.timeout:
             await run_in_threadpool(self.store.finish, p["id"], "expired", None)
             p["status"] = "expired"

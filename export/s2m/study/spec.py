@@ -46,7 +46,8 @@ def default_texts(scale: int) -> dict:
         "question": "Which conversation looks more natural?",
         "thanks": "Thank you — your answers are saved.",
         "screenedOut": (
-            "Thank you. Your answers to the check pages did not match their instructions, so the study ends here for you."
+            "Thank you. Your answers to the check pages did not match their instructions, so the study ends here "
+            "for you."
         ),
     }
 
