@@ -226,6 +226,58 @@ export function computeLife(x: LifeInputs, seed = 0): Life {
   return out;
 }
 
+/** Each person's voice per frame, [frames × 3] each: level (mfcc0), spectral tilt (mfcc1), voicing (1 or 0). */
+export interface Voices {
+  frames: number;
+  levels: Float32Array;
+  tilts: Float32Array;
+  voiced: Float32Array;
+}
+
+const VOICE_COLUMNS = () => {
+  const names = featureConfig.names;
+  return [life.mouth.levelFeature, life.mouth.tiltFeature, 'f0'].map((n) => names.indexOf(n));
+};
+
+/** Fill person p's columns of `v` from one recording's features [n × 33] (frames past its end stay silent). */
+function fillVoice(v: Voices, p: number, features: Float32Array, n: number): void {
+  const [lv, tl, f0] = VOICE_COLUMNS();
+  const dim = featureConfig.names.length;
+  for (let k = 0; k < Math.min(n, v.frames); k++) {
+    const i = k * PEOPLE + p;
+    v.levels[i] = features[k * dim + lv];
+    v.tilts[i] = features[k * dim + tl];
+    v.voiced[i] = features[k * dim + f0] > 0 ? 1 : 0;
+  }
+}
+
+const silentVoices = (frames: number): Voices => ({
+  frames,
+  levels: new Float32Array(frames * PEOPLE),
+  tilts: new Float32Array(frames * PEOPLE),
+  voiced: new Float32Array(frames * PEOPLE),
+});
+
+/** Everyone's voice from one mix's features [frames × 33]: the same for all (whoever is marked mouths it). */
+export function mixVoices(features: Float32Array, frames: number): Voices {
+  const v = silentVoices(frames);
+  for (let p = 0; p < PEOPLE; p++) fillVoice(v, p, features, frames);
+  return v;
+}
+
+/** Each person's voice from their own recording's features (P1, P2, P3; a missing or shorter one is silent). */
+export function trackVoices(tracks: { data: Float32Array; frames: number }[], frames: number): Voices {
+  const v = silentVoices(frames);
+  for (const [p, t] of tracks.slice(0, PEOPLE).entries()) fillVoice(v, p, t.data, t.frames);
+  return v;
+}
+
+/** Life from the voices, the marking [frames × 3] and the generated motion [frames × 132]. */
+export function lifeFromVoices(v: Voices, marking: Float32Array, motion: Float32Array, frames: number, seed = 0): Life {
+  const n = Math.min(frames, v.frames, Math.floor(marking.length / PEOPLE), Math.floor(motion.length / MOTION_DIM));
+  return computeLife({ frames: n, levels: v.levels, tilts: v.tilts, voiced: v.voiced, marking, motion }, seed);
+}
+
 /** Life from one recording's features [frames × 33] (the mix: whoever is marked speaking mouths it). */
 export function lifeFromFeatures(
   features: Float32Array,
@@ -234,26 +286,7 @@ export function lifeFromFeatures(
   frames: number,
   seed = 0,
 ): Life {
-  const names = featureConfig.names;
-  const dim = names.length;
-  const col = (name: string) => names.indexOf(name);
-  const per = (c: number, f: (v: number) => number = (v) => v) => {
-    const a = new Float32Array(frames * PEOPLE);
-    for (let k = 0; k < frames; k++) a.fill(f(features[k * dim + c]), k * PEOPLE, (k + 1) * PEOPLE);
-    return a;
-  };
-  const n = Math.min(frames, Math.floor(marking.length / PEOPLE), Math.floor(motion.length / MOTION_DIM));
-  return computeLife(
-    {
-      frames: n,
-      levels: per(col(life.mouth.levelFeature)),
-      tilts: per(col(life.mouth.tiltFeature)),
-      voiced: per(col('f0'), (v) => (v > 0 ? 1 : 0)),
-      marking,
-      motion,
-    },
-    seed,
-  );
+  return lifeFromVoices(mixVoices(features, frames), marking, motion, frames, seed);
 }
 
 const ADD = Object.entries(breathingAmplitudes).map(([ch, amp]) => [channelIndex(ch), amp] as const);

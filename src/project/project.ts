@@ -6,7 +6,7 @@
  * (binary parts replaced by {offset, length} into what follows), the bytes.
  */
 import { MOTION_DIM, PEOPLE } from '../contracts';
-import { ALL_ON, type LifeToggles } from '../motion/life';
+import { ALL_ON, type LifeToggles, type Voices } from '../motion/life';
 import type { Segment } from '../motion/marking';
 
 export interface StoredFile {
@@ -38,6 +38,8 @@ export interface Project {
   motion: { frames: number; data: Float32Array; model: string; trained: boolean; segments?: Segment[] } | null;
   avatars: AvatarChoice[];
   view: ProjectView;
+  /** Each person's voice from their own recording (per-person import): their mouth follows it, not the mix. */
+  voices: Voices | null;
 }
 
 export const DEFAULT_VIEW: ProjectView = {
@@ -59,7 +61,17 @@ export function emptyProject(): Project {
     motion: null,
     avatars: Array.from({ length: PEOPLE }, () => ({ kind: 'procedural' as const })),
     view: { ...DEFAULT_VIEW },
+    voices: null,
   };
+}
+
+/** `v` when its arrays fit its frame count (a damaged saved value is dropped: mouths then follow the mix). */
+export function readVoices(v: unknown): Voices | null {
+  const o = v as Partial<Voices> | null;
+  const n = o?.frames;
+  if (!o || !Number.isInteger(n) || (n as number) < 0) return null;
+  const fits = (a: unknown) => a instanceof Float32Array && a.length === (n as number) * PEOPLE;
+  return fits(o.levels) && fits(o.tilts) && fits(o.voiced) ? (o as Voices) : null;
 }
 
 const finite = (v: unknown): v is number => typeof v === 'number' && Number.isFinite(v);
@@ -109,6 +121,7 @@ interface Header {
   segments?: unknown;
   avatars?: ({ kind?: string; file: StoredRef } | undefined)[];
   view?: Partial<Project['view']>;
+  voices?: { frames: number; levels: Ref; tilts: Ref; voiced: Ref } | null;
 }
 interface StoredRef {
   name: string;
@@ -146,6 +159,14 @@ export function encodeProject(p: Project): Blob {
       : null,
     avatars: p.avatars.map((a) => (a.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' })),
     view: p.view,
+    voices: p.voices
+      ? {
+          frames: p.voices.frames,
+          levels: ref(p.voices.levels.slice().buffer),
+          tilts: ref(p.voices.tilts.slice().buffer),
+          voiced: ref(p.voices.voiced.slice().buffer),
+        }
+      : null,
   };
   const text = new TextEncoder().encode(JSON.stringify(json));
   const head = new Uint8Array(12);
@@ -176,6 +197,11 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
       throw bad('it is truncated');
     return buf.slice(base + r.offset, base + r.offset + r.length);
   };
+  const floats = (r: Ref): Float32Array => {
+    const b = bytes(r);
+    if (b.byteLength % 4) throw bad('a float array in it has a partial value');
+    return new Float32Array(b);
+  };
   const file = (f: StoredRef): StoredFile => ({
     name: String(f.name),
     type: String(f.type ?? ''),
@@ -183,7 +209,7 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
   });
   let motion: Project['motion'] = null;
   if (j.motion) {
-    const data = new Float32Array(bytes(j.motion.data));
+    const data = floats(j.motion.data);
     if (data.length !== j.motion.frames * MOTION_DIM) throw bad('its motion has the wrong size');
     motion = {
       frames: j.motion.frames,
@@ -205,5 +231,13 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
     motion,
     avatars,
     view: readView(j.view),
+    voices: j.voices
+      ? readVoices({
+          frames: j.voices.frames,
+          levels: floats(j.voices.levels),
+          tilts: floats(j.voices.tilts),
+          voiced: floats(j.voices.voiced),
+        })
+      : null,
   };
 }

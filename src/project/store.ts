@@ -6,7 +6,7 @@
  * mode) raises StoreError with what to do; the work in memory is untouched.
  */
 import { PEOPLE } from '../contracts';
-import { type AvatarChoice, emptyProject, type Project, readView, type StoredFile } from './project';
+import { type AvatarChoice, emptyProject, type Project, readView, readVoices, type StoredFile } from './project';
 
 const DB = 's2m-net-web';
 const STORE = 'autosave';
@@ -72,7 +72,10 @@ export class ProjectStore {
     parts: Array<'audio' | 'motion' | 'avatars' | 'doc'> = ['audio', 'motion', 'avatars', 'doc'],
   ): Promise<void> {
     await this.tx('readwrite', (s) => {
-      if (parts.includes('audio')) s.put(p.audio, 'audio');
+      if (parts.includes('audio')) {
+        s.put(p.audio, 'audio');
+        s.put(p.voices, 'voices'); // derived from the per-person recordings that belong with it
+      }
       if (parts.includes('motion')) s.put(p.motion, 'motion');
       if (parts.includes('avatars')) for (const [i, a] of p.avatars.entries()) s.put(a, `avatar${i}`);
       if (parts.includes('doc'))
@@ -99,6 +102,7 @@ export class ProjectStore {
     const p = emptyProject();
     p.audio = (all.get('audio') as StoredFile | null) ?? null;
     p.motion = (all.get('motion') as Project['motion']) ?? null;
+    p.voices = readVoices(all.get('voices'));
     p.avatars = Array.from(
       { length: PEOPLE },
       (_, i) => (all.get(`avatar${i}`) as AvatarChoice) ?? { kind: 'procedural' },

@@ -167,6 +167,29 @@ describe('the editor: avatars, labels, VAD, microphone, storage (headless Chromi
     const err = found.flatMap((s, i) => [Math.abs(s.start - truth[i].start), Math.abs(s.end - truth[i].end)]);
     expect(Math.max(...err)).toBeLessThan(0.15);
     await shot('vad');
+    // each mouth follows its own recording: P3 marked over one of P1's turns keeps a closed mouth (its own track
+    // is silent there), where the mix would open it; P1's opens
+    expect((await S()).voices).toBe('own');
+    const turn = truth.find((s) => s.who === 0 && s.end - s.start > 1.5)!;
+    const { duration } = await S();
+    await dragOnLane(page, 2, (turn.start + 0.2) / duration, (turn.end - 0.2) / duration);
+    await page.click('#generate');
+    await page.waitForFunction(
+      () => !window.__s2m.state().busy && document.querySelector('#generate')?.textContent?.includes('up to date'),
+      null,
+      { timeout: 120_000 },
+    );
+    const widest = (p: number) =>
+      page.evaluate(
+        ([p, a, b]) => {
+          let m = 0;
+          for (let t = a; t < b; t += 1 / 30) m = Math.max(m, window.__s2m.faceAt(p, t)[0]);
+          return m;
+        },
+        [p, turn.start + 0.3, turn.end - 0.3] as const,
+      );
+    expect(await widest(0)).toBeGreaterThan(0.5);
+    expect(await widest(2)).toBeLessThan(0.15);
   });
 
   it('when storage is full, autosave says so and the work goes on; bad project files are refused', async () => {

@@ -15,7 +15,10 @@ import {
   type Life,
   life,
   lifeFromFeatures,
+  lifeFromVoices,
+  mixVoices,
   mulberry32,
+  trackVoices,
 } from '../../src/motion/life';
 import { TOLERANCES } from './tolerances';
 
@@ -195,5 +198,28 @@ describe('behaviour', () => {
     const open = (p: number) => Array.from({ length: frames }, (_, k) => l.face[(k * PEOPLE + p) * FACE_DIM]);
     expect(Math.max(...open(2))).toBeGreaterThan(0.8);
     expect(Math.max(...open(0), ...open(1))).toBe(0);
+  });
+
+  it('from per-person recordings: each mouth follows its own track, not the others’ speech', () => {
+    const frames = 90;
+    const talk = new Float32Array(frames * 33);
+    for (let k = 0; k < frames; k++) {
+      talk[k * 33] = k % 20 < 10 ? 120 : 0;
+      talk[k * 33 + 1] = k % 20 < 10 ? 150 : 2;
+    }
+    const quiet = { data: new Float32Array(frames * 33).fill(1), frames };
+    const everyone = new Float32Array(frames * PEOPLE).fill(1); // all three marked speaking (overlap)
+    const motion = new Float32Array(frames * MOTION_DIM);
+    const own = lifeFromVoices(trackVoices([{ data: talk, frames }, quiet], frames), everyone, motion, frames);
+    const mix = lifeFromVoices(mixVoices(talk, frames), everyone, motion, frames);
+    const open = (l: typeof own, p: number) =>
+      Math.max(...Array.from({ length: frames }, (_, k) => l.face[(k * PEOPLE + p) * FACE_DIM]));
+    expect(open(own, 0)).toBeGreaterThan(0.8);
+    expect(open(own, 1)).toBe(0); // a silent track of its own
+    expect(open(own, 2)).toBe(0); // no track at all
+    expect(open(mix, 1)).toBeGreaterThan(0.8); // the mix would open every marked mouth
+    expect(Array.from(own.face.filter((_, i) => Math.floor(i / FACE_DIM) % PEOPLE === 0))).toEqual(
+      Array.from(mix.face.filter((_, i) => Math.floor(i / FACE_DIM) % PEOPLE === 0)),
+    );
   });
 });

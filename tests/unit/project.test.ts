@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
-import { MOTION_DIM } from '../../src/contracts';
+import { MOTION_DIM, PEOPLE } from '../../src/contracts';
 import {
   DEFAULT_VIEW,
   decodeProject,
@@ -8,6 +8,7 @@ import {
   encodeProject,
   ProjectError,
   readView,
+  readVoices,
 } from '../../src/project/project';
 
 describe('project files', () => {
@@ -28,6 +29,17 @@ describe('project files', () => {
     expect(new Uint8Array(back.audio!.bytes)).toEqual(new Uint8Array(p.audio.bytes));
     expect(back.avatars[0]).toEqual({ kind: 'procedural' });
     expect(back.avatars[1].kind === 'vrm' && Array.from(new Uint8Array(back.avatars[1].file.bytes))).toEqual([7, 8, 9]);
+    expect(back.voices).toBeNull();
+  });
+
+  it('keep each person’s voice (per-person recordings) and drop a damaged one', async () => {
+    const p = emptyProject();
+    const f = (k: number) => Float32Array.from({ length: 4 * PEOPLE }, (_, i) => i * k);
+    p.voices = { frames: 4, levels: f(1), tilts: f(2), voiced: f(0) };
+    const back = decodeProject(await encodeProject(p).arrayBuffer());
+    expect(Array.from(back.voices!.tilts)).toEqual(Array.from(p.voices.tilts));
+    expect(readVoices({ ...p.voices, frames: 5 })).toBeNull();
+    expect(readVoices({ frames: 4, levels: [1, 2] })).toBeNull();
   });
 
   it('refuses files that are not projects or are cut short, naming the file', async () => {

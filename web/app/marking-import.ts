@@ -6,10 +6,13 @@
 import { type DecodedAudio, decodeAudio } from '../../src/audio/decode';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
 import { featureConfig, PEOPLE } from '../../src/contracts';
+import { trackVoices } from '../../src/motion/life';
 import { parseLabels } from '../../src/timeline/labels';
+import { persist } from './autosave';
 import { onFiles } from './dom';
+import { refreshLife } from './motion';
 import { openRecording } from './open-audio';
-import { vad } from './services';
+import { client, vad } from './services';
 import { state } from './state';
 import { clearMessages, errorText, say, setProgress } from './status';
 import { timeline } from './timeline-panel';
@@ -33,6 +36,16 @@ async function decodeAll(files: File[]): Promise<DecodedAudio[]> {
     tracks.push(await decodeAudio(await f.arrayBuffer(), f.name));
   }
   return tracks;
+}
+
+/** Each person's voice (level, tilt, voicing per frame) from their own recording, on the open recording's frames. */
+async function ownVoices(tracks: DecodedAudio[]) {
+  const feats = [];
+  for (const [i, t] of tracks.entries()) {
+    const label = `Reading P${i + 1}'s voice for the mouths…`;
+    feats.push(await client.extractFeatures(t.mono16k, (d, n) => setProgress((i + d / n) / tracks.length, label)));
+  }
+  return trackVoices(feats, state.features?.frames ?? Math.max(...feats.map((f) => f.frames)));
 }
 
 async function markPerPerson(files: File[]): Promise<void> {
@@ -62,12 +75,16 @@ async function markPerPerson(files: File[]): Promise<void> {
       tracks.map((t) => t.mono16k),
       (f) => setProgress(f, `${label} ${Math.round(100 * f)}%`),
     );
+    const voices = await ownVoices(tracks);
     timeline.setSegments(segs, true);
+    state.project.voices = voices;
+    persist('audio');
+    refreshLife();
     const secs = tracks.reduce((n, t) => n + t.duration, 0);
     const ms = performance.now() - t0;
     setProgress(
       null,
-      `Marked ${segs.length} turns by voice activity: ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}. Check them, then press Generate.`,
+      `Marked ${segs.length} turns by voice activity: ${files.map((f, i) => `${f.name} → P${i + 1}`).join(', ')}; each mouth follows its own recording. Check the turns, then press Generate.`,
       `Silero VAD in ${(ms / 1000).toFixed(1)} s (${(secs / (ms / 1000)).toFixed(0)}× real time).`,
     );
   } catch (e) {

@@ -3,7 +3,7 @@
  * there is motion, and whether it is up to date with the marking.
  */
 import type { MotionClip } from '../../src/motion/clip';
-import { lifeFromFeatures } from '../../src/motion/life';
+import { lifeFromVoices, mixVoices } from '../../src/motion/life';
 import { sameSegments } from '../../src/timeline/edit';
 import { els } from './dom';
 import { client, stage } from './services';
@@ -33,12 +33,28 @@ export function cancelGeneration(): void {
   if (state.running !== null) client.cancel(state.running);
 }
 
+/** The marking the shown motion is drawn with (its mouths are gated by it). */
+let shownMarking: Float32Array | null = null;
+
+/** Face and idle life for `c`: mouths from each person's own recording where the project has them, else the mix. */
+function lifeOf(c: MotionClip, marking: Float32Array) {
+  const f = state.features;
+  const voices = state.project.voices ?? (f ? mixVoices(f.data, f.frames) : null);
+  return voices ? lifeFromVoices(voices, marking, c.data, c.frames) : undefined;
+}
+
 /** Show `c` (or no motion: everyone at rest) with its marking. */
 export function setClip(c: MotionClip | null, marking: Float32Array | null): void {
-  // a restored project's motion gets its face and idle life back from the recording (the client adds it to new motion)
-  if (c && !c.life && marking && state.features)
-    c.life = lifeFromFeatures(state.features.data, marking, c.data, Math.min(c.frames, state.features.frames));
+  // the client adds the mix's life to new motion; a restored project's motion, and any motion of a project with
+  // per-person recordings, get theirs here
+  if (c && marking && (!c.life || state.project.voices)) c.life = lifeOf(c, marking) ?? c.life;
   state.clip = c;
+  shownMarking = marking;
   stage.setMotion(c, marking);
   refreshButtons();
+}
+
+/** The voices changed (per-person recordings imported): the shown motion's faces follow them. */
+export function refreshLife(): void {
+  if (state.clip && shownMarking) setClip(state.clip, shownMarking);
 }

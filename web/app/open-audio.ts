@@ -48,6 +48,7 @@ export function useAudio({ file, decoded, features }: CheckedAudio): void {
   state.features = features;
   state.cache = null;
   state.project.audio = file;
+  state.project.voices = null; // a new recording: mouths follow it until per-person recordings are imported
   if (els.player.src) URL.revokeObjectURL(els.player.src);
   els.player.src = URL.createObjectURL(new Blob([file.bytes], { type: file.type || 'audio/*' }));
   timeline.setAudio(decoded.mono16k, decoded.duration);

@@ -40,6 +40,8 @@ function snapshot() {
     busy: state.running !== null || !!state.busy,
     restoring: state.restoring,
     life: { ...stage.lifeToggles },
+    /** What the mouths follow: each person's own recording or the one mix. */
+    voices: project.voices ? 'own' : 'mix',
     /** Frames the stage has drawn: it draws only while its picture can change. */
     draws: stage.renderer.info.render.frame,
   };
