@@ -1,42 +1,79 @@
 // `npm test`: install what is missing, then run every test: Python (pytest, two workers), TypeScript (typecheck +
-// vitest), browser (vitest + playwright-core + Chromium); PostgreSQL for the study host. Prints each stage's time.
-import { ensureChromium, ensureNode, ensureOrtAssets, ensurePostgres, ensurePython, run } from './setup.mjs';
+// vitest), browser (vitest + playwright-core + Chromium); PostgreSQL for the study host. pytest leaves part of the
+// two cores idle (databases, servers, sockets), so the TypeScript stages and the browser tests' app build run beside
+// it, their output shown when each ends. Prints each stage's time and the wall time.
+import { spawn } from 'node:child_process';
+import { ensureChromium, ensureNode, ensureOrtAssets, ensurePostgres, ensurePython, root } from './setup.mjs';
 
 const times = [];
-let current = null; // the stage running now: a failing command exits the process from inside it
-const timed = (name, fn) => {
-  current = { name, t: Date.now() };
-  const out = fn();
-  times.push([name, (Date.now() - current.t) / 1000]);
-  current = null;
-  return out;
-};
+const t0 = Date.now();
+let installed = t0;
 const report = (ok) => {
-  if (current) times.push([`${current.name} (failed)`, (Date.now() - current.t) / 1000]);
-  const total = times.reduce((s, [, t]) => s + t, 0);
+  const wall = (Date.now() - t0) / 1000;
   console.log(`\n${ok ? 'all tests passed' : 'tests FAILED'}; stage times:`);
-  for (const [name, t] of times) console.log(`  ${name.padEnd(36)} ${t.toFixed(0).padStart(5)} s`);
-  const tests = times.filter(([n]) => !n.startsWith('install')).reduce((s, [, t]) => s + t, 0);
-  console.log(`  ${'tests (after the installs)'.padEnd(36)} ${tests.toFixed(0).padStart(5)} s`);
-  console.log(`  ${'total'.padEnd(36)} ${total.toFixed(0).padStart(5)} s`);
+  for (const [name, t] of times) console.log(`  ${name.padEnd(44)} ${t.toFixed(0).padStart(5)} s`);
+  console.log(
+    `  ${'tests after the installs (wall)'.padEnd(44)} ${((Date.now() - installed) / 1000).toFixed(0).padStart(5)} s`,
+  );
+  console.log(`  ${'total (wall)'.padEnd(44)} ${wall.toFixed(0).padStart(5)} s`);
 };
 process.on('exit', (code) => report(code === 0));
 
-timed('install: node modules', ensureNode);
-const py = timed('install: Python environment', ensurePython);
-const chromium = timed('install: Chromium', ensureChromium);
-timed('install: PostgreSQL', ensurePostgres);
-timed('install: onnxruntime-web assets', ensureOrtAssets);
-const step = (name, cmd, args, env = {}) =>
-  timed(name, () => {
-    console.log(`\n━━ ${name}`);
-    run(cmd, args, { env: { ...process.env, ...env } });
+const install = (name, fn) => {
+  const t = Date.now();
+  const out = fn();
+  times.push([`install: ${name}`, (Date.now() - t) / 1000]);
+  return out;
+};
+install('node modules', ensureNode);
+const py = install('Python environment', ensurePython);
+const chromium = install('Chromium', ensureChromium);
+install('PostgreSQL', ensurePostgres);
+install('onnxruntime-web assets', ensureOrtAssets);
+installed = Date.now();
+
+/** Run one stage; `quiet` collects its output and prints it when it ends (for stages that run beside another). */
+function stage(name, cmd, args, { env = {}, quiet = false } = {}) {
+  const t = Date.now();
+  if (!quiet) console.log(`\n━━ ${name}`);
+  return new Promise((resolve) => {
+    const p = spawn(cmd, args, {
+      cwd: root,
+      env: { ...process.env, ...env },
+      stdio: quiet ? ['ignore', 'pipe', 'pipe'] : 'inherit',
+    });
+    let out = '';
+    if (quiet) for (const s of [p.stdout, p.stderr]) s.on('data', (d) => (out += d));
+    p.on('close', (code, signal) => {
+      const secs = (Date.now() - t) / 1000;
+      times.push([`${name}${code === 0 ? '' : ' (failed)'}`, secs]);
+      if (quiet) console.log(`\n━━ ${name} (${secs.toFixed(0)} s, beside pytest)\n${out.trimEnd()}`);
+      if (code !== 0) console.error(`\n${name}: ${cmd} ${args.join(' ')} failed (exit ${code ?? signal}).`);
+      resolve(code === 0);
+    });
   });
+}
+
+async function typescript() {
+  const quiet = { quiet: true };
+  return (
+    (await stage('TypeScript typecheck', 'npx', ['tsc', '--noEmit', '-p', 'tsconfig.json'], quiet)) &&
+    (await stage('TypeScript unit tests (vitest)', 'npx', ['vitest', 'run', '--config', 'vitest.config.ts'], quiet)) &&
+    (await stage('Browser tests: the app build', 'npm', ['run', 'build', '--silent'], quiet))
+  );
+}
+
 // Two workers, each test file on one of them (its fixtures stay per file); every worker starts its own
 // PostgreSQL cluster and quick corpus.
-step('Python tests (pytest)', py, ['-m', 'pytest', '-q', '-n', '2', '--dist', 'loadfile', 'export/tests']);
-step('TypeScript typecheck', 'npx', ['tsc', '--noEmit', '-p', 'tsconfig.json']);
-step('TypeScript unit tests (vitest)', 'npx', ['vitest', 'run', '--config', 'vitest.config.ts']);
-step('Browser tests (headless Chromium)', 'npx', ['vitest', 'run', '--config', 'vitest.browser.config.ts'], {
-  CHROMIUM_PATH: chromium,
-});
+const [python, ts] = await Promise.all([
+  stage('Python tests (pytest)', py, ['-m', 'pytest', '-q', '-n', '2', '--dist', 'loadfile', 'export/tests']),
+  typescript(),
+]);
+if (!python || !ts) process.exit(1);
+const browser = await stage(
+  'Browser tests (headless Chromium)',
+  'npx',
+  ['vitest', 'run', '--config', 'vitest.browser.config.ts'],
+  { env: { CHROMIUM_PATH: chromium, S2M_TEST_APP_BUILT: '1' } },
+);
+process.exit(browser ? 0 : 1);

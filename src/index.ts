@@ -6,12 +6,12 @@
 export { AudioDecodeError, type DecodedAudio, decodeAudio } from './audio/decode';
 export type { StageAvatar } from './avatar/avatar';
 export { AvatarError, loadVrmAvatar } from './avatar/vrm';
-export { defineS2MConversation, liveClients, modelLoads, S2MConversation } from './element/conversation';
+export { defineS2MConversation, S2MConversation } from './element/conversation';
 export { writeBvh } from './formats/bvh';
 export { channelsCsv, channelsJson } from './formats/channels';
 export { writeGlb } from './formats/gltf';
 export { S2MClient } from './inference/client';
-export { WindowCache } from './inference/window-cache';
+export type { GenerateOptions, Generation, Recording } from './inference/recording';
 export { checkStreams, LiveError, type LiveOptions, LiveSession } from './live/session';
 export { describeModel, type ModelMeta, ModelMetaError } from './model/meta';
 export { type MotionClip, sampleClip } from './motion/clip';

@@ -120,9 +120,6 @@ async function piecesVsWhole(url: string) {
 /** The whole pipeline as the app runs it (Workers), stage by stage, for the audio at url. */
 async function pipeline(audioUrl: string, modelStem: string) {
   const { S2MClient } = await import('../src/inference/client');
-  const { WindowCache } = await import('../src/inference/window-cache');
-  const { rasterizeMarking } = await import('../src/motion/marking');
-  const { assembleMotion } = await import('../src/post/assemble');
   const client = new S2MClient();
   const meta = await client.load(modelStem, document.baseURI);
   await client.warmUp(); // as the page does while the model loads
@@ -135,23 +132,20 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const audio = await decodeAudio(bytes, 'bench.wav');
   const t1 = performance.now();
   mark('decoded');
-  const f = await client.extractFeatures(audio.mono16k);
+  const recording = await client.prepare(audio.mono16k);
   const t2 = performance.now();
   mark('features');
   const segs = [];
   for (let s = 0, w = 0; s < audio.duration; s += 5, w = (w + 1) % 3)
     segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
-  const marking = rasterizeMarking(segs, f.frames);
-  const cache = new WindowCache(f.frames, meta.io.inferenceHop);
   let first = 0;
-  const job = client.generate(f.data, marking, f.frames, cache, { onPartial: () => (first ||= performance.now()) });
+  const job = recording.generate(segs, { onPartial: () => (first ||= performance.now()) });
   const clip = await job.done;
   const t3 = performance.now();
   mark('generated');
-  const { starts, keys } = cache.plan(marking);
-  const all = cache.leading(starts, keys);
+  // once more with every window cached: one whole assembly (Algorithm 1, Savitzky–Golay) and the face life
   const p0 = performance.now();
-  assembleMotion(all.windows, all.count, f.frames, meta);
+  await recording.generate(segs).done;
   const postMs = performance.now() - p0;
   let memory: number | null = null;
   const m = performance as unknown as { measureUserAgentSpecificMemory?: () => Promise<{ bytes: number }> };

@@ -7,8 +7,7 @@
 
 import { decodeAudio } from '../src/audio/decode';
 import { S2MClient } from '../src/inference/client';
-import { WindowCache } from '../src/inference/window-cache';
-import { rasterizeMarking, type Segment } from '../src/motion/marking';
+import type { Segment } from '../src/motion/marking';
 import { Stage } from '../src/stage/stage';
 import { parseLabels } from '../src/timeline/labels';
 
@@ -25,15 +24,14 @@ async function main(): Promise<void> {
   const bytes = await (await fetch('samples/conversation.ogg')).arrayBuffer();
   const segments: Segment[] = parseLabels(await (await fetch('samples/conversation.txt')).text());
   const audio = await decodeAudio(bytes, 'conversation.ogg');
-  // 3. features (Workers) → marking at 30 fps → motion (windows, Algorithm 1, Savitzky–Golay)
-  const features = await client.extractFeatures(audio.mono16k);
-  const marking = rasterizeMarking(segments, features.frames);
-  const cache = new WindowCache(features.frames, meta.io.inferenceHop); // keep it to regenerate only what a marking edit touches
-  const clip = await client.generate(features.data, marking, features.frames, cache).done;
+  // 3. features (Workers) → marking at 30 fps → motion (windows, Algorithm 1, Savitzky–Golay), with faces
+  const recording = await client.prepare(audio.mono16k); // keep it: a marking edit regenerates only what it touches
+  const job = recording.generate(segments);
+  const clip = await job.done;
   // 4. the stage, driven by the audio clock
   const stage = new Stage(canvas);
   stage.resize(canvas.clientWidth, canvas.clientHeight);
-  stage.setMotion(clip, marking);
+  stage.setMotion(clip, job.marking);
   player.src = URL.createObjectURL(new Blob([bytes], { type: 'audio/ogg' }));
   const frame = () => {
     stage.render(player.currentTime);

@@ -12,10 +12,10 @@
  * (src/element/shared-clients.ts).
  */
 import { MOTION_DIM, PEOPLE } from '../contracts';
-import { WindowCache } from '../inference/window-cache';
+import type { Generation, Recording } from '../inference/recording';
 import { LiveSession } from '../live/session';
 import type { MotionClip } from '../motion/clip';
-import { rasterizeMarking, type Segment } from '../motion/marking';
+import type { Segment } from '../motion/marking';
 import { CAMERA_PRESETS, type CameraPreset, Stage } from '../stage/stage';
 import { loadSeatAvatars } from './avatars';
 import type { Listener, S2MConversationEvents } from './events';
@@ -23,7 +23,6 @@ import { fetchRecording } from './recording';
 import { acquire, modelStem, release, type Shared } from './shared-clients';
 
 export type { S2MConversationEvents } from './events';
-export { liveClients, modelLoads } from './shared-clients';
 
 const LIFE = ['mouths', 'blinks', 'breathing'] as const;
 
@@ -59,12 +58,11 @@ export class S2MConversation extends HTMLElement {
   private readonly status = document.createElement('div');
   private stage: Stage | null = null;
   private shared: { stem: string; s: Shared } | null = null;
-  private features: { frames: number; data: Float32Array } | null = null;
-  private cache: WindowCache | null = null;
+  private recording: Recording | null = null;
   private segments: Segment[] = [];
   private clip: MotionClip | null = null;
   private raf = 0;
-  private job: number | null = null;
+  private job: Generation | null = null;
   private loaded = '';
   private connected = false;
   private live: LiveSession | null = null;
@@ -125,7 +123,7 @@ export class S2MConversation extends HTMLElement {
     this.liveCalls++;
     this.live?.stop();
     this.live = null;
-    if (this.job !== null && this.shared) this.shared.s.client.cancel(this.job);
+    this.job?.cancel();
     this.job = null;
     if (this.shared) release(this.shared.stem);
     this.shared = null;
@@ -156,7 +154,7 @@ export class S2MConversation extends HTMLElement {
       if (!src) throw new Error('Give the element a src attribute (the recording).');
       const shared = await this.model();
       const { client } = shared;
-      const meta = await shared.meta;
+      await shared.meta;
       const key = `${this.shared?.stem}|${src}|${this.getAttribute('labels') ?? ''}`;
       if (this.loaded !== key) {
         this.say('Decoding the recording…');
@@ -164,10 +162,9 @@ export class S2MConversation extends HTMLElement {
         this.audio.src = URL.createObjectURL(new Blob([rec.bytes]));
         if (rec.segments) this.segments = rec.segments;
         const decoded = rec.decoded;
-        this.features = await client.extractFeatures(decoded.mono16k, (done, total) =>
+        this.recording = await client.prepare(decoded.mono16k, (done, total) =>
           this.emit('progress', { stage: 'features', done, total }),
         );
-        this.cache = new WindowCache(this.features.frames, meta.io.inferenceHop);
         this.loaded = key;
       }
       return await this.run();
@@ -233,7 +230,7 @@ export class S2MConversation extends HTMLElement {
   /** Who speaks when (seconds; who 0–2); regenerates only the windows the change touches. */
   async setMarking(segments: Segment[]): Promise<MotionClip | null> {
     this.segments = segments.map((s) => ({ ...s }));
-    if (!this.features) return null;
+    if (!this.recording) return null;
     try {
       return await this.run();
     } catch (e) {
@@ -259,22 +256,19 @@ export class S2MConversation extends HTMLElement {
   }
 
   private async run(): Promise<MotionClip> {
-    const f = this.features!;
-    const { client } = this.shared!.s;
-    const marking = rasterizeMarking(this.segments, f.frames);
     this.say('Generating motion…');
-    const job = client.generate(f.data, marking, f.frames, this.cache!, {
-      onPartial: (clip, done, total) => {
+    const job = this.recording!.generate(this.segments, {
+      onPartial: (clip, marking, done, total) => {
         this.stage?.setMotion(clip, marking);
         this.emit('progress', { stage: 'motion', done, total });
       },
       onProgress: (done, total) => this.emit('progress', { stage: 'motion', done, total }),
     });
-    this.job = job.id;
+    this.job = job;
     const clip = await job.done;
     this.job = null;
     this.clip = clip;
-    this.stage?.setMotion(clip, marking);
+    this.stage?.setMotion(clip, job.marking);
     this.say('');
     this.emit('motion', { frames: clip.frames });
     if (this.hasAttribute('autoplay')) void this.play();

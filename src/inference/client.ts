@@ -8,30 +8,22 @@ import { frameCount, sampleRange } from '../features/framing';
 import type { FromFeatures, ToFeatures } from '../features/protocol';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
-import { lifeFromFeatures } from '../motion/life';
 import { assembleMotion } from '../post/assemble';
 import type { FromInference, ToInference } from './protocol';
+import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
 import type { WindowCache } from './window-cache';
-
-export interface GenerateCallbacks {
-  /** Called after each batch with the motion assembled so far (frames covered) and progress. */
-  onPartial?: (clip: MotionClip, done: number, total: number) => void;
-  /** Called after batches that did not re-assemble the clip. */
-  onProgress?: (done: number, total: number) => void;
-}
 
 /** What a feature Worker's answers to one request go to. */
 type FeatureRequest = (m: FromFeatures) => void;
 
-export class S2MClient {
+export class S2MClient implements Generator {
   meta: ModelMeta | null = null;
   threads = 0;
   private readonly inference: Worker;
   private readonly features: Worker[];
   private nextId = 1;
-  /** A number per features array the page generated from (one per recording), and the one the Worker holds. */
-  private readonly recordings = new WeakMap<Float32Array, number>();
   private nextRecording = 1;
+  /** The recording whose features the inference Worker holds. */
   private sentRecording = 0;
   private readonly inferenceListeners = new Set<(m: FromInference) => void>();
   /** The feature requests in flight, by id, per feature Worker (several calls may overlap). */
@@ -97,6 +89,12 @@ export class S2MClient {
     );
   }
 
+  /** Make `samples` (mono, 16 kHz) ready to generate motion for: its features, computed in the Workers. */
+  async prepare(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<Recording> {
+    const features = await this.extractFeatures(samples, onProgress);
+    return new Recording(this, this.nextRecording++, features, samples.length / featureConfig.sampleRate);
+  }
+
   async extractFeatures(
     samples: Float32Array,
     onProgress?: (done: number, total: number) => void,
@@ -146,33 +144,24 @@ export class S2MClient {
     return { frames, data, ms: performance.now() - t0 };
   }
 
-  /**
-   * Generate motion for features [frames × 33] and marking [frames × 3].
-   * Windows already computed for this recording with the same marking are
-   * reused (pass the same `cache` again after editing the marking).
-   */
-  generate(
-    features: Float32Array,
-    marking: Float32Array,
-    frames: number,
-    cache: WindowCache,
-    cb: GenerateCallbacks = {},
-  ): { id: number; computed: number; total: number; done: Promise<MotionClip> } {
+  /** Recording.generate's work: the windows its cache lacks, in the inference Worker, assembled as they arrive. */
+  run(recording: Recording, cache: WindowCache, marking: Float32Array, cb: GenerateOptions): Generation {
     const meta = this.meta;
     if (!meta) throw new Error('Load a model first.');
     const id = this.nextId++;
+    const frames = recording.frames;
     const { starts, missing, keys } = cache.plan(marking);
     const partial = () => {
       const { windows, count } = cache.leading(starts, keys);
       const covered = Math.min(frames, (count - 1) * meta.io.inferenceHop + WINDOW);
       const clip = assembleMotion(windows, count, covered, meta);
-      clip.life = lifeFromFeatures(features, marking, clip.data, clip.frames); // the face and idle life on top
+      clip.life = recording.lifeFor(clip, marking); // the face and idle life on top
       return { clip, count };
     };
     if (missing.length === 0) {
       const { clip } = partial();
-      cb.onPartial?.(clip, starts.length, starts.length);
-      return { id, computed: 0, total: starts.length, done: Promise.resolve(clip) };
+      cb.onPartial?.(clip, marking, starts.length, starts.length);
+      return { id, marking, computed: 0, total: starts.length, done: Promise.resolve(clip), cancel: () => {} };
     }
     let received = 0;
     let lastPartial = -Infinity;
@@ -193,7 +182,7 @@ export class S2MClient {
             const { clip, count } = partial();
             lastPartial = performance.now();
             receivedAtPartial = received;
-            if (count > 0) cb.onPartial?.(clip, received, missing.length);
+            if (count > 0) cb.onPartial?.(clip, marking, received, missing.length);
             if (last) {
               this.inferenceListeners.delete(l);
               resolve(clip);
@@ -210,21 +199,14 @@ export class S2MClient {
       this.inferenceListeners.add(l);
     });
     const mk = marking.slice();
-    let recording = this.recordings.get(features);
-    if (recording === undefined) {
-      recording = this.nextRecording++;
-      this.recordings.set(features, recording);
-    }
-    if (recording !== this.sentRecording) {
+    const msg = { type: 'generate', id, recording: recording.id, frames, marking: mk, starts: missing } as const;
+    if (recording.id !== this.sentRecording) {
       // the Worker gets this recording's features once (a transferred copy); later generations send the marking only
-      const f = features.slice();
-      this.sentRecording = recording;
-      this.post({ type: 'generate', id, recording, features: f, frames, marking: mk, starts: missing }, [
-        f.buffer,
-        mk.buffer,
-      ]);
-    } else this.post({ type: 'generate', id, recording, frames, marking: mk, starts: missing }, [mk.buffer]);
-    return { id, computed: missing.length, total: starts.length, done };
+      const f = recording.features.data.slice();
+      this.sentRecording = recording.id;
+      this.post({ ...msg, features: f }, [f.buffer, mk.buffer]);
+    } else this.post(msg, [mk.buffer]);
+    return { id, marking, computed: missing.length, total: starts.length, done, cancel: () => this.cancel(id) };
   }
 
   /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */

@@ -20,6 +20,13 @@ let server: StaticServer;
 let plain: StaticServer;
 let browser: Browser;
 
+/** The README's API example (the ts block after its api-example marker), exactly as a reader copies it. */
+function readmeExample(): string {
+  const m = readFileSync(join(root, 'README.md'), 'utf8').match(/<!-- api-example[^>]*-->\n```ts\n([\s\S]*?)```/);
+  if (!m) throw new Error('README.md has no api-example block');
+  return m[1];
+}
+
 function sh(cmd: string, args: string[], cwd: string): string {
   try {
     return execFileSync(cmd, args, { cwd, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'], timeout: 300_000 });
@@ -64,10 +71,11 @@ beforeAll(async () => {
 <s2m-conversation id="el" src="samples/conversation.ogg" labels="samples/conversation.txt"></s2m-conversation>
 <script type="module" src="./main.ts"></script></body></html>`,
   );
+  writeFileSync(join(dir, 'api.ts'), readmeExample());
   writeFileSync(
     join(dir, 'main.ts'),
     `import 's2m-net-web/element';
-import { decodeAudio, parseLabels, rasterizeMarking, S2MClient, type MotionClip, WindowCache } from 's2m-net-web';
+import { show } from './api';
 
 const w = window as unknown as { motionFrames: number; apiFrames: number; errors: string[] };
 w.errors = [];
@@ -75,19 +83,10 @@ const el = document.querySelector('s2m-conversation')!; // typed: S2MConversatio
 el.addEventListener('motion', (e) => { w.motionFrames = e.detail.frames; });
 el.addEventListener('error', (e) => w.errors.push(e.detail.message));
 
-async function api(): Promise<void> {
-  const client = new S2MClient();
-  const { default: model } = await (await fetch('models/manifest.json')).json();
-  const meta = await client.load('models/' + model, document.baseURI);
-  const audio = await decodeAudio(await (await fetch('samples/conversation.ogg')).arrayBuffer(), 'conversation.ogg');
-  const segments = parseLabels(await (await fetch('samples/conversation.txt')).text(), 'conversation.txt');
-  const f = await client.extractFeatures(audio.mono16k);
-  const clip: MotionClip = await client.generate(f.data, rasterizeMarking(segments, f.frames), f.frames,
-    new WindowCache(f.frames, meta.io.inferenceHop)).done;
-  w.apiFrames = clip.frames;
-  client.dispose();
-}
-api().catch((e) => w.errors.push(String(e)));
+const canvas = document.body.appendChild(document.createElement('canvas'));
+const player = document.body.appendChild(document.createElement('audio'));
+show(canvas, player).then((clip) => (w.apiFrames = clip.frames), (e) => w.errors.push(String(e)));
+
 `,
   );
   writeFileSync(
@@ -103,7 +102,7 @@ api().catch((e) => w.errors.push(String(e)));
         skipLibCheck: false,
         types: [],
       },
-      include: ['main.ts'],
+      include: ['main.ts', 'api.ts'],
     }),
   );
   // A page with no bundler at all: an import map for three.js, one module script, the element.

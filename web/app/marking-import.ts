@@ -45,7 +45,7 @@ async function ownVoices(tracks: DecodedAudio[]) {
     const label = `Reading P${i + 1}'s voice for the mouths…`;
     feats.push(await client.extractFeatures(t.mono16k, (d, n) => setProgress((i + d / n) / tracks.length, label)));
   }
-  return trackVoices(feats, state.features?.frames ?? Math.max(...feats.map((f) => f.frames)));
+  return trackVoices(feats, state.recording?.frames ?? Math.max(...feats.map((f) => f.frames)));
 }
 
 async function markPerPerson(files: File[]): Promise<void> {

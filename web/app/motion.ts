@@ -3,7 +3,6 @@
  * there is motion, and whether it is up to date with the marking.
  */
 import type { MotionClip } from '../../src/motion/clip';
-import { lifeFromVoices, mixVoices } from '../../src/motion/life';
 import { sameSegments } from '../../src/timeline/edit';
 import { els } from './dom';
 import { client, stage } from './services';
@@ -24,30 +23,28 @@ export function refreshButtons(): void {
       ? 'The marking changed since the motion was generated: regenerate the windows it touches'
       : 'The motion matches the marking; press to generate it again';
   b.classList.toggle('stale', stale);
-  b.disabled = !state.audio || !state.features || !client.meta || state.running !== null;
+  b.disabled = !state.audio || !state.recording || !client.meta || state.running !== null;
   els.play.disabled = !state.audio;
 }
 
 /** Stop a generation under way (its recording is being replaced: its result must not land in the new project). */
 export function cancelGeneration(): void {
-  if (state.running !== null) client.cancel(state.running);
+  state.running?.cancel();
 }
 
 /** The marking the shown motion is drawn with (its mouths are gated by it). */
 let shownMarking: Float32Array | null = null;
 
-/** Face and idle life for `c`: mouths from each person's own recording where the project has them, else the mix. */
-function lifeOf(c: MotionClip, marking: Float32Array) {
-  const f = state.features;
-  const voices = state.project.voices ?? (f ? mixVoices(f.data, f.frames) : null);
-  return voices ? lifeFromVoices(voices, marking, c.data, c.frames) : undefined;
+/** The recording's mouths follow the project's per-person voices where it has them (else the mix). */
+export function syncVoices(): void {
+  if (state.recording) state.recording.voices = state.project.voices;
 }
 
 /** Show `c` (or no motion: everyone at rest) with its marking. */
 export function setClip(c: MotionClip | null, marking: Float32Array | null): void {
-  // the client adds the mix's life to new motion; a restored project's motion, and any motion of a project with
-  // per-person recordings, get theirs here
-  if (c && marking && (!c.life || state.project.voices)) c.life = lifeOf(c, marking) ?? c.life;
+  // new motion comes with its face and idle life; a restored project's motion gets it here
+  syncVoices();
+  if (c && marking && state.recording && !c.life) c.life = state.recording.lifeFor(c, marking);
   state.clip = c;
   shownMarking = marking;
   stage.setMotion(c, marking);
@@ -56,5 +53,7 @@ export function setClip(c: MotionClip | null, marking: Float32Array | null): voi
 
 /** The voices changed (per-person recordings imported): the shown motion's faces follow them. */
 export function refreshLife(): void {
-  if (state.clip && shownMarking) setClip(state.clip, shownMarking);
+  if (!state.clip || !shownMarking) return;
+  state.clip.life = undefined;
+  setClip(state.clip, shownMarking);
 }

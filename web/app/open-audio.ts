@@ -5,6 +5,7 @@
  */
 import { type DecodedAudio, decodeAudio } from '../../src/audio/decode';
 import { FPS, WINDOW } from '../../src/contracts';
+import type { Recording } from '../../src/inference/recording';
 import type { Segment } from '../../src/motion/marking';
 import type { StoredFile } from '../../src/project/project';
 import { persist } from './autosave';
@@ -12,14 +13,16 @@ import { els, onFiles } from './dom';
 import { cancelGeneration, refreshButtons, setClip } from './motion';
 import { mayReplace } from './replace';
 import { client } from './services';
-import { type Features, state } from './state';
+import { state } from './state';
 import { clearMessages, errorText, fmtTime, say, setProgress } from './status';
 import { showLoop, timeline } from './timeline-panel';
 
 export interface CheckedAudio {
   file: StoredFile;
   decoded: DecodedAudio;
-  features: Features & { ms: number };
+  recording: Recording;
+  /** Milliseconds the features took. */
+  ms: number;
 }
 
 export async function fileOf(f: File): Promise<StoredFile> {
@@ -32,37 +35,36 @@ export async function checkAudio(file: StoredFile): Promise<CheckedAudio> {
   try {
     const decoded = await decodeAudio(file.bytes, file.name);
     setProgress(0, 'Extracting speech features…');
-    const features = await client.extractFeatures(decoded.mono16k, (d, t) =>
+    const t0 = performance.now();
+    const recording = await client.prepare(decoded.mono16k, (d, t) =>
       setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
     );
-    return { file, decoded, features };
+    return { file, decoded, recording, ms: performance.now() - t0 };
   } finally {
     setProgress(null);
   }
 }
 
 /** Make the checked recording the project's: player, waveform, state. Its marking and motion are the caller's. */
-export function useAudio({ file, decoded, features }: CheckedAudio): void {
+export function useAudio({ file, decoded, recording, ms }: CheckedAudio): void {
   cancelGeneration();
   state.audio = decoded;
-  state.features = features;
-  state.cache = null;
+  state.recording = recording;
   state.project.audio = file;
-  state.project.voices = null; // a new recording: mouths follow it until per-person recordings are imported
   if (els.player.src) URL.revokeObjectURL(els.player.src);
   els.player.src = URL.createObjectURL(new Blob([file.bytes], { type: file.type || 'audio/*' }));
   timeline.setAudio(decoded.mono16k, decoded.duration);
   setProgress(
     null,
     `${file.name}: ${fmtTime(decoded.duration)}.`,
-    `${features.frames} frames at ${FPS} fps; speech features in ${features.ms.toFixed(0)} ms.`,
+    `${recording.frames} frames at ${FPS} fps; speech features in ${ms.toFixed(0)} ms.`,
   );
   if (decoded.peak < 1e-3)
     say(
       'The recording is silent (its peak is below −60 dBFS). The avatars can only listen; check the file or the microphone.',
       'warn',
     );
-  if (features.frames < WINDOW)
+  if (recording.frames < WINDOW)
     say(
       `The recording is ${decoded.duration.toFixed(1)} s, shorter than one generator window (${(WINDOW / FPS).toFixed(0)} s); it is padded with silence and the motion trimmed to its length.`,
       'warn',
@@ -74,8 +76,7 @@ export function useAudio({ file, decoded, features }: CheckedAudio): void {
 export function clearAudio(): void {
   cancelGeneration();
   state.audio = null;
-  state.features = null;
-  state.cache = null;
+  state.recording = null;
   if (els.player.src) URL.revokeObjectURL(els.player.src);
   els.player.removeAttribute('src');
   els.player.load();
@@ -86,6 +87,7 @@ export function clearAudio(): void {
 export function freshProject(segments: Segment[]): void {
   timeline.setSegments(segments, false);
   state.project.motion = null;
+  state.project.voices = null; // mouths follow the recording until per-person recordings are imported
   setClip(null, null);
   state.project.view.loop = null;
   showLoop();

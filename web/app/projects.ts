@@ -31,7 +31,7 @@ async function applyProject(p: Project, checked: CheckedAudio | null, how: strin
     if (checked) useAudio(checked);
     else clearAudio();
     timeline.setSegments(p.segments, false);
-    const frames = state.features?.frames;
+    const frames = state.recording?.frames;
     if (p.motion && frames)
       setClip({ frames: p.motion.frames, data: p.motion.data }, rasterizeMarking(p.segments, frames));
     else setClip(null, null);

@@ -3,25 +3,19 @@
  * modules read and write it; nothing here touches the DOM.
  */
 import type { DecodedAudio } from '../../src/audio/decode';
-import type { WindowCache } from '../../src/inference/window-cache';
+import type { Generation, Recording } from '../../src/inference/recording';
 import type { MotionClip } from '../../src/motion/clip';
 import { emptyProject, type Project } from '../../src/project/project';
-
-export interface Features {
-  frames: number;
-  data: Float32Array;
-}
 
 export const state = {
   /** What is autosaved and exported. */
   project: emptyProject() as Project,
   audio: null as DecodedAudio | null,
-  features: null as Features | null,
+  /** The open recording made ready for generation (its features and the windows generated for it). */
+  recording: null as Recording | null,
   clip: null as MotionClip | null,
-  /** The generation job under way (its id), or null. */
-  running: null as number | null,
-  /** Windows already generated for this recording, reused when only part of the marking changes. */
-  cache: null as WindowCache | null,
+  /** The generation under way, or null. */
+  running: null as Generation | null,
   /** A cancellable job other than generation (the video export), or null. */
   busy: null as AbortController | null,
   /** True while a saved or opened project is being applied: changes then are not autosaved. */

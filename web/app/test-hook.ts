@@ -17,11 +17,11 @@ const round3 = (v: number) => Math.round(v * 1000) / 1000;
 type Rotations = [string, number[] | null][];
 
 function snapshot() {
-  const { project, audio, features, clip } = state;
+  const { project, audio, recording, clip } = state;
   return {
     model: client.meta?.name ?? null,
     trained: client.meta?.trained ?? null,
-    frames: features?.frames ?? 0,
+    frames: recording?.frames ?? 0,
     motionFrames: clip?.frames ?? 0,
     segments: project.segments.map((s) => ({ ...s })),
     threads: client.threads,

@@ -1,0 +1,78 @@
+/**
+ * One recording made ready for generation (`S2MClient.prepare`): its speech features, the generator windows already
+ * computed for it (reused when an edit of the marking leaves them unchanged) and the voices its mouths follow.
+ * `generate(segments)` is the whole pipeline from who-speaks-when to a motion clip with its face and idle life.
+ */
+import { PEOPLE } from '../contracts';
+import type { ModelMeta } from '../model/meta';
+import type { MotionClip } from '../motion/clip';
+import { type Life, lifeFromVoices, mixVoices, type Voices } from '../motion/life';
+import { checkSegments, rasterizeMarking, type Segment } from '../motion/marking';
+import { WindowCache } from './window-cache';
+
+export interface GenerateOptions {
+  /** Each time more of the clip is playable: the motion so far, the marking it follows, windows done of total. */
+  onPartial?: (clip: MotionClip, marking: Float32Array, done: number, total: number) => void;
+  /** After batches that did not re-assemble the clip. */
+  onProgress?: (done: number, total: number) => void;
+}
+
+/** A generation under way. */
+export interface Generation {
+  id: number;
+  /** The marking rasterized at 30 fps [frames × 3] the motion follows. */
+  marking: Float32Array;
+  /** Windows computed now (the rest were reused), of all the recording's windows. */
+  computed: number;
+  total: number;
+  done: Promise<MotionClip>;
+  /** Stop it: `done` rejects with an AbortError. */
+  cancel(): void;
+}
+
+/** What a Recording needs from its client (S2MClient implements it). */
+export interface Generator {
+  readonly meta: ModelMeta | null;
+  run(recording: Recording, cache: WindowCache, marking: Float32Array, opts: GenerateOptions): Generation;
+}
+
+export class Recording {
+  /** Each person's own voice (per-person recordings): their mouth follows it instead of the mix. */
+  voices: Voices | null = null;
+  private cache: WindowCache | null = null;
+  private cacheModel: ModelMeta | null = null;
+  private mix: Voices | null = null;
+
+  constructor(
+    private readonly generator: Generator,
+    /** Tells the inference Worker which features it holds. */
+    readonly id: number,
+    /** Speech features [frames × 33] at 30 fps. */
+    readonly features: { frames: number; data: Float32Array },
+    /** Seconds of audio (segments may not end after it). */
+    readonly duration: number,
+  ) {}
+
+  get frames(): number {
+    return this.features.frames;
+  }
+
+  /** Motion for who speaks when (seconds; who 0–2); validated first (a MarkingError names the bad segment). */
+  generate(segments: Segment[], opts: GenerateOptions = {}): Generation {
+    const meta = this.generator.meta;
+    if (!meta) throw new Error('Load a model first (S2MClient.load).');
+    checkSegments(segments, this.duration);
+    if (this.cacheModel !== meta || !this.cache) {
+      this.cache = new WindowCache(this.frames, meta.io.inferenceHop); // windows of another model are not reused
+      this.cacheModel = meta;
+    }
+    return this.generator.run(this, this.cache, rasterizeMarking(segments, this.frames), opts);
+  }
+
+  /** Face and idle life for `motion` under `marking`: mouths from the own voices where set, else the mix. */
+  lifeFor(motion: MotionClip, marking: Float32Array): Life {
+    this.mix ??= mixVoices(this.features.data, this.frames);
+    const n = Math.min(motion.frames, marking.length / PEOPLE);
+    return lifeFromVoices(this.voices ?? this.mix, marking, motion.data, n);
+  }
+}
