@@ -7,23 +7,20 @@ same files. Nothing here restates a number that the JSON holds.
 from __future__ import annotations
 
 import json
-import os
 from functools import cache
 from pathlib import Path
 
+from . import paths
+
 
 def contracts_dir() -> Path:
-    """The folder that holds the contract files.
-
-    S2M_CONTRACTS overrides; otherwise the repository's `contracts/` two levels
-    above this package (the package is installed editable from the repo).
-    """
-    env = os.environ.get("S2M_CONTRACTS")
-    path = Path(env) if env else Path(__file__).resolve().parents[2] / "contracts"
+    """The folder that holds the contract files (s2m.paths.contracts: S2M_CONTRACTS, the installed package's, or
+    the checkout's)."""
+    path = paths.contracts()
     if not (path / "motion-layout.json").is_file():
         raise FileNotFoundError(
-            f"contract files not found in {path}; install the package editable from the "
-            "repository (pip install -e export) or set S2M_CONTRACTS to the contracts folder"
+            f"contract files not found in {path}; run inside the S2M-Net Web checkout, set S2M_REPO to it, "
+            "or set S2M_CONTRACTS to its contracts folder"
         )
     return path
 

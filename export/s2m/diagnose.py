@@ -25,13 +25,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from . import contracts, losses, metrics
+from . import contracts, losses, metrics, paths
 from .data.behavior import BehaviorConfig, find_beats
 from .dataset import Windows
 from .model import Discriminator, load_generator
 from .splits import load_blocks
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 T = contracts.WINDOW
 HOP = contracts.load("generator-io")["inferenceHop"]
 

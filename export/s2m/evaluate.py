@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import arms, contracts, metrics, post, report
+from . import arms, contracts, metrics, paths, post, report
 from .baselines import Baselines
 from .data.behavior import BehaviorConfig, find_beats
 from .dataset import Windows
@@ -31,7 +31,7 @@ from .methods import EvalError, checkpoint_method, onnx_method
 from .selection import generate_blocks
 from .splits import SplitError, load_blocks
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 T = contracts.WINDOW
 HOP = contracts.load("generator-io")["inferenceHop"]
 C = contracts.CHANNELS  # channels per interlocutor

@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from . import contracts, meta
+from . import contracts, meta, paths
 from .atomic import write_atomic
 from .config import ModelConfig, preset
 from .model import load_generator, make_generator
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 
 
 class ParityError(RuntimeError):

@@ -17,13 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import contracts, features, post
+from . import contracts, features, paths, post
 from . import meta as meta_mod
 from .audio import load as load_audio
 from .labels import LabelError, read_labels
 from .marking import rasterize
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.ndarray:
@@ -69,8 +67,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     stem = a.model
     if stem is None:
-        name = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
-        stem = REPO / "public/models" / name
+        name = json.loads((paths.models() / "manifest.json").read_text())["default"]
+        stem = paths.models() / name
     x = load_audio(a.audio)
     frames = features.frame_count(x.size)
     try:

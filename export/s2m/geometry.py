@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import contracts
+from . import contracts, paths
 
 _LAYOUT = contracts.load("motion-layout")
 _GEOMETRY = contracts.load("geometry")
@@ -134,6 +134,11 @@ def looked_at(motion: np.ndarray, p: int, tol_deg: float = LOOK_AT_TOLERANCE_DEG
 # ---------------------------------------------------------------- shared vectors
 
 
+def vector_path() -> Path:
+    """tests/vectors/gaze.json, read by tests/unit/gaze.test.ts."""
+    return paths.vectors() / "gaze.json"
+
+
 def gaze_vector(seed: int = 12) -> dict:
     """Hand-chosen and random frames → every person's gaze ray, angles to the others and whom they look at."""
     names = contracts.channel_names()
@@ -197,16 +202,14 @@ def gaze_vector(seed: int = 12) -> dict:
     }
 
 
-VECTOR = Path(__file__).resolve().parents[2] / "tests" / "vectors" / "gaze.json"
-
-
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if args:
         print("usage: python -m s2m.geometry   (writes tests/vectors/gaze.json)", file=sys.stderr)
         return 2
-    VECTOR.write_text(json.dumps(gaze_vector(), indent=1) + "\n")
-    print(f"wrote {VECTOR}")
+    vector = vector_path()
+    vector.write_text(json.dumps(gaze_vector(), indent=1) + "\n")
+    print(f"wrote {vector}")
     return 0
 
 

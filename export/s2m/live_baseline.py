@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import contracts, features
+from . import contracts, features, paths
 from .audio import load as load_audio
-from .generate import REPO, generate
+from .generate import generate
 from .geometry import looked_at
 from .labels import read_labels
 from .marking import rasterize
@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     stem = a.model
     if stem is None:
-        stem = REPO / "public/models" / json.loads((REPO / "public/models/manifest.json").read_text())["default"]
+        stem = paths.models() / json.loads((paths.models() / "manifest.json").read_text())["default"]
     x = load_audio(a.audio)
     frames = features.frame_count(x.size)
     segs = read_labels(a.labels, duration=x.size / features.SR)

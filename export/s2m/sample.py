@@ -26,10 +26,11 @@ from pathlib import Path
 
 import soundfile as sf
 
+from . import paths
 from .data.synth import render_session
 from .labels import read_labels, write_labels
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 
 
 def _render(args):

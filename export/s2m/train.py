@@ -39,7 +39,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from . import checkpoint, contracts, losses, selection
+from . import checkpoint, contracts, losses, paths, selection
 from .atomic import write_atomic
 from .config import TrainConfig, lr_factor, parse_train_args
 from .config import preset as get_preset
@@ -50,7 +50,7 @@ from .plots import plot_curves
 from .runlog import RowLog
 from .splits import SplitError, load_blocks
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 
 
 class Run:

@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from . import contracts, features, marking, post, tts
+from . import contracts, features, marking, paths, post, tts
 from .audio import resample
 from .labels import write_labels
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 OUT = REPO / "tests" / "vectors"
 SR = features.SR
 
@@ -79,7 +79,7 @@ def gaze_vector_differences() -> list[str]:
     from . import geometry
 
     t = contracts.tolerance("gaze")
-    want = json.loads(geometry.VECTOR.read_text())
+    want = json.loads(geometry.vector_path().read_text())
     got = json.loads(json.dumps(geometry.gaze_vector()))
     if [f["name"] for f in got["frames"]] != [f["name"] for f in want["frames"]]:
         return ["gaze: the frames differ"]

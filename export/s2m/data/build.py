@@ -36,11 +36,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from .. import paths
 from .. import contracts, features, portable
 from ..atomic import write_atomic
 from .sessions import list_sessions, load_session
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = paths.repo()
 T = contracts.WINDOW
 
 

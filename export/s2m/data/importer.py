@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
+from .. import paths
 from .. import contracts, features
 from ..atomic import write_atomic
 from ..audio import load as load_audio
@@ -38,7 +39,7 @@ from .behavior import energy_db
 from .bvh import BVHError, JointLimitWarning, read_bvh, to_layout
 from .sessions import SessionError, check_no_overlap
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = paths.repo()
 FPS = contracts.FPS
 
 

@@ -31,12 +31,13 @@ from unittest import mock
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .. import paths
 from .. import arms, contracts, metrics
 from .bvh import JointLimitWarning, read_bvh, retarget
 from .importer import _resample_motion
 from .sessions import list_sessions, load_session
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = paths.repo()
 FPS = contracts.FPS
 C = contracts.CHANNELS
 HOLD_SPEED2 = 0.5  # (deg/frame)²: below this an arm counts as held still

@@ -24,6 +24,7 @@ import numpy as np
 import soundfile as sf
 from tqdm import tqdm
 
+from .. import paths
 from .. import contracts, features, portable
 from ..atomic import write_atomic
 from ..audio import mix_tracks, resample
@@ -32,7 +33,7 @@ from ..marking import rasterize
 from . import behavior
 from .language import sentence
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = paths.repo()
 SR = features.SR
 
 MALE = [("en-us+m1", 38), ("en-us+m3", 48), ("en+m4", 42), ("en-us+m7", 34), ("en+m2", 52)]

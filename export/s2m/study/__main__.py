@@ -15,10 +15,9 @@ import secrets
 import sys
 from pathlib import Path
 
+from .. import paths
 from .spec import SpecError
 from .spec import load as load_spec
-
-REPO = Path(__file__).resolve().parents[3]
 
 
 def default_db(folder: Path) -> str:
@@ -60,7 +59,7 @@ def cmd_serve(a) -> int:
         return 2
     spec = load_spec(a.spec)
     password = os.environ.get("S2M_STUDY_PASSWORD") or secrets.token_urlsafe(12)
-    dist = Path(a.dist) if a.dist else REPO / "dist"
+    dist = Path(a.dist) if a.dist else paths.repo() / "dist"
     if not (dist / "study.html").exists():
         print(f"error: {dist}/study.html is missing: build the page first (npm run build)", file=sys.stderr)
         return 2

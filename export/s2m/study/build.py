@@ -17,12 +17,10 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from .. import contracts
+from .. import contracts, paths
 from ..atomic import write_atomic
 from .sources import corpus_sources, marking_segments, recording_sources
 from .spec import REFERENCES, make, new_codes
-
-REPO = Path(__file__).resolve().parents[3]
 
 
 def add_arguments(p) -> None:
@@ -56,8 +54,8 @@ def add_arguments(p) -> None:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--id", help="the study's id (default: the output folder's name)")
     p.add_argument("--title", default="Which conversation looks more natural?")
-    p.add_argument("--data", type=Path, default=REPO / "data/samples", help="the corpus samples (s2m.data.build)")
-    p.add_argument("--sessions", type=Path, default=REPO / "data/sessions", help="the corpus sessions (audio)")
+    p.add_argument("--data", type=Path, help="the corpus samples (default: the checkout's data/samples)")
+    p.add_argument("--sessions", type=Path, help="the corpus sessions (audio; default: the checkout's data/sessions)")
     p.add_argument(
         "--recording",
         nargs=2,
@@ -72,10 +70,10 @@ def add_arguments(p) -> None:
 
 def preset(a) -> None:
     if a.preset == "paper":
-        bundled = json.loads((REPO / "public/models/manifest.json").read_text())["default"]
+        bundled = json.loads((paths.models() / "manifest.json").read_text())["default"]
         a.condition = a.condition or [
-            f"s2m={REPO / 'public/models' / bundled}",
-            f"jin2019={REPO / 'public/models/jin2019-small'}",
+            f"s2m={paths.models() / bundled}",
+            f"jin2019={paths.models() / 'jin2019-small'}",
         ]
         a.contrast = a.contrast or ["s2m:jin2019"]
 
@@ -87,6 +85,9 @@ def main(a) -> int:
     from ..splits import SplitError, load_blocks
 
     preset(a)
+    if not a.recording:  # the corpus's held-out clips: the checkout's corpus unless given
+        a.data = a.data or paths.repo() / "data/samples"
+        a.sessions = a.sessions or paths.repo() / "data/sessions"
     if not a.condition or not a.contrast:
         print("error: give --preset paper, or --condition ID=… (two or more) and --contrast A:B", flush=True)
         return 2
