@@ -4,7 +4,7 @@
 // totals; then the paper-size preset (an untrained export, for timing) and a
 // 60-minute recording's peak memory. The bundled model runs as shipped (float32) and as its int8 dynamic
 // quantization (python -m s2m.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
-// the README's table is pasted from what it prints. A benchmark that prints numbers, not a test.
+// docs/benchmarks.md's table is pasted from what it prints. A benchmark that prints numbers, not a test.
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';

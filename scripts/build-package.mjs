@@ -35,7 +35,7 @@ for (const f of ['manifest.json', `${model}.onnx`, `${model}.json`])
   copyFileSync(join(root, 'public/models', f), join(pkg, 'assets/models', f));
 mkdirSync(join(pkg, 'bin'));
 copyFileSync(join(root, 'scripts/package/assets.mjs'), join(pkg, 'bin/assets.mjs'));
-copyFileSync(join(root, 'README.md'), join(pkg, 'README.md'));
+copyFileSync(join(root, 'docs/api.md'), join(pkg, 'README.md')); // the package's page: the API and embedding guide
 
 writeFileSync(
   join(pkg, 'package.json'),

@@ -7,7 +7,7 @@ int8) with its metadata <name>-int8.json (variant int8, the float model's
 statistics, its own size and hash) and prints size, native speed and the L2
 change on the held-out split;
 scripts/bench-quant.mjs measures onnxruntime-web speed. Not shipped unless the
-metrics hold (see the README's model section).
+metrics hold (see docs/model-card.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-/** The embedding example (web/embed.html) works as documented in the README. */
+/** The embedding example (web/embed.html) works as documented in docs/api.md. */
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, expect, it } from 'vitest';

@@ -20,10 +20,10 @@ let server: StaticServer;
 let plain: StaticServer;
 let browser: Browser;
 
-/** The README's API example (the ts block after its api-example marker), exactly as a reader copies it. */
+/** The API example of docs/api.md (the ts block after its api-example marker), exactly as a reader copies it. */
 function readmeExample(): string {
-  const m = readFileSync(join(root, 'README.md'), 'utf8').match(/<!-- api-example[^>]*-->\n```ts\n([\s\S]*?)```/);
-  if (!m) throw new Error('README.md has no api-example block');
+  const m = readFileSync(join(root, 'docs/api.md'), 'utf8').match(/<!-- api-example[^>]*-->\n```ts\n([\s\S]*?)```/);
+  if (!m) throw new Error('docs/api.md has no api-example block');
   return m[1];
 }
 

@@ -186,7 +186,7 @@ describe('the participant page with the study server', () => {
         : r.fulfill({
             status: 410,
             json: {
-              error: 'This session expired after a long pause.',
+              error: 'Your visit expired after a long pause.',
               expired: true,
               code: 'TIMEDOUT1',
               redirect: 'https://app.prolific.com/submissions/complete?cc=TIMEDOUT1',
@@ -207,7 +207,7 @@ describe('the participant page with the study server', () => {
     await page.route('**/api/session', (r) =>
       r.fulfill({
         status: 410,
-        json: { error: 'This session expired after a long pause.', expired: true, code: null, redirect: null },
+        json: { error: 'Your visit expired after a long pause.', expired: true, code: null, redirect: null },
       }),
     );
     await page.reload(); // the same end, not a reload loop

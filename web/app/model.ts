@@ -22,7 +22,7 @@ export async function loadModel(): Promise<void> {
     if (!globalThis.crossOriginIsolated)
       // beside the model line (messages are cleared when a recording opens; this stays true while the page is open)
       $('model-plain').textContent +=
-        ' This site is not cross-origin isolated (its host does not send the COOP/COEP headers), so the model runs on one thread: generation takes about twice as long. The README’s “Deploying” section lists the headers for common hosts.';
+        ' This site is not cross-origin isolated (its host does not send the COOP/COEP headers), so the model runs on one thread: generation takes about twice as long. docs/deployment.md in the project lists the headers for common hosts.';
   } catch (e) {
     els.badge.textContent = 'model failed to load';
     say(`The model could not be loaded: ${errorText(e)}`, 'error');

@@ -10,7 +10,7 @@ import { state } from './state';
 
 export const SAMPLE_NAME = 'sample conversation.ogg';
 const SAMPLE_MISSING =
-  'The sample conversation is missing from this build (public/samples/ holds it; the README says how to regenerate it).';
+  'The sample conversation is missing from this build (public/samples/ holds it; docs/user-guide.md in the project says how to regenerate it).';
 
 /** The sample's true marking: fetched once, for opening the sample and for telling it apart from the user's work. */
 let sampleSegments: Segment[] | null = null;

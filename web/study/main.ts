@@ -31,7 +31,7 @@ const click = (id: string) => new Promise<void>((r) => ($(id).onclick = () => r(
 /** The end of a session the server expired: its message, the timed-out code if the study has one, no reload. */
 function expired(e: StudyError): void {
   page.step = 'expired';
-  $('done-title').textContent = 'This session has ended';
+  $('done-title').textContent = 'The study has ended for you';
   $('done-text').textContent = e.message;
   $('done-code').textContent = e.data.code ? `Your code: ${e.data.code}` : '';
   const a = $<HTMLAnchorElement>('done-link');

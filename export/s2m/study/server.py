@@ -161,7 +161,7 @@ class Study:
         what to do there; the page shows it as the study's end (no reload)."""
         code = self.spec["completion"].get("timedOut")
         message = (
-            "This session expired after a long pause and its place was given to another participant. "
+            "Your visit expired after a long pause and its place was given to another participant. "
             "Thank you for your time."
         )
         if self.spec["recruitment"]["mode"] == "prolific":
@@ -233,7 +233,7 @@ class Study:
     async def post_trial(self, request: Request) -> Response:
         p = await self.participant(request)
         if p["status"] != "active":
-            return error(409, "This session is finished; no more answers are taken.")
+            return error(409, "This participation is finished; no more answers are taken.")
         body = await self.body(request)
         problems = sorted(self.submission.iter_errors(body), key=lambda e: list(e.path))
         if problems:
@@ -248,7 +248,7 @@ class Study:
         least = min_trial_ms(self.spec, self.clips[trial["clip"]])
         outcome = await run_in_threadpool(self.store.save_response, p["id"], body, least)
         if outcome == "closed":
-            return error(409, "This session is finished; no more answers are taken.")
+            return error(409, "This participation is finished; no more answers are taken.")
         if outcome == "conflict":
             return error(409, f"Trial {body['trial']} was already answered differently; answers are not changed.")
         return JSONResponse({"stored": outcome == "stored", "duplicate": outcome == "duplicate"}, headers=NO_STORE)
