@@ -2,7 +2,7 @@ import { defineConfig, type Plugin } from 'vite';
 import { ortExternWasm } from './vite.config';
 
 // The npm package (pkg/): src/index.ts in Vite's library mode, ESM only. three.js is the host page's (a peer
-// dependency, left external); onnxruntime-web, meyda and three-vrm are bundled, ORT in its build that loads its
+// dependency, left external); onnxruntime-web and three-vrm are bundled, ORT in its build that loads its
 // WASM from the assets folder instead of embedding a copy. The Workers become files of their own beside it.
 // Vite writes each Worker's URL as `new URL("assets/x.js", import.meta.url)` (or, without base './', an absolute
 // `/* @vite-ignore */` form that a host page's bundler skips, losing the Worker file). A host bundler (Vite,

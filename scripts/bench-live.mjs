@@ -3,7 +3,7 @@
 //   speaker  → the speaker shown with a pose generated knowing they speak (p50/p95 ms; goal p95 ≤ 250)
 //   arrival  → those frames arriving from the Worker (what a hidden tab still has)
 //   gaze     → both listeners shown looking at the speaker (goal ≤ 500 ms), and the offline pipeline's own
-//              gaze timing on the same labels as its baseline (s2m.generate, no live constraints)
+//              gaze timing on the same labels as its baseline (s2m.shared.generate, no live constraints)
 //   arms     → the speaker's arm motion in the 2 s after the onset ÷ the 2 s before (listening)
 // in three runs: stage drawn (1280×800), stage hidden (the pipeline without software WebGL: no GPU here), and
 // another tab in front; then a long run (N minutes, default 3; `--long-only` runs only it, into
@@ -81,13 +81,17 @@ async function run(label, { loops = 2, hidden = false, background = false, every
 
 // The offline pipeline's gaze timing on the same labels: the baseline for the listeners' turn.
 const offline = JSON.parse(
-  execFileSync(py, ['-m', 's2m.live_baseline', 'public/samples/conversation.ogg', 'public/samples/conversation.txt'], {
-    cwd: root,
-    encoding: 'utf8',
-  }),
+  execFileSync(
+    py,
+    ['-m', 's2m.tools.live_baseline', 'public/samples/conversation.ogg', 'public/samples/conversation.txt'],
+    {
+      cwd: root,
+      encoding: 'utf8',
+    },
+  ),
 );
 console.log(
-  `offline (s2m.generate, whole recording, exact labels): listeners both look at the speaker after ${offline.gazeMs.map((x) => x.toFixed(0)).join(', ')} ms`,
+  `offline (s2m.shared.generate, whole recording, exact labels): listeners both look at the speaker after ${offline.gazeMs.map((x) => x.toFixed(0)).join(', ')} ms`,
 );
 
 const runs = [];

@@ -1,6 +1,6 @@
 // onnxruntime-web (WASM, in Node: the same kernels as the browser) speed of the
 // float32 bundled model vs its int8 dynamic quantization written by
-// `python -m s2m.quantize` (test-output/quant/). Prints ms per window.
+// `python -m s2m.tools.quantize` (test-output/quant/). Prints ms per window.
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { root } from './setup.mjs';

@@ -3,7 +3,7 @@
 // by side with native onnxruntime (Python) on this machine and the paper's
 // totals; then the paper-size preset (an untrained export, for timing) and a
 // 60-minute recording's peak memory. The bundled model runs as shipped (float32) and as its int8 dynamic
-// quantization (python -m s2m.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
+// quantization (python -m s2m.tools.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
 // docs/benchmarks.md's table is pasted from what it prints. A benchmark that prints numbers, not a test.
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -24,12 +24,12 @@ const quick = process.argv.includes('--quick');
 const longOnly = process.argv.includes('--long-only'); // only the 60-minute memory run
 if (!longOnly) {
   console.log('› exporting an untrained paper-size generator for timing…');
-  execFileSync(py, ['-m', 's2m.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], {
+  execFileSync(py, ['-m', 's2m.model.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], {
     stdio: 'inherit',
     cwd: root,
   });
   console.log('› quantizing the bundled generator to int8 (dynamic, weights only; writes its own metadata)…');
-  execFileSync(py, ['-m', 's2m.quantize', '--model', join('public/models', bundled), '--out', tmp], {
+  execFileSync(py, ['-m', 's2m.tools.quantize', '--model', join('public/models', bundled), '--out', tmp], {
     stdio: ['ignore', 'ignore', 'inherit'],
     cwd: root,
   });
@@ -65,7 +65,7 @@ async function browserRun(stem, seconds, onStage = () => {}) {
 
 function nativeRun(model, secs) {
   return JSON.parse(
-    execFileSync(py, ['-m', 's2m.bench', '--model', model, '--seconds', ...secs.map(String)], {
+    execFileSync(py, ['-m', 's2m.tools.bench', '--model', model, '--seconds', ...secs.map(String)], {
       cwd: root,
       encoding: 'utf8',
     }),
@@ -155,13 +155,13 @@ if (!longOnly) {
   for (let t = 0, w = 0; t < s; t += 5, w = (w + 1) % 3) lines.push(`${t}\t${Math.min(s, t + 4.7)}\tP${w + 1}`);
   writeFileSync(labels, `${lines.join('\n')}\n`);
   const t0 = performance.now();
-  execFileSync(py, ['-m', 's2m.generate', wav, '--marking', labels, '-o', join(tmp, 'bench-motion.npy')], {
+  execFileSync(py, ['-m', 's2m.shared.generate', wav, '--marking', labels, '-o', join(tmp, 'bench-motion.npy')], {
     cwd: root,
     stdio: 'ignore',
   });
   pythonMs = performance.now() - t0;
   console.log(
-    `\nPython reference (python -m s2m.generate, native onnxruntime), ${s} s of audio: ${pythonMs.toFixed(0)} ms for the whole process, interpreter start and imports included`,
+    `\nPython reference (python -m s2m.shared.generate, native onnxruntime), ${s} s of audio: ${pythonMs.toFixed(0)} ms for the whole process, interpreter start and imports included`,
   );
 }
 

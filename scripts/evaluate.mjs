@@ -13,12 +13,4 @@ if (!existsSync(join(root, 'data', 'samples', 'stats.json'))) {
   run(py, ['-m', 's2m.data.build']);
 }
 const { default: model } = JSON.parse(readFileSync(join(root, 'public', 'models', 'manifest.json'), 'utf8'));
-run(py, [
-  '-m',
-  's2m.evaluate',
-  '--model',
-  `public/models/${model}.onnx`,
-  '--check',
-  '--out',
-  'docs/results/reproduced',
-]);
+run(py, ['-m', 's2m.eval', '--model', `public/models/${model}.onnx`, '--check', '--out', 'docs/results/reproduced']);

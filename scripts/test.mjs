@@ -2,9 +2,12 @@
 // vitest), browser (vitest + playwright-core + Chromium); PostgreSQL for the study host. pytest leaves part of the
 // two cores idle (databases, servers, sockets), so the TypeScript stages and the browser tests' app build run beside
 // it, their output shown when each ends. Prints each stage's time and the wall time.
+// `npm run test:fast` (--fast) is the edit loop's tier: the same stages without the tests marked heavy (pytest's
+// `heavy` marker: training, corpora, load, portability), and one browser test (the embedding, end to end).
 import { spawn } from 'node:child_process';
 import { ensureChromium, ensureNode, ensureOrtAssets, ensurePostgres, ensurePython, root } from './setup.mjs';
 
+const fast = process.argv.includes('--fast');
 const times = [];
 const t0 = Date.now();
 let installed = t0;
@@ -66,14 +69,17 @@ async function typescript() {
 // Two workers, each test file on one of them (its fixtures stay per file); every worker starts its own
 // PostgreSQL cluster and quick corpus.
 const [python, ts] = await Promise.all([
-  stage('Python tests (pytest)', py, ['-m', 'pytest', '-q', '-n', '2', '--dist', 'loadfile', 'export/tests']),
+  stage('Python tests (pytest)', py, [
+    ...['-m', 'pytest', '-q', '-n', '2', '--dist', 'loadfile', 'export/tests'],
+    ...(fast ? ['-m', 'not heavy'] : []),
+  ]),
   typescript(),
 ]);
 if (!python || !ts) process.exit(1);
 const browser = await stage(
   'Browser tests (headless Chromium)',
   'npx',
-  ['vitest', 'run', '--config', 'vitest.browser.config.ts'],
+  ['vitest', 'run', '--config', 'vitest.browser.config.ts', ...(fast ? ['tests/browser/embed.test.ts'] : [])],
   { env: { CHROMIUM_PATH: chromium, S2M_TEST_APP_BUILT: '1' } },
 );
 process.exit(browser ? 0 : 1);

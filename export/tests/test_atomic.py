@@ -1,8 +1,8 @@
-"""s2m.atomic.write_atomic: readers see the old file or folder, or the complete new one."""
+"""s2m.data.atomic.write_atomic: readers see the old file or folder, or the complete new one."""
 
 import pytest
 
-from s2m.atomic import part_path, write_atomic
+from s2m.data.atomic import part_path, write_atomic
 
 
 def test_file_is_replaced_only_when_complete(tmp_path):

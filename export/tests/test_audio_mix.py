@@ -1,4 +1,4 @@
-"""s2m.audio.mix_tracks against tests/vectors/mix.json (tests/unit/mix-vector.test.ts runs the same cases on
+"""s2m.shared.audio.mix_tracks against tests/vectors/mix.json (tests/unit/mix-vector.test.ts runs the same cases on
 mixTracks)."""
 
 import json
@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from s2m.audio import mix_tracks
-from s2m.contracts import SR
+from s2m.shared.audio import mix_tracks
+from s2m.shared.contracts import SR
 
 VECTOR = json.loads((Path(__file__).resolve().parents[2] / "tests/vectors/mix.json").read_text())
 

@@ -6,11 +6,14 @@ import sys
 import numpy as np
 import pytest
 
-from s2m import contracts, metrics
 from s2m.data import bvh
 from s2m.data.sessions import SessionError, check_no_overlap, load_session
-from s2m.labels import LabelError, read_labels
-from s2m.marking import rasterize
+from s2m.eval import metrics
+from s2m.shared import contracts
+from s2m.shared.labels import LabelError, read_labels
+from s2m.shared.marking import rasterize
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 C = contracts.CHANNELS  # channels per interlocutor
 
@@ -66,11 +69,11 @@ def test_listeners_move_their_arms(quick_corpus):
 
 def test_espeak_isolated_synthesis_does_not_depend_on_what_was_said_before():
     """Male variants: the same bytes whatever was said before and in whichever process (female variants differ
-    slightly between processes; see s2m.tts.synthesize_isolated)."""
-    from s2m import tts
+    slightly between processes; see s2m.data.tts.synthesize_isolated)."""
+    from s2m.data import tts
 
     code = (
-        "import sys, hashlib; from s2m import tts\n"
+        "import sys, hashlib; from s2m.data import tts\n"
         "seq = sys.argv[1:]\n"
         "for v in seq: y, _ = tts.synthesize_isolated('Well, I think so too.', v, 170, 50, 60)\n"
         "print(hashlib.sha1(y.tobytes()).hexdigest())"
@@ -216,8 +219,8 @@ def test_import_marks_speakers_by_voice_activity(quick_corpus, tmp_path):
     ],
 )
 def test_import_bad_input(quick_corpus, tmp_path, case, msg):
-    from s2m import features
     from s2m.data.importer import import_session
+    from s2m.shared import features
 
     def mutate(src):
         if case == "overlap":

@@ -1,13 +1,15 @@
-"""python -m s2m.evaluate on exported models: reproducible numbers, and bad input refused with the fix named."""
+"""python -m s2m.eval.evaluate on exported models: reproducible numbers, and bad input refused with the fix named."""
 
 import json
 import shutil
 
 import pytest
 
-from s2m import export
-from s2m.evaluate import main as evaluate
-from s2m.train import TrainConfig, train
+from s2m.eval.evaluate import main as evaluate
+from s2m.model import export
+from s2m.train.paper import TrainConfig, train
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 
 @pytest.fixture(scope="module")

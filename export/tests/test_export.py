@@ -6,9 +6,12 @@ import onnxruntime as ort
 import pytest
 import torch
 
-from s2m import contracts, export, meta
-from s2m.config import PRESETS, preset
-from s2m.model import Generator, make_generator
+from s2m.model import export
+from s2m.model.config import PRESETS, preset
+from s2m.model.s2mnet import Generator, make_generator
+from s2m.shared import contracts, meta
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 TINY = dict(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1)
 
@@ -112,7 +115,7 @@ def test_a_model_file_other_than_its_metadata_describes_is_refused_by_name(tmp_p
 
 
 def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, capsys):
-    from s2m import generate
+    from s2m.shared import generate
 
     name = json.loads((export.REPO / "public/models/manifest.json").read_text())["default"]
     src = export.REPO / "public/models" / name
@@ -140,7 +143,7 @@ def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, caps
 def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path):
     """Not '2 CPU cores' and '10 sessions, 92 min' whatever trained it: the machine the checkpoint records, and the
     sessions, minutes and digest of the corpus it was trained on."""
-    from s2m.train_gesture import GestureTrainConfig, train
+    from s2m.train.gesture import GestureTrainConfig, train
 
     samples = quick_corpus / "samples"
     small = '{"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}'  # the shipped structure, narrow

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import soundfile as sf
 
-from s2m import audio, contracts, features, marking
-from s2m.vectors import differences, freshness
+from s2m.shared import audio, contracts, features, marking
+from s2m.tools.vectors import differences, freshness
 
 VEC = Path(__file__).resolve().parents[2] / "tests" / "vectors"
 
@@ -105,9 +105,9 @@ def test_layout():
 
 
 def test_python_reference_reproduces_the_committed_pipeline_case():
-    from s2m import export
-    from s2m.generate import generate
-    from s2m.labels import read_labels
+    from s2m.model import export
+    from s2m.shared.generate import generate
+    from s2m.shared.labels import read_labels
 
     d = VEC / "pipeline"
     case = json.loads((d / "case.json").read_text())

@@ -1,13 +1,14 @@
-"""The shared gaze geometry (s2m.geometry) against its committed vectors and against first principles."""
+"""The shared gaze geometry (s2m.shared.geometry) against its committed vectors and against first principles."""
 
 import json
 
 import numpy as np
 
-from s2m import contracts, geometry, metrics
-from s2m.vectors import gaze_vector_differences
+from s2m.eval import metrics
+from s2m.shared import contracts, geometry
+from s2m.tools.vectors import gaze_vector_differences
 
-VEC = json.loads(geometry.VECTOR.read_text())
+VEC = json.loads(geometry.vector_path().read_text())
 
 
 def test_committed_vectors_are_what_the_code_computes():

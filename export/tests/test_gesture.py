@@ -1,15 +1,20 @@
-"""The non-regressive generators (s2m.gesture), their training (s2m.train_gesture) and the speaking-arm measures."""
+"""The non-regressive generators (s2m.model.gesture), their training (s2m.train.gesture) and the speaking-arm
+measures."""
 
 import numpy as np
 import onnx
 import pytest
 import torch
 
-from s2m import arms, codebook, contracts, export
-from s2m.config import expected_generator_params, preset
-from s2m.gesture import ARM, PatchDiscriminator, arm_index, hann
-from s2m.model import make_generator
-from s2m.train_gesture import GestureTrainConfig, train
+from s2m.eval import arms
+from s2m.model import codebook, export
+from s2m.model.config import expected_generator_params, preset
+from s2m.model.gesture import ARM, PatchDiscriminator, arm_index, hann
+from s2m.model.s2mnet import make_generator
+from s2m.shared import contracts
+from s2m.train.gesture import GestureTrainConfig, train
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 SMALL = {"conv_width": 16, "conv_layers": 2, "codebook": 8, "disc_hidden": 8}
 
@@ -146,7 +151,7 @@ def test_training_validates_and_resumes_exactly(quick_corpus, tmp_path, name):
 
 
 def test_criterion_ranks_a_still_model_after_a_moving_one():
-    from s2m.selection import criterion
+    from s2m.train.selection import criterion
 
     ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
     base = {"l2": 0.025, "fd_pose": 60.0, "fd_vel": 6.0}
@@ -168,7 +173,7 @@ def test_metadata_structure_vector():
     import json
     from pathlib import Path
 
-    from s2m import meta
+    from s2m.shared import meta
 
     repo = Path(__file__).resolve().parents[2]
     name = json.loads((repo / "public/models/manifest.json").read_text())["default"]

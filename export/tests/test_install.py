@@ -8,7 +8,11 @@ import sys
 import sysconfig
 from pathlib import Path
 
+import pytest
+
 from s2m import paths
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 REPO = paths.repo()
 

@@ -1,11 +1,11 @@
-"""s2m.labels against the shared vector tests/vectors/labels.json (labels.test.ts runs the same cases)."""
+"""s2m.shared.labels against the shared vector tests/vectors/labels.json (labels.test.ts runs the same cases)."""
 
 import json
 from pathlib import Path
 
 import pytest
 
-from s2m.labels import LabelError, format_audacity, format_csv, parse_labels, read_labels
+from s2m.shared.labels import LabelError, format_audacity, format_csv, parse_labels, read_labels
 
 VECTOR = json.loads((Path(__file__).resolve().parents[2] / "tests/vectors/labels.json").read_text(encoding="utf-8"))
 MAX_MESSAGE = 260  # an error message stays short: a quoted excerpt is at most 40 characters
@@ -57,13 +57,13 @@ def test_read_labels_names_the_file_and_refuses_binary(tmp_path):
 
 
 def test_generate_cli_names_the_label_file_and_line(tmp_path, capsys):
-    """python -m s2m.generate with a bad marking: a message naming the file and line, exit 2 (it was a traceback,
+    """python -m s2m.shared.generate with a bad marking: a message naming the file and line, exit 2 (it was a traceback,
     or for 0/1/2 Audacity labels a silent merge of P1 and P2)."""
     import numpy as np
     import soundfile as sf
 
-    from s2m import generate
-    from s2m.contracts import SR
+    from s2m.shared import generate
+    from s2m.shared.contracts import SR
 
     sf.write(tmp_path / "a.wav", np.zeros(2 * SR, np.float32), SR)
     (tmp_path / "m.txt").write_text("0\t1\t0\n1\t2\t1\n")

@@ -1,12 +1,14 @@
-"""Face and idle life (s2m.life, the twin of src/motion/life.ts): goals on the sample conversation through the app's
+"""Face and idle life (s2m.shared.life, the twin of src/motion/life.ts): goals on the sample conversation through the
+app's
 pipeline, closed mouths on silence, a DC offset and clipped speech, and the same life from the same seed."""
 
 from pathlib import Path
 
 import numpy as np
 
-from s2m import features, life, life_report
-from s2m.generate import generate
+from s2m.eval import life_report
+from s2m.shared import features, life
+from s2m.shared.generate import generate
 
 REPO = Path(__file__).resolve().parents[2]
 MODEL = REPO / "public" / "models" / "s2m-conv-gan"

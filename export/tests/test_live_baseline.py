@@ -1,9 +1,9 @@
-"""s2m.live_baseline: the offline floor of live mode's listener-gaze latency."""
+"""s2m.tools.live_baseline: the offline floor of live mode's listener-gaze latency."""
 
 import numpy as np
 
-from s2m.geometry import looked_at
-from s2m.live_baseline import gaze_latency_ms
+from s2m.shared.geometry import looked_at
+from s2m.tools.live_baseline import gaze_latency_ms
 
 
 def _yaw_to_look(p: int, q: int) -> float:

@@ -1,8 +1,8 @@
 import pytest
 import torch
 
-from s2m.config import PRESETS, expected_discriminator_params, expected_generator_params, preset
-from s2m.model import Discriminator, Generator
+from s2m.model.config import PRESETS, expected_discriminator_params, expected_generator_params, preset
+from s2m.model.s2mnet import Discriminator, Generator
 
 
 def n_params(m):

@@ -13,6 +13,8 @@ import pytest
 
 from s2m.data.build import corpus_digest
 
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
+
 REPO = Path(__file__).resolve().parents[2]
 CORPUS = json.loads((REPO / "tests/vectors/corpus.json").read_text())
 
@@ -48,7 +50,7 @@ def test_the_variants_really_change_the_numerics():
 
 @pytest.mark.parametrize("variant", sorted(VARIANTS))
 def test_vectors_are_current_under_other_numerics(variant):
-    code = "import json; from s2m.vectors import freshness; print(json.dumps(freshness()))"
+    code = "import json; from s2m.tools.vectors import freshness; print(json.dumps(freshness()))"
     diffs = json.loads(_python(code, VARIANTS[variant]))
     assert not any(diffs.values()), diffs
 

@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from s2m import features, realspeech
+from s2m.eval import realspeech
+from s2m.shared import features
 
 CLIPS = Path(__file__).resolve().parents[2] / "assets" / "realspeech"
 

@@ -4,10 +4,13 @@ import json
 from itertools import pairwise
 from pathlib import Path
 
+import pytest
 import soundfile as sf
 
-from s2m import sample
-from s2m.labels import read_labels
+from s2m.data import sample
+from s2m.shared.labels import read_labels
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 SAMPLES = Path(__file__).resolve().parents[2] / "public" / "samples"
 

@@ -13,6 +13,8 @@ from study_helpers import server_process, small_spec
 from s2m.study import db as study_db
 from s2m.study import tables
 
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
+
 SESSIONS = 1000
 IN_FLIGHT = 100  # requests open at once (bounded: the clients, the server and the database share 2 cores)
 

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 import torch
 
-from s2m.train import TrainConfig, lr_factor, train
+from s2m.train.paper import TrainConfig, lr_factor, train
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 
 def _cfg(corpus, out, **kw):
@@ -39,7 +41,7 @@ def test_a_few_steps_lower_the_loss(quick_corpus, tmp_path):
 def test_resume_reaches_the_same_state(quick_corpus, tmp_path):
     """6 steps straight == 3 steps + resume + 3 steps, bit for bit: dropout (torch RNG) and the batch draws (numpy)
     are active, and every RNG is disturbed between the two halves, so a state that is not restored shows."""
-    from s2m.config import preset
+    from s2m.model.config import preset
 
     assert preset("tiny").dropout > 0  # dropout draws from torch's RNG in every training step
     train(_cfg(quick_corpus, tmp_path / "a", max_steps=6, overlap_weight=1.0))
@@ -59,7 +61,7 @@ def test_resume_reaches_the_same_state(quick_corpus, tmp_path):
 
 
 def test_load_restores_every_rng(quick_corpus, tmp_path):
-    from s2m.train import Run
+    from s2m.train.paper import Run
 
     run = Run(_cfg(quick_corpus, tmp_path, val_every=0))
     run.rng.random(7)
@@ -86,7 +88,7 @@ def test_config_rejects_unknown_keys(tmp_path):
 
 def test_cli_refuses_bad_flags_with_a_usage_error(capsys):
     """argparse's usage error (exit 2, a message naming the flag), not a crash; the command line's own main."""
-    from s2m.train import main
+    from s2m.train.paper import main
 
     for argv, message in (
         (["--epochs", "3x"], "argument --epochs: invalid int value: '3x'"),
@@ -106,7 +108,16 @@ def test_learning_rate_schedule():
 
 
 def _torchrun(corpus, out, steps, *extra):
-    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2", "-m", "s2m.train"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "torch.distributed.run",
+        "--standalone",
+        "--nproc_per_node",
+        "2",
+        "-m",
+        "s2m.train.paper",
+    ]
     args = ["--preset", "tiny", "--data", str(corpus / "samples"), "--out", str(out), "--batch", "16"]
     args += ["--max_steps", str(steps), "--threads", "1", "--device", "cpu", "--val_every", "0", *extra]
     r = subprocess.run(cmd + args, capture_output=True, text=True, timeout=300)
@@ -141,7 +152,7 @@ def test_validation_keeps_the_best_checkpoint(quick_corpus, tmp_path):
 
 
 def test_selection_criterion_prefers_distribution_over_stillness():
-    from s2m.selection import criterion
+    from s2m.train.selection import criterion
 
     ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
     still = {"l2": 0.025, "fd_pose": 90.0, "fd_vel": 9.5}
@@ -152,7 +163,7 @@ def test_selection_criterion_prefers_distribution_over_stillness():
 
 def test_evaluation_on_fixture_is_finite(quick_corpus, tmp_path):
     train(_cfg(quick_corpus, tmp_path / "run", max_steps=4))
-    from s2m.evaluate import main
+    from s2m.eval.evaluate import main
 
     assert (
         main(

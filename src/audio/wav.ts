@@ -25,7 +25,7 @@ export function encodeWav(samples: Float32Array, sampleRate: number): ArrayBuffe
 
 /**
  * Sum of tracks (zero-padded to the longest), scaled down only if it would clip (peak > 1): scaling keeps the
- * waveform's shape where clipping would distort it. s2m.audio.mix_tracks (the Python importer) is its twin; both
+ * waveform's shape where clipping would distort it. s2m.shared.audio.mix_tracks (the Python importer) is its twin; both
  * run tests/vectors/mix.json.
  */
 export function mixTracks(tracks: Float32Array[]): Float32Array {

@@ -1,6 +1,6 @@
 /**
  * The shared contracts (contracts/*.json), read by the TypeScript side.
- * The JSON files are the single source of truth; export/s2m/contracts.py reads
+ * The JSON files are the single source of truth; export/s2m/shared/contracts.py reads
  * the same files. Nothing here restates a number the JSON holds.
  */
 
@@ -11,6 +11,7 @@ import metaJson from '../../contracts/model-meta.json';
 import layoutJson from '../../contracts/motion-layout.json';
 import skeletonJson from '../../contracts/skeleton.json';
 import studyJson from '../../contracts/study.json';
+import vadJson from '../../contracts/vad-io.json';
 
 export interface JointSpec {
   name: string;
@@ -48,6 +49,11 @@ export const generatorIO = ioJson as unknown as {
   outputs: { name: string; dtype: string; shape: (string | number)[] }[];
 };
 
+/** The voice-activity model's interface (contracts/vad-io.json). */
+export const vadIO = vadJson as unknown as { frameSamples: number; contextSamples: number; stateShape: number[] };
+/** Silero v5's frame: 512 samples of 16 kHz audio (32 ms). */
+export const VAD_FRAME = vadIO.frameSamples;
+
 /** Post-processing settings a model's metadata carries (contracts/model-meta.json has the defaults). */
 export interface PostConfig {
   savgolWindow: number;
@@ -66,7 +72,7 @@ export const metaFormat = metaJson as unknown as {
   structures: Record<string, string[]>;
 };
 
-/** How the generator's weights are stored: as exported, or int8 by python -m s2m.quantize. */
+/** How the generator's weights are stored: as exported, or int8 by python -m s2m.tools.quantize. */
 export type ModelVariant = 'float32' | 'int8';
 
 /** Where people look (contracts/geometry.json; src/motion/gaze.ts implements it). */

@@ -1,6 +1,6 @@
 /**
  * F0 by YIN (de Cheveigné & Kawahara 2002), our own implementation; the numpy
- * twin is export/s2m/features.py (`yin_difference`, `yin_pick`).
+ * twin is export/s2m/shared/features.py (`yin_difference`, `yin_pick`).
  *
  * On a window x of N samples (N = cfg.f0.bufferSize) with integration window
  * W = N/2: d(τ) = Σ_{j<W} (x_j − x_{j+τ})², d'(τ) = d(τ)·τ / Σ_{i≤τ} d(i);

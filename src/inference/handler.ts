@@ -73,7 +73,7 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
     const metaRes = await fetcher(msg.metaUrl);
     if (!metaRes.ok)
       throw new Error(
-        `The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.export\`.`,
+        `The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.model.export\`.`,
       );
     let raw: unknown;
     const text = await metaRes.text();
@@ -84,7 +84,9 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
     try {
       raw = JSON.parse(text);
     } catch {
-      throw new Error(`The model metadata ${msg.metaUrl} is not valid JSON; re-export with \`python -m s2m.export\`.`);
+      throw new Error(
+        `The model metadata ${msg.metaUrl} is not valid JSON; re-export with \`python -m s2m.model.export\`.`,
+      );
     }
     meta = validateMeta(raw, msg.metaUrl);
     const res = await fetcher(msg.modelUrl);

@@ -3,8 +3,7 @@
  * code sees GeneratorSession.
  */
 import * as ort from 'onnxruntime-web/wasm';
-import { featureConfig, generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
-import { VAD_FRAME } from '../vad/segments';
+import { featureConfig, generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, VAD_FRAME, vadIO, WINDOW } from '../contracts';
 
 export interface SessionOptions {
   /** URL prefix of ort-wasm-simd-threaded.{mjs,wasm}; the browser build serves them from ort/. */
@@ -48,7 +47,7 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
     });
   } catch (e) {
     throw new ModelLoadError(
-      `The model file could not be loaded (${(e as Error).message ?? e}). It may be truncated or not an ONNX file: re-export it with \`python -m s2m.export\`.`,
+      `The model file could not be loaded (${(e as Error).message ?? e}). It may be truncated or not an ONNX file: re-export it with \`python -m s2m.model.export\`.`,
     );
   }
   const [inSpeech, inMarking] = generatorIO.inputs.map((i) => i.name);
@@ -56,7 +55,7 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
   for (const n of [inSpeech, inMarking]) {
     if (!session.inputNames.includes(n))
       throw new ModelLoadError(
-        `The model has no input named "${n}" (it has ${session.inputNames.join(', ')}). Export it with \`python -m s2m.export\`.`,
+        `The model has no input named "${n}" (it has ${session.inputNames.join(', ')}). Export it with \`python -m s2m.model.export\`.`,
       );
   }
   if (!session.outputNames.includes(outName)) throw new ModelLoadError(`The model has no output named "${outName}".`);
@@ -94,7 +93,7 @@ export interface VadStream {
   step(frame: Float32Array): Promise<number>;
 }
 
-const VAD_CONTEXT = 64;
+const VAD_CONTEXT = vadIO.contextSamples;
 
 export async function createVadSession(bytes: Uint8Array, opts: SessionOptions): Promise<VadSession> {
   configure(opts);
@@ -108,7 +107,8 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
   }
   const sr = new ort.Tensor('int64', BigInt64Array.from([BigInt(featureConfig.sampleRate)]), []);
   const stream = (): VadStream => {
-    let state: ort.Tensor = new ort.Tensor('float32', new Float32Array(2 * 128), [2, 1, 128]);
+    const dims = vadIO.stateShape;
+    let state: ort.Tensor = new ort.Tensor('float32', new Float32Array(dims.reduce((a, b) => a * b, 1)), dims);
     let context = new Float32Array(VAD_CONTEXT); // the previous frame's last 64 samples (zeros before the first)
     return {
       async step(frame) {

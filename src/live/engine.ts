@@ -11,10 +11,9 @@
  * A generation still running when the next tick is due is not queued: the next one covers every frame since, so a
  * slow machine drops resolution, never falls behind (`dropped` counts catch-ups).
  */
-import { FPS, featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
+import { FPS, featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, VAD_FRAME, WINDOW } from '../contracts';
 import { StreamingExtractor } from '../features/extract';
 import { denormalize } from '../motion/clip';
-import { VAD_FRAME } from '../vad/segments';
 import { type LiveFace, LiveFaces } from './faces';
 import { LiveJoiner } from './join';
 import { LiveMarker } from './marker';

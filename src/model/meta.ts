@@ -1,4 +1,4 @@
-/** Model metadata (<name>.json beside <name>.onnx): types and validation (twin: export/s2m/meta.py). */
+/** Model metadata (<name>.json beside <name>.onnx): types and validation (twin: export/s2m/shared/meta.py). */
 import {
   allChannelNames,
   type FeatureConfig,
@@ -13,7 +13,7 @@ export interface ModelMeta {
   format: string;
   name: string;
   trained: boolean;
-  /** float32 as exported, or int8 (python -m s2m.quantize). */
+  /** float32 as exported, or int8 (python -m s2m.tools.quantize). */
   variant: ModelVariant;
   /** The .onnx file this metadata describes: its size and SHA-256 (checked before the model is loaded). */
   onnxBytes: number;
@@ -40,10 +40,11 @@ export class ModelMetaError extends Error {
 /**
  * Throws ModelMetaError unless bytes are the .onnx file the metadata describes (size, then SHA-256): a truncated
  * download, or another model or variant saved under this name, is refused by name before onnxruntime sees it.
- * Twin: meta.check_model_file in export/s2m/meta.py.
+ * Twin: meta.check_model_file in export/s2m/shared/meta.py.
  */
 export async function checkModelFile(meta: ModelMeta, bytes: Uint8Array, source: string): Promise<void> {
-  const fix = 'Download or copy it again, or export the model and its metadata together (`python -m s2m.export`).';
+  const fix =
+    'Download or copy it again, or export the model and its metadata together (`python -m s2m.model.export`).';
   if (bytes.byteLength !== meta.onnxBytes)
     throw new ModelMetaError(
       `${source} is ${bytes.byteLength} bytes but its metadata describes a ${meta.variant} model of ${meta.onnxBytes} bytes (a truncated file, or another model or variant). ${fix}`,
@@ -78,7 +79,7 @@ function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string):
 
 /** Returns the metadata typed, or throws ModelMetaError saying what is wrong and what to do. */
 export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta {
-  const fix = 'Re-export the model with `python -m s2m.export`.';
+  const fix = 'Re-export the model with `python -m s2m.model.export`.';
   if (typeof raw !== 'object' || raw === null || Array.isArray(raw))
     throw new ModelMetaError(`${source} is not a JSON object. ${fix}`);
   const m = raw as Record<string, unknown>;
@@ -121,7 +122,7 @@ type TestRow = {
   energy_ratio?: number;
   beat_align?: number;
   beat_align_chance?: number;
-  /** Speaking arms' median speed² per interlocutor (s2m.arms); null where one speaks too little. */
+  /** Speaking arms' median speed² per interlocutor (s2m.eval.arms); null where one speaks too little. */
   arms_speed2_per?: (number | null)[];
 };
 
@@ -134,7 +135,7 @@ function armSpeedRatio(t: TestRow, g: TestRow): number | null {
   return rs.length ? Math.exp(rs.reduce((x, y) => x + y, 0) / rs.length) : null;
 }
 
-/** How the model scores on its held-out test split (s2m.evaluate, stored by s2m.export), in words; '' if unknown. */
+/** How the model scores on its held-out test split (s2m.eval, stored by s2m.model.export), in words; '' if unknown. */
 export function describeScores(meta: ModelMeta): string {
   const m = meta.metrics as { test?: TestRow; groundTruth?: TestRow };
   const t = m?.test;

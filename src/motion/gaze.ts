@@ -1,6 +1,6 @@
 /**
  * Where an interlocutor looks: the one definition of gaze (contracts/geometry.json),
- * the same in export/s2m/geometry.py and checked on the shared vectors
+ * the same in export/s2m/shared/geometry.py and checked on the shared vectors
  * tests/vectors/gaze.json. Forward kinematics from the seat along
  * hips → spine → chest → upperChest → neck → head (offsets from
  * contracts/skeleton.json, each joint's Euler x, y, z degrees in order 'YXZ'

@@ -1,7 +1,7 @@
 /**
  * Face and idle life (contracts/life.json): mouths from the speech, blinks, breathing, gaze micro-saccades, added
  * after the generator's output and never fed back into it. Causal and frame by frame (`PersonLife.step`), so live
- * mode runs the same steps as a whole recording (`lifeFromFeatures`). Python twin: export/s2m/life.py, both pinned
+ * mode runs the same steps as a whole recording (`lifeFromFeatures`). Python twin: export/s2m/shared/life.py, both pinned
  * by tests/vectors/life.json.
  */
 import lifeJson from '../../contracts/life.json';

@@ -1,7 +1,7 @@
 /**
  * Speaker marking: segments (start s, end s, interlocutor) edited by the user,
  * rasterised to 3 flags per 30 fps frame in one shared way (Python twin:
- * export/s2m/marking.py). Frame k (time k/30) is marked for p when some
+ * export/s2m/shared/marking.py). Frame k (time k/30) is marked for p when some
  * segment of p has start ≤ k/30 < end.
  */
 import { FPS, PEOPLE } from '../contracts';

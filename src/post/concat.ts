@@ -73,7 +73,7 @@ export function joinInto(
  * Where successive windows disagree by a steady offset (measured: every
  * window settles on its own pose), Algorithm 1 jumps at its least-different
  * frame, which is usually one of the window's first; the crossfade spreads the
- * difference over the whole overlap. Twin: export/s2m/post.py `crossfade_into`.
+ * difference over the whole overlap. Twin: export/s2m/shared/post.py `crossfade_into`.
  */
 export function crossfadeInto(out: Float32Array, C: number, start: number, win: Float32Array, overlap: number): void {
   const W = win.length / C;

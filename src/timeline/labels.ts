@@ -1,7 +1,7 @@
 /**
  * Speaker labels in and out: Audacity label tracks ("start<TAB>end<TAB>label",
  * label P1/P2/P3 or 1/2/3, 1-based) and CSV ("start,end,speaker", speaker 0/1/2 —
- * the corpus format). export/s2m/labels.py is the Python twin; both run every
+ * the corpus format). export/s2m/shared/labels.py is the Python twin; both run every
  * case of tests/vectors/labels.json, where the rules are pinned down. Import
  * checks every line and refuses the whole file with a message naming the line,
  * so a bad file never replaces the marking the user has.
@@ -147,7 +147,7 @@ export function parseLabels(text: string, fileName = 'the label file', duration?
   return segs.sort((a, b) => a.start - b.start || a.who - b.who);
 }
 
-/** t.toFixed(6) with trailing zeros trimmed (s2m.labels.fmt_time is its Python twin). */
+/** t.toFixed(6) with trailing zeros trimmed (s2m.shared.labels.fmt_time is its Python twin). */
 const fmt = (t: number) => t.toFixed(6).replace(/0+$/, '').replace(/\.$/, '');
 
 const ordered = (segs: Segment[]) => [...segs].sort((a, b) => a.start - b.start);

@@ -6,7 +6,7 @@
  * each is padded by `pad` on both sides. Pauses inside a turn (< minSilence)
  * stay inside it: the marking is of turns, not of words.
  */
-import { featureConfig } from '../contracts';
+import { featureConfig, VAD_FRAME } from '../contracts';
 import type { Segment } from '../motion/marking';
 
 export interface VadOptions {
@@ -17,9 +17,6 @@ export interface VadOptions {
   minSpeech: number;
   pad: number;
 }
-
-/** Silero v5's frame: 512 samples of 16 kHz audio (32 ms). */
-export const VAD_FRAME = 512;
 
 export const DEFAULT_VAD: VadOptions = {
   frameSeconds: VAD_FRAME / featureConfig.sampleRate, // Silero's 512-sample frames of the app's 16 kHz audio

@@ -1,6 +1,6 @@
 /**
  * The TypeScript features against the committed vectors made by the Python
- * twin (python -m s2m.vectors), within contracts/tolerances.json: MFCC max
+ * twin (python -m s2m.tools.vectors), within contracts/tolerances.json: MFCC max
  * |diff| ≤ 1e-4; F0 within 0.5 Hz on frames both call voiced; identical voicing
  * on ≥ 99.5 % of all frames.
  */

@@ -1,6 +1,6 @@
 /**
  * One definition of gaze (contracts/geometry.json): src/motion/gaze.ts against
- * the Python twin's vectors (tests/vectors/gaze.json, python -m s2m.geometry),
+ * the Python twin's vectors (tests/vectors/gaze.json, python -m s2m.shared.geometry),
  * and against the avatar the stage draws — the procedural avatar's eye bones,
  * posed by the stage's driver and placed at its seat by three.js — so that the
  * metric, the stage's gaze arrows and the browser's gaze test agree.

@@ -42,7 +42,7 @@ describe('plainModelLine: what trained the model and how it scores, without comm
   });
 });
 
-describe('generator structures (shared vector tests/vectors/meta-structures.json, twin of export/s2m/meta.py)', () => {
+describe('generator structures (shared vector tests/vectors/meta-structures.json, twin of export/s2m/shared/meta.py)', () => {
   const base = JSON.parse(readFileSync(bundledModel().json, 'utf8'));
   const { cases } = JSON.parse(readFileSync('tests/vectors/meta-structures.json', 'utf8')) as {
     cases: { sizes: Record<string, unknown>; error: string | null }[];

@@ -1,7 +1,7 @@
 /**
  * The whole TypeScript generation pipeline (features → onnxruntime-web →
  * Algorithm 1 → Savitzky–Golay → denormalise) equals the Python reference
- * (python -m s2m.generate, onnxruntime) on the committed case in
+ * (python -m s2m.shared.generate, onnxruntime) on the committed case in
  * tests/vectors/pipeline, within 1e-4 of each channel's range.
  */
 import { readFileSync } from 'node:fs';

@@ -88,7 +88,7 @@ describe('window planning', () => {
   });
 });
 
-describe('both joins equal their Python twins (s2m.post) on the shared vector', () => {
+describe('both joins equal their Python twins (s2m.shared.post) on the shared vector', () => {
   const j = JSON.parse(readFileSync('tests/vectors/contracts.json', 'utf8')).joins as {
     windows: number[][][];
     overlap: number;

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import contracts
-from ..geometry import seat_yaw_table
-from ..marking import frame_runs
+from s2m.shared import contracts
+from s2m.shared.geometry import seat_yaw_table
+from s2m.shared.marking import frame_runs
 
 FPS = contracts.FPS
 

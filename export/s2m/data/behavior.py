@@ -39,11 +39,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import find_peaks
 
-from .. import contracts
-from ..marking import true_runs
-from . import gestures
-from .attention import Timeline, listener_gaze, micro_saccades, speaker_gaze, timeline
-from .smoothing import smooth
+from s2m.shared import contracts
+from s2m.shared.marking import true_runs
+from s2m.data import gestures
+from s2m.data.attention import Timeline, listener_gaze, micro_saccades, speaker_gaze, timeline
+from s2m.data.smoothing import smooth
 
 FPS = contracts.FPS
 PEOPLE = contracts.PEOPLE
@@ -91,7 +91,7 @@ CH = _Channels()
 
 def energy_db(x16k: np.ndarray, frames: int) -> np.ndarray:
     """Per-frame RMS (dB) of one interlocutor's own track over 1024-sample windows."""
-    from ..features import _frames, frame_centres
+    from s2m.shared.features import _frames, frame_centres
 
     fr = _frames(np.asarray(x16k, np.float32), frame_centres(frames), 1024).astype(np.float64)
     rms = np.sqrt((fr * fr).mean(axis=1))

@@ -3,7 +3,7 @@
     python -m s2m.data.build [--sessions data/sessions] [--out data/samples] [--hop 10]
                              [--test-fraction 0.1] [--val-fraction 0.1]
 
-Per frame: 33 speech features (s2m.features on the mixed audio), 3 marking
+Per frame: 33 speech features (s2m.shared.features on the mixed audio), 3 marking
 flags, 132 kinematic channels. Samples are 120-frame windows starting every
 `hop` frames (hop 10: 110 frames shared with the next, the paper's Fig. 3).
 
@@ -36,10 +36,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .. import paths
-from .. import contracts, features, portable
-from ..atomic import write_atomic
-from .sessions import list_sessions, load_session
+from s2m import paths
+from s2m.shared import contracts, features
+from s2m.data import portable
+from s2m.data.atomic import write_atomic
+from s2m.data.sessions import list_sessions, load_session
 
 REPO = paths.repo()
 T = contracts.WINDOW

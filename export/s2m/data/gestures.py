@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import contracts
-from .smoothing import smooth, FPS
+from s2m.shared import contracts
+from s2m.data.smoothing import smooth, FPS
 
 C = contracts.CHANNELS  # channels per interlocutor (44)
 

@@ -11,7 +11,7 @@ SRC folder:
                               omitted: derived from the per-interlocutor recordings by voice activity
   p0_gaze.csv …               optional: time,yaw,pitch (degrees, eye-in-head) per interlocutor
 
-Per-person recordings are mixed as the app mixes them (s2m.audio.mix_tracks: the sum, scaled down when it would
+Per-person recordings are mixed as the app mixes them (s2m.shared.audio.mix_tracks: the sum, scaled down when it would
 clip). BVH Euler angles are unwrapped along time and clipped to the layout's joint limits, with a warning that
 counts the clipped values per joint. Writes mix.wav (16 kHz), marking.csv, motion.npy [frames, 132] at 30 fps,
 session.json, into OUT.part and renames it when complete.
@@ -28,16 +28,16 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from .. import paths
-from .. import contracts, features
-from ..atomic import write_atomic
-from ..audio import load as load_audio
-from ..audio import mix_tracks
-from ..labels import LabelError, format_csv, read_labels
-from ..marking import true_runs
-from .behavior import energy_db
-from .bvh import BVHError, JointLimitWarning, read_bvh, to_layout
-from .sessions import SessionError, check_no_overlap
+from s2m import paths
+from s2m.shared import contracts, features
+from s2m.data.atomic import write_atomic
+from s2m.shared.audio import load as load_audio
+from s2m.shared.audio import mix_tracks
+from s2m.shared.labels import LabelError, format_csv, read_labels
+from s2m.shared.marking import true_runs
+from s2m.data.behavior import energy_db
+from s2m.data.bvh import BVHError, JointLimitWarning, read_bvh, to_layout
+from s2m.data.sessions import SessionError, check_no_overlap
 
 REPO = paths.repo()
 FPS = contracts.FPS

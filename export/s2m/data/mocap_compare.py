@@ -7,9 +7,9 @@ unwrapped along time, clipped to the layout's joint limits), resampled to 30 fps
 speaking throughout. The corpus: every session folder under --sessions, each interlocutor over the frames where
 only they speak. Measures over those frames, on the 18 arm channels (26–43 of each interlocutor's 44):
 
-* speed²: median squared arm velocity summed over the channels, (deg/frame)² (s2m.arms.speaking_arms);
-* pose std: standard deviation of each channel, mean over channels, degrees (s2m.arms.speaking_arms);
-* strokes/s: kinematic beats (s2m.metrics.kinematic_beats, threshold the 75th percentile of the speaking frames'
+* speed²: median squared arm velocity summed over the channels, (deg/frame)² (s2m.eval.arms.speaking_arms);
+* pose std: standard deviation of each channel, mean over channels, degrees (s2m.eval.arms.speaking_arms);
+* strokes/s: kinematic beats (s2m.eval.metrics.kinematic_beats, threshold the 75th percentile of the speaking frames'
   speed²) on speaking frames, per second of speech;
 * hold share: share of speaking frames whose arm speed² is below HOLD_SPEED2;
 * per joint (both upper arms, both forearms, both hands): the same median speed² and pose std over that joint's 6
@@ -31,11 +31,12 @@ from unittest import mock
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .. import paths
-from .. import arms, contracts, metrics
-from .bvh import JointLimitWarning, read_bvh, retarget
-from .importer import _resample_motion
-from .sessions import list_sessions, load_session
+from s2m import paths
+from s2m.eval import arms, metrics
+from s2m.shared import contracts
+from s2m.data.bvh import JointLimitWarning, read_bvh, retarget
+from s2m.data.importer import _resample_motion
+from s2m.data.sessions import list_sessions, load_session
 
 REPO = paths.repo()
 FPS = contracts.FPS

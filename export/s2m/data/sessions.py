@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import contracts, features
-from ..audio import load as load_audio
-from ..labels import read_labels
-from ..marking import rasterize
+from s2m.shared import contracts, features
+from s2m.shared.audio import load as load_audio
+from s2m.shared.labels import read_labels
+from s2m.shared.marking import rasterize
 
 
 class SessionError(ValueError):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from scipy.signal import lfilter, lfilter_zi
 
-from .. import contracts
+from s2m.shared import contracts
 
 FPS = contracts.FPS
 

@@ -24,14 +24,15 @@ import numpy as np
 import soundfile as sf
 from tqdm import tqdm
 
-from .. import paths
-from .. import contracts, features, portable
-from ..atomic import write_atomic
-from ..audio import mix_tracks, resample
-from ..labels import write_labels
-from ..marking import rasterize
-from . import behavior
-from .language import sentence
+from s2m import paths
+from s2m.shared import contracts, features
+from s2m.data import portable
+from s2m.data.atomic import write_atomic
+from s2m.shared.audio import mix_tracks, resample
+from s2m.shared.labels import write_labels
+from s2m.shared.marking import rasterize
+from s2m.data import behavior
+from s2m.data.language import sentence
 
 REPO = paths.repo()
 SR = features.SR
@@ -74,7 +75,7 @@ def plan_turns(rng: np.random.Generator, seconds: float) -> list[dict]:
 
 def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path) -> dict:
     """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state)."""
-    from .. import tts
+    from s2m.data import tts
 
     rng = np.random.default_rng([seed, idx])
     voices = _voices(rng, female)

@@ -15,9 +15,9 @@ import secrets
 import sys
 from pathlib import Path
 
-from .. import paths
-from .spec import SpecError
-from .spec import load as load_spec
+from s2m import paths
+from s2m.study.spec import SpecError
+from s2m.study.spec import load as load_spec
 
 
 def default_db(folder: Path) -> str:
@@ -26,7 +26,7 @@ def default_db(folder: Path) -> str:
 
 def serve_problem(a) -> str | None:
     """Why these serve options are refused, or None."""
-    from .net import NetError, check_origin, is_loopback, networks
+    from s2m.study.net import NetError, check_origin, is_loopback, networks
 
     if a.behind_proxy:
         return (
@@ -50,9 +50,9 @@ def serve_problem(a) -> str | None:
 def cmd_serve(a) -> int:
     import uvicorn
 
-    from .db import Store
-    from .net import server_config
-    from .server import make_app
+    from s2m.study.db import Store
+    from s2m.study.net import server_config
+    from s2m.study.server import make_app
 
     if (why := serve_problem(a)) is not None:
         print(f"error: {why}", file=sys.stderr)
@@ -85,7 +85,7 @@ def cmd_serve(a) -> int:
 
 
 def cmd_analyze(a) -> int:
-    from . import analyze
+    from s2m.study import analyze
 
     spec = load_spec(a.spec)
     if a.simulate:
@@ -94,7 +94,7 @@ def cmd_analyze(a) -> int:
     if a.data:
         data = json.loads(Path(a.data).read_text())
     else:
-        from .db import Store
+        from s2m.study.db import Store
 
         data = Store(a.db or default_db(a.spec)).export(spec["id"])
     out = Path(a.out or Path(a.spec) / "report")
@@ -106,7 +106,7 @@ def cmd_analyze(a) -> int:
 
 
 def cmd_build(a) -> int:
-    from . import build
+    from s2m.study import build
 
     return build.main(a)
 
@@ -117,7 +117,7 @@ def main(argv=None) -> int:
     )
     sub = ap.add_subparsers(dest="cmd", required=True)
     b = sub.add_parser("build", help="make a study spec and its stimuli")
-    from .build import add_arguments
+    from s2m.study.build import add_arguments
 
     add_arguments(b)
     s = sub.add_parser("serve", help="host the study")

@@ -15,8 +15,8 @@ import json
 import math
 from pathlib import Path
 
-from . import stats
-from .export import rows as tidy_rows
+from s2m.study import stats
+from s2m.study.export import rows as tidy_rows
 
 
 def fmt_p(p: float) -> str:

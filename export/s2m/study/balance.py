@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from sqlalchemy import bindparam, insert, update
 
-from . import schedule
-from .tables import STATUSES, balance
+from s2m.study import schedule
+from s2m.study.tables import STATUSES, balance
 
 
 def balance_delta(schedules: list[list[dict]], sign: int) -> dict[str, int]:

@@ -16,8 +16,8 @@ from pathlib import Path
 
 from sqlalchemy import insert, text
 
-from . import balance, db, schedule, tables
-from .spec import make
+from s2m.study import balance, db, schedule, tables
+from s2m.study.spec import make
 
 
 def bench_spec() -> dict:

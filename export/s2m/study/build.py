@@ -1,6 +1,6 @@
 """python -m s2m.study build: a study spec and its stimuli from conditions and held-out clips.
 
-Conditions are exported models (any <name>.onnx + .json of python -m s2m.export) or references: ground-truth,
+Conditions are exported models (any <name>.onnx + .json of python -m s2m.model.export) or references: ground-truth,
 mean-pose, random-clip. Clips are segments of 10–20 s of the corpus's test split, chosen with the seed, or your
 own recordings with their marking (--recording AUDIO LABELS); every condition's motion is generated (or taken) for
 exactly that clip, with the clip's own audio and marking.
@@ -17,10 +17,11 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from .. import contracts, paths
-from ..atomic import write_atomic
-from .sources import corpus_sources, marking_segments, recording_sources
-from .spec import REFERENCES, make, new_codes
+from s2m import paths
+from s2m.data.atomic import write_atomic
+from s2m.shared import contracts
+from s2m.study.sources import corpus_sources, marking_segments, recording_sources
+from s2m.study.spec import REFERENCES, make, new_codes
 
 
 def add_arguments(p) -> None:
@@ -79,10 +80,10 @@ def preset(a) -> None:
 
 
 def main(a) -> int:
-    from ..data.bvh.writer import write_bvh
-    from ..meta import MetadataError, check_model_file, validate
-    from ..methods import EvalError, onnx_method
-    from ..splits import SplitError, load_blocks
+    from s2m.data.bvh.writer import write_bvh
+    from s2m.data.splits import SplitError, load_blocks
+    from s2m.eval.methods import EvalError, onnx_method
+    from s2m.shared.meta import MetadataError, check_model_file, validate
 
     preset(a)
     if not a.recording:  # the corpus's held-out clips: the checkout's corpus unless given
@@ -133,8 +134,8 @@ def main(a) -> int:
         return 2
     contrasts = [c.split(":", 1) for c in a.contrast]
     rng = random.Random(a.seed)
-    from ..audio import AudioError
-    from ..labels import LabelError
+    from s2m.shared.audio import AudioError
+    from s2m.shared.labels import LabelError
 
     try:
         sources = recording_sources(a, stems) if a.recording else corpus_sources(a, blocks, stats, gens, rng)

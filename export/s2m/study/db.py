@@ -20,9 +20,9 @@ import time
 from sqlalchemy import create_engine, event, func, insert, inspect, select, text, update
 from sqlalchemy.exc import IntegrityError
 
-from . import schedule
-from .balance import add_balance, balance_delta, balance_keys, moved, write_balance
-from .tables import COUNTING, active_by_time, assignments, balance, md, participants, responses
+from s2m.study import schedule
+from s2m.study.balance import add_balance, balance_delta, balance_keys, moved, write_balance
+from s2m.study.tables import COUNTING, active_by_time, assignments, balance, md, participants, responses
 
 
 def token_hash(token: str) -> str:

@@ -9,7 +9,7 @@ import threading
 import time
 from collections import OrderedDict
 
-from .spec import study_contract
+from s2m.study.spec import study_contract
 
 TOKEN = re.compile(r"[A-Za-z0-9_-]{43}")  # secrets.token_urlsafe(32), what the server hands out
 

@@ -8,7 +8,7 @@ import json
 import math
 import re
 
-from .spec import study_contract
+from s2m.study.spec import study_contract
 
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
 _BRACKET = re.compile(r"[\[\]{}]")

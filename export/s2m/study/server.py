@@ -33,10 +33,10 @@ from starlette.responses import FileResponse, HTMLResponse, JSONResponse, PlainT
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from . import export as export_mod
-from .blind import Blinding, study_key
-from .db import Conflict, Store
-from .guard import (
+from s2m.study import export as export_mod
+from s2m.study.blind import Blinding, study_key
+from s2m.study.db import Conflict, Store
+from s2m.study.guard import (
     PROLIFIC_KEYS,
     TOKEN,
     BodyTooLarge,
@@ -46,9 +46,9 @@ from .guard import (
     prolific_problem,
     read_capped,
 )
-from .jsonbody import BadBody, parse
-from .net import HostGuard, ProxyHeaders, allowed_hosts, check_origin
-from .spec import min_trial_ms, study_contract
+from s2m.study.jsonbody import BadBody, parse
+from s2m.study.net import HostGuard, ProxyHeaders, allowed_hosts, check_origin
+from s2m.study.spec import min_trial_ms, study_contract
 
 NO_STORE = {"Cache-Control": "no-store", "X-Content-Type-Options": "nosniff", "Referrer-Policy": "no-referrer"}
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from .. import contracts
+from s2m.shared import contracts
 
 
 def marking_segments(marking: np.ndarray) -> list[dict]:
@@ -59,11 +59,11 @@ class ClipSource:
 
 
 def recording_sources(a, stems: dict[str, Path]) -> list[ClipSource]:
-    from ..audio import load as load_audio
-    from ..features import frame_count
-    from ..generate import generate
-    from ..labels import read_labels
-    from ..marking import rasterize
+    from s2m.shared.audio import load as load_audio
+    from s2m.shared.features import frame_count
+    from s2m.shared.generate import generate
+    from s2m.shared.labels import read_labels
+    from s2m.shared.marking import rasterize
 
     out = []
     for audio_path, labels in a.recording:
@@ -91,8 +91,8 @@ def recording_sources(a, stems: dict[str, Path]) -> list[ClipSource]:
 
 
 def corpus_sources(a, blocks, stats, gens, rng) -> list[ClipSource]:
-    from ..selection import generate_blocks
-    from ..splits import Block
+    from s2m.data.splits import Block
+    from s2m.train.selection import generate_blocks
 
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     mean_pose = []

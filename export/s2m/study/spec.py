@@ -12,7 +12,7 @@ import re
 import secrets
 from pathlib import Path
 
-from .. import contracts
+from s2m.shared import contracts
 
 REFERENCES = {
     "ground-truth": "the recorded motion of the clip",

@@ -1,8 +1,8 @@
 """BVH in and out: reader (parse any hierarchy), writer (the app's skeleton), retarget (any rig → the layout)."""
 
-from .reader import BVH, BVHError, Joint, read_bvh
-from .retarget import NAME_MAPS, REQUIRED, JointLimitWarning, limit_report, resolve_map, to_layout
-from .writer import write_bvh
+from s2m.data.bvh.reader import BVH, BVHError, Joint, read_bvh
+from s2m.data.bvh.retarget import NAME_MAPS, REQUIRED, JointLimitWarning, limit_report, resolve_map, to_layout
+from s2m.data.bvh.writer import write_bvh
 
 __all__ = [
     "BVH",

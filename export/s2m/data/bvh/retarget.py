@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ... import contracts
-from .reader import BVH, BVHError
+from s2m.shared import contracts
+from s2m.data.bvh.reader import BVH, BVHError
 
 NAME_MAPS: dict[str, dict[str, list[str]]] = {
     # our own export (VRM humanoid names)

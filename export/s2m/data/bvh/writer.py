@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ... import contracts
-from ...jsformat import to_fixed
+from s2m.shared import contracts
+from s2m.shared.jsformat import to_fixed
 
 
 def f4(v: float) -> str:

@@ -1,0 +1,305 @@
+"""Export the S2M-Net generator to ONNX with its metadata.
+
+    python -m s2m.model.export --preset small [--checkpoint ckpt.pt] [--name s2m-small] [--out public/models]
+
+Without --checkpoint the export is an *untrained* model of the real
+architecture (seeded), and its metadata says trained: false.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from s2m import paths
+from s2m.data.atomic import write_atomic
+from s2m.model.config import ModelConfig, preset
+from s2m.model.s2mnet import load_generator, make_generator
+from s2m.shared import contracts, meta
+
+REPO = paths.repo()
+
+
+class ParityError(RuntimeError):
+    """The exported graph does not compute what the torch generator computes."""
+
+
+class ContractError(RuntimeError):
+    """The exported graph's inputs or outputs differ from contracts/generator-io.json."""
+
+
+def _io_rows(values) -> list[tuple[str, str, list]]:
+    """(name, type, shape) per graph input/output; a symbolic first axis is the batch 'B', others unknown '?'."""
+    return [
+        (v.name, v.type, [d if isinstance(d, int) else ("B" if i == 0 else "?") for i, d in enumerate(v.shape)])
+        for v in values
+    ]
+
+
+def _same_shape(got: list, want: list) -> bool:
+    return len(got) == len(want) and all(g == w or (g == "?" and w != "B") for g, w in zip(got, want, strict=True))
+
+
+def check_io(path: Path) -> None:
+    """Raise ContractError naming every difference between the graph's inputs/outputs and the contract's."""
+    import onnxruntime as ort
+
+    io = contracts.load("generator-io")
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    dtype = {"float32": "tensor(float)"}
+    diffs = []
+    for kind, got in (("inputs", _io_rows(sess.get_inputs())), ("outputs", _io_rows(sess.get_outputs()))):
+        want = [(w["name"], dtype[w["dtype"]], w["shape"]) for w in io[kind]]
+        if [g[0] for g in got] != [w[0] for w in want]:
+            diffs.append(f"{kind} are {[g[0] for g in got]}, the contract's {[w[0] for w in want]}")
+            continue
+        for g, w in zip(got, want, strict=True):
+            if g[1] != w[1] or not _same_shape(g[2], w[2]):
+                diffs.append(f"{kind[:-1]} {g[0]!r} is {g[1]} {g[2]}, the contract's {w[1]} {w[2]}")
+    if not diffs:  # declared shapes may leave axes unknown: run it on the contract's inputs (batch 3)
+        feed = {i["name"]: np.zeros([3 if d == "B" else d for d in i["shape"]], np.float32) for i in io["inputs"]}
+        for o, got in zip(io["outputs"], sess.run(None, feed), strict=True):
+            want = [3 if d == "B" else d for d in o["shape"]]
+            if list(got.shape) != want:
+                diffs.append(f"output {o['name']!r} has shape {list(got.shape)} at batch 3, the contract's {want}")
+    if diffs:
+        raise ContractError(
+            "the generator's ONNX interface differs from contracts/generator-io.json: "
+            + "; ".join(diffs)
+            + "; nothing written (the app feeds exactly the contract's inputs)"
+        )
+
+
+def export_onnx(gen: torch.nn.Module, path: Path, opset: int = 17) -> None:
+    gen.eval()
+    io = contracts.load("generator-io")
+    T = io["windowFrames"]
+    speech = torch.zeros(2, T, contracts.SPEECH_DIM)
+    marking = torch.zeros(2, T, contracts.MARKING_DIM)
+    names_in = [i["name"] for i in io["inputs"]]
+    names_out = [o["name"] for o in io["outputs"]]
+    with torch.no_grad():
+        torch.onnx.export(
+            gen,
+            (speech, marking),
+            str(path),
+            input_names=names_in,
+            output_names=names_out,
+            dynamic_axes={n: {0: "B"} for n in names_in + names_out},
+            opset_version=opset,
+            dynamo=False,
+        )
+
+
+def check_parity(gen: torch.nn.Module, path: Path, batch_sizes=(1, 3, 5), seed: int = 0) -> float:
+    """Max |onnxruntime − torch| over random inputs at batch sizes other than the export's (2)."""
+    import onnxruntime as ort
+
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    rng = np.random.default_rng(seed)
+    worst = 0.0
+    gen.eval()
+    for b in batch_sizes:
+        s = rng.standard_normal((b, contracts.WINDOW, contracts.SPEECH_DIM)).astype(np.float32)
+        m = (rng.random((b, contracts.WINDOW, contracts.MARKING_DIM)) > 0.5).astype(np.float32)
+        with torch.no_grad():
+            ref = gen(torch.from_numpy(s), torch.from_numpy(m)).numpy()
+        got = sess.run(["motion"], {"speech": s, "marking": m})[0]
+        worst = max(worst, float(np.abs(ref - got).max()))
+    return worst
+
+
+def describe_machine(m: dict | None) -> str:
+    """A checkpoint's machine record (s2m.train.paper.Run.describe_machine) in words, e.g. '16 CPU cores, 1 × NVIDIA
+    H100'."""
+    if not m:
+        return "unstated (the checkpoint predates machine records; give --machine)"
+    parts = [f"{m.get('cpus')} CPU cores ({m.get('threads')} torch threads per process)"]
+    if m.get("gpu"):
+        parts.append(f"{m.get('processes', 1)} × {m['gpu']}")
+    elif m.get("processes", 1) > 1:
+        parts.append(f"{m['processes']} processes")
+    return ", ".join(parts)
+
+
+def corpus_summary(ck: dict, data: Path) -> dict:
+    """The corpus the checkpoint was trained on: its data summary, completed from <data>/stats.json when that is
+    the same corpus (same normalisation statistics)."""
+    summ = dict(ck.get("data_summary", {}))
+    st_path = Path(data) / "stats.json"
+    if st_path.exists():
+        st = json.loads(st_path.read_text())
+        same = st.get("motion_min") == ck["data"]["motion_min"] and st.get("feature_mean") == ck["data"]["feature_mean"]
+        if same:  # checkpoints from before the summary recorded these fields
+            st = {**st, "sessions": len(st.get("sessions", []))}
+            for k in ("digest", "source", "counts", "sessions", "imported_sessions"):
+                if summ.get(k) is None:
+                    summ[k] = st.get(k)
+    return summ
+
+
+def describe_corpus(summ: dict) -> str:
+    counts = summ.get("counts") or {}
+    total = sum(v.get("frames", 0) for v in counts.values()) / contracts.FPS / 60
+    train = counts.get("train", {}).get("frames", 0) / contracts.FPS / 60
+    n, imported = summ.get("sessions"), summ.get("imported_sessions")
+    if imported:
+        kind = f"{imported} imported recordings and {n - imported} synthetic sessions" if n else "imported recordings"
+    elif imported == 0:
+        kind = (
+            f"the project's synthetic three-party corpus, {n} sessions (python -m s2m.data.synth: eSpeak NG speech, "
+            "rule-based behavior model)"
+        )
+    else:
+        kind = f"a corpus of {n} sessions" if n else "a corpus of unrecorded size"
+    digest = summ.get("digest")
+    return f"{kind}; {total:.0f} min in all, trained on the {train:.0f}-min training split" + (
+        f" (corpus digest {digest[:12]})" if digest else ""
+    )
+
+
+def training_info(ck: dict, checkpoint: Path, data: Path, description: str | None, machine: str | None) -> dict:
+    """The metadata's `training` block: what data, how long, on what machine, from the checkpoint and its corpus."""
+    summ = corpus_summary(ck, data)
+    csv_path = Path(checkpoint).parent / "metrics.csv"
+    wall = None
+    if csv_path.exists():
+        rows = [r.split(",") for r in csv_path.read_text().strip().splitlines()]
+        if len(rows) > 1 and "wall_s" in rows[0]:
+            wall = float(rows[-1][rows[0].index("wall_s")])
+    tcfg = ck["config"].get("train", {})
+    windows = (summ.get("counts") or {}).get("train", {}).get("windows", 0)
+    return {
+        "data": description or describe_corpus(summ),
+        "samples": summ,
+        "steps": ck["step"],
+        "epochs": round(ck["step"] / max(1, -(-windows // tcfg.get("batch", 128))), 2) if windows else None,
+        "wallMinutes": None if wall is None else round(wall / 60, 1),
+        "config": tcfg,
+        "machine": machine or describe_machine(ck.get("machine")),
+        "selected": ck.get("val"),
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.model.export", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--preset", default="small")
+    ap.add_argument("--checkpoint", type=Path, help="a training checkpoint; omit for an untrained export")
+    ap.add_argument("--name", help="file stem (default s2m-<preset>[-untrained])")
+    ap.add_argument("--out", type=Path, default=REPO / "public" / "models")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--make-default", action="store_true", help="name this model in <out>/manifest.json as the app's default"
+    )
+    ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.eval.evaluate, stored in the metadata")
+    ap.add_argument(
+        "--data-description",
+        help="what the model was trained on, in words (shown in the app); default: "
+        "the corpus's sessions and minutes, from the checkpoint's data summary and the corpus's stats.json",
+    )
+    ap.add_argument(
+        "--data",
+        type=Path,
+        default=REPO / "data" / "samples",
+        help="the corpus samples the checkpoint was trained on (for its digest, when the checkpoint lacks it)",
+    )
+    ap.add_argument(
+        "--join",
+        choices=["algorithm1", "crossfade"],
+        help="how the app joins windows: the paper's Algorithm 1 or the crossfade (s2m.shared.post); default "
+        "Algorithm 1 "
+        "for the paper's seq2seq generators, the crossfade for the convolutional ones (s2m.model.gesture), which are "
+        "trained and selected with it",
+    )
+    ap.add_argument(
+        "--machine",
+        help="what it was trained on, in words (stored as given); default: the machine the checkpoint records",
+    )
+    a = ap.parse_args(argv)
+
+    if a.checkpoint:
+        ck = torch.load(a.checkpoint, map_location="cpu", weights_only=False)
+        cfg = ModelConfig.from_dict(ck["config"]["model"])
+        gen = load_generator(ck)
+        stats = ck["data"]
+        trained, preset_name = True, ck["config"].get("preset", a.preset)
+        training = training_info(ck, a.checkpoint, a.data, a.data_description, a.machine)
+        metrics = {}
+        if (
+            a.metrics
+        ):  # s2m.eval.evaluate's metrics.json: this model's row (its first), the ground truth, the references
+            ev = json.loads(a.metrics.read_text())
+            metrics = {
+                "test": ev["methods"][ev["first"]],
+                "groundTruth": ev["ground_truth"],
+                "tolerance": ev["tolerance"],
+                "others": {
+                    k: {m: v[m] for m in ("l2", "fd_pose", "fd_vel", "energy_ratio") if m in v}
+                    for k, v in ev["methods"].items()
+                    if k != ev["first"]
+                },
+                "testFrames": ev["test_frames"],
+                "command": "python -m s2m.eval.evaluate --model <this model>",
+            }
+        fmean, fstd, mmin, mmax = stats["feature_mean"], stats["feature_std"], stats["motion_min"], stats["motion_max"]
+    else:
+        torch.manual_seed(a.seed)
+        cfg = preset(a.preset)
+        gen = make_generator(cfg)
+        trained, preset_name = False, a.preset
+        training = {"data": f"none: untrained export of the real architecture (random weights, seed {a.seed})"}
+        metrics = {}
+        fmean, fstd = [0.0] * contracts.SPEECH_DIM, [1.0] * contracts.SPEECH_DIM
+        mmin, mmax = meta.default_motion_range()
+
+    name = a.name or f"s2m-{preset_name}" + ("" if trained else "-untrained")
+    a.out.mkdir(parents=True, exist_ok=True)
+    onnx_path, json_path = a.out / f"{name}.onnx", a.out / f"{name}.json"
+
+    def write_onnx(tmp: Path) -> dict:  # the graph, checked against torch, and its metadata (validated)
+        export_onnx(gen, tmp)
+        check_io(tmp)
+        err = check_parity(gen, tmp)
+        if err > 1e-5:
+            raise ParityError(f"onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written")
+        md = meta.build(
+            name=name,
+            preset=preset_name,
+            cfg=cfg,
+            trained=trained,
+            feature_mean=fmean,
+            feature_std=fstd,
+            motion_min=mmin,
+            motion_max=mmax,
+            training=training,
+            metrics=metrics,
+        )
+        md["exportParityMaxAbs"] = err
+        md["post"]["join"] = a.join or ("crossfade" if cfg.arch in ("conv-gan", "tokens") else "algorithm1")
+        meta.stamp(md, tmp)
+        meta.validate(md)
+        return md
+
+    try:
+        md = write_atomic(onnx_path, write_onnx)
+    except (ParityError, ContractError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    err = md["exportParityMaxAbs"]
+    write_atomic(json_path, lambda tmp: tmp.write_text(json.dumps(md, indent=1) + "\n", encoding="utf-8"))
+    if a.make_default:
+        write_atomic(a.out / "manifest.json", lambda tmp: tmp.write_text(json.dumps({"default": name}) + "\n"))
+    size = onnx_path.stat().st_size / 1e6
+    print(f"wrote {onnx_path} ({size:.1f} MB) and {json_path.name}; parity vs torch {err:.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

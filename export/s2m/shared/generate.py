@@ -1,0 +1,93 @@
+"""The Python reference of the browser's generation pipeline (onnxruntime).
+
+    python -m s2m.shared.generate AUDIO --marking LABELS [--model public/models/<name>] -o motion.npy
+
+AUDIO: any file soundfile reads. LABELS: an Audacity label track (start<TAB>end<TAB>label,
+label P1/P2/P3 or 1/2/3, 1-based, as the app exports) or CSV 'start,end,speaker' (0-based); s2m.shared.labels reads
+both.
+Writes motion [frames, 132] in degrees (float32). The steps are the browser's:
+features → z-score → windows of 120 every 90 (last padded) → generator →
+Algorithm 1 per interlocutor → Savitzky–Golay → trim → denormalise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from s2m import paths
+from s2m.shared import contracts, features, post
+from s2m.shared import meta as meta_mod
+from s2m.shared.audio import load as load_audio
+from s2m.shared.labels import LabelError, read_labels
+from s2m.shared.marking import rasterize
+
+
+def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.ndarray:
+    import onnxruntime as ort
+
+    md = json.loads(Path(f"{model_stem}.json").read_text())
+    meta_mod.validate(md)
+    meta_mod.check_model_file(md, Path(f"{model_stem}.onnx"))
+    sess = ort.InferenceSession(f"{model_stem}.onnx", providers=["CPUExecutionProvider"])
+    f = features.extract(audio16k)
+    frames = f.shape[0]
+    x = features.normalize(f, md["featureStats"]["mean"], md["featureStats"]["std"])
+    return run_windows(lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0], x, marking[:frames], md)
+
+
+def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: int = 32) -> np.ndarray:
+    """Normalised features [F, 33] + marking [F, 3] → motion [F, 132] degrees.
+
+    gen(speech [B, 120, 33], marking [B, 120, 3]) → normalised motion [B, 120, 132]."""
+    T, hop = md["io"]["windowFrames"], md["io"]["inferenceHop"]
+    frames = speech.shape[0]
+    starts = post.plan_windows(frames, T, hop)
+    pad = starts[-1] + T - frames
+    s = np.concatenate([speech, np.zeros((pad, speech.shape[1]), np.float32)])
+    m = np.concatenate([marking, np.zeros((pad, marking.shape[1]), np.float32)])
+    outs = []
+    for i in range(0, len(starts), batch):
+        idx = np.array(starts[i : i + batch])[:, None] + np.arange(T)
+        outs.append(gen(s[idx].astype(np.float32), m[idx].astype(np.float32)))
+    norm = post.assemble(np.concatenate(outs), frames, md["post"])
+    lo, hi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
+    return (lo + norm * (hi - lo)).astype(np.float32)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.shared.generate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("audio", type=Path)
+    ap.add_argument("--marking", type=Path, required=True)
+    ap.add_argument("--model", type=Path, help="model path without extension (default: the bundled model)")
+    ap.add_argument("-o", "--out", type=Path, required=True)
+    a = ap.parse_args(argv)
+    stem = a.model
+    if stem is None:
+        name = json.loads((paths.models() / "manifest.json").read_text())["default"]
+        stem = paths.models() / name
+    x = load_audio(a.audio)
+    frames = features.frame_count(x.size)
+    try:
+        segs = read_labels(a.marking, duration=x.size / features.SR)
+    except LabelError as e:
+        print(f"error: {e}")
+        return 2
+    try:
+        motion = generate(x, rasterize(segs, frames), stem)
+    except (meta_mod.MetadataError, FileNotFoundError) as e:
+        print(f"error: {stem}: {e}")
+        return 2
+    np.save(a.out, motion)
+    frames, channels = motion.shape
+    print(f"wrote {a.out}: {frames} frames × {channels} channels ({frames / contracts.FPS:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,44 @@
+"""Speaker marking: segments → 3 flags per 30 fps frame (twin of src/motion/marking.ts).
+
+Frame k (time k/30 s) is marked for interlocutor p when a segment of p has
+start ≤ k/30 < end.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from s2m.shared import contracts
+
+
+class MarkingError(ValueError):
+    pass
+
+
+def rasterize(segments, frames: int) -> np.ndarray:
+    """segments: iterable of (start_s, end_s, who) → [frames, 3] float32."""
+    out = np.zeros((frames, contracts.MARKING_DIM), np.float32)
+    for start, end, who in segments:
+        k0 = max(0, math.ceil(start * contracts.FPS - 1e-9))
+        k1 = min(frames, math.ceil(end * contracts.FPS - 1e-9))
+        if k1 > k0:
+            out[k0:k1, int(who)] = 1.0
+    return out
+
+
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) index ranges where a boolean array is true."""
+    d = np.diff(np.concatenate([[0], np.asarray(mask, bool).astype(np.int8), [0]]))
+    return [(int(a), int(b)) for a, b in zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0], strict=True)]
+
+
+def frame_runs(marking: np.ndarray) -> list[tuple[int, int, int]]:
+    """[frames, 3] flags → (start, end, who) frame ranges of every marked run, in time order."""
+    return sorted((a, b, p) for p in range(marking.shape[1]) for a, b in true_runs(marking[:, p] > 0.5))
+
+
+def segments_from_frames(marking: np.ndarray) -> list[tuple[float, float, int]]:
+    """[frames, 3] flags → segments (start, end, who) in seconds, in time order."""
+    return [(a / contracts.FPS, b / contracts.FPS, p) for a, b, p in frame_runs(marking)]

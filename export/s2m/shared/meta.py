@@ -1,0 +1,167 @@
+"""Model metadata (<name>.json beside <name>.onnx): build and validate.
+
+The format is defined by contracts/model-meta.json; src/model/meta.ts validates
+the same fields in the browser.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import subprocess
+from pathlib import Path
+
+from s2m.model.config import ModelConfig
+from s2m.shared import contracts
+
+
+class MetadataError(ValueError):
+    pass
+
+
+def git_commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain"], capture_output=True, text=True, cwd=Path(__file__).parent
+        ).stdout.strip()
+        return out + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def default_motion_range() -> tuple[list[float], list[float]]:
+    """Per-channel (min, max) degrees from the layout's joint limits, for all 132 channels."""
+    lo, hi = [], []
+    for j in contracts.load("motion-layout")["joints"]:
+        for a, b in j["limitsDeg"]:
+            lo.append(float(a))
+            hi.append(float(b))
+    n = contracts.load("motion-layout")["interlocutors"]
+    return lo * n, hi * n
+
+
+def build(
+    *,
+    name: str,
+    preset: str,
+    cfg: ModelConfig,
+    trained: bool,
+    feature_mean,
+    feature_std,
+    motion_min,
+    motion_max,
+    training: dict,
+    metrics: dict,
+    variant: str = "float32",
+) -> dict:
+    """The metadata of a model; stamp() adds the .onnx file's size and hash once it is written."""
+    mm = contracts.load("model-meta")
+    io = contracts.load("generator-io")
+    return {
+        "format": mm["format"],
+        "name": name,
+        "trained": trained,
+        "variant": variant,
+        "preset": preset,
+        "sizes": cfg.to_dict(),
+        "features": contracts.load("features"),
+        "featureStats": {"mean": [float(x) for x in feature_mean], "std": [float(x) for x in feature_std]},
+        "layout": {
+            "channels": contracts.all_channel_names(),
+            "eulerOrder": contracts.load("motion-layout")["eulerOrder"],
+            "units": contracts.load("motion-layout")["units"],
+        },
+        "motionRange": {"min": [float(x) for x in motion_min], "max": [float(x) for x in motion_max]},
+        "io": {k: io[k] for k in ("windowFrames", "inferenceHop", "inputs", "outputs")},
+        "post": dict((k, v) for k, v in mm["post"].items()),
+        "training": training,
+        "metrics": metrics,
+        "commit": git_commit(),
+        "createdAt": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+    }
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def stamp(meta: dict, onnx_path: Path) -> dict:
+    """Record which .onnx this metadata describes (its size and SHA-256)."""
+    meta["onnxBytes"] = Path(onnx_path).stat().st_size
+    meta["onnxSha256"] = file_sha256(onnx_path)
+    return meta
+
+
+def check_model_file(meta: dict, onnx_path: Path) -> None:
+    """Raise MetadataError unless onnx_path is the file the metadata describes (size, then SHA-256)."""
+    onnx_path = Path(onnx_path)
+    if not onnx_path.exists():
+        raise MetadataError(f"{onnx_path} is missing: the {meta['variant']} model its metadata describes")
+    size = onnx_path.stat().st_size
+    fix = "download or copy it again, or export the model and its metadata together (python -m s2m.model.export)"
+    if size != meta["onnxBytes"]:
+        raise MetadataError(
+            f"{onnx_path} is {size} bytes but its metadata describes a {meta['variant']} model of "
+            f"{meta['onnxBytes']} bytes (a truncated file, or another model or variant); {fix}"
+        )
+    if file_sha256(onnx_path) != meta["onnxSha256"]:
+        raise MetadataError(
+            f"{onnx_path} is not the {meta['variant']} model its metadata describes (SHA-256 differs: "
+            f"another model or variant under this name); {fix}"
+        )
+
+
+def _validate_structure(sizes: dict, structures: dict) -> None:
+    """The generator structure (sizes.arch) is known and its metadata states the sizes it needs."""
+    arch = sizes.get("arch", "s2m") if isinstance(sizes, dict) else None
+    known = sorted(k for k in structures if not k.startswith("$"))
+    if arch not in known:
+        raise MetadataError(
+            f"sizes.arch is {arch!r}, a generator structure this code does not know ({', '.join(known)})"
+        )
+    lacking = [k for k in structures[arch] if not (isinstance(sizes.get(k), int) and sizes[k] > 0)]
+    if lacking:
+        raise MetadataError(
+            f"sizes lacks {', '.join(lacking)} (positive integers), which a {arch!r} generator needs; "
+            "export the model again with python -m s2m.model.export"
+        )
+
+
+def validate(meta: dict) -> None:
+    """Raise MetadataError naming the first problem."""
+    mm = contracts.load("model-meta")
+    if not isinstance(meta, dict):
+        raise MetadataError("model metadata is not a JSON object")
+    if meta.get("format") != mm["format"]:
+        raise MetadataError(f"unknown model format {meta.get('format')!r}; this code reads {mm['format']!r}")
+    missing = [k for k in mm["required"] if k not in meta]
+    if missing:
+        raise MetadataError(f"model metadata lacks {', '.join(missing)}")
+    if meta["variant"] not in mm["variants"]:
+        raise MetadataError(f"unknown model variant {meta['variant']!r}; known: {', '.join(mm['variants'])}")
+    sha = meta["onnxSha256"]
+    if not (isinstance(sha, str) and len(sha) == 64 and all(c in "0123456789abcdef" for c in sha)):
+        raise MetadataError("onnxSha256 must be the 64 lower-case hex digits of the .onnx file's SHA-256")
+    if not (isinstance(meta["onnxBytes"], int) and meta["onnxBytes"] > 0):
+        raise MetadataError("onnxBytes must be the .onnx file's size in bytes (a positive integer)")
+    _validate_structure(meta["sizes"], mm["structures"])
+    if any(not (isinstance(x, (int, float)) and x > 0) for x in meta["featureStats"]["std"]):
+        raise MetadataError("featureStats.std holds a value that is not positive (z-scores would divide by it)")
+    if meta["layout"]["channels"] != contracts.all_channel_names():
+        raise MetadataError("the model's motion layout differs from contracts/motion-layout.json")
+    n_feat = len(contracts.load("features")["names"])
+    for k in ("mean", "std"):
+        if len(meta["featureStats"][k]) != n_feat:
+            raise MetadataError(f"featureStats.{k} has {len(meta['featureStats'][k])} values, expected {n_feat}")
+    for k in ("min", "max"):
+        if len(meta["motionRange"][k]) != contracts.MOTION_DIM:
+            raise MetadataError(
+                f"motionRange.{k} has {len(meta['motionRange'][k])} values, expected {contracts.MOTION_DIM}"
+            )

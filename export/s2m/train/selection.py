@@ -1,0 +1,98 @@
+"""Checkpoint selection on the validation split (the test split is only for the report).
+
+Criterion, and why. L2 alone picks the motion nearest the mean: on this corpus
+the L2-best checkpoints are the stillest ones (measured: the epoch-3 checkpoint
+had the best L2 and arms 100× too still). What the product needs is motion
+whose poses and dynamics are distributed like the ground truth's, while still
+tracking it. So the score is the sum of the two Fréchet distances (poses,
+velocities) each divided by the mean-pose baseline's on the same blocks, and a
+checkpoint qualifies only while its L2 stays below the mean pose's (otherwise
+it is noise shaped like motion). Lower is better; non-qualifying checkpoints
+rank after every qualifying one, by L2.
+
+The Fréchet distances alone still let a near-still model score well (measured: an earlier bundled model's speaking arms
+moved 20–40× slower than the ground truth's while its Fréchet sum fell). So the criterion also adds, where the
+scores have them, |ln r| for the speaking arms' median speed² ratio and pose-std ratio to the ground truth's
+(s2m.eval.arms; 0 when equal, +3.5 at 0.03×), and 1 − corr/corr_truth (floored at 0) for the speech–arm acceleration
+correlation: a model that does not move, or moves without the speech, cannot win.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from s2m.eval import arms, metrics
+from s2m.shared import contracts
+from s2m.shared.generate import run_windows
+
+POST = contracts.load("model-meta")["post"]
+IO = contracts.load("generator-io")
+NORM_MD = {
+    "io": {"windowFrames": contracts.WINDOW, "inferenceHop": IO["inferenceHop"]},
+    "post": POST,
+    "motionRange": {"min": [0.0] * contracts.MOTION_DIM, "max": [1.0] * contracts.MOTION_DIM},
+}
+
+
+def generate_blocks(gen, blocks, post: dict | None = None) -> list[np.ndarray]:
+    """The app's pipeline (windows 120/90, the join, Savitzky–Golay) on each block → normalised motion [F, 132].
+    post: the model's post-processing (its metadata's `post`); default the contract's (Algorithm 1)."""
+    md = NORM_MD if post is None else {**NORM_MD, "post": post}
+    return [run_windows(gen, b.speech, b.marking, md) for b in blocks]
+
+
+def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> dict:
+    span = hi - lo
+    P = np.concatenate([lo + y * span for y in outs])
+    G = np.concatenate([lo + b.motion * span for b in blocks])
+    V = np.concatenate([np.diff(lo + y * span, axis=0) for y in outs])
+    Vg = np.concatenate([np.diff(lo + b.motion * span, axis=0) for b in blocks])
+    ratio = np.mean(
+        [metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks, strict=True)]
+    )
+    out = {
+        "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks, strict=True)])),
+        "fd_pose": metrics.frechet(P, G),
+        "fd_vel": metrics.frechet(V, Vg),
+        "energy_ratio": float(ratio),
+    }
+    return {**out, **speaking_arm_scores(outs, blocks, lo, hi)}
+
+
+def _geo_mean(xs) -> float | None:
+    xs = [max(x, 1e-3) for x in xs if x is not None]
+    return float(np.exp(np.mean(np.log(xs)))) if xs else None
+
+
+def speaking_arm_scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> dict:
+    """Speaking arms against the ground truth's (s2m.eval.arms), per interlocutor pooled over the blocks: speed² and
+    pose-std ratios (geometric mean over interlocutors), and the mean speech–arm correlation of each."""
+    span = hi - lo
+    energy = [b.energy for b in blocks]
+    mod = [arms.speaking_arms(lo + y * span, b.marking, e) for y, b, e in zip(outs, blocks, energy, strict=True)]
+    gt = [arms.speaking_arms(lo + b.motion * span, b.marking, e) for b, e in zip(blocks, energy, strict=True)]
+    out = {
+        "arm_speed_ratio": _geo_mean(arms.ratio_to(arms.pooled(mod, "speed2"), arms.pooled(gt, "speed2"))),
+        "arm_std_ratio": _geo_mean(arms.ratio_to(arms.pooled(mod, "pose_std"), arms.pooled(gt, "pose_std"))),
+    }
+    cm, cg = [c for c in arms.pooled(mod, "corr") if c is not None], arms.pooled(gt, "corr")
+    if cm and any(c is not None for c in cg):
+        out["arm_corr"] = float(np.mean(cm))
+        out["arm_corr_truth"] = float(np.mean([c for c in cg if c is not None]))
+    return out
+
+
+def mean_pose_reference(blocks, mean: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> dict:
+    return scores([np.broadcast_to(mean, b.motion.shape).astype(np.float32) for b in blocks], blocks, lo, hi)
+
+
+def criterion(s: dict, ref: dict) -> float:
+    if s["l2"] >= ref["l2"]:
+        return 1e6 + s["l2"]
+    c = s["fd_pose"] / ref["fd_pose"] + s["fd_vel"] / ref["fd_vel"]
+    for k in ("arm_speed_ratio", "arm_std_ratio"):
+        if s.get(k) is not None:
+            c += abs(float(np.log(max(s[k], 1e-3))))
+    if s.get("arm_corr") is not None and s.get("arm_corr_truth"):
+        c += max(0.0, 1.0 - s["arm_corr"] / s["arm_corr_truth"])
+    return c
