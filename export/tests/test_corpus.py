@@ -253,7 +253,7 @@ def test_import_cli_names_the_label_file_and_line(quick_corpus, tmp_path, capsys
 
     src, _ = _import_folder(quick_corpus, tmp_path, mutate=mutate)
     assert main([str(src), "--out", str(tmp_path / "out")]) == 2
-    out = capsys.readouterr().out
+    out = capsys.readouterr().err
     assert out.startswith("error: ") and "labels.txt, line 2: label must name an interlocutor" in out
     assert "Traceback" not in out and not (tmp_path / "out").exists()
 

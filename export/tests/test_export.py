@@ -136,7 +136,7 @@ def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, caps
             str(tmp_path / "o.npy"),
         ]
     )
-    assert rc == 2 and "is 5000 bytes but its metadata describes" in capsys.readouterr().out
+    assert rc == 2 and "is 5000 bytes but its metadata describes" in capsys.readouterr().err
     assert not (tmp_path / "o.npy").exists()
 
 

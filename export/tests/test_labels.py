@@ -57,8 +57,8 @@ def test_read_labels_names_the_file_and_refuses_binary(tmp_path):
 
 
 def test_generate_cli_names_the_label_file_and_line(tmp_path, capsys):
-    """python -m s2m.shared.generate with a bad marking: a message naming the file and line, exit 2 (it was a traceback,
-    or for 0/1/2 Audacity labels a silent merge of P1 and P2)."""
+    """python -m s2m.shared.generate with a bad marking: a message naming the file and line, exit 2 (not a
+    traceback, and 0/1/2 Audacity labels are refused, not merged as P1 and P2)."""
     import numpy as np
     import soundfile as sf
 
@@ -70,10 +70,10 @@ def test_generate_cli_names_the_label_file_and_line(tmp_path, capsys):
     assert (
         generate.main([str(tmp_path / "a.wav"), "--marking", str(tmp_path / "m.txt"), "-o", str(tmp_path / "o")]) == 2
     )
-    out = capsys.readouterr().out
+    out = capsys.readouterr().err
     assert "m.txt, line 1: " in out and "count from 1" in out and not (tmp_path / "o.npy").exists()
     (tmp_path / "m.txt").write_text("0\t1\tP1\n1\t9\tP2\n")  # past the end of the 2-s recording
     assert (
         generate.main([str(tmp_path / "a.wav"), "--marking", str(tmp_path / "m.txt"), "-o", str(tmp_path / "o")]) == 2
     )
-    assert "m.txt, line 2: ends at 9.00 s, past the end of the audio (2.00 s)" in capsys.readouterr().out
+    assert "m.txt, line 2: ends at 9.00 s, past the end of the audio (2.00 s)" in capsys.readouterr().err

@@ -34,7 +34,8 @@ export class AvatarError extends Error {
   override name = 'AvatarError';
 }
 
-export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promise<StageAvatar> {
+/** The VRM in a glTF file; refuses, in the user's words, a file that is not one or lacks the humanoid's bones. */
+async function parseVrm(bytes: ArrayBuffer, fileName: string): Promise<VRM> {
   const loader = new GLTFLoader();
   loader.register((parser) => new VRMLoaderPlugin(parser));
   let vrm: VRM | undefined;
@@ -56,12 +57,20 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
     throw new AvatarError(
       `${fileName} is a glTF file but not a VRM (it has no VRM humanoid). Convert it to VRM (e.g. with the UniVRM or VRM Add-on for Blender); the avatar on this seat is unchanged.`,
     );
-  const missing = REQUIRED_BONES.filter((b) => !vrm!.humanoid.getNormalizedBoneNode(b));
+  return vrm;
+}
+
+/** Refuses a VRM without every bone the motion drives. */
+function checkBones(vrm: VRM, fileName: string): void {
+  const missing = REQUIRED_BONES.filter((b) => !vrm.humanoid.getNormalizedBoneNode(b));
   if (missing.length)
     throw new AvatarError(
       `${fileName} is missing humanoid bones the motion drives: ${missing.join(', ')}. Assign them in the VRM's humanoid settings; the avatar on this seat is unchanged.`,
     );
-  const v0 = vrm.meta?.metaVersion === '0';
+}
+
+/** Readies the VRM's scene for the stage (facing +Z, shadows, never culled, gaze driven here); returns its root. */
+function stageRoot(vrm: VRM, v0: boolean): THREE.Group {
   if (v0) VRMUtils.rotateVRM0(vrm);
   VRMUtils.removeUnnecessaryVertices(vrm.scene);
   vrm.scene.traverse((o) => {
@@ -70,39 +79,60 @@ export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promi
       o.frustumCulled = false;
     }
   });
-  const lookAt = vrm.lookAt;
-  if (lookAt) lookAt.target = null;
+  if (vrm.lookAt) vrm.lookAt.target = null;
   const root = new THREE.Group();
   root.add(vrm.scene);
-  const lookup = (n: string) =>
-    vrm!.humanoid.getNormalizedBoneNode(n as Parameters<VRM['humanoid']['getNormalizedBoneNode']>[0]);
-  const title = vrm.meta as { name?: string; title?: string } | undefined;
+  return root;
+}
+
+/** The face of the avatar: the FACE_EXPRESSIONS the VRM has, set and read; those it lacks. */
+function vrmFace(vrm: VRM): Pick<StageAvatar, 'face' | 'missingExpressions' | 'expressionWeights'> {
   const expr = vrm.expressionManager;
   const has = FACE_EXPRESSIONS.map((n) => !!expr?.getExpression(n));
   const noExpr = FACE_EXPRESSIONS.filter((_, i) => !has[i]);
   return {
-    kind: 'vrm',
-    label: `${title?.name ?? title?.title ?? 'VRM'} (${fileName}, VRM ${v0 ? '0.x' : '1.0'})`,
-    root,
-    pose: (ch) =>
-      applyPose(lookup, ch, {
-        mirrorZ: v0,
-        gaze: lookAt
-          ? (yaw, pitch) => {
-              lookAt.yaw = yaw;
-              lookAt.pitch = pitch;
-            }
-          : undefined,
-      }),
-    update: (dt) => vrm!.update(dt),
     face: (w) => {
       for (let i = 0; i < FACE_EXPRESSIONS.length; i++) if (has[i]) expr!.setValue(FACE_EXPRESSIONS[i], w[i + 1]);
     },
     missingExpressions: noExpr,
     expressionWeights: () =>
       Object.fromEntries(FACE_EXPRESSIONS.filter((_, i) => has[i]).map((n) => [n, expr!.getValue(n) ?? 0])),
+  };
+}
+
+/** Gaze set on the VRM's lookAt, when it has one. */
+function vrmGaze(vrm: VRM): ((yaw: number, pitch: number) => void) | undefined {
+  const lookAt = vrm.lookAt;
+  return lookAt
+    ? (yaw, pitch) => {
+        lookAt.yaw = yaw;
+        lookAt.pitch = pitch;
+      }
+    : undefined;
+}
+
+/** Loads a VRM file as a stage avatar; an AvatarError says what is wrong with a file that cannot be one. */
+export async function loadVrmAvatar(bytes: ArrayBuffer, fileName: string): Promise<StageAvatar> {
+  const vrm = await parseVrm(bytes, fileName);
+  checkBones(vrm, fileName);
+  const v0 = vrm.meta?.metaVersion === '0';
+  const root = stageRoot(vrm, v0);
+  const lookup = (n: string) =>
+    vrm.humanoid.getNormalizedBoneNode(n as Parameters<VRM['humanoid']['getNormalizedBoneNode']>[0]);
+  const title = vrm.meta as { name?: string; title?: string } | undefined;
+  const { face, missingExpressions, expressionWeights } = vrmFace(vrm);
+  const gaze = vrmGaze(vrm);
+  return {
+    kind: 'vrm',
+    label: `${title?.name ?? title?.title ?? 'VRM'} (${fileName}, VRM ${v0 ? '0.x' : '1.0'})`,
+    root,
+    pose: (ch) => applyPose(lookup, ch, { mirrorZ: v0, gaze }),
+    update: (dt) => vrm.update(dt),
+    face,
+    missingExpressions,
+    expressionWeights,
     bone: (n) => lookup(n) ?? null,
-    rawBone: (n) => vrm!.humanoid.getRawBoneNode(n as Parameters<VRM['humanoid']['getRawBoneNode']>[0]) ?? null,
-    dispose: () => VRMUtils.deepDispose(vrm!.scene),
+    rawBone: (n) => vrm.humanoid.getRawBoneNode(n as Parameters<VRM['humanoid']['getRawBoneNode']>[0]) ?? null,
+    dispose: () => VRMUtils.deepDispose(vrm.scene),
   };
 }

@@ -16,6 +16,42 @@ import type { WindowCache } from './window-cache';
 /** What a feature Worker's answers to one request go to. */
 type FeatureRequest = (m: FromFeatures) => void;
 
+/** One generation in the inference Worker: what it asked for, where its windows go, who is told. */
+interface Job {
+  id: number;
+  cache: WindowCache;
+  keys: Map<number, string>;
+  missing: number[];
+  marking: Float32Array;
+  cb: GenerateOptions;
+  /** The motion of the leading windows cached so far, and how many they are. */
+  partial: () => { clip: MotionClip; count: number };
+}
+
+/** The motion of the leading windows the cache holds, with the face and idle life on top. */
+function assemblePartial(
+  recording: Recording,
+  cache: WindowCache,
+  starts: number[],
+  keys: Map<number, string>,
+  marking: Float32Array,
+  meta: ModelMeta,
+): { clip: MotionClip; count: number } {
+  const { windows, count } = cache.leading(starts, keys);
+  const covered = Math.min(recording.frames, (count - 1) * meta.io.inferenceHop + WINDOW);
+  const clip = assembleMotion(windows, count, covered, meta);
+  clip.life = recording.lifeFor(clip, marking); // the face and idle life on top
+  return { clip, count };
+}
+
+/** Caches a batch of windows from the Worker. */
+function storeWindows(job: Job, m: Extract<FromInference, { type: 'windows' }>): void {
+  m.starts.forEach((s, i) => {
+    // views into the transferred batch, not copies
+    job.cache.put(s, job.keys.get(s)!, m.data.subarray(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM));
+  });
+}
+
 export class S2MClient implements Generator {
   meta: ModelMeta | null = null;
   threads = 0;
@@ -149,37 +185,35 @@ export class S2MClient implements Generator {
     const meta = this.meta;
     if (!meta) throw new Error('Load a model first.');
     const id = this.nextId++;
-    const frames = recording.frames;
     const { starts, missing, keys } = cache.plan(marking);
-    const partial = () => {
-      const { windows, count } = cache.leading(starts, keys);
-      const covered = Math.min(frames, (count - 1) * meta.io.inferenceHop + WINDOW);
-      const clip = assembleMotion(windows, count, covered, meta);
-      clip.life = recording.lifeFor(clip, marking); // the face and idle life on top
-      return { clip, count };
-    };
+    const partial = () => assemblePartial(recording, cache, starts, keys, marking, meta);
     if (missing.length === 0) {
       const { clip } = partial();
       cb.onPartial?.(clip, marking, starts.length, starts.length);
       return { id, marking, computed: 0, total: starts.length, done: Promise.resolve(clip), cancel: () => {} };
     }
+    const done = this.windowsDone({ id, cache, keys, missing, marking, cb, partial });
+    this.sendGenerate(recording, id, marking, missing);
+    return { id, marking, computed: missing.length, total: starts.length, done, cancel: () => this.cancel(id) };
+  }
+
+  /** Resolves with the motion once the Worker has sent every missing window, showing it as it grows on the way. */
+  private windowsDone(job: Job): Promise<MotionClip> {
+    const { id, missing, marking, cb } = job;
     let received = 0;
     let lastPartial = -Infinity;
     let receivedAtPartial = 0;
-    const done = new Promise<MotionClip>((resolve, reject) => {
+    return new Promise<MotionClip>((resolve, reject) => {
       const l = (m: FromInference) => {
         if (!('id' in m) || m.id !== id) return;
         if (m.type === 'windows') {
-          m.starts.forEach((s, i) => {
-            // views into the transferred batch, not copies
-            cache.put(s, keys.get(s)!, m.data.subarray(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM));
-          });
+          storeWindows(job, m);
           received += m.count;
           const last = received === missing.length;
           // Re-assemble for playback at most every 250 ms, once the playable part has doubled, and at the end:
           // each assembly is O(length), so a long recording costs O(length · log windows) of copies, not O(length²).
           if (last || (performance.now() - lastPartial > 250 && received >= 2 * receivedAtPartial)) {
-            const { clip, count } = partial();
+            const { clip, count } = job.partial();
             lastPartial = performance.now();
             receivedAtPartial = received;
             if (count > 0) cb.onPartial?.(clip, marking, received, missing.length);
@@ -198,18 +232,27 @@ export class S2MClient implements Generator {
       };
       this.inferenceListeners.add(l);
     });
+  }
+
+  /** Asks the Worker for the missing windows of the recording under this marking. */
+  private sendGenerate(recording: Recording, id: number, marking: Float32Array, missing: number[]): void {
     const mk = marking.slice();
-    const msg = { type: 'generate', id, recording: recording.id, frames, marking: mk, starts: missing } as const;
+    const msg = {
+      type: 'generate',
+      id,
+      recording: recording.id,
+      frames: recording.frames,
+      marking: mk,
+      starts: missing,
+    } as const;
     if (recording.id !== this.sentRecording) {
       // the Worker gets this recording's features once (a transferred copy); later generations send the marking only
       const f = recording.features.data.slice();
       this.sentRecording = recording.id;
       this.post({ ...msg, features: f }, [f.buffer, mk.buffer]);
     } else this.post(msg, [mk.buffer]);
-    return { id, marking, computed: missing.length, total: starts.length, done, cancel: () => this.cancel(id) };
   }
 
-  /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
   /** A port on which live mode's Worker asks the loaded model for single windows (src/live/live.worker.ts). */
   livePort(): MessagePort {
     const { port1, port2 } = new MessageChannel();
@@ -217,6 +260,7 @@ export class S2MClient implements Generator {
     return port1;
   }
 
+  /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
   dispose(): void {
     this.inference.terminate();
     for (const w of this.features) w.terminate();

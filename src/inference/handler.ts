@@ -25,32 +25,115 @@ function normaliseInPlace(x: Float32Array, m: ModelMeta): Float32Array {
   return x;
 }
 
-export function createInferenceHandler(post: Post, fetcher: Fetcher) {
-  let session: GeneratorSession | null = null;
-  let meta: ModelMeta | null = null;
-  const cancelled = new Set<number>();
-  /** The current recording's normalised features (one recording at a time: memory stays bounded). */
-  let held: { recording: number | undefined; frames: number; norm: Float32Array } | null = null;
-  /** One generator run at a time: live windows take turns with a recording's batches. */
-  let turn: Promise<unknown> = Promise.resolve();
-  const run = (speech: Float32Array, marking: Float32Array, b: number): Promise<Float32Array> => {
-    const s = session;
-    if (!s) return Promise.reject(new Error('The model is not loaded yet.'));
-    const r = turn.then(() => s.run(speech, marking, b));
-    turn = r.catch(() => undefined);
-    return r;
-  };
+type GenerateRequest = Extract<ToInference, { type: 'generate' }>;
+type LoadRequest = Extract<ToInference, { type: 'load' }>;
 
-  /** Live mode: one window of raw features, normalised here, run between a recording's batches. */
-  async function liveWindow(m: LiveWindowRequest): Promise<Float32Array> {
-    if (!meta) throw new Error('The model is not loaded yet.');
-    return (await run(normaliseInPlace(m.speech, meta), m.marking, 1)).slice(0, WINDOW * MOTION_DIM);
+/** Fetches the model's metadata and validates it, with a message that says how to fix each way it can be wrong. */
+async function fetchMeta(fetcher: Fetcher, metaUrl: string): Promise<ModelMeta> {
+  const metaRes = await fetcher(metaUrl);
+  if (!metaRes.ok)
+    throw new Error(
+      `The model metadata ${metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.model.export\`.`,
+    );
+  let raw: unknown;
+  const text = await metaRes.text();
+  if (/^\s*</.test(text))
+    throw new Error(
+      `The model metadata ${metaUrl} is missing: the server answered with an HTML page (as servers that answer every path with their index page do). Check the model attribute or put <name>.json and <name>.onnx there.`,
+    );
+  try {
+    raw = JSON.parse(text);
+  } catch {
+    throw new Error(`The model metadata ${metaUrl} is not valid JSON; re-export with \`python -m s2m.model.export\`.`);
+  }
+  return validateMeta(raw, metaUrl);
+}
+
+/** Fetches the model's .onnx and checks it against its metadata. */
+async function fetchModel(fetcher: Fetcher, meta: ModelMeta, modelUrl: string): Promise<Uint8Array> {
+  const res = await fetcher(modelUrl);
+  if (!res.ok)
+    throw new Error(
+      `The ${meta.variant} model ${modelUrl} is missing (HTTP ${res.status}); its metadata is there. Put the .onnx beside its .json.`,
+    );
+  const bytes = new Uint8Array(await res.arrayBuffer());
+  await checkModelFile(meta, bytes, modelUrl);
+  return bytes;
+}
+
+/** Runs one window of silence through a new session; returns how long it took (ms). */
+async function warmUp(session: GeneratorSession): Promise<number> {
+  const t0 = performance.now();
+  await session.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1);
+  return performance.now() - t0;
+}
+
+/** The generator's inputs for `b` windows from `starts[w]` on: normalised speech and marking, window after window. */
+function batchInputs(
+  norm: Float32Array,
+  msg: GenerateRequest,
+  starts: number[],
+  w: number,
+  b: number,
+): { speech: Float32Array; marking: Float32Array } {
+  const speech = new Float32Array(b * WINDOW * SPEECH_DIM);
+  const marking = new Float32Array(b * WINDOW * PEOPLE);
+  for (let i = 0; i < b; i++) {
+    sliceWindow(norm, msg.frames, SPEECH_DIM, starts[w + i], WINDOW, speech, i * WINDOW * SPEECH_DIM);
+    sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
+  }
+  return { speech, marking };
+}
+
+/** The Worker's state (the model, the current recording's features, cancellations) and its answer to each message. */
+class InferenceHandler {
+  private session: GeneratorSession | null = null;
+  private meta: ModelMeta | null = null;
+  private readonly cancelled = new Set<number>();
+  /** The current recording's normalised features (one recording at a time: memory stays bounded). */
+  private held: { recording: number | undefined; frames: number; norm: Float32Array } | null = null;
+  /** One generator run at a time: live windows take turns with a recording's batches. */
+  private turn: Promise<unknown> = Promise.resolve();
+  private readonly post: Post;
+  private readonly fetcher: Fetcher;
+
+  constructor(post: Post, fetcher: Fetcher) {
+    this.post = post;
+    this.fetcher = fetcher;
   }
 
-  function attach(port: MessagePort): void {
+  /** Handles one message; any failure is posted as an error. */
+  async handle(msg: ToInference): Promise<void> {
+    try {
+      if (msg.type === 'load') await this.load(msg);
+      else if (msg.type === 'generate') await this.generate(msg);
+      else if (msg.type === 'cancel') this.cancelled.add(msg.id);
+      else if (msg.type === 'attach') this.attach(msg.port);
+    } catch (e) {
+      this.post({ type: 'error', id: 'id' in msg ? msg.id : undefined, message: (e as Error).message ?? String(e) });
+    }
+  }
+
+  /** Runs the generator on `b` windows once the runs before have ended. */
+  private run(speech: Float32Array, marking: Float32Array, b: number): Promise<Float32Array> {
+    const s = this.session;
+    if (!s) return Promise.reject(new Error('The model is not loaded yet.'));
+    const r = this.turn.then(() => s.run(speech, marking, b));
+    this.turn = r.catch(() => undefined);
+    return r;
+  }
+
+  /** Live mode: one window of raw features, normalised here, run between a recording's batches. */
+  private async liveWindow(m: LiveWindowRequest): Promise<Float32Array> {
+    if (!this.meta) throw new Error('The model is not loaded yet.');
+    return (await this.run(normaliseInPlace(m.speech, this.meta), m.marking, 1)).slice(0, WINDOW * MOTION_DIM);
+  }
+
+  /** Answers live mode's window requests on its port. */
+  private attach(port: MessagePort): void {
     port.onmessage = async (e: MessageEvent<LiveWindowRequest>) => {
       try {
-        const motion = await liveWindow(e.data);
+        const motion = await this.liveWindow(e.data);
         port.postMessage({ id: e.data.id, motion } satisfies LiveWindowReply, [motion.buffer]);
       } catch (err) {
         port.postMessage({ id: e.data.id, error: (err as Error).message ?? String(err) } satisfies LiveWindowReply);
@@ -58,74 +141,50 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
     };
   }
 
-  function normalised(msg: Extract<ToInference, { type: 'generate' }>, m: ModelMeta): Float32Array {
+  /** The recording's normalised features: those sent with the message, else those held from its last one. */
+  private normalised(msg: GenerateRequest, m: ModelMeta): Float32Array {
     if (msg.features) {
       const norm = normaliseInPlace(msg.features, m); // transferred to this Worker: no copy
-      held = { recording: msg.recording, frames: msg.frames, norm };
+      this.held = { recording: msg.recording, frames: msg.frames, norm };
       return norm;
     }
+    const held = this.held;
     if (!held || held.recording !== msg.recording || held.frames !== msg.frames)
       throw new Error('The speech features of this recording were not sent to the inference Worker; generate again.');
     return held.norm;
   }
 
-  async function load(msg: Extract<ToInference, { type: 'load' }>): Promise<void> {
-    const metaRes = await fetcher(msg.metaUrl);
-    if (!metaRes.ok)
-      throw new Error(
-        `The model metadata ${msg.metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.model.export\`.`,
-      );
-    let raw: unknown;
-    const text = await metaRes.text();
-    if (/^\s*</.test(text))
-      throw new Error(
-        `The model metadata ${msg.metaUrl} is missing: the server answered with an HTML page (as servers that answer every path with their index page do). Check the model attribute or put <name>.json and <name>.onnx there.`,
-      );
-    try {
-      raw = JSON.parse(text);
-    } catch {
-      throw new Error(
-        `The model metadata ${msg.metaUrl} is not valid JSON; re-export with \`python -m s2m.model.export\`.`,
-      );
-    }
-    meta = validateMeta(raw, msg.metaUrl);
-    const res = await fetcher(msg.modelUrl);
-    if (!res.ok)
-      throw new Error(
-        `The ${meta.variant} model ${msg.modelUrl} is missing (HTTP ${res.status}); its metadata is there. Put the .onnx beside its .json.`,
-      );
-    const bytes = new Uint8Array(await res.arrayBuffer());
-    await checkModelFile(meta, bytes, msg.modelUrl);
-    session = await createGeneratorSession(bytes, {
+  /** Loads the model and its metadata, warms it up and posts 'ready'. */
+  private async load(msg: LoadRequest): Promise<void> {
+    this.meta = await fetchMeta(this.fetcher, msg.metaUrl);
+    const meta = this.meta;
+    const bytes = await fetchModel(this.fetcher, meta, msg.modelUrl);
+    const session = await createGeneratorSession(bytes, {
       numThreads: msg.numThreads,
       wasmPaths: msg.wasmPaths,
     });
-    const t0 = performance.now();
-    await session.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1);
-    post({ type: 'ready', meta, threads: session.threads, warmupMs: performance.now() - t0 });
+    this.session = session;
+    const warmupMs = await warmUp(session);
+    this.post({ type: 'ready', meta, threads: session.threads, warmupMs });
   }
 
-  async function generate(msg: Extract<ToInference, { type: 'generate' }>): Promise<void> {
-    if (!session || !meta) throw new Error('The model is not loaded yet.');
+  /** Runs the recording's windows batch by batch, posting each; stops early when cancelled. */
+  private async generate(msg: GenerateRequest): Promise<void> {
+    if (!this.session || !this.meta) throw new Error('The model is not loaded yet.');
     const t0 = performance.now();
-    const norm = normalised(msg, meta);
+    const norm = this.normalised(msg, this.meta);
     // All windows, or only those the page asks for (the rest are cached there).
-    const starts = msg.starts ?? planWindows(msg.frames, WINDOW, meta.io.inferenceHop);
+    const starts = msg.starts ?? planWindows(msg.frames, WINDOW, this.meta.io.inferenceHop);
     let w = 0;
     while (w < starts.length) {
-      if (cancelled.delete(msg.id)) {
-        post({ type: 'cancelled', id: msg.id });
+      if (this.cancelled.delete(msg.id)) {
+        this.post({ type: 'cancelled', id: msg.id });
         return;
       }
       const b = Math.min(w === 0 ? 1 : BATCH, starts.length - w);
-      const speech = new Float32Array(b * WINDOW * SPEECH_DIM);
-      const marking = new Float32Array(b * WINDOW * PEOPLE);
-      for (let i = 0; i < b; i++) {
-        sliceWindow(norm, msg.frames, SPEECH_DIM, starts[w + i], WINDOW, speech, i * WINDOW * SPEECH_DIM);
-        sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
-      }
-      const out = (await run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
-      post(
+      const { speech, marking } = batchInputs(norm, msg, starts, w, b);
+      const out = (await this.run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
+      this.post(
         {
           type: 'windows',
           id: msg.id,
@@ -141,17 +200,14 @@ export function createInferenceHandler(post: Post, fetcher: Fetcher) {
       // Yield so that a 'cancel' message can be handled between batches.
       await new Promise((r) => setTimeout(r, 0));
     }
-    post({ type: 'done', id: msg.id, ms: performance.now() - t0, windows: starts.length });
+    this.post({ type: 'done', id: msg.id, ms: performance.now() - t0, windows: starts.length });
   }
+}
 
+/** The Worker's message handler: load a model, generate a recording's windows, cancel, attach a live port. */
+export function createInferenceHandler(post: Post, fetcher: Fetcher): (msg: ToInference) => Promise<void> {
+  const handler = new InferenceHandler(post, fetcher);
   return async function handle(msg: ToInference): Promise<void> {
-    try {
-      if (msg.type === 'load') await load(msg);
-      else if (msg.type === 'generate') await generate(msg);
-      else if (msg.type === 'cancel') cancelled.add(msg.id);
-      else if (msg.type === 'attach') attach(msg.port);
-    } catch (e) {
-      post({ type: 'error', id: 'id' in msg ? msg.id : undefined, message: (e as Error).message ?? String(e) });
-    }
+    await handler.handle(msg);
   };
 }

@@ -175,11 +175,18 @@ export function encodeProject(p: Project): Blob {
   return new Blob([head, text, ...parts], { type: 'application/x-s2m-project' });
 }
 
-export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): Project {
-  const bad = (why: string) =>
+type Bad = (why: string) => ProjectError;
+
+/** The error for a file that is not a usable project, saying why. */
+function badProject(fileName: string): Bad {
+  return (why) =>
     new ProjectError(
       `${fileName} is not a usable S2M-Net project (${why}). Open a .s2m file saved by "Export ▸ Project"; your current work is unchanged.`,
     );
+}
+
+/** The JSON header and the offset of the bytes after it; refuses a file without the magic or with a damaged header. */
+function readHeader(buf: ArrayBuffer, bad: Bad): { j: Header; base: number } {
   if (buf.byteLength < 12 || new TextDecoder().decode(new Uint8Array(buf, 0, 8)) !== MAGIC)
     throw bad('it does not start with S2MPROJ1');
   const n = new DataView(buf).getUint32(8, true);
@@ -191,7 +198,11 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
     throw bad('its header is not JSON');
   }
   if (j?.format !== 's2m-project/1') throw bad(`unknown format ${JSON.stringify(j?.format)}`);
-  const base = 12 + n;
+  return { j, base: 12 + n };
+}
+
+/** Reads the binary parts the header refers to (from `base` on), refusing one that runs past the end. */
+function payloadReader(buf: ArrayBuffer, base: number, bad: Bad) {
   const bytes = (r: Ref): ArrayBuffer => {
     if (!r || !Number.isInteger(r.offset) || !Number.isInteger(r.length) || base + r.offset + r.length > buf.byteLength)
       throw bad('it is truncated');
@@ -207,26 +218,43 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
     type: String(f.type ?? ''),
     bytes: bytes(f.bytes),
   });
-  let motion: Project['motion'] = null;
-  if (j.motion) {
-    const data = floats(j.motion.data);
-    if (data.length !== j.motion.frames * MOTION_DIM) throw bad('its motion has the wrong size');
-    motion = {
-      frames: j.motion.frames,
-      data,
-      model: String(j.motion.model),
-      trained: !!j.motion.trained,
-      segments: Array.isArray(j.motion.segments) ? (j.motion.segments as Segment[]) : undefined,
-    };
-  }
+  return { floats, file };
+}
+
+type Payload = ReturnType<typeof payloadReader>;
+
+/** The saved motion, its data checked against its frame count. */
+function readMotion(m: NonNullable<Header['motion']>, p: Payload, bad: Bad): NonNullable<Project['motion']> {
+  const data = p.floats(m.data);
+  if (data.length !== m.frames * MOTION_DIM) throw bad('its motion has the wrong size');
+  return {
+    frames: m.frames,
+    data,
+    model: String(m.model),
+    trained: !!m.trained,
+    segments: Array.isArray(m.segments) ? (m.segments as Segment[]) : undefined,
+  };
+}
+
+/** Each seat's avatar: a saved VRM file, otherwise the built-in one. */
+function readAvatars(avatars: Header['avatars'], p: Payload): AvatarChoice[] {
+  return Array.from({ length: PEOPLE }, (_, i) => {
+    const a = avatars?.[i];
+    return a?.kind === 'vrm' ? { kind: 'vrm', file: p.file(a.file) } : { kind: 'procedural' };
+  });
+}
+
+/** Reads a project file written by encodeProject; a ProjectError says why a file cannot be opened. */
+export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): Project {
+  const bad = badProject(fileName);
+  const { j, base } = readHeader(buf, bad);
+  const p = payloadReader(buf, base, bad);
+  const motion = j.motion ? readMotion(j.motion, p, bad) : null;
   const segs = j.segments;
   if (!Array.isArray(segs)) throw bad('it has no marking');
-  const avatars: AvatarChoice[] = Array.from({ length: PEOPLE }, (_, i) => {
-    const a = j.avatars?.[i];
-    return a?.kind === 'vrm' ? { kind: 'vrm', file: file(a.file) } : { kind: 'procedural' };
-  });
+  const avatars = readAvatars(j.avatars, p);
   return {
-    audio: j.audio ? file(j.audio) : null,
+    audio: j.audio ? p.file(j.audio) : null,
     segments: (segs as Segment[]).map((s) => ({ start: Number(s.start), end: Number(s.end), who: Number(s.who) })),
     motion,
     avatars,
@@ -234,9 +262,9 @@ export function decodeProject(buf: ArrayBuffer, fileName = 'the project file'): 
     voices: j.voices
       ? readVoices({
           frames: j.voices.frames,
-          levels: floats(j.voices.levels),
-          tilts: floats(j.voices.tilts),
-          voiced: floats(j.voices.voiced),
+          levels: p.floats(j.voices.levels),
+          tilts: p.floats(j.voices.tilts),
+          voiced: p.floats(j.voices.voiced),
         })
       : null,
   };

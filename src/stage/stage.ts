@@ -45,6 +45,63 @@ function rendererName(gl: WebGLRenderingContext | WebGL2RenderingContext): strin
   return String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
 }
 
+/** The lights (sky, sun with shadows, rim) and the floor. */
+function lightScene(scene: THREE.Scene): void {
+  scene.add(new THREE.HemisphereLight(0xdfe8ff, 0x3a3028, 1.4));
+  const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+  sun.position.set(2, 4, 3);
+  sun.castShadow = true;
+  sun.shadow.mapSize.set(1024, 1024);
+  scene.add(sun);
+  const rim = new THREE.DirectionalLight(0x9fb8ff, 0.8);
+  rim.position.set(-3, 2.5, -3);
+  scene.add(rim);
+  const floor = new THREE.Mesh(
+    new THREE.CircleGeometry(3, 48),
+    new THREE.MeshStandardMaterial({ color: 0x39414f, roughness: 0.9 }),
+  );
+  floor.rotation.x = -Math.PI / 2;
+  floor.receiveShadow = true;
+  scene.add(floor);
+}
+
+/** The ring on the floor of seat p, in its person's colour. */
+function seatRing(p: number): THREE.Mesh {
+  const ring = new THREE.Mesh(
+    new THREE.RingGeometry(0.3, 0.34, 40),
+    new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p], transparent: true, opacity: 0.6 }),
+  );
+  ring.rotation.x = -Math.PI / 2;
+  ring.position.y = 0.005;
+  return ring;
+}
+
+/** The cone over seat p (at x, z) shown while p speaks; hidden. */
+function speakerMarker(p: number, x: number, z: number): THREE.Mesh {
+  const m = new THREE.Mesh(
+    new THREE.ConeGeometry(0.05, 0.1, 16),
+    new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p] }),
+  );
+  m.rotation.x = Math.PI;
+  m.position.set(x, 1.9, z);
+  m.visible = false;
+  return m;
+}
+
+/** The arrow of p's gaze; hidden. */
+function gazeArrow(p: number): THREE.ArrowHelper {
+  const arrow = new THREE.ArrowHelper(
+    new THREE.Vector3(0, 0, 1),
+    new THREE.Vector3(),
+    0.9,
+    PERSON_COLORS[p],
+    0.07,
+    0.035,
+  );
+  arrow.visible = false;
+  return arrow;
+}
+
 export class Stage {
   readonly renderer: THREE.WebGLRenderer;
   readonly scene = new THREE.Scene();
@@ -79,63 +136,31 @@ export class Stage {
     this.software = /swiftshader|llvmpipe|software/i.test(rendererName(this.renderer.getContext()));
     this.renderer.shadowMap.enabled = !this.software;
     this.scene.background = new THREE.Color(0x1d2330);
-    this.scene.add(new THREE.HemisphereLight(0xdfe8ff, 0x3a3028, 1.4));
-    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
-    sun.position.set(2, 4, 3);
-    sun.castShadow = true;
-    sun.shadow.mapSize.set(1024, 1024);
-    this.scene.add(sun);
-    const rim = new THREE.DirectionalLight(0x9fb8ff, 0.8);
-    rim.position.set(-3, 2.5, -3);
-    this.scene.add(rim);
-    const floor = new THREE.Mesh(
-      new THREE.CircleGeometry(3, 48),
-      new THREE.MeshStandardMaterial({ color: 0x39414f, roughness: 0.9 }),
-    );
-    floor.rotation.x = -Math.PI / 2;
-    floor.receiveShadow = true;
-    this.scene.add(floor);
-    for (let p = 0; p < PEOPLE; p++) {
-      const seat = new THREE.Group();
-      const [x, y, z] = seatPosition(p);
-      seat.position.set(x, y, z);
-      seat.rotation.y = seatFacingRad(p); // face the centre
-      this.scene.add(seat);
-      this.seats.push(seat);
-      const ring = new THREE.Mesh(
-        new THREE.RingGeometry(0.3, 0.34, 40),
-        new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p], transparent: true, opacity: 0.6 }),
-      );
-      ring.rotation.x = -Math.PI / 2;
-      ring.position.y = 0.005;
-      seat.add(ring);
-      const m = new THREE.Mesh(
-        new THREE.ConeGeometry(0.05, 0.1, 16),
-        new THREE.MeshBasicMaterial({ color: PERSON_COLORS[p] }),
-      );
-      m.rotation.x = Math.PI;
-      m.position.set(x, 1.9, z);
-      m.visible = false;
-      this.scene.add(m);
-      this.markers.push(m);
-      const arrow = new THREE.ArrowHelper(
-        new THREE.Vector3(0, 0, 1),
-        new THREE.Vector3(),
-        0.9,
-        PERSON_COLORS[p],
-        0.07,
-        0.035,
-      );
-      arrow.visible = false;
-      this.scene.add(arrow);
-      this.gazeArrows.push(arrow);
-      this.avatars.push(builtInAvatar(p));
-      seat.add(this.avatars[p].root);
-    }
+    lightScene(this.scene);
+    for (let p = 0; p < PEOPLE; p++) this.addSeat(p);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.addEventListener('change', () => this.invalidate());
     this.controls.target.set(0, 1.2, 0);
     this.setCamera('overview');
+  }
+
+  /** Seat p facing the centre, with its ring, its speaker marker, its gaze arrow and its built-in avatar. */
+  private addSeat(p: number): void {
+    const seat = new THREE.Group();
+    const [x, y, z] = seatPosition(p);
+    seat.position.set(x, y, z);
+    seat.rotation.y = seatFacingRad(p); // face the centre
+    this.scene.add(seat);
+    this.seats.push(seat);
+    seat.add(seatRing(p));
+    const m = speakerMarker(p, x, z);
+    this.scene.add(m);
+    this.markers.push(m);
+    const arrow = gazeArrow(p);
+    this.scene.add(arrow);
+    this.gazeArrows.push(arrow);
+    this.avatars.push(builtInAvatar(p));
+    seat.add(this.avatars[p].root);
   }
 
   /** Show where each interlocutor looks (an arrow from between the eyes). */

@@ -60,12 +60,18 @@ function time(s: string): number {
 
 const secs = (t: number) => t.toFixed(2);
 
-/**
- * Parse an Audacity label track or a CSV file (told apart by the first non-blank line).
- * `duration` (seconds): an end more than 50 ms past it is refused, a smaller overrun clipped.
- */
-export function parseLabels(text: string, fileName = 'the label file', duration?: number): Segment[] {
-  const body = text.startsWith('\uFEFF') ? text.slice(1) : text;
+/** Throws the LabelError of line i (0-based) of the file. */
+type Fail = (i: number, code: LabelErrorCode, msg: string) => never;
+
+/** The Fail of one file: its messages name the file and the line. */
+function failer(fileName: string): Fail {
+  return (i, code, msg) => {
+    throw new LabelError(`${fileName}, line ${i + 1}: ${msg}${/[.?!]$/.test(msg) ? '' : '.'}${UNCHANGED}`, code, i + 1);
+  };
+}
+
+/** Refuses a file that holds binary data (a NUL, or too many non-printable characters). */
+function assertText(body: string, fileName: string): void {
   const chars = Array.from(body);
   const bad = chars.filter((c) => !printable(c)).length;
   if (body.includes('\0') || (chars.length > 0 && bad > NON_PRINTABLE_SHARE * chars.length))
@@ -74,69 +80,103 @@ export function parseLabels(text: string, fileName = 'the label file', duration?
         `("start<TAB>end<TAB>P1") or a CSV with the header "start,end,speaker".${UNCHANGED}`,
       'not-text',
     );
-  const lines = body.split(/\r?\n/);
+}
+
+/** The first non-blank line (-1: none) and whether it is the CSV header; refuses a CSV without that header. */
+function detectFormat(lines: string[], fail: Fail): { first: number; csv: boolean } {
   const first = lines.findIndex((l) => trim(l) !== '');
   const csv = first >= 0 && /^start[ \t]*,[ \t]*end[ \t]*,[ \t]*speaker$/i.test(trim(lines[first]));
-  const fail = (i: number, code: LabelErrorCode, msg: string): never => {
-    throw new LabelError(`${fileName}, line ${i + 1}: ${msg}${/[.?!]$/.test(msg) ? '' : '.'}${UNCHANGED}`, code, i + 1);
-  };
   if (!csv && first >= 0 && lines[first].includes(',') && !lines[first].includes('\t'))
     fail(
       first,
       'csv-header',
       `a CSV label file starts with the header "start,end,speaker", got "${excerpt(lines[first])}"`,
     );
+  return { first, csv };
+}
+
+/** The 0-based speaker of a CSV line's label (0, 1 or 2). */
+function csvSpeaker(label: string, i: number, fail: Fail): number {
+  if (!/^[0-2]$/.test(label)) fail(i, 'speaker', `speaker must be 0, 1 or 2 (0-based), got "${excerpt(label)}"`);
+  return Number(label);
+}
+
+/** The 0-based speaker of an Audacity label (P1, P2, P3 or 1, 2, 3, with a few spelled-out prefixes). */
+function audacitySpeaker(label: string, i: number, fail: Fail): number {
+  const m = /^(?:p|person|speaker|spk)?[ \t]*([0-9]+)$/i.exec(label);
+  const n = m ? Number(m[1]) : -1;
+  if (n === 0)
+    fail(
+      i,
+      'label-zero',
+      `label "${excerpt(label)}": Audacity labels count from 1 (P1, P2, P3); ` +
+        'the 0-based format is CSV with the header start,end,speaker',
+    );
+  if (!(n >= 1 && n <= PEOPLE))
+    fail(i, 'label', `label must name an interlocutor (P1, P2 or P3), got "${excerpt(label)}"`);
+  return n - 1;
+}
+
+/** The end, clipped to the audio; refuses a label that starts at or ends well past its end. */
+function clippedEnd(start: number, end: number, duration: number | undefined, i: number, fail: Fail): number {
+  if (duration === undefined) return end;
+  if (end > duration + END_SLACK_S || start >= duration) {
+    const at = start >= duration ? `starts at ${secs(start)} s` : `ends at ${secs(end)} s`;
+    fail(
+      i,
+      'past-end',
+      `${at}, past the end of the audio (${secs(duration)} s): is it the label file of another recording?`,
+    );
+  }
+  return Math.min(end, duration);
+}
+
+/** One line's segment, or null for a line that holds none (blank, the CSV header, an Audacity spectral selection). */
+function parseLine(
+  line: string,
+  i: number,
+  format: { first: number; csv: boolean },
+  fail: Fail,
+  duration?: number,
+): Segment | null {
+  const { first, csv } = format;
+  if (trim(line) === '' || (csv && i === first)) return null;
+  // Audacity writes a spectral-selection line "\<TAB>f0<TAB>f1" under a label.
+  if (!csv && line.startsWith('\\')) return null;
+  const cols = line.split(csv ? ',' : '\t');
+  if (cols.length < 3)
+    fail(
+      i,
+      'columns',
+      csv
+        ? `expected "start,end,speaker", got "${excerpt(line)}"`
+        : `expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "${excerpt(line)}"`,
+    );
+  const start = time(cols[0]);
+  const end = time(cols[1]);
+  if (!Number.isFinite(start) || !Number.isFinite(end))
+    fail(i, 'time', `the times "${excerpt(cols[0])}" and "${excerpt(cols[1])}" must be numbers of seconds`);
+  const label = trim(cols.slice(2).join(csv ? ',' : '\t'));
+  const who = csv ? csvSpeaker(label, i, fail) : audacitySpeaker(label, i, fail);
+  if (start < 0) fail(i, 'negative', `starts at ${start} s, before the recording begins (0 s)`);
+  if (end <= start) fail(i, 'order', `ends (${end} s) before it starts (${start} s)`);
+  return { start, end: clippedEnd(start, end, duration, i, fail), who };
+}
+
+/**
+ * Parse an Audacity label track or a CSV file (told apart by the first non-blank line).
+ * `duration` (seconds): an end more than 50 ms past it is refused, a smaller overrun clipped.
+ */
+export function parseLabels(text: string, fileName = 'the label file', duration?: number): Segment[] {
+  const body = text.startsWith('\uFEFF') ? text.slice(1) : text;
+  assertText(body, fileName);
+  const lines = body.split(/\r?\n/);
+  const fail = failer(fileName);
+  const format = detectFormat(lines, fail);
   const segs: Segment[] = [];
   lines.forEach((line, i) => {
-    if (trim(line) === '' || (csv && i === first)) return;
-    // Audacity writes a spectral-selection line "\<TAB>f0<TAB>f1" under a label.
-    if (!csv && line.startsWith('\\')) return;
-    const cols = line.split(csv ? ',' : '\t');
-    if (cols.length < 3)
-      fail(
-        i,
-        'columns',
-        csv
-          ? `expected "start,end,speaker", got "${excerpt(line)}"`
-          : `expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "${excerpt(line)}"`,
-      );
-    const start = time(cols[0]);
-    let end = time(cols[1]);
-    if (!Number.isFinite(start) || !Number.isFinite(end))
-      fail(i, 'time', `the times "${excerpt(cols[0])}" and "${excerpt(cols[1])}" must be numbers of seconds`);
-    const label = trim(cols.slice(2).join(csv ? ',' : '\t'));
-    let who: number;
-    if (csv) {
-      if (!/^[0-2]$/.test(label)) fail(i, 'speaker', `speaker must be 0, 1 or 2 (0-based), got "${excerpt(label)}"`);
-      who = Number(label);
-    } else {
-      const m = /^(?:p|person|speaker|spk)?[ \t]*([0-9]+)$/i.exec(label);
-      const n = m ? Number(m[1]) : -1;
-      if (n === 0)
-        fail(
-          i,
-          'label-zero',
-          `label "${excerpt(label)}": Audacity labels count from 1 (P1, P2, P3); ` +
-            'the 0-based format is CSV with the header start,end,speaker',
-        );
-      if (!(n >= 1 && n <= PEOPLE))
-        fail(i, 'label', `label must name an interlocutor (P1, P2 or P3), got "${excerpt(label)}"`);
-      who = n - 1;
-    }
-    if (start < 0) fail(i, 'negative', `starts at ${start} s, before the recording begins (0 s)`);
-    if (end <= start) fail(i, 'order', `ends (${end} s) before it starts (${start} s)`);
-    if (duration !== undefined) {
-      if (end > duration + END_SLACK_S || start >= duration) {
-        const at = start >= duration ? `starts at ${secs(start)} s` : `ends at ${secs(end)} s`;
-        fail(
-          i,
-          'past-end',
-          `${at}, past the end of the audio (${secs(duration)} s): is it the label file of another recording?`,
-        );
-      }
-      end = Math.min(end, duration);
-    }
-    segs.push({ start, end, who });
+    const seg = parseLine(line, i, format, fail, duration);
+    if (seg) segs.push(seg);
   });
   if (segs.length === 0)
     throw new LabelError(

@@ -69,11 +69,8 @@ async function waitForViewport(spec: Spec): Promise<void> {
   }
 }
 
-async function main(): Promise<void> {
-  const spec = await Api.spec();
-  page.spec = spec;
-  $('title').textContent = spec.title;
-  document.title = spec.title;
+/** The Prolific ids of the link (null for an anonymous study), then the address without them. */
+function readProlific(spec: Spec): Record<string, string> | null {
   const q = new URLSearchParams(location.search);
   const prolific =
     spec.recruitment.mode === 'prolific'
@@ -85,38 +82,44 @@ async function main(): Promise<void> {
       : null;
   // the Prolific id stays out of the address bar (and of history) once read
   if (q.has('PROLIFIC_PID')) history.replaceState(null, '', location.pathname);
-  await waitForViewport(spec);
-  const api = new Api(spec.id);
+  return prolific;
+}
+
+/** Asks for consent unless this browser gave it and holds a session. */
+async function askConsent(api: Api, spec: Spec): Promise<void> {
   const consentKey = `s2m-study:${spec.id}:consent`;
-  if (!api.token || !localStorage.getItem(consentKey)) {
-    page.step = 'consent';
-    $('consent-text').textContent = spec.texts.consent;
-    show('consent');
-    $('agree').focus();
-    await click('agree');
-    localStorage.setItem(consentKey, '1');
+  if (api.token && localStorage.getItem(consentKey)) return;
+  page.step = 'consent';
+  $('consent-text').textContent = spec.texts.consent;
+  show('consent');
+  $('agree').focus();
+  await click('agree');
+  localStorage.setItem(consentKey, '1');
+}
+
+/** The instructions, then the sound check if the study has one. */
+async function instruct(spec: Spec): Promise<void> {
+  page.step = 'instructions';
+  $('instructions-text').textContent = spec.texts.instructions;
+  show('instructions');
+  $('begin').focus();
+  await click('begin');
+  if (spec.checks.audioCheck) {
+    page.step = 'sound-check';
+    show('audio-check');
+    await soundCheck();
   }
-  let state = await api.session(prolific);
-  page.state = state;
-  keepAlive(api, spec.heartbeatSeconds);
+}
+
+/** The progress bar: trials answered of the schedule's total. */
+function showProgress(state: State): void {
   const progress = $<HTMLProgressElement>('progress');
-  const setProgress = () => {
-    progress.max = state.total;
-    progress.value = Object.keys(state.answered).length;
-  };
-  setProgress();
-  if (state.next === 0) {
-    page.step = 'instructions';
-    $('instructions-text').textContent = spec.texts.instructions;
-    show('instructions');
-    $('begin').focus();
-    await click('begin');
-    if (spec.checks.audioCheck) {
-      page.step = 'sound-check';
-      show('audio-check');
-      await soundCheck();
-    }
-  }
+  progress.max = state.total;
+  progress.value = Object.keys(state.answered).length;
+}
+
+/** Runs every unanswered trial of the schedule from `state.next` on, sending each answer. */
+async function runTrials(api: Api, spec: Spec, state: State): Promise<void> {
   $('question').textContent = spec.texts.question;
   const clips = new Map(spec.clips.map((c) => [c.id, c]));
   for (let i = state.next; i < state.total; i++) {
@@ -136,8 +139,12 @@ async function main(): Promise<void> {
     await api.answer({ trial: trial.id, ...a });
     state = { ...state, answered: { ...state.answered, [trial.id]: a.choice }, next: i + 1 };
     page.state = state;
-    setProgress();
+    showProgress(state);
   }
+}
+
+/** Finishes the session and shows its completion code (and the way back to Prolific). */
+async function finish(api: Api, spec: Spec): Promise<void> {
   const done = await api.finish();
   page.step = 'done';
   $('done-text').textContent = done.status === 'completed' ? spec.texts.thanks : spec.texts.screenedOut;
@@ -148,6 +155,24 @@ async function main(): Promise<void> {
     a.hidden = false;
   }
   show('done');
+}
+
+async function main(): Promise<void> {
+  const spec = await Api.spec();
+  page.spec = spec;
+  $('title').textContent = spec.title;
+  document.title = spec.title;
+  const prolific = readProlific(spec);
+  await waitForViewport(spec);
+  const api = new Api(spec.id);
+  await askConsent(api, spec);
+  const state = await api.session(prolific);
+  page.state = state;
+  keepAlive(api, spec.heartbeatSeconds);
+  showProgress(state);
+  if (state.next === 0) await instruct(spec);
+  await runTrials(api, spec, state);
+  await finish(api, spec);
 }
 
 main().catch((e) => {

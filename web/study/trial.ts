@@ -39,70 +39,100 @@ export interface Answer {
   events: StudyEvent[];
 }
 
-/** Show the trial; resolves with the participant's answer. */
-export async function runTrial(
+type Log = (type: string) => unknown;
+
+/** When the pair first played to the end (performance.now()), or null before. */
+interface Progress {
+  endedAt: number | null;
+}
+
+/** Shows the two conditions, as videos or as motion on the two stages; returns the stages posed (none for videos). */
+async function showStimuli(
   trial: Trial,
   clip: Clip,
-  scale: number,
-  onShown: () => void,
-  videos = false,
-  life: LifeToggles = ALL_ON,
-): Promise<Answer> {
-  const vids = [$<HTMLVideoElement>('left-video'), $<HTMLVideoElement>('right-video')];
+  videos: boolean,
+  life: LifeToggles,
+  vids: HTMLVideoElement[],
+): Promise<Stage[]> {
   for (const [i, id] of ['left', 'right'].entries()) {
     $(id).hidden = videos;
     vids[i].hidden = !videos;
   }
-  let sl: Stage | null = null;
-  let sr: Stage | null = null;
   if (videos) {
     vids[0].src = clip.video![trial.left];
     vids[1].src = clip.video![trial.right];
-  } else {
-    const [l, r] = await Promise.all([
-      motionOf(clip.motion[trial.left], clip.frames),
-      motionOf(clip.motion[trial.right], clip.frames),
-    ]);
-    [sl, sr] = theStages();
-    const marking = rasterizeMarking(clip.marking, clip.frames);
-    await addLife(clip.audio, marking, [l, r]);
-    for (const s of [sl, sr]) s.setLifeToggles(life);
-    sl.setMotion(l, marking);
-    sr.setMotion(r, marking);
+    return [];
   }
-  const audio = $<HTMLAudioElement>('audio');
-  audio.src = clip.audio;
+  const [l, r] = await Promise.all([
+    motionOf(clip.motion[trial.left], clip.frames),
+    motionOf(clip.motion[trial.right], clip.frames),
+  ]);
+  const [sl, sr] = theStages();
+  const marking = rasterizeMarking(clip.marking, clip.frames);
+  await addLife(clip.audio, marking, [l, r]);
+  for (const s of [sl, sr]) s.setLifeToggles(life);
+  sl.setMotion(l, marking);
+  sr.setMotion(r, marking);
+  return [sl, sr];
+}
+
+/** The trial's event log, its times since now and each with the audio's position. */
+function eventLog(audio: HTMLAudioElement): { events: StudyEvent[]; log: Log } {
   const t0 = performance.now();
   const events: StudyEvent[] = [{ type: 'shown', t: 0 }];
   const log = (type: string) =>
     events.length < 490 && events.push({ type, t: performance.now() - t0, at: audio.currentTime });
-  let endedAt: number | null = null;
-  let plays = 0;
-  const notes = Array.from(document.querySelectorAll<HTMLElement>('#trial .note'));
-  const note =
-    trial.kind === 'attention'
-      ? `Attention check: for this page, please answer “${scaleLabels[trial.expect!]}”.`
-      : null;
+  return { events, log };
+}
+
+/** The note an attention check shows over the pair, or null for a paired trial. */
+function attentionNote(trial: Trial): string | null {
+  return trial.kind === 'attention'
+    ? `Attention check: for this page, please answer “${scaleLabels[trial.expect!]}”.`
+    : null;
+}
+
+/** Keeps the videos on the one audio clock, playing and pausing with it. */
+function followAudio(vids: HTMLVideoElement[], audio: HTMLAudioElement, t: number): void {
+  for (const v of vids) {
+    if (Math.abs(v.currentTime - t) > 0.05) v.currentTime = Math.min(t, v.duration || t);
+    if (!audio.paused && !audio.ended && v.paused) void v.play().catch(() => {});
+    if ((audio.paused || audio.ended) && !v.paused) v.pause();
+  }
+}
+
+/** Shows the note from a quarter of the clip until 85% of it, and again once it has ended. */
+function showNote(notes: HTMLElement[], note: string | null, t: number, seconds: number, ended: () => boolean): void {
+  const show = note !== null && t > 0.25 * seconds && (t < 0.85 * seconds || ended());
+  for (const n of notes) {
+    n.hidden = !show;
+    if (show) n.textContent = note;
+  }
+}
+
+/** Draws every frame from the audio clock; returns the function that stops it. */
+function drawLoop(
+  audio: HTMLAudioElement,
+  shown: Stage[],
+  vids: HTMLVideoElement[],
+  notes: HTMLElement[],
+  note: string | null,
+  seconds: number,
+): () => void {
   let raf = 0;
   const draw = () => {
     const t = audio.currentTime;
-    sl?.render(t);
-    sr?.render(t);
-    if (videos)
-      for (const v of vids) {
-        // the videos follow the one audio clock
-        if (Math.abs(v.currentTime - t) > 0.05) v.currentTime = Math.min(t, v.duration || t);
-        if (!audio.paused && !audio.ended && v.paused) void v.play().catch(() => {});
-        if ((audio.paused || audio.ended) && !v.paused) v.pause();
-      }
-    const show = note !== null && t > 0.25 * clip.seconds && (t < 0.85 * clip.seconds || audio.ended);
-    for (const n of notes) {
-      n.hidden = !show;
-      if (show) n.textContent = note;
-    }
+    for (const s of shown) s.render(t);
+    followAudio(vids, audio, t);
+    showNote(notes, note, t, seconds, () => audio.ended);
     raf = requestAnimationFrame(draw);
   };
   draw();
+  return () => cancelAnimationFrame(raf);
+}
+
+/** Fills the answers with the scale's choices, locked until the pair has played to the end. */
+function fillAnswers(scale: number): HTMLElement {
   const answers = $('answers');
   answers.replaceChildren(
     answers.querySelector('legend') ?? '',
@@ -115,35 +145,20 @@ export async function runTrial(
       return b;
     }),
   );
-  const status = $('trial-status');
-  status.textContent = 'Play the pair; the answers open once it has played to the end.';
-  const play = $<HTMLButtonElement>('play');
-  play.textContent = 'Play (space)';
-  const seeks = new SeekLog();
-  const onPlay = () => {
-    plays++;
-    log(plays > 1 ? 'replay' : 'play');
-    if (seeks.rewind(audio.currentTime)) audio.currentTime = 0;
-    void audio.play().catch((e) => (status.textContent = `The audio cannot play: ${(e as Error).message}`));
-  };
-  const onEnded = () => {
-    log('ended');
-    if (endedAt === null) endedAt = performance.now();
-    for (const b of answers.querySelectorAll('button')) b.disabled = false;
-    status.textContent = 'Which looks more natural? You may play the pair again.';
-    play.textContent = 'Play again (space)';
-  };
-  const onSeek = () => seeks.seeked() && log('seek');
-  const onPause = () => !audio.ended && log('pause');
-  const onBlur = () => log('blur');
-  const onFocus = () => log('focus');
-  const onFull = () => {
-    log('fullscreen');
-    const pair = document.querySelector('.pair') as HTMLElement;
-    if (document.fullscreenElement) void document.exitFullscreen();
-    else void pair.requestFullscreen?.().catch(() => {});
-  };
-  const onKey = (e: KeyboardEvent) => {
+  return answers;
+}
+
+/** Toggles the pair's fullscreen view, logging the request. */
+function toggleFullscreen(log: Log): void {
+  log('fullscreen');
+  const pair = document.querySelector('.pair') as HTMLElement;
+  if (document.fullscreenElement) void document.exitFullscreen();
+  else void pair.requestFullscreen?.().catch(() => {});
+}
+
+/** The keyboard: space plays, F toggles fullscreen, 1–5 answer (keys on a focused button are the button's). */
+function keyHandler(onPlay: () => void, onFull: () => void, answers: HTMLElement): (e: KeyboardEvent) => void {
+  return (e) => {
     if (e.target instanceof HTMLButtonElement && (e.key === ' ' || e.key === 'Enter')) return;
     if (e.key === ' ') {
       e.preventDefault();
@@ -151,29 +166,90 @@ export async function runTrial(
     } else if (e.key.toLowerCase() === 'f') onFull();
     else if (/^[1-5]$/.test(e.key)) answers.querySelectorAll('button')[Number(e.key) - 1]?.click();
   };
+}
+
+/** Plays the pair, logging a play or a replay; a replay after the end starts from the beginning. */
+function playHandler(audio: HTMLAudioElement, seeks: SeekLog, status: HTMLElement, log: Log): () => void {
+  let plays = 0;
+  return () => {
+    plays++;
+    log(plays > 1 ? 'replay' : 'play');
+    if (seeks.rewind(audio.currentTime)) audio.currentTime = 0;
+    void audio.play().catch((e) => (status.textContent = `The audio cannot play: ${(e as Error).message}`));
+  };
+}
+
+/** Opens the answers once the pair has played to the end, and says so. */
+function unlockAnswers(answers: HTMLElement, status: HTMLElement, play: HTMLButtonElement): void {
+  for (const b of answers.querySelectorAll('button')) b.disabled = false;
+  status.textContent = 'Which looks more natural? You may play the pair again.';
+  play.textContent = 'Play again (space)';
+}
+
+/** Wires play, fullscreen, the keys and the page's events to the log; all end with the returned controller. */
+function wireControls(audio: HTMLAudioElement, answers: HTMLElement, log: Log, progress: Progress): AbortController {
+  const status = $('trial-status');
+  status.textContent = 'Play the pair; the answers open once it has played to the end.';
+  const play = $<HTMLButtonElement>('play');
+  play.textContent = 'Play (space)';
+  const seeks = new SeekLog();
+  const onPlay = playHandler(audio, seeks, status, log);
+  const onEnded = () => {
+    log('ended');
+    if (progress.endedAt === null) progress.endedAt = performance.now();
+    unlockAnswers(answers, status, play);
+  };
+  const onFull = () => toggleFullscreen(log);
   play.onclick = onPlay;
   $('fullscreen').onclick = onFull;
-  const listening = new AbortController(); // every listener of this trial ends with it
+  const listening = new AbortController();
   const on = { signal: listening.signal };
   audio.addEventListener('ended', onEnded, on);
-  audio.addEventListener('seeked', onSeek, on);
-  audio.addEventListener('pause', onPause, on);
-  window.addEventListener('blur', onBlur, on);
-  window.addEventListener('focus', onFocus, on);
-  window.addEventListener('keydown', onKey, on);
+  audio.addEventListener('seeked', () => seeks.seeked() && log('seek'), on);
+  audio.addEventListener('pause', () => !audio.ended && log('pause'), on);
+  window.addEventListener('blur', () => log('blur'), on);
+  window.addEventListener('focus', () => log('focus'), on);
+  window.addEventListener('keydown', keyHandler(onPlay, onFull, answers), on);
   play.focus();
+  return listening;
+}
+
+/** Resolves with the first answer chosen after the pair has played to the end. */
+function awaitAnswer(answers: HTMLElement, log: Log, progress: Progress, events: StudyEvent[]): Promise<Answer> {
+  return new Promise<Answer>((resolve) => {
+    answers.onclick = (e) => {
+      const b = (e.target as HTMLElement).closest('button');
+      if (!b || b.disabled || progress.endedAt === null) return;
+      log('answer');
+      resolve({ choice: b.dataset.choice!, responseMs: performance.now() - progress.endedAt, events });
+    };
+  });
+}
+
+/** Show the trial; resolves with the participant's answer. */
+export async function runTrial(
+  trial: Trial,
+  clip: Clip,
+  scale: number,
+  onShown: () => void,
+  videos = false,
+  life: LifeToggles = ALL_ON,
+): Promise<Answer> {
+  const vids = [$<HTMLVideoElement>('left-video'), $<HTMLVideoElement>('right-video')];
+  const shown = await showStimuli(trial, clip, videos, life, vids);
+  const audio = $<HTMLAudioElement>('audio');
+  audio.src = clip.audio;
+  const { events, log } = eventLog(audio);
+  const progress: Progress = { endedAt: null };
+  const notes = Array.from(document.querySelectorAll<HTMLElement>('#trial .note'));
+  const stopDrawing = drawLoop(audio, shown, videos ? vids : [], notes, attentionNote(trial), clip.seconds);
+  const answers = fillAnswers(scale);
+  const listening = wireControls(audio, answers, log, progress);
   onShown();
   try {
-    return await new Promise<Answer>((resolve) => {
-      answers.onclick = (e) => {
-        const b = (e.target as HTMLElement).closest('button');
-        if (!b || b.disabled || endedAt === null) return;
-        log('answer');
-        resolve({ choice: b.dataset.choice!, responseMs: performance.now() - endedAt, events });
-      };
-    });
+    return await awaitAnswer(answers, log, progress, events);
   } finally {
-    cancelAnimationFrame(raf);
+    stopDrawing();
     audio.pause();
     for (const v of vids) v.pause();
     listening.abort();

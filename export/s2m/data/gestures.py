@@ -136,6 +136,42 @@ def _phrases(beats: np.ndarray, gap: float) -> list[list[int]]:
     return out
 
 
+def _phrase_pose(gest, a: int, b: int, sides, deictic: bool, yaw: float, amp: float, rng, CH) -> None:
+    """The arms' held pose over a phrase [a, b): open toward the addressee (deictic) or raised to beat."""
+    for side, s in sides:
+        if deictic:
+            gest[a:b, CH[f"{side}UpperArm.x"]] = -rng.uniform(35, 50)
+            gest[a:b, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(45, 55)
+            gest[a:b, CH[f"{side}UpperArm.y"]] = np.clip(0.8 * yaw, -60, 60)
+            gest[a:b, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(15, 35)
+            gest[a:b, CH[f"{side}Hand.z"]] = s * rng.uniform(-20, 0)
+        else:
+            gest[a:b, CH[f"{side}UpperArm.x"]] = -rng.uniform(18, 38) * amp
+            gest[a:b, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(52, 64)
+            gest[a:b, CH[f"{side}UpperArm.y"]] = s * rng.uniform(-8, 14)
+            gest[a:b, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(55, 90) * amp
+            gest[a:b, CH[f"{side}LowerArm.x"]] = s * rng.uniform(-20, 10)
+            gest[a:b, CH[f"{side}Hand.x"]] = rng.uniform(-15, 10)
+            gest[a:b, CH[f"{side}Hand.z"]] = s * rng.uniform(-10, 20)
+
+
+def _beat_pulses(pulses, ph_beats, sides, amp: float, rng, frames, CH, events: dict, p: int) -> None:
+    """One stroke per beat: forearm and hand drop to the apex at the beat, then rebound (with a head nod at half).
+    Strokes of 13.5–24° with the upper arm's share 0.6 put the speaking arms' median speed² within 3× of a real
+    motion-capture speaker's (docs/results/corpus-vs-mocap.md)."""
+    for bt in ph_beats:
+        events["beats"].append([p, bt / FPS])
+        sig = rng.uniform(0.06, 0.09) * FPS
+        g = np.exp(-0.5 * ((frames - bt) / sig) ** 2)
+        a_st = rng.uniform(13.5, 24) * amp
+        for side, s in sides:
+            pulses[:, CH[f"{side}LowerArm.y"]] += s * a_st * g
+            pulses[:, CH[f"{side}Hand.x"]] += 0.8 * a_st * g
+            pulses[:, CH[f"{side}UpperArm.x"]] += 0.6 * a_st * g
+        if rng.random() < 0.5:
+            pulses[:, CH["head.x"]] += rng.uniform(2.5, 5.0) * g
+
+
 def arms(
     p: int,
     F: int,
@@ -173,35 +209,8 @@ def arms(
         amp = rng.uniform(0.7, 1.2)
         in_phrase[a:b] = 1
         events["phrases"].append([p, a / FPS, b / FPS, hands, "deictic" if deictic else "beat", round(hold, 2)])
-        for side, s in sides:
-            if deictic:
-                gest[a:b, CH[f"{side}UpperArm.x"]] = -rng.uniform(35, 50)
-                gest[a:b, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(45, 55)
-                gest[a:b, CH[f"{side}UpperArm.y"]] = np.clip(0.8 * yaw, -60, 60)
-                gest[a:b, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(15, 35)
-                gest[a:b, CH[f"{side}Hand.z"]] = s * rng.uniform(-20, 0)
-            else:
-                gest[a:b, CH[f"{side}UpperArm.x"]] = -rng.uniform(18, 38) * amp
-                gest[a:b, CH[f"{side}UpperArm.z"]] = -s * rng.uniform(52, 64)
-                gest[a:b, CH[f"{side}UpperArm.y"]] = s * rng.uniform(-8, 14)
-                gest[a:b, CH[f"{side}LowerArm.y"]] = -s * rng.uniform(55, 90) * amp
-                gest[a:b, CH[f"{side}LowerArm.x"]] = s * rng.uniform(-20, 10)
-                gest[a:b, CH[f"{side}Hand.x"]] = rng.uniform(-15, 10)
-                gest[a:b, CH[f"{side}Hand.z"]] = s * rng.uniform(-10, 20)
-        for bt in ph_beats:
-            events["beats"].append([p, bt / FPS])
-            sig = rng.uniform(0.06, 0.09) * FPS
-            g = np.exp(-0.5 * ((frames - bt) / sig) ** 2)
-            # stroke size: 1.5× and the upper arm's share 0.6 (was 9–16° and 0.3) bring the speaking arms' median
-            # speed² to within 3× of a real motion-capture speaker's (docs/results/corpus-vs-mocap.md)
-            a_st = rng.uniform(13.5, 24) * amp
-            for side, s in sides:
-                # stroke: forearm and hand drop to the apex at the beat, then rebound
-                pulses[:, CH[f"{side}LowerArm.y"]] += s * a_st * g
-                pulses[:, CH[f"{side}Hand.x"]] += 0.8 * a_st * g
-                pulses[:, CH[f"{side}UpperArm.x"]] += 0.6 * a_st * g
-            if rng.random() < 0.5:
-                pulses[:, CH["head.x"]] += rng.uniform(2.5, 5.0) * g
+        _phrase_pose(gest, a, b, sides, deictic, yaw, amp, rng, CH)
+        _beat_pulses(pulses, ph_beats, sides, amp, rng, frames, CH, events, p)
     w_ph = smooth(in_phrase, 0.16)[:, None]
     w_ad = smooth(ad_on, 0.22)[:, None]
     base = (1 - w_ad) * smooth(rest, 0.35) + w_ad * smooth(ad_tgt, 0.22)

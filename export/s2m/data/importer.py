@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 import warnings
 from pathlib import Path
 
@@ -159,11 +160,11 @@ def main(argv=None) -> int:
         try:
             info = import_session(a.src, out)
         except (SessionError, LabelError, BVHError, features.AudioError) as e:
-            print(f"error: {e}")
+            print(f"error: {e}", file=sys.stderr)
             return 2
         finally:
             for w in caught:
-                print(f"warning: {w.message}")
+                print(f"warning: {w.message}", file=sys.stderr)
     print(
         f"imported {a.src} → {out}: {info['seconds']:.1f} s, {info['frames']} frames, {info['turns']} speaker segments"
     )

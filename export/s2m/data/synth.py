@@ -25,14 +25,13 @@ import soundfile as sf
 from tqdm import tqdm
 
 from s2m import paths
-from s2m.shared import contracts, features
-from s2m.data import portable
+from s2m.data import behavior, portable
 from s2m.data.atomic import write_atomic
+from s2m.data.language import sentence
+from s2m.shared import contracts, features
 from s2m.shared.audio import mix_tracks, resample
 from s2m.shared.labels import write_labels
 from s2m.shared.marking import rasterize
-from s2m.data import behavior
-from s2m.data.language import sentence
 
 REPO = paths.repo()
 SR = features.SR
@@ -73,13 +72,11 @@ def plan_turns(rng: np.random.Generator, seconds: float) -> list[dict]:
     return turns
 
 
-def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path) -> dict:
-    """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state)."""
+def _speak(plan: list[dict], voices: list[dict], rng, seconds: float):
+    """The turns spoken, one voice at a time: each person's track (chunks at 16 kHz), the segments (start, end,
+    who; seconds), and each person's pauses between their sentences (samples)."""
     from s2m.data import tts
 
-    rng = np.random.default_rng([seed, idx])
-    voices = _voices(rng, female)
-    plan = plan_turns(rng, seconds)
     tracks = [[] for _ in range(3)]
     segs, pauses = [], [[] for _ in range(3)]
     pos = 0  # samples at 16 kHz
@@ -107,6 +104,25 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
         segs.append((start / SR, pos / SR, turn["who"]))
         if pos >= seconds * SR:
             break
+    return tracks, segs, pauses
+
+
+def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> None:
+    out.mkdir(parents=True)
+    sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
+    for q in range(3):
+        sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
+    write_labels(out / "marking.csv", segs, csv=True)
+    np.save(out / "motion.npy", motion)
+    (out / "events.json").write_text(json.dumps(events))
+    (out / "session.json").write_text(json.dumps(info, indent=1))
+
+
+def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path) -> dict:
+    """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state)."""
+    rng = np.random.default_rng([seed, idx])
+    voices = _voices(rng, female)
+    tracks, segs, pauses = _speak(plan_turns(rng, seconds), voices, rng, seconds)
     tail = int(0.5 * SR)
     per = [np.concatenate(tr + [np.zeros(tail, np.float32)]) for tr in tracks]
     mix = mix_tracks(per)  # one speaker at a time: the plain sum (scaled only if it would clip)
@@ -119,13 +135,6 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
 
     turn_pauses = [[(frame(a), frame(b)) for a, b in pp] for pp in pauses]
     motion, events = behavior.generate(marking, energies, seed=int(rng.integers(2**31)), turn_pauses=turn_pauses)
-    out.mkdir(parents=True)
-    sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
-    for q in range(3):
-        sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
-    write_labels(out / "marking.csv", segs, csv=True)
-    np.save(out / "motion.npy", motion)
-    (out / "events.json").write_text(json.dumps(events))
     info = {
         "index": idx,
         "seed": seed,
@@ -136,7 +145,7 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
         "turns": len(segs),
         "channels": contracts.all_channel_names(),
     }
-    (out / "session.json").write_text(json.dumps(info, indent=1))
+    _write_session(out, mix, per, segs, motion, events, info)
     return info
 
 
@@ -175,7 +184,8 @@ def main(argv=None) -> int:
                 pool.imap_unordered(_job, jobs), total=len(jobs), desc="sessions", unit="session", file=sys.stdout
             ):
                 tqdm.write(
-                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, {'female' if info['female'] else 'male'}"
+                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, "
+                    + ("female" if info["female"] else "male")
                 )
     print(f"{a.sessions} sessions in {a.out} ({len(a.sessions and jobs)} new) in {time.time() - t0:.0f} s")
     return 0

@@ -141,7 +141,7 @@ def speech_change(outs, alt, blocks, span) -> dict:
     return {"speaker_arms_deg": a, "listener_arms_deg": b_, "listener_gaze_head_deg": h, "arm_ratio": a / max(1e-9, b_)}
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="python -m s2m.eval.evaluate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -165,24 +165,73 @@ def main(argv=None) -> int:
         help="training runs whose validation curves (val.csv) to plot",
     )
     ap.add_argument("--check", action="store_true", help="compare the first model with the metrics in its metadata")
+    return ap
+
+
+def _methods(a, stats) -> tuple[dict, dict]:
+    """The models and checkpoints under test, by label, and where each came from. Raises EvalError."""
+    methods, sources = {}, {}
+    for spec in a.model:
+        label, path = spec.split("=", 1) if "=" in spec else (None, spec)
+        gen, md = onnx_method(Path(path), stats)
+        label = label or md["name"]
+        methods[label], sources[label] = gen, {"model": str(path), "meta": md, "post": md["post"]}
+    for spec in a.checkpoint:
+        label, path = spec.split("=", 1) if "=" in spec else (Path(spec).parent.name, spec)
+        if not Path(path).exists():
+            raise EvalError(f"{path}: no such checkpoint")
+        gen, ck = checkpoint_method(Path(path))
+        methods[label], sources[label] = gen, {"checkpoint": str(path), "step": ck["step"], "val": ck.get("val")}
+    return methods, sources
+
+
+def _baselines(data: Path) -> dict:
+    b = Baselines(Windows(data, "train"))
+    return {
+        "baseline: mean pose": b.mean_pose,
+        "baseline: random clip, same marking": b.random_same_marking,
+        "baseline: nearest neighbour (speech)": b.nearest_speech,
+    }
+
+
+def _evaluate_all(methods: dict, n_models: int, blocks, stats, sources: dict, t0: float) -> dict:
+    """Every method on the split; speech perturbations for the models, not the baselines."""
+    lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
+    perturbed = perturbations(blocks, stats)
+    results = {}
+    for i, (k, g) in enumerate(methods.items()):
+        pert = perturbed if i < n_models else None
+        r = results[k] = evaluate_method(g, blocks, lo, hi, pert, sources.get(k, {}).get("post"), with_gt=i == 0)
+        print(
+            f"  {k}: L2 {r['l2']:.4f}, FD poses {r['fd_pose']:.0f}, FD vel {r['fd_vel']:.2f}, "
+            f"arm ratio {r['energy_ratio']:.2f} ({time.time() - t0:.0f} s)"
+        )
+    return results
+
+
+def _check(summary: dict, first: str, sources: dict, stats) -> int:
+    """--check: the first model's numbers against those its metadata stores (exit 1 when they differ)."""
+    md = sources[first].get("meta", {})
+    want = md.get("training", {}).get("samples", {}).get("digest")
+    if want and want != stats.get("digest"):
+        print(
+            f"warning: this corpus (digest {stats.get('digest')[:12]}…) is not the one {first} was trained on "
+            f"({want[:12]}…): it was built by other code or from other sessions (the corpus is byte-identical on "
+            "every x86-64 machine: tests/vectors/corpus.json); comparing the numbers within the tolerance",
+            file=sys.stderr,
+        )
+    return report.check(summary["methods"][first], md.get("metrics", {}))
+
+
+def main(argv=None) -> int:
+    ap = _parser()
     a = ap.parse_args(argv)
     if not a.model and not a.checkpoint:
         ap.error("give at least one --model (an exported .onnx) or --checkpoint")
     t0 = time.time()
     try:
         blocks, stats = load_blocks(a.data, a.split, a.sessions)
-        methods, sources = {}, {}
-        for spec in a.model:
-            label, path = spec.split("=", 1) if "=" in spec else (None, spec)
-            gen, md = onnx_method(Path(path), stats)
-            label = label or md["name"]
-            methods[label], sources[label] = gen, {"model": str(path), "meta": md, "post": md["post"]}
-        for spec in a.checkpoint:
-            label, path = spec.split("=", 1) if "=" in spec else (Path(spec).parent.name, spec)
-            if not Path(path).exists():
-                raise EvalError(f"{path}: no such checkpoint")
-            gen, ck = checkpoint_method(Path(path))
-            methods[label], sources[label] = gen, {"checkpoint": str(path), "step": ck["step"], "val": ck.get("val")}
+        methods, sources = _methods(a, stats)
     except (EvalError, SplitError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -190,43 +239,15 @@ def main(argv=None) -> int:
         print(
             f"note: {a.sessions} lacks the sessions' per-person audio; BeatAlign and the speech correlation are skipped"
         )
-    lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
-    perturbed = perturbations(blocks, stats)
     n_models = len(methods)
     if not a.no_baselines:
-        b = Baselines(Windows(a.data, "train"))
-        methods.update(
-            {
-                "baseline: mean pose": b.mean_pose,
-                "baseline: random clip, same marking": b.random_same_marking,
-                "baseline: nearest neighbour (speech)": b.nearest_speech,
-            }
-        )
-    results = {}
-    for i, (k, g) in enumerate(methods.items()):
-        pert = perturbed if i < n_models else None  # speech perturbations for the models, not the baselines
-        results[k] = evaluate_method(g, blocks, lo, hi, pert, sources.get(k, {}).get("post"), with_gt=i == 0)
-        r = results[k]
-        print(
-            f"  {k}: L2 {r['l2']:.4f}, FD poses {r['fd_pose']:.0f}, FD vel {r['fd_vel']:.2f}, "
-            f"arm ratio {r['energy_ratio']:.2f} ({time.time() - t0:.0f} s)"
-        )
+        methods.update(_baselines(a.data))
+    results = _evaluate_all(methods, n_models, blocks, stats, sources, t0)
     first = next(iter(methods))
     runs = dict(r.split("=", 1) for r in a.runs)
     summary = report.write(a.out, results, sources, blocks, stats, first, time.time() - t0, runs, a.split)
     print(f"evaluated {len(methods)} methods in {time.time() - t0:.0f} s → {a.out}")
-    if a.check:
-        md = sources[first].get("meta", {})
-        want = md.get("training", {}).get("samples", {}).get("digest")
-        if want and want != stats.get("digest"):
-            print(
-                f"warning: this corpus (digest {stats.get('digest')[:12]}…) is not the one {first} was trained on "
-                f"({want[:12]}…): it was built by other code or from other sessions (the corpus is byte-identical on "
-                "every x86-64 machine: tests/vectors/corpus.json); comparing the numbers within the tolerance",
-                file=sys.stderr,
-            )
-        return report.check(summary["methods"][first], md.get("metrics", {}))
-    return 0
+    return _check(summary, first, sources, stats) if a.check else 0
 
 
 if __name__ == "__main__":

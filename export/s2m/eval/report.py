@@ -43,8 +43,7 @@ def _gt(r: dict) -> dict:
     return g
 
 
-def tables(results: dict, first: str) -> list[str]:
-    rows = {"ground truth": _gt(results[first]), **results}
+def _error_table(rows: dict) -> list[str]:
     L = [
         "| method | L2 (MSE, normalised) | L1 velocity error (deg/frame) | Fréchet, poses | Fréchet, velocities | "
         "mean abs. acceleration (deg/frame²) | mean abs. jerk (deg/frame³) |",
@@ -56,7 +55,11 @@ def tables(results: dict, first: str) -> list[str]:
             + " | ".join(_f(r.get(k), k) for k in ("l2", "vel_l1_deg", "fd_pose", "fd_vel", "acc_deg", "jerk_deg"))
             + " |"
         )
-    L += [
+    return L
+
+
+def _behaviour_table(rows: dict) -> list[str]:
+    L = [
         "",
         "Behaviour. Each cell shows the row's own value and, in brackets, its own chance level (BeatAlign: the "
         "row's kinematic beats shifted by random offsets; correlation: the row's motion rolled by a random offset) "
@@ -79,7 +82,11 @@ def tables(results: dict, first: str) -> list[str]:
         L.append(
             f"| {n} | {_f(r.get('gaze_at_speaker'))} | {_f(r.get('energy_ratio'))} | {per} | {beat} | {corr} | {seam} |"
         )
-    L += [
+    return L
+
+
+def _arms_table(rows: dict) -> list[str]:
+    L = [
         "",
         "Speaking arms (s2m.eval.arms), per interlocutor P1 / P2 / P3, over the frames where that one speaks: median "
         "speed² (deg/frame)², pose std (deg), and the best-lag (0–15 frames) correlation of arm acceleration with "
@@ -91,42 +98,35 @@ def tables(results: dict, first: str) -> list[str]:
     for n, r in rows.items():
         cells = [" / ".join(_f(x) for x in r.get(f"arms_{k}_per", [])) or "—" for k in ("speed2", "pose_std", "corr")]
         L.append(f"| {n} | " + " | ".join(cells) + " |")
-    ch = [(n, r) for n, r in results.items() if "change_silence" in r]
-    if ch:
-        L += [
-            "",
-            "Does the motion follow the speech? Mean absolute change (deg) when the speech is replaced by silence "
-            "or time-reversed, marking unchanged:",
-            "",
-            "| method | silence: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener | "
-            "reversed: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener |",
-            "|---" * 9 + "|",
-        ]
-        for n, r in ch:
-            cells = []
-            for k in ("change_silence", "change_reversed"):
-                c = r[k]
-                cells += [
-                    _f(c["speaker_arms_deg"]),
-                    _f(c["listener_arms_deg"]),
-                    _f(c["listener_gaze_head_deg"]),
-                    _f(c["arm_ratio"]),
-                ]
-            L.append(f"| {n} | " + " | ".join(cells) + " |")
     return L
 
 
-def goals(results: dict, first: str) -> list[str]:
-    """The product's goals for the motion, each met or not, with the numbers."""
-    r, g = results[first], _gt(results[first])
-    rnd = results.get("baseline: random clip, same marking", {})
-    mean = results.get("baseline: mean pose", {})
-    jin = next((v for k, v in results.items() if "Jin" in k), None)
-    out = []
+def _speech_change_table(results: dict) -> list[str]:
+    ch = [(n, r) for n, r in results.items() if "change_silence" in r]
+    if not ch:
+        return []
+    L = [
+        "",
+        "Does the motion follow the speech? Mean absolute change (deg) when the speech is replaced by silence "
+        "or time-reversed, marking unchanged:",
+        "",
+        "| method | silence: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener | "
+        "reversed: speakers' arms | listeners' arms | listeners' gaze + head | speaker/listener |",
+        "|---" * 9 + "|",
+    ]
+    keys = ("speaker_arms_deg", "listener_arms_deg", "listener_gaze_head_deg", "arm_ratio")
+    for n, r in ch:
+        cells = [_f(r[k][c]) for k in ("change_silence", "change_reversed") for c in keys]
+        L.append(f"| {n} | " + " | ".join(cells) + " |")
+    return L
 
-    def goal(text, ok, detail):
-        out.append(f"| {text} | {'**met**' if ok else 'not met'} | {detail} |")
 
+def tables(results: dict, first: str) -> list[str]:
+    rows = {"ground truth": _gt(results[first]), **results}
+    return _error_table(rows) + _behaviour_table(rows) + _arms_table(rows) + _speech_change_table(results)
+
+
+def _arm_goals(r: dict, g: dict, goal) -> None:
     for key, what in (("speed2", "median speed²"), ("pose_std", "pose std")):
         m, t = r.get(f"arms_{key}_per", []), g.get(f"arms_{key}_per", [])
         pairs = [(a, b) for a, b in zip(m, t, strict=True) if not (math.isnan(a) or math.isnan(b)) and b > 0]
@@ -150,6 +150,9 @@ def goals(results: dict, first: str) -> list[str]:
         bool(dev) and max(dev) <= 0.25,
         ", ".join(f"P{i + 1} {a:.2f} vs {b:.2f}" for i, (a, b) in enumerate(zip(per, per_gt, strict=True))),
     )
+
+
+def _timing_goals(r: dict, g: dict, goal) -> None:
     if "beat_align" in r:
         goal(
             "BeatAlign ≥ 0.5 and ≥ 2× its chance",
@@ -166,6 +169,11 @@ def goals(results: dict, first: str) -> list[str]:
         bool(r["seam_share"] <= 1.5 * r["seam_frames"]),
         f"{r['seam_share']:.3f} vs {r['seam_frames']:.3f} of the frames (ground truth {g['seam_share']:.3f})",
     )
+
+
+def _baseline_goals(r: dict, g: dict, results: dict, goal) -> None:
+    rnd = results.get("baseline: random clip, same marking", {})
+    mean = results.get("baseline: mean pose", {})
     if mean:
         goal("L2 below the mean-pose baseline", r["l2"] < mean["l2"], f"{r['l2']:.4f} vs {mean['l2']:.4f}")
     if rnd:
@@ -186,6 +194,7 @@ def goals(results: dict, first: str) -> list[str]:
             s >= 1.5 and v >= 1.5,
             f"silence {s:.2f}×, reversed {v:.2f}×",
         )
+    jin = next((v for k, v in results.items() if "Jin" in k), None)
     if jin is not None:
         goal(
             "better than the Jin 2019 baseline on L2 and both Fréchet distances",
@@ -193,6 +202,19 @@ def goals(results: dict, first: str) -> list[str]:
             f"L2 {r['l2']:.4f} vs {jin['l2']:.4f}, poses {r['fd_pose']:.0f} vs {jin['fd_pose']:.0f}, "
             f"velocities {r['fd_vel']:.2f} vs {jin['fd_vel']:.2f}",
         )
+
+
+def goals(results: dict, first: str) -> list[str]:
+    """The product's goals for the motion, each met or not, with the numbers."""
+    r, g = results[first], _gt(results[first])
+    out = []
+
+    def goal(text, ok, detail):
+        out.append(f"| {text} | {'**met**' if ok else 'not met'} | {detail} |")
+
+    _arm_goals(r, g, goal)
+    _timing_goals(r, g, goal)
+    _baseline_goals(r, g, results, goal)
     return ["| goal | | numbers |", "|---|---|---|"] + out
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -186,7 +187,7 @@ def training_info(ck: dict, checkpoint: Path, data: Path, description: str | Non
     }
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="python -m s2m.model.export", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -222,82 +223,113 @@ def main(argv=None) -> int:
         "--machine",
         help="what it was trained on, in words (stored as given); default: the machine the checkpoint records",
     )
-    a = ap.parse_args(argv)
+    return ap
 
-    if a.checkpoint:
-        ck = torch.load(a.checkpoint, map_location="cpu", weights_only=False)
-        cfg = ModelConfig.from_dict(ck["config"]["model"])
-        gen = load_generator(ck)
-        stats = ck["data"]
-        trained, preset_name = True, ck["config"].get("preset", a.preset)
-        training = training_info(ck, a.checkpoint, a.data, a.data_description, a.machine)
-        metrics = {}
-        if (
-            a.metrics
-        ):  # s2m.eval.evaluate's metrics.json: this model's row (its first), the ground truth, the references
-            ev = json.loads(a.metrics.read_text())
-            metrics = {
-                "test": ev["methods"][ev["first"]],
-                "groundTruth": ev["ground_truth"],
-                "tolerance": ev["tolerance"],
-                "others": {
-                    k: {m: v[m] for m in ("l2", "fd_pose", "fd_vel", "energy_ratio") if m in v}
-                    for k, v in ev["methods"].items()
-                    if k != ev["first"]
-                },
-                "testFrames": ev["test_frames"],
-                "command": "python -m s2m.eval.evaluate --model <this model>",
-            }
-        fmean, fstd, mmin, mmax = stats["feature_mean"], stats["feature_std"], stats["motion_min"], stats["motion_max"]
-    else:
-        torch.manual_seed(a.seed)
-        cfg = preset(a.preset)
-        gen = make_generator(cfg)
-        trained, preset_name = False, a.preset
-        training = {"data": f"none: untrained export of the real architecture (random weights, seed {a.seed})"}
-        metrics = {}
-        fmean, fstd = [0.0] * contracts.SPEECH_DIM, [1.0] * contracts.SPEECH_DIM
-        mmin, mmax = meta.default_motion_range()
 
-    name = a.name or f"s2m-{preset_name}" + ("" if trained else "-untrained")
+def _metrics(path: Path | None) -> dict:
+    """s2m.eval.evaluate's metrics.json as the metadata stores it: this model's row (its first), the ground truth,
+    the references' headline numbers."""
+    if not path:
+        return {}
+    ev = json.loads(path.read_text())
+    return {
+        "test": ev["methods"][ev["first"]],
+        "groundTruth": ev["ground_truth"],
+        "tolerance": ev["tolerance"],
+        "others": {
+            k: {m: v[m] for m in ("l2", "fd_pose", "fd_vel", "energy_ratio") if m in v}
+            for k, v in ev["methods"].items()
+            if k != ev["first"]
+        },
+        "testFrames": ev["test_frames"],
+        "command": "python -m s2m.eval.evaluate --model <this model>",
+    }
+
+
+@dataclass
+class Source:
+    """What is exported: the generator, its configuration and the statistics its metadata carries."""
+
+    gen: torch.nn.Module
+    cfg: ModelConfig
+    trained: bool
+    preset: str
+    training: dict
+    metrics: dict
+    stats: tuple
+
+
+def _trained(a) -> Source:
+    ck = torch.load(a.checkpoint, map_location="cpu", weights_only=False)
+    st = ck["data"]
+    return Source(
+        gen=load_generator(ck),
+        cfg=ModelConfig.from_dict(ck["config"]["model"]),
+        trained=True,
+        preset=ck["config"].get("preset", a.preset),
+        training=training_info(ck, a.checkpoint, a.data, a.data_description, a.machine),
+        metrics=_metrics(a.metrics),
+        stats=(st["feature_mean"], st["feature_std"], st["motion_min"], st["motion_max"]),
+    )
+
+
+def _untrained(a) -> Source:
+    torch.manual_seed(a.seed)
+    cfg = preset(a.preset)
+    return Source(
+        gen=make_generator(cfg),
+        cfg=cfg,
+        trained=False,
+        preset=a.preset,
+        training={"data": f"none: untrained export of the real architecture (random weights, seed {a.seed})"},
+        metrics={},
+        stats=([0.0] * contracts.SPEECH_DIM, [1.0] * contracts.SPEECH_DIM, *meta.default_motion_range()),
+    )
+
+
+def _write_onnx(src: Source, name: str, join: str | None, tmp: Path) -> dict:
+    """The graph, checked against torch, and its metadata (validated)."""
+    export_onnx(src.gen, tmp)
+    check_io(tmp)
+    err = check_parity(src.gen, tmp)
+    if err > 1e-5:
+        raise ParityError(f"onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written")
+    fmean, fstd, mmin, mmax = src.stats
+    md = meta.build(
+        name=name,
+        preset=src.preset,
+        cfg=src.cfg,
+        trained=src.trained,
+        feature_mean=fmean,
+        feature_std=fstd,
+        motion_min=mmin,
+        motion_max=mmax,
+        training=src.training,
+        metrics=src.metrics,
+    )
+    md["exportParityMaxAbs"] = err
+    md["post"]["join"] = join or ("crossfade" if src.cfg.arch in ("conv-gan", "tokens") else "algorithm1")
+    meta.stamp(md, tmp)
+    meta.validate(md)
+    return md
+
+
+def main(argv=None) -> int:
+    a = _parser().parse_args(argv)
+    src = _trained(a) if a.checkpoint else _untrained(a)
+    name = a.name or f"s2m-{src.preset}" + ("" if src.trained else "-untrained")
     a.out.mkdir(parents=True, exist_ok=True)
     onnx_path, json_path = a.out / f"{name}.onnx", a.out / f"{name}.json"
-
-    def write_onnx(tmp: Path) -> dict:  # the graph, checked against torch, and its metadata (validated)
-        export_onnx(gen, tmp)
-        check_io(tmp)
-        err = check_parity(gen, tmp)
-        if err > 1e-5:
-            raise ParityError(f"onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written")
-        md = meta.build(
-            name=name,
-            preset=preset_name,
-            cfg=cfg,
-            trained=trained,
-            feature_mean=fmean,
-            feature_std=fstd,
-            motion_min=mmin,
-            motion_max=mmax,
-            training=training,
-            metrics=metrics,
-        )
-        md["exportParityMaxAbs"] = err
-        md["post"]["join"] = a.join or ("crossfade" if cfg.arch in ("conv-gan", "tokens") else "algorithm1")
-        meta.stamp(md, tmp)
-        meta.validate(md)
-        return md
-
     try:
-        md = write_atomic(onnx_path, write_onnx)
+        md = write_atomic(onnx_path, lambda tmp: _write_onnx(src, name, a.join, tmp))
     except (ParityError, ContractError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    err = md["exportParityMaxAbs"]
     write_atomic(json_path, lambda tmp: tmp.write_text(json.dumps(md, indent=1) + "\n", encoding="utf-8"))
     if a.make_default:
         write_atomic(a.out / "manifest.json", lambda tmp: tmp.write_text(json.dumps({"default": name}) + "\n"))
     size = onnx_path.stat().st_size / 1e6
-    print(f"wrote {onnx_path} ({size:.1f} MB) and {json_path.name}; parity vs torch {err:.1e}")
+    print(f"wrote {onnx_path} ({size:.1f} MB) and {json_path.name}; parity vs torch {md['exportParityMaxAbs']:.1e}")
     return 0
 
 

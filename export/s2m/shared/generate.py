@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -76,12 +77,12 @@ def main(argv=None) -> int:
     try:
         segs = read_labels(a.marking, duration=x.size / features.SR)
     except LabelError as e:
-        print(f"error: {e}")
+        print(f"error: {e}", file=sys.stderr)
         return 2
     try:
         motion = generate(x, rasterize(segs, frames), stem)
     except (meta_mod.MetadataError, FileNotFoundError) as e:
-        print(f"error: {stem}: {e}")
+        print(f"error: {stem}: {e}", file=sys.stderr)
         return 2
     np.save(a.out, motion)
     frames, channels = motion.shape

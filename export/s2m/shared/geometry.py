@@ -140,10 +140,8 @@ def vector_path() -> Path:
     return paths.vectors() / "gaze.json"
 
 
-def gaze_vector(seed: int = 12) -> dict:
-    """Hand-chosen and random frames → every person's gaze ray, angles to the others and whom they look at."""
-    names = contracts.channel_names()
-    yaw_to = seat_yaw_table()
+def _hand_frames(names: list[str], yaw_to) -> dict[str, list[float]]:
+    """Hand-chosen poses: at rest, heads or eyes alone on someone, gaze shared along the chain, tilts."""
 
     def frame(**per: dict[str, float]) -> list[float]:
         f = np.zeros((PEOPLE, CHANNELS))
@@ -152,7 +150,7 @@ def gaze_vector(seed: int = 12) -> dict:
                 f[int(key[1:]), names.index(n)] = v
         return f.reshape(-1).tolist()
 
-    frames = {
+    return {
         "rest": frame(),
         "heads turned to the next seat": frame(**{f"p{p}": {"head.y": yaw_to[p, (p + 1) % 3]} for p in range(3)}),
         "eyes only to the previous seat": frame(**{f"p{p}": {"gaze.yaw": yaw_to[p, (p + 2) % 3]} for p in range(3)}),
@@ -169,37 +167,49 @@ def gaze_vector(seed: int = 12) -> dict:
             p2={"hips.z": 8.0, "spine.x": 15.0, "head.z": 20.0, "gaze.yaw": yaw_to[2, 0]},
         ),
     }
+
+
+def _random_frames(seed: int, names: list[str], yaw_to) -> dict[str, list[float]]:
+    """Random poses within the joint limits, and small ones with the eyes on someone (either side of the tolerance)."""
     rng = np.random.default_rng(seed)
     lim = np.array([ab for j in _LAYOUT["joints"] for ab in j["limitsDeg"]], np.float64)
     gaze_yaw = names.index("gaze.yaw")
+    frames = {}
     for i in range(4):
         frames[f"random {i}"] = np.round(rng.uniform(lim[:, 0], lim[:, 1], (PEOPLE, CHANNELS)), 3).reshape(-1).tolist()
-    for i in range(4):  # small random poses with the eyes on someone: near the tolerance, either side of it
+    for i in range(4):
         f = rng.uniform(0.25 * lim[:, 0], 0.25 * lim[:, 1], (PEOPLE, CHANNELS))
         for p in range(PEOPLE):
             f[p, gaze_yaw] = yaw_to[p, (p + 1 + rng.integers(2)) % 3]
         frames[f"random near someone {i}"] = np.round(f, 3).reshape(-1).tolist()
-    out = []
-    for name, f in frames.items():
-        m = np.array(f, np.float64)[None]  # [1, 132]
-        rays = [gaze_rays(m.reshape(PEOPLE, CHANNELS)[p][None], p) for p in range(PEOPLE)]
-        angles = [gaze_angles(m, p)[0] for p in range(PEOPLE)]
-        out.append(
-            {
-                "name": name,
-                "motion": [round(v, 12) for v in f],
-                "origin": [r[0][0].tolist() for r in rays],
-                "dir": [r[1][0].tolist() for r in rays],
-                "anglesDeg": [[None if np.isnan(a) else float(a) for a in row] for row in angles],
-                "lookedAt": [int(looked_at(m, p)[0]) for p in range(PEOPLE)],
-            }
-        )
+    return frames
+
+
+def _vector_case(name: str, f: list[float]) -> dict:
+    m = np.array(f, np.float64)[None]  # [1, 132]
+    rays = [gaze_rays(m.reshape(PEOPLE, CHANNELS)[p][None], p) for p in range(PEOPLE)]
+    angles = [gaze_angles(m, p)[0] for p in range(PEOPLE)]
+    return {
+        "name": name,
+        "motion": [round(v, 12) for v in f],
+        "origin": [r[0][0].tolist() for r in rays],
+        "dir": [r[1][0].tolist() for r in rays],
+        "anglesDeg": [[None if np.isnan(a) else float(a) for a in row] for row in angles],
+        "lookedAt": [int(looked_at(m, p)[0]) for p in range(PEOPLE)],
+    }
+
+
+def gaze_vector(seed: int = 12) -> dict:
+    """Hand-chosen and random frames → every person's gaze ray, angles to the others and whom they look at."""
+    names = contracts.channel_names()
+    yaw_to = seat_yaw_table()
+    frames = _hand_frames(names, yaw_to) | _random_frames(seed, names, yaw_to)
     return {
         "$comment": "Made by python -m s2m.shared.geometry from contracts/geometry.json; checked by "
         "export/tests/test_geometry.py and tests/unit/gaze.test.ts. Per frame: motion [132] degrees; per person p: "
         "origin and dir of the gaze ray, angle to each q's eye midpoint (null for q = p), whom p looks at (-1: none).",
         "toleranceDeg": LOOK_AT_TOLERANCE_DEG,
-        "frames": out,
+        "frames": [_vector_case(name, f) for name, f in frames.items()],
     }
 
 

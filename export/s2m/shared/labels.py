@@ -78,12 +78,7 @@ def _fmt_s(t: float) -> str:
     return to_fixed(t, 2)  # as JavaScript rounds (12.125 → 12.13), so both languages say the same
 
 
-def parse_labels(text: str, name: str = "the label file", duration: float | None = None) -> list[Segment]:
-    """An Audacity label track or a CSV file (told apart by the first non-blank line) → sorted segments.
-
-    Raises LabelError naming the file and line."""
-    if text.startswith("\ufeff"):
-        text = text[1:]
+def _check_text(text: str, name: str) -> None:
     bad = sum(1 for c in text if not _printable(c))
     if "\0" in text or (text and bad > NON_PRINTABLE_SHARE * len(text)):
         raise LabelError(
@@ -91,6 +86,70 @@ def parse_labels(text: str, name: str = "the label file", duration: float | None
             '("start<TAB>end<TAB>P1") or a CSV with the header "start,end,speaker".',
             "not-text",
         )
+
+
+def _who(label: str, csv: bool, fail, i: int) -> int:
+    """The interlocutor (0–2) a label names: 0-based in CSV, P1–P3 (or 1–3) in Audacity labels."""
+    if csv:
+        if not _SPEAKER.fullmatch(label):
+            fail(i, "speaker", f'speaker must be 0, 1 or 2 (0-based), got "{excerpt(label)}"')
+        return int(label)
+    m = _WHO.fullmatch(label)
+    n = int(m.group(1)) if m else -1
+    if n == 0:
+        fail(
+            i,
+            "label-zero",
+            f'label "{excerpt(label)}": Audacity labels count from 1 (P1, P2, P3); '
+            "the 0-based format is CSV with the header start,end,speaker",
+        )
+    if not 1 <= n <= PEOPLE:
+        fail(i, "label", f'label must name an interlocutor (P1, P2 or P3), got "{excerpt(label)}"')
+    return n - 1
+
+
+def _bounded(start: float, end: float, duration: float | None, fail, i: int) -> tuple[float, float]:
+    """One label's start and end (seconds), checked against each other and the audio; the end clipped to it."""
+    if start < 0:
+        fail(i, "negative", f"starts at {_num(start)} s, before the recording begins (0 s)")
+    if end <= start:
+        fail(i, "order", f"ends ({_num(end)} s) before it starts ({_num(start)} s)")
+    if duration is None:
+        return start, end
+    if end > duration + END_SLACK_S or start >= duration:
+        at = f"starts at {_fmt_s(start)} s" if start >= duration else f"ends at {_fmt_s(end)} s"
+        fail(
+            i,
+            "past-end",
+            f"{at}, past the end of the audio ({_fmt_s(duration)} s): is it the label file of another recording?",
+        )
+    return start, min(end, duration)
+
+
+def _segment(line: str, csv: bool, duration: float | None, fail, i: int) -> Segment:
+    cols = line.split("," if csv else "\t")
+    if len(cols) < 3:
+        fail(
+            i,
+            "columns",
+            f'expected "start,end,speaker", got "{excerpt(line)}"'
+            if csv
+            else f'expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "{excerpt(line)}"',
+        )
+    start, end = _time(cols[0]), _time(cols[1])
+    if not (math.isfinite(start) and math.isfinite(end)):
+        fail(i, "time", f'the times "{excerpt(cols[0])}" and "{excerpt(cols[1])}" must be numbers of seconds')
+    who = _who(_trim(("," if csv else "\t").join(cols[2:])), csv, fail, i)
+    return (*_bounded(start, end, duration, fail, i), who)
+
+
+def parse_labels(text: str, name: str = "the label file", duration: float | None = None) -> list[Segment]:
+    """An Audacity label track or a CSV file (told apart by the first non-blank line) → sorted segments.
+
+    Raises LabelError naming the file and line."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    _check_text(text, name)
     lines = _LINES.split(text)
     first = next((i for i, s in enumerate(lines) if _trim(s)), None)
     csv = first is not None and _CSV_HEADER.fullmatch(_trim(lines[first])) is not None
@@ -104,61 +163,11 @@ def parse_labels(text: str, name: str = "the label file", duration: float | None
             "csv-header",
             f'a CSV label file starts with the header "start,end,speaker", got "{excerpt(lines[first])}"',
         )
-    segs: list[Segment] = []
-    for i, line in enumerate(lines):
-        if not _trim(line) or (csv and i == first):
-            continue
-        if not csv and line.startswith("\\"):
-            continue  # Audacity's spectral-selection line "\<TAB>f0<TAB>f1" under a label
-        cols = line.split("," if csv else "\t")
-        if len(cols) < 3:
-            fail(
-                i,
-                "columns",
-                f'expected "start,end,speaker", got "{excerpt(line)}"'
-                if csv
-                else f'expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "{excerpt(line)}"',
-            )
-        start, end = _time(cols[0]), _time(cols[1])
-        if not (math.isfinite(start) and math.isfinite(end)):
-            fail(
-                i,
-                "time",
-                f'the times "{excerpt(cols[0])}" and "{excerpt(cols[1])}" must be numbers of seconds',
-            )
-        label = _trim(("," if csv else "\t").join(cols[2:]))
-        if csv:
-            if not _SPEAKER.fullmatch(label):
-                fail(i, "speaker", f'speaker must be 0, 1 or 2 (0-based), got "{excerpt(label)}"')
-            who = int(label)
-        else:
-            m = _WHO.fullmatch(label)
-            n = int(m.group(1)) if m else -1
-            if n == 0:
-                fail(
-                    i,
-                    "label-zero",
-                    f'label "{excerpt(label)}": Audacity labels count from 1 (P1, P2, P3); '
-                    "the 0-based format is CSV with the header start,end,speaker",
-                )
-            if not 1 <= n <= PEOPLE:
-                fail(i, "label", f'label must name an interlocutor (P1, P2 or P3), got "{excerpt(label)}"')
-            who = n - 1
-        if start < 0:
-            fail(i, "negative", f"starts at {_num(start)} s, before the recording begins (0 s)")
-        if end <= start:
-            fail(i, "order", f"ends ({_num(end)} s) before it starts ({_num(start)} s)")
-        if duration is not None:
-            if end > duration + END_SLACK_S or start >= duration:
-                at = f"starts at {_fmt_s(start)} s" if start >= duration else f"ends at {_fmt_s(end)} s"
-                fail(
-                    i,
-                    "past-end",
-                    f"{at}, past the end of the audio ({_fmt_s(duration)} s): "
-                    "is it the label file of another recording?",
-                )
-            end = min(end, duration)
-        segs.append((start, end, who))
+    segs = [
+        _segment(line, csv, duration, fail, i)
+        for i, line in enumerate(lines)
+        if _trim(line) and not (csv and i == first) and not (not csv and line.startswith("\\"))
+    ]  # Audacity's spectral-selection lines ("\\<TAB>f0<TAB>f1", under a label) are skipped
     if not segs:
         raise LabelError(
             f'{name} has no labels. Expected lines "start<TAB>end<TAB>P1" (Audacity) '

@@ -127,13 +127,12 @@ def t_cell(c: dict) -> str:
     return f"{c['t']:.2f} ({c['df']})"
 
 
-def report_md(spec: dict, res: dict, fig_name: str) -> str:
-    label = {c["id"]: c.get("label", c["id"]) for c in spec["conditions"]}
+def _summary_lines(spec: dict, res: dict, fig_name: str) -> list[str]:
     P, fast = res["participants"], res["tooFast"]
     lines = [f"# Study report: {spec.get('title', spec['id'])}", ""]
     if res["warning"]:
         lines += [f"> **{res['warning']}**", ""]
-    lines += [
+    return lines + [
         f"Participants: {P['total']} in all, **{P['included']} included**. Excluded: "
         + ", ".join(f"{v} {k}" for k, v in P["excluded"].items())
         + ".",
@@ -144,6 +143,11 @@ def report_md(spec: dict, res: dict, fig_name: str) -> str:
         "",
         f"![answers per contrast]({fig_name})",
         "",
+    ]
+
+
+def _contrast_lines(res: dict, label: dict) -> list[str]:
+    lines = [
         "| contrast | A chosen | undecided | B chosen | paired t (df) | p (t) | p Holm | Wilcoxon p | participants "
         "for A / B / even | sign test p | sign p Holm | d_z |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
@@ -160,38 +164,52 @@ def report_md(spec: dict, res: dict, fig_name: str) -> str:
         )
         if c["undefined"]:
             notes.append(f"- {name}: {c['undefined']}.")
-    lines += [
-        "",
-        *notes,
-        "" if notes else None,
-        "The paired t-test is the paper's (per participant: times A chosen against times B chosen, two-tailed); "
-        "Wilcoxon signed-rank uses the same differences with zero differences split between the signs; the sign "
-        "test gives each participant one vote (the side they chose more often; a participant with as many of each "
-        "abstains), so that trials of one participant are not counted as independent. Holm adjusts across the "
-        "contrasts.",
-        "",
+    return (
+        lines
+        + ["", *notes, *([""] if notes else [])]
+        + [
+            "The paired t-test is the paper's (per participant: times A chosen against times B chosen, two-tailed); "
+            "Wilcoxon signed-rank uses the same differences with zero differences split between the signs; the sign "
+            "test gives each participant one vote (the side they chose more often; a participant with as many of each "
+            "abstains), so that trials of one participant are not counted as independent. Holm adjusts across the "
+            "contrasts.",
+            "",
+        ]
+    )
+
+
+def _bradley_terry_lines(res: dict, label: dict) -> list[str]:
+    lines = [
         "## Bradley–Terry (all contrasts together; ties count half to each side)",
         "",
         "| condition | log-strength | 95 % interval (participants resampled) |",
         "|---|---|---|",
     ]
-    lines = [x for x in lines if x is not None]
     for b in res["bradleyTerry"]:
         lo, hi = b["ci95"]
         ci = "undefined" if math.isnan(lo) else f"[{lo:.2f}, {hi:.2f}]"
         lines.append(f"| {label[b['condition']]} | {b['logStrength']:.2f} | {ci} |")
     if res["bradleyTerryInterval"]:
         lines += ["", f"The intervals are undefined: {res['bradleyTerryInterval']}."]
+    return lines
+
+
+def _bias_lines(res: dict) -> list[str]:
     pos, same = res["position"], res["identicalPair"]
     share = "—" if math.isnan(pos["share"]) else f"{100 * pos['share']:.1f} %"
-    lines += [
+    return [
         "",
         f"Position bias: the left side was chosen in {pos['left']} of {pos['decided']} decided trials ({share}; "
         f"binomial p = {fmt_p(pos['p'])} against 50 %).",
         f"Identical pair (the same motion on both sides): {same['undecided']} of {same['trials']} answered undecided.",
         "",
     ]
-    return "\n".join(lines)
+
+
+def report_md(spec: dict, res: dict, fig_name: str) -> str:
+    label = {c["id"]: c.get("label", c["id"]) for c in spec["conditions"]}
+    lines = _summary_lines(spec, res, fig_name) + _contrast_lines(res, label)
+    return "\n".join(lines + _bradley_terry_lines(res, label) + _bias_lines(res))
 
 
 def simulate_md(spec: dict, participants: int, prefer: float, ties: float) -> str:

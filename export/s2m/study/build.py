@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import random
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -79,121 +80,146 @@ def preset(a) -> None:
         a.contrast = a.contrast or ["s2m:jin2019"]
 
 
-def main(a) -> int:
-    from s2m.data.bvh.writer import write_bvh
-    from s2m.data.splits import SplitError, load_blocks
+class BuildError(Exception):
+    """A usage error: said on stderr, exit code 2, nothing written."""
+
+
+def _model_condition(cid: str, what: str, stats, gens: dict, stems: dict) -> dict:
     from s2m.eval.methods import EvalError, onnx_method
     from s2m.shared.meta import MetadataError, check_model_file, validate
 
-    preset(a)
-    if not a.recording:  # the corpus's held-out clips: the checkout's corpus unless given
-        a.data = a.data or paths.repo() / "data/samples"
-        a.sessions = a.sessions or paths.repo() / "data/sessions"
-    if not a.condition or not a.contrast:
-        print("error: give --preset paper, or --condition ID=… (two or more) and --contrast A:B", flush=True)
-        return 2
-    blocks = stats = None
-    if not a.recording:
-        try:
-            blocks, stats = load_blocks(a.data, "test")
-        except SplitError as e:
-            print(f"error: {e}")
-            return 2
+    try:
+        if stats is not None:
+            gen, md = onnx_method(Path(what), stats)
+            gens[cid] = (gen, md)
+        else:
+            md = json.loads(Path(f"{what}.json").read_text())
+            validate(md)
+            check_model_file(md, Path(f"{what}.onnx"))
+        stems[cid] = Path(what)
+    except (EvalError, MetadataError, OSError, json.JSONDecodeError) as e:
+        raise BuildError(f"condition {cid}: {e}") from e
+    return {
+        "id": cid,
+        "kind": "model",
+        "model": md["name"],
+        "variant": md["variant"],
+        "label": md["name"],
+        "onnxSha256": md["onnxSha256"],
+        "trained": md["trained"],
+    }
+
+
+def _conditions(a, stats) -> tuple[list[dict], dict, dict]:
+    """The conditions (references and models, each model checked), the corpus generators, the model stems."""
     conds, gens, stems = [], {}, {}
     for c in a.condition:
         cid, _, what = c.partition("=")
         if what in REFERENCES:
             conds.append({"id": cid, "kind": "reference", "reference": what, "label": cid})
-            continue
-        try:
-            if stats is not None:
-                gen, md = onnx_method(Path(what), stats)
-                gens[cid] = (gen, md)
-            else:
-                md = json.loads(Path(f"{what}.json").read_text())
-                validate(md)
-                check_model_file(md, Path(f"{what}.onnx"))
-            stems[cid] = Path(what)
-        except (EvalError, MetadataError, OSError, json.JSONDecodeError) as e:
-            print(f"error: condition {cid}: {e}")
-            return 2
-        conds.append(
-            {
-                "id": cid,
-                "kind": "model",
-                "model": md["name"],
-                "variant": md["variant"],
-                "label": md["name"],
-                "onnxSha256": md["onnxSha256"],
-                "trained": md["trained"],
-            }
-        )
+        else:
+            conds.append(_model_condition(cid, what, stats, gens, stems))
     refs = [c["reference"] for c in conds if c["kind"] == "reference"]
     if a.recording and refs:
-        print(f"error: {', '.join(refs)} need(s) the corpus's clips; with --recording every condition is a model")
-        return 2
-    contrasts = [c.split(":", 1) for c in a.contrast]
-    rng = random.Random(a.seed)
+        raise BuildError(f"{', '.join(refs)} need(s) the corpus's clips; with --recording every condition is a model")
+    return conds, gens, stems
+
+
+def _sources(a, stats, blocks, gens, stems) -> list:
     from s2m.shared.audio import AudioError
     from s2m.shared.labels import LabelError
 
     try:
-        sources = recording_sources(a, stems) if a.recording else corpus_sources(a, blocks, stats, gens, rng)
+        if a.recording:
+            return recording_sources(a, stems)
+        return corpus_sources(a, blocks, stats, gens, random.Random(a.seed))
     except (AudioError, LabelError) as e:
-        print(f"error: {e}")
+        raise BuildError(str(e)) from e
+
+
+def _write_clip(tmp: Path, k: int, src, conds: list[dict]) -> dict:
+    """One clip's stimuli: its audio, each condition's motion (degrees, float32) and BVH per person."""
+    from s2m.data.bvh.writer import write_bvh
+
+    cid = f"c{k + 1}"
+    d = tmp / "stimuli" / cid
+    d.mkdir(parents=True)
+    sf.write(d / "audio.wav", src.audio, src.sr, subtype="PCM_16")
+    motion = {}
+    for cond in conds:
+        deg = np.asarray(src.motion(cond), "<f4")
+        (d / f"{cond['id']}.f32").write_bytes(deg.tobytes())
+        ch = contracts.CHANNELS
+        for p in range(contracts.PEOPLE):
+            write_bvh(deg[:, p * ch : (p + 1) * ch], d / f"{cond['id']}-P{p + 1}.bvh")
+        motion[cond["id"]] = f"stimuli/{cid}/{cond['id']}.f32"
+    return {
+        "id": cid,
+        "frames": src.frames,
+        "seconds": src.frames / contracts.FPS,
+        "audio": f"stimuli/{cid}/audio.wav",
+        "motion": motion,
+        "marking": marking_segments(src.marking),
+        "source": src.source,
+    }
+
+
+def _spec(a, study_id: str, conds: list[dict], contrasts: list, clips: list[dict]) -> dict:
+    recruitment = {"mode": "prolific", "studyId": a.prolific_study} if a.prolific_study else {"mode": "anonymous"}
+    return make(
+        id=study_id,
+        title=a.title,
+        conditions=conds,
+        contrasts=contrasts,
+        clips=clips,
+        trials=a.trials,
+        scale=a.scale,
+        seed=a.seed,
+        attention=a.attention,
+        identical_pair=not a.no_identical_pair,
+        recruitment=recruitment,
+        slot_timeout_minutes=a.timeout,
+        codes={**new_codes(), **({"timedOut": a.timed_out_code} if a.timed_out_code else {})},
+        min_trial_seconds=a.min_trial_seconds,
+    )
+
+
+def _check_arguments(a):
+    """The corpus's test split (blocks, stats) when the clips come from it; BuildError for what cannot work."""
+    from s2m.data.splits import SplitError, load_blocks
+
+    preset(a)
+    if not a.condition or not a.contrast:
+        raise BuildError("give --preset paper, or --condition ID=… (two or more) and --contrast A:B")
+    if (Path(a.out) / "study.sqlite").exists():
+        raise BuildError(f"{a.out} already holds a study's answers (study.sqlite); build into another folder")
+    if a.recording:
+        return None, None
+    a.data = a.data or paths.repo() / "data/samples"  # the corpus's held-out clips: the checkout's unless given
+    a.sessions = a.sessions or paths.repo() / "data/sessions"
+    try:
+        return load_blocks(a.data, "test")
+    except SplitError as e:
+        raise BuildError(str(e)) from e
+
+
+def main(a) -> int:
+    try:
+        blocks, stats = _check_arguments(a)
+        conds, gens, stems = _conditions(a, stats)
+        sources = _sources(a, stats, blocks, gens, stems)
+    except BuildError as e:
+        print(f"error: {e}", file=sys.stderr, flush=True)
         return 2
     out = Path(a.out)
-    study_id = a.id or out.resolve().name
+    contrasts = [c.split(":", 1) for c in a.contrast]
 
     def write_all(tmp: Path) -> dict:
-        clips = []
-        for k, src in enumerate(sources):
-            cid = f"c{k + 1}"
-            d = tmp / "stimuli" / cid
-            d.mkdir(parents=True)
-            sf.write(d / "audio.wav", src.audio, src.sr, subtype="PCM_16")
-            motion = {}
-            for cond in conds:
-                deg = np.asarray(src.motion(cond), "<f4")
-                (d / f"{cond['id']}.f32").write_bytes(deg.tobytes())
-                for p in range(contracts.PEOPLE):
-                    ch = contracts.CHANNELS
-                    write_bvh(deg[:, p * ch : (p + 1) * ch], d / f"{cond['id']}-P{p + 1}.bvh")
-                motion[cond["id"]] = f"stimuli/{cid}/{cond['id']}.f32"
-            clips.append(
-                {
-                    "id": cid,
-                    "frames": src.frames,
-                    "seconds": src.frames / contracts.FPS,
-                    "audio": f"stimuli/{cid}/audio.wav",
-                    "motion": motion,
-                    "marking": marking_segments(src.marking),
-                    "source": src.source,
-                }
-            )
-        recruitment = {"mode": "prolific", "studyId": a.prolific_study} if a.prolific_study else {"mode": "anonymous"}
-        spec = make(
-            id=study_id,
-            title=a.title,
-            conditions=conds,
-            contrasts=contrasts,
-            clips=clips,
-            trials=a.trials,
-            scale=a.scale,
-            seed=a.seed,
-            attention=a.attention,
-            identical_pair=not a.no_identical_pair,
-            recruitment=recruitment,
-            slot_timeout_minutes=a.timeout,
-            codes={**new_codes(), **({"timedOut": a.timed_out_code} if a.timed_out_code else {})},
-            min_trial_seconds=a.min_trial_seconds,
-        )
+        clips = [_write_clip(tmp, k, src, conds) for k, src in enumerate(sources)]
+        spec = _spec(a, a.id or out.resolve().name, conds, contrasts, clips)
         (tmp / "spec.json").write_text(json.dumps(spec, indent=1) + "\n", encoding="utf-8")
         return spec
 
-    if (out / "study.sqlite").exists():
-        print(f"error: {out} already holds a study's answers (study.sqlite); build into another folder", flush=True)
-        return 2
     spec = write_atomic(out, write_all)
     lengths = ", ".join(f"{c['seconds']:.1f} s" for c in spec["clips"])
     print(

@@ -11,10 +11,8 @@ API (JSON; the session token in the X-Study-Token header, never in a URL):
   GET  /stimuli/<clip>/<token>.f32|.webm, /stimuli/<clip>/audio.*   the stimuli under their blinded names
   GET  /admin, /admin/export.csv, /admin/export.json, /admin/status.json, /admin/spec.json, /admin/stimuli/…
                              behind HTTP Basic (the password)
-An expired session answers 410 {error, expired, code, redirect} (the spec's timed-out code, if any).
-Every request passes the network edge first (s2m.study.net): forwarded headers only from trusted proxies, and only
-the study's host names.
-"""
+An expired session answers 410 {error, expired, code, redirect}. Every request passes the network edge first
+(s2m.study.net): forwarded headers only from trusted proxies, and only the study's host names."""
 
 from __future__ import annotations
 

@@ -272,6 +272,29 @@ def _snapshot(run: Run) -> None:
         write_atomic(run.out / f"ckpt-e{e}.pt", lambda tmp: torch.save(state, tmp))
 
 
+def _steps(run: Run, total: int, bar, rows, t0: float, lead: bool) -> None:
+    """Train until `total` steps or the time budget: log, checkpoint, validate and snapshot on their schedules."""
+    cfg = run.cfg
+    while run.step < total:
+        m = run.train_step()
+        bar.update(1)
+        if lead and (run.step % cfg.log_every == 0 or run.step == total):
+            m["wall_s"] = time.time() - t0
+            rows.write(m)
+            bar.set_postfix(
+                d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}"
+            )
+        if run.step % cfg.checkpoint_every == 0:
+            run.save()
+        if run.val is not None and lead and (run.step % cfg.val_every == 0 or run.step == total):
+            _validate_and_log(run)
+        if lead and cfg.snapshot_epochs:
+            _snapshot(run)
+        if cfg.max_minutes and time.time() - t0 > cfg.max_minutes * 60:
+            tqdm.write(f"time budget of {cfg.max_minutes} min reached at step {run.step}")
+            break
+
+
 def train(cfg: TrainConfig, resume: bool = False) -> Path:
     run = Run(cfg)
     if resume and (run.out / "ckpt.pt").exists():
@@ -300,24 +323,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
             fh = stack.enter_context(open(log_path, "a" if resume and log_path.exists() else "w", newline=""))
         rows = RowLog(fh) if fh else None
         try:
-            while run.step < total:
-                m = run.train_step()
-                bar.update(1)
-                if lead and (run.step % cfg.log_every == 0 or run.step == total):
-                    m["wall_s"] = time.time() - t0
-                    rows.write(m)
-                    bar.set_postfix(
-                        d=f"{m['loss_d']:.3f}", g=f"{m['loss_g_adv']:.3f}", k=f"{m['loss_k']:.4f}", l2=f"{m['l2']:.4f}"
-                    )
-                if run.step % cfg.checkpoint_every == 0:
-                    run.save()
-                if run.val is not None and lead and (run.step % cfg.val_every == 0 or run.step == total):
-                    _validate_and_log(run)
-                if lead and cfg.snapshot_epochs:
-                    _snapshot(run)
-                if cfg.max_minutes and time.time() - t0 > cfg.max_minutes * 60:
-                    tqdm.write(f"time budget of {cfg.max_minutes} min reached at step {run.step}")
-                    break
+            _steps(run, total, bar, rows, t0, lead)
         finally:
             bar.close()
             run.save()

@@ -45,91 +45,112 @@ class BVH:
         return Rotation.from_euler(order, ang, degrees=True)  # upper-case: intrinsic, listed order
 
 
-def read_bvh(path: Path) -> BVH:
-    path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    except OSError as e:
-        raise BVHError(f"{path}: cannot read ({e})") from e
-    joints: list[Joint] = []
-    stack: list[int] = []
-    col = 0
-    i = 0
-    pending: Joint | None = None
+CHANNEL_NAMES = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
 
-    def err(msg: str, ln: int) -> BVHError:
-        return BVHError(f"{path}:{ln + 1}: {msg}")
 
+class _Hierarchy:
+    """The HIERARCHY section, read line by line: one method per keyword; `err` names the file and the line."""
+
+    def __init__(self, err):
+        self.err = err
+        self.joints: list[Joint] = []
+        self.stack: list[int] = []  # open joints (−2: an End Site)
+        self.col = 0  # channels so far
+        self.pending: Joint | None = None
+        self.end_site = 0
+
+    def line(self, tok: list[str], i: int) -> None:
+        head = tok[0].upper()
+        handler = {
+            "ROOT": self.joint,
+            "JOINT": self.joint,
+            "END": self.end,
+            "{": self.open,
+            "}": self.close,
+            "OFFSET": self.offset,
+            "CHANNELS": self.channels,
+        }.get(head)
+        if handler is None:
+            raise self.err(f"unexpected {tok[0]!r} in the hierarchy", i)
+        handler(tok, i)
+
+    def joint(self, tok: list[str], i: int) -> None:
+        head = tok[0].upper()
+        if len(tok) < 2:
+            raise self.err(f"{head} needs a name", i)
+        if head == "ROOT" and (self.joints or self.stack):
+            raise self.err("only one ROOT is supported", i)
+        if head == "JOINT" and not self.stack:
+            raise self.err("JOINT outside of a ROOT", i)
+        self.pending = Joint(" ".join(tok[1:]), self.stack[-1] if self.stack else -1, np.zeros(3))
+        self.joints.append(self.pending)
+
+    def end(self, tok: list[str], i: int) -> None:
+        self.end_site += 1
+        self.pending = None
+
+    def open(self, tok: list[str], i: int) -> None:
+        if self.pending is not None:
+            self.stack.append(len(self.joints) - 1)
+            self.pending = None
+        elif self.end_site:
+            self.stack.append(-2)
+            self.end_site -= 1
+        else:
+            raise self.err("'{' without a joint", i)
+
+    def close(self, tok: list[str], i: int) -> None:
+        if not self.stack:
+            raise self.err("unbalanced '}'", i)
+        self.stack.pop()
+
+    def offset(self, tok: list[str], i: int) -> None:
+        try:
+            off = np.array([float(v) for v in tok[1:4]])
+        except ValueError:
+            raise self.err(f"non-numeric OFFSET {' '.join(tok[1:])!r}", i) from None
+        if off.size != 3:
+            raise self.err("OFFSET needs 3 numbers", i)
+        if self.stack and self.stack[-1] >= 0:
+            self.joints[self.stack[-1]].offset = off
+
+    def channels(self, tok: list[str], i: int) -> None:
+        try:
+            n = int(tok[1])
+        except (ValueError, IndexError):
+            raise self.err("CHANNELS needs a count", i) from None
+        names = tok[2:]
+        if len(names) != n:
+            raise self.err(f"CHANNELS says {n} but lists {len(names)}", i)
+        bad = [c for c in names if c.lower() not in CHANNEL_NAMES]
+        if bad:
+            raise self.err(f"unknown channel {bad[0]!r}", i)
+        j = self.joints[self.stack[-1]]
+        j.channels, j.col = names, self.col
+        self.col += n
+
+
+def _read_hierarchy(lines: list[str], err) -> tuple[_Hierarchy, int]:
+    """The joints and channel columns, and the line of MOTION."""
     if not lines or lines[0].strip() != "HIERARCHY":
         raise err("a BVH file starts with HIERARCHY", 0)
-    i = 1
-    end_site = 0
-    while i < len(lines):
+    h = _Hierarchy(err)
+    for i in range(1, len(lines)):
         tok = lines[i].split()
         if not tok:
-            i += 1
             continue
-        head = tok[0].upper()
-        if head in ("ROOT", "JOINT"):
-            if len(tok) < 2:
-                raise err(f"{head} needs a name", i)
-            if head == "ROOT" and (joints or stack):
-                raise err("only one ROOT is supported", i)
-            if head == "JOINT" and not stack:
-                raise err("JOINT outside of a ROOT", i)
-            pending = Joint(" ".join(tok[1:]), stack[-1] if stack else -1, np.zeros(3))
-            joints.append(pending)
-        elif head == "END":
-            end_site += 1
-            pending = None
-        elif head == "{":
-            if pending is not None:
-                stack.append(len(joints) - 1)
-                pending = None
-            elif end_site:
-                stack.append(-2)  # end site marker
-                end_site -= 1
-            else:
-                raise err("'{' without a joint", i)
-        elif head == "}":
-            if not stack:
-                raise err("unbalanced '}'", i)
-            stack.pop()
-        elif head == "OFFSET":
-            try:
-                off = np.array([float(v) for v in tok[1:4]])
-            except ValueError:
-                raise err(f"non-numeric OFFSET {' '.join(tok[1:])!r}", i) from None
-            if off.size != 3:
-                raise err("OFFSET needs 3 numbers", i)
-            if stack and stack[-1] >= 0:
-                joints[stack[-1]].offset = off
-        elif head == "CHANNELS":
-            try:
-                n = int(tok[1])
-            except (ValueError, IndexError):
-                raise err("CHANNELS needs a count", i) from None
-            names = tok[2:]
-            if len(names) != n:
-                raise err(f"CHANNELS says {n} but lists {len(names)}", i)
-            ok = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
-            bad = [c for c in names if c.lower() not in ok]
-            if bad:
-                raise err(f"unknown channel {bad[0]!r}", i)
-            j = joints[stack[-1]]
-            j.channels, j.col = names, col
-            col += n
-        elif head == "MOTION":
-            if stack:
+        if tok[0].upper() == "MOTION":
+            if h.stack:
                 raise err("hierarchy not closed before MOTION", i)
-            break
-        else:
-            raise err(f"unexpected {tok[0]!r} in the hierarchy", i)
-        i += 1
-    else:
-        raise err("no MOTION section", len(lines) - 1)
-    if not joints:
-        raise err("no joints", i)
+            if not h.joints:
+                raise err("no joints", i)
+            return h, i
+        h.line(tok, i)
+    raise err("no MOTION section", len(lines) - 1)
+
+
+def _read_motion(lines: list[str], i: int, columns: int, err) -> tuple[float, np.ndarray]:
+    """Frame time and the [frames × columns] table after MOTION (at line i)."""
     try:
         frames = int(lines[i + 1].split(":")[1])
         frame_time = float(lines[i + 2].split(":")[1])
@@ -144,9 +165,24 @@ def read_bvh(path: Path) -> BVH:
             v = [float(x) for x in lines[ln].split()]
         except ValueError:
             raise err("non-numeric value in the motion data", ln) from None
-        if len(v) != col:
-            raise err(f"frame {k} has {len(v)} values, the hierarchy declares {col} channels", ln)
+        if len(v) != columns:
+            raise err(f"frame {k} has {len(v)} values, the hierarchy declares {columns} channels", ln)
         rows.append(v)
     if frame_time <= 0:
         raise err("Frame Time must be positive", i + 2)
-    return BVH(joints, frame_time, np.array(rows, np.float64).reshape(frames, col))
+    return frame_time, np.array(rows, np.float64).reshape(frames, columns)
+
+
+def read_bvh(path: Path) -> BVH:
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError as e:
+        raise BVHError(f"{path}: cannot read ({e})") from e
+
+    def err(msg: str, ln: int) -> BVHError:
+        return BVHError(f"{path}:{ln + 1}: {msg}")
+
+    h, i = _read_hierarchy(lines, err)
+    frame_time, data = _read_motion(lines, i, h.col, err)
+    return BVH(h.joints, frame_time, data)
