@@ -33,8 +33,16 @@ export interface ModelMeta {
   createdAt: string;
 }
 
+/** A metadata problem; `code` names which (the same codes as export/s2m/shared/meta.py, pinned by
+ * tests/vectors/meta-validation.json). */
 export class ModelMetaError extends Error {
   override name = 'ModelMetaError';
+  constructor(
+    message: string,
+    readonly code = '',
+  ) {
+    super(message);
+  }
 }
 
 /**
@@ -64,6 +72,7 @@ function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string):
   if (!known.includes(arch)) {
     throw new ModelMetaError(
       `${source}: sizes.arch is ${JSON.stringify(arch)}, a generator structure this app does not know (${known.sort().join(', ')}). ${fix}`,
+      'arch',
     );
   }
   const lacking = metaFormat.structures[arch].filter((k) => {
@@ -73,6 +82,7 @@ function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string):
   if (lacking.length) {
     throw new ModelMetaError(
       `${source}: sizes lacks ${lacking.join(', ')} (positive integers), which a ${JSON.stringify(arch)} generator needs. ${fix}`,
+      'sizes',
     );
   }
 }
@@ -81,39 +91,48 @@ function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string):
 export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta {
   const fix = 'Re-export the model with `python -m s2m.model.export`.';
   if (typeof raw !== 'object' || raw === null || Array.isArray(raw))
-    throw new ModelMetaError(`${source} is not a JSON object. ${fix}`);
+    throw new ModelMetaError(`${source} is not a JSON object. ${fix}`, 'object');
   const m = raw as Record<string, unknown>;
   if (m.format !== metaFormat.format) {
     throw new ModelMetaError(
       `${source} has format ${JSON.stringify(m.format)}; this app reads ${JSON.stringify(metaFormat.format)}. ${fix}`,
+      'format',
     );
   }
   const missing = metaFormat.required.filter((k) => !(k in m));
-  if (missing.length) throw new ModelMetaError(`${source} lacks ${missing.join(', ')}. ${fix}`);
+  if (missing.length) throw new ModelMetaError(`${source} lacks ${missing.join(', ')}. ${fix}`, 'missing');
   const meta = m as unknown as ModelMeta;
   if (!metaFormat.variants.includes(meta.variant))
     throw new ModelMetaError(
       `${source} has variant ${JSON.stringify(meta.variant)}; this app runs ${metaFormat.variants.join(' or ')}. ${fix}`,
+      'variant',
     );
   if (typeof meta.onnxSha256 !== 'string' || !/^[0-9a-f]{64}$/.test(meta.onnxSha256))
-    throw new ModelMetaError(`${source}: onnxSha256 must be the 64 hex digits of the .onnx file's SHA-256. ${fix}`);
+    throw new ModelMetaError(
+      `${source}: onnxSha256 must be the 64 hex digits of the .onnx file's SHA-256. ${fix}`,
+      'sha',
+    );
   if (!Number.isInteger(meta.onnxBytes) || meta.onnxBytes <= 0)
-    throw new ModelMetaError(`${source}: onnxBytes must be the .onnx file's size in bytes. ${fix}`);
+    throw new ModelMetaError(`${source}: onnxBytes must be the .onnx file's size in bytes. ${fix}`, 'bytes');
   checkStructure(meta.sizes, source, fix);
   const names = allChannelNames();
   const ch = meta.layout?.channels;
   if (!Array.isArray(ch) || ch.length !== names.length || ch.some((c, i) => c !== names[i])) {
     throw new ModelMetaError(
       `${source}: its motion layout differs from the one this app animates (contracts/motion-layout.json). ${fix}`,
+      'layout',
     );
   }
   if (meta.featureStats?.mean?.length !== SPEECH_DIM || meta.featureStats?.std?.length !== SPEECH_DIM) {
-    throw new ModelMetaError(`${source}: featureStats must hold ${SPEECH_DIM} means and stds. ${fix}`);
+    throw new ModelMetaError(`${source}: featureStats must hold ${SPEECH_DIM} means and stds. ${fix}`, 'feature-stats');
   }
-  if (meta.featureStats.std.some((s) => !(s > 0)))
-    throw new ModelMetaError(`${source}: a feature std is not positive. ${fix}`);
+  if (meta.featureStats.std.some((s) => typeof s !== 'number' || !(s > 0)))
+    throw new ModelMetaError(`${source}: a feature std is not positive. ${fix}`, 'std');
   if (meta.motionRange?.min?.length !== MOTION_DIM || meta.motionRange?.max?.length !== MOTION_DIM) {
-    throw new ModelMetaError(`${source}: motionRange must hold ${MOTION_DIM} minima and maxima. ${fix}`);
+    throw new ModelMetaError(
+      `${source}: motionRange must hold ${MOTION_DIM} minima and maxima. ${fix}`,
+      'motion-range',
+    );
   }
   return meta;
 }

@@ -1,6 +1,6 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { describeModel, describeScores, plainModelLine, validateMeta } from '../../src/model/meta';
+import { describeModel, describeScores, ModelMetaError, plainModelLine, validateMeta } from '../../src/model/meta';
 import { bundledModel } from './bundled';
 
 describe('model description shown in the app', () => {
@@ -51,6 +51,40 @@ describe('generator structures (shared vector tests/vectors/meta-structures.json
     const run = () => validateMeta({ ...base, sizes }, 'm.json');
     if (error === null) expect(run).not.toThrow();
     else expect(run).toThrow(new RegExp(`^m\\.json: .*${error.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}`));
+  });
+});
+
+describe('validation problems (shared vector tests/vectors/meta-validation.json, twin of export/s2m/shared/meta.py)', () => {
+  const base = JSON.parse(readFileSync(bundledModel().json, 'utf8'));
+  const { cases } = JSON.parse(readFileSync('tests/vectors/meta-validation.json', 'utf8')) as {
+    cases: { name: string; set: Record<string, unknown>; delete: string[]; code: string | null }[];
+  };
+  /** The bundled metadata with the case's fields set (dotted paths; integer segments index lists) and deleted. */
+  const patched = (c: (typeof cases)[number]) => {
+    const m = structuredClone(base);
+    for (const [path, value] of Object.entries(c.set)) {
+      const keys = path.split('.');
+      const last = keys.pop() as string;
+      const node = keys.reduce((n, k) => n[k], m);
+      node[last] = value;
+    }
+    for (const k of c.delete) delete m[k];
+    return m;
+  };
+  it.each(cases)('$name → $code', (c) => {
+    let code: string | null = null;
+    try {
+      validateMeta(patched(c), 'm.json');
+    } catch (e) {
+      expect(e).toBeInstanceOf(ModelMetaError);
+      code = (e as ModelMetaError).code;
+    }
+    expect(code).toBe(c.code);
+  });
+  it('covers every problem the validators name', () => {
+    const named = new Set(cases.map((c) => c.code));
+    for (const code of ['format', 'missing', 'variant', 'sha', 'bytes', 'arch', 'sizes', 'layout', 'std'])
+      expect(named).toContain(code);
   });
 });
 

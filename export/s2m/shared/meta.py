@@ -16,7 +16,12 @@ from s2m.shared import contracts
 
 
 class MetadataError(ValueError):
-    pass
+    """A metadata problem; `code` names which (the same codes as src/model/meta.ts, pinned by
+    tests/vectors/meta-validation.json)."""
+
+    def __init__(self, message: str, code: str = ""):
+        super().__init__(message)
+        self.code = code
 
 
 def git_commit() -> str:
@@ -124,44 +129,60 @@ def _validate_structure(sizes: dict, structures: dict) -> None:
     known = sorted(k for k in structures if not k.startswith("$"))
     if arch not in known:
         raise MetadataError(
-            f"sizes.arch is {arch!r}, a generator structure this code does not know ({', '.join(known)})"
+            f"sizes.arch is {arch!r}, a generator structure this code does not know ({', '.join(known)})", "arch"
         )
     lacking = [k for k in structures[arch] if not (isinstance(sizes.get(k), int) and sizes[k] > 0)]
     if lacking:
         raise MetadataError(
             f"sizes lacks {', '.join(lacking)} (positive integers), which a {arch!r} generator needs; "
-            "export the model again with python -m s2m.model.export"
+            "export the model again with python -m s2m.model.export",
+            "sizes",
         )
 
 
-def validate(meta: dict) -> None:
-    """Raise MetadataError naming the first problem."""
-    mm = contracts.load("model-meta")
+def _validate_head(meta: dict, mm: dict) -> None:
+    """Format, required fields, variant and the .onnx file's hash and size."""
     if not isinstance(meta, dict):
-        raise MetadataError("model metadata is not a JSON object")
+        raise MetadataError("model metadata is not a JSON object", "object")
     if meta.get("format") != mm["format"]:
-        raise MetadataError(f"unknown model format {meta.get('format')!r}; this code reads {mm['format']!r}")
+        raise MetadataError(f"unknown model format {meta.get('format')!r}; this code reads {mm['format']!r}", "format")
     missing = [k for k in mm["required"] if k not in meta]
     if missing:
-        raise MetadataError(f"model metadata lacks {', '.join(missing)}")
+        raise MetadataError(f"model metadata lacks {', '.join(missing)}", "missing")
     if meta["variant"] not in mm["variants"]:
-        raise MetadataError(f"unknown model variant {meta['variant']!r}; known: {', '.join(mm['variants'])}")
+        raise MetadataError(f"unknown model variant {meta['variant']!r}; known: {', '.join(mm['variants'])}", "variant")
     sha = meta["onnxSha256"]
     if not (isinstance(sha, str) and len(sha) == 64 and all(c in "0123456789abcdef" for c in sha)):
-        raise MetadataError("onnxSha256 must be the 64 lower-case hex digits of the .onnx file's SHA-256")
-    if not (isinstance(meta["onnxBytes"], int) and meta["onnxBytes"] > 0):
-        raise MetadataError("onnxBytes must be the .onnx file's size in bytes (a positive integer)")
-    _validate_structure(meta["sizes"], mm["structures"])
-    if any(not (isinstance(x, (int, float)) and x > 0) for x in meta["featureStats"]["std"]):
-        raise MetadataError("featureStats.std holds a value that is not positive (z-scores would divide by it)")
-    if meta["layout"]["channels"] != contracts.all_channel_names():
-        raise MetadataError("the model's motion layout differs from contracts/motion-layout.json")
+        raise MetadataError("onnxSha256 must be the 64 lower-case hex digits of the .onnx file's SHA-256", "sha")
+    b = meta["onnxBytes"]
+    if not (isinstance(b, int) and not isinstance(b, bool) and b > 0):
+        raise MetadataError("onnxBytes must be the .onnx file's size in bytes (a positive integer)", "bytes")
+
+
+def _number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _validate_arrays(meta: dict) -> None:
+    """The motion layout, and the feature statistics and motion range of the contracts' sizes."""
+    if (meta.get("layout") or {}).get("channels") != contracts.all_channel_names():
+        raise MetadataError("the model's motion layout differs from contracts/motion-layout.json", "layout")
     n_feat = len(contracts.load("features")["names"])
+    stats = meta.get("featureStats") or {}
     for k in ("mean", "std"):
-        if len(meta["featureStats"][k]) != n_feat:
-            raise MetadataError(f"featureStats.{k} has {len(meta['featureStats'][k])} values, expected {n_feat}")
+        if not isinstance(stats.get(k), list) or len(stats[k]) != n_feat:
+            raise MetadataError(f"featureStats.{k} must hold {n_feat} values", "feature-stats")
+    if any(not (_number(x) and x > 0) for x in stats["std"]):
+        raise MetadataError("featureStats.std holds a value that is not positive (z-scores would divide by it)", "std")
+    rng = meta.get("motionRange") or {}
     for k in ("min", "max"):
-        if len(meta["motionRange"][k]) != contracts.MOTION_DIM:
-            raise MetadataError(
-                f"motionRange.{k} has {len(meta['motionRange'][k])} values, expected {contracts.MOTION_DIM}"
-            )
+        if not isinstance(rng.get(k), list) or len(rng[k]) != contracts.MOTION_DIM:
+            raise MetadataError(f"motionRange.{k} must hold {contracts.MOTION_DIM} values", "motion-range")
+
+
+def validate(meta: dict) -> None:
+    """Raise MetadataError naming the first problem (in the order of src/model/meta.ts validateMeta)."""
+    mm = contracts.load("model-meta")
+    _validate_head(meta, mm)
+    _validate_structure(meta["sizes"], mm["structures"])
+    _validate_arrays(meta)

@@ -100,13 +100,14 @@ def gaze_vector_differences() -> list[str]:
 def freshness() -> dict[str, list[str]]:
     """Every committed vector this package computes, recomputed here and compared within its stated tolerance:
     {vector: differences} (all empty when current)."""
-    from s2m.tools import life_vector  # it reads this module's helpers
+    from s2m.tools import life_vector, meta_vector  # they read this module's helpers
 
     return {
         "contracts": contracts_vector_differences(),
         "features": feature_vector_differences(),
         "gaze": gaze_vector_differences(),
         "life": life_vector.vector_differences(),
+        "meta-validation": meta_vector.differences(),
     }
 
 
@@ -315,9 +316,10 @@ def main() -> int:
     resample_case()
     pipeline_case()
     from s2m.shared import geometry
-    from s2m.tools import life_vector
+    from s2m.tools import life_vector, meta_vector
 
     life_vector.write()
+    meta_vector.write()
     return geometry.main([])
 
 
