@@ -81,13 +81,16 @@ setInterval(() => {
 let startedAt = 0;
 /** The call's turns: who starts speaking when (seconds after the call starts). */
 let turnStarts: { who: number; at: number }[] = [];
-/** A simulated call of the sample `loops` times; resolves with its length and its number of turns. */
-async function startCall(loops = 1): Promise<{ turns: number; seconds: number } | null> {
+/**
+ * A simulated call of the sample `loops` times (each its first `length` seconds, default all of it); resolves with
+ * its length and the number of turns that start in it.
+ */
+async function startCall(loops = 1, length?: number): Promise<{ turns: number; seconds: number } | null> {
   stop();
   $('error').textContent = '';
   const labels = await (await fetch('samples/conversation.txt')).text();
-  const turns = parseLabels(labels, 'samples/conversation.txt');
-  call = await simulateCall(['samples/P1.ogg', 'samples/P2.ogg', 'samples/P3.ogg'], loops);
+  call = await simulateCall(['samples/P1.ogg', 'samples/P2.ogg', 'samples/P3.ogg'], loops, length);
+  const turns = parseLabels(labels, 'samples/conversation.txt').filter((t) => t.start < call!.seconds / loops);
   shown = [];
   arrived = [];
   animationFrames = 0;

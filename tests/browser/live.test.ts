@@ -8,7 +8,7 @@ import { afterAll, beforeAll, expect, it } from 'vitest';
 import { type App, launchChromium, openApp } from './harness';
 
 type Live = {
-  startCall(loops?: number): Promise<{ turns: number; seconds: number } | null>;
+  startCall(loops?: number, length?: number): Promise<{ turns: number; seconds: number } | null>;
   stop(): void;
   el: HTMLElement & {
     setStreams(s: MediaStream[] | null): Promise<boolean>;
@@ -45,7 +45,8 @@ it('a simulated call moves the avatars live, the speaker shown speaking soon aft
   await page.evaluate(() => {
     window.__live.el.style.width = '160px';
   });
-  const call = await page.evaluate(() => window.__live.startCall(1));
+  // the sample's four turns up to 4 s into the last one (all of it would add 8 s of waiting)
+  const call = await page.evaluate(() => window.__live.startCall(1, 26));
   expect(call, await page.evaluate(() => document.getElementById('error')!.textContent)).not.toBeNull();
   await page.waitForTimeout(call!.seconds * 1000 + 1500);
   const r = await page.evaluate(() => window.__live.latency());
@@ -178,4 +179,34 @@ it('a microphone permission denied is said on the page, with the fix', async () 
   } finally {
     await browser.close();
   }
+});
+
+it('the Live page fits common windows: the stage centred, as wide as the height allows, the stats in view', async () => {
+  const page = await app.browser.newPage();
+  await page.goto(`${app.url}live.html`);
+  for (const [width, height] of [
+    [1280, 800],
+    [1920, 1080],
+    [1366, 768],
+    [390, 844],
+  ]) {
+    await page.setViewportSize({ width, height });
+    const box = await page.evaluate(() => {
+      const r = document.querySelector('s2m-conversation')!.getBoundingClientRect();
+      const stats = document.getElementById('stats')!.getBoundingClientRect();
+      return {
+        left: r.left,
+        right: innerWidth - r.right,
+        width: r.width,
+        statsBottom: stats.bottom,
+        inner: innerWidth,
+      };
+    });
+    expect(Math.abs(box.left - box.right), `${width}×${height}: centred`).toBeLessThan(4);
+    if (width >= 1000) {
+      expect(box.statsBottom, `${width}×${height}: the stats in view`).toBeLessThanOrEqual(height);
+      expect(box.width, `${width}×${height}: a large stage`).toBeGreaterThan(0.6 * width);
+    } else expect(box.width, `${width}×${height}: the whole width`).toBeGreaterThan(0.85 * width);
+  }
+  await page.close();
 });

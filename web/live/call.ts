@@ -78,7 +78,7 @@ function startSources(
     if (loops > 1) src.loopEnd = seconds;
     src.connect(dests[i]);
     src.start(when);
-    if (loops > 1) src.stop(when + loops * seconds);
+    src.stop(when + loops * seconds);
     return src;
   });
 }
@@ -97,13 +97,13 @@ function closeCall(ctx: AudioContext, call: Loopback, sources: AudioBufferSource
   void ctx.close();
 }
 
-/** The call of the recordings at `urls`, each played `loops` times over the longest one's duration. */
-export async function simulateCall(urls: string[], loops = 1): Promise<SimulatedCall> {
+/** The call of the recordings at `urls`, each played `loops` times over `length` seconds (default: the longest). */
+export async function simulateCall(urls: string[], loops = 1, length?: number): Promise<SimulatedCall> {
   const ctx = new AudioContext();
   const buffers = await Promise.all(urls.map((u) => decode(ctx, u)));
   const call = await loopback(ctx, buffers.length);
   const sinks = mutedSinks(call.remote);
-  const seconds = Math.max(...buffers.map((x) => x.duration));
+  const seconds = Math.min(length ?? Number.POSITIVE_INFINITY, Math.max(...buffers.map((x) => x.duration)));
   let sources: AudioBufferSourceNode[] = [];
   return {
     streams: call.remote,
