@@ -90,14 +90,14 @@ async function startCall(loops = 1, length?: number): Promise<{ turns: number; s
   $('error').textContent = '';
   const labels = await (await fetch('samples/conversation.txt')).text();
   call = await simulateCall(['samples/P1.ogg', 'samples/P2.ogg', 'samples/P3.ogg'], loops, length);
-  const turns = parseLabels(labels, 'samples/conversation.txt').filter((t) => t.start < call!.seconds / loops);
+  const loop = call.seconds / loops;
+  const turns = parseLabels(labels, 'samples/conversation.txt').filter((t) => t.start < loop);
   shown = [];
   arrived = [];
   animationFrames = 0;
   recording = true;
   if (!(await el.setStreams(call.streams))) return null;
   running(true);
-  const loop = call.seconds / loops;
   turnStarts = Array.from({ length: loops }, (_, l) =>
     turns.map((t) => ({ who: t.who, at: t.start + l * loop })),
   ).flat();

@@ -3,7 +3,6 @@
  * computed for it (reused when an edit of the marking leaves them unchanged) and the voices its mouths follow.
  * `generate(segments)` is the whole pipeline from who-speaks-when to a motion clip with its face and idle life.
  */
-import { PEOPLE } from '../contracts';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import { type Life, lifeFromVoices, mixVoices, type Voices } from '../motion/life';
@@ -72,7 +71,6 @@ export class Recording {
   /** Face and idle life for `motion` under `marking`: mouths from the own voices where set, else the mix. */
   lifeFor(motion: MotionClip, marking: Float32Array): Life {
     this.mix ??= mixVoices(this.features.data, this.frames);
-    const n = Math.min(motion.frames, marking.length / PEOPLE);
-    return lifeFromVoices(this.voices ?? this.mix, marking, motion.data, n);
+    return lifeFromVoices(this.voices ?? this.mix, marking, motion.data, motion.frames); // to the shortest of clip, voices and marking
   }
 }
