@@ -10,6 +10,7 @@ import geometryJson from '../../contracts/geometry.json';
 import metaJson from '../../contracts/model-meta.json';
 import layoutJson from '../../contracts/motion-layout.json';
 import skeletonJson from '../../contracts/skeleton.json';
+import speechLevelJson from '../../contracts/speech-level.json';
 import studyJson from '../../contracts/study.json';
 import vadJson from '../../contracts/vad-io.json';
 
@@ -39,6 +40,17 @@ export interface FeatureConfig {
 }
 
 export const featureConfig = featuresJson as unknown as FeatureConfig;
+
+/** The level the generator hears (contracts/speech-level.json): recordings are scaled to it before features. */
+export const speechLevel = speechLevelJson as unknown as {
+  blockSamples: number;
+  percentile: number;
+  targetDb: number;
+  silenceDb: number;
+  minGainDb: number;
+  maxGainDb: number;
+  live: { historySeconds: number; minSeconds: number };
+};
 
 export const generatorIO = ioJson as unknown as {
   windowFrames: number;

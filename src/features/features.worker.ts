@@ -1,16 +1,20 @@
 /// <reference lib="webworker" />
 import { featureConfig } from '../contracts';
 import { RangeExtractor } from './extract';
+import { scaleInPlace } from './level';
 import type { FromFeatures, ToFeatures } from './protocol';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (m: FromFeatures, t: Transferable[] = []) => scope.postMessage(m, t);
 
 scope.onmessage = (e: MessageEvent<ToFeatures>) => {
-  const { id, samples, offset, total, k0, k1 } = e.data;
+  const { id, samples, gain, offset, total, k0, k1 } = e.data;
   try {
     const t0 = performance.now();
-    const r = new RangeExtractor(samples, offset, total, featureConfig);
+    // A shared buffer is the page's: scale a copy. A transferred range is this Worker's own.
+    const own = typeof SharedArrayBuffer === 'undefined' || !(samples.buffer instanceof SharedArrayBuffer);
+    const x = gain === 1 ? samples : scaleInPlace(own ? samples : samples.slice(), gain);
+    const r = new RangeExtractor(x, offset, total, featureConfig);
     const frames = r.frameCount(k0, k1);
     const data = new Float32Array(frames * r.dim);
     // In slices of 1024 frames, so that progress reaches the page.

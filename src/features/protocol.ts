@@ -1,10 +1,14 @@
 /** Typed messages between the page and a feature Worker (src/features/features.worker.ts). */
 
-/** Frames [k0, k1) of a recording of `total` samples; `samples` starts at sample `offset`. */
+/**
+ * Frames [k0, k1) of a recording of `total` samples; `samples` starts at sample `offset`. `gain`: the float32
+ * factor the samples are scaled by before their features (src/features/level.ts).
+ */
 export type ToFeatures = {
   type: 'extract';
   id: number;
   samples: Float32Array;
+  gain: number;
   offset: number;
   total: number;
   k0: number;

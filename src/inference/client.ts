@@ -5,6 +5,7 @@
 
 import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
 import { frameCount, sampleRange } from '../features/framing';
+import { blockLevels, gainDb, gainFactor, levelDb } from '../features/level';
 import type { FromFeatures, ToFeatures } from '../features/protocol';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
@@ -131,13 +132,18 @@ export class S2MClient implements Generator {
     return new Recording(this, this.nextRecording++, features, samples.length / featureConfig.sampleRate);
   }
 
+  /**
+   * The features of a recording (mono, 16 kHz), computed in the Workers after scaling it to the level the model
+   * was trained at (contracts/speech-level.json); `gainDb` is the scaling applied.
+   */
   async extractFeatures(
     samples: Float32Array,
     onProgress?: (done: number, total: number) => void,
-  ): Promise<{ frames: number; data: Float32Array; ms: number }> {
+  ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
     const t0 = performance.now();
     if (samples.length === 0)
       throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
+    const gain = gainDb(levelDb(blockLevels(samples)));
     const frames = frameCount(samples.length, featureConfig.sampleRate);
     const per = Math.ceil(frames / this.features.length);
     const done = new Array(this.features.length).fill(0);
@@ -166,7 +172,16 @@ export class S2MClient implements Generator {
           // its own range, transferred.
           const shared = typeof SharedArrayBuffer !== 'undefined' && samples.buffer instanceof SharedArrayBuffer;
           const range = shared ? samples.subarray(a, b) : samples.slice(a, b);
-          const msg: ToFeatures = { type: 'extract', id, samples: range, offset: a, total: samples.length, k0, k1 };
+          const msg: ToFeatures = {
+            type: 'extract',
+            id,
+            samples: range,
+            gain: gainFactor(gain),
+            offset: a,
+            total: samples.length,
+            k0,
+            k1,
+          };
           w.postMessage(msg, shared ? [] : [range.buffer]);
         });
       }),
@@ -177,7 +192,7 @@ export class S2MClient implements Generator {
       data.set(p, o);
       o += p.length;
     }
-    return { frames, data, ms: performance.now() - t0 };
+    return { frames, data, ms: performance.now() - t0, gainDb: gain };
   }
 
   /** Recording.generate's work: the windows its cache lacks, in the inference Worker, assembled as they arrive. */

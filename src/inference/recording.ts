@@ -46,14 +46,19 @@ export class Recording {
     private readonly generator: Generator,
     /** Tells the inference Worker which features it holds. */
     readonly id: number,
-    /** Speech features [frames × 33] at 30 fps. */
-    readonly features: { frames: number; data: Float32Array },
+    /** Speech features [frames × 33] at 30 fps, of the recording scaled by gainDb to the model's level. */
+    readonly features: { frames: number; data: Float32Array; gainDb?: number },
     /** Seconds of audio (segments may not end after it). */
     readonly duration: number,
   ) {}
 
   get frames(): number {
     return this.features.frames;
+  }
+
+  /** How much the recording was scaled (dB) to the level the model was trained at before its features. */
+  get gainDb(): number {
+    return this.features.gainDb ?? 0;
   }
 
   /** Motion for who speaks when (seconds; who 0–2); validated first (a MarkingError names the bad segment). */

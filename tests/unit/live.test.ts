@@ -8,7 +8,7 @@ import { StreamingExtractor } from '../../src/features/extract';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
 import { type LiveFace, LiveFaces } from '../../src/live/faces';
 import { LiveJoiner } from '../../src/live/join';
-import { LiveMarker } from '../../src/live/marker';
+import { CONFIRM_SECONDS, LiveMarker } from '../../src/live/marker';
 import { StreamResampler } from '../../src/live/resample';
 import { FACE_DIM } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
@@ -103,6 +103,56 @@ describe('LiveMarker with loudness', () => {
     const noise = new LiveMarker();
     noise.push(0.1, 0.3); // loud but not speech-like: no turn
     expect(noise.isSpeaking).toBe(false);
+  });
+});
+
+describe('LiveMarker onsets on the energy, confirmed or retracted by the VAD', () => {
+  const F = 512 / 16000;
+  const run = (frames: number, at: (t: number) => [number, number]) => {
+    const m = new LiveMarker();
+    const changes: [number, number][] = [];
+    let firstMarked = -1;
+    for (let i = 0; i < frames; i++) {
+      const [p, rms] = at(i * F);
+      const c = m.push(p, rms);
+      if (c >= 0) changes.push([i * F, c]);
+      if (firstMarked < 0 && m.isSpeaking) firstMarked = i * F;
+    }
+    return { m, changes, firstMarked };
+  };
+
+  it('a soft onset is marked from the energy rise, before the VAD is sure, and stays a turn', () => {
+    // room noise at −66 dBFS; speech from 1 s at −40 dBFS whose probability crosses `on` only 0.35 s later
+    const { m, firstMarked } = run(Math.ceil(3 / F), (t) => [
+      t < 1.35 ? 0.1 : t < 2.5 ? 0.9 : 0.05,
+      t >= 1 && t < 2.5 ? 0.01 : 0.0005,
+    ]);
+    expect(firstMarked).toBeGreaterThanOrEqual(1 - F);
+    expect(firstMarked).toBeLessThan(1 + F + 1e-9); // within one VAD frame of the rise, not 0.35 s later
+    expect(m.at(31)).toBe(1); // frame 31 (1.03 s) is the speaker's
+    expect(m.at(60)).toBe(1);
+    expect(m.retracted).toBe(0);
+  });
+
+  it('a cough the VAD never confirms is retracted: marked for at most CONFIRM_SECONDS, then listening again', () => {
+    const { m, changes } = run(Math.ceil(3 / F), (t) => [0.1, t >= 1 && t < 1.2 ? 0.08 : 0.0005]);
+    expect(m.retracted).toBe(1);
+    expect(changes.length).toBe(2); // the onset, and its retraction back to the same frame
+    expect(changes[1][1]).toBe(changes[0][1]);
+    expect(changes[1][0] - changes[0][0]).toBeLessThanOrEqual(CONFIRM_SECONDS + F);
+    for (let k = 0; k < m.frames; k++) expect(m.at(k)).toBe(0);
+  });
+
+  it('steady noise (a keyboard for 5 s) is retracted once, not re-triggered every CONFIRM_SECONDS', () => {
+    const { m } = run(Math.ceil(7 / F), (t) => [0.15, t >= 1 && t < 6 ? 0.01 * (1 + ((t * 37) % 1)) : 0.0005]);
+    expect(m.retracted).toBe(1);
+    expect(m.isSpeaking).toBe(false);
+  });
+
+  it('a first frame has no floor: a loud start with a low probability is not an onset', () => {
+    const m = new LiveMarker();
+    m.push(0.1, 0.3);
+    expect(m.isSpeaking).toBe(false);
   });
 });
 

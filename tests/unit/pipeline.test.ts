@@ -1,5 +1,5 @@
 /**
- * The whole TypeScript generation pipeline (features → onnxruntime-web →
+ * The whole TypeScript generation pipeline (level → features → onnxruntime-web →
  * Algorithm 1 → Savitzky–Golay → denormalise) equals the Python reference
  * (python -m s2m.shared.generate, onnxruntime) on the committed case in
  * tests/vectors/pipeline, within 1e-4 of each channel's range.
@@ -8,6 +8,7 @@ import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE } from '../../src/contracts';
 import { extractFeatures } from '../../src/features/extract';
+import { atTargetLevel } from '../../src/features/level';
 import { createInferenceHandler } from '../../src/inference/handler';
 import type { FromInference } from '../../src/inference/protocol';
 import { validateMeta } from '../../src/model/meta';
@@ -26,7 +27,7 @@ describe('TypeScript pipeline equals the Python reference', () => {
       segments: [number, number, number][];
     };
     const { samples } = readWav(`${DIR}/audio.wav`);
-    const feats = extractFeatures(samples);
+    const feats = extractFeatures(atTargetLevel(samples).samples);
     expect(feats.frames).toBe(c.frames);
     const labels = readFileSync(`${DIR}/labels.txt`, 'utf8')
       .trim()

@@ -45,6 +45,13 @@ export async function checkAudio(file: StoredFile): Promise<CheckedAudio> {
   }
 }
 
+/** What the level normalisation did, when it did something a user would notice. */
+function levelNote(db: number): string {
+  if (Math.abs(db) < 1) return '';
+  const dir = db > 0 ? 'raised' : 'lowered';
+  return `, its level ${dir} ${Math.abs(db).toFixed(1)} dB to the speech level the model was trained at`;
+}
+
 /** Make the checked recording the project's: player, waveform, state. Its marking and motion are the caller's. */
 export function useAudio({ file, decoded, recording, ms }: CheckedAudio): void {
   cancelGeneration();
@@ -57,7 +64,7 @@ export function useAudio({ file, decoded, recording, ms }: CheckedAudio): void {
   setProgress(
     null,
     `${file.name}: ${fmtTime(decoded.duration)}.`,
-    `${recording.frames} frames at ${FPS} fps; speech features in ${ms.toFixed(0)} ms.`,
+    `${recording.frames} frames at ${FPS} fps; speech features in ${ms.toFixed(0)} ms${levelNote(recording.gainDb)}.`,
   );
   if (decoded.peak < 1e-3)
     say(

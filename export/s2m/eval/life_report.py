@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from s2m.shared import audio, contracts, features, labels, life, marking
+from s2m.shared import audio, contracts, features, labels, level, life, marking
 
 OPEN = 0.1
 FPS = contracts.FPS
@@ -63,7 +63,7 @@ def blinks(w: np.ndarray, mask: np.ndarray) -> tuple[int, float, int]:
 
 
 def measure(own: list[np.ndarray], mix: np.ndarray, mark: np.ndarray, motion: np.ndarray) -> dict:
-    feats = features.extract(mix)
+    feats = features.extract(level.normalize(mix)[0])  # as the app: the mix at the corpus's level
     f = min(len(feats), len(mark), len(motion))
     lv = life.from_features(feats[:f], mark[:f], motion[:f])
     rows = []

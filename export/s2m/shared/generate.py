@@ -6,7 +6,7 @@ AUDIO: any file soundfile reads. LABELS: an Audacity label track (start<TAB>end<
 label P1/P2/P3 or 1/2/3, 1-based, as the app exports) or CSV 'start,end,speaker' (0-based); s2m.shared.labels reads
 both.
 Writes motion [frames, 132] in degrees (float32). The steps are the browser's:
-features → z-score → windows of 120 every 90 (last padded) → generator →
+level → features → z-score → windows of 120 every 90 (last padded) → generator →
 Algorithm 1 per interlocutor → Savitzky–Golay → trim → denormalise.
 """
 
@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from s2m import paths
-from s2m.shared import contracts, features, post
+from s2m.shared import contracts, features, level, post
 from s2m.shared import meta as meta_mod
 from s2m.shared.audio import load as load_audio
 from s2m.shared.labels import LabelError, read_labels
@@ -34,7 +34,7 @@ def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.
     meta_mod.validate(md)
     meta_mod.check_model_file(md, Path(f"{model_stem}.onnx"))
     sess = ort.InferenceSession(f"{model_stem}.onnx", providers=["CPUExecutionProvider"])
-    f = features.extract(audio16k)
+    f = features.extract(level.normalize(audio16k)[0])  # the corpus's level first (contracts/speech-level.json)
     frames = f.shape[0]
     x = features.normalize(f, md["featureStats"]["mean"], md["featureStats"]["std"])
     return run_windows(lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0], x, marking[:frames], md)

@@ -21,7 +21,7 @@ import soundfile as sf
 
 from s2m import paths
 from s2m.data import tts
-from s2m.shared import contracts, features, marking, post
+from s2m.shared import contracts, features, level, marking, post
 from s2m.shared.audio import resample
 from s2m.shared.labels import write_labels
 
@@ -192,7 +192,19 @@ def contracts_vector() -> dict:
         "savgol": _savgol_vector(),
         "joins": _join_vector(),
         "windowPlans": _window_plans(),
+        "speechLevel": _speech_level_vector(),
     }
+
+
+def _speech_level_vector() -> list[dict]:
+    """s2m.shared.level on feature vector inputs (tests/vectors/features/<case>.wav): a quiet, a loud, a silent, a
+    one-sample and an ordinary recording, for src/features/level.ts."""
+    out, inputs = [], cases()
+    for name in ("speechlike", "speechlike_quiet", "tone95_loud", "silence", "noise", "one_sample", "espeak_male"):
+        x = inputs[name].astype(np.float32)
+        lv = level.level_db(level.block_levels(x))
+        out.append({"case": name, "levelDb": lv, "gainDb": level.gain_db(lv)})
+    return out
 
 
 def _window_plans() -> list[dict]:

@@ -41,7 +41,7 @@ from s2m.data.dataset import Windows
 from s2m.data.splits import load_blocks
 from s2m.model import codebook
 from s2m.model.config import preset as get_preset
-from s2m.model.gesture import ARM, PatchDiscriminator, arm_index
+from s2m.model.gesture import ARM, CH, PatchDiscriminator, arm_index
 from s2m.shared import contracts
 from s2m.shared.meta import git_commit
 from s2m.train import checkpoint, selection
@@ -66,6 +66,8 @@ class GestureTrainConfig:
     arm_l1: float = 0.25  # weight of L1 on the arm channels (conv-gan; low: L1 pulls the arms to their median)
     speed: float = 10.0  # weight of the arm speed-profile term (conv-gan)
     spread: float = 10.0  # weight of the arm spread term: L1 of each arm channel's std over the window (conv-gan)
+    moments: float = 0.0  # weight of the moment term: each interlocutor's channel means and stds while speaking and
+    # while listening, over the batch, against the ground truth's (conv-gan; the Fréchet distances' own terms)
     adv: float = 2.0  # weight of the adversarial term (conv-gan)
     fm: float = 2.0  # weight of discriminator feature matching (conv-gan)
     ce: float = 1.0  # weight of the token cross-entropy (tokens)
@@ -88,6 +90,23 @@ def _speeds(y: torch.Tensor) -> torch.Tensor:
     B = y.shape[0]
     v = torch.diff(y[:, :, arm_index()], dim=1).reshape(B, T - 1, P * len(ARM) // 3, 3)
     return torch.sqrt((v**2).sum(-1) + 1e-8)
+
+
+def _moments(y_hat: torch.Tensor, y: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
+    """Mean |Δ| of each interlocutor's per-channel mean and std of poses and velocities, over the batch's frames where
+    they speak and, separately, where they listen: the first two moments the Fréchet distances compare, per role."""
+    terms = []
+    for a, b in ((y_hat, y), (torch.diff(y_hat, dim=1) * 10.0, torch.diff(y, dim=1) * 10.0)):
+        n = a.shape[1]
+        for p in range(P):
+            ch = slice(CH * p, CH * (p + 1))
+            speaking = marking[:, :n, p] > 0.5
+            for mask in (speaking, ~speaking):
+                if int(mask.sum()) < 16:
+                    continue
+                xa, xb = a[:, :, ch][mask], b[:, :, ch][mask]  # [N, 44]
+                terms.append((xa.mean(0) - xb.mean(0)).abs().mean() + (xa.std(0) - xb.std(0)).abs().mean())
+    return torch.stack(terms).mean() if terms else y.new_zeros(())
 
 
 def _body_mask() -> torch.Tensor:
@@ -232,7 +251,9 @@ class GestureRun:
         sp = (_speeds(y_hat) - _speeds(y)).abs().mean() * 10.0  # ×10: a speed in normalised units per 0.33 s
         idx = arm_index()
         spread = (y_hat[:, :, idx].std(dim=1) - y[:, :, idx].std(dim=1)).abs().mean()  # how widely, not where
+        mom = _moments(y_hat, y, marking) if cfg.moments else y_hat.new_zeros(())
         g = cfg.adv * adv + cfg.fm * fm + cfg.body_l1 * body + cfg.arm_l1 * arm + cfg.speed * sp + cfg.spread * spread
+        g = g + cfg.moments * mom
         g.backward()
         self.optG.step()
         return {
@@ -243,6 +264,7 @@ class GestureRun:
             "loss_arm": arm.item(),
             "loss_speed": sp.item(),
             "loss_spread": spread.item(),
+            "loss_moments": mom.item(),
             "loss_g": g.item(),
             "l2": float(((y - y_hat.detach()) ** 2).mean()),
         }
