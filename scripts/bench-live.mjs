@@ -74,7 +74,7 @@ async function run(label, { loops = 2, hidden = false, background = false, every
   const f = (q) => (q.n ? `p50 ${q.p50.toFixed(0)} / p95 ${q.p95.toFixed(0)} ms (n ${q.n})` : 'none');
   console.log(
     `${label}: mouth ${f(r.mouth)}; speaker ${f(r.speaker)}; arrival ${f(r.arrival)}; gaze ${f(r.gaze)}; arms after/before p50 ${r.armRatio.p50?.toFixed(1)}; ` +
-      `${r.animationFps.toFixed(0)} frames drawn per s; generator p50 ${stats?.generateMsP50.toFixed(0)} ms, CPU ${(100 * (stats?.cpuShare ?? 0)).toFixed(0)} % of a core, delay ${(((stats?.delayFrames ?? 0) / 30) * 1000).toFixed(0)} ms`,
+      `${r.animationFps.toFixed(0)} frames drawn per s; generator p50 ${stats?.generateMsP50.toFixed(0)} ms, CPU ${(100 * (stats?.cpuShare ?? 0)).toFixed(0)} % of a core, delay ${(((stats?.delayFrames ?? 0) / 30) * 1000).toFixed(0)} ms; ${stats?.retracted ?? 0} energy onsets retracted`,
   );
   return { label, ...r, stats, backlog };
 }

@@ -16,7 +16,7 @@ import { StreamingExtractor } from '../features/extract';
 import { gainFactor, LevelTracker } from '../features/level';
 import { denormalize } from '../motion/clip';
 import { type LiveFace, LiveFaces } from './faces';
-import { LiveJoiner } from './join';
+import { LiveJoiner, liveTaus } from './join';
 import { LiveMarker } from './marker';
 
 /** No mix rows: own streams' faces come from their own extractors (src/live/faces.ts). */
@@ -41,6 +41,8 @@ export interface LiveFrames {
   /** Audible onsets since the last frames (a participant's stream turning loud after ≥ 0.3 s quiet): the latency
    * measure's start, at the frame (fractional) where the loud VAD frame began. */
   onsets: { who: number; frame: number }[];
+  /** Turns started on the energy and retracted by the VAD so far (all participants). */
+  retracted: number;
   generateMs: number;
 }
 
@@ -60,7 +62,7 @@ export class LiveEngine {
   private featureFrames = 0;
   private readonly vadBuf: Float32Array[] = [];
   private readonly vadFill: number[] = [];
-  private readonly joiner = new LiveJoiner(MOTION_DIM);
+  private readonly joiner = new LiveJoiner(MOTION_DIM, liveTaus());
   private generated = 0; // frames of motion sent
   private busy = false;
   private queue: Float32Array[][] = [];
@@ -257,6 +259,7 @@ export class LiveEngine {
       motion,
       marking: told,
       onsets: this.onsets.splice(0),
+      retracted: this.markers.reduce((k, m) => k + m.retracted, 0),
       generateMs: performance.now() - t0,
     });
     this.maybeGenerate();

@@ -70,6 +70,7 @@ export class LiveSession {
   /** The last 10 s of generator runs, for stats(). */
   private recent: { t: number; gen: number; vad: number; lag: number }[] = [];
   private dropped = 0;
+  private retracted = 0; // turns the energy started and the VAD retracted
   /** Sound onsets in each participant's stream (performance.now() ms of the audio's capture): latency measures. */
   readonly audibleOnsets: { who: number; wall: number }[] = [];
 
@@ -167,6 +168,7 @@ export class LiveSession {
     delayFrames: number;
     dropped: number;
     generated: number;
+    retracted: number;
   } {
     const q = (xs: number[], p: number) => (xs.length ? quantile(xs, p) : 0);
     const r = this.recent;
@@ -189,6 +191,7 @@ export class LiveSession {
       delayFrames: this.delay,
       dropped: this.dropped,
       generated: this.generated,
+      retracted: this.retracted,
     };
   }
 
@@ -266,6 +269,7 @@ export class LiveSession {
         this.marking.set(m.marking.subarray(j * PEOPLE, (j + 1) * PEOPLE), k * PEOPLE);
       }
       if (m.first > this.generated) this.dropped += m.first - this.generated;
+      this.retracted = m.retracted;
       this.generated = m.first + m.count;
       // the lag of the newest frame behind the audio heard now, in frames; delay follows its recent maximum
       const lag = (this.ctx.currentTime - this.t0) * FPS - this.generated;

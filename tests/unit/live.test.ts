@@ -3,11 +3,11 @@
  * rasterizeMarking), the seam join, and the engine with stand-in VAD and generator.
  */
 import { describe, expect, it } from 'vitest';
-import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
+import { jointOffset, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
 import { StreamingExtractor } from '../../src/features/extract';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
 import { type LiveFace, LiveFaces } from '../../src/live/faces';
-import { LiveJoiner } from '../../src/live/join';
+import { LiveJoiner, liveTaus } from '../../src/live/join';
 import { CONFIRM_SECONDS, LiveMarker } from '../../src/live/marker';
 import { StreamResampler } from '../../src/live/resample';
 import { FACE_DIM } from '../../src/motion/life';
@@ -168,6 +168,29 @@ describe('LiveJoiner', () => {
     expect(b[0]).toBeLessThan(0.25); // the first new frame stays near the shown 0
     for (let i = 1; i < 10; i++) expect(b[i * C]).toBeGreaterThan(b[(i - 1) * C]);
     expect(b[9 * C]).toBeGreaterThan(0.9);
+  });
+});
+
+describe('LiveJoiner with a time constant per channel', () => {
+  it('a fast channel (gaze) takes the new window within a few frames, a slow one (an arm) eases in', () => {
+    const j = new LiveJoiner(2, [1, 6]);
+    const W = 20;
+    j.append(new Float32Array(W * 2), 2);
+    const b = j.append(new Float32Array(W * 2).fill(1), 4);
+    expect(b[3 * 2]).toBeGreaterThan(0.98); // fast: e^(−4) left of the jump after 4 frames
+    expect(b[3 * 2 + 1]).toBeLessThan(0.5); // slow: e^(−4/6) ≈ 0.51 of it still there
+  });
+
+  it("liveTaus: 1 for every person's gaze, head and neck, 6 for the rest", () => {
+    const t = liveTaus();
+    expect(t.length).toBe(MOTION_DIM);
+    for (let p = 0; p < PEOPLE; p++) {
+      expect(t[p * 44 + jointOffset('gaze')]).toBe(1);
+      expect(t[p * 44 + jointOffset('neck') + 2]).toBe(1);
+      expect(t[p * 44 + jointOffset('spine')]).toBe(6);
+      expect(t[p * 44 + jointOffset('leftUpperArm')]).toBe(6);
+    }
+    expect(() => new LiveJoiner(3, [1, 2])).toThrow(/2 time constants for 3 channels/);
   });
 });
 
