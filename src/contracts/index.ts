@@ -49,7 +49,7 @@ export const speechLevel = speechLevelJson as unknown as {
   silenceDb: number;
   minGainDb: number;
   maxGainDb: number;
-  live: { historySeconds: number; minSeconds: number };
+  live: { historySeconds: number; minSeconds: number; headroomDb: number };
 };
 
 export const generatorIO = ioJson as unknown as {

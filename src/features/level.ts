@@ -79,7 +79,17 @@ export class LevelTracker {
     }
   }
 
-  /** The gain (dB) for the samples that arrive next. */
+  /**
+   * The gain (dB) for the next samples `x`: the history's, lowered where it would lift them above the target by
+   * more than the contract's headroom.
+   */
+  gainFor(x: Float32Array): number {
+    const g = this.gain();
+    if (g <= 0 || x.length === 0) return g;
+    return Math.min(g, Math.max(0, CFG.targetDb + CFG.live.headroomDb - blockLevel(x, 0, x.length)));
+  }
+
+  /** The gain (dB) the history asks for. */
   gain(): number {
     if (this.dirty) {
       this.dirty = false;

@@ -57,7 +57,7 @@ export interface LiveOptions {
 export class LiveEngine {
   private readonly markers = Array.from({ length: PEOPLE }, () => new LiveMarker());
   private readonly extractor = new StreamingExtractor();
-  private readonly levels = Array.from({ length: PEOPLE }, () => new LevelTracker(featureConfig.sampleRate));
+  private readonly level = new LevelTracker(featureConfig.sampleRate);
   private features = new Float32Array(0); // the last WINDOW frames' raw features
   private featureFrames = 0;
   private readonly vadBuf: Float32Array[] = [];
@@ -132,20 +132,21 @@ export class LiveEngine {
 
   private async hear(channels: Float32Array[]): Promise<void> {
     const n = channels[0].length;
-    // Each stream at the level the model was trained at (contracts/speech-level.json; a participant's microphone
-    // level is theirs, not the conversation's), then the conversation as the model hears it offline: the sum of
-    // the tracks (src/audio/wav.ts mixTracks, which scales a clipping mix down by its peak; live cannot see the
-    // peak ahead, so it clamps).
-    const heard = channels.map((ch, p) => this.leveled(ch, p));
+    // The conversation as the model hears it offline: the sum of the tracks (src/audio/wav.ts mixTracks, which
+    // scales a clipping mix down by its peak; live cannot see the peak ahead, so it clamps), at the level the model
+    // was trained at (contracts/speech-level.json, as offline scales a whole recording).
     const mix = new Float32Array(n);
-    for (const ch of heard) for (let i = 0; i < n; i++) mix[i] += ch[i];
-    if (channels.length > 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
+    for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i];
+    const factor = gainFactor(this.level.gainFor(mix));
+    this.level.push(mix);
+    if (factor !== 1) for (let i = 0; i < n; i++) mix[i] *= factor;
+    if (channels.length > 1 || factor !== 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);
     if (this.opts.streams === 1) {
       for (let p = 0; p < PEOPLE; p++)
         while (this.heldMarks[p].length < this.featureFrames) this.heldMarks[p].push(this.held[p]);
-      this.face(heard, f);
+      this.face(channels, f);
       return;
     }
     for (let p = 0; p < this.opts.streams; p++) {
@@ -165,15 +166,6 @@ export class LiveEngine {
         }
       }
     }
-  }
-
-  /** Stream p scaled by the gain its history so far asks for (a copy; the stream itself feeds the VAD as heard). */
-  private leveled(ch: Float32Array, p: number): Float32Array {
-    const factor = gainFactor(this.levels[p].gain());
-    this.levels[p].push(ch);
-    const out = Float32Array.from(ch);
-    if (factor !== 1) for (let i = 0; i < out.length; i++) out[i] *= factor;
-    return out;
   }
 
   private face(channels: Float32Array[], mix: { frames: number; data: Float32Array }): void {

@@ -59,6 +59,25 @@ describe('speech level', () => {
     expect(atTargetLevel(loud).gainDb).toBeCloseTo(speechLevel.targetDb, 6); // 0 dB full scale → the target
   });
 
+  it('live: after a long silence the first words are not lifted past the headroom', () => {
+    const sr = 16000;
+    const t = new LevelTracker(sr);
+    let seed = 1;
+    const noise = Float32Array.from({ length: 20 * sr }, () => {
+      seed = (seed * 16807) % 2147483647;
+      return 0.0017 * ((seed / 2147483647) * 2 - 1);
+    });
+    t.push(noise);
+    expect(t.gain()).toBe(speechLevel.maxGainDb); // 20 s of room noise at −60 dBFS asks for the full gain
+    const word = Float32Array.from({ length: 1600 }, (_, i) => 0.1 * Math.sin(i / 3)); // −23 dBFS
+    const g = t.gainFor(word);
+    expect(g).toBeLessThan(speechLevel.maxGainDb);
+    expect(blockLevels(word.map((v) => v * 10 ** (g / 20)))[0]).toBeLessThanOrEqual(
+      speechLevel.targetDb + speechLevel.live.headroomDb + 1e-6,
+    );
+    expect(t.gainFor(noise.subarray(0, 1600))).toBe(speechLevel.maxGainDb); // the noise itself is not capped
+  });
+
   it('live: gain 0 until minSeconds have arrived, then the level of the history', () => {
     const sr = 16000;
     const { samples } = readWav('tests/vectors/features/espeak_male.wav');
