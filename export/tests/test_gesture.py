@@ -163,6 +163,33 @@ def test_criterion_ranks_a_still_model_after_a_moving_one():
     )
 
 
+def test_criterion_penalises_listeners_who_move_like_speakers():
+    from s2m.train.selection import criterion
+
+    ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
+    base = {"l2": 0.025, "fd_pose": 40.0, "fd_vel": 4.0, "energy_ratio_truth": 15.0}
+    contrast, blurred = {**base, "energy_ratio": 14.0}, {**base, "energy_ratio": 5.0}
+    assert criterion(contrast, ref) < criterion(blurred, ref)
+    assert criterion(blurred, ref) - criterion({**base, "energy_ratio": 15.0}, ref) == pytest.approx(np.log(3.0))
+
+
+def test_moment_term_compares_each_role_and_ignores_listeners_spread_when_asked():
+    import torch
+
+    from s2m.train.gesture import _moments
+
+    torch.manual_seed(0)
+    y = torch.rand(4, contracts.WINDOW, contracts.MOTION_DIM)
+    marking = torch.zeros(4, contracts.WINDOW, 3)
+    marking[:, :60, 0] = 1.0  # P1 speaks in the first half
+    assert float(_moments(y, y, marking)) == 0.0
+    shifted = y + 0.1  # every mean off by 0.1, the spreads equal
+    assert float(_moments(shifted, y, marking)) == pytest.approx(0.05, rel=1e-4)  # poses off by 0.1, velocities 0
+    calm = y.clone()
+    calm[:, 60:, :44] = y[:, 60:, :44].mean(dim=1, keepdim=True)  # P1 still (listening) in the second half
+    assert float(_moments(calm, y, marking)) > float(_moments(calm, y, marking, listen_std=False))
+
+
 def test_arm_index_covers_each_interlocutors_last_18_channels():
     ch = contracts.MOTION_DIM // 3
     assert arm_index() == [ch * p + c for p in range(3) for c in range(26, 44)]

@@ -68,6 +68,8 @@ class GestureTrainConfig:
     spread: float = 10.0  # weight of the arm spread term: L1 of each arm channel's std over the window (conv-gan)
     moments: float = 0.0  # weight of the moment term: each interlocutor's channel means and stds while speaking and
     # while listening, over the batch, against the ground truth's (conv-gan; the Fréchet distances' own terms)
+    moments_listen_std: int = 1  # 0: while listening only the means (a generator without a noise input can only
+    # spread a listener's pose with the speech, which made the listeners' arms follow the speaker's voice)
     adv: float = 2.0  # weight of the adversarial term (conv-gan)
     fm: float = 2.0  # weight of discriminator feature matching (conv-gan)
     ce: float = 1.0  # weight of the token cross-entropy (tokens)
@@ -92,20 +94,22 @@ def _speeds(y: torch.Tensor) -> torch.Tensor:
     return torch.sqrt((v**2).sum(-1) + 1e-8)
 
 
-def _moments(y_hat: torch.Tensor, y: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
+def _moments(y_hat: torch.Tensor, y: torch.Tensor, marking: torch.Tensor, listen_std: bool = True) -> torch.Tensor:
     """Mean |Δ| of each interlocutor's per-channel mean and std of poses and velocities, over the batch's frames where
-    they speak and, separately, where they listen: the first two moments the Fréchet distances compare, per role."""
+    they speak and, separately, where they listen (there the std only when listen_std): the first two moments the
+    Fréchet distances compare, per role."""
     terms = []
     for a, b in ((y_hat, y), (torch.diff(y_hat, dim=1) * 10.0, torch.diff(y, dim=1) * 10.0)):
         n = a.shape[1]
         for p in range(P):
             ch = slice(CH * p, CH * (p + 1))
             speaking = marking[:, :n, p] > 0.5
-            for mask in (speaking, ~speaking):
+            for mask, with_std in ((speaking, True), (~speaking, listen_std)):
                 if int(mask.sum()) < 16:
                     continue
                 xa, xb = a[:, :, ch][mask], b[:, :, ch][mask]  # [N, 44]
-                terms.append((xa.mean(0) - xb.mean(0)).abs().mean() + (xa.std(0) - xb.std(0)).abs().mean())
+                t = (xa.mean(0) - xb.mean(0)).abs().mean()
+                terms.append(t + (xa.std(0) - xb.std(0)).abs().mean() if with_std else t)
     return torch.stack(terms).mean() if terms else y.new_zeros(())
 
 
@@ -251,7 +255,7 @@ class GestureRun:
         sp = (_speeds(y_hat) - _speeds(y)).abs().mean() * 10.0  # ×10: a speed in normalised units per 0.33 s
         idx = arm_index()
         spread = (y_hat[:, :, idx].std(dim=1) - y[:, :, idx].std(dim=1)).abs().mean()  # how widely, not where
-        mom = _moments(y_hat, y, marking) if cfg.moments else y_hat.new_zeros(())
+        mom = _moments(y_hat, y, marking, bool(cfg.moments_listen_std)) if cfg.moments else y_hat.new_zeros(())
         g = cfg.adv * adv + cfg.fm * fm + cfg.body_l1 * body + cfg.arm_l1 * arm + cfg.speed * sp + cfg.spread * spread
         g = g + cfg.moments * mom
         g.backward()

@@ -14,7 +14,10 @@ The Fréchet distances alone still let a near-still model score well (measured: 
 moved 20–40× slower than the ground truth's while its Fréchet sum fell). So the criterion also adds, where the
 scores have them, |ln r| for the speaking arms' median speed² ratio and pose-std ratio to the ground truth's
 (s2m.eval.arms; 0 when equal, +3.5 at 0.03×), and 1 − corr/corr_truth (floored at 0) for the speech–arm acceleration
-correlation: a model that does not move, or moves without the speech, cannot win.
+correlation: a model that does not move, or moves without the speech, cannot win. And it adds |ln r| of the
+speaker/listener arm-energy ratio to the ground truth's: a generator that matches the poses' spread by moving the
+listeners with the speaker's voice (measured: a moment term on every role took the ratio from 14.5 to 5.5 against the
+ground truth's 14) loses what it gained.
 """
 
 from __future__ import annotations
@@ -50,11 +53,13 @@ def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> di
     ratio = np.mean(
         [metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks, strict=True)]
     )
+    truth = np.mean([metrics.speaker_listener_energy_ratio(lo + b.motion * span, b.marking) for b in blocks])
     out = {
         "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks, strict=True)])),
         "fd_pose": metrics.frechet(P, G),
         "fd_vel": metrics.frechet(V, Vg),
         "energy_ratio": float(ratio),
+        "energy_ratio_truth": float(truth),
     }
     return {**out, **speaking_arm_scores(outs, blocks, lo, hi)}
 
@@ -95,4 +100,6 @@ def criterion(s: dict, ref: dict) -> float:
             c += abs(float(np.log(max(s[k], 1e-3))))
     if s.get("arm_corr") is not None and s.get("arm_corr_truth"):
         c += max(0.0, 1.0 - s["arm_corr"] / s["arm_corr_truth"])
+    if s.get("energy_ratio") and s.get("energy_ratio_truth"):
+        c += abs(float(np.log(max(s["energy_ratio"], 1e-3) / s["energy_ratio_truth"])))
     return c
