@@ -171,8 +171,10 @@ def training_info(ck: dict, checkpoint: Path, data: Path, description: str | Non
     wall = None
     if csv_path.exists():
         rows = [r.split(",") for r in csv_path.read_text().strip().splitlines()]
-        if len(rows) > 1 and "wall_s" in rows[0]:
-            wall = float(rows[-1][rows[0].index("wall_s")])
+        if len(rows) > 1 and "wall_s" in rows[0] and "step" in rows[0]:
+            # the run's wall time up to this checkpoint (a best.pt may be an early step of a longer run)
+            upto = [r for r in rows[1:] if int(float(r[rows[0].index("step")])) <= ck["step"]] or rows[1:2]
+            wall = float(upto[-1][rows[0].index("wall_s")])
     tcfg = ck["config"].get("train", {})
     windows = (summ.get("counts") or {}).get("train", {}).get("windows", 0)
     return {
