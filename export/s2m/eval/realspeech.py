@@ -129,8 +129,8 @@ def report(out: Path, results: dict, truth: dict | None, specs: dict) -> None:
         "Written by `python -m s2m.eval.realspeech`. Conversations assembled from real recordings (assets/realspeech/, "
         "never used for training), generated with the app's pipeline (each recording first scaled to the corpus's "
         "speech level, contracts/speech-level.json: the AMI excerpts are 23 dB quieter). Per interlocutor P1 / P2 / P3 "
-        "over the frames where that one speaks: median speed² (deg/frame)², pose std (deg), best-lag acceleration–energy "
-        "correlation; speaker/listener arm energy; listeners' gaze within 15° of the speaker.",
+        "over the frames where that one speaks: median speed² (deg/frame)², pose std (deg), best-lag "
+        "acceleration–energy correlation; speaker/listener arm energy; listeners' gaze within 15° of the speaker.",
         "",
     ]
     if truth:
