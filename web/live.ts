@@ -165,7 +165,13 @@ void fetch('models/manifest.json')
       .map((o) => arrived.find((x) => x.wall >= o.wall && x.heardAt >= o.wall - 100 && x.speaking[o.who] > 0.5))
       .map((a, i) => (a ? a.wall - onsets[i].wall : Number.NaN))
       .filter((x) => !Number.isNaN(x));
-    const q = (xs: number[]) => ({ n: xs.length, p50: quantile(xs, 0.5), p95: quantile(xs, 0.95) });
+    // each onset's value too (with 8 onsets a p95 is their maximum: one slow onset is worth seeing)
+    const q = (xs: number[]) => ({
+      n: xs.length,
+      p50: quantile(xs, 0.5),
+      p95: quantile(xs, 0.95),
+      each: xs.map(Math.round),
+    });
     // speech onset → the speaker's mouth known open on the page (it follows the audio heard, ahead of the generated
     // body; the stage shows it at its next frame)
     const opened = s ? s.mouthOpened : [];
