@@ -134,16 +134,19 @@ export class S2MClient implements Generator {
 
   /**
    * The features of a recording (mono, 16 kHz), computed in the Workers after scaling it to the level the model
-   * was trained at (contracts/speech-level.json); `gainDb` is the scaling applied.
+   * was trained at (contracts/speech-level.json); `gainDb` is the scaling applied. `useGainDb`: scale by this
+   * instead (one person's track of a conversation takes the conversation's gain: a track that is mostly silence
+   * would otherwise be lifted by its room noise).
    */
   async extractFeatures(
     samples: Float32Array,
     onProgress?: (done: number, total: number) => void,
+    useGainDb?: number,
   ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
     const t0 = performance.now();
     if (samples.length === 0)
       throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
-    const gain = gainDb(levelDb(blockLevels(samples)));
+    const gain = useGainDb ?? gainDb(levelDb(blockLevels(samples)));
     const frames = frameCount(samples.length, featureConfig.sampleRate);
     const per = Math.ceil(frames / this.features.length);
     const done = new Array(this.features.length).fill(0);

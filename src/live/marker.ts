@@ -8,8 +8,8 @@
  * quiet while they listen.
  *
  * Onsets before the VAD is sure: Silero's probability can take 100–450 ms to cross `on` on a soft onset, so the
- * energy leads. A frame ONSET_RISE_DB above the stream's noise floor (and above ONSET_MIN_RMS) starts a tentative
- * turn at once. The VAD then confirms it (the usual start condition within CONFIRM_SECONDS) or it is retracted:
+ * energy leads. A frame ONSET_RISE_DB above the stream's noise floor (and above ONSET_MIN_RMS, with a VAD
+ * probability of at least ONSET_MIN_P) starts a tentative turn at once. The VAD then confirms it (the usual start condition within CONFIRM_SECONDS) or it is retracted:
  * its frames are marked listening again, and push() returns the first of them, as for any change. A cough, a
  * click or a breath is thus marked for at most CONFIRM_SECONDS.
  */

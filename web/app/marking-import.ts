@@ -43,7 +43,8 @@ async function ownVoices(tracks: DecodedAudio[]) {
   const feats = [];
   for (const [i, t] of tracks.entries()) {
     const label = `Reading P${i + 1}'s voice for the mouths…`;
-    feats.push(await client.extractFeatures(t.mono16k, (d, n) => setProgress((i + d / n) / tracks.length, label)));
+    const progress = (d: number, n: number) => setProgress((i + d / n) / tracks.length, label);
+    feats.push(await client.extractFeatures(t.mono16k, progress, state.recording?.gainDb ?? 0)); // the mix's gain
   }
   return trackVoices(feats, state.recording?.frames ?? Math.max(...feats.map((f) => f.frames)));
 }

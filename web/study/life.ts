@@ -5,6 +5,7 @@
  */
 import { decodeAudio } from '../../src/audio/decode';
 import { extractFeatures } from '../../src/features/extract';
+import { atTargetLevel } from '../../src/features/level';
 import type { MotionClip } from '../../src/motion/clip';
 import { ALL_ON, type LifeToggles, lifeFromFeatures } from '../../src/motion/life';
 
@@ -17,7 +18,7 @@ async function clipFeatures(url: string): Promise<Float32Array> {
       const r = await fetch(url);
       if (!r.ok) throw new Error(`a stimulus is missing (${url}, HTTP ${r.status})`);
       const audio = await decodeAudio(await r.arrayBuffer(), url);
-      return extractFeatures(audio.mono16k).data;
+      return extractFeatures(atTargetLevel(audio.mono16k).samples).data; // at the model's level, as the app
     })();
     features.set(url, f);
   }

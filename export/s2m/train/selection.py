@@ -50,10 +50,10 @@ def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> di
     G = np.concatenate([lo + b.motion * span for b in blocks])
     V = np.concatenate([np.diff(lo + y * span, axis=0) for y in outs])
     Vg = np.concatenate([np.diff(lo + b.motion * span, axis=0) for b in blocks])
-    ratio = np.mean(
+    ratio = np.nanmean(
         [metrics.speaker_listener_energy_ratio(lo + y * span, b.marking) for y, b in zip(outs, blocks, strict=True)]
     )
-    truth = np.mean([metrics.speaker_listener_energy_ratio(lo + b.motion * span, b.marking) for b in blocks])
+    truth = np.nanmean([metrics.speaker_listener_energy_ratio(lo + b.motion * span, b.marking) for b in blocks])
     out = {
         "l2": float(np.mean([((y - b.motion) ** 2).mean() for y, b in zip(outs, blocks, strict=True)])),
         "fd_pose": metrics.frechet(P, G),
@@ -100,6 +100,7 @@ def criterion(s: dict, ref: dict) -> float:
             c += abs(float(np.log(max(s[k], 1e-3))))
     if s.get("arm_corr") is not None and s.get("arm_corr_truth"):
         c += max(0.0, 1.0 - s["arm_corr"] / s["arm_corr_truth"])
-    if s.get("energy_ratio") and s.get("energy_ratio_truth"):
-        c += abs(float(np.log(max(s["energy_ratio"], 1e-3) / s["energy_ratio_truth"])))
+    er, et = s.get("energy_ratio"), s.get("energy_ratio_truth")
+    if er is not None and et and np.isfinite(er) and np.isfinite(et):  # a block with no lone speaker gives nan
+        c += abs(float(np.log(max(er, 1e-3) / et)))
     return c
