@@ -148,6 +148,8 @@ def test_training_validates_and_resumes_exactly(quick_corpus, tmp_path, name):
     best = torch.load(tmp_path / "a" / "best.pt", weights_only=False)
     assert {"criterion", "arm_speed_ratio", "fd_pose"} <= set(best["val"])
     assert (tmp_path / "a" / "val.csv").read_text().startswith("step,l2,")
+    walls = [float(r.split(",")[-1]) for r in (tmp_path / "b" / "metrics.csv").read_text().splitlines()[1:]]
+    assert walls == sorted(walls), "a resumed run's wall time goes on from where it stopped"
 
 
 def test_criterion_ranks_a_still_model_after_a_moving_one():

@@ -329,6 +329,16 @@ def _log_val(run: GestureRun) -> None:
     )
 
 
+def _wall_before(log: Path, step: int) -> float:
+    """The run's wall time (s) up to `step` in an existing metrics.csv, 0 without one: a resumed run's clock goes on
+    (s2m.model.export reads it as the time the selected checkpoint took)."""
+    if not log.exists():
+        return 0.0
+    rows = list(csv.DictReader(log.open()))
+    done = [float(r["wall_s"]) for r in rows if r.get("wall_s") and int(float(r["step"])) <= step]
+    return done[-1] if done else 0.0
+
+
 def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     run = GestureRun(cfg)
     if resume and (run.out / "ckpt.pt").exists():
@@ -336,6 +346,7 @@ def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     run.out.mkdir(parents=True, exist_ok=True)
     (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
     log = run.out / "metrics.csv"
+    before = _wall_before(log, run.step) if resume else 0.0
     t0 = time.time()
     with open(log, "a" if resume and log.exists() else "w", newline="") as fh:
         rows = RowLog(fh)
@@ -343,7 +354,7 @@ def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
             while run.step < cfg.steps:
                 m = run.train_step()
                 if run.step % cfg.log_every == 0:
-                    rows.write({**m, "wall_s": time.time() - t0})
+                    rows.write({**m, "wall_s": before + time.time() - t0})
                 if run.step % cfg.checkpoint_every == 0:
                     run.save()
                 if run.val is not None and (run.step % cfg.val_every == 0 or run.step == cfg.steps):
