@@ -34,6 +34,11 @@ export function gainDb(level: number | null): number {
   return Math.min(CFG.maxGainDb, Math.max(CFG.minGainDb, CFG.targetDb - level));
 }
 
+/** The gain (dB) that brings a whole recording to the target. */
+export function recordingGainDb(x: Float32Array): number {
+  return gainDb(levelDb(blockLevels(x)));
+}
+
 /** The float32 factor of a gain in dB. */
 export function gainFactor(db: number): number {
   return Math.fround(10 ** (db / 20));
@@ -102,6 +107,6 @@ export class LevelTracker {
 
 /** A recording at the target level: a scaled copy (the samples themselves when no gain applies) and the gain. */
 export function atTargetLevel(x: Float32Array): { samples: Float32Array; gainDb: number } {
-  const g = gainDb(levelDb(blockLevels(x)));
+  const g = recordingGainDb(x);
   return { samples: g === 0 ? x : scaleInPlace(Float32Array.from(x), gainFactor(g)), gainDb: g };
 }

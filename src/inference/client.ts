@@ -5,7 +5,7 @@
 
 import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
 import { frameCount, sampleRange } from '../features/framing';
-import { blockLevels, gainDb, gainFactor, levelDb } from '../features/level';
+import { gainFactor, recordingGainDb } from '../features/level';
 import type { FromFeatures, ToFeatures } from '../features/protocol';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
@@ -146,7 +146,7 @@ export class S2MClient implements Generator {
     const t0 = performance.now();
     if (samples.length === 0)
       throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
-    const gain = useGainDb ?? gainDb(levelDb(blockLevels(samples)));
+    const gain = useGainDb ?? recordingGainDb(samples);
     const frames = frameCount(samples.length, featureConfig.sampleRate);
     const per = Math.ceil(frames / this.features.length);
     const done = new Array(this.features.length).fill(0);

@@ -19,7 +19,7 @@ export type Fetcher = (
 const BATCH = generatorIO.inferenceBatch;
 
 /** Raw features [frames × 33] → z-scores with the model's training statistics, in place. */
-function normaliseInPlace(x: Float32Array, m: ModelMeta): Float32Array {
+export function normaliseInPlace(x: Float32Array, m: ModelMeta): Float32Array {
   const { mean, std } = m.featureStats;
   for (let i = 0; i < x.length; i++) x[i] = (x[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
   return x;

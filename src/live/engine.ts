@@ -13,7 +13,7 @@
  */
 import { FPS, featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, VAD_FRAME, WINDOW } from '../contracts';
 import { StreamingExtractor } from '../features/extract';
-import { gainFactor, LevelTracker } from '../features/level';
+import { gainFactor, LevelTracker, scaleInPlace } from '../features/level';
 import { denormalize } from '../motion/clip';
 import { type LiveFace, LiveFaces } from './faces';
 import { LiveJoiner, liveTaus } from './join';
@@ -139,7 +139,7 @@ export class LiveEngine {
     for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i];
     const factor = gainFactor(this.level.gainFor(mix));
     this.level.push(mix);
-    if (factor !== 1) for (let i = 0; i < n; i++) mix[i] *= factor;
+    scaleInPlace(mix, factor);
     if (channels.length > 1 || factor !== 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);

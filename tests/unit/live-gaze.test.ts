@@ -6,7 +6,8 @@
  */
 import { readFileSync } from 'node:fs';
 import { expect, it } from 'vitest';
-import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
+import { MOTION_DIM, PEOPLE, WINDOW } from '../../src/contracts';
+import { normaliseInPlace } from '../../src/inference/handler';
 import { createGeneratorSession, createVadSession } from '../../src/inference/ort';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
 import { validateMeta } from '../../src/model/meta';
@@ -36,14 +37,10 @@ it('listeners look at each new speaker within a second of the turn, in live mode
   });
   const streams = [0, 1, 2].map(() => vad.stream());
   const got: LiveFrames[] = [];
-  const { mean, std } = meta.featureStats;
   const engine = new LiveEngine(
     {
       vad: (who, f) => streams[who].step(f),
-      generate: async (s, m) => {
-        for (let i = 0; i < s.length; i++) s[i] = (s[i] - mean[i % SPEECH_DIM]) / std[i % SPEECH_DIM];
-        return (await gen.run(s, m, 1)).slice(0, WINDOW * MOTION_DIM);
-      },
+      generate: async (s, m) => (await gen.run(normaliseInPlace(s, meta), m, 1)).slice(0, WINDOW * MOTION_DIM),
     },
     { streams: 3, tick: 2, motionMin: meta.motionRange.min, motionMax: meta.motionRange.max },
     (f) => got.push(f),

@@ -22,6 +22,7 @@ from s2m.data.atomic import write_atomic
 from s2m.model.config import ModelConfig, preset
 from s2m.model.s2mnet import load_generator, make_generator
 from s2m.shared import contracts, meta
+from s2m.train.runlog import wall_at
 
 REPO = paths.repo()
 
@@ -167,14 +168,8 @@ def describe_corpus(summ: dict) -> str:
 def training_info(ck: dict, checkpoint: Path, data: Path, description: str | None, machine: str | None) -> dict:
     """The metadata's `training` block: what data, how long, on what machine, from the checkpoint and its corpus."""
     summ = corpus_summary(ck, data)
-    csv_path = Path(checkpoint).parent / "metrics.csv"
-    wall = None
-    if csv_path.exists():
-        rows = [r.split(",") for r in csv_path.read_text().strip().splitlines()]
-        if len(rows) > 1 and "wall_s" in rows[0] and "step" in rows[0]:
-            # the run's wall time up to this checkpoint (a best.pt may be an early step of a longer run)
-            upto = [r for r in rows[1:] if int(float(r[rows[0].index("step")])) <= ck["step"]] or rows[1:2]
-            wall = float(upto[-1][rows[0].index("wall_s")])
+    # the run's wall time up to this checkpoint (a best.pt may be an early step of a longer run)
+    wall = wall_at(Path(checkpoint).parent / "metrics.csv", ck["step"])
     tcfg = ck["config"].get("train", {})
     windows = (summ.get("counts") or {}).get("train", {}).get("windows", 0)
     return {

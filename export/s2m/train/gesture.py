@@ -45,7 +45,7 @@ from s2m.model.gesture import ARM, CH, PatchDiscriminator, arm_index
 from s2m.shared import contracts
 from s2m.shared.meta import git_commit
 from s2m.train import checkpoint, selection
-from s2m.train.runlog import RowLog
+from s2m.train.runlog import RowLog, wall_at
 
 T = contracts.WINDOW
 P = contracts.MARKING_DIM
@@ -329,16 +329,6 @@ def _log_val(run: GestureRun) -> None:
     )
 
 
-def _wall_before(log: Path, step: int) -> float:
-    """The run's wall time (s) up to `step` in an existing metrics.csv, 0 without one: a resumed run's clock goes on
-    (s2m.model.export reads it as the time the selected checkpoint took)."""
-    if not log.exists():
-        return 0.0
-    rows = list(csv.DictReader(log.open()))
-    done = [float(r["wall_s"]) for r in rows if r.get("wall_s") and int(float(r["step"])) <= step]
-    return done[-1] if done else 0.0
-
-
 def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     run = GestureRun(cfg)
     if resume and (run.out / "ckpt.pt").exists():
@@ -346,7 +336,7 @@ def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     run.out.mkdir(parents=True, exist_ok=True)
     (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
     log = run.out / "metrics.csv"
-    before = _wall_before(log, run.step) if resume else 0.0
+    before = (wall_at(log, run.step) or 0.0) if resume else 0.0  # a resumed run's clock goes on
     t0 = time.time()
     with open(log, "a" if resume and log.exists() else "w", newline="") as fh:
         rows = RowLog(fh)
