@@ -69,6 +69,7 @@ async function run(label, { loops = 2, hidden = false, background = false, every
     await other.close();
   }
   const stats = await page.evaluate(() => window.__live.el.liveSession?.stats());
+  const warmMs = await page.evaluate(() => window.__live.el.liveSession?.warmMs);
   const r = await page.evaluate(() => window.__live.latency());
   await page.evaluate(() => window.__live.stop());
   const f = (q) => (q.n ? `p50 ${q.p50.toFixed(0)} / p95 ${q.p95.toFixed(0)} ms (n ${q.n})` : 'none');
@@ -76,7 +77,9 @@ async function run(label, { loops = 2, hidden = false, background = false, every
     `${label}: mouth ${f(r.mouth)}; speaker ${f(r.speaker)}; arrival ${f(r.arrival)}; gaze ${f(r.gaze)}; arms after/before p50 ${r.armRatio.p50?.toFixed(1)}; ` +
       `${r.animationFps.toFixed(0)} frames drawn per s; generator p50 ${stats?.generateMsP50.toFixed(0)} ms, CPU ${(100 * (stats?.cpuShare ?? 0)).toFixed(0)} % of a core, delay ${(((stats?.delayFrames ?? 0) / 30) * 1000).toFixed(0)} ms; ${stats?.retracted ?? 0} energy onsets retracted`,
   );
-  return { label, ...r, stats, backlog };
+  const w = (xs) => (xs?.length ? `${xs.map((x) => x.toFixed(0)).join(', ')} ms` : 'none');
+  console.log(`  warm-up before the capture: generator ${w(warmMs?.generator)}; VAD ${w(warmMs?.vad)}`);
+  return { label, ...r, stats, warmMs, backlog };
 }
 
 // The offline pipeline's gaze timing on the same labels: the baseline for the listeners' turn.
@@ -94,6 +97,7 @@ console.log(
   `offline (s2m.shared.generate, whole recording, exact labels): listeners both look at the speaker after ${offline.gazeMs.map((x) => x.toFixed(0)).join(', ')} ms`,
 );
 
+const out = process.argv.includes('--long-only') ? 'docs/bench-live-long.json' : 'docs/bench-live.json';
 const runs = [];
 if (!process.argv.includes('--long-only')) {
   runs.push(await run('stage drawn'));
@@ -104,8 +108,5 @@ if (!process.argv.includes('--long-only')) {
 }
 runs.push(await run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }));
 await close();
-writeFileSync(
-  join(root, process.argv.includes('--long-only') ? 'docs/bench-live-long.json' : 'docs/bench-live.json'),
-  `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`,
-);
-console.log('wrote docs/bench-live.json');
+writeFileSync(join(root, out), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
+console.log(`wrote ${out}`);

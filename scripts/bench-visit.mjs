@@ -24,7 +24,26 @@ async function visit(page, reload) {
   const playable = await page.evaluate(() => performance.now());
   await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 120_000, polling: 10 });
   const ready = await page.evaluate(() => performance.now());
-  return { playable, ready };
+  // where the time went: the app's own marks (s2m:…), the page's DOMContentLoaded, and when the big files arrived
+  const steps = await page.evaluate(() => {
+    const at = {};
+    for (const m of performance.getEntriesByType('mark'))
+      if (m.name.startsWith('s2m:')) at[m.name.slice(4)] ??= m.startTime;
+    const nav = performance.getEntriesByType('navigation')[0];
+    if (nav) at['dom-content-loaded'] = nav.domContentLoadedEventEnd;
+    for (const r of performance.getEntriesByType('resource')) {
+      const kind = /\.onnx$/.test(r.name)
+        ? 'model'
+        : /\.wasm$/.test(r.name)
+          ? 'wasm'
+          : /\.ogg$/.test(r.name)
+            ? 'sample'
+            : null;
+      if (kind) at[`${kind}-fetched`] = Math.max(at[`${kind}-fetched`] ?? 0, r.responseEnd);
+    }
+    return at;
+  });
+  return { playable, ready, steps };
 }
 
 const first = [];
@@ -41,11 +60,28 @@ for (let r = 0; r < 3; r++) {
 }
 await close();
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+/** Each step's median time (ms from navigation start), in the order they happen. */
+function breakdown(visits) {
+  const names = [...new Set(visits.flatMap((v) => Object.keys(v.steps)))];
+  const m = Object.fromEntries(names.map((n) => [n, Math.round(median(visits.map((v) => v.steps[n] ?? Number.NaN)))]));
+  return Object.fromEntries(Object.entries(m).sort((a, b) => a[1] - b[1]));
+}
+for (const [label, visits] of [
+  ['first visit', first],
+  ['repeat visit', repeat],
+])
+  console.log(
+    `${label}, median ms from navigation: ${Object.entries(breakdown(visits))
+      .map(([n, t]) => `${n} ${t}`)
+      .join(', ')}`,
+  );
 const out = {
   firstVisitMs: Math.round(median(first.map((v) => v.playable))),
   firstVisitGeneratedMs: Math.round(median(first.map((v) => v.ready))),
   repeatVisitMs: Math.round(median(repeat.map((v) => v.playable))),
   repeatVisitGeneratedMs: Math.round(median(repeat.map((v) => v.ready))),
+  firstVisitSteps: breakdown(first),
+  repeatVisitSteps: breakdown(repeat),
   visitMachine: `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}); headless Chromium ${browser.version()}`,
 };
 console.log(

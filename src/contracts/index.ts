@@ -62,7 +62,12 @@ export const generatorIO = ioJson as unknown as {
 };
 
 /** The voice-activity model's interface (contracts/vad-io.json). */
-export const vadIO = vadJson as unknown as { frameSamples: number; contextSamples: number; stateShape: number[] };
+export const vadIO = vadJson as unknown as {
+  frameSamples: number;
+  contextSamples: number;
+  stateShape: number[];
+  rearm: { seconds: number; belowP: number };
+};
 /** Silero v5's frame: 512 samples of 16 kHz audio (32 ms). */
 export const VAD_FRAME = vadIO.frameSamples;
 

@@ -106,10 +106,13 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
     );
   }
   const sr = new ort.Tensor('int64', BigInt64Array.from([BigInt(featureConfig.sampleRate)]), []);
+  const dims = vadIO.stateShape;
+  const fresh = () => new ort.Tensor('float32', new Float32Array(dims.reduce((a, b) => a * b, 1)), dims);
+  const rearmAfter = Math.round((vadIO.rearm.seconds * featureConfig.sampleRate) / VAD_FRAME);
   const stream = (): VadStream => {
-    const dims = vadIO.stateShape;
-    let state: ort.Tensor = new ort.Tensor('float32', new Float32Array(dims.reduce((a, b) => a * b, 1)), dims);
+    let state: ort.Tensor = fresh();
     let context = new Float32Array(VAD_CONTEXT); // the previous frame's last 64 samples (zeros before the first)
+    let below = 0; // frames in a row below rearm.belowP
     return {
       async step(frame) {
         const buf = new Float32Array(VAD_CONTEXT + VAD_FRAME);
@@ -117,8 +120,12 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
         buf.set(frame.subarray(0, VAD_FRAME), VAD_CONTEXT);
         context = buf.slice(VAD_FRAME, VAD_FRAME + VAD_CONTEXT);
         const res = await session.run({ input: new ort.Tensor('float32', buf, [1, buf.length]), state, sr });
-        state = res.stateN as ort.Tensor;
-        return (res.output.data as Float32Array)[0];
+        const p = (res.output.data as Float32Array)[0];
+        below = p < vadIO.rearm.belowP ? below + 1 : 0;
+        // a long stretch without speech: a fresh state for the next onset (contracts/vad-io.json rearm says why)
+        state = below >= rearmAfter ? fresh() : (res.stateN as ort.Tensor);
+        if (below >= rearmAfter) below = 0;
+        return p;
       },
     };
   };

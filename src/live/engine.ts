@@ -161,7 +161,10 @@ export class LiveEngine {
           const buf = this.vadBuf[p];
           const rms = Math.sqrt(buf.reduce((s, v) => s + v * v, 0) / VAD_FRAME);
           this.audible(p, rms);
+          const was = this.markers[p].isSpeaking;
           this.markers[p].push(await this.deps.vad(p, buf), rms);
+          if (!was && this.markers[p].isSpeaking)
+            for (let q = 0; q < this.opts.streams; q++) if (q !== p) this.markers[q].yieldFloor();
           this.vadFill[p] = 0;
         }
       }

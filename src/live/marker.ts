@@ -12,14 +12,23 @@
  * probability of at least ONSET_MIN_P) starts a tentative turn at once. The VAD then confirms it (the usual start condition within CONFIRM_SECONDS) or it is retracted:
  * its frames are marked listening again, and push() returns the first of them, as for any change. A cough, a
  * click or a breath is thus marked for at most CONFIRM_SECONDS.
+ *
+ * Turn-taking: a turn ends only after minSilence (0.7 s) of silence, so a reply that follows within it would be
+ * generated beside a speaker still marked speaking. When another participant starts a turn, LiveEngine calls
+ * yieldFloor() on the others: a speaker already silent is marked listening from their silence's start at once,
+ * which is where the offline marking (which sees the whole silence) ends their turn too.
  */
 export const LOUD_RMS = 0.02;
 /** dB above the noise floor that start a tentative turn. */
 export const ONSET_RISE_DB = 15;
 /** The quietest frame (RMS, about −48 dBFS) that may start one. */
 export const ONSET_MIN_RMS = 0.004;
-/** The least VAD probability with which the energy may start one (clicks and keys score ~0; speech rises at once). */
-export const ONSET_MIN_P = 0.1;
+/**
+ * The least VAD probability with which the energy may start one (clicks and keys score ~0; speech rises at once).
+ * Measured in tests/unit/onsets.test.ts with the re-armed VAD (contracts/vad-io.json): at 0.1, 9 of two minutes'
+ * noise events started a tentative turn (retracted); at 0.2, 2, with the same onset latency (p50 31 / p95 59 ms).
+ */
+export const ONSET_MIN_P = 0.2;
 /** How long a tentative turn waits for the VAD. */
 export const CONFIRM_SECONDS = 0.45;
 /** How fast the noise floor follows a rising level (dB per second); it follows a falling one at once. */
@@ -103,6 +112,21 @@ export class LiveMarker {
     const changed = Math.ceil((this.silentSince * frameSeconds + pad) * FPS - 1e-9);
     this.silentSince = -1;
     return changed;
+  }
+
+  /**
+   * Another participant took the floor: a turn whose speaker is already silent (p < off, not yet for minSilence)
+   * ends where that silence began, as it would have once minSilence had passed. Returns the first frame changed,
+   * or -1 (not speaking, or still sounding).
+   */
+  yieldFloor(): number {
+    if (!this.speaking || this.silentSince < 0 || this.tentativeSince >= 0) return -1;
+    const { frameSeconds, pad } = this.o;
+    this.speaking = false;
+    const changed = Math.ceil((this.silentSince * frameSeconds + pad) * FPS - 1e-9);
+    this.silentSince = -1;
+    for (let k = changed; k < this.marks.length; k++) this.marks[k] = 0;
+    return changed < this.marks.length ? changed : -1;
   }
 
   /** Marking of frame k (0 past what is known). */

@@ -22,7 +22,8 @@ export type ToLive =
   | { type: 'stop' };
 
 export type FromLive =
-  | { type: 'ready' }
+  /** warmMs: each warm-up call's time (src/live/warm.ts), before the capture starts. */
+  | { type: 'ready'; warmMs: { generator: number[]; vad: number[] } }
   /** t0: the context time of stream frame 0; vadMs: VAD time since the last frames. */
   | ({ type: 'frames'; vadMs: number; t0: number } & LiveFrames)
   /** The face and idle life of frames just heard (before their motion is generated). */

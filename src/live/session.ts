@@ -73,6 +73,8 @@ export class LiveSession {
   private retracted = 0; // turns the energy started and the VAD retracted
   /** Sound onsets in each participant's stream (performance.now() ms of the audio's capture): latency measures. */
   readonly audibleOnsets: { who: number; wall: number }[] = [];
+  /** Each warm-up call's time (ms) before the capture started (src/live/warm.ts). */
+  warmMs: { generator: number[]; vad: number[] } = { generator: [], vad: [] };
 
   private constructor(
     private readonly o: LiveOptions,
@@ -255,6 +257,7 @@ export class LiveSession {
   private onMessage(m: FromLive): void {
     if (m.type === 'ready') {
       this.started = true;
+      this.warmMs = m.warmMs;
       this.ready();
     } else if (m.type === 'error') this.fail(m.message);
     else if (m.type === 'face') this.onFace(m);

@@ -8,7 +8,7 @@ import { StreamingExtractor } from '../../src/features/extract';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
 import { type LiveFace, LiveFaces } from '../../src/live/faces';
 import { LiveJoiner, liveTaus } from '../../src/live/join';
-import { CONFIRM_SECONDS, LiveMarker } from '../../src/live/marker';
+import { CONFIRM_SECONDS, LiveMarker, ONSET_MIN_P } from '../../src/live/marker';
 import { StreamResampler } from '../../src/live/resample';
 import { FACE_DIM } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
@@ -124,7 +124,7 @@ describe('LiveMarker onsets on the energy, confirmed or retracted by the VAD', (
   it('a soft onset is marked from the energy rise, before the VAD is sure, and stays a turn', () => {
     // room noise at −66 dBFS; speech from 1 s at −40 dBFS whose probability crosses `on` only 0.35 s later
     const { m, firstMarked } = run(Math.ceil(3 / F), (t) => [
-      t < 1.35 ? 0.1 : t < 2.5 ? 0.9 : 0.05,
+      t < 1 ? 0.05 : t < 1.35 ? ONSET_MIN_P : t < 2.5 ? 0.9 : 0.05,
       t >= 1 && t < 2.5 ? 0.01 : 0.0005,
     ]);
     expect(firstMarked).toBeGreaterThanOrEqual(1 - F);
@@ -135,7 +135,7 @@ describe('LiveMarker onsets on the energy, confirmed or retracted by the VAD', (
   });
 
   it('a cough the VAD never confirms is retracted: marked for at most CONFIRM_SECONDS, then listening again', () => {
-    const { m, changes } = run(Math.ceil(3 / F), (t) => [0.1, t >= 1 && t < 1.2 ? 0.08 : 0.0005]);
+    const { m, changes } = run(Math.ceil(3 / F), (t) => [ONSET_MIN_P, t >= 1 && t < 1.2 ? 0.08 : 0.0005]);
     expect(m.retracted).toBe(1);
     expect(changes.length).toBe(2); // the onset, and its retraction back to the same frame
     expect(changes[1][1]).toBe(changes[0][1]);
@@ -144,7 +144,10 @@ describe('LiveMarker onsets on the energy, confirmed or retracted by the VAD', (
   });
 
   it('steady noise (a keyboard for 5 s) is retracted once, not re-triggered every CONFIRM_SECONDS', () => {
-    const { m } = run(Math.ceil(7 / F), (t) => [0.15, t >= 1 && t < 6 ? 0.01 * (1 + ((t * 37) % 1)) : 0.0005]);
+    const { m } = run(Math.ceil(7 / F), (t) => [
+      ONSET_MIN_P + 0.05,
+      t >= 1 && t < 6 ? 0.01 * (1 + ((t * 37) % 1)) : 0.0005,
+    ]);
     expect(m.retracted).toBe(1);
     expect(m.isSpeaking).toBe(false);
   });
@@ -153,6 +156,28 @@ describe('LiveMarker onsets on the energy, confirmed or retracted by the VAD', (
     const m = new LiveMarker();
     m.push(0.1, 0.3);
     expect(m.isSpeaking).toBe(false);
+  });
+});
+
+describe('LiveMarker: a new speaker takes the floor', () => {
+  const F = 512 / 16000;
+  it("ends a silent speaker's turn where their silence began, at once, not minSilence later", () => {
+    const a = new LiveMarker();
+    for (let t = 0; t < 3.2; t += F) a.push(t >= 1 && t < 3 ? 0.9 : 0.05); // spoke 1–3 s, silent 0.2 s
+    expect(a.isSpeaking).toBe(true); // minSilence (0.7 s) has not passed
+    const changed = a.yieldFloor();
+    expect(a.isSpeaking).toBe(false);
+    expect(Math.abs(changed / 30 - 3.03)).toBeLessThan(0.05); // the silence's start plus the pad
+    for (let k = changed; k < a.frames; k++) expect(a.at(k)).toBe(0);
+    expect(a.at(changed - 1)).toBe(1);
+  });
+
+  it('leaves a speaker who is still sounding, or not speaking, as they are', () => {
+    const a = new LiveMarker();
+    for (let t = 0; t < 2; t += F) a.push(t >= 1 ? 0.9 : 0.05);
+    expect(a.yieldFloor()).toBe(-1);
+    expect(a.isSpeaking).toBe(true);
+    expect(new LiveMarker().yieldFloor()).toBe(-1);
   });
 });
 
@@ -263,6 +288,37 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
     expect(firstOpen).toBeLessThanOrEqual(63);
     expect(Math.max(...open[0], ...open[2])).toBe(0);
     expect(Math.max(...open[1].slice(130))).toBeLessThan(0.05); // closed again after 4 s
+  });
+});
+
+describe('LiveEngine turn-taking', () => {
+  it("a new speaker ends the previous one's turn at once when they have fallen silent (no overlap is generated)", async () => {
+    const sr = 16000;
+    const voice = tone(sr, 180, 5);
+    // participant 0 speaks 0.5–2 s, participant 2 from 2.2 s (a 0.2 s gap, under minSilence)
+    const tracks = [0, 1, 2].map((p) =>
+      voice.map((v, i) => ((p === 0 && i >= 0.5 * sr && i < 2 * sr) || (p === 2 && i >= 2.2 * sr) ? v : 0)),
+    );
+    const vad = async (_who: number, f: Float32Array) => (f.reduce((s, v) => s + v * v, 0) > 1 ? 0.9 : 0.05);
+    const got: LiveFrames[] = [];
+    const e = new LiveEngine(
+      { vad, generate: async () => new Float32Array(WINDOW * MOTION_DIM) },
+      { streams: 3, tick: 2, motionMin: new Float32Array(MOTION_DIM), motionMax: new Float32Array(MOTION_DIM) },
+      (f) => got.push(f),
+      (x) => {
+        throw x;
+      },
+    );
+    for (let i = 0; i < voice.length; i += 160) {
+      e.push(tracks.map((t) => t.subarray(i, i + 160)));
+      await e.drain();
+      await new Promise((r) => setTimeout(r, 0));
+    }
+    const told = (k: number, p: number) => {
+      const f = got.find((g) => k >= g.first && k < g.first + g.count)!;
+      return f.marking[(k - f.first) * PEOPLE + p];
+    };
+    for (let k = 68; k < 120; k++) expect([told(k, 0), told(k, 2)]).toEqual([0, 1]); // from 2.27 s
   });
 });
 

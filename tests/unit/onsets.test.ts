@@ -167,6 +167,25 @@ describe('live onsets on Silero', () => {
     expect(pct(withEnergy, 0.95)).toBeLessThan(pct(vadOnly, 0.95));
   });
 
+  it('hear a turn after earlier turns and seconds of silence as a fresh stream hears it (the VAD re-armed)', async () => {
+    // the sample's P2 turn onset (its first second) three times, 6 s of silence between: without the re-arm
+    // (contracts/vad-io.json) the third's first 8 frames scored at most 0.09–0.19 where a fresh stream reaches 0.49
+    const { samples } = readWav('tests/vectors/vad/p2-onset.wav');
+    const clip = samples.subarray(0, Math.floor(samples.length / FRAME) * FRAME);
+    const gap = new Float32Array(Math.round((6 * SR) / FRAME) * FRAME);
+    const x = new Float32Array(3 * clip.length + 2 * gap.length);
+    for (let k = 0; k < 3; k++) x.set(clip, k * (clip.length + gap.length));
+    const n = clip.length / FRAME;
+    const again = (await vad.probabilities(x)).slice(-n);
+    const fresh = await vad.probabilities(clip);
+    const first = (p: Float32Array) => Math.max(...p.slice(0, 8));
+    console.log(
+      `third onset's first 8 frames: peak p ${first(again).toFixed(2)}, a fresh stream's ${first(fresh).toFixed(2)}`,
+    );
+    expect(first(fresh)).toBeGreaterThan(0.4);
+    for (let i = 0; i < n; i++) expect(Math.abs(again[i] - fresh[i])).toBeLessThan(0.15);
+  });
+
   it('leave at most one false turn in a minute of clicks, typing, breaths, coughs and knocks', async () => {
     const rows: string[] = [];
     const falseTurns: number[] = [];

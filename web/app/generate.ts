@@ -32,7 +32,10 @@ function startJob(
     return recording.generate(segments, {
       onPartial: (c, marking, done, total) => {
         if (!current()) return;
-        if (!timing.first) timing.first = performance.now() - timing.t0;
+        if (!timing.first) {
+          timing.first = performance.now() - timing.t0;
+          performance.mark('s2m:first-motion');
+        }
         setClip(c, marking);
         showProgress(done, total);
       },
@@ -47,6 +50,7 @@ function startJob(
 
 /** Keeps the finished motion in the project, shows it and says how long it took. */
 function keepMotion(c: MotionClip, job: Generation, meta: ModelMeta, segments: Segment[], timing: Timing): void {
+  performance.mark('s2m:motion-done');
   state.project.motion = { frames: c.frames, data: c.data, model: meta.name, trained: meta.trained, segments };
   setClip(c, job.marking);
   markingChanged(); // the overlap warning comes back after the messages were cleared

@@ -12,6 +12,7 @@ export async function loadModel(): Promise<void> {
     if (!res.ok) throw new Error('models/manifest.json is missing from this build (public/models/ holds the model).');
     const manifest = (await res.json()) as { default: string };
     const meta = await client.load(`models/${manifest.default}`, document.baseURI);
+    performance.mark('s2m:model-ready'); // npm run bench:visit reads these marks
     els.badge.textContent = `${meta.trained ? 'model' : 'untrained model'}: ${meta.name} (${meta.variant})`;
     els.badge.title = describeModel(meta);
     els.badge.classList.toggle('untrained', !meta.trained);

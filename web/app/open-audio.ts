@@ -34,11 +34,13 @@ export async function checkAudio(file: StoredFile): Promise<CheckedAudio> {
   setProgress(-1, `Decoding ${file.name}…`);
   try {
     const decoded = await decodeAudio(file.bytes, file.name);
+    performance.mark('s2m:decoded');
     setProgress(0, 'Extracting speech features…');
     const t0 = performance.now();
     const recording = await client.prepare(decoded.mono16k, (d, t) =>
       setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
     );
+    performance.mark('s2m:features');
     return { file, decoded, recording, ms: performance.now() - t0 };
   } finally {
     setProgress(null);

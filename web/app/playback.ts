@@ -29,6 +29,7 @@ export function setSpeed(v: number): void {
 }
 
 let lastT = -1;
+let draws = 0;
 const clock = $('clock');
 function frame(): void {
   const p = els.player;
@@ -39,6 +40,7 @@ function frame(): void {
     t = loop[0];
   }
   stage.render(t);
+  if (draws++ === 0) performance.mark('s2m:first-draw');
   if (t !== lastT) timeline.setPlayhead(t);
   const text = `${fmtTime(t)} / ${fmtTime(state.audio?.duration ?? 0)}`;
   if (clock.textContent !== text) clock.textContent = text;

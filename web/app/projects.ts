@@ -106,6 +106,7 @@ export async function openSample(modelReady: Promise<void>, ask = false): Promis
   if (!audioRes.ok) throw sampleMissing();
   const info = infoRes.ok ? ((await infoRes.json()) as { what: string }) : null;
   const file = { name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() };
+  performance.mark('s2m:sample-fetched');
   const checked = await checkAudio(file);
   const segs = parseLabels(labels, 'conversation.txt', checked.decoded.duration);
   if (ask && !mayReplace('Opening the sample')) return void setProgress(null, 'Your project is unchanged.');
