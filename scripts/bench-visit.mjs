@@ -16,14 +16,12 @@ const { url, browser, close } = await serveAndLaunch(ensureChromium());
 async function visit(page, reload) {
   if (reload) await page.reload({ waitUntil: 'commit' });
   else await page.goto(url, { waitUntil: 'commit' });
-  await page.waitForFunction(
-    () => (window.__s2m?.state().motionFrames ?? 0) > 0 && !document.getElementById('play').disabled,
-    null,
-    { timeout: 120_000, polling: 10 },
+  // each condition's time as the page first saw it (not when this process next heard back: the main thread may be busy)
+  const seen = async (cond) => (await page.waitForFunction(cond, null, { timeout: 120_000, polling: 10 })).jsonValue();
+  const playable = await seen(() =>
+    (window.__s2m?.state().motionFrames ?? 0) > 0 && !document.getElementById('play').disabled ? performance.now() : 0,
   );
-  const playable = await page.evaluate(() => performance.now());
-  await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 120_000, polling: 10 });
-  const ready = await page.evaluate(() => performance.now());
+  const ready = await seen(() => (document.body.dataset.ready === 'true' ? performance.now() : 0));
   // where the time went: the app's own marks (s2m:…), the page's DOMContentLoaded, and when the big files arrived
   const steps = await page.evaluate(() => {
     const at = {};
@@ -47,8 +45,9 @@ async function visit(page, reload) {
 }
 
 const first = [];
+const rounds = process.argv.includes('--once') ? 1 : 3;
 const repeat = [];
-for (let r = 0; r < 3; r++) {
+for (let r = 0; r < rounds; r++) {
   const context = await browser.newContext();
   const page = await context.newPage();
   first.push(await visit(page, false));

@@ -165,6 +165,31 @@ if (!longOnly) {
   );
 }
 
+// Overlapping the stages (a streamed pipeline): features and inference alone, then both at once, three times.
+let overlap = null;
+if (!longOnly) {
+  const page = await browser.newPage();
+  await page.goto(`${url}bench.html`);
+  await page.waitForFunction(() => window.__bench?.overlap);
+  const runs = [];
+  for (let r = 0; r < 3; r++)
+    runs.push(
+      await page.evaluate(
+        ([a, m]) => window.__bench.overlap(a, m),
+        [`${url}bench-data/214.2.wav`, `models/${bundled}`],
+      ),
+    );
+  await page.close();
+  const med = (k) => runs.map((x) => x[k]).sort((a, b) => a - b)[1];
+  const [f, i] = [med('featuresMs'), med('inferenceMs')];
+  const sum = f + i;
+  overlap = { featuresMs: f, inferenceMs: i, togetherMs: med('togetherMs'), oneAfterTheOtherMs: sum };
+  overlap.slowerAloneMs = Math.max(f, i);
+  console.log(
+    `\n214.2 s, features and inference at once: ${overlap.togetherMs.toFixed(0)} ms against ${sum.toFixed(0)} ms one after the other (${(overlap.togetherMs / sum).toFixed(2)}×) and ${Math.max(overlap.featuresMs, overlap.inferenceMs).toFixed(0)} ms for the slower alone (${(overlap.togetherMs / Math.max(overlap.featuresMs, overlap.inferenceMs)).toFixed(2)}×); medians of 3`,
+  );
+}
+
 let long = null;
 if (!quick) {
   // idle: before the page opens, and with the page open, its model loaded and warm, before the recording is fetched
@@ -187,7 +212,15 @@ if (!quick) {
   long = { minutes: 60, totalMs: r.totalMs, idleMiB: idle, appIdleMiB: appIdle, peakMiB: peak, measure: 'PSS' };
 }
 if (!longOnly && !quick) {
-  writeBenchFiles(root, { machine, pythonGenerateMs214: pythonMs, rows, long }, PAPER_MS);
+  // the visit timings come from npm run bench:visit: kept
+  const file = join(root, 'docs', 'bench.json');
+  const before = existsSync(file) ? JSON.parse(readFileSync(file, 'utf8')) : {};
+  const visits = Object.fromEntries(Object.entries(before).filter(([k]) => /isit/.test(k)));
+  writeBenchFiles(
+    root,
+    { machine, pythonGenerateMs214: pythonMs, rows, overlap214: overlap, long, ...visits },
+    PAPER_MS,
+  );
   console.log('\nwrote docs/bench.json and docs/bench.svg');
 }
 await close();

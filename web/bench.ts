@@ -115,7 +115,28 @@ async function piecesVsWhole(url: string) {
   return { pieces: d.mono16k.length, whole: ref.length, maxAbs, shared: d.mono16k.buffer instanceof SharedArrayBuffer };
 }
 
-(window as unknown as { __bench: unknown }).__bench = { features, decodeAndExtract, piecesVsWhole };
+/** decodeAudio on a WAV it reads directly (16 kHz PCM) against the browser's decoder on the same bytes. */
+async function directVsDecoder(url: string) {
+  const bytes = await (await fetch(url)).arrayBuffer();
+  const t0 = performance.now();
+  const direct = await decodeAudio(bytes, 'direct.wav');
+  const t1 = performance.now();
+  const viaDecoder = await decodeAudio(bytes, 'decoder.wav', { viaDecoder: true, piecesOverSeconds: Infinity });
+  const t2 = performance.now();
+  let maxAbs = 0;
+  for (let i = 0; i < Math.min(direct.mono16k.length, viaDecoder.mono16k.length); i++)
+    maxAbs = Math.max(maxAbs, Math.abs(direct.mono16k[i] - viaDecoder.mono16k[i]));
+  return {
+    direct: direct.mono16k.length,
+    decoder: viaDecoder.mono16k.length,
+    channels: [direct.channels, viaDecoder.channels],
+    maxAbs,
+    directMs: t1 - t0,
+    decoderMs: t2 - t1,
+  };
+}
+
+(window as unknown as { __bench: unknown }).__bench = { features, decodeAndExtract, piecesVsWhole, directVsDecoder };
 
 /** The whole pipeline as the app runs it (Workers), stage by stage, for the audio at url. */
 async function pipeline(audioUrl: string, modelStem: string) {
@@ -172,3 +193,35 @@ async function pipeline(audioUrl: string, modelStem: string) {
 }
 
 (window as unknown as { __bench: Record<string, unknown> }).__bench.pipeline = pipeline;
+
+/**
+ * Would overlapping the stages help? One recording's features and another marking's inference of it, each alone
+ * and then both at once (the features of the next block while the last one's windows run, as a streamed pipeline
+ * would run them). On 2 cores the features (2 Workers) and the inference (2 threads) each use both cores already.
+ */
+async function overlap(audioUrl: string, modelStem: string) {
+  const { S2MClient } = await import('../src/inference/client');
+  const client = new S2MClient();
+  await client.load(modelStem, document.baseURI);
+  await client.warmUp();
+  const audio = await decodeAudio(await (await fetch(audioUrl)).arrayBuffer(), 'bench.wav');
+  // two markings with no window in common, so that the second generation computes every window again
+  const turns = (shift: number) => {
+    const segs = [];
+    for (let s = shift, w = 0; s < audio.duration; s += 5, w = (w + 1) % 3)
+      segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
+    return segs;
+  };
+  let t = performance.now();
+  const recording = await client.prepare(audio.mono16k);
+  const featuresMs = performance.now() - t;
+  t = performance.now();
+  await recording.generate(turns(0)).done;
+  const inferenceMs = performance.now() - t;
+  t = performance.now();
+  await Promise.all([recording.generate(turns(1)).done, client.extractFeatures(audio.mono16k.slice())]);
+  const togetherMs = performance.now() - t;
+  client.dispose();
+  return { featuresMs, inferenceMs, togetherMs };
+}
+(window as unknown as { __bench: Record<string, unknown> }).__bench.overlap = overlap;

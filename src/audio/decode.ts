@@ -4,10 +4,12 @@
  * context's rate), then the channels are averaged — the contract's "mean of
  * channels", not the Web Audio speaker downmix; both steps are linear, so the
  * order does not matter. WAV files over 10 minutes are decoded in pieces
- * (wav-chunks.ts), everything else whole. Playback uses the file itself (an <audio> element).
+ * (wav-chunks.ts), everything else whole; a WAV already at 16 kHz is read without a decoder (wav-direct.ts).
+ * Playback uses the file itself (an <audio> element).
  */
 import { featureConfig } from '../contracts';
 import { DATA, decodeWavInPieces, FMT, riffChunks, sizeUnknown, wavLayout } from './wav-chunks';
+import { readsDirectly, readWavDirect } from './wav-direct';
 
 export class AudioDecodeError extends Error {
   override name = 'AudioDecodeError';
@@ -84,7 +86,7 @@ export const PIECES_OVER_SECONDS = 600;
 export async function decodeAudio(
   bytes: ArrayBuffer,
   fileName: string,
-  opts: { piecesOverSeconds?: number } = {},
+  opts: { piecesOverSeconds?: number; viaDecoder?: boolean } = {},
 ): Promise<DecodedAudio> {
   if (bytes.byteLength === 0)
     throw new AudioDecodeError(`"${fileName}" is empty (0 bytes). Choose a recording that has sound in it.`);
@@ -101,7 +103,9 @@ export async function decodeAudio(
   let channels: number;
   try {
     const over = opts.piecesOverSeconds ?? PIECES_OVER_SECONDS;
-    if (wav && wav.data.bytes > 0 && wav.data.bytes / wav.blockAlign / wav.rate > over) {
+    if (wav && wav.data.bytes > 0 && readsDirectly(wav, sr) && !opts.viaDecoder) {
+      ({ mono, channels } = readWavDirect(bytes, wav, sharedSamples));
+    } else if (wav && wav.data.bytes > 0 && wav.data.bytes / wav.blockAlign / wav.rate > over) {
       ({ mono, channels } = await decodeWavInPieces(bytes, wav, sr, decode, sharedSamples));
     } else {
       const buffer = await decode(bytes.slice(0));

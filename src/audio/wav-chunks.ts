@@ -21,6 +21,9 @@ export interface WavLayout {
   channels: number;
   /** Bytes per sample frame (all channels). */
   blockAlign: number;
+  /** The format tag (1 integer PCM, 3 IEEE float; WAVE_FORMAT_EXTENSIBLE gives its sub-format's) and bits per sample. */
+  format: number;
+  bits: number;
 }
 
 export const FMT = 0x666d7420; // 'fmt '
@@ -46,17 +49,24 @@ export function wavLayout(bytes: ArrayBuffer): WavLayout | null {
   let rate = 0;
   let channels = 0;
   let blockAlign = 0;
+  let format = 0;
+  let bits = 0;
   for (const { id, at, size, v } of riffChunks(bytes)) {
     if (id === FMT && at + 24 <= bytes.byteLength) {
       fmt = { at, bytes: 8 + size };
+      format = v.getUint16(at + 8, true);
       channels = v.getUint16(at + 10, true);
       rate = v.getUint32(at + 12, true);
       blockAlign = v.getUint16(at + 20, true);
+      bits = v.getUint16(at + 22, true);
+      // WAVE_FORMAT_EXTENSIBLE: the sub-format GUID's first two bytes are the format tag
+      if (format === 0xfffe && size >= 40 && at + 34 <= bytes.byteLength) format = v.getUint16(at + 32, true);
     } else if (id === DATA) {
       // a size not known to its writer is left to the browser's decoder (decoded whole)
       if (!fmt || sizeUnknown(size) || !(rate > 0) || !(channels > 0) || !(blockAlign > 0)) return null;
       const present = Math.min(size, bytes.byteLength - at - 8);
-      return { fmt, data: { at: at + 8, bytes: present - (present % blockAlign) }, rate, channels, blockAlign };
+      const data = { at: at + 8, bytes: present - (present % blockAlign) };
+      return { fmt, data, rate, channels, blockAlign, format, bits };
     }
   }
   return null;

@@ -127,6 +127,7 @@ export class Stage {
   /** The time last drawn, and until when (performance.now()) every call draws even at the same time. */
   private drawnT = Number.NaN;
   private drawUntil = 0;
+  private dirty = true; // changed since the last draw
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -174,11 +175,13 @@ export class Stage {
 
   /**
    * Draw on the next render() calls even if the time has not moved: something on the stage changed. The stage
-   * draws only when its picture can change (the time moved, or for `ms` after a change, so that a VRM's spring
-   * bones settle), not on every animation frame: a paused stage costs no CPU or GPU, which in software WebGL is
-   * most of a core, taken from the feature and inference Workers.
+   * draws only when its picture can change (the time moved, or once after a change, and for `ms` after it while a
+   * VRM's spring bones settle), not on every animation frame: a paused stage costs no CPU or GPU, which in software
+   * WebGL is most of a core, taken from the feature and inference Workers (and from the page's own start: drawing
+   * built-in avatars for a second after each change while the sample loaded held the main thread ~1 s).
    */
-  invalidate(ms = SETTLE_MS): void {
+  invalidate(ms = this.avatars.some((a) => a.kind === 'vrm') ? SETTLE_MS : 0): void {
+    this.dirty = true;
     this.drawUntil = Math.max(this.drawUntil, performance.now() + ms);
   }
 
@@ -268,8 +271,9 @@ export class Stage {
     const now = performance.now();
     const dt = Math.min(0.1, (now - this.lastRender) / 1000);
     this.lastRender = now;
-    if (t === this.drawnT && now > this.drawUntil) return;
+    if (t === this.drawnT && !this.dirty && now > this.drawUntil) return;
     if (t !== this.drawnT) this.invalidate();
+    this.dirty = false;
     this.drawnT = t;
     const k = Math.floor(t * layout.fps);
     for (let p = 0; p < PEOPLE; p++) {

@@ -73,7 +73,6 @@ describe('long WAVs decode in pieces (bounded memory), equal to one whole-file d
     [44100, 2],
     [48000, 1],
     [22050, 1],
-    [16000, 1],
     [8000, 1],
   ] as const) {
     it(`${sr} Hz, ${ch} channel${ch > 1 ? 's' : ''}, 130 s (three pieces)`, async () => {
@@ -93,6 +92,69 @@ describe('long WAVs decode in pieces (bounded memory), equal to one whole-file d
       expect(r.pieces).toBe(r.whole);
       expect(r.maxAbs as number).toBeLessThanOrEqual(1.2e-7); // a float ulp at these amplitudes
       expect(r.shared).toBe(true); // the feature Workers read it in place
+    });
+  }
+});
+
+/** A WAV of `channels` as 32-bit float (format 3) or 24-bit integer PCM (read by the browser's decoder). */
+function wavOf(channels: Float32Array[], sr: number, kind: 'float32' | 'pcm24'): Buffer {
+  const n = channels[0].length;
+  const c = channels.length;
+  const bytes = kind === 'float32' ? 4 : 3;
+  const buf = Buffer.alloc(44 + n * c * bytes);
+  buf.write('RIFF', 0);
+  buf.writeUInt32LE(36 + n * c * bytes, 4);
+  buf.write('WAVEfmt ', 8);
+  buf.writeUInt32LE(16, 16);
+  buf.writeUInt16LE(kind === 'float32' ? 3 : 1, 20);
+  buf.writeUInt16LE(c, 22);
+  buf.writeUInt32LE(sr, 24);
+  buf.writeUInt32LE(sr * c * bytes, 28);
+  buf.writeUInt16LE(c * bytes, 32);
+  buf.writeUInt16LE(8 * bytes, 34);
+  buf.write('data', 36);
+  buf.writeUInt32LE(n * c * bytes, 40);
+  for (let i = 0; i < n; i++)
+    for (let k = 0; k < c; k++) {
+      const at = 44 + (i * c + k) * bytes;
+      if (kind === 'float32') buf.writeFloatLE(channels[k][i], at);
+      else buf.writeIntLE(Math.round(channels[k][i] * 8388607), at, 3);
+    }
+  return buf;
+}
+
+/** The WAV with a 2-byte 'junk' chunk before its data: the samples start 2 bytes later. */
+function withChunk(wav: Buffer): Buffer {
+  const junk = Buffer.from([0x6a, 0x75, 0x6e, 0x6b, 2, 0, 0, 0, 0, 0]);
+  const out = Buffer.concat([wav.subarray(0, 36), junk, wav.subarray(36)]);
+  out.writeUInt32LE(out.length - 8, 4);
+  return out;
+}
+
+describe('a 16 kHz WAV is read directly, to the values the browser decodes', () => {
+  const speech = (c: number) =>
+    Float32Array.from({ length: 16000 * 20 }, (_, i) => 0.4 * Math.sin(i * 0.021 * (1 + c)) * Math.sin(i / 3000));
+  for (const [label, make] of [
+    ['16-bit, mono', () => wavBytes([speech(0)], 16000)],
+    ['16-bit, stereo', () => wavBytes([speech(0), speech(1)], 16000)],
+    ['32-bit float, stereo', () => wavOf([speech(0), speech(1)], 16000, 'float32')],
+    ['24-bit (through the decoder)', () => wavOf([speech(0)], 16000, 'pcm24')],
+    [
+      '32-bit float after a 2-byte chunk (samples not 4-byte aligned)',
+      () => withChunk(wavOf([speech(0)], 16000, 'float32')),
+    ],
+  ] as const) {
+    it(label, async () => {
+      const name = `direct-${label.replace(/\W+/g, '-')}.wav`;
+      files.set(name, make());
+      const r = await app.page.evaluate(
+        (u) => (window.__bench.directVsDecoder as (u: string) => Promise<Record<string, unknown>>)(u),
+        `${app.url}files/${name}`,
+      );
+      expect(r.direct).toBe(16000 * 20);
+      expect(r.decoder).toBe(r.direct);
+      expect(r.channels).toEqual(label.includes('stereo') ? [2, 2] : [1, 1]);
+      expect(r.maxAbs).toBe(0);
     });
   }
 });

@@ -105,6 +105,10 @@ describe('the editor: first visit and playback (headless Chromium)', () => {
     expect(await draws()).toBe(settled);
     await app.page.click('button[data-cam="close0"]'); // a change draws again
     await app.page.waitForFunction((n) => window.__s2m.state().draws > n, settled);
+    // once: built-in avatars have no spring bones to settle (drawing on for a second after each change held the
+    // main thread while the page loaded)
+    await app.page.waitForTimeout(800);
+    expect(await draws()).toBeLessThanOrEqual(settled + 2);
     await app.page.click('button[data-cam="overview"]');
     // Play: the audio clock runs and the avatars follow it.
     await app.page.click('#play');

@@ -46,6 +46,7 @@ async function applyProject(p: Project, checked: CheckedAudio | null, how: strin
     timeline.setPlayhead(els.player.currentTime);
     markingChanged();
     setProgress(null, how);
+    performance.mark('s2m:restored');
   } finally {
     state.restoring = wasRestoring;
   }
@@ -133,6 +134,7 @@ export async function restoreOrSample(modelReady: Promise<void>): Promise<void> 
   let unreadable: string | null = null;
   try {
     saved = await store.load();
+    performance.mark('s2m:saved-read');
     if (saved) {
       const checked = await checkProjectAudio(saved);
       const how = `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`;
