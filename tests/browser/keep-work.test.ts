@@ -2,8 +2,9 @@
  * Nothing the user made is lost when what is saved or running cannot be used:
  * saved work that no longer opens is kept (autosave paused) until the user
  * agrees to replace it; a generation under way does not land in the next
- * recording; the overlap warning survives a Generate.
+ * recording; the overlap warning survives a Generate; a repeat visit shows the saved motion from the cache.
  */
+import { readFileSync } from 'node:fs';
 import type { Page } from 'playwright-core';
 import { describe, expect, it } from 'vitest';
 import { app, useFreshApp, waitText } from './app-helpers';
@@ -84,6 +85,43 @@ describe('keeping the user’s work (headless Chromium)', () => {
     const s = await state();
     expect(s.motionFrames).toBe(0);
     expect(await page.textContent('#generate')).toBe('Generate motion');
+  });
+
+  it('a repeat visit shows the saved motion without generating it again, its files from the browser cache', async () => {
+    const page = app.page;
+    await page.evaluate(() => window.__s2m.flushSave());
+    // what came over the network on the reload: the Workers' fetches (the model, ORT's WASM) are seen here too
+    const bodies = new Map<string, number>();
+    const seen = (r: import('playwright-core').Response) =>
+      void r
+        .request()
+        .sizes()
+        .then((z) => bodies.set(r.url().split('/').pop()!, z.responseBodySize))
+        .catch(() => {});
+    page.on('response', seen);
+    await page.reload();
+    await waitReady(page);
+    await page.waitForTimeout(300);
+    page.off('response', seen);
+    const visit = await page.evaluate(() => ({
+      marks: performance.getEntriesByType('mark').map((m) => m.name),
+      resources: (performance.getEntriesByType('resource') as PerformanceResourceTiming[]).map((r) => ({
+        name: r.name.split('/').pop()!,
+        transfer: r.transferSize,
+      })),
+    }));
+    expect(visit.marks).toContain('s2m:restored');
+    expect(visit.marks).not.toContain('s2m:first-motion'); // the saved motion is shown, nothing is generated
+    expect((await state()).motionFrames).toBeGreaterThan(0);
+    // the model and the WASM (revalidated: a 304, no body), and the content-hashed code (not even asked for)
+    const model = JSON.parse(readFileSync('public/models/manifest.json', 'utf8')).default as string;
+    for (const name of [`${model}.onnx`, 'ort-wasm-simd-threaded.wasm']) {
+      expect(bodies.has(name), name).toBe(true);
+      expect(bodies.get(name)!, name).toBeLessThanOrEqual(0);
+    }
+    const code = visit.resources.filter((r) => /^[\w.-]+-[\w-]{8}\.js$/.test(r.name));
+    expect(code.length).toBeGreaterThan(3);
+    for (const r of code) expect(r.transfer, r.name).toBe(0);
   });
 
   it('the overlap warning stays after Generate', async () => {

@@ -166,6 +166,70 @@ it('bad input: wrong streams, a muted and an ended track, a model that 404s, rem
   ).toEqual([]);
 }, 120_000);
 
+it('short sounds the voice activity never confirms are retracted: no turn stays marked, the count reaches the page', async () => {
+  const { page } = app;
+  await page.evaluate(() => window.__live.stop());
+  const out = await page.evaluate(async () => {
+    const el = window.__live.el;
+    const ctx = new AudioContext({ sampleRate: 48000 });
+    // participant 1: room noise and nine short snippets of a syllable's start (40–80 ms at −30 to −40 dBFS), 2 s
+    // apart: loud enough for the energy onset, too short for the voice activity to confirm (Silero, measured in
+    // Node: some are confirmed as turns, some retracted); participants 2 and 3 silent
+    const voice = await ctx.decodeAudioData(await (await fetch('samples/P2.ogg')).arrayBuffer());
+    const syllable = voice.getChannelData(0).subarray(Math.round(0.66 * voice.sampleRate));
+    const sr = ctx.sampleRate;
+    const buf = ctx.createBuffer(1, sr * 22, sr);
+    const x = buf.getChannelData(0);
+    let seed = 3;
+    for (let i = 0; i < x.length; i++) x[i] = 0.0005 * (((seed = (seed * 16807) % 2147483647) / 2147483647) * 2 - 1);
+    const bursts: [number, number][] = [40, 60, 80].flatMap((ms) =>
+      [-30, -35, -40].map((db) => [ms, db] as [number, number]),
+    );
+    bursts.forEach(([ms, db], k) => {
+      const at = Math.round((2 + 2 * k) * sr);
+      const n = Math.round((ms / 1000) * sr);
+      const g = 10 ** (db / 20) / 0.1;
+      const step = voice.sampleRate / sr;
+      for (let i = 0; i < n; i++) x[at + i] += g * syllable[Math.floor(i * step)] * Math.sin((Math.PI * i) / n);
+    });
+    const src = ctx.createBufferSource();
+    src.buffer = buf;
+    const dests = [0, 1, 2].map(() => ctx.createMediaStreamDestination());
+    src.connect(dests[0]);
+    const speaking: { t: number; s: string }[] = [];
+    el.addEventListener('live', (e) =>
+      speaking.push({ t: performance.now(), s: (e as CustomEvent<{ speaking: number[] }>).detail.speaking.join('') }),
+    );
+    if (!(await el.setStreams(dests.map((d) => d.stream)))) return null;
+    const t0 = performance.now();
+    src.start();
+    await new Promise((r) => setTimeout(r, 22_500));
+    const stats = el.liveSession?.stats();
+    await el.setStreams(null);
+    void ctx.close();
+    // the longest stretch shown speaking for participant 1
+    let longest = 0;
+    let since = -1;
+    for (const { t, s } of speaking) {
+      if (s[0] === '1' && since < 0) since = t;
+      if (s[0] !== '1' && since >= 0) [longest, since] = [Math.max(longest, t - since), -1];
+    }
+    return {
+      retracted: stats?.retracted ?? -1,
+      last: speaking.at(-1)?.s,
+      longest,
+      others: speaking.some((v) => v.s.slice(1) !== '00'),
+      t0,
+    };
+  });
+  expect(out).not.toBeNull();
+  console.log(`short sounds: ${JSON.stringify(out)}`);
+  expect(out!.retracted).toBeGreaterThanOrEqual(1); // the energy started a turn the VAD then took back
+  expect(out!.last).toBe('000'); // nothing left marked
+  expect(out!.others).toBe(false);
+  expect(out!.longest).toBeLessThan(1500); // no snippet held as a turn beyond a short one's end (0.7 s of silence)
+}, 120_000);
+
 it('a microphone permission denied is said on the page, with the fix', async () => {
   // a browser with a (fake) microphone but no automatic yes to the permission prompt: headless answers no
   const browser = await launchChromium(['--use-fake-device-for-media-stream']);
