@@ -181,7 +181,10 @@ it('short sounds the voice activity never confirms are retracted: no turn stays 
     const buf = ctx.createBuffer(1, sr * 22, sr);
     const x = buf.getChannelData(0);
     let seed = 3;
-    for (let i = 0; i < x.length; i++) x[i] = 0.0005 * (((seed = (seed * 16807) % 2147483647) / 2147483647) * 2 - 1);
+    for (let i = 0; i < x.length; i++) {
+      seed = (seed * 16807) % 2147483647;
+      x[i] = 0.0005 * ((seed / 2147483647) * 2 - 1);
+    }
     const bursts: [number, number][] = [40, 60, 80].flatMap((ms) =>
       [-30, -35, -40].map((db) => [ms, db] as [number, number]),
     );
