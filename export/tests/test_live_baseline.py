@@ -33,3 +33,25 @@ def test_turns_already_attended_are_left_out_and_never_is_counted():
     ms, never = gaze_latency_ms(m, [(2.0, 4.0, 0), (5.0, 7.0, 1)])
     assert ms == []  # turn 1: already looking at 0; turn 2: nobody looks at 1
     assert never == 1
+
+
+def test_the_corpus_own_listeners_each_change_of_speaker_once(tmp_path):
+    import soundfile as sf
+
+    from s2m.tools.live_baseline import corpus_latency
+
+    s = tmp_path / "session00"
+    s.mkdir()
+    sf.write(s / "mix.wav", np.zeros(16000 * 10, np.float32), 16000)
+    # 0 speaks 1–3 s and again 3.5–5 s (one turn), then 1 from 6 s; the listeners turn 9 and 15 frames late
+    (s / "marking.csv").write_text("start,end,speaker\n1.0,3.0,0\n3.5,5.0,0\n6.0,8.0,1\n")
+    m = np.zeros((300, 132), np.float32)
+    m[39:, 1 * 44] = _yaw_to_look(1, 0)
+    m[39:, 2 * 44] = _yaw_to_look(2, 0)
+    m[195:, 0 * 44] = _yaw_to_look(0, 1)
+    m[195:, 2 * 44] = _yaw_to_look(2, 1)
+    np.save(s / "motion.npy", m)
+    r = corpus_latency(tmp_path)
+    assert r["turns"] == 2  # the pause within 0's talk is not a turn
+    assert r["gazeMs"] == [300.0, 500.0]
+    assert r["never"] == 0 and r["within500"] == 1.0
