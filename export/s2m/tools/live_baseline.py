@@ -70,7 +70,8 @@ def corpus_latency(root: Path) -> dict:
         turns += len(t)
     a = np.asarray(ms)
     q = {f"p{k}": float(np.percentile(a, k)) for k in (50, 75, 95)} if a.size else {}
-    return {"gazeMs": ms, "never": never, "turns": turns, **q, "within500": float((a <= 500).mean()) if a.size else None}
+    within = float((a <= 500).mean()) if a.size else None
+    return {"gazeMs": ms, "never": never, "turns": turns, **q, "within500": within}
 
 
 def main(argv=None) -> int:
