@@ -133,14 +133,15 @@ export class LiveEngine {
   private async hear(channels: Float32Array[]): Promise<void> {
     const n = channels[0].length;
     // The conversation as the model hears it offline: the sum of the tracks (src/audio/wav.ts mixTracks, which
-    // scales a clipping mix down by its peak; live cannot see the peak ahead, so it clamps), at the level the model
-    // was trained at (contracts/speech-level.json, as offline scales a whole recording).
+    // scales a clipping mix down by its peak; live cannot see the peak ahead, so it clamps the sum), then at the
+    // level the model was trained at (contracts/speech-level.json, as offline scales a whole recording: unclamped,
+    // so that loud peaks lifted over full scale reach the features as they do offline).
     const mix = new Float32Array(n);
     for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i];
+    if (channels.length > 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const factor = gainFactor(this.level.gainFor(mix));
     this.level.push(mix);
     scaleInPlace(mix, factor);
-    if (channels.length > 1 || factor !== 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);
     if (this.opts.streams === 1) {
