@@ -22,23 +22,13 @@ async function visit(page, reload) {
     (window.__s2m?.state().motionFrames ?? 0) > 0 && !document.getElementById('play').disabled ? performance.now() : 0,
   );
   const ready = await seen(() => (document.body.dataset.ready === 'true' ? performance.now() : 0));
-  // where the time went: the app's own marks (s2m:…), the page's DOMContentLoaded, and when the big files arrived
+  // where the time went: the app's own marks (s2m:…) and the page's DOMContentLoaded (the model and the WASM are
+  // fetched in Workers, whose timings the page does not see: the model-ready mark covers them)
   const steps = await page.evaluate(() => {
     const at = {};
-    for (const m of performance.getEntriesByType('mark'))
-      if (m.name.startsWith('s2m:')) at[m.name.slice(4)] ??= m.startTime;
+    for (const m of performance.getEntriesByType('mark')) if (m.name.startsWith('s2m:')) at[m.name.slice(4)] ??= m.startTime;
     const nav = performance.getEntriesByType('navigation')[0];
     if (nav) at['dom-content-loaded'] = nav.domContentLoadedEventEnd;
-    for (const r of performance.getEntriesByType('resource')) {
-      const kind = /\.onnx$/.test(r.name)
-        ? 'model'
-        : /\.wasm$/.test(r.name)
-          ? 'wasm'
-          : /\.ogg$/.test(r.name)
-            ? 'sample'
-            : null;
-      if (kind) at[`${kind}-fetched`] = Math.max(at[`${kind}-fetched`] ?? 0, r.responseEnd);
-    }
     return at;
   });
   return { playable, ready, steps };
@@ -62,7 +52,10 @@ const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 /** Each step's median time (ms from navigation start), in the order they happen. */
 function breakdown(visits) {
   const names = [...new Set(visits.flatMap((v) => Object.keys(v.steps)))];
-  const m = Object.fromEntries(names.map((n) => [n, Math.round(median(visits.map((v) => v.steps[n] ?? Number.NaN)))]));
+  // a step some visits lack (none here, but a failed autosave would) is the median of those that have it
+  const m = Object.fromEntries(
+    names.map((n) => [n, Math.round(median(visits.map((v) => v.steps[n]).filter((x) => x !== undefined)))]),
+  );
   return Object.fromEntries(Object.entries(m).sort((a, b) => a[1] - b[1]));
 }
 for (const [label, visits] of [

@@ -5,6 +5,8 @@
 // 60-minute recording's peak memory. The bundled model runs as shipped (float32) and as its int8 dynamic
 // quantization (python -m s2m.tools.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
 // docs/benchmarks.md's table is pasted from what it prints. A benchmark that prints numbers, not a test.
+// --quick: 97.1 s only; --long-only: the 60-minute run only; --overlap-only: the overlap of features and
+// inference only (merged into docs/bench.json).
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';
@@ -22,7 +24,8 @@ mkdirSync(tmp, { recursive: true });
 const bundled = JSON.parse(readFileSync(join(root, 'public/models/manifest.json'), 'utf8')).default;
 const quick = process.argv.includes('--quick');
 const longOnly = process.argv.includes('--long-only'); // only the 60-minute memory run
-if (!longOnly) {
+const overlapOnly = process.argv.includes('--overlap-only'); // only the overlap measure, merged into docs/bench.json
+if (!longOnly && !overlapOnly) {
   console.log('› exporting an untrained paper-size generator for timing…');
   execFileSync(py, ['-m', 's2m.model.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], {
     stdio: 'inherit',
@@ -45,7 +48,7 @@ const lengths = quick ? [97.1] : [97.1, 145.1, 214.2];
 const data = join(root, 'dist', 'bench-data');
 mkdirSync(data, { recursive: true });
 const int8 = `${bundled}-int8`;
-if (!longOnly)
+if (!longOnly && !overlapOnly)
   for (const f of ['paper-timing.onnx', 'paper-timing.json', `${int8}.onnx`, `${int8}.json`])
     copyFileSync(join(tmp, f), join(data, f));
 const machine = `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}), ${Math.round(totalmem() / 2 ** 30)} GiB, no GPU used; headless Chromium ${browser.version()}`;
@@ -72,7 +75,7 @@ function nativeRun(model, secs) {
   );
 }
 
-for (const [label, stem, model, name, variant] of longOnly
+for (const [label, stem, model, name, variant] of longOnly || overlapOnly
   ? []
   : [
       [`bundled (${bundled}, float32)`, `models/${bundled}`, join(root, 'public/models', bundled), bundled, 'float32'],
@@ -145,7 +148,7 @@ function chromiumMiB() {
 }
 
 let pythonMs = null;
-if (!longOnly) {
+if (!longOnly && !overlapOnly) {
   // the Python reference a researcher would batch files with: the whole process, startup included
   const s = 214.2;
   const wav = join(data, `${s}.wav`);
@@ -168,6 +171,8 @@ if (!longOnly) {
 // Overlapping the stages (a streamed pipeline): features and inference alone, then both at once, three times.
 let overlap = null;
 if (!longOnly) {
+  const wav = join(data, '214.2.wav');
+  if (!existsSync(wav)) writeFileSync(wav, speechWav(214.2));
   const page = await browser.newPage();
   await page.goto(`${url}bench.html`);
   await page.waitForFunction(() => window.__bench?.overlap);
@@ -191,7 +196,7 @@ if (!longOnly) {
 }
 
 let long = null;
-if (!quick) {
+if (!quick && !overlapOnly) {
   // idle: before the page opens, and with the page open, its model loaded and warm, before the recording is fetched
   // timed alone first: reading every process's memory takes CPU from the 2 cores
   const r = await browserRun(`models/${bundled}`, 3600);
@@ -211,7 +216,7 @@ if (!quick) {
   );
   long = { minutes: 60, totalMs: r.totalMs, idleMiB: idle, appIdleMiB: appIdle, peakMiB: peak, measure: 'PSS' };
 }
-if (!longOnly && !quick) {
+if (!longOnly && !quick && !overlapOnly) {
   // the visit timings come from npm run bench:visit: kept
   const file = join(root, 'docs', 'bench.json');
   const before = existsSync(file) ? JSON.parse(readFileSync(file, 'utf8')) : {};
@@ -222,5 +227,10 @@ if (!longOnly && !quick) {
     PAPER_MS,
   );
   console.log('\nwrote docs/bench.json and docs/bench.svg');
+} else if (overlapOnly) {
+  const file = join(root, 'docs', 'bench.json');
+  const before = existsSync(file) ? JSON.parse(readFileSync(file, 'utf8')) : {};
+  writeFileSync(file, `${JSON.stringify({ ...before, overlap214: overlap }, null, 1)}\n`);
+  console.log('\nmerged overlap214 into docs/bench.json');
 }
 await close();

@@ -130,6 +130,7 @@ async function directVsDecoder(url: string) {
     direct: direct.mono16k.length,
     decoder: viaDecoder.mono16k.length,
     channels: [direct.channels, viaDecoder.channels],
+    via: [direct.via, viaDecoder.via],
     maxAbs,
     directMs: t1 - t0,
     decoderMs: t2 - t1,
@@ -212,8 +213,10 @@ async function overlap(audioUrl: string, modelStem: string) {
       segs.push({ start: s, end: Math.min(audio.duration, s + 4.7), who: w });
     return segs;
   };
-  let t = performance.now();
   const recording = await client.prepare(audio.mono16k);
+  await recording.generate(turns(2)).done; // the generator warm too (client.warmUp warms the feature Workers)
+  let t = performance.now();
+  await client.extractFeatures(audio.mono16k.slice());
   const featuresMs = performance.now() - t;
   t = performance.now();
   await recording.generate(turns(0)).done;

@@ -24,6 +24,8 @@ export interface DecodedAudio {
   peak: number;
   /** The file's own sample rate where the container says it (WAV), else the decoded rate. */
   sourceRate: number;
+  /** How it was read: straight from a 16 kHz WAV, or by the browser's decoder (whole or in pieces). */
+  via: 'file' | 'decoder' | 'pieces';
 }
 
 /** The sample rate in a WAV header, or null for other containers. */
@@ -101,12 +103,15 @@ export async function decodeAudio(
   const wav = wavLayout(bytes);
   let mono: Float32Array;
   let channels: number;
+  let via: DecodedAudio['via'] = 'decoder';
   try {
     const over = opts.piecesOverSeconds ?? PIECES_OVER_SECONDS;
     if (wav && wav.data.bytes > 0 && readsDirectly(wav, sr) && !opts.viaDecoder) {
       ({ mono, channels } = readWavDirect(bytes, wav, sharedSamples));
+      via = 'file';
     } else if (wav && wav.data.bytes > 0 && wav.data.bytes / wav.blockAlign / wav.rate > over) {
       ({ mono, channels } = await decodeWavInPieces(bytes, wav, sr, decode, sharedSamples));
+      via = 'pieces';
     } else {
       const buffer = await decode(bytes.slice(0));
       mono = mixToMono(buffer);
@@ -133,5 +138,5 @@ export async function decodeAudio(
     );
   let peak = 0;
   for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
-  return { channels, mono16k: mono, duration, peak, sourceRate: sourceRate(bytes) ?? sr };
+  return { channels, mono16k: mono, duration, peak, sourceRate: sourceRate(bytes) ?? sr, via };
 }

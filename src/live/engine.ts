@@ -162,9 +162,11 @@ export class LiveEngine {
           const buf = this.vadBuf[p];
           const rms = Math.sqrt(buf.reduce((s, v) => s + v * v, 0) / VAD_FRAME);
           this.audible(p, rms);
-          const was = this.markers[p].isSpeaking;
-          this.markers[p].push(await this.deps.vad(p, buf), rms);
-          if (!was && this.markers[p].isSpeaking)
+          const m = this.markers[p];
+          const wasTurn = m.isSpeaking && !m.isTentative;
+          m.push(await this.deps.vad(p, buf), rms);
+          // a turn the VAD confirmed (not an energy onset it may retract) takes the floor from a silent speaker
+          if (!wasTurn && m.isSpeaking && !m.isTentative)
             for (let q = 0; q < this.opts.streams; q++) if (q !== p) this.markers[q].yieldFloor();
           this.vadFill[p] = 0;
         }

@@ -14,9 +14,11 @@
  * click or a breath is thus marked for at most CONFIRM_SECONDS.
  *
  * Turn-taking: a turn ends only after minSilence (0.7 s) of silence, so a reply that follows within it would be
- * generated beside a speaker still marked speaking. When another participant starts a turn, LiveEngine calls
- * yieldFloor() on the others: a speaker already silent is marked listening from their silence's start at once,
- * which is where the offline marking (which sees the whole silence) ends their turn too.
+ * generated beside a speaker still marked speaking. When another participant's turn is confirmed by the VAD (an
+ * energy onset that may yet be retracted does not count), LiveEngine calls yieldFloor() on the others: a speaker
+ * silent for at least YIELD_SILENCE_SECONDS (p < off now, and no frame since the silence began reached `on`) is marked listening from their silence's
+ * start at once, which is where the offline marking ends their turn if they stay silent; if they speak again
+ * within minSilence, live mode starts a new turn where offline would have kept one.
  */
 export const LOUD_RMS = 0.02;
 /** dB above the noise floor that start a tentative turn. */
@@ -29,6 +31,8 @@ export const ONSET_MIN_RMS = 0.004;
  * noise events started a tentative turn (retracted); at 0.2, 2, with the same onset latency (p50 31 / p95 59 ms).
  */
 export const ONSET_MIN_P = 0.2;
+/** The least silence of a speaker that another's confirmed turn ends at once (a shorter one is a breath). */
+export const YIELD_SILENCE_SECONDS = 0.15;
 /** How long a tentative turn waits for the VAD. */
 export const CONFIRM_SECONDS = 0.45;
 /** How fast the noise floor follows a rising level (dB per second); it follows a falling one at once. */
@@ -47,6 +51,7 @@ export class LiveMarker {
   private floorDb = Number.POSITIVE_INFINITY; // the stream's noise floor
   private tentativeSince = -1; // VAD frame of an unconfirmed onset
   private tentativeFrame = -1; // its first 30 fps frame
+  private lastP = 0; // the newest frame's probability
   /** Onsets retracted so far (the VAD never confirmed them). */
   retracted = 0;
 
@@ -61,6 +66,7 @@ export class LiveMarker {
   /** Feed the next VAD frame's probability (and RMS); returns the first 30 fps frame whose marking changed, or -1. */
   push(p: number, rms = 0): number {
     const i = this.vadFrames++;
+    this.lastP = p;
     const { frameSeconds, on, off, pad } = this.o;
     const endFrame = Math.floor((i + 1) * frameSeconds * FPS); // frames that start before this VAD frame's end
     const db = 20 * Math.log10(rms + 1e-9);
@@ -120,8 +126,9 @@ export class LiveMarker {
    * or -1 (not speaking, or still sounding).
    */
   yieldFloor(): number {
-    if (!this.speaking || this.silentSince < 0 || this.tentativeSince >= 0) return -1;
+    if (!this.speaking || this.silentSince < 0 || this.tentativeSince >= 0 || this.lastP >= this.o.off) return -1;
     const { frameSeconds, pad } = this.o;
+    if ((this.vadFrames - this.silentSince) * frameSeconds < YIELD_SILENCE_SECONDS) return -1;
     this.speaking = false;
     const changed = Math.ceil((this.silentSince * frameSeconds + pad) * FPS - 1e-9);
     this.silentSince = -1;

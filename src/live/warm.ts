@@ -6,9 +6,9 @@
  * time per call stops falling, before it says it is ready and the capture starts.
  */
 export interface WarmOptions {
-  /** At least this many calls. */
+  /** At least this many calls, unless the budget runs out first. */
   minRuns: number;
-  /** At most this long in all (ms). */
+  /** No call starts once this long (ms) has passed: the last one may end a call's time after it. */
   maxMs: number;
   /** Done once this many calls in a row set no new best (by 10 %): it stopped getting faster… */
   patience: number;

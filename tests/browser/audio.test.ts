@@ -123,6 +123,28 @@ function wavOf(channels: Float32Array[], sr: number, kind: 'float32' | 'pcm24'):
   return buf;
 }
 
+/** A 16-bit WAV with a WAVE_FORMAT_EXTENSIBLE header (40-byte 'fmt ', PCM sub-format), as many recorders write. */
+function extensible(channels: Float32Array[], sr: number): Buffer {
+  const plain = wavBytes(channels, sr);
+  const c = channels.length;
+  const fmt = Buffer.alloc(48);
+  fmt.write('fmt ', 0);
+  fmt.writeUInt32LE(40, 4);
+  fmt.writeUInt16LE(0xfffe, 8);
+  fmt.writeUInt16LE(c, 10);
+  fmt.writeUInt32LE(sr, 12);
+  fmt.writeUInt32LE(sr * c * 2, 16);
+  fmt.writeUInt16LE(c * 2, 20);
+  fmt.writeUInt16LE(16, 22);
+  fmt.writeUInt16LE(22, 24); // extension size
+  fmt.writeUInt16LE(16, 26); // valid bits
+  fmt.writeUInt32LE(c === 2 ? 3 : 4, 28); // channel mask
+  Buffer.from('0100000000001000800000aa00389b71', 'hex').copy(fmt, 32); // KSDATAFORMAT_SUBTYPE_PCM
+  const out = Buffer.concat([plain.subarray(0, 12), fmt, plain.subarray(36)]);
+  out.writeUInt32LE(out.length - 8, 4);
+  return out;
+}
+
 /** The WAV with a 2-byte 'junk' chunk before its data: the samples start 2 bytes later. */
 function withChunk(wav: Buffer): Buffer {
   const junk = Buffer.from([0x6a, 0x75, 0x6e, 0x6b, 2, 0, 0, 0, 0, 0]);
@@ -139,6 +161,7 @@ describe('a 16 kHz WAV is read directly, to the values the browser decodes', () 
     ['16-bit, stereo', () => wavBytes([speech(0), speech(1)], 16000)],
     ['32-bit float, stereo', () => wavOf([speech(0), speech(1)], 16000, 'float32')],
     ['24-bit (through the decoder)', () => wavOf([speech(0)], 16000, 'pcm24')],
+    ['16-bit, stereo, extensible header', () => extensible([speech(0), speech(1)], 16000)],
     [
       '32-bit float after a 2-byte chunk (samples not 4-byte aligned)',
       () => withChunk(wavOf([speech(0)], 16000, 'float32')),
@@ -154,6 +177,7 @@ describe('a 16 kHz WAV is read directly, to the values the browser decodes', () 
       expect(r.direct).toBe(16000 * 20);
       expect(r.decoder).toBe(r.direct);
       expect(r.channels).toEqual(label.includes('stereo') ? [2, 2] : [1, 1]);
+      expect(r.via).toEqual([label.includes('24-bit') ? 'decoder' : 'file', 'decoder']);
       expect(r.maxAbs).toBe(0);
     });
   }

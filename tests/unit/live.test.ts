@@ -172,11 +172,18 @@ describe('LiveMarker: a new speaker takes the floor', () => {
     expect(a.at(changed - 1)).toBe(1);
   });
 
-  it('leaves a speaker who is still sounding, or not speaking, as they are', () => {
-    const a = new LiveMarker();
-    for (let t = 0; t < 2; t += F) a.push(t >= 1 ? 0.9 : 0.05);
-    expect(a.yieldFloor()).toBe(-1);
-    expect(a.isSpeaking).toBe(true);
+  it('leaves a speaker who is still sounding, barely paused, or not speaking, as they are', () => {
+    const sounding = new LiveMarker();
+    for (let t = 0; t < 2; t += F) sounding.push(t >= 1 ? 0.9 : 0.05);
+    expect(sounding.yieldFloor()).toBe(-1);
+    expect(sounding.isSpeaking).toBe(true);
+    const breath = new LiveMarker(); // silent for 0.1 s, under YIELD_SILENCE_SECONDS
+    for (let t = 0; t < 3.1; t += F) breath.push(t >= 1 && t < 3 ? 0.9 : 0.05);
+    expect(breath.yieldFloor()).toBe(-1);
+    const murmur = new LiveMarker(); // silent 0.3 s, but the newest frame is back over `off`
+    for (let t = 0; t < 3.3; t += F) murmur.push(t >= 1 && t < 3 ? 0.9 : t >= 3.26 ? 0.4 : 0.05);
+    expect(murmur.yieldFloor()).toBe(-1);
+    expect(murmur.isSpeaking).toBe(true);
     expect(new LiveMarker().yieldFloor()).toBe(-1);
   });
 });
@@ -319,6 +326,40 @@ describe('LiveEngine turn-taking', () => {
       return f.marking[(k - f.first) * PEOPLE + p];
     };
     for (let k = 68; k < 120; k++) expect([told(k, 0), told(k, 2)]).toEqual([0, 1]); // from 2.27 s
+  });
+
+  it("a sound the VAD has not confirmed (an energy onset) does not end the speaker's turn", async () => {
+    const sr = 16000;
+    const voice = tone(sr, 180, 4);
+    // participant 0 speaks 0.5–2 s and from 2.5 s; in the pause participant 2 coughs (loud, p 0.25: tentative)
+    const tracks = [0, 1, 2].map((p) =>
+      voice.map((v, i) =>
+        (p === 0 && ((i >= 0.5 * sr && i < 2 * sr) || i >= 2.5 * sr)) || (p === 2 && i >= 2.2 * sr && i < 2.3 * sr)
+          ? v
+          : 0,
+      ),
+    );
+    const vad = async (who: number, f: Float32Array) =>
+      f.reduce((s, v) => s + v * v, 0) > 1 ? (who === 2 ? 0.25 : 0.9) : 0.05;
+    const got: LiveFrames[] = [];
+    const e = new LiveEngine(
+      { vad, generate: async () => new Float32Array(WINDOW * MOTION_DIM) },
+      { streams: 3, tick: 2, motionMin: new Float32Array(MOTION_DIM), motionMax: new Float32Array(MOTION_DIM) },
+      (f) => got.push(f),
+      (x) => {
+        throw x;
+      },
+    );
+    for (let i = 0; i < voice.length; i += 160) {
+      e.push(tracks.map((t) => t.subarray(i, i + 160)));
+      await e.drain();
+      await new Promise((r) => setTimeout(r, 0));
+    }
+    const told = (k: number, p: number) => {
+      const f = got.find((g) => k >= g.first && k < g.first + g.count)!;
+      return f.marking[(k - f.first) * PEOPLE + p];
+    };
+    for (let k = 60; k < 110; k++) expect(told(k, 0)).toBe(1); // 0's turn runs on through the pause
   });
 });
 

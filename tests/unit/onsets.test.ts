@@ -189,6 +189,7 @@ describe('live onsets on Silero', () => {
   it('leave at most one false turn in a minute of clicks, typing, breaths, coughs and knocks', async () => {
     const rows: string[] = [];
     const falseTurns: number[] = [];
+    const retracted: number[] = [];
     for (const seed of [11, 12]) {
       const x = noiseMinute(seed);
       for (const energy of [true, false]) {
@@ -202,11 +203,17 @@ describe('live onsets on Silero', () => {
         rows.push(
           `seed ${seed} ${energy ? 'energy + VAD' : 'VAD alone'}: ${turns} false turns, ${m.retracted} retracted, ${(marked / 30).toFixed(1)} s marked`,
         );
-        if (energy) falseTurns.push(turns);
+        if (energy) {
+          falseTurns.push(turns);
+          retracted.push(m.retracted);
+        }
       }
     }
     console.log(rows.join('\n'));
     for (const t of falseTurns) expect(t).toBeLessThanOrEqual(1);
+    // tentative turns (each a brief twitch before its retraction): 6 and 3 a minute with ONSET_MIN_P 0.1 and the
+    // re-armed VAD, 1 and 1 with 0.2
+    for (const r of retracted) expect(r).toBeLessThanOrEqual(2);
     expect(CONFIRM_SECONDS).toBeLessThanOrEqual(0.5);
   });
 });

@@ -26,9 +26,9 @@ it('stops once the calls stop getting faster, on a machine where a warm call is 
   expect(times).toEqual([400, 200, 120, 118, 125, 119, 121]); // no new best (by 10 %) in the last 4
 });
 
-it('never takes longer than its budget, and runs at least its minimum', async () => {
+it('starts no call once its budget is spent, and runs at least its minimum when calls are fast', async () => {
   const slow = model([900]);
-  expect((await warmUp(slow.run, WARM_GENERATOR, slow.now)).length).toBe(4); // 3600 ms ≥ 3000
+  expect((await warmUp(slow.run, WARM_GENERATOR, slow.now)).length).toBe(4); // the 4th started at 2700 ms
   const fast = model([1]);
   expect((await warmUp(fast.run, WARM_GENERATOR, fast.now)).length).toBe(WARM_GENERATOR.minRuns);
 });
