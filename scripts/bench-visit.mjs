@@ -26,7 +26,8 @@ async function visit(page, reload) {
   // fetched in Workers, whose timings the page does not see: the model-ready mark covers them)
   const steps = await page.evaluate(() => {
     const at = {};
-    for (const m of performance.getEntriesByType('mark')) if (m.name.startsWith('s2m:')) at[m.name.slice(4)] ??= m.startTime;
+    for (const m of performance.getEntriesByType('mark'))
+      if (m.name.startsWith('s2m:')) at[m.name.slice(4)] ??= m.startTime;
     const nav = performance.getEntriesByType('navigation')[0];
     if (nav) at['dom-content-loaded'] = nav.domContentLoadedEventEnd;
     return at;
