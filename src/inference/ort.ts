@@ -122,9 +122,12 @@ export async function createVadSession(bytes: Uint8Array, opts: SessionOptions):
         const res = await session.run({ input: new ort.Tensor('float32', buf, [1, buf.length]), state, sr });
         const p = (res.output.data as Float32Array)[0];
         below = p < vadIO.rearm.belowP ? below + 1 : 0;
-        // a long stretch without speech: a fresh state for the next onset (contracts/vad-io.json rearm says why)
-        state = below >= rearmAfter ? fresh() : (res.stateN as ort.Tensor);
-        if (below >= rearmAfter) below = 0;
+        state = res.stateN as ort.Tensor;
+        if (below >= rearmAfter) {
+          // a long stretch without speech: a fresh state for the next onset (contracts/vad-io.json rearm says why)
+          state = fresh();
+          below = 0;
+        }
         return p;
       },
     };

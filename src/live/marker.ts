@@ -108,14 +108,18 @@ export class LiveMarker {
 
   /** A confirmed turn: it ends once p < off has lasted minSilence. */
   private continueTurn(i: number, p: number): number {
-    const { frameSeconds, on, off, minSilence, pad } = this.o;
+    const { frameSeconds, on, off, minSilence } = this.o;
     if (p >= on) this.silentSince = -1;
     if (p >= off) return -1;
     if (this.silentSince < 0) this.silentSince = i;
     if ((i + 1 - this.silentSince) * frameSeconds < minSilence) return -1;
+    return this.endAtSilence();
+  }
+
+  /** End the turn where its silence began (plus the pad): frames after it are not the speaker's. Returns that frame. */
+  private endAtSilence(): number {
     this.speaking = false;
-    // the turn ended where the silence began (plus the pad): frames after it are not the speaker's
-    const changed = Math.ceil((this.silentSince * frameSeconds + pad) * FPS - 1e-9);
+    const changed = Math.ceil((this.silentSince * this.o.frameSeconds + this.o.pad) * FPS - 1e-9);
     this.silentSince = -1;
     return changed;
   }
@@ -127,11 +131,8 @@ export class LiveMarker {
    */
   yieldFloor(): number {
     if (!this.speaking || this.silentSince < 0 || this.tentativeSince >= 0 || this.lastP >= this.o.off) return -1;
-    const { frameSeconds, pad } = this.o;
-    if ((this.vadFrames - this.silentSince) * frameSeconds < YIELD_SILENCE_SECONDS) return -1;
-    this.speaking = false;
-    const changed = Math.ceil((this.silentSince * frameSeconds + pad) * FPS - 1e-9);
-    this.silentSince = -1;
+    if ((this.vadFrames - this.silentSince) * this.o.frameSeconds < YIELD_SILENCE_SECONDS) return -1;
+    const changed = this.endAtSilence();
     for (let k = changed; k < this.marks.length; k++) this.marks[k] = 0;
     return changed < this.marks.length ? changed : -1;
   }

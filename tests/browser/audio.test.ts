@@ -96,33 +96,6 @@ describe('long WAVs decode in pieces (bounded memory), equal to one whole-file d
   }
 });
 
-/** A WAV of `channels` as 32-bit float (format 3) or 24-bit integer PCM (read by the browser's decoder). */
-function wavOf(channels: Float32Array[], sr: number, kind: 'float32' | 'pcm24'): Buffer {
-  const n = channels[0].length;
-  const c = channels.length;
-  const bytes = kind === 'float32' ? 4 : 3;
-  const buf = Buffer.alloc(44 + n * c * bytes);
-  buf.write('RIFF', 0);
-  buf.writeUInt32LE(36 + n * c * bytes, 4);
-  buf.write('WAVEfmt ', 8);
-  buf.writeUInt32LE(16, 16);
-  buf.writeUInt16LE(kind === 'float32' ? 3 : 1, 20);
-  buf.writeUInt16LE(c, 22);
-  buf.writeUInt32LE(sr, 24);
-  buf.writeUInt32LE(sr * c * bytes, 28);
-  buf.writeUInt16LE(c * bytes, 32);
-  buf.writeUInt16LE(8 * bytes, 34);
-  buf.write('data', 36);
-  buf.writeUInt32LE(n * c * bytes, 40);
-  for (let i = 0; i < n; i++)
-    for (let k = 0; k < c; k++) {
-      const at = 44 + (i * c + k) * bytes;
-      if (kind === 'float32') buf.writeFloatLE(channels[k][i], at);
-      else buf.writeIntLE(Math.round(channels[k][i] * 8388607), at, 3);
-    }
-  return buf;
-}
-
 /** A 16-bit WAV with a WAVE_FORMAT_EXTENSIBLE header (40-byte 'fmt ', PCM sub-format), as many recorders write. */
 function extensible(channels: Float32Array[], sr: number): Buffer {
   const plain = wavBytes(channels, sr);
@@ -159,12 +132,12 @@ describe('a 16 kHz WAV is read directly, to the values the browser decodes', () 
   for (const [label, make] of [
     ['16-bit, mono', () => wavBytes([speech(0)], 16000)],
     ['16-bit, stereo', () => wavBytes([speech(0), speech(1)], 16000)],
-    ['32-bit float, stereo', () => wavOf([speech(0), speech(1)], 16000, 'float32')],
-    ['24-bit (through the decoder)', () => wavOf([speech(0)], 16000, 'pcm24')],
+    ['32-bit float, stereo', () => wavBytes([speech(0), speech(1)], 16000, 'float32')],
+    ['24-bit (through the decoder)', () => wavBytes([speech(0)], 16000, 'pcm24')],
     ['16-bit, stereo, extensible header', () => extensible([speech(0), speech(1)], 16000)],
     [
       '32-bit float after a 2-byte chunk (samples not 4-byte aligned)',
-      () => withChunk(wavOf([speech(0)], 16000, 'float32')),
+      () => withChunk(wavBytes([speech(0)], 16000, 'float32')),
     ],
   ] as const) {
     it(label, async () => {

@@ -198,25 +198,31 @@ export function speechLike(seconds: number, sr: number, seed = 1): Float32Array 
   return x;
 }
 
-/** 16-bit PCM WAV bytes of channels [ch][samples]. */
-export function wavBytes(channels: Float32Array[], sr: number): Buffer {
+/** WAV bytes of channels [ch][samples]: 16-bit PCM by default, or 24-bit PCM, or 32-bit float (format 3). */
+export function wavBytes(channels: Float32Array[], sr: number, kind: 'pcm16' | 'pcm24' | 'float32' = 'pcm16'): Buffer {
   const n = channels[0].length;
   const c = channels.length;
-  const buf = Buffer.alloc(44 + n * c * 2);
+  const bytes = kind === 'pcm16' ? 2 : kind === 'pcm24' ? 3 : 4;
+  const buf = Buffer.alloc(44 + n * c * bytes);
   buf.write('RIFF', 0);
-  buf.writeUInt32LE(36 + n * c * 2, 4);
+  buf.writeUInt32LE(36 + n * c * bytes, 4);
   buf.write('WAVEfmt ', 8);
   buf.writeUInt32LE(16, 16);
-  buf.writeUInt16LE(1, 20);
+  buf.writeUInt16LE(kind === 'float32' ? 3 : 1, 20);
   buf.writeUInt16LE(c, 22);
   buf.writeUInt32LE(sr, 24);
-  buf.writeUInt32LE(sr * c * 2, 28);
-  buf.writeUInt16LE(c * 2, 32);
-  buf.writeUInt16LE(16, 34);
+  buf.writeUInt32LE(sr * c * bytes, 28);
+  buf.writeUInt16LE(c * bytes, 32);
+  buf.writeUInt16LE(8 * bytes, 34);
   buf.write('data', 36);
-  buf.writeUInt32LE(n * c * 2, 40);
+  buf.writeUInt32LE(n * c * bytes, 40);
   for (let i = 0; i < n; i++)
-    for (let k = 0; k < c; k++)
-      buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(channels[k][i] * 32767))), 44 + (i * c + k) * 2);
+    for (let k = 0; k < c; k++) {
+      const at = 44 + (i * c + k) * bytes;
+      const v = channels[k][i];
+      if (kind === 'float32') buf.writeFloatLE(v, at);
+      else if (kind === 'pcm24') buf.writeIntLE(Math.round(v * 8388607), at, 3);
+      else buf.writeInt16LE(Math.max(-32768, Math.min(32767, Math.round(v * 32767))), at);
+    }
   return buf;
 }

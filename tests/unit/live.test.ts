@@ -299,14 +299,15 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
 });
 
 describe('LiveEngine turn-taking', () => {
-  it("a new speaker ends the previous one's turn at once when they have fallen silent (no overlap is generated)", async () => {
-    const sr = 16000;
-    const voice = tone(sr, 180, 5);
-    // participant 0 speaks 0.5–2 s, participant 2 from 2.2 s (a 0.2 s gap, under minSilence)
-    const tracks = [0, 1, 2].map((p) =>
-      voice.map((v, i) => ((p === 0 && i >= 0.5 * sr && i < 2 * sr) || (p === 2 && i >= 2.2 * sr) ? v : 0)),
-    );
-    const vad = async (_who: number, f: Float32Array) => (f.reduce((s, v) => s + v * v, 0) > 1 ? 0.9 : 0.05);
+  const sr = 16000;
+  /**
+   * Each participant's track is a tone where `sounds(p, i)`, silence elsewhere; the stand-in VAD gives `loud(p)` to
+   * a frame with energy, 0.05 otherwise. Returns the marking the generator was told for frame k, participant p.
+   */
+  async function toldMarking(seconds: number, sounds: (p: number, i: number) => boolean, loud: (p: number) => number) {
+    const voice = tone(sr, 180, seconds);
+    const tracks = [0, 1, 2].map((p) => voice.map((v, i) => (sounds(p, i) ? v : 0)));
+    const vad = async (who: number, f: Float32Array) => (f.reduce((s, v) => s + v * v, 0) > 1 ? loud(who) : 0.05);
     const got: LiveFrames[] = [];
     const e = new LiveEngine(
       { vad, generate: async () => new Float32Array(WINDOW * MOTION_DIM) },
@@ -321,44 +322,30 @@ describe('LiveEngine turn-taking', () => {
       await e.drain();
       await new Promise((r) => setTimeout(r, 0));
     }
-    const told = (k: number, p: number) => {
+    return (k: number, p: number) => {
       const f = got.find((g) => k >= g.first && k < g.first + g.count)!;
       return f.marking[(k - f.first) * PEOPLE + p];
     };
+  }
+
+  it("a new speaker ends the previous one's turn at once when they have fallen silent (no overlap is generated)", async () => {
+    // participant 0 speaks 0.5–2 s, participant 2 from 2.2 s (a 0.2 s gap, under minSilence)
+    const told = await toldMarking(
+      5,
+      (p, i) => (p === 0 && i >= 0.5 * sr && i < 2 * sr) || (p === 2 && i >= 2.2 * sr),
+      () => 0.9,
+    );
     for (let k = 68; k < 120; k++) expect([told(k, 0), told(k, 2)]).toEqual([0, 1]); // from 2.27 s
   });
 
   it("a sound the VAD has not confirmed (an energy onset) does not end the speaker's turn", async () => {
-    const sr = 16000;
-    const voice = tone(sr, 180, 4);
     // participant 0 speaks 0.5–2 s and from 2.5 s; in the pause participant 2 coughs (loud, p 0.25: tentative)
-    const tracks = [0, 1, 2].map((p) =>
-      voice.map((v, i) =>
-        (p === 0 && ((i >= 0.5 * sr && i < 2 * sr) || i >= 2.5 * sr)) || (p === 2 && i >= 2.2 * sr && i < 2.3 * sr)
-          ? v
-          : 0,
-      ),
+    const told = await toldMarking(
+      4,
+      (p, i) =>
+        (p === 0 && ((i >= 0.5 * sr && i < 2 * sr) || i >= 2.5 * sr)) || (p === 2 && i >= 2.2 * sr && i < 2.3 * sr),
+      (who) => (who === 2 ? 0.25 : 0.9),
     );
-    const vad = async (who: number, f: Float32Array) =>
-      f.reduce((s, v) => s + v * v, 0) > 1 ? (who === 2 ? 0.25 : 0.9) : 0.05;
-    const got: LiveFrames[] = [];
-    const e = new LiveEngine(
-      { vad, generate: async () => new Float32Array(WINDOW * MOTION_DIM) },
-      { streams: 3, tick: 2, motionMin: new Float32Array(MOTION_DIM), motionMax: new Float32Array(MOTION_DIM) },
-      (f) => got.push(f),
-      (x) => {
-        throw x;
-      },
-    );
-    for (let i = 0; i < voice.length; i += 160) {
-      e.push(tracks.map((t) => t.subarray(i, i + 160)));
-      await e.drain();
-      await new Promise((r) => setTimeout(r, 0));
-    }
-    const told = (k: number, p: number) => {
-      const f = got.find((g) => k >= g.first && k < g.first + g.count)!;
-      return f.marking[(k - f.first) * PEOPLE + p];
-    };
     for (let k = 60; k < 110; k++) expect(told(k, 0)).toBe(1); // 0's turn runs on through the pause
   });
 });

@@ -29,7 +29,7 @@ export function setSpeed(v: number): void {
 }
 
 let lastT = -1;
-let draws = 0;
+let drawn = false; // the first draw is marked for npm run bench:visit
 const clock = $('clock');
 function frame(): void {
   const p = els.player;
@@ -40,7 +40,10 @@ function frame(): void {
     t = loop[0];
   }
   stage.render(t);
-  if (draws++ === 0) performance.mark('s2m:first-draw');
+  if (!drawn) {
+    drawn = true;
+    performance.mark('s2m:first-draw');
+  }
   if (t !== lastT) timeline.setPlayhead(t);
   const text = `${fmtTime(t)} / ${fmtTime(state.audio?.duration ?? 0)}`;
   if (clock.textContent !== text) clock.textContent = text;
