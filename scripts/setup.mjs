@@ -68,23 +68,42 @@ export function ensurePython() {
 }
 
 /** Debian's PostgreSQL server programs, for the study host's tests (each test run starts its own cluster). */
-export function ensurePostgres() {
-  const found = () =>
-    existsSync('/usr/lib/postgresql') &&
-    readdirSync('/usr/lib/postgresql').some((v) => existsSync(`/usr/lib/postgresql/${v}/bin/initdb`));
-  if (process.env.S2M_PG_BIN || found()) return;
-  console.log('› installing PostgreSQL (apt-get install postgresql) for the study host tests…');
+function aptInstall(packages) {
   const sudo = process.getuid?.() === 0 ? [] : ['sudo'];
   const apt = (args) =>
     run(sudo.length ? 'sudo' : 'apt-get', [...(sudo.length ? ['apt-get'] : []), ...args], {
       env: { ...process.env, DEBIAN_FRONTEND: 'noninteractive' },
     });
   apt(['update', '-qq']);
-  apt(['install', '-y', '-qq', 'postgresql']);
+  apt(['install', '-y', '-qq', '--no-install-recommends', ...packages]);
+}
+
+export function ensurePostgres() {
+  const found = () =>
+    existsSync('/usr/lib/postgresql') &&
+    readdirSync('/usr/lib/postgresql').some((v) => existsSync(`/usr/lib/postgresql/${v}/bin/initdb`));
+  if (process.env.S2M_PG_BIN || found()) return;
+  console.log('› installing PostgreSQL (apt-get install postgresql) for the study host tests…');
+  aptInstall(['postgresql']);
   if (!found()) {
     console.error('PostgreSQL could not be installed; install it (apt-get install postgresql) or set S2M_PG_BIN.');
     process.exit(1);
   }
+}
+
+/** Debian's Flite and Festival voices for the synthetic corpus, at the versions contracts/corpus-voices.json pins. */
+export function ensureVoices() {
+  const pins = JSON.parse(readFileSync(join(root, 'contracts', 'corpus-voices.json'), 'utf8')).debian;
+  const installed = (pkg) => {
+    // biome-ignore lint/suspicious/noTemplateCurlyInString: dpkg-query's own field syntax
+    const r = spawnSync('dpkg-query', ['-W', '-f=${Version}', pkg], { encoding: 'utf8' });
+    return r.status === 0 ? r.stdout.trim() : null;
+  };
+  const missing = Object.entries(pins).filter(([pkg, v]) => installed(pkg) !== v);
+  if (!missing.length) return;
+  const want = missing.map(([pkg, v]) => `${pkg}=${v}`);
+  console.log(`› installing the corpus's voices (apt-get install ${want.join(' ')})…`);
+  aptInstall(want);
 }
 
 export function ensureChromium() {

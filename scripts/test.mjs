@@ -1,11 +1,20 @@
 // `npm test`: install what is missing, then run every test: Python (pytest, two workers), TypeScript (typecheck +
-// vitest), browser (vitest + playwright-core + Chromium); PostgreSQL for the study host. pytest leaves part of the
-// two cores idle (databases, servers, sockets), so the TypeScript stages and the browser tests' app build run beside
+// vitest), browser (vitest + playwright-core + Chromium); PostgreSQL for the study host, Flite and Festival for the
+// corpus. pytest leaves part of the two cores idle (databases, servers, sockets), so the TypeScript stages and the
+// browser tests' app build run beside
 // it, their output shown when each ends. Prints each stage's time and the wall time.
 // `npm run test:fast` (--fast) is the edit loop's tier: the same stages without the tests marked heavy (pytest's
 // `heavy` marker: training, corpora, load, portability), and one browser test (the embedding, end to end).
 import { spawn } from 'node:child_process';
-import { ensureChromium, ensureNode, ensureOrtAssets, ensurePostgres, ensurePython, root } from './setup.mjs';
+import {
+  ensureChromium,
+  ensureNode,
+  ensureOrtAssets,
+  ensurePostgres,
+  ensurePython,
+  ensureVoices,
+  root,
+} from './setup.mjs';
 
 const fast = process.argv.includes('--fast');
 const times = [];
@@ -32,6 +41,7 @@ install('node modules', ensureNode);
 const py = install('Python environment', ensurePython);
 const chromium = install('Chromium', ensureChromium);
 install('PostgreSQL', ensurePostgres);
+install('corpus voices (Flite, Festival)', ensureVoices);
 install('onnxruntime-web assets', ensureOrtAssets);
 installed = Date.now();
 

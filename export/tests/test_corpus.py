@@ -5,11 +5,12 @@ import sys
 
 import numpy as np
 import pytest
+import soundfile as sf
 
 from s2m.data import bvh
 from s2m.data.sessions import SessionError, check_no_overlap, load_session
 from s2m.eval import metrics
-from s2m.shared import contracts
+from s2m.shared import contracts, level
 from s2m.shared.labels import LabelError, read_labels
 from s2m.shared.marking import rasterize
 
@@ -33,8 +34,20 @@ def test_turns_never_overlap_and_voices_differ(quick_corpus):
         assert len({s[2] for s in segs}) >= 2
         info = json.loads((d / "session.json").read_text())
         assert len({v["voice"] for v in info["voices"]}) == 3
-    assert json.loads((quick_corpus / "sessions/session00/session.json").read_text())["female"] is False
-    assert json.loads((quick_corpus / "sessions/session01/session.json").read_text())["female"] is True
+    for i, cast in ((0, "male"), (1, "female")):
+        info = json.loads((quick_corpus / f"sessions/session0{i}/session.json").read_text())
+        assert info["cast"] == cast and {v["gender"] for v in info["voices"]} == {cast}
+        assert set(info["room"]) == {"rt60", "drr_db", "noise_slope", "snr_db", "telephone"}
+
+
+def test_the_mix_reaches_the_model_at_the_level_recordings_are_scaled_to(quick_corpus):
+    """Speakers at their own levels, a room and a channel, then the level contract's normalisation: the app scales
+    the corpus's own mix by less than a decibel (unless its peaks had to be lowered)."""
+    for i in (0, 1):
+        x, _ = sf.read(quick_corpus / f"sessions/session0{i}/mix.wav", dtype="float32")
+        g = level.gain_db(level.level_db(level.block_levels(x)))
+        assert abs(g) < 1.0 or np.abs(x).max() > 0.99, g
+        assert np.abs(x).max() <= 1.0
 
 
 def test_behavior_as_documented(quick_corpus):

@@ -35,7 +35,7 @@ REPO = paths.repo()
 
 def _render(args):
     seed, seconds, female, out = args
-    return render_session(0, seed, seconds, female, Path(out))
+    return render_session(0, seed, seconds, "female" if female else "male", Path(out), augmented=False)
 
 
 def main(argv=None) -> int:

@@ -2,8 +2,11 @@
 
     python -m s2m.data.synth [--out data/sessions] [--sessions 10] [--minutes 8 10] [--seed 0] [--quick]
 
-Each session: three interlocutors (all male or all female voices, like the
-paper's sessions), non-overlapping turns of eSpeak NG speech, and motion from
+Each session: three interlocutors (all male, all female — like the paper's
+sessions — or mixed), non-overlapping turns of synthesized speech from four
+engines (s2m.data.voices: eSpeak NG, Flite, Festival, Piper), each speaker
+with their own pitch, tempo and level, the session's room and channel
+(s2m.data.augment: reverberation, noise, a telephone line), and motion from
 the rule-based behavior model (s2m.data.behavior). A session folder holds
 mix.wav, p0.wav … p2.wav (16 kHz), marking.csv, motion.npy [frames, 132]
 (degrees), events.json and session.json. Folders are written under a temporary
@@ -25,11 +28,12 @@ import soundfile as sf
 from tqdm import tqdm
 
 from s2m import paths
-from s2m.data import behavior, portable
+from s2m.data import augment, behavior, portable
 from s2m.data.atomic import write_atomic
 from s2m.data.language import sentence
-from s2m.shared import contracts, features
-from s2m.shared.audio import mix_tracks, resample
+from s2m.data.voices import CASTS, Speakers, pick
+from s2m.shared import contracts, features, level
+from s2m.shared.audio import mix_tracks
 from s2m.shared.labels import write_labels
 from s2m.shared.marking import rasterize
 
@@ -40,7 +44,8 @@ MALE = [("en-us+m1", 38), ("en-us+m3", 48), ("en+m4", 42), ("en-us+m7", 34), ("e
 FEMALE = [("en-us+f1", 62), ("en-us+f3", 70), ("en+f2", 66), ("en-us+f4", 76), ("en+f5", 58)]
 
 
-def _voices(rng: np.random.Generator, female: bool) -> list[dict]:
+def _espeak_voices(rng: np.random.Generator, female: bool) -> list[dict]:
+    """eSpeak NG voices only (the app's sample conversation)."""
     pool = FEMALE if female else MALE
     pick = rng.choice(len(pool), 3, replace=False)
     return [
@@ -72,11 +77,9 @@ def plan_turns(rng: np.random.Generator, seconds: float) -> list[dict]:
     return turns
 
 
-def _speak(plan: list[dict], voices: list[dict], rng, seconds: float):
+def _speak(plan: list[dict], speakers: Speakers, rng, seconds: float):
     """The turns spoken, one voice at a time: each person's track (chunks at 16 kHz), the segments (start, end,
     who; seconds), and each person's pauses between their sentences (samples)."""
-    from s2m.data import tts
-
     tracks = [[] for _ in range(3)]
     segs, pauses = [], [[] for _ in range(3)]
     pos = 0  # samples at 16 kHz
@@ -86,12 +89,8 @@ def _speak(plan: list[dict], voices: list[dict], rng, seconds: float):
             tracks[q].append(np.zeros(gap, np.float32))
         pos += gap
         start = pos
-        v = voices[turn["who"]]
         for j, text in enumerate(turn["sentences"]):
-            y, sr = tts.synthesize_isolated(text, v["voice"], v["rate"], v["pitch"], v["range"])
-            y = resample(y, sr, SR)
-            nz = np.nonzero(np.abs(y) > 1e-4)[0]
-            y = y[nz[0] : nz[-1] + 1] if nz.size else y
+            y = speakers.say(turn["who"], text)
             if j > 0:
                 p = int(rng.uniform(0.2, 0.6) * SR)
                 for q in range(3):
@@ -107,6 +106,19 @@ def _speak(plan: list[dict], voices: list[dict], rng, seconds: float):
     return tracks, segs, pauses
 
 
+def _unclipped(x: np.ndarray) -> np.ndarray:
+    peak = float(np.abs(x).max()) if x.size else 0.0
+    return (x / np.float32(peak)).astype(np.float32) if peak > 1 else x.astype(np.float32)
+
+
+def _recorded(per: list[np.ndarray], voices: list[dict], room: augment.Room, rng) -> tuple[list, np.ndarray]:
+    """Each speaker at their own level, and the mix their room and channel make of them, at the level contract's
+    target (what the app feeds the model)."""
+    per = [_unclipped(x * np.float32(10.0 ** (v["gain_db"] / 20.0))) for x, v in zip(per, voices)]
+    mix, _ = level.normalize(augment.apply_room(per, room, rng))
+    return per, _unclipped(mix)
+
+
 def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> None:
     out.mkdir(parents=True)
     sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
@@ -118,17 +130,27 @@ def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> Non
     (out / "session.json").write_text(json.dumps(info, indent=1))
 
 
-def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path) -> dict:
-    """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state)."""
+def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, augmented: bool = True) -> dict:
+    """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state).
+    augmented=False: eSpeak voices only, dry, as the app's sample conversation is made."""
     rng = np.random.default_rng([seed, idx])
-    voices = _voices(rng, female)
-    tracks, segs, pauses = _speak(plan_turns(rng, seconds), voices, rng, seconds)
+    if augmented:
+        draw = np.random.default_rng([seed, idx, 1])  # the cast and the room: a stream of their own
+        voices, room = pick(draw, cast), augment.draw_room(draw, idx)
+    else:
+        voices, room = _espeak_voices(rng, cast == "female"), None
+    with Speakers(voices, seed * 1000 + idx) as speakers:
+        tracks, segs, pauses = _speak(plan_turns(rng, seconds), speakers, rng, seconds)
     tail = int(0.5 * SR)
     per = [np.concatenate(tr + [np.zeros(tail, np.float32)]) for tr in tracks]
-    mix = mix_tracks(per)  # one speaker at a time: the plain sum (scaled only if it would clip)
+    energies_of = per  # the behaviour model hears each talker before their level, room and channel
+    if room is None:
+        mix = mix_tracks(per)  # one speaker at a time: the plain sum (scaled only if it would clip)
+    else:
+        per, mix = _recorded(per, voices, room, draw)
     frames = features.frame_count(mix.size)
     marking = rasterize(segs, frames)
-    energies = [behavior.energy_db(x, frames) for x in per]
+    energies = [behavior.energy_db(x, frames) for x in energies_of]
 
     def frame(n: int) -> int:  # samples → frames
         return int(round(n * contracts.FPS / SR))
@@ -140,8 +162,9 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
         "seed": seed,
         "seconds": mix.size / SR,
         "frames": frames,
-        "female": female,
+        "cast": cast,
         "voices": voices,
+        "room": room.as_dict() if room else None,
         "turns": len(segs),
         "channels": contracts.all_channel_names(),
     }
@@ -150,8 +173,8 @@ def render_session(idx: int, seed: int, seconds: float, female: bool, out: Path)
 
 
 def _job(args):
-    idx, seed, seconds, female, final = args
-    return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, female, tmp))
+    idx, seed, seconds, cast, final = args
+    return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, cast, tmp))
 
 
 def main(argv=None) -> int:
@@ -175,7 +198,7 @@ def main(argv=None) -> int:
         final = a.out / f"session{i:02d}"
         if (final / "session.json").exists():
             continue
-        jobs.append((i, a.seed, float(lengths[i]), i % 2 == 1, final))
+        jobs.append((i, a.seed, float(lengths[i]), CASTS[i % 3], final))
     t0 = time.time()
     if jobs:
         ctx = mp.get_context("spawn")
@@ -184,8 +207,8 @@ def main(argv=None) -> int:
                 pool.imap_unordered(_job, jobs), total=len(jobs), desc="sessions", unit="session", file=sys.stdout
             ):
                 tqdm.write(
-                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, "
-                    + ("female" if info["female"] else "male")
+                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, {info['cast']}, "
+                    + " / ".join(f"{v.get('engine', 'espeak')} {v['voice']}" for v in info["voices"])
                 )
     print(f"{a.sessions} sessions in {a.out} ({len(a.sessions and jobs)} new) in {time.time() - t0:.0f} s")
     return 0
