@@ -5,12 +5,9 @@ from pathlib import Path
 import pytest
 
 
-@pytest.fixture(scope="session")
-def quick_corpus(tmp_path_factory) -> Path:
-    """Two 40-second synthetic sessions (python -m s2m.data.synth --quick) and their samples."""
-    root = tmp_path_factory.mktemp("corpus")
+def _quick(root: Path, *recipe: str) -> Path:
     for cmd in (
-        ["-m", "s2m.data.synth", "--quick", "--out", str(root / "sessions")],
+        ["-m", "s2m.data.synth", "--quick", *recipe, "--out", str(root / "sessions")],
         [
             "-m",
             "s2m.data.build",
@@ -24,6 +21,18 @@ def quick_corpus(tmp_path_factory) -> Path:
     ):
         subprocess.run([sys.executable, *cmd], check=True, capture_output=True)
     return root
+
+
+@pytest.fixture(scope="session")
+def quick_corpus(tmp_path_factory) -> Path:
+    """Two 40-second synthetic sessions (python -m s2m.data.synth --quick) and their samples."""
+    return _quick(tmp_path_factory.mktemp("corpus"))
+
+
+@pytest.fixture(scope="session")
+def quick_varied(tmp_path_factory) -> Path:
+    """The same with --recipe varied (four engines, casts, rooms and channels)."""
+    return _quick(tmp_path_factory.mktemp("corpus-varied"), "--recipe", "varied")
 
 
 def _pg_bin() -> Path:

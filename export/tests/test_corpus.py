@@ -36,18 +36,38 @@ def test_turns_never_overlap_and_voices_differ(quick_corpus):
         assert len({v["voice"] for v in info["voices"]}) == 3
     for i, cast in ((0, "male"), (1, "female")):
         info = json.loads((quick_corpus / f"sessions/session0{i}/session.json").read_text())
+        assert info["cast"] == cast and info["room"] is None
+
+
+def test_the_varied_recipe_casts_its_voices_and_records_its_room(quick_varied):
+    for i, cast in ((0, "male"), (1, "female")):
+        d, mo, mk, segs, _ = _session(quick_varied, i)
+        info = json.loads((d / "session.json").read_text())
         assert info["cast"] == cast and {v["gender"] for v in info["voices"]} == {cast}
+        assert len({(v["engine"], v["voice"]) for v in info["voices"]}) == 3
         assert set(info["room"]) == {"rt60", "drr_db", "noise_slope", "snr_db", "telephone"}
+        assert mk.sum(axis=1).max() == 1 and len({s[2] for s in segs}) >= 2
 
 
-def test_the_mix_reaches_the_model_at_the_level_recordings_are_scaled_to(quick_corpus):
+def test_the_varied_mix_reaches_the_model_at_the_level_recordings_are_scaled_to(quick_varied):
     """Speakers at their own levels, a room and a channel, then the level contract's normalisation: the app scales
     the corpus's own mix by less than a decibel (unless its peaks had to be lowered)."""
     for i in (0, 1):
-        x, _ = sf.read(quick_corpus / f"sessions/session0{i}/mix.wav", dtype="float32")
+        x, _ = sf.read(quick_varied / f"sessions/session0{i}/mix.wav", dtype="float32")
         g = level.gain_db(level.level_db(level.block_levels(x)))
         assert abs(g) < 1.0 or np.abs(x).max() > 0.99, g
         assert np.abs(x).max() <= 1.0
+
+
+def test_the_varied_recipe_keeps_the_behaviour_documented(quick_varied):
+    """The behaviour model hears each talker before their level, room and channel: speakers still gesture on
+    their own energy peaks and listeners look at them."""
+    for i in (0, 1):
+        _, mo, mk, _, ev = _session(quick_varied, i)
+        beats = [(p, int(round(t * 30))) for p, t in ev["beats"]]
+        score, chance = metrics.beat_alignment(mo, mk, beats)
+        assert score > chance + 0.15
+        assert metrics.gaze_at_speaker_rate(mo, mk) > 0.6
 
 
 def test_behavior_as_documented(quick_corpus):

@@ -62,12 +62,12 @@ def _samples_digest(folder: Path) -> str:
     return h.hexdigest()
 
 
-def _build_in_process(root: Path, variant: dict) -> None:
+def _build_in_process(root: Path, variant: dict, recipe: str = "espeak") -> None:
     """synth + build called in one plain process under `variant` (no pinning re-exec: the maths itself must not
     depend on the numerics)."""
     code = (
         "import sys; from s2m.data import synth, build; "
-        f"synth.main(['--quick', '--out', {str(root / 'sessions')!r}]); "
+        f"synth.main(['--quick', '--recipe', {recipe!r}, '--out', {str(root / 'sessions')!r}]); "
         f"build.main(['--sessions', {str(root / 'sessions')!r}, '--out', {str(root / 'samples')!r}, "
         "'--test-fraction', '0.25'])"
     )
@@ -79,6 +79,19 @@ def test_quick_corpus_digest_is_the_committed_one(quick_corpus):
     tests/vectors/corpus.json: a machine that builds another corpus fails here."""
     assert corpus_digest(sorted((quick_corpus / "sessions").iterdir())) == CORPUS["quick"]["sessions"]
     assert _samples_digest(quick_corpus / "samples") == CORPUS["quick"]["samples"]
+
+
+def test_varied_quick_corpus_digest_is_the_committed_one(quick_varied):
+    """The varied recipe too: its engines (Flite, Festival, Piper in WASM) and augmentation, to the byte."""
+    assert corpus_digest(sorted((quick_varied / "sessions").iterdir())) == CORPUS["quick_varied"]["sessions"]
+    assert _samples_digest(quick_varied / "samples") == CORPUS["quick_varied"]["samples"]
+
+
+def test_varied_corpus_is_byte_identical_under_other_numerics(tmp_path):
+    """Under the numerics furthest from this machine's (numpy's baseline loops, Prescott BLAS kernels)."""
+    _build_in_process(tmp_path, VARIANTS["baseline-simd+prescott+1-thread"], "varied")
+    assert corpus_digest(sorted((tmp_path / "sessions").iterdir())) == CORPUS["quick_varied"]["sessions"]
+    assert _samples_digest(tmp_path / "samples") == CORPUS["quick_varied"]["samples"]
 
 
 @pytest.mark.parametrize("variant", sorted(VARIANTS))

@@ -148,6 +148,14 @@ def _cat(parts: dict, k: int, split: str) -> np.ndarray:
     return np.concatenate([p[k] for p in parts[split]])
 
 
+def _recipes(folders) -> dict:
+    """How many synthetic sessions each s2m.data.synth recipe made (varied sessions record their room)."""
+    info = [_session_info(f) for f in folders]
+    synthetic = [i for i in info if not i.get("imported")]
+    varied = sum(1 for i in synthetic if i.get("room"))
+    return {"espeak": len(synthetic) - varied, "varied": varied}
+
+
 def _session_info(folder: Path) -> dict:
     p = Path(folder) / "session.json"
     return json.loads(p.read_text()) if p.exists() else {}
@@ -183,6 +191,7 @@ def _write_samples(tmp: Path, a, parts, folders, summary, imported, fmean, fstd,
         "val_fraction": a.val_fraction,
         "sessions": summary,
         "imported_sessions": imported,  # sessions from s2m.data.import (the rest are synthetic)
+        "recipes": _recipes(folders),
         "blocks": blocks,
         "counts": counts,
         "source": str(a.sessions.name),

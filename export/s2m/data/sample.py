@@ -35,7 +35,7 @@ REPO = paths.repo()
 
 def _render(args):
     seed, seconds, female, out = args
-    return render_session(0, seed, seconds, "female" if female else "male", Path(out), augmented=False)
+    return render_session(0, seed, seconds, "female" if female else "male", Path(out))
 
 
 def main(argv=None) -> int:

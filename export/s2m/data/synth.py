@@ -1,17 +1,22 @@
 """Generate the synthetic three-party conversation corpus.
 
-    python -m s2m.data.synth [--out data/sessions] [--sessions 10] [--minutes 8 10] [--seed 0] [--quick]
+    python -m s2m.data.synth [--out data/sessions] [--sessions 10] [--minutes 8 10] [--seed 0]
+                             [--recipe espeak|varied] [--quick]
 
-Each session: three interlocutors (all male, all female — like the paper's
-sessions — or mixed), non-overlapping turns of synthesized speech from four
-engines (s2m.data.voices: eSpeak NG, Flite, Festival, Piper), each speaker
-with their own pitch, tempo and level, the session's room and channel
-(s2m.data.augment: reverberation, noise, a telephone line), and motion from
-the rule-based behavior model (s2m.data.behavior). A session folder holds
-mix.wav, p0.wav … p2.wav (16 kHz), marking.csv, motion.npy [frames, 132]
-(degrees), events.json and session.json. Folders are written under a temporary
-name and renamed when complete; existing complete sessions are kept (resume).
-Reruns with the same seed give identical files.
+Each session: three interlocutors, non-overlapping turns of synthesized speech,
+and motion from the rule-based behavior model (s2m.data.behavior). Two recipes:
+
+* espeak (the default, the bundled model's corpus): eSpeak NG's formant voices,
+  all male or all female by turns (like the paper's sessions), dry;
+* varied: four engines (s2m.data.voices: eSpeak NG, Flite, Festival, Piper),
+  male, female and mixed casts, each speaker with their own pitch, tempo and
+  level, and the session's room and channel (s2m.data.augment: reverberation,
+  noise, a telephone line), the mix at the level contract's target.
+
+A session folder holds mix.wav, p0.wav … p2.wav (16 kHz), marking.csv,
+motion.npy [frames, 132] (degrees), events.json and session.json. Folders are
+written under a temporary name and renamed when complete; existing complete
+sessions are kept (resume). Reruns with the same arguments give identical files.
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ from s2m.shared.marking import rasterize
 REPO = paths.repo()
 SR = features.SR
 
+RECIPES = ("espeak", "varied")
 MALE = [("en-us+m1", 38), ("en-us+m3", 48), ("en+m4", 42), ("en-us+m7", 34), ("en+m2", 52)]
 FEMALE = [("en-us+f1", 62), ("en-us+f3", 70), ("en+f2", 66), ("en-us+f4", 76), ("en+f5", 58)]
 
@@ -130,9 +136,10 @@ def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> Non
     (out / "session.json").write_text(json.dumps(info, indent=1))
 
 
-def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, augmented: bool = True) -> dict:
+def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, augmented: bool = False) -> dict:
     """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state).
-    augmented=False: eSpeak voices only, dry, as the app's sample conversation is made."""
+    augmented=False: the espeak recipe (eSpeak voices only, dry; also the app's sample conversation); True: the
+    varied recipe."""
     rng = np.random.default_rng([seed, idx])
     if augmented:
         draw = np.random.default_rng([seed, idx, 1])  # the cast and the room: a stream of their own
@@ -173,8 +180,8 @@ def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, au
 
 
 def _job(args):
-    idx, seed, seconds, cast, final = args
-    return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, cast, tmp))
+    idx, seed, seconds, cast, varied, final = args
+    return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, cast, tmp, augmented=varied))
 
 
 def main(argv=None) -> int:
@@ -186,6 +193,7 @@ def main(argv=None) -> int:
     ap.add_argument("--minutes", type=float, nargs=2, default=(8.0, 10.0), metavar=("MIN", "MAX"))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--recipe", choices=RECIPES, default="espeak", help="espeak: the bundled model's corpus")
     ap.add_argument("--quick", action="store_true", help="2 sessions of 40 s (tests)")
     a = ap.parse_args(argv)
     if a.quick:
@@ -198,7 +206,9 @@ def main(argv=None) -> int:
         final = a.out / f"session{i:02d}"
         if (final / "session.json").exists():
             continue
-        jobs.append((i, a.seed, float(lengths[i]), CASTS[i % 3], final))
+        varied = a.recipe == "varied"
+        cast = CASTS[i % 3] if varied else ("female" if i % 2 else "male")
+        jobs.append((i, a.seed, float(lengths[i]), cast, varied, final))
     t0 = time.time()
     if jobs:
         ctx = mp.get_context("spawn")

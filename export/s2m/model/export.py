@@ -139,10 +139,22 @@ def corpus_summary(ck: dict, data: Path) -> dict:
         same = st.get("motion_min") == ck["data"]["motion_min"] and st.get("feature_mean") == ck["data"]["feature_mean"]
         if same:  # checkpoints from before the summary recorded these fields
             st = {**st, "sessions": len(st.get("sessions", []))}
-            for k in ("digest", "source", "counts", "sessions", "imported_sessions"):
+            for k in ("digest", "source", "counts", "sessions", "imported_sessions", "recipes"):
                 if summ.get(k) is None:
                     summ[k] = st.get(k)
     return summ
+
+
+def _speech(summ: dict) -> str:
+    r = summ.get("recipes") or {"espeak": summ.get("sessions")}
+    dry = "dry eSpeak NG speech"
+    varied = (
+        "speech from eSpeak NG, Flite, Festival and Piper voices with each speaker's own pitch, tempo and level, "
+        "in rooms, noise and telephone lines"
+    )
+    if r.get("varied") and r.get("espeak"):
+        return f"{r['espeak']} sessions of {dry}, {r['varied']} of {varied}"
+    return varied if r.get("varied") else dry
 
 
 def describe_corpus(summ: dict) -> str:
@@ -153,10 +165,8 @@ def describe_corpus(summ: dict) -> str:
     if imported:
         kind = f"{imported} imported recordings and {n - imported} synthetic sessions" if n else "imported recordings"
     elif imported == 0:
-        kind = (
-            f"the project's synthetic three-party corpus, {n} sessions (python -m s2m.data.synth: eSpeak NG speech, "
-            "rule-based behavior model)"
-        )
+        kind = f"the project's synthetic three-party corpus, {n} sessions (python -m s2m.data.synth: {_speech(summ)}"
+        kind += "; rule-based behavior model)"
     else:
         kind = f"a corpus of {n} sessions" if n else "a corpus of unrecorded size"
     digest = summ.get("digest")

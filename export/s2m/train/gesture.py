@@ -173,7 +173,7 @@ class GestureRun:
     # ------------------------------------------------------------ checkpoints (s2m.train.paper's format)
     def state(self) -> dict:
         st = self.data.stats
-        summary = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest")}
+        summary = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest", "recipes")}
         summary["sessions"], summary["imported_sessions"] = len(st.get("sessions", [])), st.get("imported_sessions")
         return {
             "config": {

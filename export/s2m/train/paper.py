@@ -125,7 +125,7 @@ class Run:
     def data_summary(self) -> dict:
         """What the corpus was (from its stats.json): split sizes, sessions, source folder and digest."""
         st = self.data.stats
-        out = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest")}
+        out = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest", "recipes")}
         out["sessions"] = len(st.get("sessions", []))
         out["imported_sessions"] = st.get("imported_sessions")
         return out
