@@ -3,13 +3,12 @@
 // metadata. Writes docs/results/reproduced/ (the committed report in docs/results/ is left as it is).
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { ensureNode, ensurePython, ensureVoices, root, run } from './setup.mjs';
+import { ensureNode, ensurePython, root, run } from './setup.mjs';
 
 ensureNode();
 const py = ensurePython();
 if (!existsSync(join(root, 'data', 'samples', 'stats.json'))) {
-  ensureVoices();
-  console.log('› building the synthetic corpus (python -m s2m.data.synth, then s2m.data.build; about 8 minutes)…');
+  console.log('› building the synthetic corpus (python -m s2m.data.synth, then s2m.data.build; about 2 minutes)…');
   run(py, ['-m', 's2m.data.synth']);
   run(py, ['-m', 's2m.data.build']);
 }

@@ -68,14 +68,14 @@ export function ensurePython() {
 }
 
 /** Debian's PostgreSQL server programs, for the study host's tests (each test run starts its own cluster). */
-function aptInstall(packages) {
+function aptInstall(packages, extra = []) {
   const sudo = process.getuid?.() === 0 ? [] : ['sudo'];
   const apt = (args) =>
     run(sudo.length ? 'sudo' : 'apt-get', [...(sudo.length ? ['apt-get'] : []), ...args], {
       env: { ...process.env, DEBIAN_FRONTEND: 'noninteractive' },
     });
   apt(['update', '-qq']);
-  apt(['install', '-y', '-qq', '--no-install-recommends', ...packages]);
+  apt(['install', '-y', '-qq', ...extra, ...packages]);
 }
 
 export function ensurePostgres() {
@@ -103,7 +103,7 @@ export function ensureVoices() {
   if (!missing.length) return;
   const want = missing.map(([pkg, v]) => `${pkg}=${v}`);
   console.log(`› installing the corpus's voices (apt-get install ${want.join(' ')})…`);
-  aptInstall(want);
+  aptInstall(want, ['--no-install-recommends', '--allow-downgrades']);
 }
 
 export function ensureChromium() {

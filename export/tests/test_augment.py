@@ -1,11 +1,16 @@
 """The corpus's augmentation does what its names say, measured on signals whose answer is known."""
 
+import hashlib
+
 import numpy as np
 import pytest
 
 from s2m.data import augment as A
 
 SR = 16000
+# sha256 of audioop.lin2ulaw over every 16-bit value, and of audioop.ulaw2lin over the 256 codes (Python 3.11)
+MULAW_TABLE_SHA256 = "81d633c9e6972a18c74a58720b96cb8ca0bdd096d4060b646dd708c3b846019a"
+MULAW_DECODE_SHA256 = "3dab54339e520bb2c924826e3b72a917a2b612e9fd12fc867500f1d983a75827"
 
 
 def _tone(hz: float, seconds: float = 1.0) -> np.ndarray:
@@ -30,6 +35,25 @@ def test_wsola_changes_the_length_not_the_pitch(speed):
     assert np.sqrt(np.mean(mid**2)) == pytest.approx(0.5 / np.sqrt(2), rel=0.05)  # no gaps, no doubled frames
 
 
+def test_wsola_does_not_fade_the_ends():
+    y = A.wsola(_tone(200.0), 1.1)
+    rms = lambda z: np.sqrt(np.mean(z**2))  # noqa: E731
+    middle = rms(y[y.size // 2 : y.size // 2 + 800])
+    assert rms(y[:256]) == pytest.approx(middle, rel=0.1) and rms(y[-256:]) == pytest.approx(middle, rel=0.1)
+
+
+@pytest.mark.parametrize("slope", [0.0, -3.0, -6.0])
+def test_noise_has_its_slope_and_nothing_below_the_band(slope):
+    """Power per octave falls by |slope| − 3 dB (white +3, pink 0, brown −3), no offset, nothing below 50 Hz."""
+    y = A.colored_noise(np.random.default_rng(2), 8 * SR, slope)
+    assert abs(y.mean()) < 1e-3 and np.sqrt(np.mean(y**2)) == pytest.approx(1.0)
+    p = np.abs(np.fft.rfft(y)) ** 2
+    f = np.fft.rfftfreq(y.size, 1 / SR)
+    assert p[f < A.NOISE_LOW_HZ].sum() < 1e-9 * p.sum()
+    octave = lambda lo: p[(f >= lo) & (f < 2 * lo)].sum()  # noqa: E731
+    assert 10 * np.log10(octave(2000) / octave(1000)) == pytest.approx(slope + 3.0, abs=0.5)
+
+
 @pytest.mark.parametrize("semitones", [-2.0, 2.0])
 def test_voice_change_shifts_the_pitch_and_keeps_the_length(semitones):
     y = A.voice_change(_tone(200.0), semitones, 1.0)
@@ -38,26 +62,17 @@ def test_voice_change_shifts_the_pitch_and_keeps_the_length(semitones):
 
 
 def test_mulaw_matches_g711():
-    """Codes of the ITU-T reference's convention (CPython's audioop, which implements it, gave these), over every
-    16-bit value where audioop is still there; the error at most half a step."""
+    """Codes of Sun's g711.c convention (CPython's audioop, which implements it, gave these), over every 16-bit value:
+    the whole table pinned by its digest (taken from audioop, which Python 3.13 removed); the error at most half a
+    step."""
     x = np.array([0, 32767, -32768, -1, 100, 1000, -5000, -31611])
     assert A.mulaw_encode(x).tolist() == [255, 128, 0, 126, 242, 206, 43, 0]
     assert A.mulaw_decode(np.array([255, 128, 0, 127, 242])).tolist() == [0, 32124, -32124, 0, 104]
     every = np.arange(-32768, 32768)
-    try:
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
-            import audioop  # removed in Python 3.13
-    except ImportError:
-        audioop = None
-    if audioop is not None:
-        ref = np.frombuffer(audioop.lin2ulaw(every.astype("<i2").tobytes(), 2), np.uint8)
-        assert np.array_equal(A.mulaw_encode(every), ref)
-        codes = np.arange(256)
-        lin = np.frombuffer(audioop.ulaw2lin(codes.astype(np.uint8).tobytes(), 2), "<i2")
-        assert np.array_equal(A.mulaw_decode(codes), lin)
+    table = A.mulaw_encode(every).astype(np.uint8).tobytes()
+    assert hashlib.sha256(table).hexdigest() == MULAW_TABLE_SHA256
+    decoded = A.mulaw_decode(np.arange(256)).astype("<i2").tobytes()
+    assert hashlib.sha256(decoded).hexdigest() == MULAW_DECODE_SHA256
     err = np.abs(A.mulaw_decode(A.mulaw_encode(every)) - every)
     top = np.abs(every) < 32000
     assert err[top].max() <= 516  # half the widest step (1024) and the 14-bit truncation

@@ -1,6 +1,5 @@
 """The corpus's cast: every voice speaks, the same bytes in every process, casts as asked, clear errors."""
 
-import hashlib
 import subprocess
 import sys
 
@@ -77,6 +76,23 @@ def test_a_missing_engine_names_the_packages_to_install(monkeypatch):
 
 
 def test_festival_reads_quotes_and_backslashes_as_text():
+    """The text goes into a Scheme string: quotes and backslashes escaped (a syntax error would write no audio)."""
     y, sr = engines.festival('She said "no" \\ twice.', "kal_diphone")
-    assert sr == SR and y.size > 0.8 * SR
-    assert hashlib.sha256(y.tobytes()).hexdigest() != hashlib.sha256(np.zeros(1).tobytes()).hexdigest()
+    assert sr == SR and y.size > 0.8 * SR and np.abs(y).max() > 0.05
+
+
+def test_an_engine_that_writes_nothing_is_an_error_not_silence(monkeypatch):
+    """Festival exits 0 after a Scheme error (here: a voice it lacks); the missing audio is reported."""
+    monkeypatch.setattr(engines, "FESTIVAL_VOICES", (*engines.FESTIVAL_VOICES, "no_such_voice"))
+    with pytest.raises(RuntimeError, match=r"Festival \(no_such_voice\) wrote no audio"):
+        engines.festival("Hello.", "no_such_voice")
+
+
+@pytest.mark.heavy
+def test_a_piper_helper_that_dies_is_reported():
+    with engines.Piper(seed=1) as p:
+        p.speak("One.")
+        p._p.kill()
+        p._p.wait()
+        with pytest.raises(RuntimeError, match=r"the Piper helper \(s2m/data/piper-wasm.mjs\)"):
+            p.speak("Two.")

@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.signal import fftconvolve, resample_poly
 
-SR = 16000
+from s2m.shared.features import SR
 
 
 # ---- voice: pitch and tempo (WSOLA) ---------------------------------------------------------------------------
@@ -28,12 +28,12 @@ def wsola(x: np.ndarray, speed: float, frame: int = 512, tolerance: int = 160) -
         return x.copy()
     hop = frame // 2
     n_out = int(round(x.size / speed))
-    steps = max(1, (n_out - frame) // hop + 1)
+    steps = max(1, -(-(n_out - frame) // hop) + 1)  # frames enough to cover every output sample
     pad = np.concatenate([np.zeros(tolerance), x, np.zeros(frame + tolerance + int(speed * hop * 2))])
     # The search in integers (16-bit steps): exact sums, the same choice on every CPU and BLAS kernel.
     q = np.round(pad * 32768.0).astype(np.int64)
     win = np.hanning(frame + 1)[:frame]  # periodic Hann: shifted copies at half-frame hops sum to 1
-    out = np.zeros(steps * hop + frame)
+    out, wsum = np.zeros(steps * hop + frame), np.zeros(steps * hop + frame)
     prev = 0  # input position (in x) of the last frame taken
     for k in range(steps):
         nominal = int(round(k * hop * speed))
@@ -46,7 +46,10 @@ def wsola(x: np.ndarray, speed: float, frame: int = 512, tolerance: int = 160) -
             energy = np.convolve(region * region, np.ones(frame, np.int64), "valid")
             pos = max(0, nominal - tolerance + int(np.argmax(score / np.sqrt(energy + 1.0))))
         out[k * hop : k * hop + frame] += win * pad[pos + tolerance : pos + tolerance + frame]
+        wsum[k * hop : k * hop + frame] += win
         prev = pos
+    # the windows sum to 1 except in the first and last half frame: divide there, so the ends are not faded
+    out = np.where(wsum > 1e-3, out / np.maximum(wsum, 1e-3), out)
     return out[:n_out]
 
 
@@ -72,12 +75,17 @@ def room_response(rng: np.random.Generator, rt60: float, drr_db: float) -> np.nd
     return tail
 
 
+NOISE_LOW_HZ = 50.0  # below it a microphone's and a codec's high-pass leave nothing
+
+
 def colored_noise(rng: np.random.Generator, n: int, slope_db_per_octave: float) -> np.ndarray:
-    """Noise of unit RMS whose spectrum falls by slope dB per octave (−3 pink, −6 brown, 0 white)."""
+    """Noise of unit RMS whose spectrum falls by slope dB per octave (−3 pink, −6 brown, 0 white) from
+    NOISE_LOW_HZ up (nothing below it: a 1/f slope taken down to DC would put most of the power in an offset)."""
     spec = np.fft.rfft(rng.standard_normal(n))
     f = np.fft.rfftfreq(n, 1.0 / SR)
-    f[0] = f[1]
-    spec *= (f / 1000.0) ** (slope_db_per_octave / (20.0 * np.log10(2.0)))
+    band = f >= NOISE_LOW_HZ
+    spec[~band] = 0.0
+    spec[band] *= (f[band] / 1000.0) ** (slope_db_per_octave / (20.0 * np.log10(2.0)))
     y = np.fft.irfft(spec, n)
     return y / (np.sqrt(np.mean(y * y)) + 1e-12)
 
@@ -91,13 +99,14 @@ def active_rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(e[e > e.max() * 1e-3])))
 
 
-# ---- channel: G.711 µ-law at 8 kHz ----------------------------------------------------------------------------
+# ---- channel: G.711 µ-law at 8 kHz (Sun g711.c convention, as CPython audioop implements it) ----------------
 _SEG = np.array([int(v).bit_length() for v in range(128)], np.int64)  # segment of a 14-bit magnitude + 33, by >> 6
 
 
 def mulaw_encode(pcm16: np.ndarray) -> np.ndarray:
-    """16-bit linear → 8-bit µ-law codes: ITU-T G.711 on the 14-bit input its reference code takes (the top 14
-    bits, rounded towards −∞), eight segments of 16 steps."""
+    """16-bit linear → 8-bit µ-law codes (G.711's eight segments of 16 steps) on the top 14 bits of the sample,
+    negatives rounded towards −∞ as Sun's g711.c does (ITU-T G.191's reference takes the one's complement there and
+    differs on some negative inputs)."""
     x = np.asarray(pcm16, np.int64) >> 2
     mask = np.where(x < 0, 0x7F, 0xFF)
     mag = np.minimum(np.abs(x), 8158) + 33  # the reference clips at 8159, whose code 8158 gives too

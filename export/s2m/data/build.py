@@ -149,10 +149,10 @@ def _cat(parts: dict, k: int, split: str) -> np.ndarray:
 
 
 def _recipes(folders) -> dict:
-    """How many synthetic sessions each s2m.data.synth recipe made (varied sessions record their room)."""
+    """How many synthetic sessions each s2m.data.synth recipe made (session.json says; older ones are espeak)."""
     info = [_session_info(f) for f in folders]
     synthetic = [i for i in info if not i.get("imported")]
-    varied = sum(1 for i in synthetic if i.get("room"))
+    varied = sum(1 for i in synthetic if i.get("recipe") == "varied")
     return {"espeak": len(synthetic) - varied, "varied": varied}
 
 

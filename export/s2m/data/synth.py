@@ -36,7 +36,7 @@ from s2m import paths
 from s2m.data import augment, behavior, portable
 from s2m.data.atomic import write_atomic
 from s2m.data.language import sentence
-from s2m.data.voices import CASTS, Speakers, pick
+from s2m.data.voices import CASTS, ESPEAK_FEMALE, ESPEAK_MALE, Speakers, pick
 from s2m.shared import contracts, features, level
 from s2m.shared.audio import mix_tracks
 from s2m.shared.labels import write_labels
@@ -46,13 +46,11 @@ REPO = paths.repo()
 SR = features.SR
 
 RECIPES = ("espeak", "varied")
-MALE = [("en-us+m1", 38), ("en-us+m3", 48), ("en+m4", 42), ("en-us+m7", 34), ("en+m2", 52)]
-FEMALE = [("en-us+f1", 62), ("en-us+f3", 70), ("en+f2", 66), ("en-us+f4", 76), ("en+f5", 58)]
 
 
 def _espeak_voices(rng: np.random.Generator, female: bool) -> list[dict]:
     """eSpeak NG voices only (the app's sample conversation)."""
-    pool = FEMALE if female else MALE
+    pool = ESPEAK_FEMALE if female else ESPEAK_MALE
     pick = rng.choice(len(pool), 3, replace=False)
     return [
         {
@@ -140,6 +138,8 @@ def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, au
     """Synthesize one session into `out` (a fresh folder). Runs in its own process (eSpeak keeps state).
     augmented=False: the espeak recipe (eSpeak voices only, dry; also the app's sample conversation); True: the
     varied recipe."""
+    if not augmented and cast not in ("male", "female"):
+        raise ValueError(f"the espeak recipe's casts are male or female, not {cast!r} (mixed casts: the varied one)")
     rng = np.random.default_rng([seed, idx])
     if augmented:
         draw = np.random.default_rng([seed, idx, 1])  # the cast and the room: a stream of their own
@@ -169,6 +169,7 @@ def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, au
         "seed": seed,
         "seconds": mix.size / SR,
         "frames": frames,
+        "recipe": "varied" if augmented else "espeak",
         "cast": cast,
         "voices": voices,
         "room": room.as_dict() if room else None,
@@ -205,6 +206,11 @@ def main(argv=None) -> int:
     for i in range(a.sessions):
         final = a.out / f"session{i:02d}"
         if (final / "session.json").exists():
+            made = json.loads((final / "session.json").read_text()).get("recipe", "espeak")
+            if made != a.recipe:
+                raise SystemExit(
+                    f"{final} was made with --recipe {made}, not {a.recipe}: use another --out, or remove it to remake it"
+                )
             continue
         varied = a.recipe == "varied"
         cast = CASTS[i % 3] if varied else ("female" if i % 2 else "male")

@@ -12,20 +12,23 @@ import numpy as np
 
 from s2m.data import augment, engines
 from s2m.shared.audio import resample
+from s2m.shared.features import SR
 
-SR = 16000
+# eSpeak NG's voices and each one's base pitch (also the espeak recipe's, s2m.data.synth)
+ESPEAK_MALE = [("en-us+m1", 38), ("en-us+m3", 48), ("en+m4", 42), ("en-us+m7", 34), ("en+m2", 52)]
+ESPEAK_FEMALE = [("en-us+f1", 62), ("en-us+f3", 70), ("en+f2", 66), ("en-us+f4", 76), ("en+f5", 58)]
+ESPEAK_PITCH = dict(ESPEAK_MALE + ESPEAK_FEMALE)
 
 # (engine, voice, gender, weight). The weights make the engines besides eSpeak about two thirds of the voices picked.
 CATALOGUE = [
-    *[("espeak", v, "male", 1.0) for v in ("en-us+m1", "en-us+m3", "en+m4", "en-us+m7", "en+m2")],
-    *[("espeak", v, "female", 1.0) for v in ("en-us+f1", "en-us+f3", "en+f2", "en-us+f4", "en+f5")],
+    *[("espeak", v, "male", 1.0) for v, _ in ESPEAK_MALE],
+    *[("espeak", v, "female", 1.0) for v, _ in ESPEAK_FEMALE],
     *[("flite", v, "male", 1.5) for v in ("kal16", "awb", "rms")],
     ("flite", "slt", "female", 3.0),
     *[("festival", v, "male", 1.5) for v in ("kal_diphone", "ked_diphone")],
     ("festival", "cmu_us_slt_arctic_hts", "female", 4.0),
     ("piper", "en_US-joe-medium", "male", 3.0),
 ]
-ESPEAK_PITCH = {"m1": 38, "m3": 48, "m4": 42, "m7": 34, "m2": 52, "f1": 62, "f3": 70, "f2": 66, "f4": 76, "f5": 58}
 CASTS = ("male", "female", "mixed")
 
 
@@ -33,7 +36,9 @@ def _genders(rng: np.random.Generator, cast: str) -> list[str]:
     if cast == "mixed":
         one = "female" if rng.random() < 0.5 else "male"
         other = "male" if one == "female" else "female"
-        return [one, other, other] if rng.random() < 0.5 else [other, one, other]
+        seats = [other] * 3
+        seats[int(rng.integers(3))] = one
+        return seats
     if cast not in CASTS:
         raise ValueError(f"cast must be one of {', '.join(CASTS)}, not {cast!r}")
     return [cast] * 3
@@ -58,7 +63,7 @@ def pick(rng: np.random.Generator, cast: str) -> list[dict]:
         }
         if engine == "espeak":
             spec.update(
-                pitch=int(ESPEAK_PITCH[name.split("+")[1]] + rng.integers(-4, 5)),
+                pitch=int(ESPEAK_PITCH[name] + rng.integers(-4, 5)),
                 rate=int(rng.integers(150, 186)),
                 range=int(rng.integers(40, 75)),
                 semitones=0.0,  # eSpeak sets its own pitch and rate
