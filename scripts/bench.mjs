@@ -191,7 +191,7 @@ if (!longOnly) {
   overlap = { featuresMs: f, inferenceMs: i, togetherMs: med('togetherMs'), oneAfterTheOtherMs: sum };
   overlap.slowerAloneMs = Math.max(f, i);
   console.log(
-    `\n214.2 s, features and inference at once: ${overlap.togetherMs.toFixed(0)} ms against ${sum.toFixed(0)} ms one after the other (${(overlap.togetherMs / sum).toFixed(2)}×) and ${Math.max(overlap.featuresMs, overlap.inferenceMs).toFixed(0)} ms for the slower alone (${(overlap.togetherMs / Math.max(overlap.featuresMs, overlap.inferenceMs)).toFixed(2)}×); medians of 3`,
+    `\n214.2 s, features and inference at once: ${overlap.togetherMs.toFixed(0)} ms against ${sum.toFixed(0)} ms one after the other (${(overlap.togetherMs / sum).toFixed(2)}×) and ${overlap.slowerAloneMs.toFixed(0)} ms for the slower alone (${(overlap.togetherMs / overlap.slowerAloneMs).toFixed(2)}×); medians of 3`,
   );
 }
 
@@ -216,10 +216,10 @@ if (!quick && !overlapOnly) {
   );
   long = { minutes: 60, totalMs: r.totalMs, idleMiB: idle, appIdleMiB: appIdle, peakMiB: peak, measure: 'PSS' };
 }
+const benchFile = join(root, 'docs', 'bench.json');
+const before = existsSync(benchFile) ? JSON.parse(readFileSync(benchFile, 'utf8')) : {};
 if (!longOnly && !quick && !overlapOnly) {
   // the visit timings come from npm run bench:visit: kept
-  const file = join(root, 'docs', 'bench.json');
-  const before = existsSync(file) ? JSON.parse(readFileSync(file, 'utf8')) : {};
   const visits = Object.fromEntries(Object.entries(before).filter(([k]) => /isit/.test(k)));
   writeBenchFiles(
     root,
@@ -228,9 +228,7 @@ if (!longOnly && !quick && !overlapOnly) {
   );
   console.log('\nwrote docs/bench.json and docs/bench.svg');
 } else if (overlapOnly) {
-  const file = join(root, 'docs', 'bench.json');
-  const before = existsSync(file) ? JSON.parse(readFileSync(file, 'utf8')) : {};
-  writeFileSync(file, `${JSON.stringify({ ...before, overlap214: overlap }, null, 1)}\n`);
+  writeFileSync(benchFile, `${JSON.stringify({ ...before, overlap214: overlap }, null, 1)}\n`);
   console.log('\nmerged overlap214 into docs/bench.json');
 }
 await close();

@@ -125,9 +125,10 @@ def main(argv=None) -> int:
     # (h + 1)/2 output cannot reach; centre it at 0.5 with a 1° span instead.
     flat = mmax - mmin <= 1e-6
     mmin, mmax = np.where(flat, mmin - 0.5, mmin), np.where(flat, mmax + 0.5, mmax)
-    imported = sum(1 for f in folders if _session_info(f).get("imported"))
+    recipes = _recipes([_session_info(f) for f in folders])
+    imported = len(folders) - sum(recipes.values())
     stats = write_atomic(
-        a.out, lambda tmp: _write_samples(tmp, a, parts, folders, summary, imported, fmean, fstd, mmin, mmax)
+        a.out, lambda tmp: _write_samples(tmp, a, parts, folders, summary, imported, recipes, fmean, fstd, mmin, mmax)
     )
     counts = stats["counts"]
     total = sum(c["frames"] for c in counts.values())
@@ -148,9 +149,8 @@ def _cat(parts: dict, k: int, split: str) -> np.ndarray:
     return np.concatenate([p[k] for p in parts[split]])
 
 
-def _recipes(folders) -> dict:
+def _recipes(info: list[dict]) -> dict:
     """How many synthetic sessions each s2m.data.synth recipe made (session.json says; older ones are espeak)."""
-    info = [_session_info(f) for f in folders]
     synthetic = [i for i in info if not i.get("imported")]
     varied = sum(1 for i in synthetic if i.get("recipe") == "varied")
     return {"espeak": len(synthetic) - varied, "varied": varied}
@@ -161,7 +161,7 @@ def _session_info(folder: Path) -> dict:
     return json.loads(p.read_text()) if p.exists() else {}
 
 
-def _write_samples(tmp: Path, a, parts, folders, summary, imported, fmean, fstd, mmin, mmax) -> dict:
+def _write_samples(tmp: Path, a, parts, folders, summary, imported, recipes, fmean, fstd, mmin, mmax) -> dict:
     """The split arrays and stats.json into the folder tmp; returns the stats."""
     span = mmax - mmin
     counts, blocks = {}, {}
@@ -191,7 +191,7 @@ def _write_samples(tmp: Path, a, parts, folders, summary, imported, fmean, fstd,
         "val_fraction": a.val_fraction,
         "sessions": summary,
         "imported_sessions": imported,  # sessions from s2m.data.import (the rest are synthetic)
-        "recipes": _recipes(folders),
+        "recipes": recipes,
         "blocks": blocks,
         "counts": counts,
         "source": str(a.sessions.name),

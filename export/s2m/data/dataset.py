@@ -16,6 +16,14 @@ if TYPE_CHECKING:
 T = contracts.WINDOW
 
 
+def data_summary(stats: dict) -> dict:
+    """What a corpus was, from its stats.json, for a checkpoint: split sizes, sessions, recipes, source, digest."""
+    out = {k: stats.get(k) for k in ("counts", "hop", "window", "source", "digest", "recipes")}
+    out["sessions"] = len(stats.get("sessions", []))
+    out["imported_sessions"] = stats.get("imported_sessions")
+    return out
+
+
 class Windows:
     """One split: windows of T frames drawn from memory-mapped frame arrays."""
 

@@ -52,9 +52,9 @@ def _read(path: Path) -> tuple[np.ndarray, int]:
     return y.astype(np.float32) / 32768.0, int(sr)
 
 
-def _run(cmd: list[str], what: str, stdin: bytes | None = None) -> None:
+def _run(cmd: list, stdin: bytes | None, what: str) -> None:
     try:
-        subprocess.run(cmd, input=stdin, check=True, capture_output=True, timeout=120)
+        subprocess.run([str(c) for c in cmd], input=stdin, check=True, capture_output=True, timeout=120)
     except subprocess.CalledProcessError as e:
         raise RuntimeError(f"{what} failed (exit {e.returncode}): {e.stderr.decode(errors='replace')[-500:]}") from e
     except subprocess.TimeoutExpired as e:
@@ -67,30 +67,35 @@ def _spoken(out: Path, what: str) -> tuple[np.ndarray, int]:
     return _read(out)
 
 
-def flite(text: str, voice: str) -> tuple[np.ndarray, int]:
-    """Flite (16 kHz voices kal16, awb, rms, slt; 8 kHz kal)."""
-    if voice not in FLITE_VOICES:
-        raise ValueError(f"Flite has no voice {voice!r} here (have {', '.join(FLITE_VOICES)})")
-    exe = _need("flite", "flite")
+def _to_file(engine: str, voice: str, voices: tuple, program: str, package: str, command) -> tuple[np.ndarray, int]:
+    """A voice of an engine that writes a WAV file: command(exe, out) gives its argv and stdin."""
+    if voice not in voices:
+        raise ValueError(f"{engine} has no voice {voice!r} here (have {', '.join(voices)})")
+    exe, what = _need(program, package), f"{engine} ({voice})"
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "y.wav"
-        _run([exe, "-voice", voice, "-t", text, "-o", str(out)], f"Flite ({voice})")
-        return _spoken(out, f"Flite ({voice})")
+        _run(*command(exe, out), what=what)
+        return _spoken(out, what)
+
+
+def flite(text: str, voice: str) -> tuple[np.ndarray, int]:
+    """Flite (16 kHz voices kal16, awb, rms, slt; 8 kHz kal)."""
+    return _to_file(
+        "Flite", voice, FLITE_VOICES, "flite", "flite", lambda exe, out: ([exe, "-voice", voice, "-t", text, "-o", out], None)
+    )
 
 
 def festival(text: str, voice: str) -> tuple[np.ndarray, int]:
     """Festival: the diphone voices kal and ked (16 kHz) and CMU ARCTIC slt's HTS voice (32 kHz)."""
-    if voice not in FESTIVAL_VOICES:
-        raise ValueError(f"Festival has no voice {voice!r} here (have {', '.join(FESTIVAL_VOICES)})")
-    exe = _need("festival", "festival and its festvox voices")
-    with tempfile.TemporaryDirectory() as d:
-        out = Path(d) / "y.wav"
-        quoted = json.dumps(text)  # a Scheme string literal: backslash and double quote escaped
+    quoted = json.dumps(text)  # a Scheme string literal: backslash and double quote escaped
+
+    def command(exe: str, out: Path):
         # One expression: a Scheme error (a voice it lacks) abandons all of it, so no audio is written in another
         # voice. Festival exits 0 even then: _spoken checks the file.
         script = f'(begin (voice_{voice}) (utt.save.wave (utt.synth (Utterance Text {quoted})) "{out}" \'riff))'
-        _run([exe, "--pipe"], f"Festival ({voice})", script.encode())
-        return _spoken(out, f"Festival ({voice})")
+        return [exe, "--pipe"], script.encode()
+
+    return _to_file("Festival", voice, FESTIVAL_VOICES, "festival", "festival and its festvox voices", command)
 
 
 @cache

@@ -38,7 +38,7 @@ from s2m.data.atomic import write_atomic
 from s2m.data.language import sentence
 from s2m.data.voices import CASTS, ESPEAK_FEMALE, ESPEAK_MALE, Speakers, pick
 from s2m.shared import contracts, features, level
-from s2m.shared.audio import mix_tracks
+from s2m.shared.audio import below_clipping, mix_tracks
 from s2m.shared.labels import write_labels
 from s2m.shared.marking import rasterize
 
@@ -110,17 +110,12 @@ def _speak(plan: list[dict], speakers: Speakers, rng, seconds: float):
     return tracks, segs, pauses
 
 
-def _unclipped(x: np.ndarray) -> np.ndarray:
-    peak = float(np.abs(x).max()) if x.size else 0.0
-    return (x / np.float32(peak)).astype(np.float32) if peak > 1 else x.astype(np.float32)
-
-
 def _recorded(per: list[np.ndarray], voices: list[dict], room: augment.Room, rng) -> tuple[list, np.ndarray]:
     """Each speaker at their own level, and the mix their room and channel make of them, at the level contract's
     target (what the app feeds the model)."""
-    per = [_unclipped(x * np.float32(10.0 ** (v["gain_db"] / 20.0))) for x, v in zip(per, voices)]
+    per = [below_clipping(x * np.float32(10.0 ** (v["gain_db"] / 20.0))) for x, v in zip(per, voices)]
     mix, _ = level.normalize(augment.apply_room(per, room, rng))
-    return per, _unclipped(mix)
+    return per, below_clipping(mix)
 
 
 def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> None:
@@ -149,15 +144,13 @@ def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, au
     with Speakers(voices, seed * 1000 + idx) as speakers:
         tracks, segs, pauses = _speak(plan_turns(rng, seconds), speakers, rng, seconds)
     tail = int(0.5 * SR)
-    per = [np.concatenate(tr + [np.zeros(tail, np.float32)]) for tr in tracks]
-    energies_of = per  # the behaviour model hears each talker before their level, room and channel
-    if room is None:
-        mix = mix_tracks(per)  # one speaker at a time: the plain sum (scaled only if it would clip)
-    else:
-        per, mix = _recorded(per, voices, room, draw)
+    dry = [np.concatenate(tr + [np.zeros(tail, np.float32)]) for tr in tracks]
+    # one speaker at a time: the plain sum (scaled only if it would clip), or as their room records them
+    per, mix = (dry, mix_tracks(dry)) if room is None else _recorded(dry, voices, room, draw)
     frames = features.frame_count(mix.size)
     marking = rasterize(segs, frames)
-    energies = [behavior.energy_db(x, frames) for x in energies_of]
+    # the behaviour model hears each talker before their level, room and channel
+    energies = [behavior.energy_db(x, frames) for x in dry]
 
     def frame(n: int) -> int:  # samples → frames
         return int(round(n * contracts.FPS / SR))

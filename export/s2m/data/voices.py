@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from s2m.data import augment, engines
-from s2m.shared.audio import resample
+from s2m.shared.audio import below_clipping, resample
 from s2m.shared.features import SR
 
 # eSpeak NG's voices and each one's base pitch (also the espeak recipe's, s2m.data.synth)
@@ -98,9 +98,7 @@ class Speakers:
             raise ValueError(f"unknown speech engine {e!r}")
         y = resample(y, sr, SR)
         if v.get("semitones", 0.0) or v.get("tempo", 1.0) != 1.0:
-            y = augment.voice_change(y, v["semitones"], v["tempo"])
-            peak = float(np.abs(y).max()) if y.size else 0.0
-            y = y / np.float32(peak) if peak > 1 else y  # resampling can overshoot a loud voice's peaks
+            y = below_clipping(augment.voice_change(y, v["semitones"], v["tempo"]))  # resampling can overshoot
         nz = np.nonzero(np.abs(y) > 1e-4)[0]
         return (y[nz[0] : nz[-1] + 1] if nz.size else y).astype(np.float32)
 

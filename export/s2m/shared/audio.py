@@ -44,6 +44,13 @@ def load(path: str | Path) -> np.ndarray:
     return resample(to_mono(x), sr)
 
 
+def below_clipping(x: np.ndarray) -> np.ndarray:
+    """x as float32, divided by its peak if that is over 1 (keeps the waveform's shape, where clipping would not)."""
+    x = np.asarray(x, np.float32)
+    peak = float(np.abs(x).max()) if x.size else 0.0
+    return x / np.float32(peak) if peak > 1 else x
+
+
 def mix_tracks(tracks: list[np.ndarray]) -> np.ndarray:
     """Sum of per-person tracks (zero-padded to the longest), scaled down only if it would clip (peak > 1).
 
@@ -53,7 +60,4 @@ def mix_tracks(tracks: list[np.ndarray]) -> np.ndarray:
     out = np.zeros(n, np.float32)
     for t in tracks:
         out[: t.size] += np.asarray(t, np.float32)
-    peak = float(np.abs(out).max()) if n else 0.0
-    if peak > 1:
-        out /= np.float32(peak)
-    return out
+    return below_clipping(out)

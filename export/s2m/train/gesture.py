@@ -37,7 +37,7 @@ import torch
 import torch.nn.functional as F
 
 from s2m.data.atomic import write_atomic
-from s2m.data.dataset import Windows
+from s2m.data.dataset import Windows, data_summary
 from s2m.data.splits import load_blocks
 from s2m.model import codebook
 from s2m.model.config import preset as get_preset
@@ -173,8 +173,6 @@ class GestureRun:
     # ------------------------------------------------------------ checkpoints (s2m.train.paper's format)
     def state(self) -> dict:
         st = self.data.stats
-        summary = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest", "recipes")}
-        summary["sessions"], summary["imported_sessions"] = len(st.get("sessions", [])), st.get("imported_sessions")
         return {
             "config": {
                 "model": self.mcfg.to_dict(),
@@ -190,7 +188,7 @@ class GestureRun:
             "best": self.best,
             "rng": {"per_rank": [checkpoint.rng_state(self.rng)]},
             "data": {k: st[k] for k in ("feature_mean", "feature_std", "motion_min", "motion_max")},
-            "data_summary": summary,
+            "data_summary": data_summary(st),
             "machine": self.machine,
             "commit": git_commit(),
         }

@@ -42,7 +42,7 @@ from tqdm import tqdm
 
 from s2m import paths
 from s2m.data.atomic import write_atomic
-from s2m.data.dataset import Windows
+from s2m.data.dataset import Windows, data_summary
 from s2m.data.splits import SplitError, load_blocks
 from s2m.eval.plots import plot_curves
 from s2m.model import losses
@@ -124,11 +124,7 @@ class Run:
 
     def data_summary(self) -> dict:
         """What the corpus was (from its stats.json): split sizes, sessions, source folder and digest."""
-        st = self.data.stats
-        out = {k: st.get(k) for k in ("counts", "hop", "window", "source", "digest", "recipes")}
-        out["sessions"] = len(st.get("sessions", []))
-        out["imported_sessions"] = st.get("imported_sessions")
-        return out
+        return data_summary(self.data.stats)
 
     def rng_state(self) -> dict:
         return checkpoint.rng_state(self.rng)
