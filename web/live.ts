@@ -3,9 +3,11 @@
  * sample conversation's three voices) or one microphone marked with held keys 1/2/3. window.__live lets the
  * browser test and the bench run a call and read its latency (web/live/measure.ts).
  */
+
+import { FPS } from '../src/contracts';
 import { defineS2MConversation, type S2MConversation } from '../src/element/conversation';
 import { quantile } from '../src/live/quantile';
-import { describeModel } from '../src/model/meta';
+import { describeModel, liveLookahead, type ModelMeta } from '../src/model/meta';
 import { parseLabels } from '../src/timeline/labels';
 import { type SimulatedCall, simulateCall } from './live/call';
 import { measureLatency, type Shown, turnOnsets } from './live/measure';
@@ -142,12 +144,17 @@ for (const type of ['keydown', 'keyup'] as const)
 buttons.call.onclick = () => void startCall();
 buttons.mic.onclick = () => void startMic();
 buttons.stop.onclick = stop;
+// live mode's own generator (the manifest's `live`, a causal one), else the app's model
 void fetch('models/manifest.json')
   .then((r) => r.json())
-  .then((m: { default: string }) => fetch(`models/${m.default}.json`))
+  .then((m: { default: string; live?: string }) => fetch(`models/${m.live ?? m.default}.json`))
   .then((r) => r.json())
-  .then((meta) => {
-    $('model-line').title = describeModel(meta);
+  .then((meta: ModelMeta) => {
+    const ahead = liveLookahead(meta);
+    $('live-model').textContent = ahead
+      ? `Live motion: ${meta.name}, a causal generator that waits ${Math.round((ahead * 1000) / FPS)} ms for the speech after each pose.`
+      : `Live motion: ${meta.name}, each window's newest frames.`;
+    $('live-model').title = describeModel(meta);
   })
   .catch(() => undefined);
 

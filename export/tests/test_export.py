@@ -73,11 +73,28 @@ def test_cli_writes_model_and_valid_metadata(tmp_path):
     assert y.shape == (2, 120, 132)
 
 
+def test_manifest_roles_are_kept_and_live_mode_takes_only_a_causal_generator(tmp_path, capsys):
+    out = ["--out", str(tmp_path)]
+    assert export.main(["--preset", "conv-gan", *out, "--name", "offline", "--make-default"]) == 0
+    assert export.main(["--preset", "conv-gan-live", *out, "--name", "live", "--make-live"]) == 0
+    assert json.loads((tmp_path / "manifest.json").read_text()) == {"default": "offline", "live": "live"}
+    md = json.loads((tmp_path / "live.json").read_text())
+    assert md["sizes"]["causal"] is True and md["sizes"]["lookahead"] == 3
+    capsys.readouterr()
+    assert export.main(["--preset", "conv-gan", *out, "--name", "other", "--make-live"]) == 1
+    assert "preset 'conv-gan' is not causal" in capsys.readouterr().err
+    assert not (tmp_path / "other.onnx").exists()
+    assert json.loads((tmp_path / "manifest.json").read_text())["live"] == "live"
+
+
 def test_bundled_model_metadata_is_valid():
     manifest = json.loads((export.REPO / "public/models/manifest.json").read_text())
-    md = json.loads((export.REPO / "public/models" / f"{manifest['default']}.json").read_text())
-    meta.validate(md)
-    assert md["features"] == contracts.load("features"), "bundled model was exported with another feature configuration"
+    for role in ("default", "live"):
+        md = json.loads((export.REPO / "public/models" / f"{manifest[role]}.json").read_text())
+        meta.validate(md)
+        assert md["features"] == contracts.load("features"), f"the {role} model has another feature configuration"
+    live = json.loads((export.REPO / "public/models" / f"{manifest['live']}.json").read_text())
+    assert live["sizes"]["causal"] is True, "live mode's model must be causal"
 
 
 def test_metadata_validation_names_the_problem():

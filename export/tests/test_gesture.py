@@ -63,7 +63,7 @@ def test_tokens_put_arms_on_the_arm_channels_only():
     assert out[:, :, arm_index()].eq(1).all() and out.sum() == 2 * 120 * 54
 
 
-@pytest.mark.parametrize("name", ["conv-gan", "tokens"])
+@pytest.mark.parametrize("name", ["conv-gan", "conv-gan-live", "tokens"])
 def test_export_parity_and_contract(tmp_path, name):
     g = _gen(name, seed=4)
     if name == "tokens":
@@ -74,6 +74,44 @@ def test_export_parity_and_contract(tmp_path, name):
     ops = {n.op_type for n in onnx.load(str(path)).graph.node}
     assert "Conv" in ops and "LSTM" not in ops
     assert export.check_parity(g, path, batch_sizes=(1, 4)) <= 1e-5
+
+
+@pytest.mark.parametrize("ahead", [0, 3, 4])
+def test_causal_trunk_sees_no_further_than_its_lookahead(ahead):
+    """Live mode shows frame T − 1 − lookahead of each window: it must not depend on anything after frame T − 1, and
+    frame t on nothing after t + lookahead."""
+    torch.manual_seed(1)
+    g = make_generator(preset("conv-gan-live", lookahead=ahead, **SMALL)).eval()
+    s, m = torch.randn(1, 120, 33), (torch.rand(1, 120, 3) > 0.5).float()
+    with torch.no_grad():
+        y = g(s, m)
+        for t0 in (10, 61, 119):
+            s2, m2 = s.clone(), m.clone()
+            s2[:, t0:] += 1.0
+            m2[:, t0:] = 1 - m2[:, t0:]
+            changed = torch.nonzero((g(s2, m2) - y).abs().amax(-1)[0] > 0)[:, 0]
+            assert int(changed[0]) == t0 - ahead
+
+
+def test_generator_weights_read_back_from_its_onnx(tmp_path):
+    from s2m.model.onnx_init import generator_state
+
+    g = _gen("conv-gan", seed=3)
+    path = tmp_path / "g.onnx"
+    export.export_onnx(g, path)
+    live = make_generator(preset("conv-gan-live", **SMALL))
+    live.load_state_dict(generator_state(path, live))
+    for k, v in g.state_dict().items():
+        assert torch.equal(v, live.state_dict()[k])
+    wide = make_generator(preset("conv-gan", **{**SMALL, "conv_width": 24}))
+    with pytest.raises(ValueError, match=r"g\.onnx: .*different shapes: trunk\.down\.weight \[16, 36, 4\]"):
+        generator_state(path, wide)
+    deeper = make_generator(preset("conv-gan", **{**SMALL, "conv_layers": 3}))
+    with pytest.raises(ValueError, match=r"missing trunk\.blocks\.2\.conv\.weight"):
+        generator_state(path, deeper)
+    (tmp_path / "bad.onnx").write_bytes(b"not a model")
+    with pytest.raises(ValueError, match=r"bad\.onnx: not a readable ONNX model"):
+        generator_state(tmp_path / "bad.onnx", live)
 
 
 def test_export_refuses_a_graph_off_the_contract(tmp_path):

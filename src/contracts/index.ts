@@ -87,6 +87,8 @@ export const metaFormat = metaJson as unknown as {
   post: PostConfig;
   /** Generator structures (sizes.arch) and the sizes each one's metadata must state as positive integers. */
   structures: Record<string, string[]>;
+  /** A causal generator's lookahead bound (frames). */
+  causal: { maxLookahead: number };
 };
 
 /** How the generator's weights are stored: as exported, or int8 by python -m s2m.tools.quantize. */

@@ -4,7 +4,8 @@
  *   <s2m-conversation src="talk.ogg" labels="talk.txt" camera="overview" autoplay controls></s2m-conversation>
  *
  * Attributes: src (audio URL), labels (Audacity labels or CSV URL), model (URL stem of <name>.onnx + .json; default
- * the manifest's under <assets>models/), assets (where ort/, vad/, models/ are; default the page's folder), avatars
+ * the manifest's under <assets>models/), live-model (live mode's generator; default the manifest's `live` one with the
+ * default model, else the model itself), assets (where ort/, vad/, models/ are; default the page's folder), avatars
  * (up to three VRM URLs, "-" keeps a seat's built-in one), camera (a stage preset), autoplay, controls. Methods:
  * generate(), play(), pause(), seek(t), setMarking(segments), setStreams(streams), setHeld(who, down). Events:
  * ready, progress, motion, live, status, avatars, error ({message}: a failure is an event, never an exception
@@ -20,7 +21,7 @@ import { CAMERA_PRESETS, type CameraPreset, Stage } from '../stage/stage';
 import { loadSeatAvatars } from './avatars';
 import type { Listener, S2MConversationEvents } from './events';
 import { fetchRecording } from './recording';
-import { acquire, modelStem, release, type Shared } from './shared-clients';
+import { acquire, liveModelStem, modelStem, release, type Shared } from './shared-clients';
 
 export type { S2MConversationEvents } from './events';
 
@@ -45,6 +46,7 @@ export class S2MConversation extends HTMLElement {
     'src',
     'labels',
     'model',
+    'live-model',
     'camera',
     'controls',
     'avatars',
@@ -138,6 +140,8 @@ export class S2MConversation extends HTMLElement {
     else if (LIFE.includes(name as (typeof LIFE)[number])) this.applyLife();
     else if (name === 'controls') this.audio.controls = value !== null;
     else if (name === 'avatars') void this.loadAvatars();
+    else if (name === 'live-model')
+      return; // the next setStreams uses it
     else if (name !== 'assets' || this.getAttribute('src')) void this.generate();
   }
 
@@ -194,6 +198,7 @@ export class S2MConversation extends HTMLElement {
       const session = await LiveSession.start({
         streams,
         client: shared.client,
+        model: await liveModelStem(this.getAttribute('live-model'), this.getAttribute('model'), this.assets),
         assets: this.assets,
         onStatus: (message) => {
           this.say(message);

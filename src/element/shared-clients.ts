@@ -16,17 +16,45 @@ export const modelLoads = { count: 0 };
 /** Clients alive (each holds its Workers): 0 once every element has left the DOM. */
 export const liveClients = (): number => clients.size;
 
+const manifests = new Map<string, Promise<{ default: string; live?: string }>>();
+
+/** <assets>models/manifest.json, fetched once per page. */
+function manifest(assets: string): Promise<{ default: string; live?: string }> {
+  const url = new URL('models/manifest.json', assets).href;
+  let m = manifests.get(url);
+  if (!m) {
+    m = fetch(url).then(async (r) => {
+      if (!r.ok)
+        throw new Error(
+          `${url} is missing (HTTP ${r.status}): copy the assets beside the page (npx s2m-net-web-assets public/), set the element's assets attribute to where they are, or give it a model attribute.`,
+        );
+      return (await r.json()) as { default: string; live?: string };
+    });
+    m.catch(() => manifests.delete(url));
+    manifests.set(url, m);
+  }
+  return m;
+}
+
 /** The model's URL stem: the attribute (relative to the page), else the manifest's default under <assets>models/. */
 export async function modelStem(attr: string | null, assets: string): Promise<string> {
   if (attr) return new URL(attr, document.baseURI).href;
-  const manifest = new URL('models/manifest.json', assets);
-  const r = await fetch(manifest);
-  if (!r.ok)
-    throw new Error(
-      `${manifest.href} is missing (HTTP ${r.status}): copy the assets beside the page (npx s2m-net-web-assets public/), set the element's assets attribute to where they are, or give it a model attribute.`,
-    );
-  const { default: name } = (await r.json()) as { default: string };
-  return new URL(`models/${name}`, assets).href;
+  return new URL(`models/${(await manifest(assets)).default}`, assets).href;
+}
+
+/**
+ * Live mode's generator: the live-model attribute, else (with the default model) the manifest's `live` one, a causal
+ * generator made for the edge of the window; undefined: the element's own model serves live mode too.
+ */
+export async function liveModelStem(
+  liveAttr: string | null,
+  modelAttr: string | null,
+  assets: string,
+): Promise<string | undefined> {
+  if (liveAttr) return new URL(liveAttr, document.baseURI).href;
+  if (modelAttr) return undefined;
+  const live = (await manifest(assets)).live;
+  return live ? new URL(`models/${live}`, assets).href : undefined;
 }
 
 /** The shared client of a model (stem), created and loaded on first use; assets: where ort/ is. */

@@ -271,10 +271,14 @@ export class S2MClient implements Generator {
     } else this.post(msg, [mk.buffer]);
   }
 
-  /** A port on which live mode's Worker asks the loaded model for single windows (src/live/live.worker.ts). */
-  livePort(): MessagePort {
+  /**
+   * A port on which live mode's Worker asks for single windows (src/live/live.worker.ts): from the loaded model, or
+   * from `live`, a model URL stem of its own (live mode's causal generator), loaded beside it in the same Worker.
+   */
+  livePort(live?: string): MessagePort {
     const { port1, port2 } = new MessageChannel();
-    this.post({ type: 'attach', port: port2 }, [port2]);
+    const urls = live ? { modelUrl: `${live}.onnx`, metaUrl: `${live}.json` } : undefined;
+    this.post({ type: 'attach', port: port2, live: urls }, [port2]);
     return port1;
   }
 

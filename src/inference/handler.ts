@@ -7,7 +7,7 @@
 import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 import { checkModelFile, type ModelMeta, validateMeta } from '../model/meta';
 import { createGeneratorSession, type GeneratorSession } from './ort';
-import type { FromInference, LiveWindowReply, LiveWindowRequest, ToInference } from './protocol';
+import type { FromInference, LiveWindowReply, LiveWindowRequest, ModelUrls, ToInference } from './protocol';
 import { planWindows, sliceWindow } from './windows';
 
 export type Post = (msg: FromInference, transfer?: Transferable[]) => void;
@@ -94,6 +94,9 @@ class InferenceHandler {
   private held: { recording: number | undefined; frames: number; norm: Float32Array } | null = null;
   /** One generator run at a time: live windows take turns with a recording's batches. */
   private turn: Promise<unknown> = Promise.resolve();
+  /** Live generators of their own, by model URL. */
+  private readonly liveModels = new Map<string, Promise<{ session: GeneratorSession; meta: ModelMeta }>>();
+  private wasmPaths: string | undefined;
   private readonly post: Post;
   private readonly fetcher: Fetcher;
 
@@ -108,37 +111,62 @@ class InferenceHandler {
       if (msg.type === 'load') await this.load(msg);
       else if (msg.type === 'generate') await this.generate(msg);
       else if (msg.type === 'cancel') this.cancelled.add(msg.id);
-      else if (msg.type === 'attach') this.attach(msg.port);
+      else if (msg.type === 'attach') await this.attach(msg.port, msg.live);
     } catch (e) {
       this.post({ type: 'error', id: 'id' in msg ? msg.id : undefined, message: (e as Error).message ?? String(e) });
     }
   }
 
-  /** Runs the generator on `b` windows once the runs before have ended. */
-  private run(speech: Float32Array, marking: Float32Array, b: number): Promise<Float32Array> {
-    const s = this.session;
+  /** Runs a generator (the loaded one by default) on `b` windows once the runs before have ended. */
+  private run(speech: Float32Array, marking: Float32Array, b: number, s = this.session): Promise<Float32Array> {
     if (!s) return Promise.reject(new Error('The model is not loaded yet.'));
     const r = this.turn.then(() => s.run(speech, marking, b));
     this.turn = r.catch(() => undefined);
     return r;
   }
 
-  /** Live mode: one window of raw features, normalised here, run between a recording's batches. */
-  private async liveWindow(m: LiveWindowRequest): Promise<Float32Array> {
-    if (!this.meta) throw new Error('The model is not loaded yet.');
-    return (await this.run(normaliseInPlace(m.speech, this.meta), m.marking, 1)).slice(0, WINDOW * MOTION_DIM);
+  /** Live mode's generator: its own (loaded once per URL, warmed up) or the loaded model. */
+  private async liveModel(live: ModelUrls | undefined): Promise<{ session: GeneratorSession; meta: ModelMeta }> {
+    if (!live) {
+      if (!this.session || !this.meta) throw new Error('The model is not loaded yet.');
+      return { session: this.session, meta: this.meta };
+    }
+    let got = this.liveModels.get(live.modelUrl);
+    if (!got) {
+      got = (async () => {
+        const meta = await fetchMeta(this.fetcher, live.metaUrl);
+        const bytes = await fetchModel(this.fetcher, meta, live.modelUrl);
+        const session = await createGeneratorSession(bytes, { numThreads: 1, wasmPaths: this.wasmPaths });
+        await warmUp(session);
+        return { session, meta };
+      })();
+      this.liveModels.set(live.modelUrl, got);
+      got.catch(() => this.liveModels.delete(live.modelUrl)); // a failed load is tried again next time
+    }
+    return got;
   }
 
-  /** Answers live mode's window requests on its port. */
-  private attach(port: MessagePort): void {
+  /** Answers live mode's window requests on its port: first the answering generator's metadata (id 0). */
+  private async attach(port: MessagePort, live: ModelUrls | undefined): Promise<void> {
+    let model: { session: GeneratorSession; meta: ModelMeta };
+    try {
+      model = await this.liveModel(live);
+    } catch (err) {
+      port.postMessage({ id: 0, error: (err as Error).message ?? String(err) } satisfies LiveWindowReply);
+      return;
+    }
+    const { session, meta } = model;
     port.onmessage = async (e: MessageEvent<LiveWindowRequest>) => {
       try {
-        const motion = await this.liveWindow(e.data);
+        const { speech, marking } = e.data;
+        const out = await this.run(normaliseInPlace(speech, meta), marking, 1, session);
+        const motion = out.slice(0, WINDOW * MOTION_DIM);
         port.postMessage({ id: e.data.id, motion } satisfies LiveWindowReply, [motion.buffer]);
       } catch (err) {
         port.postMessage({ id: e.data.id, error: (err as Error).message ?? String(err) } satisfies LiveWindowReply);
       }
     };
+    port.postMessage({ id: 0, meta } satisfies LiveWindowReply);
   }
 
   /** The recording's normalised features: those sent with the message, else those held from its last one. */
@@ -156,6 +184,7 @@ class InferenceHandler {
 
   /** Loads the model and its metadata, warms it up and posts 'ready'. */
   private async load(msg: LoadRequest): Promise<void> {
+    this.wasmPaths = msg.wasmPaths;
     this.meta = await fetchMeta(this.fetcher, msg.metaUrl);
     const meta = this.meta;
     const bytes = await fetchModel(this.fetcher, meta, msg.modelUrl);

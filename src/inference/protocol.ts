@@ -2,7 +2,7 @@
 import type { ModelMeta } from '../model/meta';
 
 export type ToInference =
-  | { type: 'load'; modelUrl: string; metaUrl: string; wasmPaths?: string; numThreads: number }
+  | ({ type: 'load'; wasmPaths?: string; numThreads: number } & ModelUrls)
   /**
    * `features` ([frames × 33], raw) come once per recording, with a `recording` number; later generations for the
    * same recording leave them out and the Worker reuses its normalised copy.
@@ -17,12 +17,19 @@ export type ToInference =
       starts?: number[];
     }
   | { type: 'cancel'; id: number }
-  /** A port for live mode's Worker: single windows on request (LiveWindowRequest), answered on the same port. */
-  | { type: 'attach'; port: MessagePort };
+  /**
+   * A port for live mode's Worker: single windows on request (LiveWindowRequest), answered on the same port, by the
+   * loaded model or by `live`, a generator of its own (a causal one: src/model/meta.ts liveLookahead).
+   */
+  | { type: 'attach'; port: MessagePort; live?: ModelUrls };
+
+export type ModelUrls = { modelUrl: string; metaUrl: string };
 
 /** Live mode: one window of raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion. */
 export type LiveWindowRequest = { id: number; speech: Float32Array; marking: Float32Array };
-export type LiveWindowReply = { id: number; motion: Float32Array } | { id: number; error: string };
+/** id 0 comes first: the metadata of the generator that answers (or why it could not be loaded). */
+export type LiveWindowReply =
+  { id: number; motion: Float32Array } | { id: number; error: string } | { id: 0; meta: ModelMeta };
 
 export type FromInference =
   | { type: 'ready'; meta: ModelMeta; threads: number; warmupMs: number }

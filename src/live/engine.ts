@@ -50,6 +50,9 @@ export interface LiveOptions {
   /** 3: one stream per participant (VAD marks); 1: one mixed stream (held keys mark). */
   streams: 1 | 3;
   tick: number;
+  /** Frames heard after the newest frame shown: the generator's lookahead (src/model/meta.ts liveLookahead), 0 for
+   * a generator that is not causal. */
+  lookahead?: number;
   motionMin: ArrayLike<number>;
   motionMax: ArrayLike<number>;
 }
@@ -212,9 +215,14 @@ export class LiveEngine {
     return Math.min(this.featureFrames, ...this.markers.map((m) => m.frames));
   }
 
+  private get ahead(): number {
+    return this.opts.lookahead ?? 0;
+  }
+
   private maybeGenerate(): void {
     const n = this.known();
-    if (this.busy || n - this.generated < this.opts.tick || n < 2) return;
+    const shown = n - this.ahead; // the newest frame whose lookahead has been heard
+    if (this.busy || shown - this.generated < this.opts.tick || shown < 2) return;
     this.busy = true;
     void this.generateTo(n)
       .catch((e) => {
@@ -239,18 +247,22 @@ export class LiveEngine {
       speech.set(this.features.subarray(row * SPEECH_DIM, (row + 1) * SPEECH_DIM), r * SPEECH_DIM);
       for (let p = 0; p < PEOPLE; p++) marking[r * PEOPLE + p] = this.mark(p, k);
     }
-    let count = n - this.generated;
-    if (count > WINDOW - 2) {
+    // the window's last `ahead` frames are speech heard after the frames shown now
+    const rows = WINDOW - this.ahead;
+    const shown = n - this.ahead;
+    let count = shown - this.generated;
+    if (count > rows - 2) {
       this.dropped++;
-      this.generated = n - (WINDOW - 2);
-      count = WINDOW - 2;
+      this.generated = shown - (rows - 2);
+      count = rows - 2;
     }
-    const told = marking.slice((WINDOW - count) * PEOPLE); // the generator may take (transfer) its inputs
+    const told = marking.slice((rows - count) * PEOPLE, rows * PEOPLE); // the generator may take its inputs
     const out = await this.deps.generate(speech, marking);
     if (this.closed) return;
-    const motion = denormalize(this.joiner.append(out, count), this.opts.motionMin, this.opts.motionMax, true);
+    const win = out.subarray(0, rows * MOTION_DIM);
+    const motion = denormalize(this.joiner.append(win, count), this.opts.motionMin, this.opts.motionMax, true);
     const first = this.generated;
-    this.generated = n;
+    this.generated = shown;
     this.onFrames({
       first,
       count,

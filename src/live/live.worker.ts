@@ -7,6 +7,7 @@
 import { featureConfig, PEOPLE, SPEECH_DIM, VAD_FRAME, WINDOW } from '../contracts';
 import { createVadSession, type VadStream } from '../inference/ort';
 import type { LiveWindowReply, LiveWindowRequest } from '../inference/protocol';
+import { liveLookahead, type ModelMeta } from '../model/meta';
 import { LiveEngine } from './engine';
 import type { CaptureBlock, FromLive, ToLive } from './protocol';
 import { StreamResampler } from './resample';
@@ -40,12 +41,21 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
   let vadMs = 0;
   const pending = new Map<number, { resolve: (x: Float32Array) => void; reject: (e: Error) => void }>();
   let nextId = 1;
+  let model!: (meta: ModelMeta | Error) => void;
+  const answering = new Promise<ModelMeta | Error>((r) => {
+    model = r;
+  });
   m.generator.onmessage = (e: MessageEvent<LiveWindowReply>) => {
-    const p = pending.get(e.data.id);
-    pending.delete(e.data.id);
-    if ('error' in e.data) p?.reject(new Error(e.data.error));
-    else p?.resolve(e.data.motion);
+    const d = e.data;
+    if ('meta' in d) return model(d.meta);
+    if (d.id === 0 && 'error' in d) return model(new Error(d.error));
+    const p = pending.get(d.id);
+    pending.delete(d.id);
+    if ('error' in d) p?.reject(new Error(d.error));
+    else p?.resolve(d.motion);
   };
+  const meta = await answering; // the generator's metadata: its lookahead and motion range
+  if (meta instanceof Error) throw meta;
   const generate = (speech: Float32Array, marking: Float32Array) =>
     new Promise<Float32Array>((resolve, reject) => {
       const id = nextId++;
@@ -63,7 +73,13 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
   vadMs = 0;
   engine = new LiveEngine(
     { vad, generate },
-    { streams: m.streams, tick: m.tick, motionMin: m.motionMin, motionMax: m.motionMax },
+    {
+      streams: m.streams,
+      tick: m.tick,
+      lookahead: liveLookahead(meta),
+      motionMin: meta.motionRange.min,
+      motionMax: meta.motionRange.max,
+    },
     (f) => {
       post({ type: 'frames', vadMs, t0, ...f }, [f.motion.buffer, f.marking.buffer]);
       vadMs = 0;

@@ -11,9 +11,7 @@ export type ToLive =
       sampleRate: number;
       vadModelUrl: string;
       wasmPaths: string;
-      motionMin: number[];
-      motionMax: number[];
-      /** From S2MClient.livePort(): the loaded generator. */
+      /** From S2MClient.livePort(): the generator; its first message is its metadata. */
       generator: MessagePort;
       /** From the capture worklet: { channels: Float32Array[] } per block. */
       audio: MessagePort;

@@ -19,8 +19,11 @@ import { quantile } from './quantile';
 export interface LiveOptions {
   /** One MediaStream per participant (3), or one mixed stream (1) marked with setHeld (keys 1/2/3). */
   streams: MediaStream[];
-  /** A client whose model is loaded (its generator serves the live windows too). */
+  /** A client whose model is loaded (its Worker serves the live windows). */
   client: S2MClient;
+  /** URL stem of live mode's own generator (a causal one, models/manifest.json `live`), loaded in the client's
+   * Worker beside its model; without it the client's model serves live mode too. */
+  model?: string;
   /** Where vad/ and ort/ are (the page's folder by default). */
   assets?: string;
   /** Frames between generator runs (default 2: 67 ms; the generator takes ~15 ms a window on 2 cores). */
@@ -88,8 +91,7 @@ export class LiveSession {
   /** Start live motion; rejects with a LiveError naming the problem (bad streams, no model, assets missing). */
   static async start(o: LiveOptions): Promise<LiveSession> {
     checkStreams(o.streams);
-    const meta = o.client.meta;
-    if (!meta) throw new LiveError('Load the model first (S2MClient.load), then start live mode.');
+    if (!o.client.meta) throw new LiveError('Load the model first (S2MClient.load), then start live mode.');
     let done!: (e?: Error) => void;
     const ready = new Promise<void>((res, rej) => {
       done = (e) => (e ? rej(e) : res());
@@ -98,7 +100,7 @@ export class LiveSession {
     try {
       const assets = o.assets ?? document.baseURI;
       const audio = new MessageChannel();
-      const generator = o.client.livePort();
+      const generator = o.client.livePort(o.model);
       s.worker.onmessage = (e: MessageEvent<FromLive>) => s.onMessage(e.data);
       s.worker.onerror = (e) => s.fail(`Live mode's Worker failed (${e.message || 'no reason given'}).`);
       s.post(
@@ -109,8 +111,6 @@ export class LiveSession {
           sampleRate: s.ctx.sampleRate,
           vadModelUrl: new URL('vad/silero_vad_v5.onnx', assets).href,
           wasmPaths: new URL('ort/', assets).href,
-          motionMin: Array.from(meta.motionRange.min),
-          motionMax: Array.from(meta.motionRange.max),
           generator,
           audio: audio.port2,
         },

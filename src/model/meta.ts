@@ -87,6 +87,29 @@ function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string):
   }
 }
 
+/** Throws unless a causal generator states its lookahead (contracts/model-meta.json `causal`). */
+function checkCausal(sizes: ModelMeta['sizes'], source: string, fix: string): void {
+  const causal = sizes?.causal ?? false;
+  if (typeof causal !== 'boolean')
+    throw new ModelMetaError(
+      `${source}: sizes.causal is ${JSON.stringify(causal)}; it must be true or false.`,
+      'causal',
+    );
+  const ahead = sizes.lookahead;
+  const most = metaFormat.causal.maxLookahead;
+  if (causal && !(typeof ahead === 'number' && Number.isInteger(ahead) && ahead >= 0 && ahead <= most))
+    throw new ModelMetaError(
+      `${source}: sizes.lookahead is ${JSON.stringify(ahead)}; a causal generator must state the frames it sees ahead as an integer from 0 to ${most}. ${fix}`,
+      'lookahead',
+    );
+}
+
+/** Frames after the newest frame heard that live mode waits for: a causal generator's lookahead, else 0 (a
+ * 'same'-padded generator's frames all see beyond the window's edge; its last frame is the least bad). */
+export function liveLookahead(meta: ModelMeta): number {
+  return meta.sizes.causal === true ? Number(meta.sizes.lookahead) : 0;
+}
+
 /** Returns the metadata typed, or throws ModelMetaError saying what is wrong and what to do. */
 export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta {
   const fix = 'Re-export the model with `python -m s2m.model.export`.';
@@ -115,6 +138,7 @@ export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta
   if (!Number.isInteger(meta.onnxBytes) || meta.onnxBytes <= 0)
     throw new ModelMetaError(`${source}: onnxBytes must be the .onnx file's size in bytes. ${fix}`, 'bytes');
   checkStructure(meta.sizes, source, fix);
+  checkCausal(meta.sizes, source, fix);
   const names = allChannelNames();
   const ch = meta.layout?.channels;
   if (!Array.isArray(ch) || ch.length !== names.length || ch.some((c, i) => c !== names[i])) {
@@ -156,6 +180,24 @@ function armSpeedRatio(t: TestRow, g: TestRow): number | null {
 
 /** How the model scores on its held-out test split (s2m.eval, stored by s2m.model.export), in words; '' if unknown. */
 export function describeScores(meta: ModelMeta): string {
+  const offline = offlineScores(meta);
+  const live = liveScores(meta);
+  return offline && live ? `${offline}; ${live}` : offline || live;
+}
+
+type EdgeGaze = { gaze?: { p50?: number; p95?: number } };
+
+/** s2m.tools.live_edge's gaze timing stored in the metadata (a live generator's), in words; '' without it. */
+function liveScores(meta: ModelMeta): string {
+  const e = (meta.metrics as { liveEdge?: { live?: EdgeGaze; truth?: EdgeGaze } } | undefined)?.liveEdge;
+  const [l, g] = [e?.live?.gaze, e?.truth?.gaze];
+  if (typeof l?.p50 !== 'number' || typeof l.p95 !== 'number' || typeof g?.p50 !== 'number' || typeof g.p95 !== 'number')
+    return '';
+  const ms = (x: number) => `${Math.round(x)}`;
+  return `live, held-out turns: both listeners look at a new speaker ${ms(l.p50)} / ${ms(l.p95)} ms (median / 95th percentile) into the turn (ground truth ${ms(g.p50)} / ${ms(g.p95)} ms)`;
+}
+
+function offlineScores(meta: ModelMeta): string {
   const m = meta.metrics as { test?: TestRow; groundTruth?: TestRow };
   const t = m?.test;
   const g = m?.groundTruth;

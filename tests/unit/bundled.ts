@@ -1,11 +1,8 @@
 import { readFileSync } from 'node:fs';
 
-/** Paths of the bundled model named by public/models/manifest.json. */
-export function bundledModel(): { onnx: string; json: string; name: string } {
-  const manifest = JSON.parse(readFileSync('public/models/manifest.json', 'utf8')) as { default: string };
-  return {
-    name: manifest.default,
-    onnx: `public/models/${manifest.default}.onnx`,
-    json: `public/models/${manifest.default}.json`,
-  };
+/** Paths of a bundled model named by public/models/manifest.json: the app's default, or live mode's. */
+export function bundledModel(role: 'default' | 'live' = 'default'): { onnx: string; json: string; name: string } {
+  const manifest = JSON.parse(readFileSync('public/models/manifest.json', 'utf8')) as Record<string, string>;
+  const name = manifest[role];
+  return { name, onnx: `public/models/${name}.onnx`, json: `public/models/${name}.json` };
 }

@@ -5,7 +5,7 @@ import { join, resolve } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
 import { createInferenceHandler, type Fetcher } from '../../src/inference/handler';
-import type { FromInference } from '../../src/inference/protocol';
+import type { FromInference, LiveWindowReply } from '../../src/inference/protocol';
 import { bundledModel } from './bundled';
 
 const fileFetcher: Fetcher = async (url) => {
@@ -72,6 +72,38 @@ describe('inference Worker protocol with the bundled model (onnxruntime-web WASM
     await handle({ type: 'generate', id: 3, recording: 8, frames, marking });
     expect(msgs.at(-1)).toMatchObject({ type: 'error', id: 3 });
     expect((msgs.at(-1) as { message: string }).message).toMatch(/features of this recording were not sent/);
+  });
+
+  it("answers live mode's port with the loaded model or a live generator of its own, metadata first", async () => {
+    const offline = bundledModel();
+    const live = bundledModel('live');
+    const { msgs, handle } = harness();
+    await handle({ type: 'load', modelUrl: offline.onnx, metaUrl: offline.json, numThreads: 1 });
+    const ask = async (urls?: { modelUrl: string; metaUrl: string }) => {
+      const { port1, port2 } = new MessageChannel();
+      const replies: LiveWindowReply[] = [];
+      port1.onmessage = (e: MessageEvent<LiveWindowReply>) => replies.push(e.data);
+      await handle({ type: 'attach', port: port2, live: urls });
+      const speech = new Float32Array(WINDOW * SPEECH_DIM).map((_, i) => Math.sin(i * 0.01));
+      port1.postMessage({ id: 7, speech, marking: new Float32Array(WINDOW * PEOPLE).fill(1) });
+      for (let i = 0; i < 200 && replies.length < 2; i++) await new Promise((r) => setTimeout(r, 10));
+      port1.close();
+      return replies;
+    };
+    const own = await ask();
+    expect(own[0]).toMatchObject({ id: 0, meta: { name: offline.name } });
+    const causal = await ask({ modelUrl: live.onnx, metaUrl: live.json });
+    expect(causal[0]).toMatchObject({ id: 0, meta: { name: live.name, sizes: { causal: true } } });
+    const motion = (r: LiveWindowReply) => ('motion' in r ? r.motion : new Float32Array(0));
+    for (const r of [own[1], causal[1]]) {
+      expect(r.id).toBe(7);
+      expect(motion(r).length).toBe(WINDOW * MOTION_DIM);
+    }
+    expect(motion(own[1]).some((v, i) => v !== motion(causal[1])[i])).toBe(true); // two generators, two answers
+    const missing = await ask({ modelUrl: 'public/models/nope.onnx', metaUrl: 'public/models/nope.json' });
+    expect(missing).toHaveLength(1);
+    expect(missing[0]).toMatchObject({ id: 0, error: expect.stringContaining('nope.json is missing (HTTP 404)') });
+    expect(msgs.filter((m) => m.type === 'error')).toEqual([]);
   });
 
   it('reports a missing metadata file and a truncated model clearly', async () => {

@@ -10,15 +10,15 @@ import { MOTION_DIM, PEOPLE, WINDOW } from '../../src/contracts';
 import { normaliseInPlace } from '../../src/inference/handler';
 import { createGeneratorSession, createVadSession } from '../../src/inference/ort';
 import { LiveEngine, type LiveFrames } from '../../src/live/engine';
-import { validateMeta } from '../../src/model/meta';
+import { liveLookahead, validateMeta } from '../../src/model/meta';
 import { lookedAt } from '../../src/motion/gaze';
+import { bundledModel } from './bundled';
 import { readWav } from './wav';
 
 const DIR = 'tests/vectors/pipeline';
 
-it('listeners look at each new speaker within a second of the turn, in live mode', async () => {
-  const { model } = JSON.parse(readFileSync(`${DIR}/case.json`, 'utf8')) as { model: string };
-  const stem = `public/models/${model}`;
+it('listeners look at each new speaker within 850 ms of the turn, in live mode (the causal generator)', async () => {
+  const stem = `public/models/${bundledModel('live').name}`; // live mode's causal generator
   const meta = validateMeta(JSON.parse(readFileSync(`${stem}.json`, 'utf8')));
   const gen = await createGeneratorSession(new Uint8Array(readFileSync(`${stem}.onnx`)), { numThreads: 1 });
   const vad = await createVadSession(new Uint8Array(readFileSync('public/vad/silero_vad_v5.onnx')), { numThreads: 1 });
@@ -42,7 +42,13 @@ it('listeners look at each new speaker within a second of the turn, in live mode
       vad: (who, f) => streams[who].step(f),
       generate: async (s, m) => (await gen.run(normaliseInPlace(s, meta), m, 1)).slice(0, WINDOW * MOTION_DIM),
     },
-    { streams: 3, tick: 2, motionMin: meta.motionRange.min, motionMax: meta.motionRange.max },
+    {
+      streams: 3,
+      tick: 2,
+      lookahead: liveLookahead(meta),
+      motionMin: meta.motionRange.min,
+      motionMax: meta.motionRange.max,
+    },
     (f) => got.push(f),
     (e) => {
       throw e;
@@ -67,6 +73,7 @@ it('listeners look at each new speaker within a second of the turn, in live mode
   });
   console.log(`live: both listeners look at the new speaker after ${latencies.map((x) => x.toFixed(0)).join(', ')} ms`);
   expect(latencies.length).toBe(2);
-  for (const ms of latencies) expect(ms).toBeLessThan(1200);
+  // the non-causal offline generator, shown at its windows' edge, took 900 and 967 ms here
+  for (const ms of latencies) expect(ms).toBeLessThan(850);
   expect(PEOPLE).toBe(3);
 }, 120_000);

@@ -73,7 +73,8 @@ class ModelConfig:
     leaky_slope: float = 0.2  # LeakyReLU negative slope
     dec_context: bool = True  # feed the transformed latent z_Y to the first decoder layer at every step (see below)
     frame_context: int = 0  # width of the per-frame encoder projection fed to the decoder (0: off, the paper)
-    lookahead: int = 0  # frames ahead of step t whose encoder output the decoder sees (with frame_context)
+    lookahead: int = 0  # frames ahead of step t it sees: s2m's decoder (with frame_context), a causal conv trunk
+    causal: bool = False  # conv trunk: causal convolutions, frame t sees speech and marking ≤ t + lookahead (live)
     disc_speech: bool = False  # the discriminator also sees the speech features (the paper: marking only)
     conv_width: int = 128  # s2m.model.gesture trunk: channels of its convolutions
     conv_layers: int = 8  # s2m.model.gesture trunk: dilated residual blocks at 15 fps (dilations 1, 2, 4, … 32, 1, …)
@@ -121,6 +122,8 @@ PRESETS: dict[str, ModelConfig] = {
     # The non-regressive generators (s2m.model.gesture): a temporal-convolution trunk with an adversarial head
     # (patch discriminator that sees the speech, feature matching, speed profile) or a motion-token head.
     "conv-gan": ModelConfig(arch="conv-gan", disc_hidden=128),
+    # live mode's generator: the same structure made causal with a 100 ms lookahead (live waits for it)
+    "conv-gan-live": ModelConfig(arch="conv-gan", disc_hidden=128, causal=True, lookahead=3),
     "tokens": ModelConfig(arch="tokens"),
     # For tests only: tiny and fast.
     "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1),

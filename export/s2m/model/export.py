@@ -206,7 +206,17 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--make-default", action="store_true", help="name this model in <out>/manifest.json as the app's default"
     )
+    ap.add_argument(
+        "--make-live",
+        action="store_true",
+        help="name this model in <out>/manifest.json as live mode's generator (a causal one: --preset conv-gan-live)",
+    )
     ap.add_argument("--metrics", type=Path, help="metrics.json written by s2m.eval.evaluate, stored in the metadata")
+    ap.add_argument(
+        "--live-edge",
+        type=Path,
+        help="the JSON s2m.tools.live_edge printed for this model (its live-mode measures), stored in the metadata",
+    )
     ap.add_argument(
         "--data-description",
         help="what the model was trained on, in words (shown in the app); default: "
@@ -233,13 +243,19 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _metrics(path: Path | None) -> dict:
+def _metrics(path: Path | None, live_edge: Path | None = None) -> dict:
     """s2m.eval.evaluate's metrics.json as the metadata stores it: this model's row (its first), the ground truth,
-    the references' headline numbers."""
+    the references' headline numbers; and s2m.tools.live_edge's measures as `liveEdge`."""
+    edge = {}
+    if live_edge:
+        e = json.loads(live_edge.read_text())
+        edge = {"liveEdge": {**{k: e[k] for k in ("split", "lookahead", "tick", "truth", "offline", "live")},
+                             "command": "python -m s2m.tools.live_edge --model <this model>"}}
     if not path:
-        return {}
+        return edge
     ev = json.loads(path.read_text())
     return {
+        **edge,
         "test": ev["methods"][ev["first"]],
         "groundTruth": ev["ground_truth"],
         "tolerance": ev["tolerance"],
@@ -275,7 +291,7 @@ def _trained(a) -> Source:
         trained=True,
         preset=ck["config"].get("preset", a.preset),
         training=training_info(ck, a.checkpoint, a.data, a.data_description, a.machine),
-        metrics=_metrics(a.metrics),
+        metrics=_metrics(a.metrics, a.live_edge),
         stats=(st["feature_mean"], st["feature_std"], st["motion_min"], st["motion_max"]),
     )
 
@@ -321,9 +337,23 @@ def _write_onnx(src: Source, name: str, join: str | None, tmp: Path) -> dict:
     return md
 
 
+def update_manifest(path: Path, roles: dict[str, str]) -> None:
+    """Name a model in manifest.json for some roles ('default': the app's model; 'live': live mode's), keeping the
+    others."""
+    current = json.loads(path.read_text()) if path.exists() else {}
+    write_atomic(path, lambda tmp: tmp.write_text(json.dumps({**current, **roles}) + "\n"))
+
+
 def main(argv=None) -> int:
     a = _parser().parse_args(argv)
     src = _trained(a) if a.checkpoint else _untrained(a)
+    if a.make_live and not src.cfg.causal:
+        print(
+            f"error: --make-live: preset {src.preset!r} is not causal; live mode shows each window's newest frames, "
+            "which a causal generator computes like any other (train one with --preset conv-gan-live)",
+            file=sys.stderr,
+        )
+        return 1
     name = a.name or f"s2m-{src.preset}" + ("" if src.trained else "-untrained")
     a.out.mkdir(parents=True, exist_ok=True)
     onnx_path, json_path = a.out / f"{name}.onnx", a.out / f"{name}.json"
@@ -333,8 +363,9 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 1
     write_atomic(json_path, lambda tmp: tmp.write_text(json.dumps(md, indent=1) + "\n", encoding="utf-8"))
-    if a.make_default:
-        write_atomic(a.out / "manifest.json", lambda tmp: tmp.write_text(json.dumps({"default": name}) + "\n"))
+    roles = [k for k, on in (("default", a.make_default), ("live", a.make_live)) if on]
+    if roles:
+        update_manifest(a.out / "manifest.json", {k: name for k in roles})
     size = onnx_path.stat().st_size / 1e6
     print(f"wrote {onnx_path} ({size:.1f} MB) and {json_path.name}; parity vs torch {md['exportParityMaxAbs']:.1e}")
     return 0

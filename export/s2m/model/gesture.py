@@ -45,37 +45,63 @@ def arm_index(p: int | None = None) -> list[int]:
 
 
 class ResBlock(nn.Module):
-    """Dilated 'same' convolution → LeakyReLU → 1×1 convolution, added to the input."""
+    """Dilated convolution → LeakyReLU → 1×1 convolution, added to the input. 'Same' padding, or causal (all of
+    the padding on the past side: the output at t sees inputs ≤ t)."""
 
-    def __init__(self, w: int, kernel: int, dilation: int, slope: float):
+    def __init__(self, w: int, kernel: int, dilation: int, slope: float, causal: bool = False):
         super().__init__()
-        self.conv = nn.Conv1d(w, w, kernel, padding=dilation * (kernel - 1) // 2, dilation=dilation)
+        reach = dilation * (kernel - 1)
+        self.past = reach if causal else 0  # left padding applied in forward; 'same' padding lives in the conv
+        self.conv = nn.Conv1d(w, w, kernel, padding=0 if causal else reach // 2, dilation=dilation)
         self.mix = nn.Conv1d(w, w, 1)
         self.act = nn.LeakyReLU(slope)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:  # [B, W, T'] → [B, W, T']
-        return x + self.mix(self.act(self.conv(self.act(x))))
+        h = self.act(x)
+        if self.past:
+            h = nn.functional.pad(h, (self.past, 0))
+        return x + self.mix(self.act(self.conv(h)))
 
 
 class Trunk(nn.Module):
     """speech ⊕ marking [B, T, 36] → features [B, W, T]: a stride-2 convolution to 15 fps, dilated residual blocks
     (dilations 1, 2, 4, … : the receptive field spans the whole window), nearest upsampling back to 30 fps and a
-    full-rate convolution that restores the frame timing from the input itself (a skip)."""
+    full-rate convolution that restores the frame timing from the input itself (a skip).
+
+    With ``causal`` (the live generator) every convolution is causal and the output at frame t sees the input up to
+    frame t + ``lookahead`` and nothing later: live mode waits `lookahead` frames and takes the window's frame
+    T − 1 − lookahead, which is computed exactly as any other frame (the window's last `lookahead` frames see the
+    input's last frame repeated). Same weights and shapes as the 'same' trunk."""
 
     def __init__(self, c: ModelConfig):
         super().__init__()
         i, w = c.speech_dim + c.marking_dim, c.conv_width
-        self.down = nn.Conv1d(i, w, 4, stride=2, padding=1)
-        self.blocks = nn.Sequential(*(ResBlock(w, 3, 2 ** (k % 6), c.leaky_slope) for k in range(c.conv_layers)))
-        self.direct = nn.Conv1d(i, w, 5, padding=2)
-        self.up = nn.Conv1d(w, w, 3, padding=1)
+        self.causal, self.ahead = c.causal, c.lookahead if c.causal else 0
+        self.down = nn.Conv1d(i, w, 4, stride=2, padding=0 if c.causal else 1)
+        self.blocks = nn.Sequential(
+            *(ResBlock(w, 3, 2 ** (k % 6), c.leaky_slope, c.causal) for k in range(c.conv_layers))
+        )
+        self.direct = nn.Conv1d(i, w, 5, padding=0 if c.causal else 2)
+        self.up = nn.Conv1d(w, w, 3, padding=0 if c.causal else 1)
         self.act = nn.LeakyReLU(c.leaky_slope)
 
     def forward(self, speech: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
         x = torch.cat([speech, marking], dim=-1).transpose(1, 2)  # [B, 36, T]
+        if self.causal:
+            return self._causal(x)
         h = self.blocks(self.down(x))  # [B, W, T/2]
         h = torch.repeat_interleave(h, 2, dim=2)  # [B, W, T]
         return self.act(self.up(self.act(h + self.direct(x))))  # [B, W, T]
+
+    def _causal(self, x: torch.Tensor) -> torch.Tensor:
+        pad = nn.functional.pad
+        T, A = x.shape[2], self.ahead
+        x = pad(x, (0, A), mode="replicate") if A else x  # [B, 36, T + A]: the frames after the window
+        # down: 15-fps frame j sees 30-fps frames 2j − 3 … 2j, so both 30-fps frames it covers see only their past
+        h = self.blocks(self.down(pad(x, (3, 0))))  # [B, W, ⌈(T + A)/2⌉]
+        h = torch.repeat_interleave(h, 2, dim=2)[:, :, : T + A]
+        h = self.act(h + self.direct(pad(x, (4, 0))))
+        return self.act(self.up(pad(h, (2, 0))))[:, :, A:]  # [B, W, T]: frame t from the input ≤ t + A
 
 
 class ConvGenerator(nn.Module):

@@ -140,6 +140,20 @@ def _validate_structure(sizes: dict, structures: dict) -> None:
         )
 
 
+def _validate_causal(sizes: dict, rule: dict) -> None:
+    """A causal generator states its lookahead (contracts/model-meta.json `causal`)."""
+    causal = sizes.get("causal", False)
+    if not isinstance(causal, bool):
+        raise MetadataError(f"sizes.causal is {causal!r}; it must be true or false", "causal")
+    ahead, most = sizes.get("lookahead"), rule["maxLookahead"]
+    if causal and not (isinstance(ahead, int) and not isinstance(ahead, bool) and 0 <= ahead <= most):
+        raise MetadataError(
+            f"sizes.lookahead is {ahead!r}; a causal generator must state the frames it sees ahead as an integer "
+            f"from 0 to {most}; export the model again with python -m s2m.model.export",
+            "lookahead",
+        )
+
+
 def _validate_head(meta: dict, mm: dict) -> None:
     """Format, required fields, variant and the .onnx file's hash and size."""
     if not isinstance(meta, dict):
@@ -185,4 +199,5 @@ def validate(meta: dict) -> None:
     mm = contracts.load("model-meta")
     _validate_head(meta, mm)
     _validate_structure(meta["sizes"], mm["structures"])
+    _validate_causal(meta["sizes"], mm["causal"])
     _validate_arrays(meta)

@@ -42,6 +42,7 @@ from s2m.data.splits import load_blocks
 from s2m.model import codebook
 from s2m.model.config import preset as get_preset
 from s2m.model.gesture import ARM, CH, PatchDiscriminator, arm_index
+from s2m.model.onnx_init import generator_state
 from s2m.shared import contracts
 from s2m.shared.meta import git_commit
 from s2m.train import checkpoint, selection
@@ -74,7 +75,8 @@ class GestureTrainConfig:
     fm: float = 2.0  # weight of discriminator feature matching (conv-gan)
     ce: float = 1.0  # weight of the token cross-entropy (tokens)
     adv_on_body: int = 0  # 1: the discriminator judges the generated body too; 0: the arms only, on the real body
-    init: str = ""  # start from this checkpoint's generator and discriminator weights (fresh optimisers, step 0)
+    init: str = ""  # start from this checkpoint's generator and discriminator weights, or an exported .onnx's
+    # generator (s2m.model.onnx_init); fresh optimisers, step 0
     val_every: int = 250  # steps between validation runs (0: none)
     checkpoint_every: int = 250  # steps between checkpoints
     log_every: int = 10  # steps between metrics rows
@@ -149,7 +151,9 @@ class GestureRun:
         if self.mcfg.arch == "tokens":
             cb = codebook.fit(self.data.motion, self.data.starts, T, self.mcfg.snippet, self.mcfg.codebook, cfg.seed)
             self.G.codebook.copy_(torch.from_numpy(cb))
-        if cfg.init:
+        if cfg.init.endswith(".onnx"):  # an exported model: the generator's weights only, a fresh discriminator
+            self.G.load_state_dict(generator_state(_path(cfg.init), self.G))
+        elif cfg.init:
             ck = torch.load(_path(cfg.init), map_location="cpu", weights_only=False)
             self.G.load_state_dict(ck["generator"])
             if self.D is not None:

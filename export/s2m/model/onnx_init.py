@@ -1,0 +1,42 @@
+"""A generator's weights read back from its exported .onnx (s2m.model.export names every initializer after the
+torch parameter it came from), so that a bundled model can seed a new training run without its checkpoint:
+
+    python -m s2m.train.gesture --preset conv-gan-live --init public/models/s2m-conv-gan.onnx …
+
+Every tensor of the generator's state must be in the file with the same shape; otherwise the file is refused by name
+with what is missing or different.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+from torch import nn
+
+
+def generator_state(path: Path, generator: nn.Module) -> dict[str, torch.Tensor]:
+    import onnx
+    from onnx import numpy_helper
+
+    try:
+        graph = onnx.load(str(path)).graph
+    except Exception as e:  # a truncated or foreign file
+        raise ValueError(f"{path}: not a readable ONNX model ({e}); give the .onnx that s2m.model.export wrote") from e
+    found = {t.name: numpy_helper.to_array(t) for t in graph.initializer}
+    want = generator.state_dict()
+    missing = [k for k in want if k not in found]
+    wrong = [
+        f"{k} {list(found[k].shape)} (needs {list(v.shape)})"
+        for k, v in want.items()
+        if k in found and tuple(found[k].shape) != tuple(v.shape)
+    ]
+    if missing or wrong:
+        parts = ([f"missing {', '.join(missing[:6])}{' …' if len(missing) > 6 else ''}"] if missing else []) + (
+            [f"different shapes: {', '.join(wrong[:6])}"] if wrong else []
+        )
+        raise ValueError(
+            f"{path}: its weights do not fit this generator ({'; '.join(parts)}); "
+            "initialise from a model of the same structure and sizes"
+        )
+    return {k: torch.from_numpy(found[k].copy()).to(v.dtype) for k, v in want.items()}

@@ -1,0 +1,117 @@
+"""Live mode's generator at the edge of its window, on a held-out split: how soon both listeners look at a new
+speaker, and how much the speakers' arms move, next to the same model generated offline and the ground truth.
+
+    python -m s2m.tools.live_edge --model public/models/s2m-conv-gan [--split test] [--data data/samples]
+
+Live mode (src/live/engine.ts) runs one window every `tick` frames over the last 120 frames heard and shows its
+frames up to `lookahead` before the newest (the model's sizes: 0 unless it is causal). This replays that on the
+split's blocks with their exact features and marking (no voice activity, no joining: the generator alone), so a
+generator can be chosen for live mode on hundreds of turns rather than the benchmark's eight. Prints JSON: per
+source (truth, offline, live) the listeners' gaze latency after each change of speaker (s2m.tools.live_baseline's
+measure: p50 / p95 ms, turns never looked at within 5 s) and the speaking arms' median speed² and pose std per
+interlocutor (s2m.eval.arms).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from s2m import paths
+from s2m.data.splits import load_blocks
+from s2m.eval import arms
+from s2m.shared import contracts
+from s2m.shared import meta as meta_mod
+from s2m.shared.generate import run_windows
+from s2m.shared.marking import segments_from_frames
+from s2m.tools.live_baseline import gaze_latency_ms, turn_changes
+
+T = contracts.WINDOW
+
+
+def lookahead(md: dict) -> int:
+    """Frames live mode waits for after the newest frame it shows (contracts/model-meta.json `causal`)."""
+    return int(md["sizes"]["lookahead"]) if md["sizes"].get("causal") is True else 0
+
+
+def live_frames(gen, speech: np.ndarray, marking: np.ndarray, ahead: int, tick: int = 2, batch: int = 64) -> np.ndarray:
+    """Normalised features [F, 33] + marking [F, 3] → normalised motion [F, 132] as live mode shows it: frame k
+    comes from the window whose newest frame is k + ahead (rounded up to the tick), row T − 1 − ahead − (its lag)."""
+    F = speech.shape[0]
+    ends = list(range(tick - 1, F + ahead, tick))
+    out = np.zeros((F, contracts.MOTION_DIM), np.float32)
+    for i in range(0, len(ends), batch):
+        e = np.asarray(ends[i : i + batch])
+        # before frame 0 a window repeats frame 0, as live mode does (and the block's last frame after its end)
+        idx = np.clip(e[:, None] - T + 1 + np.arange(T)[None], 0, F - 1)
+        y = gen(speech[idx].astype(np.float32), marking[idx].astype(np.float32))
+        for j, end in enumerate(e):
+            for lag in range(tick):  # the tick's frames, newest last
+                k = end - ahead - lag
+                if 0 <= k < F:
+                    out[k] = y[j, T - 1 - ahead - lag]
+    return out
+
+
+def summary(ms: list[float], never: int) -> dict:
+    a = np.asarray(ms)
+    q = {f"p{k}": float(np.percentile(a, k)) for k in (50, 95)} if a.size else {}
+    return {**q, "turns": int(a.size), "never": never}
+
+
+def measure(model: Path, data: Path, split: str, sessions: Path | None, tick: int) -> dict:
+    import onnxruntime as ort
+
+    md = json.loads(Path(f"{model}.json").read_text())
+    meta_mod.validate(md)
+    sess = ort.InferenceSession(f"{model}.onnx", providers=["CPUExecutionProvider"])
+    gen = lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0]  # noqa: E731
+    blocks, stats = load_blocks(data, split, sessions)
+    lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
+    ahead = lookahead(md)
+    got: dict[str, dict] = {k: {"ms": [], "never": 0, "arms": []} for k in ("truth", "offline", "live")}
+    for b in blocks:
+        segs = turn_changes(segments_from_frames(b.marking))
+        motions = {
+            "truth": lo + b.motion * (hi - lo),
+            "offline": run_windows(gen, b.speech, b.marking, md),
+            "live": lo + live_frames(gen, b.speech, b.marking, ahead, tick) * (hi - lo),
+        }
+        for k, m in motions.items():
+            v, n = gaze_latency_ms(m, segs)
+            got[k]["ms"] += v
+            got[k]["never"] += n
+            got[k]["arms"].append(arms.speaking_arms(m, b.marking, b.energy))
+    out = {"model": md["name"], "lookahead": ahead, "tick": tick, "split": split}
+    for k, g in got.items():
+        out[k] = {
+            "gaze": summary(g["ms"], g["never"]),
+            "speed2": arms.pooled(g["arms"], "speed2"),
+            "pose_std": arms.pooled(g["arms"], "pose_std"),
+            "corr": arms.pooled(g["arms"], "corr"),
+        }
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m s2m.tools.live_edge", description=__doc__)
+    ap.add_argument("--model", type=Path, help="model stem (default: the manifest's live model)")
+    ap.add_argument("--data", type=Path, default=Path("data/samples"))
+    ap.add_argument("--sessions", type=Path, default=Path("data/sessions"))
+    ap.add_argument("--split", default="test", choices=["val", "test"])
+    ap.add_argument("--tick", type=int, default=2)
+    a = ap.parse_args(argv)
+    stem = a.model
+    if stem is None:
+        manifest = json.loads((paths.models() / "manifest.json").read_text())
+        stem = paths.models() / manifest.get("live", manifest["default"])
+    sessions = a.sessions if a.sessions.exists() else None
+    print(json.dumps(measure(stem, a.data, a.split, sessions, a.tick), indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
