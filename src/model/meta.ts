@@ -191,7 +191,12 @@ type EdgeGaze = { gaze?: { p50?: number; p95?: number } };
 function liveScores(meta: ModelMeta): string {
   const e = (meta.metrics as { liveEdge?: { live?: EdgeGaze; truth?: EdgeGaze } } | undefined)?.liveEdge;
   const [l, g] = [e?.live?.gaze, e?.truth?.gaze];
-  if (typeof l?.p50 !== 'number' || typeof l.p95 !== 'number' || typeof g?.p50 !== 'number' || typeof g.p95 !== 'number')
+  if (
+    typeof l?.p50 !== 'number' ||
+    typeof l.p95 !== 'number' ||
+    typeof g?.p50 !== 'number' ||
+    typeof g.p95 !== 'number'
+  )
     return '';
   const ms = (x: number) => `${Math.round(x)}`;
   return `live, held-out turns: both listeners look at a new speaker ${ms(l.p50)} / ${ms(l.p95)} ms (median / 95th percentile) into the turn (ground truth ${ms(g.p50)} / ${ms(g.p95)} ms)`;

@@ -249,8 +249,12 @@ def _metrics(path: Path | None, live_edge: Path | None = None) -> dict:
     edge = {}
     if live_edge:
         e = json.loads(live_edge.read_text())
-        edge = {"liveEdge": {**{k: e[k] for k in ("split", "lookahead", "tick", "truth", "offline", "live")},
-                             "command": "python -m s2m.tools.live_edge --model <this model>"}}
+        edge = {
+            "liveEdge": {
+                **{k: e[k] for k in ("split", "lookahead", "tick", "truth", "offline", "live")},
+                "command": "python -m s2m.tools.live_edge --model <this model>",
+            }
+        }
     if not path:
         return edge
     ev = json.loads(path.read_text())
