@@ -151,9 +151,11 @@ void fetch('models/manifest.json')
   .then((r) => r.json())
   .then((meta: ModelMeta) => {
     const ahead = liveLookahead(meta);
-    $('live-model').textContent = ahead
-      ? `Live motion: ${meta.name}, a causal generator that waits ${Math.round((ahead * 1000) / FPS)} ms for the speech after each pose.`
-      : `Live motion: ${meta.name}, each window's newest frames.`;
+    const wait = Math.round((ahead * 1000) / FPS);
+    $('live-model').textContent =
+      meta.sizes.causal !== true
+        ? `Live motion: ${meta.name} (not causal: each window's newest frames).`
+        : `Live motion: ${meta.name}, a causal generator: each pose from the speech up to it${ahead ? ` and ${wait} ms after it, which live mode waits for` : ''}.`;
     $('live-model').title = describeModel(meta);
   })
   .catch(() => undefined);

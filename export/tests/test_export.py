@@ -79,7 +79,7 @@ def test_manifest_roles_are_kept_and_live_mode_takes_only_a_causal_generator(tmp
     assert export.main(["--preset", "conv-gan-live", *out, "--name", "live", "--make-live"]) == 0
     assert json.loads((tmp_path / "manifest.json").read_text()) == {"default": "offline", "live": "live"}
     md = json.loads((tmp_path / "live.json").read_text())
-    assert md["sizes"]["causal"] is True and md["sizes"]["lookahead"] == 3
+    assert md["sizes"]["causal"] is True and md["sizes"]["lookahead"] == 0
     capsys.readouterr()
     assert export.main(["--preset", "conv-gan", *out, "--name", "other", "--make-live"]) == 1
     assert "preset 'conv-gan' is not causal" in capsys.readouterr().err

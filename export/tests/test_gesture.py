@@ -81,7 +81,7 @@ def test_causal_trunk_sees_no_further_than_its_lookahead(ahead):
     """Live mode shows frame T − 1 − lookahead of each window: it must not depend on anything after frame T − 1, and
     frame t on nothing after t + lookahead."""
     torch.manual_seed(1)
-    g = make_generator(preset("conv-gan-live", lookahead=ahead, **SMALL)).eval()
+    g = make_generator(preset("conv-gan-live", **SMALL, lookahead=ahead)).eval()
     s, m = torch.randn(1, 120, 33), (torch.rand(1, 120, 3) > 0.5).float()
     with torch.no_grad():
         y = g(s, m)

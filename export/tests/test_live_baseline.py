@@ -55,3 +55,28 @@ def test_the_corpus_own_listeners_each_change_of_speaker_once(tmp_path):
     assert r["turns"] == 2  # the pause within 0's talk is not a turn
     assert r["gazeMs"] == [300.0, 500.0]
     assert r["never"] == 0 and r["within500"] == 1.0
+
+
+def test_live_edge_shows_each_frame_from_the_row_its_lookahead_before_the_newest():
+    """s2m.tools.live_edge replays live mode: frame k from the window that ends `ahead` frames after it, at row
+    T − 1 − ahead; before frame 0 a window repeats frame 0."""
+    from s2m.shared import contracts
+    from s2m.tools.live_edge import live_frames
+
+    T, F = contracts.WINDOW, 300
+    speech = np.repeat(np.arange(F, dtype=np.float32)[:, None], 33, axis=1)  # each row holds its frame number
+    marking = np.zeros((F, 3), np.float32)
+    for ahead in (0, 3):
+        seen = []
+
+        def gen(s, m, seen=seen, ahead=ahead):
+            seen.append(s[:, -1, 0].copy())  # the newest frame of each window
+            out = np.zeros((s.shape[0], T, 132), np.float32)
+            out[:, :, 0] = s[:, :, 0]  # the generator says which frame each row came from
+            out[:, T - ahead :, 0] = -1  # rows after the one live mode shows must never be shown
+            return out
+
+        y = live_frames(gen, speech, marking, ahead, tick=2, batch=16)
+        assert np.array_equal(y[:, 0], np.arange(F, dtype=np.float32))  # frame k shows row k, never a later one
+        newest = np.concatenate(seen)
+        assert newest.max() == F - 1  # no window reaches past the frames heard

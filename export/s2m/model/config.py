@@ -122,8 +122,10 @@ PRESETS: dict[str, ModelConfig] = {
     # The non-regressive generators (s2m.model.gesture): a temporal-convolution trunk with an adversarial head
     # (patch discriminator that sees the speech, feature matching, speed profile) or a motion-token head.
     "conv-gan": ModelConfig(arch="conv-gan", disc_hidden=128),
-    # live mode's generator: the same structure made causal with a 100 ms lookahead (live waits for it)
-    "conv-gan-live": ModelConfig(arch="conv-gan", disc_hidden=128, causal=True, lookahead=3),
+    # live mode's generator: the same structure made causal (frame t sees nothing after t). A 100 ms lookahead
+    # (lookahead=3, which live mode would wait for) was measured and turned listeners no sooner
+    # (docs/results/live-edge.md)
+    "conv-gan-live": ModelConfig(arch="conv-gan", disc_hidden=128, causal=True, lookahead=0),
     "tokens": ModelConfig(arch="tokens"),
     # For tests only: tiny and fast.
     "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1),

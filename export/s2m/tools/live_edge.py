@@ -2,6 +2,7 @@
 speaker, and how much the speakers' arms move, next to the same model generated offline and the ground truth.
 
     python -m s2m.tools.live_edge --model public/models/s2m-conv-gan [--split test] [--data data/samples]
+    python -m s2m.tools.live_edge --model public/models/s2m-conv-gan --real   # assets/realspeech, no ground truth
 
 Live mode (src/live/engine.ts) runs one window every `tick` frames over the last 120 frames heard and shows its
 frames up to `lookahead` before the newest (the model's sizes: 0 unless it is causal). This replays that on the
@@ -42,6 +43,8 @@ def live_frames(gen, speech: np.ndarray, marking: np.ndarray, ahead: int, tick: 
     comes from the window whose newest frame is k + ahead (rounded up to the tick), row T − 1 − ahead − (its lag)."""
     F = speech.shape[0]
     ends = list(range(tick - 1, F + ahead, tick))
+    if ends[-1] < F - 1 + ahead:  # the last frames: one more window, as live mode's last tick
+        ends.append(F - 1 + ahead)
     out = np.zeros((F, contracts.MOTION_DIM), np.float32)
     for i in range(0, len(ends), batch):
         e = np.asarray(ends[i : i + batch])
@@ -96,6 +99,37 @@ def measure(model: Path, data: Path, split: str, sessions: Path | None, tick: in
     return out
 
 
+def measure_real(model: Path, clips: Path, tick: int) -> dict:
+    """The same replay on the real-speech conversations (s2m.eval.realspeech: assets/realspeech, no ground truth):
+    per conversation, offline and live, the speaking-arm measures and the listeners' gaze latency."""
+    import onnxruntime as ort
+
+    from s2m.eval import realspeech
+    from s2m.shared import features, level
+
+    md = json.loads(Path(f"{model}.json").read_text())
+    meta_mod.validate(md)
+    sess = ort.InferenceSession(f"{model}.onnx", providers=["CPUExecutionProvider"])
+    gen = lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0]  # noqa: E731
+    lo, hi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
+    st = md["featureStats"]
+    out = {"model": md["name"], "lookahead": lookahead(md), "tick": tick, "conversations": {}}
+    for name, spec in json.loads((clips / "conversations.json").read_text())["conversations"].items():
+        audio, marking = realspeech.assemble(spec, clips)
+        x = features.normalize(features.extract(level.normalize(audio)[0]), st["mean"], st["std"])
+        marking = marking[: x.shape[0]]
+        segs = turn_changes(segments_from_frames(marking))
+        row = {}
+        for k, m in (
+            ("offline", run_windows(gen, x, marking, md)),
+            ("live", lo + live_frames(gen, x, marking, lookahead(md), tick) * (hi - lo)),
+        ):
+            v, n = gaze_latency_ms(m, segs)
+            row[k] = {**realspeech.measure(m, marking, audio), "gaze": summary(v, n)}
+        out["conversations"][name] = row
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m s2m.tools.live_edge", description=__doc__)
     ap.add_argument("--model", type=Path, help="model stem (default: the manifest's live model)")
@@ -103,11 +137,16 @@ def main(argv=None) -> int:
     ap.add_argument("--sessions", type=Path, default=Path("data/sessions"))
     ap.add_argument("--split", default="test", choices=["val", "test"])
     ap.add_argument("--tick", type=int, default=2)
+    ap.add_argument("--real", type=Path, nargs="?", const=paths.repo() / "assets" / "realspeech",
+                    help="the real-speech conversations instead (default assets/realspeech)")
     a = ap.parse_args(argv)
     stem = a.model
     if stem is None:
         manifest = json.loads((paths.models() / "manifest.json").read_text())
         stem = paths.models() / manifest.get("live", manifest["default"])
+    if a.real:
+        print(json.dumps(measure_real(stem, a.real, a.tick), indent=1))
+        return 0
     sessions = a.sessions if a.sessions.exists() else None
     print(json.dumps(measure(stem, a.data, a.split, sessions, a.tick), indent=1))
     return 0
