@@ -145,6 +145,10 @@ it('bad input: wrong streams, a muted and an ended track, a model that 404s, rem
     const missing = make({ model: 'models/no-such-model' });
     r.missingModel = await missing.setStreams([voice()]);
     missing.remove();
+    const missingLive = make({ 'live-model': 'models/no-such-live-model' }); // its offline model is fine
+    r.missingLiveModel = await missingLive.setStreams([voice()]);
+    r.missingLiveLeft = missingLive.liveSession === null;
+    missingLive.remove();
     void ctx.close();
     return { r, messages };
   });
@@ -153,6 +157,8 @@ it('bad input: wrong streams, a muted and an ended track, a model that 404s, rem
   expect(out.r.started).toBe(true);
   expect(out.r.stoppedOnRemove).toBe(true);
   expect(out.r.missingModel).toBe(false);
+  expect(out.r.missingLiveModel).toBe(false);
+  expect(out.r.missingLiveLeft).toBe(true);
   expect(out.r.twice).toEqual({ first: false, second: true, streams: 1 });
   const text = out.messages.join('\n');
   expect(text).toMatch(/one stream per participant \(3\) or one mixed stream \(1\), not 0/);
@@ -160,6 +166,7 @@ it('bad input: wrong streams, a muted and an ended track, a model that 404s, rem
   expect(text).toMatch(/Participant 2 is muted/);
   expect(text).toMatch(/Participant 3's stream ended: heard as silence/);
   expect(text).toMatch(/no-such-model\.json is missing: the server answered with an HTML page/);
+  expect(text).toMatch(/no-such-live-model\.json is missing: the server answered with an HTML page/);
   expect(
     app.consoleErrors.filter((e) => !/404/.test(e)),
     app.consoleErrors.join('\n'),

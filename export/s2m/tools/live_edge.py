@@ -137,8 +137,13 @@ def main(argv=None) -> int:
     ap.add_argument("--sessions", type=Path, default=Path("data/sessions"))
     ap.add_argument("--split", default="test", choices=["val", "test"])
     ap.add_argument("--tick", type=int, default=2)
-    ap.add_argument("--real", type=Path, nargs="?", const=paths.repo() / "assets" / "realspeech",
-                    help="the real-speech conversations instead (default assets/realspeech)")
+    ap.add_argument(
+        "--real",
+        type=Path,
+        nargs="?",
+        const=paths.repo() / "assets" / "realspeech",
+        help="the real-speech conversations instead (default assets/realspeech)",
+    )
     a = ap.parse_args(argv)
     stem = a.model
     if stem is None:
