@@ -93,6 +93,12 @@ def test_causal_trunk_sees_no_further_than_its_lookahead(ahead):
             assert int(changed[0]) == t0 - ahead
 
 
+def test_only_the_convolutional_generator_is_built_causal():
+    for arch in ("tokens", "s2m"):
+        with pytest.raises(ValueError, match=f"a '{arch}' generator is not built causal"):
+            make_generator(preset(arch if arch == "tokens" else "small", causal=True))
+
+
 def test_generator_weights_read_back_from_its_onnx(tmp_path):
     from s2m.model.onnx_init import generator_state
 

@@ -58,25 +58,30 @@ def test_the_corpus_own_listeners_each_change_of_speaker_once(tmp_path):
 
 
 def test_live_edge_shows_each_frame_from_the_row_its_lookahead_before_the_newest():
-    """s2m.tools.live_edge replays live mode: frame k from the window that ends `ahead` frames after it, at row
-    T − 1 − ahead; before frame 0 a window repeats frame 0."""
+    """s2m.tools.live_edge replays live mode (src/live/engine.ts, tick 2): frame k from the window whose newest frame
+    is k + ahead rounded up to the tick (windows end at ahead + 1, ahead + 3, …), at that window's row for frame k;
+    before frame 0 a window repeats frame 0."""
     from s2m.shared import contracts
     from s2m.tools.live_edge import live_frames
 
-    T, F = contracts.WINDOW, 300
-    speech = np.repeat(np.arange(F, dtype=np.float32)[:, None], 33, axis=1)  # each row holds its frame number
+    T, F, tick = contracts.WINDOW, 301, 2
+    frame = np.arange(F, dtype=np.float32)
+    speech = np.repeat(frame[:, None], 33, axis=1)  # each row holds its frame number
     marking = np.zeros((F, 3), np.float32)
     for ahead in (0, 3):
-        seen = []
 
-        def gen(s, m, seen=seen, ahead=ahead):
-            seen.append(s[:, -1, 0].copy())  # the newest frame of each window
+        def gen(s, m):
             out = np.zeros((s.shape[0], T, 132), np.float32)
-            out[:, :, 0] = s[:, :, 0]  # the generator says which frame each row came from
-            out[:, T - ahead :, 0] = -1  # rows after the one live mode shows must never be shown
+            out[:, :, 0] = s[:, :, 0]  # which frame each row saw
+            out[:, :, 1] = s[:, -1:, 0]  # the window's newest frame
+            out[:, :, 2] = np.arange(T)  # the row
             return out
 
-        y = live_frames(gen, speech, marking, ahead, tick=2, batch=16)
-        assert np.array_equal(y[:, 0], np.arange(F, dtype=np.float32))  # frame k shows row k, never a later one
-        newest = np.concatenate(seen)
-        assert newest.max() == F - 1  # no window reaches past the frames heard
+        y = live_frames(gen, speech, marking, ahead, tick=tick, batch=16)
+        assert np.array_equal(y[:, 0], frame)  # frame k shows what frame k heard
+        end, row = y[:, 1], y[:, 2]
+        lag = end - frame - ahead  # frames heard after k + ahead when k was shown
+        early = frame < F - ahead - tick  # before the block's end, where windows are clipped
+        assert set(lag[early]) == set(range(tick))
+        assert np.all((end[early] - ahead) % tick == tick - 1)  # the engine's tick phase
+        assert np.array_equal(row[early], T - 1 - ahead - lag[early])

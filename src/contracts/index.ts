@@ -88,7 +88,7 @@ export const metaFormat = metaJson as unknown as {
   /** Generator structures (sizes.arch) and the sizes each one's metadata must state as positive integers. */
   structures: Record<string, string[]>;
   /** A causal generator's lookahead bound (frames). */
-  causal: { maxLookahead: number };
+  causal: { maxLookahead: number; structures: string[] };
 };
 
 /** How the generator's weights are stored: as exported, or int8 by python -m s2m.tools.quantize. */

@@ -97,6 +97,8 @@ class InferenceHandler {
   /** Live generators of their own, by model URL. */
   private readonly liveModels = new Map<string, Promise<{ session: GeneratorSession; meta: ModelMeta }>>();
   private wasmPaths: string | undefined;
+  /** The model's load, once asked for (live generators wait for it). */
+  private loading: Promise<void> | null = null;
   private readonly post: Post;
   private readonly fetcher: Fetcher;
 
@@ -127,8 +129,11 @@ class InferenceHandler {
 
   /** Live mode's generator: its own (loaded once per URL, warmed up) or the loaded model. */
   private async liveModel(live: ModelUrls | undefined): Promise<{ session: GeneratorSession; meta: ModelMeta }> {
+    // the model's load sets up onnxruntime (threads, WASM paths) for every session of this Worker: it goes first
+    if (!this.loading) throw new Error('Load the model first (S2MClient.load), then start live mode.');
+    await this.loading.catch(() => undefined);
     if (!live) {
-      if (!this.session || !this.meta) throw new Error('The model is not loaded yet.');
+      if (!this.session || !this.meta) throw new Error('The model did not load, so live mode has no generator.');
       return { session: this.session, meta: this.meta };
     }
     let got = this.liveModels.get(live.modelUrl);
@@ -137,7 +142,13 @@ class InferenceHandler {
         const meta = await fetchMeta(this.fetcher, live.metaUrl);
         const bytes = await fetchModel(this.fetcher, meta, live.modelUrl);
         const session = await createGeneratorSession(bytes, { numThreads: 1, wasmPaths: this.wasmPaths });
-        await warmUp(session);
+        try {
+          // warmed in turn with a recording's batches (one generator run at a time)
+          await this.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1, session);
+        } catch (e) {
+          await session.release().catch(() => undefined);
+          throw e;
+        }
         return { session, meta };
       })();
       this.liveModels.set(live.modelUrl, got);
@@ -183,8 +194,13 @@ class InferenceHandler {
   }
 
   /** Loads the model and its metadata, warms it up and posts 'ready'. */
-  private async load(msg: LoadRequest): Promise<void> {
+  private load(msg: LoadRequest): Promise<void> {
     this.wasmPaths = msg.wasmPaths;
+    this.loading = this.loadModel(msg);
+    return this.loading;
+  }
+
+  private async loadModel(msg: LoadRequest): Promise<void> {
     this.meta = await fetchMeta(this.fetcher, msg.metaUrl);
     const meta = this.meta;
     const bytes = await fetchModel(this.fetcher, meta, msg.modelUrl);

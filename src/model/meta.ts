@@ -89,10 +89,16 @@ function checkStructure(sizes: ModelMeta['sizes'], source: string, fix: string):
 
 /** Throws unless a causal generator states its lookahead (contracts/model-meta.json `causal`). */
 function checkCausal(sizes: ModelMeta['sizes'], source: string, fix: string): void {
-  const causal = sizes?.causal ?? false;
+  const causal = sizes?.causal === undefined ? false : sizes.causal;
   if (typeof causal !== 'boolean')
     throw new ModelMetaError(
-      `${source}: sizes.causal is ${JSON.stringify(causal)}; it must be true or false.`,
+      `${source}: sizes.causal is ${JSON.stringify(causal)}; it must be true or false. ${fix}`,
+      'causal',
+    );
+  const arch = String(sizes.arch ?? 's2m');
+  if (causal && !metaFormat.causal.structures.includes(arch))
+    throw new ModelMetaError(
+      `${source}: sizes.causal is true for a ${JSON.stringify(arch)} generator, which is not built causal (only ${metaFormat.causal.structures.join(', ')}). ${fix}`,
       'causal',
     );
   const ahead = sizes.lookahead;

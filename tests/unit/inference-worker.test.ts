@@ -100,6 +100,14 @@ describe('inference Worker protocol with the bundled model (onnxruntime-web WASM
       expect(motion(r).length).toBe(WINDOW * MOTION_DIM);
     }
     expect(motion(own[1]).some((v, i) => v !== motion(causal[1])[i])).toBe(true); // two generators, two answers
+    const early = harness(); // a live port before any load: refused (the load sets up onnxruntime for the Worker)
+    const { port1, port2 } = new MessageChannel();
+    const first = new Promise<LiveWindowReply>((r) => {
+      port1.onmessage = (e: MessageEvent<LiveWindowReply>) => r(e.data);
+    });
+    await early.handle({ type: 'attach', port: port2, live: { modelUrl: live.onnx, metaUrl: live.json } });
+    expect(await first).toMatchObject({ id: 0, error: expect.stringContaining('Load the model first') });
+    port1.close();
     const missing = await ask({ modelUrl: 'public/models/nope.onnx', metaUrl: 'public/models/nope.json' });
     expect(missing).toHaveLength(1);
     expect(missing[0]).toMatchObject({ id: 0, error: expect.stringContaining('nope.json is missing (HTTP 404)') });

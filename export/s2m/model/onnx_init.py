@@ -37,6 +37,7 @@ def generator_state(path: Path, generator: nn.Module) -> dict[str, torch.Tensor]
         )
         raise ValueError(
             f"{path}: its weights do not fit this generator ({'; '.join(parts)}); "
-            "initialise from a model of the same structure and sizes"
+            "initialise from the float32 export of a model of the same structure and sizes (an int8 variant's "
+            "weights are quantized)"
         )
     return {k: torch.from_numpy(found[k].copy()).to(v.dtype) for k, v in want.items()}

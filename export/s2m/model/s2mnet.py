@@ -10,6 +10,7 @@ import torch
 from torch import nn
 
 from s2m.model.config import ModelConfig
+from s2m.shared import contracts
 
 
 def _fc_block(i: int, o: int, c: ModelConfig) -> nn.Sequential:
@@ -129,6 +130,9 @@ class Discriminator(nn.Module):
 
 def make_generator(c: ModelConfig, use_transform: bool = True) -> nn.Module:
     """The generator a configuration describes (the one place checkpoints and exports build it from)."""
+    causal = contracts.load("model-meta")["causal"]["structures"]
+    if c.causal and c.arch not in causal:
+        raise ValueError(f"causal=True: a {c.arch!r} generator is not built causal (only {', '.join(causal)})")
     if c.arch == "jin2019":
         from s2m.model.jin2019 import SpeakerListener
 

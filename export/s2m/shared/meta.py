@@ -142,9 +142,17 @@ def _validate_structure(sizes: dict, structures: dict) -> None:
 
 def _validate_causal(sizes: dict, rule: dict) -> None:
     """A causal generator states its lookahead (contracts/model-meta.json `causal`)."""
+    fix = "export the model again with python -m s2m.model.export"
     causal = sizes.get("causal", False)
     if not isinstance(causal, bool):
-        raise MetadataError(f"sizes.causal is {causal!r}; it must be true or false", "causal")
+        raise MetadataError(f"sizes.causal is {causal!r}; it must be true or false; {fix}", "causal")
+    arch = sizes.get("arch", "s2m")
+    if causal and arch not in rule["structures"]:
+        raise MetadataError(
+            f"sizes.causal is true for a {arch!r} generator, which is not built causal (only "
+            f"{', '.join(rule['structures'])}); {fix}",
+            "causal",
+        )
     ahead, most = sizes.get("lookahead"), rule["maxLookahead"]
     if causal and not (isinstance(ahead, int) and not isinstance(ahead, bool) and 0 <= ahead <= most):
         raise MetadataError(

@@ -40,9 +40,12 @@ def lookahead(md: dict) -> int:
 
 def live_frames(gen, speech: np.ndarray, marking: np.ndarray, ahead: int, tick: int = 2, batch: int = 64) -> np.ndarray:
     """Normalised features [F, 33] + marking [F, 3] → normalised motion [F, 132] as live mode shows it: frame k
-    comes from the window whose newest frame is k + ahead (rounded up to the tick), row T − 1 − ahead − (its lag)."""
+    comes from the window whose newest frame is k + ahead rounded up to live mode's tick, at the row that is frame k.
+    The block's last `ahead` frames see its last frame repeated (a stream's end, which live mode never shows)."""
     F = speech.shape[0]
-    ends = list(range(tick - 1, F + ahead, tick))
+    # live mode generates once `tick` more frames can be shown: shown frames 0 … tick − 1 from the window ending at
+    # frame tick − 1 + ahead, and so on
+    ends = list(range(ahead + tick - 1, F + ahead, tick))
     if ends[-1] < F - 1 + ahead:  # the last frames: one more window, as live mode's last tick
         ends.append(F - 1 + ahead)
     out = np.zeros((F, contracts.MOTION_DIM), np.float32)
