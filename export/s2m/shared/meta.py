@@ -157,7 +157,7 @@ def _validate_causal(sizes: dict, rule: dict) -> None:
     if causal and not (isinstance(ahead, int) and not isinstance(ahead, bool) and 0 <= ahead <= most):
         raise MetadataError(
             f"sizes.lookahead is {ahead!r}; a causal generator must state the frames it sees ahead as an integer "
-            f"from 0 to {most}; export the model again with python -m s2m.model.export",
+            f"from 0 to {most}; {fix}",
             "lookahead",
         )
 

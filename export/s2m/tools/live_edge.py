@@ -68,13 +68,18 @@ def summary(ms: list[float], never: int) -> dict:
     return {**q, "turns": int(a.size), "never": never}
 
 
-def measure(model: Path, data: Path, split: str, sessions: Path | None, tick: int) -> dict:
+def _open(model: Path):
+    """A model stem → (its validated metadata, gen(speech [B, 120, 33], marking [B, 120, 3]) → motion)."""
     import onnxruntime as ort
 
     md = json.loads(Path(f"{model}.json").read_text())
     meta_mod.validate(md)
     sess = ort.InferenceSession(f"{model}.onnx", providers=["CPUExecutionProvider"])
-    gen = lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0]  # noqa: E731
+    return md, lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0]
+
+
+def measure(model: Path, data: Path, split: str, sessions: Path | None, tick: int) -> dict:
+    md, gen = _open(model)
     blocks, stats = load_blocks(data, split, sessions)
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     ahead = lookahead(md)
@@ -105,18 +110,14 @@ def measure(model: Path, data: Path, split: str, sessions: Path | None, tick: in
 def measure_real(model: Path, clips: Path, tick: int) -> dict:
     """The same replay on the real-speech conversations (s2m.eval.realspeech: assets/realspeech, no ground truth):
     per conversation, offline and live, the speaking-arm measures and the listeners' gaze latency."""
-    import onnxruntime as ort
-
     from s2m.eval import realspeech
     from s2m.shared import features, level
 
-    md = json.loads(Path(f"{model}.json").read_text())
-    meta_mod.validate(md)
-    sess = ort.InferenceSession(f"{model}.onnx", providers=["CPUExecutionProvider"])
-    gen = lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0]  # noqa: E731
+    md, gen = _open(model)
+    ahead = lookahead(md)
     lo, hi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
     st = md["featureStats"]
-    out = {"model": md["name"], "lookahead": lookahead(md), "tick": tick, "conversations": {}}
+    out = {"model": md["name"], "lookahead": ahead, "tick": tick, "conversations": {}}
     for name, spec in json.loads((clips / "conversations.json").read_text())["conversations"].items():
         audio, marking = realspeech.assemble(spec, clips)
         x = features.normalize(features.extract(level.normalize(audio)[0]), st["mean"], st["std"])
@@ -125,7 +126,7 @@ def measure_real(model: Path, clips: Path, tick: int) -> dict:
         row = {}
         for k, m in (
             ("offline", run_windows(gen, x, marking, md)),
-            ("live", lo + live_frames(gen, x, marking, lookahead(md), tick) * (hi - lo)),
+            ("live", lo + live_frames(gen, x, marking, ahead, tick) * (hi - lo)),
         ):
             v, n = gaze_latency_ms(m, segs)
             row[k] = {**realspeech.measure(m, marking, audio), "gaze": summary(v, n)}
