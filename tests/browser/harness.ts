@@ -70,7 +70,14 @@ export async function openApp(path = ''): Promise<App> {
   const consoleErrors: string[] = [];
   const control = { acceptDialogs: true, dialogs: [] as string[] };
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+  // A failed load's console text has no URL: it is named, so a failure says which file was missing. The browser's
+  // own favicon.ico request for the JSON document that fresh() passes through is not the app's and is left out.
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    const where = m.location().url;
+    if (!m.text().startsWith('Failed to load resource')) consoleErrors.push(m.text());
+    else if (!where.endsWith('/favicon.ico')) consoleErrors.push(`${m.text()}: ${where}`);
+  });
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
   page.on('dialog', (d) => {
     control.dialogs.push(d.message());
