@@ -59,6 +59,13 @@ export const generatorIO = ioJson as unknown as {
   inferenceBatch: number;
   inputs: { name: string; dtype: string; shape: (string | number)[] }[];
   outputs: { name: string; dtype: string; shape: (string | number)[] }[];
+  /** A take's noise, the third input of models whose metadata states sizes.noise > 0 (src/inference/noise.ts). */
+  noise: {
+    name: string;
+    knotFrames: number;
+    maxChannels: number;
+    hash: { seed: number; channel: number; knot: number; draw: number };
+  };
 };
 
 /** The voice-activity model's interface (contracts/vad-io.json). */
@@ -89,6 +96,8 @@ export const metaFormat = metaJson as unknown as {
   structures: Record<string, string[]>;
   /** A causal generator's lookahead bound (frames). */
   causal: { maxLookahead: number; structures: string[] };
+  /** The structures that may take a take's noise input (sizes.noise). */
+  noise: { structures: string[] };
 };
 
 /** How the generator's weights are stored: as exported, or int8 by python -m s2m.tools.quantize. */

@@ -5,7 +5,8 @@
  *
  * Attributes: src (audio URL), labels (Audacity labels or CSV URL), model (URL stem of <name>.onnx + .json; default
  * the manifest's under <assets>models/), live-model (live mode's generator; default the manifest's `live` one with the
- * default model, else the model itself), assets (where ort/, vad/, models/ are; default the page's folder), avatars
+ * default model, else the model itself), take (which sample of the motion a model with a noise input gives, an
+ * integer; default 0), assets (where ort/, vad/, models/ are; default the page's folder), avatars
  * (up to three VRM URLs, "-" keeps a seat's built-in one), camera (a stage preset), autoplay, controls. Methods:
  * generate(), play(), pause(), seek(t), setMarking(segments), setStreams(streams), setHeld(who, down). Events:
  * ready, progress, motion, live, status, avatars, error ({message}: a failure is an event, never an exception
@@ -47,6 +48,7 @@ export class S2MConversation extends HTMLElement {
     'labels',
     'model',
     'live-model',
+    'take',
     'camera',
     'controls',
     'avatars',
@@ -262,7 +264,9 @@ export class S2MConversation extends HTMLElement {
 
   private async run(): Promise<MotionClip> {
     this.say('Generating motion…');
+    const take = this.getAttribute('take');
     const job = this.recording!.generate(this.segments, {
+      take: take === null || take.trim() === '' ? 0 : Number(take),
       onPartial: (clip, marking, done, total) => {
         this.stage?.setMotion(clip, marking);
         this.emit('progress', { stage: 'motion', done, total });

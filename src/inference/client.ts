@@ -211,7 +211,7 @@ export class S2MClient implements Generator {
       return { id, marking, computed: 0, total: starts.length, done: Promise.resolve(clip), cancel: () => {} };
     }
     const done = this.windowsDone({ id, cache, keys, missing, marking, cb, partial });
-    this.sendGenerate(recording, id, marking, missing);
+    this.sendGenerate(recording, id, marking, missing, cb.take ?? 0);
     return { id, marking, computed: missing.length, total: starts.length, done, cancel: () => this.cancel(id) };
   }
 
@@ -253,7 +253,7 @@ export class S2MClient implements Generator {
   }
 
   /** Asks the Worker for the missing windows of the recording under this marking. */
-  private sendGenerate(recording: Recording, id: number, marking: Float32Array, missing: number[]): void {
+  private sendGenerate(recording: Recording, id: number, marking: Float32Array, missing: number[], take: number): void {
     const mk = marking.slice();
     const msg = {
       type: 'generate',
@@ -262,6 +262,7 @@ export class S2MClient implements Generator {
       frames: recording.frames,
       marking: mk,
       starts: missing,
+      take,
     } as const;
     if (recording.id !== this.sentRecording) {
       // the Worker gets this recording's features once (a transferred copy); later generations send the marking only

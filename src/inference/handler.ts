@@ -5,7 +5,8 @@
  * batch (the first batch is a single window, so motion is playable early).
  */
 import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
-import { checkModelFile, type ModelMeta, validateMeta } from '../model/meta';
+import { checkModelFile, type ModelMeta, noiseChannels, validateMeta } from '../model/meta';
+import { noiseFrames } from './noise';
 import { createGeneratorSession, type GeneratorSession } from './ort';
 import type { FromInference, LiveWindowReply, LiveWindowRequest, ModelUrls, ToInference } from './protocol';
 import { planWindows, sliceWindow } from './windows';
@@ -64,25 +65,43 @@ async function fetchModel(fetcher: Fetcher, meta: ModelMeta, modelUrl: string): 
 /** Runs one window of silence through a new session; returns how long it took (ms). */
 async function warmUp(session: GeneratorSession): Promise<number> {
   const t0 = performance.now();
-  await session.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1);
+  await session.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1, silentNoise(session));
   return performance.now() - t0;
 }
 
-/** The generator's inputs for `b` windows from `starts[w]` on: normalised speech and marking, window after window. */
+/** Zero noise for a warm-up window, when the session takes noise. */
+const silentNoise = (s: GeneratorSession) => (s.noise ? new Float32Array(WINDOW * s.noise) : undefined);
+
+/**
+ * Take `take`'s noise for the window whose row 0 is absolute frame `first` (a live window may start before frame 0:
+ * those rows, which repeat frame 0's speech, repeat frame 0's noise too), into out from window `i` on.
+ */
+function windowNoise(take: number, channels: number, first: number, out: Float32Array, i: number): void {
+  const before = Math.min(WINDOW, Math.max(0, -first));
+  const at = i * WINDOW * channels;
+  noiseFrames(take, channels, first + before, WINDOW - before, out, at + before * channels);
+  for (let r = 0; r < before; r++) out.copyWithin(at + r * channels, at + before * channels, at + (before + 1) * channels);
+}
+
+/** The generator's inputs for `b` windows from `starts[w]` on: normalised speech and marking (and the take's noise
+ * when the generator takes it), window after window. */
 function batchInputs(
   norm: Float32Array,
   msg: GenerateRequest,
   starts: number[],
   w: number,
   b: number,
-): { speech: Float32Array; marking: Float32Array } {
+  channels: number,
+): { speech: Float32Array; marking: Float32Array; noise?: Float32Array } {
   const speech = new Float32Array(b * WINDOW * SPEECH_DIM);
   const marking = new Float32Array(b * WINDOW * PEOPLE);
+  const noise = channels ? new Float32Array(b * WINDOW * channels) : undefined;
   for (let i = 0; i < b; i++) {
     sliceWindow(norm, msg.frames, SPEECH_DIM, starts[w + i], WINDOW, speech, i * WINDOW * SPEECH_DIM);
     sliceWindow(msg.marking, msg.frames, PEOPLE, starts[w + i], WINDOW, marking, i * WINDOW * PEOPLE);
+    if (noise) windowNoise(msg.take ?? 0, channels, starts[w + i], noise, i);
   }
-  return { speech, marking };
+  return { speech, marking, noise };
 }
 
 /** The Worker's state (the model, the current recording's features, cancellations) and its answer to each message. */
@@ -120,9 +139,15 @@ class InferenceHandler {
   }
 
   /** Runs a generator (the loaded one by default) on `b` windows once the runs before have ended. */
-  private run(speech: Float32Array, marking: Float32Array, b: number, s = this.session): Promise<Float32Array> {
+  private run(
+    speech: Float32Array,
+    marking: Float32Array,
+    b: number,
+    s = this.session,
+    noise?: Float32Array,
+  ): Promise<Float32Array> {
     if (!s) return Promise.reject(new Error('The model is not loaded yet.'));
-    const r = this.turn.then(() => s.run(speech, marking, b));
+    const r = this.turn.then(() => s.run(speech, marking, b, noise));
     this.turn = r.catch(() => undefined);
     return r;
   }
@@ -141,10 +166,15 @@ class InferenceHandler {
       got = (async () => {
         const meta = await fetchMeta(this.fetcher, live.metaUrl);
         const bytes = await fetchModel(this.fetcher, meta, live.modelUrl);
-        const session = await createGeneratorSession(bytes, { numThreads: 1, wasmPaths: this.wasmPaths });
+        const session = await createGeneratorSession(bytes, {
+          numThreads: 1,
+          wasmPaths: this.wasmPaths,
+          noise: noiseChannels(meta),
+        });
         try {
           // warmed in turn with a recording's batches (one generator run at a time)
-          await this.run(new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE), 1, session);
+          const silence = [new Float32Array(WINDOW * SPEECH_DIM), new Float32Array(WINDOW * PEOPLE)] as const;
+          await this.run(...silence, 1, session, silentNoise(session));
         } catch (e) {
           await session.release().catch(() => undefined);
           throw e;
@@ -169,8 +199,10 @@ class InferenceHandler {
     const { session, meta } = model;
     port.onmessage = async (e: MessageEvent<LiveWindowRequest>) => {
       try {
-        const { speech, marking } = e.data;
-        const out = await this.run(normaliseInPlace(speech, meta), marking, 1, session);
+        const { speech, marking, first } = e.data;
+        let noise: Float32Array | undefined;
+        if (session.noise) windowNoise(0, session.noise, first ?? 0, (noise = new Float32Array(WINDOW * session.noise)), 0);
+        const out = await this.run(normaliseInPlace(speech, meta), marking, 1, session, noise);
         const motion = out.slice(0, WINDOW * MOTION_DIM);
         port.postMessage({ id: e.data.id, motion } satisfies LiveWindowReply, [motion.buffer]);
       } catch (err) {
@@ -207,6 +239,7 @@ class InferenceHandler {
     const session = await createGeneratorSession(bytes, {
       numThreads: msg.numThreads,
       wasmPaths: msg.wasmPaths,
+      noise: noiseChannels(meta),
     });
     this.session = session;
     const warmupMs = await warmUp(session);
@@ -227,8 +260,8 @@ class InferenceHandler {
         return;
       }
       const b = Math.min(w === 0 ? 1 : BATCH, starts.length - w);
-      const { speech, marking } = batchInputs(norm, msg, starts, w, b);
-      const out = (await this.run(speech, marking, b)).slice(0, b * WINDOW * MOTION_DIM);
+      const { speech, marking, noise } = batchInputs(norm, msg, starts, w, b, this.session.noise);
+      const out = (await this.run(speech, marking, b, this.session, noise)).slice(0, b * WINDOW * MOTION_DIM);
       this.post(
         {
           type: 'windows',

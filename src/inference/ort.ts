@@ -9,12 +9,19 @@ export interface SessionOptions {
   /** URL prefix of ort-wasm-simd-threaded.{mjs,wasm}; the browser build serves them from ort/. */
   wasmPaths?: string;
   numThreads: number;
+  /** Channels of the generator's noise input, as its metadata states (0: it has none). */
+  noise?: number;
 }
 
 export interface GeneratorSession {
   threads: number;
-  /** speech [B × 120 × 33], marking [B × 120 × 3] → motion [B × 120 × 132] in [0, 1]. */
-  run(speech: Float32Array, marking: Float32Array, batch: number): Promise<Float32Array>;
+  /** Channels of its noise input (0: none). */
+  noise: number;
+  /**
+   * speech [B × 120 × 33], marking [B × 120 × 3] (and a take's noise [B × 120 × noise] when it has that input:
+   * src/inference/noise.ts) → motion [B × 120 × 132] in [0, 1].
+   */
+  run(speech: Float32Array, marking: Float32Array, batch: number, noise?: Float32Array): Promise<Float32Array>;
   release(): Promise<void>;
 }
 
@@ -59,13 +66,27 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
       );
   }
   if (!session.outputNames.includes(outName)) throw new ModelLoadError(`The model has no output named "${outName}".`);
+  const noise = opts.noise ?? 0;
+  const inNoise = generatorIO.noise.name;
+  if ((noise > 0) !== session.inputNames.includes(inNoise))
+    throw new ModelLoadError(
+      noise > 0
+        ? `The model's metadata states a noise input of ${noise} channels, but the model has no input named "${inNoise}". Export the model and its metadata together with \`python -m s2m.model.export\`.`
+        : `The model has a noise input "${inNoise}" that its metadata does not state (sizes.noise). Export the model and its metadata together with \`python -m s2m.model.export\`.`,
+    );
   return {
     threads,
-    async run(speech, marking, batch) {
-      const feeds = {
+    noise,
+    async run(speech, marking, batch, z) {
+      const feeds: Record<string, ort.Tensor> = {
         [inSpeech]: new ort.Tensor('float32', speech, [batch, WINDOW, SPEECH_DIM]),
         [inMarking]: new ort.Tensor('float32', marking, [batch, WINDOW, PEOPLE]),
       };
+      if (noise > 0) {
+        if (!z || z.length !== batch * WINDOW * noise)
+          throw new Error(`The generator takes a take's noise [${batch} × ${WINDOW} × ${noise}] with every run.`);
+        feeds[inNoise] = new ort.Tensor('float32', z, [batch, WINDOW, noise]);
+      }
       const out = await session.run(feeds);
       const t = out[outName];
       const data = t.data as Float32Array;

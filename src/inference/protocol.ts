@@ -15,6 +15,8 @@ export type ToInference =
       frames: number;
       marking: Float32Array;
       starts?: number[];
+      /** The take (noise seed, a uint32) of a generator with a noise input; 0 when absent. */
+      take?: number;
     }
   | { type: 'cancel'; id: number }
   /**
@@ -25,8 +27,11 @@ export type ToInference =
 
 export type ModelUrls = { modelUrl: string; metaUrl: string };
 
-/** Live mode: one window of raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion. */
-export type LiveWindowRequest = { id: number; speech: Float32Array; marking: Float32Array };
+/**
+ * Live mode: one window of raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion. `first`: the
+ * absolute frame of its row 0 (negative before the stream's frame WINDOW), for a generator's noise (take 0).
+ */
+export type LiveWindowRequest = { id: number; speech: Float32Array; marking: Float32Array; first?: number };
 /** id 0 comes first: the metadata of the generator that answers (or why it could not be loaded). */
 export type LiveWindowReply =
   { id: number; motion: Float32Array } | { id: number; error: string } | { id: 0; meta: ModelMeta };

@@ -14,6 +14,17 @@ export interface GenerateOptions {
   onPartial?: (clip: MotionClip, marking: Float32Array, done: number, total: number) => void;
   /** After batches that did not re-assemble the clip. */
   onProgress?: (done: number, total: number) => void;
+  /**
+   * The take: which sample of the motion a generator with a noise input gives (an integer from 0 to 2³² − 1; the same
+   * take gives the same motion). Default 0; a generator without noise gives one motion for every take.
+   */
+  take?: number;
+}
+
+/** Throws unless `take` is an integer from 0 to 2³² − 1. */
+export function checkTake(take: number): void {
+  if (!Number.isInteger(take) || take < 0 || take > 0xffffffff)
+    throw new RangeError(`The take is ${take}; it must be an integer from 0 to 4294967295 (the same take gives the same motion).`);
 }
 
 /** A generation under way. */
@@ -40,6 +51,7 @@ export class Recording {
   voices: Voices | null = null;
   private cache: WindowCache | null = null;
   private cacheModel: ModelMeta | null = null;
+  private cacheTake = 0;
   private mix: Voices | null = null;
 
   constructor(
@@ -66,9 +78,13 @@ export class Recording {
     const meta = this.generator.meta;
     if (!meta) throw new Error('Load a model first (S2MClient.load).');
     checkSegments(segments, this.duration);
-    if (this.cacheModel !== meta || !this.cache) {
-      this.cache = new WindowCache(this.frames, meta.io.inferenceHop); // windows of another model are not reused
+    const take = opts.take ?? 0;
+    checkTake(take);
+    if (this.cacheModel !== meta || this.cacheTake !== take || !this.cache) {
+      // windows of another model or take are not reused
+      this.cache = new WindowCache(this.frames, meta.io.inferenceHop);
       this.cacheModel = meta;
+      this.cacheTake = take;
     }
     return this.generator.run(this, this.cache, rasterizeMarking(segments, this.frames), opts);
   }

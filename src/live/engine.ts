@@ -27,8 +27,11 @@ const LOUD_ONSET_RMS = 0.01; // −40 dBFS
 export interface LiveDeps {
   /** Speech probability of participant `who`'s next VAD frame. */
   vad(who: number, frame: Float32Array): Promise<number>;
-  /** One generator window: raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion [WINDOW × 132]. */
-  generate(speech: Float32Array, marking: Float32Array): Promise<Float32Array>;
+  /**
+   * One generator window: raw features [WINDOW × 33] and marking [WINDOW × 3] → normalised motion [WINDOW × 132].
+   * `first`: the absolute frame of row 0 (negative while fewer than WINDOW frames were heard), for a noise input.
+   */
+  generate(speech: Float32Array, marking: Float32Array, first: number): Promise<Float32Array>;
 }
 
 export interface LiveFrames {
@@ -257,7 +260,7 @@ export class LiveEngine {
       count = rows - 2;
     }
     const told = marking.slice((rows - count) * PEOPLE, rows * PEOPLE); // the generator may take its inputs
-    const out = await this.deps.generate(speech, marking);
+    const out = await this.deps.generate(speech, marking, n - WINDOW);
     if (this.closed) return;
     const win = out.subarray(0, rows * MOTION_DIM);
     const motion = denormalize(this.joiner.append(win, count), this.opts.motionMin, this.opts.motionMax, true);

@@ -56,11 +56,12 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
   };
   const meta = await answering; // the generator's metadata: its lookahead and motion range
   if (meta instanceof Error) throw meta;
-  const generate = (speech: Float32Array, marking: Float32Array) =>
+  const generate = (speech: Float32Array, marking: Float32Array, first?: number) =>
     new Promise<Float32Array>((resolve, reject) => {
       const id = nextId++;
       pending.set(id, { resolve, reject });
-      m.generator.postMessage({ id, speech, marking } satisfies LiveWindowRequest, [speech.buffer, marking.buffer]);
+      const request = { id, speech, marking, first } satisfies LiveWindowRequest;
+      m.generator.postMessage(request, [speech.buffer, marking.buffer]);
     });
   const vad = async (who: number, frame: Float32Array) => {
     const started = performance.now();

@@ -2,6 +2,7 @@
 import {
   allChannelNames,
   type FeatureConfig,
+  generatorIO,
   MOTION_DIM,
   type ModelVariant,
   metaFormat,
@@ -110,6 +111,28 @@ function checkCausal(sizes: ModelMeta['sizes'], source: string, fix: string): vo
     );
 }
 
+/** Throws unless sizes.noise, the channels of a take's noise input, is valid (contracts/model-meta.json `noise`). */
+function checkNoise(sizes: ModelMeta['sizes'], source: string, fix: string): void {
+  const n = sizes.noise === undefined ? 0 : sizes.noise;
+  const most = generatorIO.noise.maxChannels;
+  if (!(typeof n === 'number' && Number.isInteger(n) && n >= 0 && n <= most))
+    throw new ModelMetaError(
+      `${source}: sizes.noise is ${JSON.stringify(n)}; it must be the noise input's channels, an integer from 0 to ${most}. ${fix}`,
+      'noise',
+    );
+  const arch = String(sizes.arch ?? 's2m');
+  if (n && !metaFormat.noise.structures.includes(arch))
+    throw new ModelMetaError(
+      `${source}: sizes.noise is ${n} for a ${JSON.stringify(arch)} generator, which takes no noise input (only ${metaFormat.noise.structures.join(', ')}). ${fix}`,
+      'noise',
+    );
+}
+
+/** The channels of the model's noise input (0: it takes none; its motion is a function of the speech). */
+export function noiseChannels(meta: ModelMeta): number {
+  return Number(meta.sizes.noise ?? 0);
+}
+
 /** Frames after the newest frame heard that live mode waits for: a causal generator's lookahead, else 0 (a
  * 'same'-padded generator's frames all see beyond the window's edge; its last frame is the least bad). */
 export function liveLookahead(meta: ModelMeta): number {
@@ -145,6 +168,7 @@ export function validateMeta(raw: unknown, source = 'model metadata'): ModelMeta
     throw new ModelMetaError(`${source}: onnxBytes must be the .onnx file's size in bytes. ${fix}`, 'bytes');
   checkStructure(meta.sizes, source, fix);
   checkCausal(meta.sizes, source, fix);
+  checkNoise(meta.sizes, source, fix);
   const names = allChannelNames();
   const ch = meta.layout?.channels;
   if (!Array.isArray(ch) || ch.length !== names.length || ch.some((c, i) => c !== names[i])) {

@@ -34,8 +34,18 @@ export interface ProjectView {
 export interface Project {
   audio: StoredFile | null;
   segments: Segment[];
-  /** The generated motion and the marking it was generated from. */
-  motion: { frames: number; data: Float32Array; model: string; trained: boolean; segments?: Segment[] } | null;
+  /**
+   * The generated motion and the marking it was generated from; `take`: which sample of a model with a noise input
+   * (0 when absent).
+   */
+  motion: {
+    frames: number;
+    data: Float32Array;
+    model: string;
+    trained: boolean;
+    segments?: Segment[];
+    take?: number;
+  } | null;
   avatars: AvatarChoice[];
   view: ProjectView;
   /** Each person's voice from their own recording (per-person import): their mouth follows it, not the mix. */
@@ -117,7 +127,7 @@ const MAGIC = 'S2MPROJ1';
 interface Header {
   format?: unknown;
   audio?: StoredRef | null;
-  motion?: { frames: number; data: Ref; model: unknown; trained: unknown; segments?: unknown } | null;
+  motion?: { frames: number; data: Ref; model: unknown; trained: unknown; segments?: unknown; take?: unknown } | null;
   segments?: unknown;
   avatars?: ({ kind?: string; file: StoredRef } | undefined)[];
   view?: Partial<Project['view']>;
@@ -154,6 +164,7 @@ export function encodeProject(p: Project): Blob {
           model: p.motion.model,
           trained: p.motion.trained,
           segments: p.motion.segments,
+          take: p.motion.take ?? 0,
           data: ref(p.motion.data.slice().buffer),
         }
       : null,
@@ -233,7 +244,13 @@ function readMotion(m: NonNullable<Header['motion']>, p: Payload, bad: Bad): Non
     model: String(m.model),
     trained: !!m.trained,
     segments: Array.isArray(m.segments) ? (m.segments as Segment[]) : undefined,
+    take: readTake(m.take),
   };
+}
+
+/** A saved take: an integer from 0 to 2³² − 1, else 0 (the first take). */
+export function readTake(t: unknown): number {
+  return typeof t === 'number' && Number.isInteger(t) && t >= 0 && t <= 0xffffffff ? t : 0;
 }
 
 /** Each seat's avatar: a saved VRM file, otherwise the built-in one. */

@@ -11,6 +11,7 @@ export const els = {
   player: $<HTMLAudioElement>('player'),
   generate: $<HTMLButtonElement>('generate'),
   cancel: $<HTMLButtonElement>('cancel'),
+  take: $<HTMLButtonElement>('take'),
   play: $<HTMLButtonElement>('play'),
   progress: $<HTMLProgressElement>('progress'),
   status: $('status'),

@@ -1,6 +1,6 @@
 /** Generate (or update) the motion from the recording and the marking; cancel. */
 import type { Generation, Recording } from '../../src/inference/recording';
-import type { ModelMeta } from '../../src/model/meta';
+import { type ModelMeta, noiseChannels } from '../../src/model/meta';
 import type { MotionClip } from '../../src/motion/clip';
 import type { Segment } from '../../src/motion/marking';
 import { persist } from './autosave';
@@ -24,12 +24,14 @@ const showProgress = (done: number, total: number) =>
 function startJob(
   recording: Recording,
   segments: Segment[],
+  take: number,
   timing: Timing,
   current: () => boolean,
 ): Generation | null {
   try {
     setProgress(0, 'Generating motion…');
     return recording.generate(segments, {
+      take,
       onPartial: (c, marking, done, total) => {
         if (!current()) return;
         if (!timing.first) {
@@ -49,16 +51,24 @@ function startJob(
 }
 
 /** Keeps the finished motion in the project, shows it and says how long it took. */
-function keepMotion(c: MotionClip, job: Generation, meta: ModelMeta, segments: Segment[], timing: Timing): void {
+function keepMotion(
+  c: MotionClip,
+  job: Generation,
+  meta: ModelMeta,
+  segments: Segment[],
+  take: number,
+  timing: Timing,
+): void {
   performance.mark('s2m:motion-done');
-  state.project.motion = { frames: c.frames, data: c.data, model: meta.name, trained: meta.trained, segments };
+  state.project.motion = { frames: c.frames, data: c.data, model: meta.name, trained: meta.trained, segments, take };
   setClip(c, job.marking);
   markingChanged(); // the overlap warning comes back after the messages were cleared
   persist('motion');
   const which =
-    job.computed === job.total
+    (job.computed === job.total
       ? `${job.total} windows`
-      : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`;
+      : `${job.computed} of ${job.total} windows regenerated (the rest unchanged)`) +
+    (noiseChannels(meta) ? `, take ${take + 1}` : '');
   setProgress(
     null,
     'Motion ready: press Play (or Space) to watch.',
@@ -88,8 +98,11 @@ async function awaitJob(job: Generation, current: () => boolean, keep: (c: Motio
   }
 }
 
-/** Generates (or updates) the motion of the open recording from its marking. */
-export async function generate(): Promise<void> {
+/**
+ * Generates (or updates) the motion of the open recording from its marking: the shown motion's take, or `take` (a
+ * generator with a noise input gives another sample of the motion for each take).
+ */
+export async function generate(take = state.project.motion?.take ?? 0): Promise<void> {
   const { audio, recording } = state;
   const meta = client.meta;
   if (!audio || !recording || !meta) return;
@@ -104,12 +117,13 @@ export async function generate(): Promise<void> {
   /** The job's result belongs to this recording only: if another replaced it meanwhile, the result is dropped. */
   const current = () => state.recording === recording;
   syncVoices();
-  const job = startJob(recording, segments, timing, current);
+  const job = startJob(recording, segments, take, timing, current);
   if (!job) return;
-  await awaitJob(job, current, (c) => keepMotion(c, job, meta, segments, timing));
+  await awaitJob(job, current, (c) => keepMotion(c, job, meta, segments, take, timing));
 }
 
 export function installGenerate(): void {
   els.generate.addEventListener('click', () => void generate());
+  els.take.addEventListener('click', () => void generate(((state.project.motion?.take ?? 0) + 1) >>> 0));
   els.cancel.addEventListener('click', () => state.running?.cancel());
 }

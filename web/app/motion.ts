@@ -2,6 +2,7 @@
  * The motion shown on the stage and the Generate button's state: whether
  * there is motion, and whether it is up to date with the marking.
  */
+import { noiseChannels } from '../../src/model/meta';
 import type { MotionClip } from '../../src/motion/clip';
 import { sameSegments } from '../../src/timeline/edit';
 import { els } from './dom';
@@ -24,6 +25,10 @@ export function refreshButtons(): void {
       : 'The motion matches the marking; press to generate it again';
   b.classList.toggle('stale', stale);
   b.disabled = !state.audio || !state.recording || !client.meta || state.running !== null;
+  // another take: only a generator with a noise input has more than one
+  els.take.hidden = !client.meta || noiseChannels(client.meta) === 0 || !state.clip;
+  els.take.disabled = b.disabled;
+  els.take.textContent = `Another take (now ${(state.project.motion?.take ?? 0) + 1})`;
   els.play.disabled = !state.audio;
 }
 

@@ -1,5 +1,6 @@
 """The generators an evaluation compares: exported ONNX models (with their own normalisation) and training
-checkpoints, each as gen(speech [B, 120, 33], marking [B, 120, 3]) → motion [B, 120, 132] in the corpus's units."""
+checkpoints, each as gen(speech [B, 120, 33], marking [B, 120, 3][, noise]) → motion [B, 120, 132] in the corpus's
+units (gen.noise: its noise channels, s2m.shared.generate.run_windows)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ def onnx_method(path: Path, stats: dict):
     import onnxruntime as ort
 
     from s2m.shared import meta as meta_mod
+    from s2m.shared.generate import onnx_generator
 
     path = Path(path)
     stem = path.with_suffix("") if path.suffix == ".onnx" else path
@@ -46,11 +48,14 @@ def onnx_method(path: Path, stats: dict):
     clo, chi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     mlo, mhi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
 
-    def gen(s, m):
+    run = onnx_generator(sess, md)
+
+    def gen(s, m, z=None):
         x = ((s * cs + cm - mm) / ms).astype(np.float32)  # corpus z-scores → the model's
-        y = sess.run(["motion"], {"speech": x, "marking": m})[0]
+        y = run(x, m, z)
         return ((mlo + y * (mhi - mlo) - clo) / (chi - clo)).astype(np.float32)  # the model's range → the corpus's
 
+    gen.noise = run.noise
     return gen, md
 
 
@@ -63,8 +68,10 @@ def checkpoint_method(path: Path):
     ck = torch.load(path, map_location="cpu", weights_only=False)
     g = load_generator(ck)
 
-    def gen(s, m):
+    def gen(s, m, z=None):
         with torch.no_grad():
-            return g(torch.from_numpy(s), torch.from_numpy(m)).numpy()
+            noise = () if z is None else (torch.from_numpy(z),)
+            return g(torch.from_numpy(s), torch.from_numpy(m), *noise).numpy()
 
+    gen.noise = int(ck["config"]["model"].get("noise", 0))
     return gen, ck

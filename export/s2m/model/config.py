@@ -75,6 +75,7 @@ class ModelConfig:
     frame_context: int = 0  # width of the per-frame encoder projection fed to the decoder (0: off, the paper)
     lookahead: int = 0  # frames ahead of step t it sees: s2m's decoder (with frame_context), a causal conv trunk
     causal: bool = False  # conv trunk: causal convolutions, frame t sees speech and marking ≤ t + lookahead (live)
+    noise: int = 0  # conv trunk: channels of the take's noise input (s2m.shared.noise; 0: none, a function of speech)
     disc_speech: bool = False  # the discriminator also sees the speech features (the paper: marking only)
     conv_width: int = 128  # s2m.model.gesture trunk: channels of its convolutions
     conv_layers: int = 8  # s2m.model.gesture trunk: dilated residual blocks at 15 fps (dilations 1, 2, 4, … 32, 1, …)
@@ -125,6 +126,8 @@ PRESETS: dict[str, ModelConfig] = {
     # live mode's generator: the same structure made causal (frame t sees nothing after t). A 100 ms lookahead
     # (lookahead=3, which live mode would wait for) was measured and turned listeners no sooner
     # (docs/results/live-edge.md)
+    # the bundled structure with a take's noise input (s2m.shared.noise): a sample of the motion for the speech
+    "conv-gan-noise": ModelConfig(arch="conv-gan", disc_hidden=128, noise=8),
     "conv-gan-live": ModelConfig(arch="conv-gan", disc_hidden=128, causal=True, lookahead=0),
     "tokens": ModelConfig(arch="tokens"),
     # For tests only: tiny and fast.
@@ -144,7 +147,7 @@ def preset(name: str, **overrides) -> ModelConfig:
 def expected_generator_params(c: ModelConfig) -> int:
     """Parameter count of the generator computed from the sizes alone."""
     if c.arch in ("conv-gan", "tokens"):
-        i, w = c.speech_dim + c.marking_dim, c.conv_width
+        i, w = c.speech_dim + c.marking_dim + c.noise, c.conv_width
         n = (i * 4 * w + w) + c.conv_layers * (w * w * 3 + w + w * w + w) + (i * 5 * w + w) + (w * w * 3 + w)
         n += w * c.motion_dim + c.motion_dim
         if c.arch == "tokens":

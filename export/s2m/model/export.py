@@ -47,11 +47,22 @@ def _same_shape(got: list, want: list) -> bool:
     return len(got) == len(want) and all(g == w or (g == "?" and w != "B") for g, w in zip(got, want, strict=True))
 
 
-def check_io(path: Path) -> None:
+def contract_io(noise: int = 0) -> dict:
+    """The contract's inputs and outputs, with the noise input [B, T, noise] of a generator that takes one."""
+    io = contracts.load("generator-io")
+    extra = [{"name": io["noise"]["name"], "dtype": "float32", "shape": ["B", io["windowFrames"], noise]}]
+    return {**io, "inputs": io["inputs"] + (extra if noise else [])}
+
+
+def _noise(gen: torch.nn.Module) -> int:
+    return int(getattr(getattr(gen, "c", None), "noise", 0) or 0)
+
+
+def check_io(path: Path, noise: int = 0) -> None:
     """Raise ContractError naming every difference between the graph's inputs/outputs and the contract's."""
     import onnxruntime as ort
 
-    io = contracts.load("generator-io")
+    io = contract_io(noise)
     sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     dtype = {"float32": "tensor(float)"}
     diffs = []
@@ -79,7 +90,8 @@ def check_io(path: Path) -> None:
 
 def export_onnx(gen: torch.nn.Module, path: Path, opset: int = 17) -> None:
     gen.eval()
-    io = contracts.load("generator-io")
+    n = _noise(gen)
+    io = contract_io(n)
     T = io["windowFrames"]
     speech = torch.zeros(2, T, contracts.SPEECH_DIM)
     marking = torch.zeros(2, T, contracts.MARKING_DIM)
@@ -88,7 +100,7 @@ def export_onnx(gen: torch.nn.Module, path: Path, opset: int = 17) -> None:
     with torch.no_grad():
         torch.onnx.export(
             gen,
-            (speech, marking),
+            (speech, marking, torch.zeros(2, T, n)) if n else (speech, marking),
             str(path),
             input_names=names_in,
             output_names=names_out,
@@ -106,12 +118,16 @@ def check_parity(gen: torch.nn.Module, path: Path, batch_sizes=(1, 3, 5), seed: 
     rng = np.random.default_rng(seed)
     worst = 0.0
     gen.eval()
+    n = _noise(gen)
     for b in batch_sizes:
         s = rng.standard_normal((b, contracts.WINDOW, contracts.SPEECH_DIM)).astype(np.float32)
         m = (rng.random((b, contracts.WINDOW, contracts.MARKING_DIM)) > 0.5).astype(np.float32)
+        z = rng.standard_normal((b, contracts.WINDOW, n)).astype(np.float32)
+        inputs = (s, m, z) if n else (s, m)
         with torch.no_grad():
-            ref = gen(torch.from_numpy(s), torch.from_numpy(m)).numpy()
-        got = sess.run(["motion"], {"speech": s, "marking": m})[0]
+            ref = gen(*map(torch.from_numpy, inputs)).numpy()
+        names = [i["name"] for i in contract_io(n)["inputs"]]
+        got = sess.run(["motion"], dict(zip(names, inputs, strict=True)))[0]
         worst = max(worst, float(np.abs(ref - got).max()))
     return worst
 
@@ -317,7 +333,7 @@ def _untrained(a) -> Source:
 def _write_onnx(src: Source, name: str, join: str | None, tmp: Path) -> dict:
     """The graph, checked against torch, and its metadata (validated)."""
     export_onnx(src.gen, tmp)
-    check_io(tmp)
+    check_io(tmp, src.cfg.noise)
     err = check_parity(src.gen, tmp)
     if err > 1e-5:
         raise ParityError(f"onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written")

@@ -75,7 +75,8 @@ class Trunk(nn.Module):
 
     def __init__(self, c: ModelConfig):
         super().__init__()
-        i, w = c.speech_dim + c.marking_dim, c.conv_width
+        i, w = c.speech_dim + c.marking_dim + c.noise, c.conv_width
+        self.noise = c.noise
         self.causal, self.ahead = c.causal, c.lookahead if c.causal else 0
         self.down = nn.Conv1d(i, w, 4, stride=2, padding=0 if c.causal else 1)
         self.blocks = nn.Sequential(
@@ -85,8 +86,11 @@ class Trunk(nn.Module):
         self.up = nn.Conv1d(w, w, 3, padding=0 if c.causal else 1)
         self.act = nn.LeakyReLU(c.leaky_slope)
 
-    def forward(self, speech: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
-        x = torch.cat([speech, marking], dim=-1).transpose(1, 2)  # [B, 36, T]
+    def forward(self, speech: torch.Tensor, marking: torch.Tensor, noise: torch.Tensor | None = None) -> torch.Tensor:
+        if self.noise and (noise is None or noise.shape[-1] != self.noise):
+            raise ValueError(f"this trunk takes {self.noise} noise channels (s2m.shared.noise); got {_shape(noise)}")
+        parts = [speech, marking] + ([noise] if self.noise else [])
+        x = torch.cat(parts, dim=-1).transpose(1, 2)  # [B, 36 + N, T]
         if self.causal:
             return self._causal(x)
         h = self.blocks(self.down(x))  # [B, W, T/2]
@@ -104,8 +108,13 @@ class Trunk(nn.Module):
         return self.act(self.up(pad(h, (2, 0))))[:, :, A:]  # [B, W, T]: frame t from the input ≤ t + A
 
 
+def _shape(t: torch.Tensor | None) -> str:
+    return "none" if t is None else f"shape {list(t.shape)}"
+
+
 class ConvGenerator(nn.Module):
-    """The `conv-gan` generator: trunk → 1×1 → sigmoid, every channel."""
+    """The `conv-gan` generator: trunk → 1×1 → sigmoid, every channel. With ``noise`` channels it also takes the
+    take's noise [B, T, N] (s2m.shared.noise): a sample of the motion, not a function of the speech alone."""
 
     def __init__(self, c: ModelConfig):
         super().__init__()
@@ -113,8 +122,8 @@ class ConvGenerator(nn.Module):
         self.trunk = Trunk(c)
         self.head = nn.Conv1d(c.conv_width, c.motion_dim, 1)
 
-    def forward(self, speech: torch.Tensor, marking: torch.Tensor) -> torch.Tensor:
-        return torch.sigmoid(self.head(self.trunk(speech, marking))).transpose(1, 2)  # [B, T, K]
+    def forward(self, speech: torch.Tensor, marking: torch.Tensor, noise: torch.Tensor | None = None) -> torch.Tensor:
+        return torch.sigmoid(self.head(self.trunk(speech, marking, noise))).transpose(1, 2)  # [B, T, K]
 
 
 def hann(n: int) -> torch.Tensor:

@@ -133,6 +133,8 @@ def make_generator(c: ModelConfig, use_transform: bool = True) -> nn.Module:
     causal = contracts.load("model-meta")["causal"]["structures"]
     if c.causal and c.arch not in causal:
         raise ValueError(f"causal=True: a {c.arch!r} generator is not built causal (only {', '.join(causal)})")
+    if c.noise and c.arch != "conv-gan":
+        raise ValueError(f"noise={c.noise}: a {c.arch!r} generator takes no noise input (only 'conv-gan')")
     if c.arch == "jin2019":
         from s2m.model.jin2019 import SpeakerListener
 

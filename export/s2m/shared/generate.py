@@ -20,14 +20,27 @@ from pathlib import Path
 import numpy as np
 
 from s2m import paths
-from s2m.shared import contracts, features, level, post
+from s2m.shared import contracts, features, level, noise, post
 from s2m.shared import meta as meta_mod
 from s2m.shared.audio import load as load_audio
 from s2m.shared.labels import LabelError, read_labels
 from s2m.shared.marking import rasterize
 
 
-def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.ndarray:
+def onnx_generator(sess, md: dict):
+    """gen(speech, marking[, noise]) of an onnxruntime session of a model with metadata md; gen.noise is its noise
+    channels (0: it takes no noise input)."""
+    n = int(md.get("sizes", {}).get("noise", 0) or 0)
+
+    def gen(s, m, z=None):
+        feeds = {"speech": s, "marking": m, **({noise.SPEC["name"]: z} if n else {})}
+        return sess.run(["motion"], feeds)[0]
+
+    gen.noise = n
+    return gen
+
+
+def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path, take: int = 0) -> np.ndarray:
     import onnxruntime as ort
 
     md = json.loads(Path(f"{model_stem}.json").read_text())
@@ -37,13 +50,15 @@ def generate(audio16k: np.ndarray, marking: np.ndarray, model_stem: Path) -> np.
     f = features.extract(level.normalize(audio16k)[0])  # the corpus's level first (contracts/speech-level.json)
     frames = f.shape[0]
     x = features.normalize(f, md["featureStats"]["mean"], md["featureStats"]["std"])
-    return run_windows(lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0], x, marking[:frames], md)
+    return run_windows(onnx_generator(sess, md), x, marking[:frames], md, take=take)
 
 
-def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: int = 32) -> np.ndarray:
+def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: int = 32, take: int = 0) -> np.ndarray:
     """Normalised features [F, 33] + marking [F, 3] → motion [F, 132] degrees.
 
-    gen(speech [B, 120, 33], marking [B, 120, 3]) → normalised motion [B, 120, 132]."""
+    gen(speech [B, 120, 33], marking [B, 120, 3]) → normalised motion [B, 120, 132]; a gen with a `noise` attribute
+    > 0 is called gen(speech, marking, noise [B, 120, noise]) with the noise of take `take` (s2m.shared.noise)."""
+    n = int(getattr(gen, "noise", 0) or 0)
     T, hop = md["io"]["windowFrames"], md["io"]["inferenceHop"]
     frames = speech.shape[0]
     starts = post.plan_windows(frames, T, hop)
@@ -53,7 +68,8 @@ def run_windows(gen, speech: np.ndarray, marking: np.ndarray, md: dict, batch: i
     outs = []
     for i in range(0, len(starts), batch):
         idx = np.array(starts[i : i + batch])[:, None] + np.arange(T)
-        outs.append(gen(s[idx].astype(np.float32), m[idx].astype(np.float32)))
+        args = (s[idx].astype(np.float32), m[idx].astype(np.float32))
+        outs.append(gen(*args, noise.windows(take, n, starts[i : i + batch], T)) if n else gen(*args))
     norm = post.assemble(np.concatenate(outs), frames, md["post"])
     lo, hi = np.asarray(md["motionRange"]["min"], np.float32), np.asarray(md["motionRange"]["max"], np.float32)
     return (lo + norm * (hi - lo)).astype(np.float32)
@@ -67,6 +83,7 @@ def main(argv=None) -> int:
     ap.add_argument("--marking", type=Path, required=True)
     ap.add_argument("--model", type=Path, help="model path without extension (default: the bundled model)")
     ap.add_argument("-o", "--out", type=Path, required=True)
+    ap.add_argument("--take", type=int, default=0, help="the take (noise seed) of a model with a noise input")
     a = ap.parse_args(argv)
     stem = a.model
     if stem is None:
@@ -80,7 +97,7 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     try:
-        motion = generate(x, rasterize(segs, frames), stem)
+        motion = generate(x, rasterize(segs, frames), stem, a.take)
     except (meta_mod.MetadataError, FileNotFoundError) as e:
         print(f"error: {stem}: {e}", file=sys.stderr)
         return 2

@@ -162,6 +162,24 @@ def _validate_causal(sizes: dict, rule: dict) -> None:
         )
 
 
+def _validate_noise(sizes: dict, rule: dict) -> None:
+    """sizes.noise, the channels of a take's noise input (contracts/model-meta.json `noise`)."""
+    n, most = sizes.get("noise", 0), contracts.load("generator-io")["noise"]["maxChannels"]
+    arch = sizes.get("arch", "s2m")
+    if not (isinstance(n, int) and not isinstance(n, bool) and 0 <= n <= most):
+        raise MetadataError(
+            f"sizes.noise is {n!r}; it must be the noise input's channels, an integer from 0 to {most}; "
+            "export the model again with python -m s2m.model.export",
+            "noise",
+        )
+    if n and arch not in rule["structures"]:
+        raise MetadataError(
+            f"sizes.noise is {n} for a {arch!r} generator, which takes no noise input (only "
+            f"{', '.join(rule['structures'])}); export the model again with python -m s2m.model.export",
+            "noise",
+        )
+
+
 def _validate_head(meta: dict, mm: dict) -> None:
     """Format, required fields, variant and the .onnx file's hash and size."""
     if not isinstance(meta, dict):
@@ -208,4 +226,5 @@ def validate(meta: dict) -> None:
     _validate_head(meta, mm)
     _validate_structure(meta["sizes"], mm["structures"])
     _validate_causal(meta["sizes"], mm["causal"])
+    _validate_noise(meta["sizes"], mm["noise"])
     _validate_arrays(meta)

@@ -24,9 +24,9 @@ import numpy as np
 from s2m import paths
 from s2m.data.splits import load_blocks
 from s2m.eval import arms
-from s2m.shared import contracts
+from s2m.shared import contracts, noise
 from s2m.shared import meta as meta_mod
-from s2m.shared.generate import run_windows
+from s2m.shared.generate import onnx_generator, run_windows
 from s2m.shared.marking import segments_from_frames
 from s2m.tools.live_baseline import gaze_latency_ms, turn_changes
 
@@ -52,8 +52,12 @@ def live_frames(gen, speech: np.ndarray, marking: np.ndarray, ahead: int, tick: 
     for i in range(0, len(ends), batch):
         e = np.asarray(ends[i : i + batch])
         # before frame 0 a window repeats frame 0, as live mode does (and the block's last frame after its end)
-        idx = np.clip(e[:, None] - T + 1 + np.arange(T)[None], 0, F - 1)
-        y = gen(speech[idx].astype(np.float32), marking[idx].astype(np.float32))
+        rows = e[:, None] - T + 1 + np.arange(T)[None]
+        idx = np.clip(rows, 0, F - 1)
+        args = (speech[idx].astype(np.float32), marking[idx].astype(np.float32))
+        n = int(getattr(gen, "noise", 0) or 0)  # take 0's noise by absolute frame; before frame 0, frame 0's
+        z = noise.frames(0, n, 0, int(rows.max()) + 1)[np.maximum(rows, 0)] if n else None
+        y = gen(*args, z) if n else gen(*args)
         for j, end in enumerate(e):
             for lag in range(tick):  # the tick's frames, newest last
                 k = end - ahead - lag
@@ -75,7 +79,7 @@ def _open(model: Path):
     md = json.loads(Path(f"{model}.json").read_text())
     meta_mod.validate(md)
     sess = ort.InferenceSession(f"{model}.onnx", providers=["CPUExecutionProvider"])
-    return md, lambda s, m: sess.run(["motion"], {"speech": s, "marking": m})[0]
+    return md, onnx_generator(sess, md)
 
 
 def measure(model: Path, data: Path, split: str, sessions: Path | None, tick: int) -> dict:

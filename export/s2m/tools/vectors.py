@@ -193,7 +193,19 @@ def contracts_vector() -> dict:
         "joins": _join_vector(),
         "windowPlans": _window_plans(),
         "speechLevel": _speech_level_vector(),
+        "noise": _noise_vector(),
     }
+
+
+def _noise_vector() -> list[dict]:
+    """s2m.shared.noise: takes, channels and absolute frames (knot boundaries, a large frame, the largest seed)."""
+    from s2m.shared import noise
+
+    cases = [(0, 8, 0, 32), (7, 3, 89, 33), (123456789, 2, 1_000_003, 17), (2**32 - 1, 1, 14, 3)]
+    return [
+        {"seed": s, "channels": c, "first": f, "values": noise.frames(s, c, f, n).ravel().tolist()}
+        for s, c, f, n in cases
+    ]
 
 
 def _speech_level_vector() -> list[dict]:

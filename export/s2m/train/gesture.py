@@ -44,6 +44,7 @@ from s2m.model.config import preset as get_preset
 from s2m.model.gesture import ARM, CH, PatchDiscriminator, arm_index
 from s2m.model.onnx_init import generator_state
 from s2m.shared import contracts
+from s2m.shared import noise as take_noise
 from s2m.shared.meta import git_commit
 from s2m.train import checkpoint, selection
 from s2m.train.runlog import RowLog, wall_at
@@ -226,13 +227,24 @@ class GestureRun:
         idx = self.rng.integers(0, len(self.data), self.cfg.batch)
         speech, marking, y = self.data.batch(idx)
         self.G.train()
-        m = self._gan_step(speech, marking, y) if self.D else self._token_step(speech, marking, y)
+        m = self._gan_step(speech, marking, y, self._noise()) if self.D else self._token_step(speech, marking, y)
         self.step += 1
         return {"step": self.step, "lr": self.cfg.lr * f, **m}
 
-    def _gan_step(self, speech, marking, y) -> dict:
+    def _noise(self) -> torch.Tensor | None:
+        """A batch of takes' noise for a generator with a noise input: each window a random seed at a random absolute
+        frame (every phase of the knots, as live mode's windows have), the distribution inference draws from."""
+        n = self.mcfg.noise
+        if not n:
+            return None
+        B = self.cfg.batch
+        seeds, firsts = self.rng.integers(0, 2**32, B), self.rng.integers(0, 100_000, B)
+        z = [take_noise.frames(int(s), n, int(f), T) for s, f in zip(seeds, firsts, strict=True)]
+        return torch.from_numpy(np.stack(z))
+
+    def _gan_step(self, speech, marking, y, z=None) -> dict:
         cfg = self.cfg
-        y_hat = self.G(speech, marking)
+        y_hat = self.G(speech, marking, z)
         if not cfg.adv_on_body:  # the discriminator sees the generated arms on the real body: no adversarial
             judged = y * self.body + y_hat * (1 - self.body)  # gradient on the body, which L1 regresses
         else:
@@ -295,10 +307,12 @@ class GestureRun:
     def validate(self) -> dict:
         self.G.eval()
 
-        def gen(s, m):
+        def gen(s, m, z=None):
+            noise = () if z is None else (torch.from_numpy(z),)
             with torch.no_grad():
-                return self.G(torch.from_numpy(s), torch.from_numpy(m)).numpy()
+                return self.G(torch.from_numpy(s), torch.from_numpy(m), *noise).numpy()
 
+        gen.noise = self.mcfg.noise
         post = {**selection.POST, "join": "crossfade"}
         sc = selection.scores(selection.generate_blocks(gen, self.val, post), self.val, self.lo, self.hi)
         sc["criterion"] = selection.criterion(sc, self.val_ref)
