@@ -6,7 +6,15 @@
  * mode) raises StoreError with what to do; the work in memory is untouched.
  */
 import { PEOPLE } from '../contracts';
-import { type AvatarChoice, emptyProject, type Project, readView, readVoices, type StoredFile } from './project';
+import {
+  type AvatarChoice,
+  emptyProject,
+  type Project,
+  readTake,
+  readView,
+  readVoices,
+  type StoredFile,
+} from './project';
 
 const DB = 's2m-net-web';
 const STORE = 'autosave';
@@ -101,7 +109,8 @@ export class ProjectStore {
     if (!doc) return null;
     const p = emptyProject();
     p.audio = (all.get('audio') as StoredFile | null) ?? null;
-    p.motion = (all.get('motion') as Project['motion']) ?? null;
+    const motion = (all.get('motion') as Project['motion']) ?? null;
+    p.motion = motion && { ...motion, take: readTake(motion.take) };
     p.voices = readVoices(all.get('voices'));
     p.avatars = Array.from(
       { length: PEOPLE },

@@ -15,7 +15,7 @@ import { type CheckedAudio, checkAudio, clearAudio, freshProject, useAudio } fro
 import { setSpeed } from './playback';
 import { mayReplace, rememberSampleSegments, SAMPLE_NAME, sampleLabels, sampleMissing } from './replace';
 import { resetSeats, setAvatar } from './seats';
-import { client, store } from './services';
+import { client, savedWork, store } from './services';
 import { restoreCamera, setGaze, setLife } from './stage-panel';
 import { state } from './state';
 import { clearMessages, errorText, say, setProgress } from './status';
@@ -133,7 +133,7 @@ export async function restoreOrSample(modelReady: Promise<void>): Promise<void> 
   let saved: Project | null = null;
   let unreadable: string | null = null;
   try {
-    saved = await store.load();
+    saved = await savedWork;
     performance.mark('s2m:saved-read');
     if (saved) {
       const checked = await checkProjectAudio(saved);

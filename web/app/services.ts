@@ -5,7 +5,13 @@ import { Stage } from '../../src/stage/stage';
 import { VadClient } from '../../src/vad/client';
 import { els } from './dom';
 
+export const store = new ProjectStore();
+/**
+ * The autosaved work, read from IndexedDB as the page starts: the read runs while the stage is built and the panels
+ * are installed (restoreOrSample awaits it). Read once per page load.
+ */
+export const savedWork = store.load();
+savedWork.catch(() => {}); // restoreOrSample reports a failed read; this keeps it from counting as unhandled meanwhile
 export const stage = new Stage(els.stage);
 export const client = new S2MClient();
-export const store = new ProjectStore();
 export const vad = new VadClient(document.baseURI);

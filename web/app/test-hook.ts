@@ -23,6 +23,8 @@ function snapshot() {
     trained: client.meta?.trained ?? null,
     frames: recording?.frames ?? 0,
     motionFrames: clip?.frames ?? 0,
+    /** The shown motion's take (a generator with a noise input gives one sample per take). */
+    take: project.motion?.take ?? null,
     segments: project.segments.map((s) => ({ ...s })),
     threads: client.threads,
     isolated: globalThis.crossOriginIsolated,

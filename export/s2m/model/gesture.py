@@ -87,7 +87,7 @@ class Trunk(nn.Module):
         self.act = nn.LeakyReLU(c.leaky_slope)
 
     def forward(self, speech: torch.Tensor, marking: torch.Tensor, noise: torch.Tensor | None = None) -> torch.Tensor:
-        if self.noise and (noise is None or noise.shape[-1] != self.noise):
+        if self.noise and not torch.jit.is_tracing() and (noise is None or noise.shape[-1] != self.noise):
             raise ValueError(f"this trunk takes {self.noise} noise channels (s2m.shared.noise); got {_shape(noise)}")
         parts = [speech, marking] + ([noise] if self.noise else [])
         x = torch.cat(parts, dim=-1).transpose(1, 2)  # [B, 36 + N, T]

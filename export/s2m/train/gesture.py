@@ -72,6 +72,9 @@ class GestureTrainConfig:
     # while listening, over the batch, against the ground truth's (conv-gan; the Fréchet distances' own terms)
     moments_listen_std: int = 1  # 0: while listening only the means (a generator without a noise input can only
     # spread a listener's pose with the speech, which made the listeners' arms follow the speaker's voice)
+    diversity: float = 0.0  # weight of the mode-seeking term (conv-gan with a noise input): two takes of the same
+    # windows, rewarded for the mean |Δ| of their arms up to `diversity_cap` (a generator otherwise ignores its noise)
+    diversity_cap: float = 0.03  # normalised units (≈ 2–3° on the arms' ranges)
     adv: float = 2.0  # weight of the adversarial term (conv-gan)
     fm: float = 2.0  # weight of discriminator feature matching (conv-gan)
     ce: float = 1.0  # weight of the token cross-entropy (tokens)
@@ -242,6 +245,13 @@ class GestureRun:
         z = [take_noise.frames(int(s), n, int(f), T) for s, f in zip(seeds, firsts, strict=True)]
         return torch.from_numpy(np.stack(z))
 
+    def _diversity(self, speech, marking, y_hat) -> torch.Tensor:
+        """Mode seeking: the mean |Δ| between the arms of this take and of another take of the same windows, capped
+        (beyond the cap the takes differ enough; the other terms keep each one plausible)."""
+        other = self.G(speech, marking, self._noise())
+        idx = arm_index()
+        return torch.clamp((y_hat[:, :, idx] - other[:, :, idx]).abs().mean(), max=self.cfg.diversity_cap)
+
     def _gan_step(self, speech, marking, y, z=None) -> dict:
         cfg = self.cfg
         y_hat = self.G(speech, marking, z)
@@ -270,8 +280,9 @@ class GestureRun:
         idx = arm_index()
         spread = (y_hat[:, :, idx].std(dim=1) - y[:, :, idx].std(dim=1)).abs().mean()  # how widely, not where
         mom = _moments(y_hat, y, marking, bool(cfg.moments_listen_std)) if cfg.moments else y_hat.new_zeros(())
+        div = self._diversity(speech, marking, y_hat) if cfg.diversity and z is not None else y_hat.new_zeros(())
         g = cfg.adv * adv + cfg.fm * fm + cfg.body_l1 * body + cfg.arm_l1 * arm + cfg.speed * sp + cfg.spread * spread
-        g = g + cfg.moments * mom
+        g = g + cfg.moments * mom - cfg.diversity * div
         g.backward()
         self.optG.step()
         return {
@@ -283,6 +294,7 @@ class GestureRun:
             "loss_speed": sp.item(),
             "loss_spread": spread.item(),
             "loss_moments": mom.item(),
+            "diversity": div.item(),
             "loss_g": g.item(),
             "l2": float(((y - y_hat.detach()) ** 2).mean()),
         }
