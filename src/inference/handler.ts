@@ -80,7 +80,8 @@ function windowNoise(take: number, channels: number, first: number, out: Float32
   const before = Math.min(WINDOW, Math.max(0, -first));
   const at = i * WINDOW * channels;
   noiseFrames(take, channels, first + before, WINDOW - before, out, at + before * channels);
-  for (let r = 0; r < before; r++) out.copyWithin(at + r * channels, at + before * channels, at + (before + 1) * channels);
+  for (let r = 0; r < before; r++)
+    out.copyWithin(at + r * channels, at + before * channels, at + (before + 1) * channels);
 }
 
 /** The generator's inputs for `b` windows from `starts[w]` on: normalised speech and marking (and the take's noise
@@ -200,8 +201,8 @@ class InferenceHandler {
     port.onmessage = async (e: MessageEvent<LiveWindowRequest>) => {
       try {
         const { speech, marking, first } = e.data;
-        let noise: Float32Array | undefined;
-        if (session.noise) windowNoise(0, session.noise, first ?? 0, (noise = new Float32Array(WINDOW * session.noise)), 0);
+        const noise = session.noise ? new Float32Array(WINDOW * session.noise) : undefined;
+        if (noise) windowNoise(0, session.noise, first ?? 0, noise, 0); // live mode: take 0
         const out = await this.run(normaliseInPlace(speech, meta), marking, 1, session, noise);
         const motion = out.slice(0, WINDOW * MOTION_DIM);
         port.postMessage({ id: e.data.id, motion } satisfies LiveWindowReply, [motion.buffer]);

@@ -68,7 +68,7 @@ export async function createGeneratorSession(bytes: Uint8Array, opts: SessionOpt
   if (!session.outputNames.includes(outName)) throw new ModelLoadError(`The model has no output named "${outName}".`);
   const noise = opts.noise ?? 0;
   const inNoise = generatorIO.noise.name;
-  if ((noise > 0) !== session.inputNames.includes(inNoise))
+  if (noise > 0 !== session.inputNames.includes(inNoise))
     throw new ModelLoadError(
       noise > 0
         ? `The model's metadata states a noise input of ${noise} channels, but the model has no input named "${inNoise}". Export the model and its metadata together with \`python -m s2m.model.export\`.`

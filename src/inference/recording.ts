@@ -24,7 +24,9 @@ export interface GenerateOptions {
 /** Throws unless `take` is an integer from 0 to 2³² − 1. */
 export function checkTake(take: number): void {
   if (!Number.isInteger(take) || take < 0 || take > 0xffffffff)
-    throw new RangeError(`The take is ${take}; it must be an integer from 0 to 4294967295 (the same take gives the same motion).`);
+    throw new RangeError(
+      `The take is ${take}; it must be an integer from 0 to 4294967295 (the same take gives the same motion).`,
+    );
 }
 
 /** A generation under way. */

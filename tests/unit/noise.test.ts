@@ -37,7 +37,10 @@ describe("a take's noise", () => {
     const x = noiseFrames(11, 1, 0, 2 * K + 1);
     expect(x[0]).toBeCloseTo(knot(11, 0, 0), 6);
     expect(x[K]).toBeCloseTo(knot(11, 0, 1), 6);
-    expect(x[Math.floor(K / 2)]).toBeCloseTo(knot(11, 0, 0) + ((knot(11, 0, 1) - knot(11, 0, 0)) * Math.floor(K / 2)) / K, 6);
+    expect(x[Math.floor(K / 2)]).toBeCloseTo(
+      knot(11, 0, 0) + ((knot(11, 0, 1) - knot(11, 0, 0)) * Math.floor(K / 2)) / K,
+      6,
+    );
     expect(knot(11, 0, 5)).not.toBe(knot(12, 0, 5));
     expect(knot(11, 0, 5)).not.toBe(knot(11, 1, 5));
   });

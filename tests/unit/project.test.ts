@@ -1,12 +1,14 @@
 import { describe, expect, it } from 'vitest';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
 import { MOTION_DIM, PEOPLE } from '../../src/contracts';
+import { checkTake } from '../../src/inference/recording';
 import {
   DEFAULT_VIEW,
   decodeProject,
   emptyProject,
   encodeProject,
   ProjectError,
+  readTake,
   readView,
   readVoices,
 } from '../../src/project/project';
@@ -17,7 +19,7 @@ describe('project files', () => {
     p.audio = { name: 'talk.wav', type: 'audio/wav', bytes: encodeWav(new Float32Array([0, 0.5, -0.5, 1]), 16000) };
     p.segments = [{ start: 0.1, end: 0.9, who: 2 }];
     const data = Float32Array.from({ length: 3 * MOTION_DIM }, (_, i) => Math.sin(i));
-    p.motion = { frames: 3, data, model: 's2m-small', trained: true };
+    p.motion = { frames: 3, data, model: 's2m-small', trained: true, take: 4294967295 };
     p.avatars[1] = { kind: 'vrm', file: { name: 'me.vrm', type: '', bytes: new Uint8Array([7, 8, 9]).buffer } };
     const life = { mouths: false, blinks: true, breathing: false };
     p.view = { camera: 'close2', time: 12.5, speed: 0.5, loop: [1, 2], zoom: 10, scroll: 3, gaze: true, life };
@@ -26,10 +28,21 @@ describe('project files', () => {
     expect(back.view).toEqual({ ...p.view, orbit: p.view.orbit ?? null });
     expect(Array.from(back.motion!.data)).toEqual(Array.from(data));
     expect(back.motion!.model).toBe('s2m-small');
+    expect(back.motion!.take).toBe(4294967295);
     expect(new Uint8Array(back.audio!.bytes)).toEqual(new Uint8Array(p.audio.bytes));
     expect(back.avatars[0]).toEqual({ kind: 'procedural' });
     expect(back.avatars[1].kind === 'vrm' && Array.from(new Uint8Array(back.avatars[1].file.bytes))).toEqual([7, 8, 9]);
     expect(back.voices).toBeNull();
+  });
+
+  it('a take is an integer from 0 to 2³² − 1: a saved one that is not reads as 0, a generation refuses it', () => {
+    for (const ok of [0, 1, 4294967295]) {
+      expect(readTake(ok)).toBe(ok);
+      expect(() => checkTake(ok)).not.toThrow();
+    }
+    for (const bad of [-1, 1.5, 4294967296, Number.NaN, '3', null, undefined]) expect(readTake(bad)).toBe(0);
+    for (const bad of [-1, 1.5, 4294967296, Number.NaN])
+      expect(() => checkTake(bad)).toThrow(/must be an integer from 0 to 4294967295/);
   });
 
   it('keep each person’s voice (per-person recordings) and drop a damaged one', async () => {

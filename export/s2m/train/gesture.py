@@ -75,6 +75,8 @@ class GestureTrainConfig:
     diversity: float = 0.0  # weight of the mode-seeking term (conv-gan with a noise input): two takes of the same
     # windows, rewarded for the mean |Δ| of their arms up to `diversity_cap` (a generator otherwise ignores its noise)
     diversity_cap: float = 0.03  # normalised units (≈ 2–3° on the arms' ranges)
+    diversity_speakers: int = 0  # 1: only the arms of whoever speaks count (listeners' arms are left to the other
+    # terms: rewarding their difference too made them follow the speech more)
     adv: float = 2.0  # weight of the adversarial term (conv-gan)
     fm: float = 2.0  # weight of discriminator feature matching (conv-gan)
     ce: float = 1.0  # weight of the token cross-entropy (tokens)
@@ -249,8 +251,11 @@ class GestureRun:
         """Mode seeking: the mean |Δ| between the arms of this take and of another take of the same windows, capped
         (beyond the cap the takes differ enough; the other terms keep each one plausible)."""
         other = self.G(speech, marking, self._noise())
-        idx = arm_index()
-        return torch.clamp((y_hat[:, :, idx] - other[:, :, idx]).abs().mean(), max=self.cfg.diversity_cap)
+        d = torch.stack([(y_hat[:, :, arm_index(p)] - other[:, :, arm_index(p)]).abs().mean(-1) for p in range(P)], -1)
+        if self.cfg.diversity_speakers:  # [B, T, P]: each person's arms where they speak
+            w = marking
+            return torch.clamp((d * w).sum() / w.sum().clamp(min=1.0), max=self.cfg.diversity_cap)
+        return torch.clamp(d.mean(), max=self.cfg.diversity_cap)
 
     def _gan_step(self, speech, marking, y, z=None) -> dict:
         cfg = self.cfg
