@@ -19,11 +19,15 @@ const speech = new ort.Tensor(
   [B, 120, 33],
 );
 const marking = new ort.Tensor('float32', new Float32Array(B * 120 * 3), [B, 120, 3]);
+// a generator with a noise input (metadata sizes.noise) gets it too: its values do not change the timing
+const channels = JSON.parse(readFileSync(join(root, 'public/models', `${name}.json`), 'utf8')).sizes.noise ?? 0;
+const feeds = { speech, marking };
+if (channels) feeds.noise = new ort.Tensor('float32', new Float32Array(B * 120 * channels), [B, 120, channels]);
 for (const [label, path] of Object.entries(models)) {
   const s = await ort.InferenceSession.create(readFileSync(path), { executionProviders: ['wasm'] });
-  await s.run({ speech, marking });
+  await s.run(feeds);
   const t0 = performance.now();
-  for (let i = 0; i < 5; i++) await s.run({ speech, marking });
+  for (let i = 0; i < 5; i++) await s.run(feeds);
   console.log(
     `${label}: ${((performance.now() - t0) / (5 * B)).toFixed(2)} ms per window (onnxruntime-web WASM, 1 thread, batch ${B})`,
   );

@@ -222,7 +222,7 @@ def test_criterion_penalises_listeners_who_move_like_speakers():
 def test_moment_term_compares_each_role_and_ignores_listeners_spread_when_asked():
     import torch
 
-    from s2m.train.gesture import _moments
+    from s2m.train.gesture_terms import moments as _moments
 
     torch.manual_seed(0)
     y = torch.rand(4, contracts.WINDOW, contracts.MOTION_DIM)

@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from s2m.shared import contracts, post
+from s2m.shared import contracts, noise, post
 from s2m.shared.features import SR, frame_count
+from s2m.shared.generate import onnx_generator
 
 
 def main(argv=None) -> int:
@@ -34,7 +35,9 @@ def main(argv=None) -> int:
     md = json.loads(Path(f"{a.model}.json").read_text())
     T, hop, B = contracts.WINDOW, md["io"]["inferenceHop"], contracts.INFERENCE_BATCH
     rng = np.random.default_rng(0)
-    sess.run(None, {"speech": np.zeros((1, T, 33), np.float32), "marking": np.zeros((1, T, 3), np.float32)})
+    gen = onnx_generator(sess, md)  # with the take's noise when the model takes it
+    z = noise.windows(0, gen.noise, [0], T) if gen.noise else None
+    gen(np.zeros((1, T, 33), np.float32), np.zeros((1, T, 3), np.float32), z)
     rows = []
     for s in a.seconds:
         frames = frame_count(int(round(s * SR)))
@@ -42,13 +45,13 @@ def main(argv=None) -> int:
         n = len(starts)
         sp = rng.standard_normal((n, T, 33)).astype(np.float32)
         mk = np.zeros((n, T, 3), np.float32)
+        zs = noise.windows(0, gen.noise, starts, T) if gen.noise else [None] * n
         best = 1e9
         for _ in range(3):
             t0 = time.perf_counter()
             bounds = [0, *range(1, n, B), n]
             outs = [
-                sess.run(None, {"speech": sp[i:j], "marking": mk[i:j]})[0]
-                for i, j in zip(bounds, bounds[1:], strict=False)
+                gen(sp[i:j], mk[i:j], zs[i:j] if gen.noise else None) for i, j in zip(bounds, bounds[1:], strict=False)
             ]
             best = min(best, time.perf_counter() - t0)
         w = np.concatenate(outs)

@@ -22,6 +22,8 @@ import numpy as np
 from s2m.data.atomic import write_atomic
 from s2m.data.dataset import Windows
 from s2m.shared import meta as meta_mod
+from s2m.shared import noise
+from s2m.shared.generate import onnx_generator
 
 
 def main(argv=None) -> int:
@@ -52,11 +54,12 @@ def main(argv=None) -> int:
     idx = np.arange(0, len(te), max(1, len(te) // 256))
     s, m, y = (t.numpy() for t in te.batch(idx))
     res = {}
+    z = noise.windows(0, int(md["sizes"].get("noise", 0)), te.starts[idx], s.shape[1])  # take 0, by absolute frame
     for label, path in (("float32", src), ("int8", dst)):
-        sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        gen = onnx_generator(ort.InferenceSession(str(path), providers=["CPUExecutionProvider"]), md)
         t0 = time.perf_counter()
         out = np.concatenate(
-            [sess.run(None, {"speech": s[i : i + 8], "marking": m[i : i + 8]})[0] for i in range(0, len(idx), 8)]
+            [gen(s[i : i + 8], m[i : i + 8], z[i : i + 8] if gen.noise else None) for i in range(0, len(idx), 8)]
         )
         res[label] = {
             "bytes": path.stat().st_size,

@@ -41,12 +41,13 @@ from s2m.data.dataset import Windows, data_summary
 from s2m.data.splits import load_blocks
 from s2m.model import codebook
 from s2m.model.config import preset as get_preset
-from s2m.model.gesture import ARM, CH, PatchDiscriminator, arm_index
+from s2m.model.gesture import PatchDiscriminator, arm_index
 from s2m.model.onnx_init import generator_state
 from s2m.shared import contracts
 from s2m.shared import noise as take_noise
 from s2m.shared.meta import git_commit
 from s2m.train import checkpoint, selection
+from s2m.train.gesture_terms import body_mask, moments, snippet_targets, speeds
 from s2m.train.runlog import RowLog, wall_at
 
 T = contracts.WINDOW
@@ -95,51 +96,6 @@ def _path(p: str) -> Path:
     return Path(p) if os.path.isabs(p) else Path.cwd() / p
 
 
-def _speeds(y: torch.Tensor) -> torch.Tensor:
-    """y [B, T, K] → per-frame speed of every arm joint [B, T−1, P·6] (normalised units per frame)."""
-    B = y.shape[0]
-    v = torch.diff(y[:, :, arm_index()], dim=1).reshape(B, T - 1, P * len(ARM) // 3, 3)
-    return torch.sqrt((v**2).sum(-1) + 1e-8)
-
-
-def _moments(y_hat: torch.Tensor, y: torch.Tensor, marking: torch.Tensor, listen_std: bool = True) -> torch.Tensor:
-    """Mean |Δ| of each interlocutor's per-channel mean and std of poses and velocities, over the batch's frames where
-    they speak and, separately, where they listen (there the std only when listen_std): the first two moments the
-    Fréchet distances compare, per role."""
-    terms = []
-    for a, b in ((y_hat, y), (torch.diff(y_hat, dim=1) * 10.0, torch.diff(y, dim=1) * 10.0)):
-        n = a.shape[1]
-        for p in range(P):
-            ch = slice(CH * p, CH * (p + 1))
-            speaking = marking[:, :n, p] > 0.5
-            for mask, with_std in ((speaking, True), (~speaking, listen_std)):
-                if int(mask.sum()) < 16:
-                    continue
-                xa, xb = a[:, :, ch][mask], b[:, :, ch][mask]  # [N, 44]
-                t = (xa.mean(0) - xb.mean(0)).abs().mean()
-                terms.append(t + (xa.std(0) - xb.std(0)).abs().mean() if with_std else t)
-    return torch.stack(terms).mean() if terms else y.new_zeros(())
-
-
-def _body_mask() -> torch.Tensor:
-    m = torch.ones(contracts.MOTION_DIM)
-    m[arm_index()] = 0.0
-    return m
-
-
-def _snippet_targets(y: torch.Tensor, cb: torch.Tensor, snippet: int) -> torch.Tensor:
-    """Ground truth y [B, T, K] → nearest codeword of each interlocutor's snippet at each position [B, P, n]."""
-    H = snippet // 2
-    B = y.shape[0]
-    arms = y[:, :, arm_index()].reshape(B, T, P, len(ARM))
-    pad = torch.cat([arms[:, :1].expand(B, H, P, len(ARM)), arms, arms[:, -1:].expand(B, H, P, len(ARM))], 1)
-    snips = pad.unfold(1, snippet, H)  # [B, n, P, 18, snippet]
-    x = snips.permute(0, 2, 1, 4, 3).reshape(-1, snippet * len(ARM))  # [B·P·n, L·18]
-    c = cb.reshape(cb.shape[0], -1)
-    d = (x**2).sum(1, keepdim=True) - 2 * x @ c.T + (c**2).sum(1)[None]
-    return d.argmin(1).reshape(B, P, -1)
-
-
 class GestureRun:
     def __init__(self, cfg: GestureTrainConfig):
         self.cfg = cfg
@@ -169,7 +125,7 @@ class GestureRun:
         self.rng = np.random.default_rng(cfg.seed)
         self.step, self.best = 0, float("inf")
         self.out = _path(cfg.out)
-        self.body = _body_mask()
+        self.body = body_mask()
         self.machine = checkpoint.describe_machine(torch.device("cpu"), 1)
         self.val = None
         if cfg.val_every:
@@ -281,10 +237,10 @@ class GestureRun:
         err = (y_hat - y).abs()
         body = (err * self.body).sum(-1).mean() / self.body.sum()
         arm = (err * (1 - self.body)).sum(-1).mean() / (1 - self.body).sum()
-        sp = (_speeds(y_hat) - _speeds(y)).abs().mean() * 10.0  # ×10: a speed in normalised units per 0.33 s
+        sp = (speeds(y_hat) - speeds(y)).abs().mean() * 10.0  # ×10: a speed in normalised units per 0.33 s
         idx = arm_index()
         spread = (y_hat[:, :, idx].std(dim=1) - y[:, :, idx].std(dim=1)).abs().mean()  # how widely, not where
-        mom = _moments(y_hat, y, marking, bool(cfg.moments_listen_std)) if cfg.moments else y_hat.new_zeros(())
+        mom = moments(y_hat, y, marking, bool(cfg.moments_listen_std)) if cfg.moments else y_hat.new_zeros(())
         div = self._diversity(speech, marking, y_hat) if cfg.diversity and z is not None else y_hat.new_zeros(())
         g = cfg.adv * adv + cfg.fm * fm + cfg.body_l1 * body + cfg.arm_l1 * arm + cfg.speed * sp + cfg.spread * spread
         g = g + cfg.moments * mom - cfg.diversity * div
@@ -311,7 +267,7 @@ class GestureRun:
         feat = G.trunk(speech, marking)
         base = torch.sigmoid(G.head(feat)).transpose(1, 2)  # [B, T, K]
         logits = G.token_logits(feat)  # [B, P, n, C]
-        target = _snippet_targets(y, G.codebook, self.mcfg.snippet)  # [B, P, n]
+        target = snippet_targets(y, G.codebook, self.mcfg.snippet)  # [B, P, n]
         ce = F.cross_entropy(logits.reshape(-1, logits.shape[-1]), target.reshape(-1))
         body = ((base - y).abs() * self.body).sum(-1).mean() / self.body.sum()
         g = cfg.ce * ce + cfg.body_l1 * body
