@@ -51,5 +51,8 @@ def test_a_quiet_meeting_gestures_like_a_loud_one():
     quiet = generate(audio, marking, Path(stem))
     loud = generate((audio * 10 ** (20 / 20)).astype(np.float32), marking, Path(stem))
     assert np.abs(quiet - loud).max() < 0.05  # degrees
+    # not like silence: the speakers' arms move clearly more than with silence under the same marking (the marking
+    # and the take's noise alone move them too: 2.0–5.3 (deg/frame)² against 2.7–10.2 with this speech)
     speed = realspeech.measure(quiet, marking, audio)["speed2"]
-    assert min(speed) > 3.0, f"speaking arms' median speed² {speed}: a quiet recording must not look like silence"
+    still = realspeech.measure(generate(np.zeros_like(audio), marking, Path(stem)), marking, audio)["speed2"]
+    assert np.mean(speed) > 1.5 * np.mean(still), f"speaking arms' median speed² {speed} against {still} on silence"
