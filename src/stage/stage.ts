@@ -45,6 +45,21 @@ function rendererName(gl: WebGLRenderingContext | WebGL2RenderingContext): strin
   return String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
 }
 
+let softwareProbe: boolean | undefined;
+
+/**
+ * Whether this browser draws WebGL in software (SwiftShader, llvmpipe: no GPU, or one it blocks), asked once of a
+ * throwaway context: the stage's own renderer must know before it is created (multisampling is fixed then).
+ */
+export function softwareWebGL(): boolean {
+  if (softwareProbe !== undefined) return softwareProbe;
+  const gl =
+    document.createElement('canvas').getContext('webgl2') ?? document.createElement('canvas').getContext('webgl');
+  softwareProbe = !!gl && /swiftshader|llvmpipe|software/i.test(rendererName(gl));
+  gl?.getExtension('WEBGL_lose_context')?.loseContext();
+  return softwareProbe;
+}
+
 /** The lights (sky, sun with shadows, rim) and the floor. */
 function lightScene(scene: THREE.Scene): void {
   scene.add(new THREE.HemisphereLight(0xdfe8ff, 0x3a3028, 1.4));
@@ -121,7 +136,7 @@ export class Stage {
   private toggles: LifeToggles = { ...ALL_ON };
   private lastRender = performance.now();
   private readonly gazeArrows: THREE.ArrowHelper[] = [];
-  /** The browser draws WebGL in software (no GPU): shadows are off. */
+  /** The browser draws WebGL in software (no GPU): shadows and multisampling are off, one pixel per CSS pixel. */
   readonly software: boolean;
   private gazeShown = false;
   /** The time last drawn, and until when (performance.now()) every call draws even at the same time. */
@@ -130,11 +145,11 @@ export class Stage {
   private dirty = true; // changed since the last draw
 
   constructor(readonly canvas: HTMLCanvasElement) {
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(2, globalThis.devicePixelRatio ?? 1));
-    // Software WebGL (SwiftShader, llvmpipe: no GPU, or one the browser blocks) spends most of a frame on the
-    // shadow map, holding the main thread that live mode and the audio UI need: no shadows there.
-    this.software = /swiftshader|llvmpipe|software/i.test(rendererName(this.renderer.getContext()));
+    // Software WebGL spends most of a frame on the shadow map and the multisampled buffer, holding the main thread
+    // that live mode and the audio UI need: neither there, and no more pixels than CSS pixels (npm run bench:stage).
+    this.software = softwareWebGL();
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !this.software, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(this.software ? 1 : Math.min(2, globalThis.devicePixelRatio ?? 1));
     this.renderer.shadowMap.enabled = !this.software;
     this.scene.background = new THREE.Color(0x1d2330);
     lightScene(this.scene);
