@@ -1,26 +1,12 @@
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
-import { readFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
-import { createInferenceHandler, type Fetcher } from '../../src/inference/handler';
+import { createInferenceHandler } from '../../src/inference/handler';
 import type { FromInference, LiveWindowReply } from '../../src/inference/protocol';
 import { bundledModel } from './bundled';
-
-const fileFetcher: Fetcher = async (url) => {
-  try {
-    const buf = await readFile(resolve(url));
-    return {
-      ok: true,
-      status: 200,
-      arrayBuffer: async () => buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength) as ArrayBuffer,
-      text: async () => buf.toString('utf8'),
-    };
-  } catch {
-    return { ok: false, status: 404, arrayBuffer: async () => new ArrayBuffer(0), text: async () => '' };
-  }
-};
+import { fileFetcher } from './file-fetcher';
 
 function harness() {
   const msgs: FromInference[] = [];

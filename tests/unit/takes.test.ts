@@ -3,28 +3,18 @@
  * the same windows, another take other windows; its graph and metadata must agree about the noise input.
  */
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
-import { readFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
-import { createInferenceHandler, type Fetcher } from '../../src/inference/handler';
+import { createInferenceHandler } from '../../src/inference/handler';
 import type { FromInference } from '../../src/inference/protocol';
 import { bundledModel } from './bundled';
-
-const fetcher: Fetcher = async (url) => {
-  const buf = await readFile(resolve(url));
-  return {
-    ok: true,
-    status: 200,
-    arrayBuffer: async () => buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength) as ArrayBuffer,
-    text: async () => buf.toString('utf8'),
-  };
-};
+import { fileFetcher } from './file-fetcher';
 
 async function loaded(metaUrl = bundledModel().json) {
   const msgs: FromInference[] = [];
-  const handle = createInferenceHandler((m) => void msgs.push(m), fetcher);
+  const handle = createInferenceHandler((m) => void msgs.push(m), fileFetcher);
   await handle({ type: 'load', modelUrl: bundledModel().onnx, metaUrl, numThreads: 1 });
   return { msgs, handle };
 }

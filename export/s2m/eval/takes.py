@@ -54,7 +54,13 @@ def run(model: Path, split: str, takes: int, data: Path, sessions: Path) -> dict
         if t:
             row["delta_deg"] = take_delta(outs[0], outs[-1], blocks, hi - lo)
         rows.append(row)
-    return {"model": str(model), "noise": int(getattr(gen, "noise", 0)), "split": split, "takes": rows}
+    return {"model": _shown(model), "noise": int(getattr(gen, "noise", 0)), "split": split, "takes": rows}
+
+
+def _shown(path: Path) -> str:
+    """The model's path as the report shows it: relative to the repository when it is inside it."""
+    p = Path(path).resolve()
+    return str(p.relative_to(paths.repo())) if p.is_relative_to(paths.repo()) else str(path)
 
 
 def table(res: dict) -> str:

@@ -49,15 +49,15 @@ def live_frames(gen, speech: np.ndarray, marking: np.ndarray, ahead: int, tick: 
     if ends[-1] < F - 1 + ahead:  # the last frames: one more window, as live mode's last tick
         ends.append(F - 1 + ahead)
     out = np.zeros((F, contracts.MOTION_DIM), np.float32)
+    n = int(getattr(gen, "noise", 0) or 0)  # take 0's noise by absolute frame; before frame 0, frame 0's
+    z_all = noise.frames(0, n, 0, ends[-1] + 1) if n else None
     for i in range(0, len(ends), batch):
         e = np.asarray(ends[i : i + batch])
         # before frame 0 a window repeats frame 0, as live mode does (and the block's last frame after its end)
         rows = e[:, None] - T + 1 + np.arange(T)[None]
         idx = np.clip(rows, 0, F - 1)
         args = (speech[idx].astype(np.float32), marking[idx].astype(np.float32))
-        n = int(getattr(gen, "noise", 0) or 0)  # take 0's noise by absolute frame; before frame 0, frame 0's
-        z = noise.frames(0, n, 0, int(rows.max()) + 1)[np.maximum(rows, 0)] if n else None
-        y = gen(*args, z) if n else gen(*args)
+        y = gen(*args, z_all[np.maximum(rows, 0)]) if n else gen(*args)
         for j, end in enumerate(e):
             for lag in range(tick):  # the tick's frames, newest last
                 k = end - ahead - lag
