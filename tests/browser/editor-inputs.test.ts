@@ -201,6 +201,7 @@ describe('the editor: avatars, labels, VAD, microphone, storage (headless Chromi
         throw new DOMException('The quota has been exceeded.', 'QuotaExceededError');
       };
     });
+    await page.waitForFunction(() => !window.__s2m.state().busy); // the sample's generation has ended
     const n = (await S()).segments.length;
     await dragOnLane(page, 1, 0.9, 0.97);
     await waitText('#messages', /storage for this site is full.*Export ▸ Project/);

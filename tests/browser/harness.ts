@@ -165,7 +165,15 @@ export async function dragOnLane(
   toFrac: number,
   shift = false,
 ): Promise<void> {
-  const a = await timelinePoint(page, lane, fromFrac);
+  // the page may still be settling (a status line appearing moves the timeline): the points are taken again until
+  // they stay put, so the drag lands on the lane it names
+  let a = await timelinePoint(page, lane, fromFrac);
+  for (let i = 0; i < 5; i++) {
+    await page.waitForTimeout(50);
+    const again = await timelinePoint(page, lane, fromFrac);
+    if (again.x === a.x && again.y === a.y) break;
+    a = again;
+  }
   const b = await timelinePoint(page, lane, toFrac);
   if (shift) await page.keyboard.down('Shift');
   await page.mouse.move(a.x, a.y);
