@@ -141,7 +141,29 @@ export async function waitReady(page: Page): Promise<void> {
 
 /** Page-space point of time fraction f (of the whole recording, unzoomed) on a timeline lane (-1 = waveform). */
 export async function timelinePoint(page: Page, lane: number, f: number): Promise<{ x: number; y: number }> {
-  await page.locator('#timeline').scrollIntoViewIfNeeded(); // as a user scrolls to it on a small screen
+  // a status line appearing after the scroll can move the timeline, so a point outside the viewport (hit null) or
+  // under something else is measured again for a second before it counts as the page layout hiding the lane
+  let pt = { x: 0, y: 0 };
+  let hit: string | null = null;
+  for (let attempt = 0; attempt < 10; attempt++) {
+    if (attempt > 0) await page.waitForTimeout(100);
+    await page.locator('#timeline').scrollIntoViewIfNeeded(); // as a user scrolls to it on a small screen
+    pt = await lanePoint(page, lane, f);
+    if (attempt > 0 && (pt.y < 0 || pt.y > (page.viewportSize()?.height ?? Infinity)))
+      await page.evaluate(
+        (y) => document.getElementById('timeline')!.scrollIntoView({ block: y < 0 ? 'start' : 'end' }),
+        pt.y,
+      );
+    pt = await lanePoint(page, lane, f);
+    hit = await page.evaluate(({ x, y }) => document.elementFromPoint(x, y)?.id ?? null, pt);
+    if (hit === 'timeline') return pt;
+  }
+  throw new Error(
+    `the timeline is covered at (${pt.x.toFixed(0)}, ${pt.y.toFixed(0)}) by #${hit}: the page layout hides it`,
+  );
+}
+
+async function lanePoint(page: Page, lane: number, f: number): Promise<{ x: number; y: number }> {
   const box = (await page.locator('#timeline').boundingBox())!;
   const { w, h } = await page.evaluate(() => {
     const c = document.getElementById('timeline') as HTMLCanvasElement;
@@ -149,13 +171,7 @@ export async function timelinePoint(page: Page, lane: number, f: number): Promis
   });
   const cy = lane < 0 ? TL.waveHeight / 2 : TL.waveHeight + lane * TL.laneHeight + TL.laneHeight / 2;
   const cx = TL.labelWidth + f * (w - TL.labelWidth);
-  const pt = { x: box.x + (cx * box.width) / w, y: box.y + (cy * box.height) / h };
-  const hit = await page.evaluate(({ x, y }) => document.elementFromPoint(x, y)?.id ?? null, pt);
-  if (hit !== 'timeline')
-    throw new Error(
-      `the timeline is covered at (${pt.x.toFixed(0)}, ${pt.y.toFixed(0)}) by #${hit}: the page layout hides it`,
-    );
-  return pt;
+  return { x: box.x + (cx * box.width) / w, y: box.y + (cy * box.height) / h };
 }
 
 export async function dragOnLane(
