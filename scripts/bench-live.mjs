@@ -8,7 +8,8 @@
 // in three runs: stage drawn (1280×800), stage hidden (the pipeline without software WebGL: no GPU here), and
 // another tab in front; then a long run (N minutes, default 3; `--long-only` runs only it, into
 // docs/bench-live-long.json) printing the backlog each 30 s. The CPU share is
-// the generator's and VAD's busy time over wall time. Writes docs/bench-live.json. A benchmark, not a test.
+// the generator's and VAD's busy time over wall time; the live Worker's share adds its resampling, features and
+// faces to the VAD. Writes docs/bench-live.json. A benchmark, not a test.
 import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';
@@ -59,7 +60,7 @@ async function run(label, { loops = 2, hidden = false, background = false, every
         backlog.push({ at: Math.round((Date.now() - t0) / 1000), ...s });
         console.log(
           `  ${label} ${Math.round((Date.now() - t0) / 1000)} s: lag p95 ${s.lagFramesP95.toFixed(1)} frames, ` +
-            `generator p50 ${s.generateMsP50.toFixed(0)} ms, CPU ${(100 * s.cpuShare).toFixed(0)} % of a core, skipped ${s.dropped}`,
+            `generator p50 ${s.generateMsP50.toFixed(0)} ms, CPU ${(100 * s.cpuShare).toFixed(0)} % of a core (live Worker ${(100 * s.workerShare).toFixed(0)} %), skipped ${s.dropped}`,
         );
       }
     }
@@ -75,9 +76,10 @@ async function run(label, { loops = 2, hidden = false, background = false, every
   const f = (q) => (q.n ? `p50 ${q.p50.toFixed(0)} / p95 ${q.p95.toFixed(0)} ms (n ${q.n})` : 'none');
   console.log(
     `${label}: mouth ${f(r.mouth)}; speaker ${f(r.speaker)}; arrival ${f(r.arrival)}; gaze ${f(r.gaze)}; arms after/before p50 ${r.armRatio.p50?.toFixed(1)}; ` +
-      `${r.animationFps.toFixed(0)} frames drawn per s; generator p50 ${stats?.generateMsP50.toFixed(0)} ms, CPU ${(100 * (stats?.cpuShare ?? 0)).toFixed(0)} % of a core, delay ${(((stats?.delayFrames ?? 0) / 30) * 1000).toFixed(0)} ms; ${stats?.retracted ?? 0} energy onsets retracted`,
+      `${r.animationFps.toFixed(0)} frames drawn per s; generator p50 ${stats?.generateMsP50.toFixed(0)} ms, CPU ${(100 * (stats?.cpuShare ?? 0)).toFixed(0)} % of a core (live Worker ${(100 * (stats?.workerShare ?? 0)).toFixed(0)} %), delay ${(((stats?.delayFrames ?? 0) / 30) * 1000).toFixed(0)} ms; ${stats?.retracted ?? 0} energy onsets retracted`,
   );
   const w = (xs) => (xs?.length ? `${xs.map((x) => x.toFixed(0)).join(', ')} ms` : 'none');
+  console.log(`  each onset: speaker ${w(r.speaker.each)}; arrival ${w(r.arrival.each)}; gaze ${w(r.gaze.each)}`);
   console.log(`  warm-up before the capture: generator ${w(warmMs?.generator)}; VAD ${w(warmMs?.vad)}`);
   return { label, ...r, stats, warmMs, backlog };
 }
@@ -99,14 +101,24 @@ console.log(
 
 const out = process.argv.includes('--long-only') ? 'docs/bench-live-long.json' : 'docs/bench-live.json';
 const runs = [];
-if (!process.argv.includes('--long-only')) {
-  runs.push(await run('stage drawn'));
-  runs.push(await run('stage hidden', { hidden: true }));
+// `--only drawn,hidden,background,long` (any of them, in that order, repeats allowed): those runs, printed, not
+// written (a quicker look at one condition)
+const only = process.argv.includes('--only') ? process.argv[process.argv.indexOf('--only') + 1].split(',') : null;
+const kinds = {
+  drawn: () => run('stage drawn'),
+  hidden: () => run('stage hidden', { hidden: true }),
   // Another tab brought to front: headless Chromium keeps `document.visibilityState` "visible" but gives this tab
   // about one animation frame a second; live mode's frames still arrive (the worklet feeds the Worker directly).
-  runs.push(await run('another tab in front', { background: true }));
+  background: () => run('another tab in front', { background: true }),
+  long: () => run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }),
+};
+const plan = only ?? (process.argv.includes('--long-only') ? ['long'] : ['drawn', 'hidden', 'background', 'long']);
+for (const k of plan) {
+  if (!kinds[k]) throw new Error(`--only: unknown run "${k}" (one of ${Object.keys(kinds).join(', ')})`);
+  runs.push(await kinds[k]());
 }
-runs.push(await run(`long (${minutes} min)`, { loops: Math.ceil((minutes * 60) / 34.6), hidden: true, every: 30 }));
 await close();
-writeFileSync(join(root, out), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
-console.log(`wrote ${out}`);
+if (!only) {
+  writeFileSync(join(root, out), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
+  console.log(`wrote ${out}`);
+}

@@ -81,6 +81,8 @@ export class LiveEngine {
   private readonly faces: LiveFaces | null;
   dropped = 0;
   closed = false;
+  /** Time spent mixing, levelling and extracting features (ms, since the owner last reset it; VAD not included). */
+  featureMs = 0;
 
   constructor(
     private readonly deps: LiveDeps,
@@ -142,6 +144,7 @@ export class LiveEngine {
     // scales a clipping mix down by its peak; live cannot see the peak ahead, so it clamps the sum), then at the
     // level the model was trained at (contracts/speech-level.json, as offline scales a whole recording: unclamped,
     // so that loud peaks lifted over full scale reach the features as they do offline).
+    const started = performance.now();
     const mix = new Float32Array(n);
     for (const ch of channels) for (let i = 0; i < n; i++) mix[i] += ch[i];
     if (channels.length > 1) for (let i = 0; i < n; i++) mix[i] = Math.max(-1, Math.min(1, mix[i]));
@@ -150,6 +153,7 @@ export class LiveEngine {
     scaleInPlace(mix, factor);
     const f = this.extractor.push(mix);
     if (f.frames) this.appendFeatures(f.data, f.frames);
+    this.featureMs += performance.now() - started;
     if (this.opts.streams === 1) {
       for (let p = 0; p < PEOPLE; p++)
         while (this.heldMarks[p].length < this.featureFrames) this.heldMarks[p].push(this.held[p]);

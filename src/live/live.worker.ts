@@ -39,6 +39,7 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
   // One mixed stream is marked by held keys: no voice-activity model to load.
   const { streams: vads, warm: vadWarm } = m.streams === 3 ? await vadStreams(m) : { streams: [], warm: [] };
   let vadMs = 0;
+  let audioMs = 0; // resampling and own streams' faces, in the capture's message handler
   const pending = new Map<number, { resolve: (x: Float32Array) => void; reject: (e: Error) => void }>();
   let nextId = 1;
   let model!: (meta: ModelMeta | Error) => void;
@@ -82,8 +83,11 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
       motionMax: meta.motionRange.max,
     },
     (f) => {
-      post({ type: 'frames', vadMs, t0, ...f }, [f.motion.buffer, f.marking.buffer]);
+      const workMs = audioMs + (engine?.featureMs ?? 0);
+      post({ type: 'frames', vadMs, workMs, t0, ...f }, [f.motion.buffer, f.marking.buffer]);
       vadMs = 0;
+      audioMs = 0;
+      if (engine) engine.featureMs = 0;
     },
     (e) => post({ type: 'error', message: `Live motion stopped: ${e.message}` }),
     (f) => post({ type: 'face', ...f }, [f.face.buffer, f.breath.buffer, f.saccade.buffer]),
@@ -93,9 +97,11 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
     () => new StreamResampler(m.sampleRate, featureConfig.sampleRate),
   );
   m.audio.onmessage = (e: MessageEvent<CaptureBlock>) => {
+    const started = performance.now();
     if (t0 < 0) t0 = e.data.t;
     const ch = e.data.channels.map((c, i) => resamplers[i].push(c));
-    if (ch[0].length) engine?.push(ch);
+    if (ch[0].length) engine?.push(ch); // own streams' faces at once, the rest queued
+    audioMs += performance.now() - started;
   };
   ports = [m.generator, m.audio];
   post({ type: 'ready', warmMs: { generator: generatorWarm, vad: vadWarm } });

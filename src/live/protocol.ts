@@ -22,8 +22,11 @@ export type ToLive =
 export type FromLive =
   /** warmMs: each warm-up call's time (src/live/warm.ts), before the capture starts. */
   | { type: 'ready'; warmMs: { generator: number[]; vad: number[] } }
-  /** t0: the context time of stream frame 0; vadMs: VAD time since the last frames. */
-  | ({ type: 'frames'; vadMs: number; t0: number } & LiveFrames)
+  /**
+   * t0: the context time of stream frame 0; vadMs: VAD time since the last frames; workMs: the rest of this
+   * Worker's time since then (resampling, features, faces).
+   */
+  | ({ type: 'frames'; vadMs: number; workMs: number; t0: number } & LiveFrames)
   /** The face and idle life of frames just heard (before their motion is generated). */
   | ({ type: 'face' } & LiveFace)
   | { type: 'error'; message: string };

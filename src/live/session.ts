@@ -71,7 +71,7 @@ export class LiveSession {
   private stopped = false;
   private started = false;
   /** The last 10 s of generator runs, for stats(). */
-  private recent: { t: number; gen: number; vad: number; lag: number }[] = [];
+  private recent: { t: number; gen: number; vad: number; work: number; lag: number }[] = [];
   private dropped = 0;
   private retracted = 0; // turns the energy started and the VAD retracted
   /** Sound onsets in each participant's stream (performance.now() ms of the audio's capture): latency measures. */
@@ -161,11 +161,15 @@ export class LiveSession {
     return { frame: f, pose: out, marking: marks };
   }
 
-  /** Load and lag over the last 10 s: generator time per window, its and VAD's CPU share, the display delay. */
+  /**
+   * Load and lag over the last 10 s: generator time per window; the generator's and VAD's CPU share (cpuShare) and
+   * the live Worker's (workerShare: VAD, resampling, features, faces), each of one core; the display delay.
+   */
   stats(): {
     generateMsP50: number;
     generateMsP95: number;
     cpuShare: number;
+    workerShare: number;
     lagFramesP95: number;
     delayFrames: number;
     dropped: number;
@@ -176,6 +180,7 @@ export class LiveSession {
     const r = this.recent;
     const wall = r.length > 1 ? r[r.length - 1].t - r[0].t : 0;
     const busy = r.slice(1).reduce((s, x) => s + x.gen + x.vad, 0);
+    const worker = r.slice(1).reduce((s, x) => s + x.vad + x.work, 0);
     return {
       generateMsP50: q(
         r.map((x) => x.gen),
@@ -186,6 +191,7 @@ export class LiveSession {
         0.95,
       ),
       cpuShare: wall > 0 ? busy / wall : 0,
+      workerShare: wall > 0 ? worker / wall : 0,
       lagFramesP95: q(
         r.map((x) => x.lag),
         0.95,
@@ -277,7 +283,7 @@ export class LiveSession {
       // the lag of the newest frame behind the audio heard now, in frames; delay follows its recent maximum
       const lag = (this.ctx.currentTime - this.t0) * FPS - this.generated;
       const now = performance.now();
-      this.recent.push({ t: now, gen: m.generateMs, vad: m.vadMs, lag });
+      this.recent.push({ t: now, gen: m.generateMs, vad: m.vadMs, work: m.workMs, lag });
       while (this.recent.length && this.recent[0].t < now - 10_000) this.recent.shift();
       const target = Math.max(1, Math.max(...this.recent.slice(-20).map((x) => x.lag)) + 0.5);
       this.delay += (target - this.delay) * (target > this.delay ? 0.5 : 0.05);

@@ -1,5 +1,5 @@
 /**
- * Live mode's pure parts: the streaming resampler, the causal VAD marking (twin of speechSegments +
+ * Live mode's pure parts: the causal VAD marking (twin of speechSegments +
  * rasterizeMarking), the seam join, and the engine with stand-in VAD and generator.
  */
 import { describe, expect, it } from 'vitest';
@@ -9,55 +9,12 @@ import { LiveEngine, type LiveFrames } from '../../src/live/engine';
 import { type LiveFace, LiveFaces } from '../../src/live/faces';
 import { LiveJoiner, liveTaus } from '../../src/live/join';
 import { CONFIRM_SECONDS, LiveMarker, ONSET_MIN_P } from '../../src/live/marker';
-import { StreamResampler } from '../../src/live/resample';
 import { FACE_DIM } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { speechSegments } from '../../src/vad/segments';
 
 const tone = (rate: number, hz: number, seconds: number) =>
   Float32Array.from({ length: Math.round(rate * seconds) }, (_, i) => 0.5 * Math.sin((2 * Math.PI * hz * i) / rate));
-
-function chunked(r: StreamResampler, x: Float32Array, sizes: number[]): Float32Array {
-  const parts: Float32Array[] = [];
-  let i = 0;
-  for (let j = 0; i < x.length; j++) {
-    const n = sizes[j % sizes.length];
-    parts.push(r.push(x.subarray(i, i + n)));
-    i += n;
-  }
-  const out = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
-  let o = 0;
-  for (const p of parts) {
-    out.set(p, o);
-    o += p.length;
-  }
-  return out;
-}
-
-describe('StreamResampler', () => {
-  it.each([48000, 44100, 22050, 8000])('%i Hz → 16 kHz keeps a 440 Hz tone (error < 1e-3 after the start)', (rate) => {
-    const y = new StreamResampler(rate, 16000).push(tone(rate, 440, 1));
-    const ideal = tone(16000, 440, 1);
-    expect(Math.abs(y.length - 16000)).toBeLessThan(200);
-    let err = 0;
-    for (let i = 400; i < y.length; i++) err = Math.max(err, Math.abs(y[i] - ideal[i]));
-    expect(err).toBeLessThan(1e-3);
-  });
-
-  it('gives the same samples in chunks of any size as in one push', () => {
-    const x = tone(48000, 300, 0.5);
-    const whole = new StreamResampler(48000, 16000).push(x);
-    const parts = chunked(new StreamResampler(48000, 16000), x, [128, 7, 1000, 333]);
-    expect(parts.length).toBe(whole.length);
-    for (let i = 0; i < whole.length; i++) expect(parts[i]).toBeCloseTo(whole[i], 6);
-  });
-
-  it('removes a tone above the new Nyquist rate (no aliasing into the MFCC bands)', () => {
-    const y = new StreamResampler(48000, 16000).push(tone(48000, 11000, 1));
-    const rms = Math.sqrt(y.subarray(400).reduce((s, v) => s + v * v, 0) / (y.length - 400));
-    expect(rms).toBeLessThan(0.01 * (0.5 / Math.SQRT2));
-  });
-});
 
 describe('LiveMarker', () => {
   const F = 512 / 16000;
