@@ -144,11 +144,9 @@ for (const type of ['keydown', 'keyup'] as const)
 buttons.call.onclick = () => void startCall();
 buttons.mic.onclick = () => void startMic();
 buttons.stop.onclick = stop;
-// live mode's own generator (the manifest's `live`, a causal one), else the app's model
-void fetch('models/manifest.json')
-  .then((r) => r.json())
-  .then((m: { default: string; live?: string }) => fetch(`models/${m.live ?? m.default}.json`))
-  .then((r) => r.json())
+// the generator live mode uses on this element (its live-model attribute, the manifest's `live` one, or its model)
+void el
+  .liveModel()
   .then((meta: ModelMeta) => {
     const ahead = liveLookahead(meta);
     const wait = Math.round((ahead * 1000) / FPS);
@@ -158,7 +156,9 @@ void fetch('models/manifest.json')
         : `Live motion: ${meta.name}, a causal generator: each pose from the speech up to it${ahead ? ` and ${wait} ms after it, which live mode waits for` : ''}.`;
     $('live-model').title = describeModel(meta);
   })
-  .catch(() => undefined);
+  .catch((e: Error) => {
+    $('live-model').textContent = `Live motion: ${e.message}`;
+  });
 
 (window as unknown as { __live: unknown }).__live = {
   startCall,

@@ -16,13 +16,14 @@
 import { MOTION_DIM, PEOPLE } from '../contracts';
 import type { Generation, Recording } from '../inference/recording';
 import { LiveSession } from '../live/session';
+import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import type { Segment } from '../motion/marking';
 import { CAMERA_PRESETS, type CameraPreset, Stage } from '../stage/stage';
 import { loadSeatAvatars } from './avatars';
 import type { Listener, S2MConversationEvents } from './events';
 import { fetchRecording } from './recording';
-import { acquire, liveModelStem, modelStem, release, type Shared } from './shared-clients';
+import { acquire, liveModelMeta, liveModelStem, modelStem, release, type Shared } from './shared-clients';
 
 export type { S2MConversationEvents } from './events';
 
@@ -227,6 +228,14 @@ export class S2MConversation extends HTMLElement {
   /** One mixed stream: participant who (0–2) speaks while held. */
   setHeld(who: number, down: boolean): void {
     this.live?.setHeld(who, down);
+  }
+
+  /**
+   * The metadata of the generator live mode uses on this element: the live-model attribute's, else (with no model
+   * attribute) the manifest's `live` one, else the element's own model. Rejects with the reason, naming the file.
+   */
+  liveModel(): Promise<ModelMeta> {
+    return liveModelMeta(this.getAttribute('live-model'), this.getAttribute('model'), this.assets);
   }
 
   /** The live session (stats, the shown frame), or null. */

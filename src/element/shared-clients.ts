@@ -4,6 +4,7 @@
  */
 import { S2MClient } from '../inference/client';
 import type { ModelMeta } from '../model/meta';
+import { fetchMeta } from '../model/meta-fetch';
 
 export interface Shared {
   client: S2MClient;
@@ -55,6 +56,16 @@ export async function liveModelStem(
   if (modelAttr) return undefined;
   const live = (await manifest(assets)).live;
   return live ? new URL(`models/${live}`, assets).href : undefined;
+}
+
+/** The metadata of the generator live mode uses (liveModelStem, else the element's own model), validated. */
+export async function liveModelMeta(
+  liveAttr: string | null,
+  modelAttr: string | null,
+  assets: string,
+): Promise<ModelMeta> {
+  const stem = (await liveModelStem(liveAttr, modelAttr, assets)) ?? (await modelStem(modelAttr, assets));
+  return fetchMeta((url) => fetch(url), `${stem}.json`);
 }
 
 /** The shared client of a model (stem), created and loaded on first use; assets: where ort/ is. */

@@ -5,7 +5,8 @@
  * batch (the first batch is a single window, so motion is playable early).
  */
 import { generatorIO, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
-import { checkModelFile, type ModelMeta, noiseChannels, validateMeta } from '../model/meta';
+import { checkModelFile, type ModelMeta, noiseChannels } from '../model/meta';
+import { fetchMeta } from '../model/meta-fetch';
 import { noiseFrames } from './noise';
 import { createGeneratorSession, type GeneratorSession } from './ort';
 import type { FromInference, LiveWindowReply, LiveWindowRequest, ModelUrls, ToInference } from './protocol';
@@ -28,27 +29,6 @@ export function normaliseInPlace(x: Float32Array, m: ModelMeta): Float32Array {
 
 type GenerateRequest = Extract<ToInference, { type: 'generate' }>;
 type LoadRequest = Extract<ToInference, { type: 'load' }>;
-
-/** Fetches the model's metadata and validates it, with a message that says how to fix each way it can be wrong. */
-async function fetchMeta(fetcher: Fetcher, metaUrl: string): Promise<ModelMeta> {
-  const metaRes = await fetcher(metaUrl);
-  if (!metaRes.ok)
-    throw new Error(
-      `The model metadata ${metaUrl} is missing (HTTP ${metaRes.status}). Every .onnx needs its .json beside it; re-export with \`python -m s2m.model.export\`.`,
-    );
-  let raw: unknown;
-  const text = await metaRes.text();
-  if (/^\s*</.test(text))
-    throw new Error(
-      `The model metadata ${metaUrl} is missing: the server answered with an HTML page (as servers that answer every path with their index page do). Check the model attribute or put <name>.json and <name>.onnx there.`,
-    );
-  try {
-    raw = JSON.parse(text);
-  } catch {
-    throw new Error(`The model metadata ${metaUrl} is not valid JSON; re-export with \`python -m s2m.model.export\`.`);
-  }
-  return validateMeta(raw, metaUrl);
-}
 
 /** Fetches the model's .onnx and checks it against its metadata. */
 async function fetchModel(fetcher: Fetcher, meta: ModelMeta, modelUrl: string): Promise<Uint8Array> {

@@ -240,6 +240,36 @@ it('short sounds the voice activity never confirms are retracted: no turn stays 
   expect(out!.longest).toBeLessThan(1500); // no snippet held as a turn beyond a short one's end (0.7 s of silence)
 }, 120_000);
 
+it('the Live page and liveModel() name the generator live mode uses, whichever attribute chose it', async () => {
+  const { page } = app;
+  await page.waitForFunction(() => /Live motion: /.test(document.getElementById('live-model')!.textContent ?? ''));
+  expect(await page.textContent('#live-model')).toMatch(/^Live motion: s2m-conv-gan-live, a causal generator/);
+  const names = await page.evaluate(async () => {
+    type El = HTMLElement & { liveModel(): Promise<{ name: string }> };
+    const name = async (attrs: Record<string, string>) => {
+      const el = document.createElement('s2m-conversation') as El;
+      for (const [k, v] of Object.entries(attrs)) el.setAttribute(k, v);
+      try {
+        return (await el.liveModel()).name;
+      } catch (e) {
+        return `error: ${(e as Error).message}`;
+      }
+    };
+    return {
+      none: await name({}),
+      live: await name({ 'live-model': 'models/s2m-conv-gan' }),
+      model: await name({ model: 'models/s2m-small-frames' }),
+      both: await name({ model: 'models/s2m-small-frames', 'live-model': 'models/s2m-conv-gan-live' }),
+      missing: await name({ 'live-model': 'models/no-such-live-model' }),
+    };
+  });
+  expect(names.none).toBe('s2m-conv-gan-live'); // the manifest's live generator
+  expect(names.live).toBe('s2m-conv-gan');
+  expect(names.model).toBe('s2m-small-frames'); // its own model serves live mode too
+  expect(names.both).toBe('s2m-conv-gan-live');
+  expect(names.missing).toMatch(/^error: .*no-such-live-model\.json is missing: the server answered with an HTML page/);
+});
+
 it('a microphone permission denied is said on the page, with the fix', async () => {
   // a browser with a (fake) microphone but no automatic yes to the permission prompt: headless answers no
   const browser = await launchChromium(['--use-fake-device-for-media-stream']);
