@@ -123,12 +123,14 @@ PRESETS: dict[str, ModelConfig] = {
     # The non-regressive generators (s2m.model.gesture): a temporal-convolution trunk with an adversarial head
     # (patch discriminator that sees the speech, feature matching, speed profile) or a motion-token head.
     "conv-gan": ModelConfig(arch="conv-gan", disc_hidden=128),
+    # the bundled structure with a take's noise input (s2m.shared.noise): a sample of the motion for the speech
+    "conv-gan-noise": ModelConfig(arch="conv-gan", disc_hidden=128, noise=8),
     # live mode's generator: the same structure made causal (frame t sees nothing after t). A 100 ms lookahead
     # (lookahead=3, which live mode would wait for) was measured and turned listeners no sooner
     # (docs/results/live-edge.md)
-    # the bundled structure with a take's noise input (s2m.shared.noise): a sample of the motion for the speech
-    "conv-gan-noise": ModelConfig(arch="conv-gan", disc_hidden=128, noise=8),
     "conv-gan-live": ModelConfig(arch="conv-gan", disc_hidden=128, causal=True, lookahead=0),
+    # ... with the take's noise input, as the offline one
+    "conv-gan-live-noise": ModelConfig(arch="conv-gan", disc_hidden=128, causal=True, lookahead=0, noise=8),
     "tokens": ModelConfig(arch="tokens"),
     # For tests only: tiny and fast.
     "tiny": ModelConfig(fc_hidden=32, fc_out=16, enc_hidden=32, transform_hidden=32, disc_hidden=16, dropout=0.1),
