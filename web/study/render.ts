@@ -33,19 +33,45 @@ async function render(clipId: string, condition: string): Promise<number[]> {
   stage.setMotion(motion, marking);
   const mime = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8'].find((m) => MediaRecorder.isTypeSupported(m));
   if (!mime) throw new Error('this browser cannot record WebM (MediaRecorder with VP8/VP9)');
+  // Recordings are retried: on a loaded machine MediaRecorder has been seen to hand back no WebM at all.
+  let last = '';
+  for (let attempt = 1; attempt <= 3; attempt++) {
+    const { bytes, frames } = await record(clip.seconds, mime);
+    try {
+      return Array.from(setWebmDuration(bytes, clip.seconds));
+    } catch (e) {
+      last = `attempt ${attempt}: ${(e as Error).message} (${bytes.length} bytes from ${frames} frames drawn)`;
+      console.warn(`recording ${clipId}/${condition} again: ${last}`);
+    }
+  }
+  throw new Error(
+    `the browser recorded no usable WebM for ${clipId}/${condition} in 3 tries (${last}); the machine may be too busy: run render again`,
+  );
+}
+
+/**
+ * The stage played in real time into a WebM. The canvas stream captures a frame only when asked (frame rate 0,
+ * requestFrame after each draw), so every drawn frame is in the video and none is taken before the first draw.
+ */
+async function record(seconds: number, mime: string): Promise<{ bytes: Uint8Array; frames: number }> {
+  stage.invalidate();
   stage.render(0);
-  const stream = canvas.captureStream(30);
+  const stream = canvas.captureStream(0);
+  const track = stream.getVideoTracks()[0] as CanvasCaptureMediaStreamTrack;
   const rec = new MediaRecorder(stream, { mimeType: mime, videoBitsPerSecond: 3_000_000 });
   const chunks: Blob[] = [];
   rec.ondataavailable = (e) => e.data.size && chunks.push(e.data);
   const stopped = new Promise<void>((r) => (rec.onstop = () => r()));
   rec.start(250);
+  let frames = 0;
   const t0 = performance.now();
   await new Promise<void>((resolve) => {
     const tick = () => {
       const t = (performance.now() - t0) / 1000;
-      stage.render(Math.min(t, clip.seconds));
-      if (t >= clip.seconds) resolve();
+      stage.render(Math.min(t, seconds));
+      track.requestFrame();
+      frames++;
+      if (t >= seconds) resolve();
       else requestAnimationFrame(tick);
     };
     tick();
@@ -53,8 +79,7 @@ async function render(clipId: string, condition: string): Promise<number[]> {
   rec.stop();
   await stopped;
   for (const t of stream.getTracks()) t.stop();
-  const bytes = setWebmDuration(new Uint8Array(await new Blob(chunks).arrayBuffer()), clip.seconds);
-  return Array.from(bytes);
+  return { bytes: new Uint8Array(await new Blob(chunks).arrayBuffer()), frames };
 }
 
 (window as unknown as { __render: typeof render }).__render = render;
