@@ -33,8 +33,8 @@ const { url, browser, close } = await serveAndLaunch(chromium, [
 const machine = `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}), ${Math.round(totalmem() / 2 ** 30)} GiB, no GPU (software WebGL); headless Chromium ${browser.version()}`;
 console.log(`machine: ${machine}`);
 
-// One tab for every run, navigated between them: in headless Chromium a new tab opened after another tab ran
-// live mode and closed took ~26 s to load (docs/field-notes.md).
+// One tab for every run, navigated between them (an earlier build once took ~26 s to load a new tab opened after a
+// live tab closed; measured again it did not: docs/field-notes.md, "A new tab after a tab that ran live mode").
 const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
 const page = await context.newPage();
 
