@@ -12,6 +12,7 @@ import type { MotionClip } from '../motion/clip';
 import { assembleMotion } from '../post/assemble';
 import type { FromInference, ToInference } from './protocol';
 import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
+import { savedFor } from './saved-features';
 import type { WindowCache } from './window-cache';
 
 /** What a feature Worker's answers to one request go to. */
@@ -127,8 +128,13 @@ export class S2MClient implements Generator {
   }
 
   /** Make `samples` (mono, 16 kHz) ready to generate motion for: its features, computed in the Workers. */
-  async prepare(samples: Float32Array, onProgress?: (done: number, total: number) => void): Promise<Recording> {
-    const features = await this.extractFeatures(samples, onProgress);
+  async prepare(
+    samples: Float32Array,
+    onProgress?: (done: number, total: number) => void,
+    /** Features kept from an earlier visit (saved-features.ts): used when they are these samples', else extracted. */
+    saved?: unknown,
+  ): Promise<Recording> {
+    const features = savedFor(saved, samples) ?? (await this.extractFeatures(samples, onProgress));
     return new Recording(this, this.nextRecording++, features, samples.length / featureConfig.sampleRate);
   }
 

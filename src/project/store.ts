@@ -74,12 +74,18 @@ export class ProjectStore {
     });
   }
 
-  /** Write the parts named (all when omitted). */
+  /**
+   * Write the parts named (all when omitted). `features`: the recording's speech features, kept with its audio
+   * (written with it, or alone as the part 'features'; src/inference/saved-features.ts checks them before they are
+   * used again).
+   */
   async save(
     p: Project,
-    parts: Array<'audio' | 'motion' | 'avatars' | 'doc'> = ['audio', 'motion', 'avatars', 'doc'],
+    parts: Array<'audio' | 'features' | 'motion' | 'avatars' | 'doc'> = ['audio', 'motion', 'avatars', 'doc'],
+    features: unknown = null,
   ): Promise<void> {
     await this.tx('readwrite', (s) => {
+      if (parts.includes('audio') || parts.includes('features')) s.put(p.audio ? features : null, 'features');
       if (parts.includes('audio')) {
         s.put(p.audio, 'audio');
         s.put(p.voices, 'voices'); // derived from the per-person recordings that belong with it
@@ -94,6 +100,11 @@ export class ProjectStore {
 
   /** The saved project, or null when nothing was ever saved (first visit). */
   async load(): Promise<Project | null> {
+    return (await this.loadWithFeatures()).project;
+  }
+
+  /** The saved project and the features saved with its audio (unchecked: whatever the store holds, or null). */
+  async loadWithFeatures(): Promise<{ project: Project | null; features: unknown }> {
     const all = new Map<string, unknown>();
     await this.tx('readonly', (s) => {
       const req = s.openCursor();
@@ -106,7 +117,7 @@ export class ProjectStore {
       return undefined;
     });
     const doc = all.get('doc') as { segments: Project['segments']; view: Project['view'] } | undefined;
-    if (!doc) return null;
+    if (!doc) return { project: null, features: null };
     const p = emptyProject();
     p.audio = (all.get('audio') as StoredFile | null) ?? null;
     const motion = (all.get('motion') as Project['motion']) ?? null;
@@ -118,7 +129,7 @@ export class ProjectStore {
     );
     p.segments = doc.segments ?? [];
     p.view = readView(doc.view);
-    return p;
+    return { project: p, features: all.get('features') ?? null };
   }
 
   async clear(): Promise<void> {

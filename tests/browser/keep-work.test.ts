@@ -2,7 +2,8 @@
  * Nothing the user made is lost when what is saved or running cannot be used:
  * saved work that no longer opens is kept (autosave paused) until the user
  * agrees to replace it; a generation under way does not land in the next
- * recording; the overlap warning survives a Generate; a repeat visit shows the saved motion from the cache.
+ * recording; the overlap warning survives a Generate; a repeat visit shows the saved motion from the cache, with the
+ * speech features kept beside its audio when they still fit it.
  */
 import { readFileSync } from 'node:fs';
 import type { Page } from 'playwright-core';
@@ -31,6 +32,32 @@ async function corruptSavedAudio(page: Page, bytes: number[]): Promise<void> {
     db.close();
   }, bytes);
 }
+
+/** Change the features kept with the autosaved audio (`how` runs on them in the page), as another build might. */
+async function editSavedFeatures(page: Page, how: string): Promise<void> {
+  await page.evaluate(async (body) => {
+    const db = await new Promise<IDBDatabase>((resolve, reject) => {
+      const q = indexedDB.open('s2m-net-web', 1);
+      q.onsuccess = () => resolve(q.result);
+      q.onerror = () => reject(q.error);
+    });
+    await new Promise<void>((resolve, reject) => {
+      const s = db.transaction('autosave', 'readwrite').objectStore('autosave');
+      const get = s.get('features');
+      get.onsuccess = () => {
+        const f = get.result;
+        new Function('f', body)(f);
+        const put = s.put(f, 'features');
+        put.onsuccess = () => resolve();
+        put.onerror = () => reject(put.error);
+      };
+      get.onerror = () => reject(get.error);
+    });
+    db.close();
+  }, how);
+}
+
+const marks = (page: Page) => page.evaluate(() => performance.getEntriesByType('mark').map((m) => m.name));
 
 describe('keeping the user’s work (headless Chromium)', () => {
   it('saved work that no longer opens is kept: autosave pauses, and replacing it asks first', async () => {
@@ -122,6 +149,37 @@ describe('keeping the user’s work (headless Chromium)', () => {
     const code = visit.resources.filter((r) => /^[\w.-]+-[\w-]{8}\.js$/.test(r.name));
     expect(code.length).toBeGreaterThan(3);
     for (const r of code) expect(r.transfer, r.name).toBe(0);
+  });
+
+  it('a repeat visit takes the speech features kept with the audio, and extracts them again when they do not fit', async () => {
+    const page = app.page;
+    await page.evaluate(() => window.__s2m.flushSave());
+    const digest = await page.evaluate(() => window.__s2m.featureDigest());
+    expect(digest).not.toBe(0);
+    await page.reload();
+    await waitReady(page);
+    expect(await marks(page)).toContain('s2m:features-kept');
+    expect(await marks(page)).not.toContain('s2m:features');
+    expect(await page.evaluate(() => window.__s2m.featureDigest())).toBe(digest);
+    // kept by another feature contract, for other audio (frame count), at another level, or damaged: extracted
+    for (const how of [
+      "f.fingerprint = 'older'",
+      'f.frames += 1',
+      'f.gainDb += 0.5',
+      'f.data[7] = NaN',
+      "f.data = 'not features'",
+    ]) {
+      await editSavedFeatures(page, how);
+      await page.reload();
+      await waitReady(page);
+      expect(await marks(page), how).toContain('s2m:features');
+      expect(await page.evaluate(() => window.__s2m.featureDigest()), how).toBe(digest);
+      expect((await state()).motionFrames, how).toBeGreaterThan(0); // the saved work is restored all the same
+      await page.waitForFunction(() => window.__s2m.state().saved?.startsWith('saved')); // and its features kept again
+      await page.reload();
+      await waitReady(page);
+      expect(await marks(page), how).toContain('s2m:features-kept');
+    }
   });
 
   it('the overlap warning stays after Generate', async () => {

@@ -3,12 +3,13 @@
  * parts that changed only). A failed save keeps the parts pending, says so
  * once, and retries with the next change.
  */
+import { toSaved } from '../../src/inference/saved-features';
 import { els } from './dom';
 import { store } from './services';
 import { state } from './state';
 import { say } from './status';
 
-export type Part = 'audio' | 'motion' | 'avatars' | 'doc';
+export type Part = 'audio' | 'features' | 'motion' | 'avatars' | 'doc';
 
 const pending = new Set<Part>();
 let timer = 0;
@@ -47,7 +48,9 @@ export async function flushSave(): Promise<void> {
   const { zoom, scroll } = viewOf();
   state.project.view = { ...state.project.view, time: els.player.currentTime || 0, zoom, scroll };
   try {
-    await store.save(state.project, parts);
+    // the recording's features go with its audio: a repeat visit restores them rather than extracting them again
+    const features = state.recording ? toSaved(state.recording.features) : null;
+    await store.save(state.project, parts, features);
     els.saveState.textContent = `saved ${new Date().toLocaleTimeString()}`;
     els.saveState.classList.remove('error');
     if (failed) say('Autosave works again: your work is saved in this browser.', 'info');

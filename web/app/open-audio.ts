@@ -6,6 +6,7 @@
 import { type DecodedAudio, decodeAudio } from '../../src/audio/decode';
 import { FPS, WINDOW } from '../../src/contracts';
 import type { Recording } from '../../src/inference/recording';
+import type { SavedFeatures } from '../../src/inference/saved-features';
 import type { Segment } from '../../src/motion/marking';
 import type { StoredFile } from '../../src/project/project';
 import { persist } from './autosave';
@@ -29,18 +30,24 @@ export async function fileOf(f: File): Promise<StoredFile> {
   return { name: f.name, type: f.type, bytes: await f.arrayBuffer() };
 }
 
-/** Decode `file` and extract its features. Changes nothing; throws a readable error. */
-export async function checkAudio(file: StoredFile): Promise<CheckedAudio> {
+/**
+ * Decode `file` and extract its features (or take `savedFeatures`, kept with it in the autosave, when they are its
+ * own: src/inference/saved-features.ts). Changes nothing; throws a readable error.
+ */
+export async function checkAudio(file: StoredFile, savedFeatures?: unknown): Promise<CheckedAudio> {
   setProgress(-1, `Decoding ${file.name}…`);
   try {
     const decoded = await decodeAudio(file.bytes, file.name);
     performance.mark('s2m:decoded');
     setProgress(0, 'Extracting speech features…');
     const t0 = performance.now();
-    const recording = await client.prepare(decoded.mono16k, (d, t) =>
-      setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
+    const recording = await client.prepare(
+      decoded.mono16k,
+      (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
+      savedFeatures,
     );
-    performance.mark('s2m:features');
+    const kept = !!savedFeatures && recording.features.data === (savedFeatures as SavedFeatures).data;
+    performance.mark(kept ? 's2m:features-kept' : 's2m:features'); // npm run bench:visit reads these marks
     return { file, decoded, recording, ms: performance.now() - t0 };
   } finally {
     setProgress(null);

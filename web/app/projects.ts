@@ -4,6 +4,7 @@
  * recording decoded) before it replaces the open one.
  */
 import { PEOPLE } from '../../src/contracts';
+import type { SavedFeatures } from '../../src/inference/saved-features';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { decodeProject, emptyProject, type Project } from '../../src/project/project';
 import { parseLabels } from '../../src/timeline/labels';
@@ -52,8 +53,9 @@ async function applyProject(p: Project, checked: CheckedAudio | null, how: strin
   }
 }
 
-/** Check a project's recording (null when it has none). */
-const checkProjectAudio = (p: Project) => (p.audio ? checkAudio(p.audio) : Promise.resolve(null));
+/** Check a project's recording (null when it has none); `features`: those the autosave kept with it. */
+const checkProjectAudio = (p: Project, features?: unknown) =>
+  p.audio ? checkAudio(p.audio, features) : Promise.resolve(null);
 
 async function openProjectFile(f: File): Promise<void> {
   clearMessages();
@@ -132,18 +134,23 @@ export async function restoreOrSample(modelReady: Promise<void>): Promise<void> 
     .catch(() => {}); // without the sample, every marking counts as the user's work
   let saved: Project | null = null;
   let unreadable: string | null = null;
+  let featuresToKeep = false;
   try {
-    saved = await savedWork;
+    const read = await savedWork;
+    saved = read.project;
     performance.mark('s2m:saved-read');
     if (saved) {
-      const checked = await checkProjectAudio(saved);
+      const checked = await checkProjectAudio(saved, read.features);
       const how = `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`;
       await applyProject(saved, checked, how);
+      // features extracted now (none were kept, or they no longer fit): kept for the next visit
+      featuresToKeep = !!checked && checked.recording.features.data !== (read.features as SavedFeatures | null)?.data;
     }
   } catch (e) {
     unreadable = errorText(e);
   }
   state.restoring = false;
+  if (featuresToKeep && unreadable === null) persist('features');
   if (unreadable !== null) {
     // kept: nothing is autosaved over it until the user agrees to replace it or starts a new project
     state.keptSaved = unreadable;

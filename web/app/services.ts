@@ -10,7 +10,7 @@ export const store = new ProjectStore();
  * The autosaved work, read from IndexedDB as the page starts: the read runs while the stage is built and the panels
  * are installed (restoreOrSample awaits it). Read once per page load.
  */
-export const savedWork = store.load();
+export const savedWork = store.loadWithFeatures();
 savedWork.catch(() => {}); // restoreOrSample reports a failed read; this keeps it from counting as unhandled meanwhile
 export const stage = new Stage(els.stage);
 export const client = new S2MClient();

@@ -71,6 +71,13 @@ export const hook = {
       : null,
   /** p's face weights (mouthOpen, aa, ih, ou, ee, oh, blink) as the stage shows them at time t. */
   faceAt: (p: number, t: number) => Array.from(stage.faceWeights(p, t)),
+  /** The open recording's speech features, folded to one number (equal features, equal digest). */
+  featureDigest: () => {
+    const d = state.recording?.features.data;
+    let h = 0;
+    if (d) for (let i = 0; i < d.length; i++) h = (h * 31 + Math.round(d[i] * 1e4)) % 1_000_000_007;
+    return h;
+  },
   /** p's mouth opening and blink weight at every frame of the motion, as shown (toggles applied). */
   faceTrack: (p: number) => {
     const n = state.clip?.frames ?? 0;

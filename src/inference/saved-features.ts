@@ -1,0 +1,49 @@
+/**
+ * A recording's speech features kept beside its audio in the autosave, so that a repeat visit restores the work
+ * without extracting them again (160 ms for the sample on 2 cores, on both cores while the model loads). They are a
+ * function of the audio and of the feature and level contracts, so they are used only when all of that still
+ * holds: the contracts' fingerprint, the frame count of the decoded audio and its level (the gain the features were
+ * scaled by) are checked against what they were computed from; anything else, and they are extracted again.
+ */
+import { featureConfig, SPEECH_DIM, speechLevel } from '../contracts';
+import { frameCount } from '../features/framing';
+import { recordingGainDb } from '../features/level';
+
+export interface SavedFeatures {
+  /** featureFingerprint() when they were computed. */
+  fingerprint: string;
+  frames: number;
+  gainDb: number;
+  /** [frames × SPEECH_DIM] */
+  data: Float32Array;
+}
+
+/** FNV-1a (32-bit) of the contracts the features depend on. */
+export function featureFingerprint(): string {
+  const text = JSON.stringify({ featureConfig, speechLevel });
+  let h = 0x811c9dc5;
+  for (let i = 0; i < text.length; i++) h = Math.imul(h ^ text.charCodeAt(i), 0x01000193) >>> 0;
+  return h.toString(16).padStart(8, '0');
+}
+
+/** The features to keep for a recording's audio. */
+export function toSaved(f: { frames: number; data: Float32Array; gainDb?: number }): SavedFeatures {
+  return { fingerprint: featureFingerprint(), frames: f.frames, gainDb: f.gainDb ?? 0, data: f.data };
+}
+
+/**
+ * The saved features when they were computed from these samples (mono, 16 kHz) under today's contracts, else null
+ * (anything read back from storage is checked: shape, type, every value finite).
+ */
+export function savedFor(
+  saved: unknown,
+  samples: Float32Array,
+): { frames: number; data: Float32Array; gainDb: number } | null {
+  const s = saved as Partial<SavedFeatures> | null;
+  if (!s || s.fingerprint !== featureFingerprint() || !(s.data instanceof Float32Array)) return null;
+  const frames = frameCount(samples.length, featureConfig.sampleRate);
+  if (s.frames !== frames || s.data.length !== frames * SPEECH_DIM) return null;
+  if (s.gainDb !== recordingGainDb(samples)) return null;
+  for (let i = 0; i < s.data.length; i++) if (!Number.isFinite(s.data[i])) return null;
+  return { frames, data: s.data, gainDb: s.gainDb };
+}
