@@ -2,8 +2,9 @@
  * A recording's speech features kept beside its audio in the autosave, so that a repeat visit restores the work
  * without extracting them again (160 ms for the sample on 2 cores, on both cores while the model loads). They are a
  * function of the audio and of the feature and level contracts, so they are used only when all of that still
- * holds: the contracts' fingerprint, the frame count of the decoded audio and its level (the gain the features were
- * scaled by) are checked against what they were computed from; anything else, and they are extracted again.
+ * holds: the contracts' fingerprint, the decoded audio's frame count, level (the gain the features were scaled by)
+ * and a digest of its samples (a browser whose decoder gives other samples for the same file extracts again) are
+ * checked against what they were computed from; anything else, and they are extracted again.
  */
 import { featureConfig, SPEECH_DIM, speechLevel } from '../contracts';
 import { frameCount } from '../features/framing';
@@ -14,6 +15,8 @@ export interface SavedFeatures {
   fingerprint: string;
   frames: number;
   gainDb: number;
+  /** samplesDigest() of the decoded samples they were computed from. */
+  samples: string;
   /** [frames × SPEECH_DIM] */
   data: Float32Array;
 }
@@ -26,9 +29,27 @@ export function featureFingerprint(): string {
   return h.toString(16).padStart(8, '0');
 }
 
-/** The features to keep for a recording's audio. */
-export function toSaved(f: { frames: number; data: Float32Array; gainDb?: number }): SavedFeatures {
-  return { fingerprint: featureFingerprint(), frames: f.frames, gainDb: f.gainDb ?? 0, data: f.data };
+/** FNV-1a (32-bit) of the samples' float32 bits (at most 2^18 of them, evenly spaced: ~1 ms for an hour). */
+export function samplesDigest(x: Float32Array): string {
+  const bits = new Uint32Array(x.buffer, x.byteOffset, x.length);
+  const step = Math.max(1, Math.floor(x.length / 2 ** 18));
+  let h = 0x811c9dc5 ^ x.length;
+  for (let i = 0; i < bits.length; i += step) h = Math.imul(h ^ bits[i], 0x01000193) >>> 0;
+  return h.toString(16).padStart(8, '0');
+}
+
+/** The features to keep for a recording's audio (its decoded mono 16 kHz samples). */
+export function toSaved(
+  f: { frames: number; data: Float32Array; gainDb?: number },
+  samples: Float32Array,
+): SavedFeatures {
+  return {
+    fingerprint: featureFingerprint(),
+    frames: f.frames,
+    gainDb: f.gainDb ?? 0,
+    samples: samplesDigest(samples),
+    data: f.data,
+  };
 }
 
 /**
@@ -43,7 +64,7 @@ export function savedFor(
   if (!s || s.fingerprint !== featureFingerprint() || !(s.data instanceof Float32Array)) return null;
   const frames = frameCount(samples.length, featureConfig.sampleRate);
   if (s.frames !== frames || s.data.length !== frames * SPEECH_DIM) return null;
-  if (s.gainDb !== recordingGainDb(samples)) return null;
+  if (s.samples !== samplesDigest(samples) || s.gainDb !== recordingGainDb(samples)) return null;
   for (let i = 0; i < s.data.length; i++) if (!Number.isFinite(s.data[i])) return null;
   return { frames, data: s.data, gainDb: s.gainDb };
 }

@@ -181,16 +181,16 @@ export async function dragOnLane(
   toFrac: number,
   shift = false,
 ): Promise<void> {
-  // the page may still be settling (a status line appearing moves the timeline): the points are taken again until
-  // they stay put, so the drag lands on the lane it names
-  let a = await timelinePoint(page, lane, fromFrac);
-  for (let i = 0; i < 5; i++) {
+  // the page may still be settling (a message appearing moves the timeline, and measuring scrolls it into view):
+  // both ends are taken again, together, until neither moved, so the drag starts and ends on the lane it names
+  const ends = async () => [await timelinePoint(page, lane, fromFrac), await timelinePoint(page, lane, toFrac)];
+  let [a, b] = await ends();
+  for (let i = 0; i < 10; i++) {
     await page.waitForTimeout(50);
-    const again = await timelinePoint(page, lane, fromFrac);
-    if (again.x === a.x && again.y === a.y) break;
-    a = again;
+    const [a2, b2] = await ends();
+    if (a2.x === a.x && a2.y === a.y && b2.x === b.x && b2.y === b.y) break;
+    [a, b] = [a2, b2];
   }
-  const b = await timelinePoint(page, lane, toFrac);
   if (shift) await page.keyboard.down('Shift');
   await page.mouse.move(a.x, a.y);
   await page.mouse.down();

@@ -49,7 +49,7 @@ export async function flushSave(): Promise<void> {
   state.project.view = { ...state.project.view, time: els.player.currentTime || 0, zoom, scroll };
   try {
     // the recording's features go with its audio: a repeat visit restores them rather than extracting them again
-    const features = state.recording ? toSaved(state.recording.features) : null;
+    const features = state.recording && state.audio ? toSaved(state.recording.features, state.audio.mono16k) : null;
     await store.save(state.project, parts, features);
     els.saveState.textContent = `saved ${new Date().toLocaleTimeString()}`;
     els.saveState.classList.remove('error');
