@@ -72,6 +72,7 @@ it('a simulated call moves the avatars live, the speaker shown speaking soon aft
 
 it('one microphone for everyone: the held key marks who speaks', async () => {
   const { page } = app;
+  await page.evaluate(() => window.__live.stop()); // whatever the previous test left running (before listening)
   await page.evaluate(() => {
     const w = window as unknown as { __speaking: string[] };
     w.__speaking = [];
@@ -79,7 +80,6 @@ it('one microphone for everyone: the held key marks who speaks', async () => {
       w.__speaking.push((e as CustomEvent<{ speaking: number[] }>).detail.speaking.join('')),
     );
   });
-  await page.evaluate(() => window.__live.stop()); // whatever the previous test left running
   await page.click('#mic');
   await page.waitForFunction(() => (window as unknown as { __speaking: string[] }).__speaking.length > 10, null, {
     timeout: 60_000,
