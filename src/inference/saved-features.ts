@@ -29,12 +29,11 @@ export function featureFingerprint(): string {
   return h.toString(16).padStart(8, '0');
 }
 
-/** FNV-1a (32-bit) of the samples' float32 bits (at most 2^18 of them, evenly spaced: ~1 ms for an hour). */
+/** FNV-1a (32-bit) of every sample's float32 bits (~1 ms per minute of 16 kHz audio), with the length. */
 export function samplesDigest(x: Float32Array): string {
   const bits = new Uint32Array(x.buffer, x.byteOffset, x.length);
-  const step = Math.max(1, Math.floor(x.length / 2 ** 18));
   let h = 0x811c9dc5 ^ x.length;
-  for (let i = 0; i < bits.length; i += step) h = Math.imul(h ^ bits[i], 0x01000193) >>> 0;
+  for (let i = 0; i < bits.length; i++) h = Math.imul(h ^ bits[i], 0x01000193) >>> 0;
   return h.toString(16).padStart(8, '0');
 }
 

@@ -180,6 +180,27 @@ describe('keeping the user’s work (headless Chromium)', () => {
       await waitReady(page);
       expect(await marks(page), how).toContain('s2m:features-kept');
     }
+    // storage too full for the features (only for them): the work is saved without them, and extracted next time
+    await page.addInitScript(() => {
+      if (sessionStorage.getItem('no-room-for-features') !== '1') return;
+      const put = IDBObjectStore.prototype.put;
+      IDBObjectStore.prototype.put = function (this: IDBObjectStore, value: unknown, key?: IDBValidKey) {
+        if (key === 'features' && value !== null)
+          throw new DOMException('The quota has been exceeded.', 'QuotaExceededError');
+        return put.call(this, value, key);
+      };
+    });
+    await page.evaluate(() => sessionStorage.setItem('no-room-for-features', '1'));
+    await editSavedFeatures(page, "f.fingerprint = 'older'");
+    await page.reload();
+    await waitReady(page);
+    await page.waitForFunction(() => window.__s2m.state().saved?.startsWith('saved'));
+    expect(await page.textContent('#messages')).not.toMatch(/Autosave failed|storage for this site is full/);
+    await page.evaluate(() => sessionStorage.removeItem('no-room-for-features'));
+    await page.reload();
+    await waitReady(page);
+    expect(await marks(page)).toContain('s2m:features'); // none were kept
+    expect(await page.evaluate(() => window.__s2m.featureDigest())).toBe(digest);
   });
 
   it('the overlap warning stays after Generate', async () => {

@@ -6,7 +6,7 @@ import { describe, expect, it } from 'vitest';
 import { featureConfig, SPEECH_DIM } from '../../src/contracts';
 import { extractFeatures } from '../../src/features/extract';
 import { atTargetLevel } from '../../src/features/level';
-import { featureFingerprint, savedFor, toSaved } from '../../src/inference/saved-features';
+import { featureFingerprint, samplesDigest, savedFor, toSaved } from '../../src/inference/saved-features';
 import { speechLike } from './features-signals';
 
 describe('saved speech features', () => {
@@ -50,5 +50,16 @@ describe('saved speech features', () => {
     const longer = new Float32Array(x.length + featureConfig.sampleRate);
     longer.set(x);
     expect(savedFor(saved, longer)).toBeNull();
+  });
+
+  it('are refused for a long recording with one sample changed anywhere (every sample is in the digest)', () => {
+    const long = speechLike(40, 6);
+    const kept = toSaved({ frames: 1200, data: new Float32Array(1200 * SPEECH_DIM), gainDb: 0 }, long);
+    for (const at of [1001, 333_333, long.length - 1]) {
+      const one = long.slice();
+      one[at] += 1e-3;
+      expect(samplesDigest(one), String(at)).not.toBe(kept.samples);
+    }
+    expect(samplesDigest(long.slice())).toBe(kept.samples);
   });
 });

@@ -50,7 +50,12 @@ export async function flushSave(): Promise<void> {
   try {
     // the recording's features go with its audio: a repeat visit restores them rather than extracting them again
     const features = state.recording && state.audio ? toSaved(state.recording.features, state.audio.mono16k) : null;
-    await store.save(state.project, parts, features);
+    try {
+      await store.save(state.project, parts, features);
+    } catch (e) {
+      if (!features) throw e;
+      await store.save(state.project, parts, null); // the features are a speed-up: never what keeps the work unsaved
+    }
     els.saveState.textContent = `saved ${new Date().toLocaleTimeString()}`;
     els.saveState.classList.remove('error');
     if (failed) say('Autosave works again: your work is saved in this browser.', 'info');
