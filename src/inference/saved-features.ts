@@ -21,20 +21,28 @@ export interface SavedFeatures {
   data: Float32Array;
 }
 
-/** FNV-1a (32-bit) of the contracts the features depend on. */
-export function featureFingerprint(): string {
-  const text = JSON.stringify({ featureConfig, speechLevel });
-  let h = 0x811c9dc5;
-  for (let i = 0; i < text.length; i++) h = Math.imul(h ^ text.charCodeAt(i), 0x01000193) >>> 0;
+/** FNV-1a (32-bit) over `n` words, `word(i)` each, from `seed`; as 8 hex digits. */
+function fnv1a(n: number, word: (i: number) => number, seed = 0x811c9dc5): string {
+  let h = seed;
+  for (let i = 0; i < n; i++) h = Math.imul(h ^ word(i), 0x01000193) >>> 0;
   return h.toString(16).padStart(8, '0');
 }
 
-/** FNV-1a (32-bit) of every sample's float32 bits (~1 ms per minute of 16 kHz audio), with the length. */
+let fingerprint: string | undefined;
+
+/** FNV-1a of the contracts the features depend on (computed once). */
+export function featureFingerprint(): string {
+  if (fingerprint === undefined) {
+    const text = JSON.stringify({ featureConfig, speechLevel });
+    fingerprint = fnv1a(text.length, (i) => text.charCodeAt(i));
+  }
+  return fingerprint;
+}
+
+/** FNV-1a of every sample's float32 bits (~1 ms per minute of 16 kHz audio), with the length. */
 export function samplesDigest(x: Float32Array): string {
   const bits = new Uint32Array(x.buffer, x.byteOffset, x.length);
-  let h = 0x811c9dc5 ^ x.length;
-  for (let i = 0; i < bits.length; i++) h = Math.imul(h ^ bits[i], 0x01000193) >>> 0;
-  return h.toString(16).padStart(8, '0');
+  return fnv1a(bits.length, (i) => bits[i], 0x811c9dc5 ^ x.length);
 }
 
 /** The features to keep for a recording's audio (its decoded mono 16 kHz samples). */

@@ -15,47 +15,40 @@ useFreshApp();
 
 const state = (page: Page = app.page) => page.evaluate(() => window.__s2m.state());
 
-/** Replace the autosaved recording with `bytes` (as an older build might have saved it), keeping the marking. */
-async function corruptSavedAudio(page: Page, bytes: number[]): Promise<void> {
-  await page.evaluate(async (b) => {
-    const db = await new Promise<IDBDatabase>((resolve, reject) => {
-      const q = indexedDB.open('s2m-net-web', 1);
-      q.onsuccess = () => resolve(q.result);
-      q.onerror = () => reject(q.error);
-    });
-    await new Promise<void>((resolve, reject) => {
-      const t = db.transaction('autosave', 'readwrite');
-      t.objectStore('autosave').put({ name: 'cut.wav', type: 'audio/wav', bytes: Uint8Array.from(b).buffer }, 'audio');
-      t.oncomplete = () => resolve();
-      t.onerror = () => reject(t.error);
-    });
-    db.close();
-  }, bytes);
+/**
+ * Change one part of the autosave as another build might have left it: `how` is a function body run in the page on
+ * the stored value `v` (and `arg`), returning the value to store.
+ */
+async function editSaved(page: Page, key: string, how: string, arg: unknown = null): Promise<void> {
+  await page.evaluate(
+    async ([key, body, arg]) => {
+      const db = await new Promise<IDBDatabase>((resolve, reject) => {
+        const q = indexedDB.open('s2m-net-web', 1);
+        q.onsuccess = () => resolve(q.result);
+        q.onerror = () => reject(q.error);
+      });
+      await new Promise<void>((resolve, reject) => {
+        const s = db.transaction('autosave', 'readwrite').objectStore('autosave');
+        const get = s.get(key as string);
+        get.onsuccess = () => {
+          const put = s.put(new Function('v', 'arg', body as string)(get.result, arg), key as string);
+          put.onsuccess = () => resolve();
+          put.onerror = () => reject(put.error);
+        };
+        get.onerror = () => reject(get.error);
+      });
+      db.close();
+    },
+    [key, how, arg] as const,
+  );
 }
 
-/** Change the features kept with the autosaved audio (`how` runs on them in the page), as another build might. */
-async function editSavedFeatures(page: Page, how: string): Promise<void> {
-  await page.evaluate(async (body) => {
-    const db = await new Promise<IDBDatabase>((resolve, reject) => {
-      const q = indexedDB.open('s2m-net-web', 1);
-      q.onsuccess = () => resolve(q.result);
-      q.onerror = () => reject(q.error);
-    });
-    await new Promise<void>((resolve, reject) => {
-      const s = db.transaction('autosave', 'readwrite').objectStore('autosave');
-      const get = s.get('features');
-      get.onsuccess = () => {
-        const f = get.result;
-        new Function('f', body)(f);
-        const put = s.put(f, 'features');
-        put.onsuccess = () => resolve();
-        put.onerror = () => reject(put.error);
-      };
-      get.onerror = () => reject(get.error);
-    });
-    db.close();
-  }, how);
-}
+/** Replace the autosaved recording with `bytes` (as an older build might have saved it), keeping the marking. */
+const corruptSavedAudio = (page: Page, bytes: number[]) =>
+  editSaved(page, 'audio', "return { name: 'cut.wav', type: 'audio/wav', bytes: Uint8Array.from(arg).buffer }", bytes);
+
+/** Change the features kept with the autosaved audio (`how` edits `f` in the page). */
+const editSavedFeatures = (page: Page, how: string) => editSaved(page, 'features', `const f = v; ${how}; return f;`);
 
 const marks = (page: Page) => page.evaluate(() => performance.getEntriesByType('mark').map((m) => m.name));
 

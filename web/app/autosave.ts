@@ -49,7 +49,10 @@ export async function flushSave(): Promise<void> {
   state.project.view = { ...state.project.view, time: els.player.currentTime || 0, zoom, scroll };
   try {
     // the recording's features go with its audio: a repeat visit restores them rather than extracting them again
-    const features = state.recording && state.audio ? toSaved(state.recording.features, state.audio.mono16k) : null;
+    // (digested only when written: not on every edit of the marking)
+    const withFeatures = parts.includes('audio') || parts.includes('features');
+    const features =
+      withFeatures && state.recording && state.audio ? toSaved(state.recording.features, state.audio.mono16k) : null;
     try {
       await store.save(state.project, parts, features);
     } catch (e) {

@@ -24,6 +24,8 @@ export interface CheckedAudio {
   recording: Recording;
   /** Milliseconds the features took. */
   ms: number;
+  /** Its features were those kept with it in the autosave (not extracted). */
+  featuresKept: boolean;
 }
 
 export async function fileOf(f: File): Promise<StoredFile> {
@@ -46,9 +48,9 @@ export async function checkAudio(file: StoredFile, savedFeatures?: unknown): Pro
       (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
       savedFeatures,
     );
-    const kept = !!savedFeatures && recording.features.data === (savedFeatures as SavedFeatures).data;
-    performance.mark(kept ? 's2m:features-kept' : 's2m:features'); // npm run bench:visit reads these marks
-    return { file, decoded, recording, ms: performance.now() - t0 };
+    const featuresKept = !!savedFeatures && recording.features.data === (savedFeatures as SavedFeatures).data;
+    performance.mark(featuresKept ? 's2m:features-kept' : 's2m:features'); // npm run bench:visit reads these marks
+    return { file, decoded, recording, ms: performance.now() - t0, featuresKept };
   } finally {
     setProgress(null);
   }

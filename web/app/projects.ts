@@ -4,7 +4,6 @@
  * recording decoded) before it replaces the open one.
  */
 import { PEOPLE } from '../../src/contracts';
-import type { SavedFeatures } from '../../src/inference/saved-features';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { decodeProject, emptyProject, type Project } from '../../src/project/project';
 import { parseLabels } from '../../src/timeline/labels';
@@ -144,7 +143,7 @@ export async function restoreOrSample(modelReady: Promise<void>): Promise<void> 
       const how = `Restored your work${saved.audio ? ` (${saved.audio.name})` : ''} from this browser.`;
       await applyProject(saved, checked, how);
       // features extracted now (none were kept, or they no longer fit): kept for the next visit
-      featuresToKeep = !!checked && checked.recording.features.data !== (read.features as SavedFeatures | null)?.data;
+      featuresToKeep = !!checked && !checked.featuresKept;
     }
   } catch (e) {
     unreadable = errorText(e);
