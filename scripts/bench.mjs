@@ -6,7 +6,8 @@
 // quantization (python -m s2m.tools.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
 // docs/benchmarks.md's table is pasted from what it prints. A benchmark that prints numbers, not a test.
 // --quick: 97.1 s only; --long-only: the 60-minute run only; --overlap-only: the overlap of features and
-// inference only (merged into docs/bench.json).
+// inference only (merged into docs/bench.json); --pipeline-only [--runs N]: the bundled model's whole pipeline on
+// 214.2 s, N times (5), each stage's median printed (nothing written), to compare a change in one session.
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';
@@ -25,7 +26,10 @@ const bundled = JSON.parse(readFileSync(join(root, 'public/models/manifest.json'
 const quick = process.argv.includes('--quick');
 const longOnly = process.argv.includes('--long-only'); // only the 60-minute memory run
 const overlapOnly = process.argv.includes('--overlap-only'); // only the overlap measure, merged into docs/bench.json
-if (!longOnly && !overlapOnly) {
+const pipelineOnly = process.argv.includes('--pipeline-only');
+const runsArg = process.argv.indexOf('--runs');
+const pipelineRuns = runsArg > 0 ? Number(process.argv[runsArg + 1]) : 5;
+if (!longOnly && !overlapOnly && !pipelineOnly) {
   console.log('› exporting an untrained paper-size generator for timing…');
   execFileSync(py, ['-m', 's2m.model.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], {
     stdio: 'inherit',
@@ -48,7 +52,7 @@ const lengths = quick ? [97.1] : [97.1, 145.1, 214.2];
 const data = join(root, 'dist', 'bench-data');
 mkdirSync(data, { recursive: true });
 const int8 = `${bundled}-int8`;
-if (!longOnly && !overlapOnly)
+if (!longOnly && !overlapOnly && !pipelineOnly)
   for (const f of ['paper-timing.onnx', 'paper-timing.json', `${int8}.onnx`, `${int8}.json`])
     copyFileSync(join(tmp, f), join(data, f));
 const machine = `${cpus().length} CPU cores (${cpus()[0]?.model.trim()}), ${Math.round(totalmem() / 2 ** 30)} GiB, no GPU used; headless Chromium ${browser.version()}`;
@@ -64,6 +68,27 @@ async function browserRun(stem, seconds, onStage = () => {}) {
   const res = await page.evaluate(([a, m]) => window.__bench.pipeline(a, m), [`${url}bench-data/${seconds}.wav`, stem]);
   await page.close();
   return res;
+}
+
+if (pipelineOnly) {
+  const keys = ['decodeMs', 'featuresMs', 'inferenceMs', 'postMs', 'totalMs', 'firstPlayableMs'];
+  const runs = [];
+  console.log(`bundled (${bundled}), 214.2 s, ${pipelineRuns} runs, each in a new page:`);
+  console.log(`| run | ${keys.join(' | ')} | threads |`);
+  console.log(`|---|${keys.map(() => '---').join('|')}|---|`);
+  for (let i = 0; i < pipelineRuns; i++) {
+    const r = await browserRun(`models/${bundled}`, 214.2);
+    runs.push(r);
+    console.log(`| ${i + 1} | ${keys.map((k) => r[k].toFixed(0)).join(' | ')} | ${r.threads} |`);
+  }
+  const median = (k) => runs.map((r) => r[k]).sort((a, b) => a - b)[runs.length >> 1];
+  console.log(`| median | ${keys.map((k) => median(k).toFixed(0)).join(' | ')} | |`);
+  const stages = ['decodeMs', 'featuresMs', 'inferenceMs', 'postMs'].map(median);
+  console.log(
+    `total ${median('totalMs').toFixed(0)} ms = ${(median('totalMs') / Math.max(...stages)).toFixed(2)}× the slowest stage's median (${Math.max(...stages).toFixed(0)} ms); paper's GPU desktop 355 ms`,
+  );
+  await close();
+  process.exit(0);
 }
 
 function nativeRun(model, secs) {

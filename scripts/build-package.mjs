@@ -1,7 +1,7 @@
 // npm run package: the npm package s2m-net-web in pkg/ (generated, gitignored) and its tarball.
 //   pkg/dist    the library (Vite library mode, ESM; src/index.ts and the side-effect entry 'element') + Workers
 //   pkg/types   .d.ts from tsc
-//   pkg/assets  ort/ (ORT WASM), models/ (the bundled model and live mode's), vad/ (Silero VAD): `npx s2m-net-web-assets public/`
+//   pkg/assets  ort/ (ORT WASM), models/ (the bundled model, live mode's and the lite one), vad/ (Silero VAD): `npx s2m-net-web-assets public/`
 //   pkg/bin     the assets one-liner
 // Prints the JS size (gzip) against the goal, and writes pkg/s2m-net-web-<version>.tgz with `npm pack`.
 import { execFileSync } from 'node:child_process';
@@ -30,7 +30,7 @@ run(process.execPath, [join(root, 'node_modules/typescript/bin/tsc'), '-p', 'tsc
 mkdirSync(join(pkg, 'assets'), { recursive: true });
 for (const f of ['ort', 'vad']) cpSync(join(root, 'public', f), join(pkg, 'assets', f), { recursive: true });
 const manifest = JSON.parse(readFileSync(join(root, 'public/models/manifest.json'), 'utf8'));
-const models = [...new Set([manifest.default, manifest.live].filter(Boolean))]; // the app's and live mode's
+const models = [...new Set([manifest.default, manifest.live, manifest.lite].filter(Boolean))]; // the app's, live mode's, the lite one
 mkdirSync(join(pkg, 'assets/models'));
 for (const f of ['manifest.json', ...models.flatMap((m) => [`${m}.onnx`, `${m}.json`])])
   copyFileSync(join(root, 'public/models', f), join(pkg, 'assets/models', f));

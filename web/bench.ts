@@ -145,6 +145,7 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const client = new S2MClient();
   const meta = await client.load(modelStem, document.baseURI);
   await client.warmUp(); // as the page does while the model loads
+  await client.allWorkersLoaded(); // the second inference Worker loads after the first, before a user's recording
   const mark = (stage: string) => console.info(`bench-stage ${stage}`); // scripts/bench.mjs times memory by these
   mark('loaded');
   await new Promise((r) => setTimeout(r, 500)); // the bench reads the page's idle memory now (untimed)
@@ -205,6 +206,7 @@ async function overlap(audioUrl: string, modelStem: string) {
   const client = new S2MClient();
   await client.load(modelStem, document.baseURI);
   await client.warmUp();
+  await client.allWorkersLoaded();
   const audio = await decodeAudio(await (await fetch(audioUrl)).arrayBuffer(), 'bench.wav');
   // two markings with no window in common, so that the second generation computes every window again
   const turns = (shift: number) => {

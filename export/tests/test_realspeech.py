@@ -46,3 +46,18 @@ def test_measures_of_a_still_motion():
     marking[:150, 0] = 1
     m = realspeech.measure(np.zeros((frames, 132), np.float32), marking, audio)
     assert m["speed2"][0] == 0 and m["speed2"][1] is None and m["speaking_frames"][0] == 150
+
+
+def test_another_take_is_another_sample_of_the_same_conversations(tmp_path):
+    repo = CLIPS.parents[1]
+    stem = repo / "public" / "models" / json.loads((repo / "public/models/manifest.json").read_text())["default"]
+    runs = {}
+    for take in (0, 1):
+        out = tmp_path / f"t{take}"
+        args = ["--model", f"m={stem}", "--clips", str(CLIPS), "--out", str(out), "--take", str(take)]
+        assert realspeech.main([*args, "--truth", str(repo / "docs" / "results" / "metrics.json")]) == 0
+        runs[take] = json.loads((out / "metrics.json").read_text())["conversations"]
+    assert runs[0].keys() == runs[1].keys()
+    for conv in runs[0]:
+        a, b = runs[0][conv]["m"]["speed2"], runs[1][conv]["m"]["speed2"]
+        assert a != b, conv  # the take's noise moves the arms

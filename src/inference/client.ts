@@ -10,7 +10,8 @@ import type { FromFeatures, ToFeatures } from '../features/protocol';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import { assembleMotion } from '../post/assemble';
-import type { FromInference, ToInference } from './protocol';
+import { InferencePool } from './pool';
+import type { FromInference } from './protocol';
 import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
 import { savedFor } from './saved-features';
 import type { WindowCache } from './window-cache';
@@ -57,18 +58,14 @@ function storeWindows(job: Job, m: Extract<FromInference, { type: 'windows' }>):
 export class S2MClient implements Generator {
   meta: ModelMeta | null = null;
   threads = 0;
-  private readonly inference: Worker;
+  private readonly inference = new InferencePool();
   private readonly features: Worker[];
   private nextId = 1;
   private nextRecording = 1;
-  /** The recording whose features the inference Worker holds. */
-  private sentRecording = 0;
-  private readonly inferenceListeners = new Set<(m: FromInference) => void>();
   /** The feature requests in flight, by id, per feature Worker (several calls may overlap). */
   private readonly featureRequests: Map<number, FeatureRequest>[];
 
   constructor() {
-    this.inference = new Worker(new URL('./inference.worker.ts', import.meta.url), { type: 'module' });
     // Features are computed by one Worker per core (up to 2), each on its share of the frames.
     const n = Math.max(1, Math.min(2, globalThis.navigator?.hardwareConcurrency ?? 1));
     this.features = Array.from(
@@ -84,36 +81,27 @@ export class S2MClient implements Generator {
       };
       return pending;
     });
-    this.inference.onmessage = (e: MessageEvent<FromInference>) => {
-      for (const l of this.inferenceListeners) l(e.data);
-    };
   }
 
-  /** Load a model (URL stem without extension, e.g. 'models/s2m-small'). */
-  load(stem: string, baseUrl: string): Promise<ModelMeta> {
+  /**
+   * Load a model (URL stem without extension, e.g. 'models/s2m-small') into every inference Worker; `threads` is then
+   * the generator threads of all of them together (one per Worker, src/inference/pool.ts).
+   */
+  async load(stem: string, baseUrl: string): Promise<ModelMeta> {
     const abs = (p: string) => new URL(p, baseUrl).href;
-    const threads = globalThis.crossOriginIsolated ? Math.min(2, navigator.hardwareConcurrency || 1) : 1;
-    return new Promise((resolve, reject) => {
-      const l = (m: FromInference) => {
-        if (m.type === 'ready') {
-          this.inferenceListeners.delete(l);
-          this.meta = m.meta;
-          this.threads = m.threads;
-          resolve(m.meta);
-        } else if (m.type === 'error' && m.id === undefined) {
-          this.inferenceListeners.delete(l);
-          reject(new Error(m.message));
-        }
-      };
-      this.inferenceListeners.add(l);
-      this.post({
-        type: 'load',
-        modelUrl: abs(`${stem}.onnx`),
-        metaUrl: abs(`${stem}.json`),
-        wasmPaths: abs('ort/'),
-        numThreads: threads,
-      });
+    const { meta, threads } = await this.inference.load({
+      modelUrl: abs(`${stem}.onnx`),
+      metaUrl: abs(`${stem}.json`),
+      wasmPaths: abs('ort/'),
     });
+    this.meta = meta;
+    this.threads = threads;
+    return meta;
+  }
+
+  /** Settles once every inference Worker has the model (load resolves with the first; the others follow it). */
+  allWorkersLoaded(): Promise<void> {
+    return this.inference.allLoaded;
   }
 
   /**
@@ -217,7 +205,15 @@ export class S2MClient implements Generator {
       return { id, marking, computed: 0, total: starts.length, done: Promise.resolve(clip), cancel: () => {} };
     }
     const done = this.windowsDone({ id, cache, keys, missing, marking, cb, partial });
-    this.sendGenerate(recording, id, marking, missing, cb.take ?? 0);
+    this.inference.generate({
+      id,
+      recording: recording.id,
+      frames: recording.frames,
+      features: recording.features.data,
+      marking,
+      missing,
+      take: cb.take ?? 0,
+    });
     return { id, marking, computed: missing.length, total: starts.length, done, cancel: () => this.cancel(id) };
   }
 
@@ -242,40 +238,20 @@ export class S2MClient implements Generator {
             receivedAtPartial = received;
             if (count > 0) cb.onPartial?.(clip, marking, received, missing.length);
             if (last) {
-              this.inferenceListeners.delete(l);
+              this.inference.unlisten(l);
               resolve(clip);
             }
           } else cb.onProgress?.(received, missing.length);
         } else if (m.type === 'cancelled') {
-          this.inferenceListeners.delete(l);
+          this.inference.unlisten(l);
           reject(new DOMException('Generation cancelled', 'AbortError'));
         } else if (m.type === 'error') {
-          this.inferenceListeners.delete(l);
+          this.inference.unlisten(l);
           reject(new Error(m.message));
         }
       };
-      this.inferenceListeners.add(l);
+      this.inference.listen(l);
     });
-  }
-
-  /** Asks the Worker for the missing windows of the recording under this marking. */
-  private sendGenerate(recording: Recording, id: number, marking: Float32Array, missing: number[], take: number): void {
-    const mk = marking.slice();
-    const msg = {
-      type: 'generate',
-      id,
-      recording: recording.id,
-      frames: recording.frames,
-      marking: mk,
-      starts: missing,
-      take,
-    } as const;
-    if (recording.id !== this.sentRecording) {
-      // the Worker gets this recording's features once (a transferred copy); later generations send the marking only
-      const f = recording.features.data.slice();
-      this.sentRecording = recording.id;
-      this.post({ ...msg, features: f }, [f.buffer, mk.buffer]);
-    } else this.post(msg, [mk.buffer]);
   }
 
   /**
@@ -285,26 +261,20 @@ export class S2MClient implements Generator {
   livePort(live?: string): MessagePort {
     const { port1, port2 } = new MessageChannel();
     const urls = live ? { modelUrl: `${live}.onnx`, metaUrl: `${live}.json` } : undefined;
-    this.post({ type: 'attach', port: port2, live: urls }, [port2]);
+    this.inference.attach(port2, urls);
     return port1;
   }
 
   /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
   dispose(): void {
-    this.inference.terminate();
+    this.inference.dispose();
     for (const w of this.features) w.terminate();
-    for (const l of [...this.inferenceListeners])
-      l({ type: 'error', message: 'The client was disposed.' } as FromInference);
     for (const pending of this.featureRequests)
       for (const request of [...pending.values()])
         request({ type: 'error', id: -1, message: 'The client was disposed.' });
   }
 
   cancel(id: number): void {
-    this.post({ type: 'cancel', id });
-  }
-
-  private post(m: ToInference, transfer: Transferable[] = []): void {
-    this.inference.postMessage(m, transfer);
+    this.inference.cancel(id);
   }
 }

@@ -240,7 +240,7 @@ class InferenceHandler {
         this.post({ type: 'cancelled', id: msg.id });
         return;
       }
-      const b = Math.min(w === 0 ? 1 : BATCH, starts.length - w);
+      const b = Math.min(w === 0 && msg.quickFirst !== false ? 1 : BATCH, starts.length - w);
       const { speech, marking, noise } = batchInputs(norm, msg, starts, w, b, this.session.noise);
       const out = (await this.run(speech, marking, b, this.session, noise)).slice(0, b * WINDOW * MOTION_DIM);
       this.post(

@@ -17,6 +17,8 @@ export type ToInference =
       starts?: number[];
       /** The take (noise seed, a uint32) of a generator with a noise input; 0 when absent. */
       take?: number;
+      /** false: the first run is a whole batch too (the Worker does not serve the recording's first windows). */
+      quickFirst?: boolean;
     }
   | { type: 'cancel'; id: number }
   /**

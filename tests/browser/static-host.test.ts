@@ -24,7 +24,7 @@ afterAll(async () => {
 });
 
 describe('dist/ on a plain static host (no COOP/COEP headers)', () => {
-  it('generates the sample on one thread and says why', async () => {
+  it('generates the sample on every core all the same and says what isolation would change', async () => {
     const page = await browser.newPage();
     const errors: string[] = [];
     page.on('pageerror', (e) => errors.push(e.message));
@@ -32,8 +32,11 @@ describe('dist/ on a plain static host (no COOP/COEP headers)', () => {
     await page.waitForFunction(() => (window.__s2m?.state().motionFrames ?? 0) > 0, null, { timeout: 120_000 });
     const s = await page.evaluate(() => window.__s2m.state());
     expect(s.isolated).toBe(false);
-    expect(s.threads).toBe(1);
-    await expect(page.textContent('#model-plain')).resolves.toMatch(/not cross-origin isolated .* one thread/);
+    // one inference Worker per core (up to 2), each on one thread: no shared memory needed
+    expect(s.threads).toBe(Math.min(2, await page.evaluate(() => navigator.hardwareConcurrency)));
+    await expect(page.textContent('#model-plain')).resolves.toMatch(
+      /not cross-origin isolated .* its own copy of the audio/,
+    );
     expect(await page.isVisible('#model-plain')).toBe(true);
     expect(errors).toEqual([]);
     await page.close();

@@ -16,14 +16,14 @@ export async function loadModel(): Promise<void> {
     els.badge.textContent = `${meta.trained ? 'model' : 'untrained model'}: ${meta.name} (${meta.variant})`;
     els.badge.title = describeModel(meta);
     els.badge.classList.toggle('untrained', !meta.trained);
-    const threads = `${client.threads} thread${client.threads === 1 ? '' : 's'}`;
+    const threads = client.threads === 1 ? 'one Worker' : `${client.threads} Workers, one thread each`;
     $('model-plain').textContent = plainModelLine(meta);
     $('model-about').textContent =
       `${describeModel(meta)}. Inference runs in your browser (onnxruntime-web, WASM, ${threads}).`;
     if (!globalThis.crossOriginIsolated)
       // beside the model line (messages are cleared when a recording opens; this stays true while the page is open)
       $('model-plain').textContent +=
-        ' This site is not cross-origin isolated (its host does not send the COOP/COEP headers), so the model runs on one thread: generation takes about twice as long. docs/deployment.md in the project lists the headers for common hosts.';
+        ' This site is not cross-origin isolated (its host does not send the COOP/COEP headers), so each Worker gets its own copy of the audio instead of sharing it: long recordings take more memory. docs/deployment.md in the project lists the headers for common hosts.';
   } catch (e) {
     els.badge.textContent = 'model failed to load';
     say(`The model could not be loaded: ${errorText(e)}`, 'error');

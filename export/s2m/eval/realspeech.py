@@ -183,6 +183,7 @@ def main(argv=None) -> int:
     ap.add_argument("--truth", type=Path, default=repo / "docs" / "results" / "metrics.json")
     ap.add_argument("--out", type=Path, default=repo / "docs" / "results" / "real-speech")
     ap.add_argument("--wav", type=Path, help="also write each assembled conversation (WAV + labels) to this folder")
+    ap.add_argument("--take", type=int, default=0, help="the take (noise seed) of models with a noise input")
     a = ap.parse_args(argv)
     conv_file = a.clips / "conversations.json"
     if not conv_file.exists():
@@ -209,7 +210,7 @@ def main(argv=None) -> int:
         results[conv] = {}
         for spec_m in models:
             label, stem = spec_m.split("=", 1) if "=" in spec_m else (Path(spec_m).name, spec_m)
-            motion = generate(audio, marking, Path(stem))
+            motion = generate(audio, marking, Path(stem), a.take)
             results[conv][label] = measure(motion, marking, audio)
             if label == (models[0].split("=", 1)[0] if "=" in models[0] else Path(models[0]).name):
                 plot(a.out / f"{conv}.png", motion, marking, audio, f"{conv}: {label} on real speech")

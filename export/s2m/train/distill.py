@@ -1,0 +1,210 @@
+"""Distil a trained `conv-gan` generator into a smaller one (fewer channels or blocks) for the browser's budget.
+
+    python -m s2m.train.distill --teacher public/models/s2m-conv-gan.onnx --model_overrides '{"conv_width": 80}' \
+        --out runs/distill-80 [--steps 4000]
+
+A generator with a noise input is a deterministic function of (speech, marking, noise): for given inputs there is
+one right answer, the teacher's, so a student can be fitted to it by plain regression without the regression to
+the mean that an L1 on the ground truth causes (docs/results/diagnosis.md). Each step draws training windows and a
+random take's noise (the distribution inference draws from), runs the teacher without gradients and fits the
+student to its motion: L1 on every channel plus L1 on the frame-to-frame differences (×`vel`; the strokes, which
+a smooth fit would round off). The student's preset is the teacher's (its metadata's `preset` and `sizes`) with
+`model_overrides` on top.
+
+The teacher's answer is known for any input, not only the corpus's speech, so a share (`augment`) of each batch is
+speech the corpus does not have: features of other microphones, rooms and levels, as they look after z-scoring
+(`perturb_speech`). A student fitted on the corpus alone matched the teacher there but moved 10–30 % more slowly
+than it on real meeting recordings.
+
+The run is s2m.train.gesture's: its checkpoints, validation under s2m.train.selection's criterion (the app's
+pipeline, crossfade join) and <out>/best.pt, which s2m.model.export and s2m.eval.evaluate read unchanged; the
+teacher's own validation row is printed first, as the reference. Every DistillConfig field is a flag of the same
+name.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import torch
+
+from s2m.model.config import ModelConfig
+from s2m.model.onnx_init import generator_state
+from s2m.model.s2mnet import make_generator
+from s2m.train.gesture import GestureRun, GestureTrainConfig, _log_val, _path
+from s2m.train.runlog import RowLog
+
+
+@dataclass(frozen=True)
+class DistillConfig:
+    teacher: str = "public/models/s2m-conv-gan.onnx"  # a float32 export (its .json beside it gives its sizes)
+    model_overrides: str = '{"conv_width": 80}'  # JSON object of ModelConfig fields: the student's difference
+    data: str = "data/samples"
+    sessions: str = "data/sessions"
+    out: str = "runs/distill"
+    steps: int = 4000
+    batch: int = 32
+    lr: float = 1e-3  # Adam (constant, then linear decay over the last 30 %)
+    vel: float = 10.0  # weight of L1 on the frame-to-frame differences
+    augment: float = 0.0  # share of each batch's windows whose speech is perturbed (perturb_speech)
+    init: str = ""  # start from this distillation's checkpoint (its generator; fresh optimiser, step 0)
+    val_every: int = 500
+    checkpoint_every: int = 250
+    log_every: int = 10
+    threads: int = 2
+    seed: int = 0
+
+
+def perturb_speech(
+    speech: torch.Tensor, share: float, gen: torch.Generator, f0_mean: float, f0_std: float
+) -> torch.Tensor:
+    """speech [B, T, 33] (z-scored F0 + MFCC) with a `share` of its windows made to sound like another recording:
+    per window, a constant offset of every MFCC (a microphone's or room's frequency response is additive in the
+    cepstrum), their frame-to-frame variation scaled by 0.6–1.2 around the window's mean (noise and reverberation
+    flatten it, close talk sharpens it) and a little noise; F0 in Hz is scaled by 0.85–1.15 (another voice; unvoiced
+    frames stay 0 Hz), through the z-scoring's `f0_mean` and `f0_std`."""
+    B = speech.shape[0]
+    pick = torch.rand(B, generator=gen) < share
+    if not pick.any():
+        return speech
+    x = speech.clone()
+    m = x[pick, :, 1:]
+    n = m.shape[0]
+    mean = m.mean(dim=1, keepdim=True)
+    scale = 0.6 + 0.6 * torch.rand(n, 1, 1, generator=gen)
+    offset = 0.5 * torch.randn(n, 1, m.shape[2], generator=gen)
+    noise = 0.15 * torch.randn(m.shape, generator=gen)
+    x[pick, :, 1:] = mean + (m - mean) * scale + offset + noise
+    a = 0.85 + 0.3 * torch.rand(n, 1, 1, generator=gen)
+    x[pick, :, :1] = a * x[pick, :, :1] + (a - 1) * (f0_mean / f0_std)  # z of a·F0
+    return x
+
+
+def load_teacher(path: Path) -> tuple[torch.nn.Module, str, ModelConfig]:
+    """The teacher generator from its .onnx and metadata: (module in eval mode, preset name, sizes)."""
+    meta_path = path.with_suffix(".json")
+    if not meta_path.exists():
+        raise SystemExit(f"{path}: its metadata {meta_path.name} is missing; give an export of s2m.model.export")
+    meta = json.loads(meta_path.read_text())
+    if meta.get("sizes", {}).get("arch") != "conv-gan" or meta.get("variant") != "float32":
+        raise SystemExit(f"{path}: distillation takes a float32 'conv-gan' generator (this is {meta.get('sizes')})")
+    c = ModelConfig.from_dict(meta["sizes"])
+    g = make_generator(c)
+    g.load_state_dict(generator_state(path, g))
+    return g.eval(), meta["preset"], c
+
+
+class DistillRun(GestureRun):
+    def __init__(self, cfg: DistillConfig):
+        self.teacher, preset, tc = load_teacher(_path(cfg.teacher))
+        overrides = {**tc.to_dict(), **json.loads(cfg.model_overrides or "{}")}
+        gcfg = GestureTrainConfig(
+            preset=preset,
+            model_overrides=json.dumps(overrides),
+            data=cfg.data,
+            sessions=cfg.sessions,
+            out=cfg.out,
+            steps=cfg.steps,
+            batch=cfg.batch,
+            lr=cfg.lr,
+            val_every=cfg.val_every,
+            init=cfg.init,
+            threads=cfg.threads,
+            seed=cfg.seed,
+        )
+        super().__init__(gcfg)
+        self.dcfg = cfg
+        self.gen = torch.Generator().manual_seed(cfg.seed)
+        for p in self.teacher.parameters():
+            p.requires_grad_(False)
+
+    def state(self) -> dict:
+        s = super().state()
+        s["config"]["distill"] = dataclasses.asdict(self.dcfg)
+        return s
+
+    def train_step(self) -> dict:
+        f = self.lr_factor()
+        for g in self.optG.param_groups:
+            g["lr"] = self.cfg.lr * f
+        idx = self.rng.integers(0, len(self.data), self.cfg.batch)
+        speech, marking, _ = self.data.batch(idx)
+        if self.dcfg.augment:
+            st = self.data.stats
+            speech = perturb_speech(speech, self.dcfg.augment, self.gen, st["feature_mean"][0], st["feature_std"][0])
+        z = self._noise()
+        with torch.no_grad():
+            target = self.teacher(speech, marking, z)
+        self.G.train()
+        self.optG.zero_grad(set_to_none=True)
+        y = self.G(speech, marking, z)
+        fit = (y - target).abs().mean()
+        vel = (torch.diff(y, dim=1) - torch.diff(target, dim=1)).abs().mean() * 10.0
+        loss = fit + self.dcfg.vel * vel
+        loss.backward()
+        self.optG.step()
+        self.step += 1
+        return {"step": self.step, "lr": self.cfg.lr * f, "loss_fit": fit.item(), "loss_vel": vel.item()}
+
+
+def teacher_row(run: DistillRun) -> None:
+    """The teacher's validation row, through the same code (its generator in the student's place, nothing saved)."""
+    student, best = run.G, run.best
+    run.G, run.best = run.teacher, float("-inf")
+    try:
+        print("teacher:", end=" ")
+        v = run.validate()
+        print(
+            f"speed² ×{v['arm_speed_ratio'] or 0:.2f} std ×{v['arm_std_ratio'] or 0:.2f} "
+            f"FD {v['fd_pose']:.0f} / {v['fd_vel']:.1f} criterion {v['criterion']:.3f}",
+            flush=True,
+        )
+    finally:
+        run.G, run.best = student, best
+
+
+def distill(cfg: DistillConfig) -> Path:
+    run = DistillRun(cfg)
+    run.out.mkdir(parents=True, exist_ok=True)
+    (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+    params = sum(p.numel() for p in run.G.parameters())
+    print(f"student {params:,} parameters, teacher {sum(p.numel() for p in run.teacher.parameters()):,}", flush=True)
+    if run.val is not None:
+        teacher_row(run)
+    t0 = time.time()
+    with open(run.out / "metrics.csv", "w", newline="") as fh:
+        rows = RowLog(fh)
+        try:
+            while run.step < cfg.steps:
+                m = run.train_step()
+                if run.step % cfg.log_every == 0:
+                    rows.write({**m, "wall_s": time.time() - t0})
+                if run.step % cfg.checkpoint_every == 0:
+                    run.save()
+                if run.val is not None and (run.step % cfg.val_every == 0 or run.step == cfg.steps):
+                    _log_val(run)
+        finally:
+            run.save()
+    print(f"distilled {run.step} steps in {(time.time() - t0) / 60:.1f} min → {run.out / 'best.pt'}", flush=True)
+    return run.out / "best.pt"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.train.distill", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    for f in fields(DistillConfig):
+        ap.add_argument(f"--{f.name}", type={int: int, float: float, str: str}[type(f.default)], default=f.default)
+    a = ap.parse_args(argv if argv is not None else sys.argv[1:])
+    distill(DistillConfig(**{f.name: getattr(a, f.name) for f in fields(DistillConfig)}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,78 @@
+"""Distillation (s2m.train.distill): a smaller student fitted to an exported teacher's motion."""
+
+import json
+
+import pytest
+import torch
+
+from s2m.model import export
+from s2m.train.distill import DistillConfig, DistillRun, distill, load_teacher, perturb_speech
+
+pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
+
+
+@pytest.fixture(scope="module")
+def teacher(tmp_path_factory):
+    """An untrained conv-gan-noise export: a deterministic function of speech, marking and noise."""
+    out = tmp_path_factory.mktemp("teacher")
+    export.main(["--preset", "conv-gan-noise", "--name", "t", "--out", str(out), "--seed", "3"])
+    return out / "t.onnx"
+
+
+def _cfg(corpus, teacher, out, **kw):
+    base = dict(
+        teacher=str(teacher),
+        model_overrides='{"conv_width": 8}',
+        data=str(corpus / "samples"),
+        sessions=str(corpus / "sessions"),
+        out=str(out),
+        steps=40,
+        batch=8,
+        lr=3e-3,
+        val_every=40,
+        checkpoint_every=40,
+        log_every=10,
+        threads=1,
+    )
+    base.update(kw)
+    return DistillConfig(**base)
+
+
+def test_the_student_gets_closer_to_the_teacher(quick_corpus, teacher, tmp_path):
+    t, name, c = load_teacher(teacher)
+    assert name == "conv-gan-noise" and c.noise == 8
+    run = DistillRun(_cfg(quick_corpus, teacher, tmp_path / "r"))
+    assert run.mcfg.conv_width == 8 and run.mcfg.noise == 8  # the teacher's sizes, the override on top
+    first = [run.train_step()["loss_fit"] for _ in range(5)]
+    for _ in range(60):
+        last = run.train_step()["loss_fit"]
+    assert last < 0.8 * sum(first) / len(first)  # measured: 0.054 → 0.036 in 60 steps
+    assert not any(p.requires_grad for p in run.teacher.parameters())
+
+
+def test_a_run_writes_a_checkpoint_that_exports(quick_corpus, teacher, tmp_path):
+    best = distill(_cfg(quick_corpus, teacher, tmp_path / "r", augment=0.5))
+    ck = torch.load(best, weights_only=False)
+    assert ck["config"]["distill"]["teacher"] == str(teacher) and ck["config"]["model"]["conv_width"] == 8
+    export.main(["--checkpoint", str(best), "--name", "s", "--out", str(tmp_path)])
+    assert json.loads((tmp_path / "s.json").read_text())["sizes"]["conv_width"] == 8
+
+
+def test_perturbed_speech_keeps_the_rest_and_unvoiced_frames():
+    g = torch.Generator().manual_seed(0)
+    x = torch.randn(64, 120, 33)
+    x[:, :10, 0] = -87.2 / 106.4  # 0 Hz after z-scoring with mean 87.2, std 106.4
+    y = perturb_speech(x, 0.5, g, 87.2, 106.4)
+    changed = (y != x).flatten(1).any(1)
+    assert 16 < int(changed.sum()) < 48  # about half the windows
+    assert torch.equal(y[~changed], x[~changed])
+    assert torch.allclose(y[:, :10, 0], x[:, :10, 0], atol=1e-6)  # unvoiced stays unvoiced
+    assert torch.equal(perturb_speech(x, 0.0, g, 87.2, 106.4), x)
+
+
+def test_a_teacher_that_is_not_a_float32_conv_gan_is_refused(tmp_path):
+    export.main(["--preset", "small", "--name", "p", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit, match="float32 'conv-gan'"):
+        load_teacher(tmp_path / "p.onnx")
+    with pytest.raises(SystemExit, match="metadata q.json is missing"):
+        load_teacher(tmp_path / "q.onnx")
