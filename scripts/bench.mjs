@@ -6,8 +6,9 @@
 // quantization (python -m s2m.tools.quantize). Writes docs/bench.json and docs/bench.svg (scripts/bench-report.mjs);
 // docs/benchmarks.md's table is pasted from what it prints. A benchmark that prints numbers, not a test.
 // --quick: 97.1 s only; --long-only: the 60-minute run only; --overlap-only: the overlap of features and
-// inference only (merged into docs/bench.json); --pipeline-only [--runs N]: the bundled model's whole pipeline on
-// 214.2 s, N times (5), each stage's median printed (nothing written), to compare a change in one session.
+// inference only (merged into docs/bench.json); --pipeline-only [--runs N] [--model NAME]: the bundled model's (or
+// public/models/NAME's) whole pipeline on 214.2 s, N times (5), each stage's median printed (nothing written), to
+// compare a change in one session.
 import { execFileSync, execSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';
@@ -29,6 +30,14 @@ const overlapOnly = process.argv.includes('--overlap-only'); // only the overlap
 const pipelineOnly = process.argv.includes('--pipeline-only');
 const runsArg = process.argv.indexOf('--runs');
 const pipelineRuns = runsArg > 0 ? Number(process.argv[runsArg + 1]) : 5;
+const modelArg = process.argv.indexOf('--model');
+const pipelineModel = modelArg > 0 ? process.argv[modelArg + 1] : bundled;
+if (pipelineOnly && !existsSync(join(root, 'public/models', `${pipelineModel}.onnx`))) {
+  console.error(
+    `--model ${pipelineModel}: public/models/${pipelineModel}.onnx is missing (give a name from public/models/)`,
+  );
+  process.exit(2);
+}
 if (!longOnly && !overlapOnly && !pipelineOnly) {
   console.log('› exporting an untrained paper-size generator for timing…');
   execFileSync(py, ['-m', 's2m.model.export', '--preset', 'paper', '--name', 'paper-timing', '--out', tmp], {
@@ -73,11 +82,11 @@ async function browserRun(stem, seconds, onStage = () => {}) {
 if (pipelineOnly) {
   const keys = ['decodeMs', 'featuresMs', 'inferenceMs', 'postMs', 'totalMs', 'firstPlayableMs'];
   const runs = [];
-  console.log(`bundled (${bundled}), 214.2 s, ${pipelineRuns} runs, each in a new page:`);
+  console.log(`${pipelineModel}, 214.2 s, ${pipelineRuns} runs, each in a new page:`);
   console.log(`| run | ${keys.join(' | ')} | threads |`);
   console.log(`|---|${keys.map(() => '---').join('|')}|---|`);
   for (let i = 0; i < pipelineRuns; i++) {
-    const r = await browserRun(`models/${bundled}`, 214.2);
+    const r = await browserRun(`models/${pipelineModel}`, 214.2);
     runs.push(r);
     console.log(`| ${i + 1} | ${keys.map((k) => r[k].toFixed(0)).join(' | ')} | ${r.threads} |`);
   }

@@ -199,7 +199,7 @@ async function pipeline(audioUrl: string, modelStem: string) {
 /**
  * Would overlapping the stages help? One recording's features and another marking's inference of it, each alone
  * and then both at once (the features of the next block while the last one's windows run, as a streamed pipeline
- * would run them). On 2 cores the features (2 Workers) and the inference (2 threads) each use both cores already.
+ * would run them). On 2 cores the features (2 Workers) and the inference (2 Workers) each use both cores already.
  */
 async function overlap(audioUrl: string, modelStem: string) {
   const { S2MClient } = await import('../src/inference/client');

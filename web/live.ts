@@ -38,7 +38,8 @@ el.addEventListener('error', (e) => {
 });
 el.addEventListener('ready', (e) => {
   const d = e.detail;
-  $('model-line').textContent = `Model: ${d.model} (${d.variant}), ${d.threads} thread${d.threads === 1 ? '' : 's'}.`;
+  $('model-line').textContent =
+    `Model: ${d.model} (${d.variant}), ${d.threads} inference Worker${d.threads === 1 ? '' : 's'} (live mode's generator runs in the first).`;
 });
 
 function running(on: boolean): void {

@@ -7,15 +7,28 @@ import torch
 
 from s2m.model import export
 from s2m.train.distill import DistillConfig, DistillRun, distill, load_teacher, perturb_speech
+from s2m.train.gesture import GestureTrainConfig, train
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 
 @pytest.fixture(scope="module")
-def teacher(tmp_path_factory):
-    """An untrained conv-gan-noise export: a deterministic function of speech, marking and noise."""
+def teacher(quick_corpus, tmp_path_factory):
+    """A conv-gan-noise generator trained 2 steps on the quick corpus and exported: a deterministic function of
+    speech, marking and noise, with that corpus's z-scoring and motion range."""
     out = tmp_path_factory.mktemp("teacher")
-    export.main(["--preset", "conv-gan-noise", "--name", "t", "--out", str(out), "--seed", "3"])
+    cfg = GestureTrainConfig(
+        preset="conv-gan-noise",
+        model_overrides='{"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}',
+        data=str(quick_corpus / "samples"),
+        sessions=str(quick_corpus / "sessions"),
+        out=str(out / "run"),
+        steps=2,
+        batch=4,
+        val_every=0,
+    )
+    ckpt = train(cfg)
+    export.main(["--checkpoint", str(ckpt), "--name", "t", "--out", str(out), "--data", cfg.data])
     return out / "t.onnx"
 
 
@@ -39,7 +52,7 @@ def _cfg(corpus, teacher, out, **kw):
 
 
 def test_the_student_gets_closer_to_the_teacher(quick_corpus, teacher, tmp_path):
-    t, name, c = load_teacher(teacher)
+    t, name, c, _ = load_teacher(teacher)
     assert name == "conv-gan-noise" and c.noise == 8
     run = DistillRun(_cfg(quick_corpus, teacher, tmp_path / "r"))
     assert run.mcfg.conv_width == 8 and run.mcfg.noise == 8  # the teacher's sizes, the override on top
@@ -54,8 +67,13 @@ def test_a_run_writes_a_checkpoint_that_exports(quick_corpus, teacher, tmp_path)
     best = distill(_cfg(quick_corpus, teacher, tmp_path / "r", augment=0.5))
     ck = torch.load(best, weights_only=False)
     assert ck["config"]["distill"]["teacher"] == str(teacher) and ck["config"]["model"]["conv_width"] == 8
-    export.main(["--checkpoint", str(best), "--name", "s", "--out", str(tmp_path)])
-    assert json.loads((tmp_path / "s.json").read_text())["sizes"]["conv_width"] == 8
+    export.main(
+        ["--checkpoint", str(best), "--name", "s", "--out", str(tmp_path), "--data", str(quick_corpus / "samples")]
+    )
+    meta = json.loads((tmp_path / "s.json").read_text())
+    assert meta["sizes"]["conv_width"] == 8
+    assert meta["training"]["data"].startswith("the motion of t (distilled from it")
+    assert meta["training"]["config"]["augment"] == 0.5  # the distillation's own settings
 
 
 def test_perturbed_speech_keeps_the_rest_and_unvoiced_frames():
@@ -68,6 +86,12 @@ def test_perturbed_speech_keeps_the_rest_and_unvoiced_frames():
     assert torch.equal(y[~changed], x[~changed])
     assert torch.allclose(y[:, :10, 0], x[:, :10, 0], atol=1e-6)  # unvoiced stays unvoiced
     assert torch.equal(perturb_speech(x, 0.0, g, 87.2, 106.4), x)
+
+
+def test_a_teacher_from_another_corpus_is_refused(quick_corpus, tmp_path):
+    export.main(["--preset", "conv-gan-noise", "--name", "u", "--out", str(tmp_path)])  # untrained: identity z-scoring
+    with pytest.raises(SystemExit, match="feature mean differs from this corpus"):
+        DistillRun(_cfg(quick_corpus, tmp_path / "u.onnx", tmp_path / "r"))
 
 
 def test_a_teacher_that_is_not_a_float32_conv_gan_is_refused(tmp_path):

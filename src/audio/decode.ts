@@ -61,7 +61,7 @@ export function wavTruncation(bytes: ArrayBuffer): { announced: number; present:
 
 /**
  * Samples the feature Workers can read without a copy each: shared memory where the page is cross-origin isolated
- * (as the app is, for its two inference threads), else an ordinary array (the Workers then get copies).
+ * (as the app is: npm start sends COOP/COEP), else an ordinary array (the Workers then get copies).
  */
 export function sharedSamples(n: number): Float32Array {
   const shared = typeof SharedArrayBuffer !== 'undefined' && globalThis.crossOriginIsolated === true;

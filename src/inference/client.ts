@@ -10,7 +10,7 @@ import type { FromFeatures, ToFeatures } from '../features/protocol';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import { assembleMotion } from '../post/assemble';
-import { InferencePool } from './pool';
+import { DISPOSED_ID, InferencePool } from './pool';
 import type { FromInference } from './protocol';
 import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
 import { savedFor } from './saved-features';
@@ -225,7 +225,7 @@ export class S2MClient implements Generator {
     let receivedAtPartial = 0;
     return new Promise<MotionClip>((resolve, reject) => {
       const l = (m: FromInference) => {
-        if (!('id' in m) || m.id !== id) return;
+        if (!('id' in m) || (m.id !== id && !(m.type === 'error' && m.id === DISPOSED_ID))) return;
         if (m.type === 'windows') {
           storeWindows(job, m);
           received += m.count;
@@ -247,6 +247,7 @@ export class S2MClient implements Generator {
           reject(new DOMException('Generation cancelled', 'AbortError'));
         } else if (m.type === 'error') {
           this.inference.unlisten(l);
+          if (m.id === id) this.cancel(id); // the other Workers' shares are of no use now
           reject(new Error(m.message));
         }
       };

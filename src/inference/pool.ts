@@ -1,15 +1,22 @@
 /**
  * The inference Workers: one per core (up to INFERENCE_WORKERS), each running the generator on one thread, a
- * recording's missing windows split between them in two contiguous halves. On 2 cores, two one-thread sessions run
+ * recording's missing windows dealt out between them in runs of CHUNK (so the playable part grows from both). On 2 cores, two one-thread sessions run
  * the bundled model's windows ~1.2× faster than one two-thread session (measured: 200–230 against 245–280 ms for
  * 214 s; onnxruntime's intra-op threads split each convolution, which at these sizes costs more than it saves), and a
  * page that is not cross-origin isolated, where onnxruntime has no threads, still uses both cores.
  */
+import { generatorIO } from '../contracts';
 import type { ModelMeta } from '../model/meta';
 import type { FromInference, ToInference } from './protocol';
 
 /** Inference Workers at most (each holds the model and onnxruntime's WASM heap: ~30 MB). */
 export const INFERENCE_WORKERS = 2;
+
+/** Consecutive windows dealt to one Worker: half a batch, so both Workers' batches fill the leading part together. */
+const CHUNK = Math.max(1, generatorIO.inferenceBatch >> 1);
+
+/** The id of the error every job receives when the pool is disposed. */
+export const DISPOSED_ID = -1;
 
 type Listener = (m: FromInference) => void;
 
@@ -33,6 +40,11 @@ export class InferencePool {
   private readonly ready: boolean[];
   /** Settles once every Worker has loaded the model or failed to. */
   allLoaded: Promise<void> = Promise.resolve();
+  /** Loads in flight, rejected by dispose(). */
+  private readonly pending = new Set<(e: Error) => void>();
+  /** Counts load() calls: a Worker's ready answer counts only for the latest. */
+  private loads = 0;
+  private disposed = false;
 
   constructor(
     count = Math.max(1, Math.min(INFERENCE_WORKERS, globalThis.navigator?.hardwareConcurrency ?? 1)),
@@ -66,15 +78,21 @@ export class InferencePool {
     metaUrl: string;
     wasmPaths: string;
   }): Promise<{ meta: ModelMeta; threads: number }> {
+    const load = ++this.loads;
+    this.ready.fill(false); // until each Worker has this model
     const first = await this.loadOne(0, urls);
+    if (load !== this.loads) throw new Error('Another model was loaded meanwhile.');
     this.ready[0] = true;
     this.allLoaded = Promise.all(
       this.workers.slice(1).map((_, k) =>
         this.loadOne(k + 1, urls).then(
           () => {
-            this.ready[k + 1] = true;
+            if (load === this.loads) this.ready[k + 1] = true;
           },
-          () => {}, // left out: the other Workers do its share
+          (e: Error) => {
+            // left out: the other Workers do its share
+            if (!this.disposed) console.warn(`Inference Worker ${k + 2} did not load the model (${e.message}).`);
+          },
         ),
       ),
     ).then(() => {});
@@ -83,34 +101,40 @@ export class InferencePool {
 
   private loadOne(i: number, urls: { modelUrl: string; metaUrl: string; wasmPaths: string }) {
     const w = this.workers[i];
+    if (this.disposed) return Promise.reject(new Error('The client was disposed.'));
     return new Promise<{ meta: ModelMeta; threads: number }>((resolve, reject) => {
+      const settle = (f: () => void) => {
+        w.removeEventListener('message', l);
+        this.pending.delete(fail);
+        f();
+      };
+      const fail = (e: Error) => settle(() => reject(e));
       const l = (e: MessageEvent<FromInference>) => {
         const m = e.data;
-        if (m.type === 'ready') {
-          w.removeEventListener('message', l);
-          resolve({ meta: m.meta, threads: m.threads });
-        } else if (m.type === 'error' && m.id === undefined) {
-          w.removeEventListener('message', l);
-          reject(new Error(m.message));
-        }
+        if (m.type === 'ready') settle(() => resolve({ meta: m.meta, threads: m.threads }));
+        else if (m.type === 'error' && m.id === undefined) fail(new Error(m.message));
       };
+      this.pending.add(fail);
       w.addEventListener('message', l);
       w.postMessage({ type: 'load', ...urls, numThreads: 1 } satisfies ToInference);
     });
   }
 
   /**
-   * Sends a generation's missing windows, split between the Workers that have the model: the first share to Worker 0
-   * (its first run a single window, for an early first frame), the rest to the others; each Worker gets the
-   * recording's features once (a transferred copy).
+   * Sends a generation's missing windows, dealt in runs of CHUNK between the Workers that have the model (Worker 0
+   * first: its first run is a single window, for an early first frame); each Worker gets the recording's features
+   * once (a transferred copy).
    */
   generate(r: PoolRequest): void {
     const use = this.workers.map((_, i) => i).filter((i) => this.ready[i]);
-    const n = Math.min(use.length, r.missing.length);
-    const per = Math.ceil(r.missing.length / n);
-    for (let k = 0; k < n; k++) {
+    const shares = use.map(() => [] as number[]);
+    r.missing.forEach((s, j) => {
+      shares[Math.floor(j / CHUNK) % use.length].push(s);
+    });
+    for (let k = 0; k < use.length; k++) {
       const i = use[k];
-      const starts = r.missing.slice(k * per, (k + 1) * per);
+      const starts = shares[k];
+      if (starts.length === 0) continue;
       const marking = r.marking.slice();
       const msg = {
         type: 'generate',
@@ -139,9 +163,11 @@ export class InferencePool {
     this.workers[0].postMessage({ type: 'attach', port, live } satisfies ToInference, [port]);
   }
 
-  /** Ends the Workers and answers every listener with an error. */
+  /** Ends the Workers: every load in flight is rejected, every listener answered with an error (id DISPOSED_ID). */
   dispose(): void {
+    this.disposed = true;
     for (const w of this.workers) w.terminate();
-    for (const l of [...this.listeners]) l({ type: 'error', message: 'The client was disposed.' });
+    for (const fail of [...this.pending]) fail(new Error('The client was disposed.'));
+    for (const l of [...this.listeners]) l({ type: 'error', id: DISPOSED_ID, message: 'The client was disposed.' });
   }
 }

@@ -1,6 +1,7 @@
 /**
  * dist/ from any static host: served by a plain file server that sends no COOP/COEP headers, the app still loads
- * the bundled model, generates the sample conversation on one thread, and says why it is on one thread.
+ * the bundled model, generates the sample conversation on one inference Worker per core, and says what isolation
+ * would change (the audio shared with the Workers instead of copied).
  */
 import { join } from 'node:path';
 import type { Browser } from 'playwright-core';

@@ -5,7 +5,7 @@
 import { beforeEach, describe, expect, it } from 'vitest';
 import { MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
 import { createInferenceHandler } from '../../src/inference/handler';
-import { InferencePool } from '../../src/inference/pool';
+import { DISPOSED_ID, InferencePool } from '../../src/inference/pool';
 import type { FromInference, ToInference } from '../../src/inference/protocol';
 import { bundledModel } from './bundled';
 import { fileFetcher } from './file-fetcher';
@@ -13,11 +13,15 @@ import { fileFetcher } from './file-fetcher';
 /** A Worker whose messages go to its own inference handler, answered asynchronously as a real Worker's are. */
 class HandlerWorker {
   static all: HandlerWorker[] = [];
+  /** What every Worker received and answered, in order: 'index:in:type' / 'index:out:type'. */
+  static log: string[] = [];
+  private readonly index = HandlerWorker.all.length;
   onmessage: ((e: MessageEvent) => void) | null = null;
   readonly received: ToInference[] = [];
   private readonly listeners = new Set<(e: MessageEvent) => void>();
   private readonly handle = createInferenceHandler((m) => {
     queueMicrotask(() => {
+      HandlerWorker.log.push(`${this.index}:out:${m.type}`);
       const e = { data: m } as MessageEvent;
       this.onmessage?.(e);
       for (const l of [...this.listeners]) l(e);
@@ -33,6 +37,7 @@ class HandlerWorker {
     this.listeners.delete(l);
   }
   postMessage(m: ToInference): void {
+    HandlerWorker.log.push(`${this.index}:in:${m.type}`);
     this.received.push(m);
     void this.handle(m);
   }
@@ -41,11 +46,12 @@ class HandlerWorker {
 
 beforeEach(() => {
   HandlerWorker.all = [];
+  HandlerWorker.log = [];
 });
 const makeWorker = () => new HandlerWorker() as unknown as Worker;
 
-const FRAMES = 930; // 10 windows: starts 0, 90, …, 810
-const starts = Array.from({ length: 10 }, (_, i) => i * 90);
+const FRAMES = 3630; // 40 windows: starts 0, 90, …, 3510
+const starts = Array.from({ length: 40 }, (_, i) => i * 90);
 
 function inputs() {
   const features = new Float32Array(FRAMES * SPEECH_DIM).map((_, i) => Math.sin(i * 0.013));
@@ -82,7 +88,7 @@ async function loaded(count: number) {
 }
 
 describe('InferencePool', () => {
-  it('two Workers generate the same windows as one, each half in one Worker, the first run alone a single window', async () => {
+  it('two Workers generate the same windows as one, dealt in runs of 12, the first run alone a single window', async () => {
     const { features, marking } = inputs();
     const one = await loaded(1);
     const a = windowsOf(one.pool, 1, starts.length);
@@ -96,8 +102,9 @@ describe('InferencePool', () => {
     for (const s of starts) expect(Array.from(wb.get(s)!)).toEqual(Array.from(wa.get(s)!));
     const [w0, w1] = HandlerWorker.all.slice(1);
     const gen = (w: HandlerWorker) => w.received.filter((m) => m.type === 'generate');
-    expect(gen(w0)[0]).toMatchObject({ starts: starts.slice(0, 5), quickFirst: true });
-    expect(gen(w1)[0]).toMatchObject({ starts: starts.slice(5), quickFirst: false });
+    // runs of 12 in turn, so that the playable (leading) part grows from both Workers' batches
+    expect(gen(w0)[0]).toMatchObject({ starts: [...starts.slice(0, 12), ...starts.slice(24, 36)], quickFirst: true });
+    expect(gen(w1)[0]).toMatchObject({ starts: [...starts.slice(12, 24), ...starts.slice(36)], quickFirst: false });
   });
 
   it("sends a recording's features to each Worker once, a single missing window to the first only", async () => {
@@ -126,7 +133,8 @@ describe('InferencePool', () => {
     const { onnx, json } = bundledModel();
     await pool.load({ modelUrl: onnx, metaUrl: json, wasmPaths: '' });
     const [w0, w1] = HandlerWorker.all;
-    expect(w1.received.map((m) => m.type)).toEqual(['load']); // sent after the first Worker was ready
+    expect(w1.received.map((m) => m.type)).toEqual(['load']);
+    expect(HandlerWorker.log.indexOf('1:in:load')).toBeGreaterThan(HandlerWorker.log.indexOf('0:out:ready'));
     const got = windowsOf(pool, 1, starts.length);
     pool.generate({ id: 1, recording: 1, frames: FRAMES, features, marking, missing: starts, take: 0 });
     await got;
@@ -154,6 +162,31 @@ describe('InferencePool', () => {
     // fitted to the default's motion: a mean |Δ| of a few hundredths of each channel's range (measured 0.010)
     expect(diff / n).toBeLessThan(0.03);
     expect(diff / n).toBeGreaterThan(0); // and not the same file
+  });
+
+  it('a second load counts the other Workers only once they have the new model', async () => {
+    const { features, marking } = inputs();
+    const { pool } = await loaded(2);
+    const [w0, w1] = HandlerWorker.all;
+    const { onnx, json } = bundledModel('lite');
+    await pool.load({ modelUrl: onnx, metaUrl: json, wasmPaths: '' });
+    const got = windowsOf(pool, 1, starts.length);
+    pool.generate({ id: 1, recording: 1, frames: FRAMES, features, marking, missing: starts, take: 0 });
+    await got;
+    expect(w0.received.find((m) => m.type === 'generate')).toMatchObject({ starts });
+    expect(w1.received.some((m) => m.type === 'generate')).toBe(false);
+    await pool.allLoaded;
+  });
+
+  it('dispose rejects a load in flight and tells every listener', async () => {
+    const pool = new InferencePool(2, makeWorker);
+    const { onnx, json } = bundledModel();
+    const load = pool.load({ modelUrl: onnx, metaUrl: json, wasmPaths: '' });
+    const heard: FromInference[] = [];
+    pool.listen((m) => heard.push(m));
+    pool.dispose();
+    await expect(load).rejects.toThrow(/disposed/);
+    expect(heard).toEqual([{ type: 'error', id: DISPOSED_ID, message: 'The client was disposed.' }]);
   });
 
   it('rejects the load with the Worker’s message when the model is missing', async () => {

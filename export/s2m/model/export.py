@@ -198,6 +198,11 @@ def training_info(ck: dict, checkpoint: Path, data: Path, description: str | Non
     wall = wall_at(Path(checkpoint).parent / "metrics.csv", ck["step"])
     tcfg = ck["config"].get("train", {})
     windows = (summ.get("counts") or {}).get("train", {}).get("windows", 0)
+    if description is None and "distill" in ck["config"]:  # s2m.train.distill: the teacher's motion on the corpus
+        teacher = Path(ck["config"]["distill"]["teacher"]).stem
+        description = (
+            f"the motion of {teacher} (distilled from it, python -m s2m.train.distill) on {describe_corpus(summ)}"
+        )
     return {
         "data": description or describe_corpus(summ),
         "samples": summ,

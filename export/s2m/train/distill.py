@@ -7,9 +7,10 @@ A generator with a noise input is a deterministic function of (speech, marking, 
 one right answer, the teacher's, so a student can be fitted to it by plain regression without the regression to
 the mean that an L1 on the ground truth causes (docs/results/diagnosis.md). Each step draws training windows and a
 random take's noise (the distribution inference draws from), runs the teacher without gradients and fits the
-student to its motion: L1 on every channel plus L1 on the frame-to-frame differences (×`vel`; the strokes, which
-a smooth fit would round off). The student's preset is the teacher's (its metadata's `preset` and `sizes`) with
-`model_overrides` on top.
+student to its motion: L1 on every channel plus `vel` × L1 on the frame-to-frame differences, these in normalised
+units per 10 frames as s2m.train.gesture's speed term (the strokes, which a smooth fit would round off; `vel` 10
+weighs a frame's step 100× a pose error). The corpus must be the teacher's (its z-scoring and motion range). The
+student's preset is the teacher's (its metadata's `preset` and `sizes`) with `model_overrides` on top.
 
 The teacher's answer is known for any input, not only the corpus's speech, so a share (`augment`) of each batch is
 speech the corpus does not have: features of other microphones, rooms and levels, as they look after z-scoring
@@ -51,7 +52,7 @@ class DistillConfig:
     steps: int = 4000
     batch: int = 32
     lr: float = 1e-3  # Adam (constant, then linear decay over the last 30 %)
-    vel: float = 10.0  # weight of L1 on the frame-to-frame differences
+    vel: float = 10.0  # weight of L1 on the frame-to-frame differences (×10: per 10 frames)
     augment: float = 0.0  # share of each batch's windows whose speech is perturbed (perturb_speech)
     init: str = ""  # start from this distillation's checkpoint (its generator; fresh optimiser, step 0)
     val_every: int = 500
@@ -86,8 +87,8 @@ def perturb_speech(
     return x
 
 
-def load_teacher(path: Path) -> tuple[torch.nn.Module, str, ModelConfig]:
-    """The teacher generator from its .onnx and metadata: (module in eval mode, preset name, sizes)."""
+def load_teacher(path: Path) -> tuple[torch.nn.Module, str, ModelConfig, dict]:
+    """The teacher generator from its .onnx and metadata: (module in eval mode, preset name, sizes, metadata)."""
     meta_path = path.with_suffix(".json")
     if not meta_path.exists():
         raise SystemExit(f"{path}: its metadata {meta_path.name} is missing; give an export of s2m.model.export")
@@ -97,12 +98,30 @@ def load_teacher(path: Path) -> tuple[torch.nn.Module, str, ModelConfig]:
     c = ModelConfig.from_dict(meta["sizes"])
     g = make_generator(c)
     g.load_state_dict(generator_state(path, g))
-    return g.eval(), meta["preset"], c
+    return g.eval(), meta["preset"], c, meta
+
+
+def check_same_corpus(meta: dict, stats: dict, teacher: Path) -> None:
+    """Refuses a corpus whose z-scoring or motion range is not the teacher's: its answers would be to other inputs."""
+    pairs = [
+        ("feature mean", meta["featureStats"]["mean"], stats["feature_mean"]),
+        ("feature std", meta["featureStats"]["std"], stats["feature_std"]),
+        ("motion min", meta["motionRange"]["min"], stats["motion_min"]),
+        ("motion max", meta["motionRange"]["max"], stats["motion_max"]),
+    ]
+    for name, a, b in pairs:
+        if len(a) != len(b) or any(
+            abs(float(x) - float(y)) > 1e-4 * max(1.0, abs(float(y))) for x, y in zip(a, b, strict=True)
+        ):
+            raise SystemExit(
+                f"{teacher}: its {name} differs from this corpus's stats.json; distil on the corpus it was trained "
+                "on (its metadata's training.data names the digest)"
+            )
 
 
 class DistillRun(GestureRun):
     def __init__(self, cfg: DistillConfig):
-        self.teacher, preset, tc = load_teacher(_path(cfg.teacher))
+        self.teacher, preset, tc, meta = load_teacher(_path(cfg.teacher))
         overrides = {**tc.to_dict(), **json.loads(cfg.model_overrides or "{}")}
         gcfg = GestureTrainConfig(
             preset=preset,
@@ -119,6 +138,7 @@ class DistillRun(GestureRun):
             seed=cfg.seed,
         )
         super().__init__(gcfg)
+        check_same_corpus(meta, self.data.stats, _path(cfg.teacher))
         self.dcfg = cfg
         self.gen = torch.Generator().manual_seed(cfg.seed)
         for p in self.teacher.parameters():
@@ -126,7 +146,7 @@ class DistillRun(GestureRun):
 
     def state(self) -> dict:
         s = super().state()
-        s["config"]["distill"] = dataclasses.asdict(self.dcfg)
+        s["config"]["train"] = s["config"]["distill"] = dataclasses.asdict(self.dcfg)  # what this run did
         return s
 
     def train_step(self) -> dict:
