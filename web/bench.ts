@@ -131,6 +131,7 @@ async function directVsDecoder(url: string) {
     decoder: viaDecoder.mono16k.length,
     channels: [direct.channels, viaDecoder.channels],
     via: [direct.via, viaDecoder.via],
+    peaks: [direct.peak, viaDecoder.peak],
     maxAbs,
     directMs: t1 - t0,
     decoderMs: t2 - t1,

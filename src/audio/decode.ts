@@ -104,10 +104,11 @@ export async function decodeAudio(
   let mono: Float32Array;
   let channels: number;
   let via: DecodedAudio['via'] = 'decoder';
+  let peak: number | undefined; // the direct read of a mono 16-bit file finds it on the way
   try {
     const over = opts.piecesOverSeconds ?? PIECES_OVER_SECONDS;
     if (wav && wav.data.bytes > 0 && readsDirectly(wav, sr) && !opts.viaDecoder) {
-      ({ mono, channels } = readWavDirect(bytes, wav, sharedSamples));
+      ({ mono, channels, peak } = readWavDirect(bytes, wav, sharedSamples));
       via = 'file';
     } else if (wav && wav.data.bytes > 0 && wav.data.bytes / wav.blockAlign / wav.rate > over) {
       ({ mono, channels } = await decodeWavInPieces(bytes, wav, sr, decode, sharedSamples));
@@ -136,7 +137,9 @@ export async function decodeAudio(
     throw new AudioDecodeError(
       `"${fileName}" is only ${duration.toFixed(2)} s long; a conversation needs at least ${MIN_SECONDS} s. Choose the full recording.`,
     );
-  let peak = 0;
-  for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
+  if (peak === undefined) {
+    peak = 0;
+    for (let i = 0; i < mono.length; i++) peak = Math.max(peak, Math.abs(mono[i]));
+  }
   return { channels, mono16k: mono, duration, peak, sourceRate: sourceRate(bytes) ?? sr, via };
 }

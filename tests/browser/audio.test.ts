@@ -152,6 +152,9 @@ describe('a 16 kHz WAV is read directly, to the values the browser decodes', () 
       expect(r.channels).toEqual(label.includes('stereo') ? [2, 2] : [1, 1]);
       expect(r.via).toEqual([label.includes('24-bit') ? 'decoder' : 'file', 'decoder']);
       expect(r.maxAbs).toBe(0);
+      const [direct, decoder] = r.peaks as number[];
+      expect(direct).toBeGreaterThan(0.3); // the peak the direct read finds on the way, as the decoder's path finds it
+      expect(direct).toBe(decoder);
     });
   }
 });
