@@ -17,9 +17,11 @@ export function denormalize(
   inPlace = false,
 ): Float32Array {
   const out = inPlace ? norm : new Float32Array(norm.length);
-  for (let i = 0; i < norm.length; i++) {
-    const c = i % MOTION_DIM;
-    out[i] = min[c] + norm[i] * (max[c] - min[c]);
+  const lo = Float64Array.from({ length: MOTION_DIM }, (_, c) => min[c]);
+  const span = Float64Array.from({ length: MOTION_DIM }, (_, c) => max[c] - min[c]);
+  for (let row = 0; row < norm.length; row += MOTION_DIM) {
+    const n = Math.min(MOTION_DIM, norm.length - row);
+    for (let c = 0; c < n; c++) out[row + c] = lo[c] + norm[row + c] * span[c];
   }
   return out;
 }

@@ -74,18 +74,21 @@ export function savgol(x: Float32Array, frames: number, channels: number, window
   const W = weights(window, order);
   const h = (window - 1) / 2;
   const mid = W[h];
+  const col = new Float64Array(frames); // one channel, contiguous
   for (let ch = 0; ch < channels; ch++) {
+    for (let t = 0; t < frames; t++) col[t] = x[t * channels + ch];
+    // The interior weights are symmetric (mid[h − k] = mid[h + k]): fold each pair before weighting it.
     for (let t = h; t < frames - h; t++) {
-      let s = 0;
-      for (let i = 0; i < window; i++) s += mid[i] * x[(t - h + i) * channels + ch];
+      let s = mid[h] * col[t];
+      for (let k = 1; k <= h; k++) s += mid[h - k] * (col[t - k] + col[t + k]);
       out[t * channels + ch] = s;
     }
     for (let t = 0; t < h; t++) {
       let a = 0;
       let b = 0;
       for (let i = 0; i < window; i++) {
-        a += W[t][i] * x[i * channels + ch];
-        b += W[window - h + t][i] * x[(frames - window + i) * channels + ch];
+        a += W[t][i] * col[i];
+        b += W[window - h + t][i] * col[frames - window + i];
       }
       out[t * channels + ch] = a;
       out[(frames - h + t) * channels + ch] = b;
