@@ -147,6 +147,7 @@ async function pipeline(audioUrl: string, modelStem: string) {
   const meta = await client.load(modelStem, document.baseURI);
   await client.warmUp(); // as the page does while the model loads
   await client.allWorkersLoaded(); // the second inference Worker loads after the first, before a user's recording
+  await client.warmUpWhenIdle(); // as the page does once the model has loaded, before a user's recording
   const mark = (stage: string) => console.info(`bench-stage ${stage}`); // scripts/bench.mjs times memory by these
   mark('loaded');
   await new Promise((r) => setTimeout(r, 500)); // the bench reads the page's idle memory now (untimed)

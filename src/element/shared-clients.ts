@@ -74,7 +74,13 @@ export function acquire(stem: string, assets: string): Shared {
   if (!s) {
     const client = new S2MClient();
     modelLoads.count++;
-    s = { client, meta: client.load(stem, assets), users: 0 };
+    const meta = client.load(stem, assets);
+    // the feature Workers warmed on speech-like sound once the element's first work is done
+    meta.then(
+      () => client.warmUpWhenIdle(),
+      () => {},
+    );
+    s = { client, meta, users: 0 };
     clients.set(stem, s);
   }
   s.users++;

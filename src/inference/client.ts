@@ -7,9 +7,11 @@ import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
 import { frameCount, sampleRange } from '../features/framing';
 import { gainFactor, recordingGainDb } from '../features/level';
 import type { FromFeatures, ToFeatures } from '../features/protocol';
+import { speechLikeSignal } from '../features/warm-signal';
 import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import { assembleMotion } from '../post/assemble';
+import { IdleWatch } from './idle';
 import { DISPOSED_ID, InferencePool } from './pool';
 import type { FromInference } from './protocol';
 import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
@@ -62,6 +64,9 @@ export class S2MClient implements Generator {
   private readonly features: Worker[];
   private nextId = 1;
   private nextRecording = 1;
+  private readonly idle = new IdleWatch();
+  private idleWarm: Promise<void> | null = null;
+  private disposed = false;
   /** The feature requests in flight, by id, per feature Worker (several calls may overlap). */
   private readonly featureRequests: Map<number, FeatureRequest>[];
 
@@ -115,6 +120,25 @@ export class S2MClient implements Generator {
     );
   }
 
+  /**
+   * Once the client has had no feature or generation work for a second: the feature Workers on 30 s of speech-like
+   * sound (src/features/warm-signal.ts), about 150 ms of both cores, so that V8 has optimised every path of the
+   * feature code before the user's recording. Without it a Worker's first ~800 frames of real speech run 2–7×
+   * slower than the rest (a second of tone compiles the code but reaches few paths). The page calls it once the
+   * model has loaded; it waits for the sample or restored work to finish. Resolves when done (or failed: it is
+   * only a warm-up).
+   */
+  warmUpWhenIdle(): Promise<void> {
+    this.idleWarm ??= this.idle
+      .quiet(1000)
+      .then(() => (this.disposed ? undefined : this.extractFeatures(speechLikeSignal(30, featureConfig.sampleRate))))
+      .then(
+        () => {},
+        () => {},
+      );
+    return this.idleWarm;
+  }
+
   /** Make `samples` (mono, 16 kHz) ready to generate motion for: its features, computed in the Workers. */
   async prepare(
     samples: Float32Array,
@@ -132,7 +156,15 @@ export class S2MClient implements Generator {
    * instead (one person's track of a conversation takes the conversation's gain: a track that is mostly silence
    * would otherwise be lifted by its room noise).
    */
-  async extractFeatures(
+  extractFeatures(
+    samples: Float32Array,
+    onProgress?: (done: number, total: number) => void,
+    useGainDb?: number,
+  ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
+    return this.idle.track(this.extractInWorkers(samples, onProgress, useGainDb));
+  }
+
+  private async extractInWorkers(
     samples: Float32Array,
     onProgress?: (done: number, total: number) => void,
     useGainDb?: number,
@@ -204,7 +236,7 @@ export class S2MClient implements Generator {
       cb.onPartial?.(clip, marking, starts.length, starts.length);
       return { id, marking, computed: 0, total: starts.length, done: Promise.resolve(clip), cancel: () => {} };
     }
-    const done = this.windowsDone({ id, cache, keys, missing, marking, cb, partial });
+    const done = this.idle.track(this.windowsDone({ id, cache, keys, missing, marking, cb, partial }));
     this.inference.generate({
       id,
       recording: recording.id,
@@ -268,6 +300,7 @@ export class S2MClient implements Generator {
 
   /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
   dispose(): void {
+    this.disposed = true;
     this.inference.dispose();
     for (const w of this.features) w.terminate();
     for (const pending of this.featureRequests)

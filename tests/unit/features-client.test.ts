@@ -3,7 +3,7 @@
  * test says so: overlapping calls each get their own answer (request ids), in
  * whatever order the Workers reply.
  */
-import { afterEach, beforeEach, describe, expect, it } from 'vitest';
+import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import { SPEECH_DIM } from '../../src/contracts';
 import type { FromFeatures, ToFeatures } from '../../src/features/protocol';
 import { S2MClient } from '../../src/inference/client';
@@ -97,5 +97,48 @@ describe('S2MClient.extractFeatures', () => {
     const call = client.extractFeatures(new Float32Array(16000));
     w.onerror?.({ message: 'SyntaxError: unexpected token' } as ErrorEvent);
     await expect(within(call, 1000)).rejects.toThrow(/feature Worker failed.*unexpected token/);
+  });
+});
+
+describe('S2MClient.warmUpWhenIdle', () => {
+  afterEach(() => vi.useRealTimers());
+
+  it('waits until the client has had no work for a second, then runs the feature Workers on 30 s once', async () => {
+    vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
+    const client = new S2MClient();
+    const w = FakeWorker.all.find((x) => x.url.includes('features'));
+    if (!w) throw new Error('no feature Worker was created');
+    const users = client.extractFeatures(new Float32Array(16000 * 5)); // the sample's features, still running
+    let warmed = false;
+    const warm = client.warmUpWhenIdle().then(() => (warmed = true));
+    await vi.advanceTimersByTimeAsync(5000);
+    expect(w.received).toHaveLength(1); // nothing else while the user's work runs
+    answer(w, w.received[0], 1);
+    await users;
+    await vi.advanceTimersByTimeAsync(900);
+    expect(w.received).toHaveLength(1); // not within a second of it
+    await vi.advanceTimersByTimeAsync(200);
+    expect(w.received).toHaveLength(2);
+    const req = w.received[1];
+    expect(req.samples.length).toBe(16000 * 30);
+    expect(warmed).toBe(false);
+    answer(w, req, 0);
+    await warm;
+    expect(warmed).toBe(true);
+    await client.warmUpWhenIdle(); // once per client
+    await vi.advanceTimersByTimeAsync(5000);
+    expect(w.received).toHaveLength(2);
+  });
+
+  it('a warm-up that fails resolves all the same (it is only a warm-up)', async () => {
+    vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
+    const client = new S2MClient();
+    const w = FakeWorker.all.find((x) => x.url.includes('features'));
+    if (!w) throw new Error('no feature Worker was created');
+    const warm = client.warmUpWhenIdle();
+    await vi.advanceTimersByTimeAsync(1100);
+    expect(w.received).toHaveLength(1);
+    w.reply({ type: 'error', id: w.received[0].id, message: 'out of memory' });
+    await expect(warm).resolves.toBeUndefined();
   });
 });

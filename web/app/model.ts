@@ -13,6 +13,7 @@ export async function loadModel(): Promise<void> {
     const manifest = (await res.json()) as { default: string };
     const meta = await client.load(`models/${manifest.default}`, document.baseURI);
     performance.mark('s2m:model-ready'); // npm run bench:visit reads these marks
+    void client.warmUpWhenIdle(); // the feature Workers' every path, once the sample or restored work is done
     els.badge.textContent = `${meta.trained ? 'model' : 'untrained model'}: ${meta.name} (${meta.variant})`;
     els.badge.title = describeModel(meta);
     els.badge.classList.toggle('untrained', !meta.trained);
