@@ -27,3 +27,13 @@ def test_quantized_copy_runs_and_keeps_its_accuracy(quick_corpus, tmp_path, caps
     assert md["variant"] == "int8" and md["sizes"].get("noise", 0) == json.loads(
         (_stem().with_suffix(".json")).read_text()
     )["sizes"].get("noise", 0)
+
+
+def test_model_only_needs_no_corpus(tmp_path, capsys):
+    """npm run bench quantizes on a fresh clone, where no corpus was built: --model-only writes the model alone."""
+    out = tmp_path / "q"
+    missing = tmp_path / "no-corpus"
+    assert quantize.main(["--model", str(_stem()), "--data", str(missing), "--out", str(out), "--model-only"]) == 0
+    assert next(out.glob("*-int8.onnx")).stat().st_size > 0
+    assert not (out / "quantization.json").exists()
+    assert "--model-only" in capsys.readouterr().out

@@ -1,13 +1,15 @@
 """Measure int8 dynamic quantization of an exported generator.
 
-    python -m s2m.tools.quantize --model public/models/<name> [--data data/samples]
+    python -m s2m.tools.quantize --model public/models/<name> [--data data/samples] [--model-only]
 
 Writes <out>/<name>-int8.onnx (onnxruntime.quantization.quantize_dynamic, weights
 int8) with its metadata <name>-int8.json (variant int8, the float model's
 statistics, its own size and hash) and prints size, native speed and the L2
 change on the held-out split;
 scripts/bench-quant.mjs measures onnxruntime-web speed. Not shipped unless the
-metrics hold (see docs/model-card.md).
+metrics hold (see docs/model-card.md). --model-only writes the int8 model and its
+metadata without the held-out comparison (npm run bench times it in the browser
+and needs no corpus).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ def main(argv=None) -> int:
     ap.add_argument("--model", type=Path, required=True)
     ap.add_argument("--data", type=Path, default=Path("data/samples"))
     ap.add_argument("--out", type=Path, default=Path("test-output/quant"))
+    ap.add_argument("--model-only", action="store_true", help="write the int8 model only, no held-out comparison")
     a = ap.parse_args(argv)
     import onnxruntime as ort
     from onnxruntime.quantization import QuantType, quantize_dynamic
@@ -50,6 +53,9 @@ def main(argv=None) -> int:
     meta_mod.validate(md)
     text = json.dumps(md, indent=1) + "\n"
     write_atomic(dst.with_suffix(".json"), lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    if a.model_only:
+        print(f"wrote {dst} and its metadata (no held-out comparison: --model-only)")
+        return 0
     te = Windows(a.data, "test")
     idx = np.arange(0, len(te), max(1, len(te) // 256))
     s, m, y = (t.numpy() for t in te.batch(idx))
