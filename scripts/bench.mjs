@@ -45,10 +45,14 @@ if (!longOnly && !overlapOnly && !pipelineOnly) {
     cwd: root,
   });
   console.log('› quantizing the bundled generator to int8 (dynamic, weights only; writes its own metadata)…');
-  execFileSync(py, ['-m', 's2m.tools.quantize', '--model', join('public/models', bundled), '--out', tmp, '--model-only'], {
-    stdio: ['ignore', 'ignore', 'inherit'],
-    cwd: root,
-  });
+  execFileSync(
+    py,
+    ['-m', 's2m.tools.quantize', '--model', join('public/models', bundled), '--out', tmp, '--model-only'],
+    {
+      stdio: ['ignore', 'ignore', 'inherit'],
+      cwd: root,
+    },
+  );
 }
 const { url, browser, close } = await serveAndLaunch(chromium);
 

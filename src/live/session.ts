@@ -4,14 +4,15 @@
  * generator of a loaded S2MClient (one model load for the whole page).
  *
  * Display: the Worker sends frames a tick at a time; the pose shown is the one `delay` frames behind the audio
- * heard now, `delay` following the recent worst lag (plus one frame) so playback is smooth without waiting longer
- * than the machine needs. Streams that end or are muted are heard as silence (that participant listens), said by
+ * heard now, `delay` following the recent worst lag (src/live/display-delay.ts) so playback is smooth without
+ * waiting longer than the machine needs. Streams that end or are muted are heard as silence (that participant listens), said by
  * `onStatus`; failures reach `onError` with a message, never as exceptions.
  */
 import { FPS, MOTION_DIM, PEOPLE } from '../contracts';
 import type { S2MClient } from '../inference/client';
 import { FACE_DIM, type Life } from '../motion/life';
 import { type Capture, startCapture } from './capture';
+import { DisplayDelay } from './display-delay';
 import type { LiveFace } from './faces';
 import type { FromLive, ToLive } from './protocol';
 import { quantile } from './quantile';
@@ -66,7 +67,7 @@ export class LiveSession {
   private generated = 0;
   private t0 = -1;
   private t0Wall = 0;
-  private delay = 4;
+  private readonly delay = new DisplayDelay();
   private readonly undo: (() => void)[] = [];
   private stopped = false;
   private started = false;
@@ -136,7 +137,7 @@ export class LiveSession {
   shownFrame(): number {
     if (this.t0 < 0) return -1;
     const heard = (this.ctx.currentTime - this.t0) * FPS;
-    return Math.max(0, Math.min(this.generated - 1, heard - this.delay));
+    return Math.max(0, Math.min(this.generated - 1, heard - this.delay.frames));
   }
 
   /** performance.now() at which stream frame `frame` was captured (its audio heard). */
@@ -196,7 +197,7 @@ export class LiveSession {
         r.map((x) => x.lag),
         0.95,
       ),
-      delayFrames: this.delay,
+      delayFrames: this.delay.frames,
       dropped: this.dropped,
       generated: this.generated,
       retracted: this.retracted,
@@ -285,8 +286,7 @@ export class LiveSession {
       const now = performance.now();
       this.recent.push({ t: now, gen: m.generateMs, vad: m.vadMs, work: m.workMs, lag });
       while (this.recent.length && this.recent[0].t < now - 10_000) this.recent.shift();
-      const target = Math.max(1, Math.max(...this.recent.slice(-20).map((x) => x.lag)) + 0.5);
-      this.delay += (target - this.delay) * (target > this.delay ? 0.5 : 0.05);
+      this.delay.update(lag, now);
       this.o.onFrames?.(m);
     }
   }
