@@ -121,21 +121,25 @@ export class S2MClient implements Generator {
   }
 
   /**
-   * Once the client has had no feature or generation work for a second: the feature Workers on 30 s of speech-like
-   * sound (src/features/warm-signal.ts), about 150 ms of both cores, so that V8 has optimised every path of the
-   * feature code before the user's recording. Without it a Worker's first ~800 frames of real speech run 2–7×
-   * slower than the rest (a second of tone compiles the code but reaches few paths). The page calls it once the
-   * model has loaded; it waits for the sample or restored work to finish. Resolves when done (or failed: it is
-   * only a warm-up).
+   * Once the client has had no feature or generation work for a second (counted from this call, so that the page's
+   * next step gets its turn first): the feature Workers on 30 s of speech-like sound (src/features/warm-signal.ts),
+   * in three pieces with a quiet second before each, so that a recording opened meanwhile waits for one piece at
+   * most (~20 ms a Worker). V8 has then optimised every path of the feature code before the user's recording;
+   * without it a Worker's first ~800 frames of real speech run 2–7× slower than the rest (a second of tone compiles
+   * the code but reaches few paths). The page calls it once the model has loaded. Resolves when done (or failed, or
+   * the client disposed: it is only a warm-up).
    */
   warmUpWhenIdle(): Promise<void> {
-    this.idleWarm ??= this.idle
-      .quiet(1000)
-      .then(() => (this.disposed ? undefined : this.extractFeatures(speechLikeSignal(30, featureConfig.sampleRate))))
-      .then(
-        () => {},
-        () => {},
-      );
+    this.idle.touch();
+    this.idleWarm ??= (async () => {
+      const sr = featureConfig.sampleRate;
+      const x = speechLikeSignal(30, sr);
+      for (let s = 0; s < 30; s += 10) {
+        await this.idle.quiet(1000);
+        if (this.disposed) return;
+        await this.extractFeatures(x.subarray(s * sr, (s + 10) * sr));
+      }
+    })().catch(() => {});
     return this.idleWarm;
   }
 
@@ -170,6 +174,7 @@ export class S2MClient implements Generator {
     useGainDb?: number,
   ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
     const t0 = performance.now();
+    if (this.disposed) throw new Error('The client was disposed.');
     if (samples.length === 0)
       throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
     const gain = useGainDb ?? recordingGainDb(samples);

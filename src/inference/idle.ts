@@ -14,6 +14,11 @@ export class IdleWatch {
     return p;
   }
 
+  /** Counts from now: work that is about to start (a page's next step, untracked here) gets its moment. */
+  touch(): void {
+    this.last = performance.now();
+  }
+
   /** Resolves once nothing has been in flight for `quietMs`. */
   async quiet(quietMs: number): Promise<void> {
     for (;;) {

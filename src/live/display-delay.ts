@@ -4,8 +4,8 @@
  * last WINDOW messages plus half a frame, rising fast and falling slowly (a late frame is a visible hold; a shorter
  * delay is only a few ms faster). In the first STARTUP_MS of a call it follows the lag itself both ways: the call's
  * first messages arrive late while the page sets the call up (8 frames here with the stage drawn in software WebGL,
- * against 1.5–3.5 afterwards), and held for a window and then let down slowly that start-up made the call's first
- * turns be seen ~150–300 ms late.
+ * against 1.5–3.5 afterwards). Held for a window and let down slowly, that start-up lag made the call's first turn
+ * be seen ~150–300 ms late.
  */
 export const STARTUP_MS = 500;
 const WINDOW = 20;
@@ -13,8 +13,7 @@ const RISE = 0.5;
 const FALL = 0.05;
 
 export class DisplayDelay {
-  /** The delay now (frames). */
-  frames = 1;
+  private delay = 1;
   private readonly lags: number[] = [];
   private start = -1;
 
@@ -22,13 +21,18 @@ export class DisplayDelay {
   update(lag: number, now: number): number {
     if (this.start < 0) this.start = now;
     if (now - this.start < STARTUP_MS) {
-      this.frames += (Math.max(1, lag + 0.5) - this.frames) * RISE;
-      return this.frames;
+      this.delay += (Math.max(1, lag + 0.5) - this.delay) * RISE;
+      return this.delay;
     }
     this.lags.push(lag);
     if (this.lags.length > WINDOW) this.lags.shift();
     const target = Math.max(1, Math.max(...this.lags) + 0.5);
-    this.frames += (target - this.frames) * (target > this.frames ? RISE : FALL);
-    return this.frames;
+    this.delay += (target - this.delay) * (target > this.delay ? RISE : FALL);
+    return this.delay;
+  }
+
+  /** The delay now (frames). */
+  get frames(): number {
+    return this.delay;
   }
 }

@@ -5,8 +5,8 @@
  *
  * Display: the Worker sends frames a tick at a time; the pose shown is the one `delay` frames behind the audio
  * heard now, `delay` following the recent worst lag (src/live/display-delay.ts) so playback is smooth without
- * waiting longer than the machine needs. Streams that end or are muted are heard as silence (that participant listens), said by
- * `onStatus`; failures reach `onError` with a message, never as exceptions.
+ * waiting longer than the machine needs. Streams that end or are muted are heard as silence (that participant
+ * listens), said by `onStatus`; failures reach `onError` with a message, never as exceptions.
  */
 import { FPS, MOTION_DIM, PEOPLE } from '../contracts';
 import type { S2MClient } from '../inference/client';

@@ -16,7 +16,8 @@ it("a call's start-up lag does not hold the delay up at its first turn", () => {
   const firstTurn = d[Math.round(600 / MSG_MS)]; // the sample's first turn starts 0.6 s into the call
   expect(firstTurn).toBeLessThan(4); // the worst lag since start-up (3.2, that message's) plus half a frame, nearly
   expect(firstTurn).toBeGreaterThan(3.2); // not below it
-  expect(Math.max(...d)).toBeLessThan(8.5); // followed, not held: the spike is gone by the next message
+  expect(d[3]).toBeLessThan(d[2]); // followed, not held: down as soon as the lag is
+  expect(d[6]).toBeLessThan(4.5);
 });
 
 it('after start-up it holds the worst recent lag, rising fast and falling slowly', () => {

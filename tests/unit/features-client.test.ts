@@ -103,11 +103,16 @@ describe('S2MClient.extractFeatures', () => {
 describe('S2MClient.warmUpWhenIdle', () => {
   afterEach(() => vi.useRealTimers());
 
-  it('waits until the client has had no work for a second, then runs the feature Workers on 30 s once', async () => {
-    vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
-    const client = new S2MClient();
+  const featureWorker = () => {
     const w = FakeWorker.all.find((x) => x.url.includes('features'));
     if (!w) throw new Error('no feature Worker was created');
+    return w;
+  };
+
+  it('waits until the client has had no work for a second, then runs the feature Workers on 30 s in three pieces', async () => {
+    vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
+    const client = new S2MClient();
+    const w = featureWorker();
     const users = client.extractFeatures(new Float32Array(16000 * 5)); // the sample's features, still running
     let warmed = false;
     const warm = client.warmUpWhenIdle().then(() => (warmed = true));
@@ -117,28 +122,54 @@ describe('S2MClient.warmUpWhenIdle', () => {
     await users;
     await vi.advanceTimersByTimeAsync(900);
     expect(w.received).toHaveLength(1); // not within a second of it
-    await vi.advanceTimersByTimeAsync(200);
-    expect(w.received).toHaveLength(2);
-    const req = w.received[1];
-    expect(req.samples.length).toBe(16000 * 30);
-    expect(warmed).toBe(false);
-    answer(w, req, 0);
+    for (let piece = 0; piece < 3; piece++) {
+      await vi.advanceTimersByTimeAsync(1100);
+      expect(w.received).toHaveLength(2 + piece);
+      const req = w.received[1 + piece];
+      expect(req.samples.length).toBe(16000 * 10);
+      expect(warmed).toBe(false);
+      answer(w, req, 0);
+    }
     await warm;
     expect(warmed).toBe(true);
     await client.warmUpWhenIdle(); // once per client
     await vi.advanceTimersByTimeAsync(5000);
-    expect(w.received).toHaveLength(2);
+    expect(w.received).toHaveLength(4);
   });
 
-  it('a warm-up that fails resolves all the same (it is only a warm-up)', async () => {
+  it("counts its quiet second from the call: the page's next step (a generation) goes first", async () => {
     vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
     const client = new S2MClient();
-    const w = FakeWorker.all.find((x) => x.url.includes('features'));
-    if (!w) throw new Error('no feature Worker was created');
+    const w = featureWorker();
+    await vi.advanceTimersByTimeAsync(5000); // the model loading, untracked
+    void client.warmUpWhenIdle();
+    await vi.advanceTimersByTimeAsync(500);
+    const users = client.extractFeatures(new Float32Array(16000)); // within the second after the call
+    await vi.advanceTimersByTimeAsync(3000);
+    expect(w.received).toHaveLength(1);
+    answer(w, w.received[0], 1);
+    await users;
+    await vi.advanceTimersByTimeAsync(1100);
+    expect(w.received).toHaveLength(2); // the warm-up's first piece, after the user's work
+  });
+
+  it('a warm-up that fails, or whose client is disposed, resolves all the same (it is only a warm-up)', async () => {
+    vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
+    const client = new S2MClient();
+    const w = featureWorker();
     const warm = client.warmUpWhenIdle();
     await vi.advanceTimersByTimeAsync(1100);
     expect(w.received).toHaveLength(1);
     w.reply({ type: 'error', id: w.received[0].id, message: 'out of memory' });
     await expect(warm).resolves.toBeUndefined();
+
+    const other = new S2MClient();
+    const w2 = FakeWorker.all.filter((x) => x.url.includes('features')).at(-1)!;
+    const warm2 = other.warmUpWhenIdle();
+    other.dispose();
+    await vi.advanceTimersByTimeAsync(2000);
+    await expect(warm2).resolves.toBeUndefined();
+    expect(w2.received).toHaveLength(0); // nothing sent to a disposed client's Workers
+    await expect(other.extractFeatures(new Float32Array(16000))).rejects.toThrow(/disposed/);
   });
 });
