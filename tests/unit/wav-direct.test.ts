@@ -10,7 +10,9 @@ function wav(values: number[], channels: number, float: boolean, pad = 0): Array
   const size = float ? 4 : 2;
   const extra = pad ? 8 + pad + (pad & 1) : 0;
   const b = new DataView(new ArrayBuffer(44 + extra + values.length * size));
-  const text = (at: number, s: string) => [...s].forEach((c, i) => b.setUint8(at + i, c.charCodeAt(0)));
+  const text = (at: number, s: string) => {
+    for (let i = 0; i < s.length; i++) b.setUint8(at + i, s.charCodeAt(i));
+  };
   text(0, 'RIFF');
   b.setUint32(4, b.byteLength - 8, true);
   text(8, 'WAVE');
@@ -30,7 +32,9 @@ function wav(values: number[], channels: number, float: boolean, pad = 0): Array
   }
   text(at, 'data');
   b.setUint32(at + 4, values.length * size, true);
-  values.forEach((v, i) => (float ? b.setFloat32(at + 8 + 4 * i, v, true) : b.setInt16(at + 8 + 2 * i, v, true)));
+  for (let i = 0; i < values.length; i++)
+    if (float) b.setFloat32(at + 8 + 4 * i, values[i], true);
+    else b.setInt16(at + 8 + 2 * i, values[i], true);
   return b.buffer;
 }
 
