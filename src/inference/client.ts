@@ -12,7 +12,7 @@ import type { ModelMeta } from '../model/meta';
 import type { MotionClip } from '../motion/clip';
 import { assembleMotion } from '../post/assemble';
 import { IdleWatch } from './idle';
-import { DISPOSED_ID, InferencePool } from './pool';
+import { DISPOSED, DISPOSED_ID, InferencePool } from './pool';
 import type { FromInference } from './protocol';
 import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
 import { savedFor } from './saved-features';
@@ -174,7 +174,7 @@ export class S2MClient implements Generator {
     useGainDb?: number,
   ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
     const t0 = performance.now();
-    if (this.disposed) throw new Error('The client was disposed.');
+    if (this.disposed) throw new Error(DISPOSED);
     if (samples.length === 0)
       throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
     const gain = useGainDb ?? recordingGainDb(samples);
@@ -309,8 +309,7 @@ export class S2MClient implements Generator {
     this.inference.dispose();
     for (const w of this.features) w.terminate();
     for (const pending of this.featureRequests)
-      for (const request of [...pending.values()])
-        request({ type: 'error', id: -1, message: 'The client was disposed.' });
+      for (const request of [...pending.values()]) request({ type: 'error', id: -1, message: DISPOSED });
   }
 
   cancel(id: number): void {

@@ -17,6 +17,8 @@ const CHUNK = Math.max(1, generatorIO.inferenceBatch >> 1);
 
 /** The id of the error every job receives when the pool is disposed. */
 export const DISPOSED_ID = -1;
+/** What a disposed client's pending and later requests are answered with. */
+export const DISPOSED = 'The client was disposed.';
 
 type Listener = (m: FromInference) => void;
 
@@ -101,7 +103,7 @@ export class InferencePool {
 
   private loadOne(i: number, urls: { modelUrl: string; metaUrl: string; wasmPaths: string }) {
     const w = this.workers[i];
-    if (this.disposed) return Promise.reject(new Error('The client was disposed.'));
+    if (this.disposed) return Promise.reject(new Error(DISPOSED));
     return new Promise<{ meta: ModelMeta; threads: number }>((resolve, reject) => {
       const settle = (f: () => void) => {
         w.removeEventListener('message', l);
@@ -167,7 +169,7 @@ export class InferencePool {
   dispose(): void {
     this.disposed = true;
     for (const w of this.workers) w.terminate();
-    for (const fail of [...this.pending]) fail(new Error('The client was disposed.'));
-    for (const l of [...this.listeners]) l({ type: 'error', id: DISPOSED_ID, message: 'The client was disposed.' });
+    for (const fail of [...this.pending]) fail(new Error(DISPOSED));
+    for (const l of [...this.listeners]) l({ type: 'error', id: DISPOSED_ID, message: DISPOSED });
   }
 }

@@ -29,7 +29,6 @@ import argparse
 import dataclasses
 import json
 import sys
-import time
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -38,8 +37,7 @@ import torch
 from s2m.model.config import ModelConfig
 from s2m.model.onnx_init import generator_state
 from s2m.model.s2mnet import make_generator
-from s2m.train.gesture import GestureRun, GestureTrainConfig, _log_val, _path
-from s2m.train.runlog import RowLog
+from s2m.train.gesture import GestureRun, GestureTrainConfig, _path, run_steps
 
 
 @dataclass(frozen=True)
@@ -197,21 +195,10 @@ def distill(cfg: DistillConfig) -> Path:
     print(f"student {params:,} parameters, teacher {sum(p.numel() for p in run.teacher.parameters()):,}", flush=True)
     if run.val is not None:
         teacher_row(run)
-    t0 = time.time()
-    with open(run.out / "metrics.csv", "w", newline="") as fh:
-        rows = RowLog(fh)
-        try:
-            while run.step < cfg.steps:
-                m = run.train_step()
-                if run.step % cfg.log_every == 0:
-                    rows.write({**m, "wall_s": time.time() - t0})
-                if run.step % cfg.checkpoint_every == 0:
-                    run.save()
-                if run.val is not None and (run.step % cfg.val_every == 0 or run.step == cfg.steps):
-                    _log_val(run)
-        finally:
-            run.save()
-    print(f"distilled {run.step} steps in {(time.time() - t0) / 60:.1f} min → {run.out / 'best.pt'}", flush=True)
+    wall = run_steps(
+        run, steps=cfg.steps, log_every=cfg.log_every, checkpoint_every=cfg.checkpoint_every, val_every=cfg.val_every
+    )
+    print(f"distilled {run.step} steps in {wall / 60:.1f} min → {run.out / 'best.pt'}", flush=True)
     return run.out / "best.pt"
 
 

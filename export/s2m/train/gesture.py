@@ -318,32 +318,59 @@ def _log_val(run: GestureRun) -> None:
     )
 
 
+def run_steps(
+    run: GestureRun,
+    *,
+    steps: int,
+    log_every: int,
+    checkpoint_every: int,
+    val_every: int,
+    append: bool = False,
+    before: float = 0.0,
+    max_minutes: float = 0.0,
+) -> float:
+    """Train `run` up to `steps`: a metrics.csv row every log_every steps (its clock from `before` seconds, appended
+    to the file when `append`), a checkpoint every checkpoint_every, validation every val_every and at the end, a
+    checkpoint whatever happens; stops early after max_minutes (0: no limit). Returns the wall time (s)."""
+    t0 = time.time()
+    log = run.out / "metrics.csv"
+    with open(log, "a" if append and log.exists() else "w", newline="") as fh:
+        rows = RowLog(fh)
+        try:
+            while run.step < steps:
+                m = run.train_step()
+                if run.step % log_every == 0:
+                    rows.write({**m, "wall_s": before + time.time() - t0})
+                if run.step % checkpoint_every == 0:
+                    run.save()
+                if run.val is not None and (run.step % val_every == 0 or run.step == steps):
+                    _log_val(run)
+                if max_minutes and time.time() - t0 > max_minutes * 60:
+                    print(f"time budget of {max_minutes} min reached at step {run.step}", flush=True)
+                    break
+        finally:
+            run.save()
+    return time.time() - t0
+
+
 def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     run = GestureRun(cfg)
     if resume and (run.out / "ckpt.pt").exists():
         run.load()
     run.out.mkdir(parents=True, exist_ok=True)
     (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
-    log = run.out / "metrics.csv"
-    before = (wall_at(log, run.step) or 0.0) if resume else 0.0  # a resumed run's clock goes on
-    t0 = time.time()
-    with open(log, "a" if resume and log.exists() else "w", newline="") as fh:
-        rows = RowLog(fh)
-        try:
-            while run.step < cfg.steps:
-                m = run.train_step()
-                if run.step % cfg.log_every == 0:
-                    rows.write({**m, "wall_s": before + time.time() - t0})
-                if run.step % cfg.checkpoint_every == 0:
-                    run.save()
-                if run.val is not None and (run.step % cfg.val_every == 0 or run.step == cfg.steps):
-                    _log_val(run)
-                if cfg.max_minutes and time.time() - t0 > cfg.max_minutes * 60:
-                    print(f"time budget of {cfg.max_minutes} min reached at step {run.step}", flush=True)
-                    break
-        finally:
-            run.save()
-    print(f"trained {run.step} steps in {(time.time() - t0) / 60:.1f} min → {run.out / 'ckpt.pt'}", flush=True)
+    before = (wall_at(run.out / "metrics.csv", run.step) or 0.0) if resume else 0.0  # a resumed run's clock goes on
+    wall = run_steps(
+        run,
+        steps=cfg.steps,
+        log_every=cfg.log_every,
+        checkpoint_every=cfg.checkpoint_every,
+        val_every=cfg.val_every,
+        append=resume,
+        before=before,
+        max_minutes=cfg.max_minutes,
+    )
+    print(f"trained {run.step} steps in {wall / 60:.1f} min → {run.out / 'ckpt.pt'}", flush=True)
     return run.out / "ckpt.pt"
 
 
