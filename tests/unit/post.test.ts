@@ -1,6 +1,10 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
+import { CHANNELS, MOTION_DIM, PEOPLE } from '../../src/contracts';
 import { plannedLength, planWindows, sliceWindow } from '../../src/inference/windows';
+import type { ModelMeta } from '../../src/model/meta';
+import { denormalize } from '../../src/motion/clip';
+import { assembleMotion } from '../../src/post/assemble';
 import { concatenate, concatPair } from '../../src/post/concat';
 import { savgol } from '../../src/post/savgol';
 
@@ -120,4 +124,51 @@ describe('both joins equal their Python twins (s2m.shared.post) on the shared ve
     expect(steps(concatenate([a, b], 30, 5e-4, 'crossfade'))).toBeCloseTo(1 / 31, 6);
     expect(steps(concatenate([a, b], 30, 5e-4, 'algorithm1'))).toBeGreaterThan(0.2);
   });
+});
+
+describe('assembleMotion', () => {
+  // per interlocutor: their 44 channels of every window, joined, smoothed, put back; then denormalised
+  function perPerson(wins: Float32Array[], frames: number, meta: ModelMeta, join: 'algorithm1' | 'crossfade') {
+    const T = meta.io.windowFrames;
+    const { overlap, concatEpsilon, savgolWindow, savgolOrder } = meta.post;
+    const joinedFrames = (wins.length - 1) * (T - overlap) + T;
+    const norm = new Float32Array(joinedFrames * MOTION_DIM);
+    for (let p = 0; p < PEOPLE; p++) {
+      const series = wins.map((x) => {
+        const d = new Float32Array(T * CHANNELS);
+        for (let t = 0; t < T; t++)
+          d.set(x.subarray(t * MOTION_DIM + p * CHANNELS, t * MOTION_DIM + (p + 1) * CHANNELS), t * CHANNELS);
+        return { frames: T, channels: CHANNELS, data: d };
+      });
+      const joined = concatenate(series, overlap, concatEpsilon, join);
+      const smooth = savgol(joined.data, joined.frames, CHANNELS, savgolWindow, savgolOrder);
+      for (let t = 0; t < joinedFrames; t++)
+        norm.set(smooth.subarray(t * CHANNELS, (t + 1) * CHANNELS), t * MOTION_DIM + p * CHANNELS);
+    }
+    const n = Math.min(frames, joinedFrames);
+    return denormalize(norm.subarray(0, n * MOTION_DIM), meta.motionRange.min, meta.motionRange.max);
+  }
+
+  for (const join of ['algorithm1', 'crossfade'] as const) {
+    it(`joins all 132 channels as one interlocutor at a time would (${join}), to the bit`, () => {
+      const meta = JSON.parse(readFileSync('public/models/s2m-conv-gan.json', 'utf8')) as ModelMeta;
+      meta.post = { ...meta.post, join };
+      const T = meta.io.windowFrames;
+      let seed = 7;
+      const rand = () => {
+        seed = (seed * 1103515245 + 12345) >>> 0;
+        return seed / 2 ** 32;
+      };
+      const wins = Array.from({ length: 9 }, (_, w) => {
+        const x = new Float32Array(T * MOTION_DIM);
+        for (let i = 0; i < x.length; i++) x[i] = 0.5 + 0.3 * Math.sin(i * 0.013 + w) + 0.05 * rand();
+        return x;
+      });
+      const frames = 8 * meta.io.inferenceHop + 37; // ends inside the last window
+      const clip = assembleMotion(wins, wins.length, frames, meta);
+      const want = perPerson(wins, frames, meta, join);
+      expect(clip.frames).toBe(frames);
+      expect(Array.from(clip.data)).toEqual(Array.from(want));
+    });
+  }
 });
