@@ -1,11 +1,14 @@
 """Distillation (s2m.train.distill): a smaller student fitted to an exported teacher's motion."""
 
 import json
+import shutil
 
+import numpy as np
 import pytest
 import torch
 
 from s2m.model import export
+from s2m.model.gesture import arm_index
 from s2m.train.distill import DistillConfig, DistillRun, distill, load_teacher, perturb_speech
 from s2m.train.gesture import GestureTrainConfig, train
 
@@ -100,3 +103,36 @@ def test_a_teacher_that_is_not_a_float32_conv_gan_is_refused(tmp_path):
         load_teacher(tmp_path / "p.onnx")
     with pytest.raises(SystemExit, match="metadata q.json is missing"):
         load_teacher(tmp_path / "q.onnx")
+
+
+def _other_build(teacher, tmp_path):
+    """The teacher as if trained on another build of the corpus: the same speech, its motion range 3 degrees wider."""
+    shutil.copy(teacher, tmp_path / "o.onnx")
+    meta = json.loads(teacher.with_suffix(".json").read_text())
+    meta["motionRange"] = {k: [v + (3.0 if k == "max" else -3.0) for v in vs] for k, vs in meta["motionRange"].items()}
+    (tmp_path / "o.json").write_text(json.dumps(meta))
+    return tmp_path / "o.onnx", meta["motionRange"]
+
+
+def test_body_corpus_takes_the_arms_from_the_teacher_and_the_rest_from_the_corpus(quick_corpus, teacher, tmp_path):
+    other, rng = _other_build(teacher, tmp_path)
+    with pytest.raises(SystemExit, match="motion min differs"):  # the whole motion from the teacher: refused
+        DistillRun(_cfg(quick_corpus, other, tmp_path / "a"))
+    run = DistillRun(_cfg(quick_corpus, other, tmp_path / "b", body="corpus", model_overrides="{}"))
+    speech, marking, motion = run.data.batch(np.arange(4))
+    z = run._noise()[:4]
+    got = run.targets(speech, marking, motion, z)
+    arms = torch.zeros(132, dtype=torch.bool)
+    arms[arm_index()] = True
+    assert torch.equal(got[..., ~arms], motion[..., ~arms])  # gaze, head, torso: the corpus's own
+    st = run.data.stats
+    deg = np.asarray(rng["min"]) + run.teacher(speech, marking, z).detach().numpy() * (
+        np.asarray(rng["max"]) - np.asarray(rng["min"])
+    )  # the teacher's motion in degrees, back in this corpus's normalisation
+    want = np.clip(
+        (deg - np.asarray(st["motion_min"])) / (np.asarray(st["motion_max"]) - np.asarray(st["motion_min"])), 0, 1
+    )
+    assert np.allclose(got[..., arms].numpy(), want[..., arms.numpy()], atol=1e-5)
+    assert not torch.equal(got[..., arms], motion[..., arms])
+    with pytest.raises(SystemExit, match="--body is 'teacher' or 'corpus'"):
+        DistillRun(_cfg(quick_corpus, teacher, tmp_path / "c", body="gt"))

@@ -52,18 +52,22 @@ def timeline(marking: np.ndarray) -> Timeline:
 
 def listener_gaze(p: int, tl: Timeline, rng, cfg) -> tuple[np.ndarray, np.ndarray]:
     """Gaze targets (yaw, pitch) [F] as a listener: the current (or last) speaker after a lag or by anticipation,
-    with aversions and glances at the other listener."""
+    with aversions and glances at the other listener that a change of speaker cuts short. In the gap after their
+    own turn, the one who speaks next (speaker_gaze's yielding gaze, held)."""
     F, yaw_to = tl.F, tl.yaw_to
     others = [q for q in range(3) if q != p]
     tgt_yaw, tgt_pitch = np.zeros(F), np.zeros(F)
     attend = np.where(tl.last >= 0, tl.last, others[0])
     attend = np.where(attend == p, -1, attend)
+    # after their own turn, in the gap, they keep looking at whoever speaks next (the yielding gaze, speaker_gaze)
+    yielded = (tl.last == p) & (tl.spk < 0) & (tl.nxt >= 0) & (tl.nxt != p)
+    attend = np.where(yielded, tl.nxt, attend)
     # lag: shift every change of attended speaker by a random delay (or an anticipation)
     shifted = attend.copy()
     changes = np.nonzero(np.diff(attend) != 0)[0] + 1
     for c in changes:
-        if attend[c] < 0:
-            continue
+        if attend[c] < 0 or attend[c - 1] < 0:
+            continue  # their own turn starts, or ends looking at the next speaker already: no reaction to wait for
         if rng.random() < cfg.anticipate_prob:
             d = -int(rng.uniform(0.1, 0.35) * FPS)
         else:
@@ -73,23 +77,34 @@ def listener_gaze(p: int, tl: Timeline, rng, cfg) -> tuple[np.ndarray, np.ndarra
     for q in others:
         tgt_yaw[shifted == q] = yaw_to[p, q]
     listening = tl.spk != p
+    # a new speaker's voice ends an aversion or a glance: the gaze goes to them after the same lag
+    until = _next_change(shifted)
     k = 0
     while k < F:  # aversions
         k += int(rng.exponential(1.0 / cfg.aversion_rate_hz) * FPS) + 1
-        if k >= F or not listening[k]:
-            continue
-        n = int(rng.uniform(*cfg.aversion_dur_s) * FPS)
-        tgt_yaw[k : k + n] = tgt_yaw[k] + rng.choice([-1, 1]) * rng.uniform(12, 25)
-        tgt_pitch[k : k + n] = rng.uniform(4, 12)
+        if k >= F or not listening[k] or tl.spk[k] < 0:
+            continue  # while someone speaks: a change of speaker then ends it
+        e = min(k + int(rng.uniform(*cfg.aversion_dur_s) * FPS), until[k])
+        tgt_yaw[k:e] = tgt_yaw[k] + rng.choice([-1, 1]) * rng.uniform(12, 25)
+        tgt_pitch[k:e] = rng.uniform(4, 12)
     k = 0
     while k < F:  # glances at the other listener
         k += int(rng.exponential(1.0 / cfg.other_listener_rate_hz) * FPS) + 1
         if k >= F or not listening[k] or tl.spk[k] < 0:
             continue
         other = [q for q in others if q != tl.spk[k]]
-        n = int(rng.uniform(0.5, 1.4) * FPS)
-        tgt_yaw[k : k + n] = yaw_to[p, other[0]]
+        e = min(k + int(rng.uniform(0.5, 1.4) * FPS), until[k])
+        tgt_yaw[k:e] = yaw_to[p, other[0]]
     return tgt_yaw, tgt_pitch
+
+
+def _next_change(x: np.ndarray) -> np.ndarray:
+    """[F] for each frame k, the first frame after k where x differs from x[k] (F if none)."""
+    F = x.size
+    out = np.full(F, F)
+    for k in range(F - 2, -1, -1):
+        out[k] = k + 1 if x[k + 1] != x[k] else out[k + 1]
+    return out
 
 
 def speaker_gaze(p: int, tl: Timeline, tgt_yaw: np.ndarray, tgt_pitch: np.ndarray, rng, cfg):

@@ -8,9 +8,12 @@ x > 0 bends forward / looks down, y > 0 turns to the character's left).
 Rules, and where they come from:
 
 * Listeners orient gaze, head and (a little) torso to the speaker, computed
-  from the seat geometry; they react to a new speaker after a short lag, some
-  anticipate the turn change (Vertegaal et al. 2001: listeners look at the
-  speaker most of the time; Jokinen et al. 2009: gaze at turn transitions).
+  from the seat geometry; they react to a new speaker after a short lag
+  (0.1–0.3 s: an orienting saccade to a voice), some anticipate the turn
+  change (Vertegaal et al. 2001: listeners look at the speaker most of the
+  time; Jokinen et al. 2009: gaze at turn transitions). A new voice ends a
+  listener's glance away; a speaker who yields keeps looking at the one who
+  takes the turn (s2m.data.attention).
 * Gaze is shared between eyes and head: the head takes about 2/3 of a shift
   and lags; the eyes lead and counter-rotate (Freedman & Sparks 1997; Ma &
   Deng 2009). Saccades are fast, with micro-saccades in fixations (Lee,
@@ -52,7 +55,7 @@ CHANNELS = contracts.CHANNELS
 
 @dataclass(frozen=True)
 class BehaviorConfig:
-    listener_lag_s: tuple[float, float] = (0.15, 0.5)  # reaction to a new speaker
+    listener_lag_s: tuple[float, float] = (0.1, 0.3)  # reaction to a new speaker
     anticipate_prob: float = 0.3  # listener looks at the next speaker before they start
     aversion_rate_hz: float = 0.06  # listener glances away, per second of listening
     aversion_dur_s: tuple[float, float] = (0.4, 1.1)

@@ -17,6 +17,13 @@ speech the corpus does not have: features of other microphones, rooms and levels
 (`perturb_speech`). A student fitted on the corpus alone matched the teacher there but moved 10–30 % more slowly
 than it on real meeting recordings.
 
+With `body corpus` only the arms are the teacher's: every other channel (gaze, head, neck, torso) is fitted to the
+corpus's own motion, as s2m.train.gesture fits the body (a plain regression there too). That carries a generator's
+arms over to a corpus whose behaviour model changed elsewhere (e.g. how soon listeners look at a new speaker) without
+a new adversarial run, whose fresh discriminator would move the arms too. The teacher may then come from another
+build of the corpus: same speech features (its z-scoring must be this corpus's), its motion range mapped onto this
+corpus's.
+
 The run is s2m.train.gesture's: its checkpoints, validation under s2m.train.selection's criterion (the app's
 pipeline, crossfade join) and <out>/best.pt, which s2m.model.export and s2m.eval.evaluate read unchanged; the
 teacher's own validation row is printed first, as the reference. Every DistillConfig field is a flag of the same
@@ -35,8 +42,10 @@ from pathlib import Path
 import torch
 
 from s2m.model.config import ModelConfig
+from s2m.model.gesture import arm_index
 from s2m.model.onnx_init import generator_state
 from s2m.model.s2mnet import make_generator
+from s2m.shared import contracts
 from s2m.train.gesture import GestureRun, GestureTrainConfig, _path, run_steps
 
 
@@ -52,6 +61,7 @@ class DistillConfig:
     lr: float = 1e-3  # Adam (constant, then linear decay over the last 30 %)
     vel: float = 10.0  # weight of L1 on the frame-to-frame differences (×10: per 10 frames)
     augment: float = 0.0  # share of each batch's windows whose speech is perturbed (perturb_speech)
+    body: str = "teacher"  # non-arm channels fitted to: the teacher's motion, or the corpus's own ("corpus")
     init: str = ""  # start from this distillation's checkpoint (its generator; fresh optimiser, step 0)
     val_every: int = 500
     checkpoint_every: int = 250
@@ -99,14 +109,18 @@ def load_teacher(path: Path) -> tuple[torch.nn.Module, str, ModelConfig, dict]:
     return g.eval(), meta["preset"], c, meta
 
 
-def check_same_corpus(meta: dict, stats: dict, teacher: Path) -> None:
-    """Refuses a corpus whose z-scoring or motion range is not the teacher's: its answers would be to other inputs."""
+def check_same_corpus(meta: dict, stats: dict, teacher: Path, motion: bool = True) -> None:
+    """Refuses a corpus whose z-scoring (and, with `motion`, motion range) is not the teacher's: its answers would be
+    to other inputs."""
     pairs = [
         ("feature mean", meta["featureStats"]["mean"], stats["feature_mean"]),
         ("feature std", meta["featureStats"]["std"], stats["feature_std"]),
-        ("motion min", meta["motionRange"]["min"], stats["motion_min"]),
-        ("motion max", meta["motionRange"]["max"], stats["motion_max"]),
     ]
+    if motion:
+        pairs += [
+            ("motion min", meta["motionRange"]["min"], stats["motion_min"]),
+            ("motion max", meta["motionRange"]["max"], stats["motion_max"]),
+        ]
     for name, a, b in pairs:
         if len(a) != len(b) or any(
             abs(float(x) - float(y)) > 1e-4 * max(1.0, abs(float(y))) for x, y in zip(a, b, strict=True)
@@ -136,7 +150,12 @@ class DistillRun(GestureRun):
             seed=cfg.seed,
         )
         super().__init__(gcfg)
-        check_same_corpus(meta, self.data.stats, _path(cfg.teacher))
+        if cfg.body not in ("teacher", "corpus"):
+            raise SystemExit(f"--body is 'teacher' or 'corpus', not {cfg.body!r}")
+        check_same_corpus(meta, self.data.stats, _path(cfg.teacher), motion=cfg.body == "teacher")
+        self.remap = _range_map(meta["motionRange"], self.data.stats)  # teacher's [0, 1] → this corpus's
+        self.arms = torch.zeros(contracts.MOTION_DIM, dtype=torch.bool)
+        self.arms[arm_index()] = True
         self.dcfg = cfg
         self.gen = torch.Generator().manual_seed(cfg.seed)
         for p in self.teacher.parameters():
@@ -147,23 +166,32 @@ class DistillRun(GestureRun):
         s["config"]["train"] = s["config"]["distill"] = dataclasses.asdict(self.dcfg)  # what this run did
         return s
 
+    @torch.no_grad()
+    def targets(self, speech, marking, motion, z) -> torch.Tensor:
+        """What the student is fitted to [B, T, 132]: the teacher's motion in this corpus's normalisation, with the
+        corpus's own `motion` on every channel but the arms when `body` is 'corpus'."""
+        scale, shift = self.remap
+        target = (self.teacher(speech, marking, z) * scale + shift).clamp(0, 1)
+        return torch.where(self.arms, target, motion) if self.dcfg.body == "corpus" else target
+
     def train_step(self) -> dict:
         f = self.lr_factor()
         for g in self.optG.param_groups:
             g["lr"] = self.cfg.lr * f
         idx = self.rng.integers(0, len(self.data), self.cfg.batch)
-        speech, marking, _ = self.data.batch(idx)
+        speech, marking, motion = self.data.batch(idx)
         if self.dcfg.augment:
             st = self.data.stats
             speech = perturb_speech(speech, self.dcfg.augment, self.gen, st["feature_mean"][0], st["feature_std"][0])
         z = self._noise()
-        with torch.no_grad():
-            target = self.teacher(speech, marking, z)
+        target = self.targets(speech, marking, motion, z)
         self.G.train()
         self.optG.zero_grad(set_to_none=True)
         y = self.G(speech, marking, z)
         fit = (y - target).abs().mean()
-        vel = (torch.diff(y, dim=1) - torch.diff(target, dim=1)).abs().mean() * 10.0
+        dv = (torch.diff(y, dim=1) - torch.diff(target, dim=1)).abs()
+        # the corpus's body: its gaze shifts land at a random lag, so a velocity fit would only flatten them
+        vel = (dv[..., self.arms] if self.dcfg.body == "corpus" else dv).mean() * 10.0
         loss = fit + self.dcfg.vel * vel
         loss.backward()
         self.optG.step()
@@ -171,8 +199,21 @@ class DistillRun(GestureRun):
         return {"step": self.step, "lr": self.cfg.lr * f, "loss_fit": fit.item(), "loss_vel": vel.item()}
 
 
+def _range_map(teacher: dict, stats: dict) -> tuple[torch.Tensor, torch.Tensor]:
+    """(scale, shift) [132] taking the teacher's normalised motion to this corpus's: degrees = lo + y·span on each side
+    (the identity when the ranges are equal)."""
+    t = lambda v: torch.tensor(v, dtype=torch.float64)  # noqa: E731
+    lo_t, hi_t, lo, hi = t(teacher["min"]), t(teacher["max"]), t(stats["motion_min"]), t(stats["motion_max"])
+    span = (hi - lo).clamp_min(1e-6)
+    return ((hi_t - lo_t) / span).float(), ((lo_t - lo) / span).float()
+
+
 def teacher_row(run: DistillRun) -> None:
     """The teacher's validation row, through the same code (its generator in the student's place, nothing saved)."""
+    scale, shift = run.remap
+    if not (torch.allclose(scale, torch.ones_like(scale)) and torch.allclose(shift, torch.zeros_like(shift))):
+        print("teacher: trained on another build of the corpus (its motion range differs): no validation row")
+        return
     student, best = run.G, run.best
     run.G, run.best = run.teacher, float("-inf")
     try:
