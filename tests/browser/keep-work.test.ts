@@ -204,4 +204,43 @@ describe('keeping the user’s work (headless Chromium)', () => {
     await waitText('#status', /Motion ready/);
     expect(await page.textContent('#messages')).toMatch(/marked for two people at once/);
   });
+  it('a recording opened while the sample still loads stays open: the sample does not replace it', async () => {
+    const page = app.page;
+    let release = () => {};
+    const held = new Promise<void>((r) => {
+      release = r;
+    });
+    const sample = '**/samples/conversation.ogg';
+    await page.route(sample, async (route) => {
+      await held;
+      await route.continue();
+    });
+    try {
+      // a first visit whose sample arrives late (a slow network or a busy machine)
+      await page.goto(`${app.url}models/manifest.json`);
+      await page.evaluate(async () => {
+        for (const d of await indexedDB.databases())
+          if (d.name)
+            await new Promise((resolve) => {
+              const q = indexedDB.deleteDatabase(d.name as string);
+              q.onsuccess = q.onerror = resolve;
+            });
+      });
+      await page.goto(app.url);
+      await page.waitForFunction(() => !!window.__s2m);
+      const mine = { name: 'mine.wav', mimeType: 'audio/wav', buffer: wavBytes([speechLike(4, 16000, 7)], 16000) };
+      await page.setInputFiles('#file', mine);
+      await page.waitForFunction(() => window.__s2m.state().audio === 'mine.wav', null, { timeout: 60_000 });
+      release();
+      await waitReady(page); // the sample's loading has run to its end
+      expect((await state()).audio).toBe('mine.wav');
+      await page.evaluate(() => window.__s2m.flushSave());
+      await page.reload();
+      await waitReady(page);
+      expect((await state()).audio).toBe('mine.wav');
+    } finally {
+      release();
+      await page.unroute(sample);
+    }
+  });
 });

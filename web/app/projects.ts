@@ -102,6 +102,10 @@ async function newProject(): Promise<void> {
 export async function openSample(modelReady: Promise<void>, ask = false): Promise<void> {
   clearMessages();
   setProgress(-1, 'Loading the sample conversation…');
+  // what is open now: a recording or project the user opens while the sample loads is theirs, not replaced by it
+  const project = state.project;
+  const opened = project.audio;
+  const replacedMeanwhile = () => state.project !== project || state.project.audio !== opened;
   const urls = ['samples/conversation.ogg', 'samples/sample.json'];
   const [audioRes, infoRes] = await Promise.all(urls.map((u) => fetch(u)));
   const labels = await sampleLabels();
@@ -110,6 +114,7 @@ export async function openSample(modelReady: Promise<void>, ask = false): Promis
   const file = { name: SAMPLE_NAME, type: 'audio/ogg', bytes: await audioRes.arrayBuffer() };
   performance.mark('s2m:sample-fetched');
   const checked = await checkAudio(file);
+  if (replacedMeanwhile()) return;
   const segs = parseLabels(labels, 'conversation.txt', checked.decoded.duration);
   if (ask && !mayReplace('Opening the sample')) return void setProgress(null, 'Your project is unchanged.');
   useAudio(checked);
