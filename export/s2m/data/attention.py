@@ -100,11 +100,8 @@ def listener_gaze(p: int, tl: Timeline, rng, cfg) -> tuple[np.ndarray, np.ndarra
 
 def _next_change(x: np.ndarray) -> np.ndarray:
     """[F] for each frame k, the first frame after k where x differs from x[k] (F if none)."""
-    F = x.size
-    out = np.full(F, F)
-    for k in range(F - 2, -1, -1):
-        out[k] = k + 1 if x[k + 1] != x[k] else out[k + 1]
-    return out
+    starts = np.flatnonzero(np.diff(x)) + 1  # the first frame of each new value
+    return np.append(starts, x.size)[np.searchsorted(starts, np.arange(x.size), side="right")]
 
 
 def speaker_gaze(p: int, tl: Timeline, tgt_yaw: np.ndarray, tgt_pitch: np.ndarray, rng, cfg):
