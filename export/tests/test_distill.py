@@ -66,6 +66,22 @@ def test_the_student_gets_closer_to_the_teacher(quick_corpus, teacher, tmp_path)
     assert not any(p.requires_grad for p in run.teacher.parameters())
 
 
+def test_the_look_term_fits_the_look_channels_closer(quick_corpus, teacher, tmp_path):
+    """--look adds the L1 of the eyes', head's and neck's channels: after the same steps those channels are closer
+    to their target than without it, relative to the rest."""
+
+    def look_share(**kw):
+        torch.manual_seed(0)
+        run = DistillRun(_cfg(quick_corpus, teacher, tmp_path / str(len(kw)), **kw))
+        rows = [run.train_step() for _ in range(40)]
+        return rows[-1]["loss_look"] / rows[-1]["loss_fit"], rows
+
+    plain, rows = look_share()
+    weighted, _ = look_share(look=20.0)
+    assert all(r["loss_look"] > 0 for r in rows)  # logged either way, weighed only when asked
+    assert weighted < plain
+
+
 def test_a_run_writes_a_checkpoint_that_exports(quick_corpus, teacher, tmp_path):
     best = distill(_cfg(quick_corpus, teacher, tmp_path / "r", augment=0.5))
     ck = torch.load(best, weights_only=False)

@@ -241,6 +241,32 @@ def test_arm_index_covers_each_interlocutors_last_18_channels():
     assert arm_index() == [ch * p + c for p in range(3) for c in range(26, 44)]
 
 
+def test_look_mask_covers_each_interlocutors_eyes_head_and_neck_only():
+    from s2m.train.gesture_terms import look_mask
+
+    names = [f"{j['name']}.{a}" for j in contracts.load("motion-layout")["joints"] for a in j["axes"]]
+    m = look_mask()
+    ch = contracts.MOTION_DIM // 3
+    want = [ch * p + c for p in range(3) for c, n in enumerate(names) if n.split(".")[0] in ("gaze", "head", "neck")]
+    assert m.nonzero().flatten().tolist() == want and len(want) == 3 * 8
+    assert not set(want) & set(arm_index())
+
+
+def test_look_term_weighs_only_when_asked(quick_corpus, tmp_path):
+    """--look_l1 adds the look channels' L1 to the generator's loss (logged as loss_look); 0 leaves it out."""
+    import csv
+
+    def logged(out, **kw):
+        train(_gcfg(quick_corpus, tmp_path / out, steps=2, **kw))
+        rows = list(csv.DictReader((tmp_path / out / "metrics.csv").open()))
+        return [float(r["loss_look"]) for r in rows], [float(r["loss_g"]) for r in rows]
+
+    off, g_off = logged("off")
+    on, g_on = logged("on", look_l1=100.0)
+    assert all(v == 0.0 for v in off) and all(v > 0.0 for v in on)
+    assert g_on[0] == pytest.approx(g_off[0] + 100.0 * on[0], rel=1e-5)  # same first step, the term added
+
+
 def test_metadata_structure_vector():
     """The twin of tests/unit/model-meta.test.ts on tests/vectors/meta-structures.json."""
     import json

@@ -1,6 +1,7 @@
 """s2m.tools.live_baseline: the offline floor of live mode's listener-gaze latency."""
 
 import numpy as np
+import pytest
 
 from s2m.shared.geometry import looked_at
 from s2m.tools.live_baseline import gaze_latency_ms
@@ -85,3 +86,31 @@ def test_live_edge_shows_each_frame_from_the_row_its_lookahead_before_the_newest
         assert set(lag[early]) == set(range(tick))
         assert np.all((end[early] - ahead) % tick == tick - 1)  # the engine's tick phase
         assert np.array_equal(row[early], T - 1 - ahead - lag[early])
+
+
+def test_validation_scores_the_listeners_gaze_and_a_still_model_as_never_looking():
+    """s2m.train.selection's gaze score: the p95 latency of model and truth, 5 s for a turn never looked at; the
+    criterion adds |ln| of their ratio, so listeners who turn late or not at all cannot win."""
+    from types import SimpleNamespace
+
+    from s2m.train import selection
+
+    lo, hi = np.full(132, -40.0, np.float32), np.full(132, 40.0, np.float32)
+    marking = np.zeros((300, 3), np.float32)
+    marking[60:150, 0] = 1.0  # participant 0 speaks 2–5 s
+    truth = np.zeros((300, 132), np.float32)
+    truth[66:, 1 * 44] = _yaw_to_look(1, 0)
+    truth[72:, 2 * 44] = _yaw_to_look(2, 0)  # both look 400 ms in
+    late = np.zeros_like(truth)
+    late[66:, 1 * 44] = _yaw_to_look(1, 0)
+    late[84:, 2 * 44] = _yaw_to_look(2, 0)  # 800 ms in
+    norm = lambda m: (m - lo) / (hi - lo)  # noqa: E731
+    blocks = [SimpleNamespace(motion=norm(truth), marking=marking)]
+    s = selection.listener_gaze_scores([norm(late)], blocks, lo, hi)
+    assert s == {"gaze_p95": 800.0, "gaze_p95_truth": 400.0}
+    still = selection.listener_gaze_scores([norm(np.zeros_like(truth))], blocks, lo, hi)
+    assert still["gaze_p95"] == selection.NEVER_MS
+    base = {"l2": 0.02, "fd_pose": 10.0, "fd_vel": 1.0}
+    ref = {"l2": 0.03, "fd_pose": 10.0, "fd_vel": 1.0}
+    c = lambda g: selection.criterion({**base, "gaze_p95": g, "gaze_p95_truth": 400.0}, ref)  # noqa: E731
+    assert c(400.0) == 2.0 and c(800.0) == pytest.approx(2.0 + np.log(2.0)) and c(5000.0) > c(800.0)

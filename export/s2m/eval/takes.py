@@ -24,7 +24,7 @@ from s2m.eval.methods import onnx_method
 from s2m.model.gesture import arm_index
 from s2m.train import selection
 
-ROW = ("fd_pose", "fd_vel", "arm_speed_ratio", "arm_std_ratio", "arm_corr", "energy_ratio", "criterion")
+ROW = ("fd_pose", "fd_vel", "arm_speed_ratio", "arm_std_ratio", "arm_corr", "energy_ratio", "gaze_p95", "criterion")
 
 
 def take_delta(a: list[np.ndarray], b: list[np.ndarray], blocks, span: np.ndarray) -> dict:

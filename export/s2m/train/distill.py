@@ -62,6 +62,8 @@ class DistillConfig:
     vel: float = 10.0  # weight of L1 on the frame-to-frame differences (×10: per 10 frames)
     augment: float = 0.0  # share of each batch's windows whose speech is perturbed (perturb_speech)
     body: str = "teacher"  # non-arm channels fitted to: the teacher's motion, or the corpus's own ("corpus")
+    look: float = 0.0  # weight of an extra L1 on the channels that aim a look (eyes, head, neck; as
+    # s2m.train.gesture's look_l1): listeners who turn to a new speaker as soon as the corpus's do
     init: str = ""  # start from this distillation's checkpoint (its generator; fresh optimiser, step 0)
     val_every: int = 500
     checkpoint_every: int = 250
@@ -192,11 +194,18 @@ class DistillRun(GestureRun):
         dv = (torch.diff(y, dim=1) - torch.diff(target, dim=1)).abs()
         # the corpus's body: its gaze shifts land at a random lag, so a velocity fit would only flatten them
         vel = (dv[..., self.arms] if self.dcfg.body == "corpus" else dv).mean() * 10.0
-        loss = fit + self.dcfg.vel * vel
+        look = ((y - target).abs() * self.look).sum(-1).mean() / self.look.sum()
+        loss = fit + self.dcfg.vel * vel + self.dcfg.look * look
         loss.backward()
         self.optG.step()
         self.step += 1
-        return {"step": self.step, "lr": self.cfg.lr * f, "loss_fit": fit.item(), "loss_vel": vel.item()}
+        return {
+            "step": self.step,
+            "lr": self.cfg.lr * f,
+            "loss_fit": fit.item(),
+            "loss_vel": vel.item(),
+            "loss_look": look.item(),
+        }
 
 
 def _range_map(teacher: dict, stats: dict) -> tuple[torch.Tensor, torch.Tensor]:

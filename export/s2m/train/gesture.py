@@ -23,7 +23,6 @@ Objectives (weights are fields below):
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
 import json
 import os
@@ -47,8 +46,8 @@ from s2m.shared import contracts
 from s2m.shared import noise as take_noise
 from s2m.shared.meta import git_commit
 from s2m.train import checkpoint, selection
-from s2m.train.gesture_terms import body_mask, moments, snippet_targets, speeds
-from s2m.train.runlog import RowLog, wall_at
+from s2m.train.gesture_terms import body_mask, look_mask, moments, snippet_targets, speeds
+from s2m.train.runlog import RowLog, log_validation, wall_at
 
 T = contracts.WINDOW
 P = contracts.MARKING_DIM
@@ -67,6 +66,8 @@ class GestureTrainConfig:
     lr_d: float = 2e-4  # Adam learning rate of the discriminator
     body_l1: float = 40.0  # weight of L1 on the non-arm channels (10 let the adversarial term lift the body's L2)
     arm_l1: float = 0.25  # weight of L1 on the arm channels (conv-gan; low: L1 pulls the arms to their median)
+    look_l1: float = 0.0  # weight of an extra L1 on the channels that aim a look (eyes, head, neck): sharper turns
+    # to a new speaker without weighing the rest of the body (or, through the shared trunk, the arms) down
     speed: float = 10.0  # weight of the arm speed-profile term (conv-gan)
     spread: float = 10.0  # weight of the arm spread term: L1 of each arm channel's std over the window (conv-gan)
     moments: float = 0.0  # weight of the moment term: each interlocutor's channel means and stds while speaking and
@@ -126,6 +127,7 @@ class GestureRun:
         self.step, self.best = 0, float("inf")
         self.out = _path(cfg.out)
         self.body = body_mask()
+        self.look = look_mask()
         self.machine = checkpoint.describe_machine(torch.device("cpu"), 1)
         self.val = None
         if cfg.val_every:
@@ -237,13 +239,14 @@ class GestureRun:
         err = (y_hat - y).abs()
         body = (err * self.body).sum(-1).mean() / self.body.sum()
         arm = (err * (1 - self.body)).sum(-1).mean() / (1 - self.body).sum()
+        look = (err * self.look).sum(-1).mean() / self.look.sum() if cfg.look_l1 else y_hat.new_zeros(())
         sp = (speeds(y_hat) - speeds(y)).abs().mean() * 10.0  # ×10: a speed in normalised units per 0.33 s
         idx = arm_index()
         spread = (y_hat[:, :, idx].std(dim=1) - y[:, :, idx].std(dim=1)).abs().mean()  # how widely, not where
         mom = moments(y_hat, y, marking, bool(cfg.moments_listen_std)) if cfg.moments else y_hat.new_zeros(())
         div = self._diversity(speech, marking, y_hat) if cfg.diversity and z is not None else y_hat.new_zeros(())
         g = cfg.adv * adv + cfg.fm * fm + cfg.body_l1 * body + cfg.arm_l1 * arm + cfg.speed * sp + cfg.spread * spread
-        g = g + cfg.moments * mom - cfg.diversity * div
+        g = g + cfg.moments * mom - cfg.diversity * div + cfg.look_l1 * look
         g.backward()
         self.optG.step()
         return {
@@ -252,6 +255,7 @@ class GestureRun:
             "loss_fm": fm.item(),
             "loss_body": body.item(),
             "loss_arm": arm.item(),
+            "loss_look": look.item(),
             "loss_speed": sp.item(),
             "loss_spread": spread.item(),
             "loss_moments": mom.item(),
@@ -296,28 +300,6 @@ class GestureRun:
         return sc
 
 
-VAL_FIELDS = ["step", "l2", "fd_pose", "fd_vel", "energy_ratio", "arm_speed_ratio", "arm_std_ratio", "arm_corr"]
-
-
-def _log_val(run: GestureRun) -> None:
-    v = run.validate()
-    path = run.out / "val.csv"
-    new = not path.exists()
-    with open(path, "a", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=[*VAL_FIELDS, "arm_corr_truth", "criterion"], extrasaction="ignore")
-        if new:
-            w.writeheader()
-        w.writerow(v)
-    ref = run.val_ref["l2"]
-    print(
-        f"val @{run.step}: L2 {v['l2']:.4f} (mean pose {ref:.4f}), FD {v['fd_pose']:.0f} / {v['fd_vel']:.1f}, "
-        f"speaking arms speed² ×{v['arm_speed_ratio'] or 0:.2f} std ×{v['arm_std_ratio'] or 0:.2f} "
-        f"corr {v.get('arm_corr', float('nan')):.3f} (truth {v.get('arm_corr_truth', float('nan')):.3f}), "
-        f"criterion {v['criterion']:.3f}" + (" *best*" if v["criterion"] <= run.best else ""),
-        flush=True,
-    )
-
-
 def run_steps(
     run: GestureRun,
     *,
@@ -344,7 +326,7 @@ def run_steps(
                 if run.step % checkpoint_every == 0:
                     run.save()
                 if run.val is not None and (run.step % val_every == 0 or run.step == steps):
-                    _log_val(run)
+                    log_validation(run)
                 if max_minutes and time.time() - t0 > max_minutes * 60:
                     print(f"time budget of {max_minutes} min reached at step {run.step}", flush=True)
                     break

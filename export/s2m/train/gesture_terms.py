@@ -1,5 +1,5 @@
 """The loss terms of s2m.train.gesture that compare generated windows with the ground truth's: arm speeds, the
-per-role moments, the body mask, the token targets. Shapes: B batch, T = 120 frames, K = 132 channels."""
+per-role moments, the body and look masks, the token targets. Shapes: B batch, T = 120 frames, K = 132 channels."""
 
 from __future__ import annotations
 
@@ -10,6 +10,8 @@ from s2m.shared import contracts
 
 T = contracts.WINDOW
 P = contracts.MARKING_DIM
+_LAYOUT = contracts.load("motion-layout")
+LOOK_JOINTS = ("gaze", "head", "neck")
 
 
 def speeds(y: torch.Tensor) -> torch.Tensor:
@@ -41,6 +43,19 @@ def moments(y_hat: torch.Tensor, y: torch.Tensor, marking: torch.Tensor, listen_
 def body_mask() -> torch.Tensor:
     m = torch.ones(contracts.MOTION_DIM)
     m[arm_index()] = 0.0
+    return m
+
+
+def look_mask() -> torch.Tensor:
+    """1 on the channels that aim a look most (eyes, head, neck: s2m.shared.geometry's chain above the torso)."""
+    m = torch.zeros(contracts.MOTION_DIM)
+    k = 0
+    for j in _LAYOUT["joints"]:
+        n = len(j["axes"])
+        if j["name"] in LOOK_JOINTS:
+            for p in range(P):
+                m[CH * p + k : CH * p + k + n] = 1.0
+        k += n
     return m
 
 

@@ -241,6 +241,7 @@ VAL_FIELDS = [
     "criterion",
     "arm_speed_ratio",
     "arm_std_ratio",
+    "gaze_p95",
 ]
 
 

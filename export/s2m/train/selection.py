@@ -17,7 +17,11 @@ scores have them, |ln r| for the speaking arms' median speed² ratio and pose-st
 correlation: a model that does not move, or moves without the speech, cannot win. And it adds |ln r| of the
 speaker/listener arm-energy ratio to the ground truth's: a generator that matches the poses' spread by moving the
 listeners with the speaker's voice (measured: a moment term on every role took the ratio from 14.5 to 5.5 against the
-ground truth's 14) loses what it gained.
+ground truth's 14) loses what it gained. Last, |ln r| of the listeners' gaze latency (the p95 of the time from a
+change of speaker until both listeners look at the new one, s2m.tools.live_baseline's measure; a turn never looked at
+within 5 s counts as 5 s) to the ground truth's: a body fitted closely on average can still turn late (measured: the
+bundled model's listeners p95 633 ms against the ground truth's 333 on the validation split at an equal score
+without this term), and listeners who attend are half of what a viewer sees.
 """
 
 from __future__ import annotations
@@ -27,6 +31,8 @@ import numpy as np
 from s2m.eval import arms, metrics
 from s2m.shared import contracts
 from s2m.shared.generate import run_windows
+from s2m.shared.marking import segments_from_frames
+from s2m.tools.live_baseline import gaze_latency_ms, turn_changes
 
 POST = contracts.load("model-meta")["post"]
 IO = contracts.load("generator-io")
@@ -62,7 +68,27 @@ def scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> di
         "energy_ratio": float(ratio),
         "energy_ratio_truth": float(truth),
     }
-    return {**out, **speaking_arm_scores(outs, blocks, lo, hi)}
+    return {**out, **speaking_arm_scores(outs, blocks, lo, hi), **listener_gaze_scores(outs, blocks, lo, hi)}
+
+
+NEVER_MS = 5000.0  # a turn whose listeners never both look at the new speaker within 5 s
+
+
+def _gaze_p95(motions: list[np.ndarray], blocks) -> float | None:
+    ms: list[float] = []
+    for m, b in zip(motions, blocks, strict=True):
+        v, never = gaze_latency_ms(m, turn_changes(segments_from_frames(b.marking)))
+        ms += v + [NEVER_MS] * never
+    return float(np.percentile(ms, 95)) if ms else None
+
+
+def listener_gaze_scores(outs: list[np.ndarray], blocks, lo: np.ndarray, hi: np.ndarray) -> dict:
+    """p95 ms from each change of speaker until both listeners look at the new one, the model's and the truth's."""
+    span = hi - lo
+    return {
+        "gaze_p95": _gaze_p95([lo + y * span for y in outs], blocks),
+        "gaze_p95_truth": _gaze_p95([lo + b.motion * span for b in blocks], blocks),
+    }
 
 
 def _geo_mean(xs) -> float | None:
@@ -104,4 +130,7 @@ def criterion(s: dict, ref: dict) -> float:
     er, et = s.get("energy_ratio"), s.get("energy_ratio_truth")
     if er is not None and et and np.isfinite(er) and np.isfinite(et):  # a block with no lone speaker gives nan
         c += abs(float(np.log(max(er, 1e-3) / et)))
+    g, gt = s.get("gaze_p95"), s.get("gaze_p95_truth")
+    if g is not None and gt:
+        c += abs(float(np.log(max(g, 1.0) / gt)))
     return c
