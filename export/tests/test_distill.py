@@ -93,6 +93,12 @@ def test_a_run_writes_a_checkpoint_that_exports(quick_corpus, teacher, tmp_path)
     assert meta["sizes"]["conv_width"] == 8
     assert meta["training"]["data"].startswith("the motion of t (distilled from it")
     assert meta["training"]["config"]["augment"] == 0.5  # the distillation's own settings
+    # --body corpus: the metadata says the corpus's motion is the target, only the arms the teacher's
+    ck["config"]["distill"]["body"] = "corpus"
+    torch.save(ck, tmp_path / "body.pt")
+    export.main(["--checkpoint", str(tmp_path / "body.pt"), "--name", "b", "--out", str(tmp_path)])
+    data = json.loads((tmp_path / "b.json").read_text())["training"]["data"]
+    assert data.startswith("the project's synthetic") and data.endswith("the arms distilled from t (python -m s2m.train.distill --body corpus)")
 
 
 def test_perturbed_speech_keeps_the_rest_and_unvoiced_frames():

@@ -199,10 +199,17 @@ def training_info(ck: dict, checkpoint: Path, data: Path, description: str | Non
     tcfg = ck["config"].get("train", {})
     windows = (summ.get("counts") or {}).get("train", {}).get("windows", 0)
     if description is None and "distill" in ck["config"]:  # s2m.train.distill: the teacher's motion on the corpus
-        teacher = Path(ck["config"]["distill"]["teacher"]).stem
-        description = (
-            f"the motion of {teacher} (distilled from it, python -m s2m.train.distill) on {describe_corpus(summ)}"
-        )
+        d = ck["config"]["distill"]
+        teacher = Path(d["teacher"]).stem
+        if d.get("body") == "corpus":  # only the arms are the teacher's
+            description = (
+                f"{describe_corpus(summ)}: gaze, head and torso fitted to it, the arms distilled from {teacher} "
+                "(python -m s2m.train.distill --body corpus)"
+            )
+        else:
+            description = (
+                f"the motion of {teacher} (distilled from it, python -m s2m.train.distill) on {describe_corpus(summ)}"
+            )
     return {
         "data": description or describe_corpus(summ),
         "samples": summ,
