@@ -98,7 +98,8 @@ def test_a_run_writes_a_checkpoint_that_exports(quick_corpus, teacher, tmp_path)
     torch.save(ck, tmp_path / "body.pt")
     export.main(["--checkpoint", str(tmp_path / "body.pt"), "--name", "b", "--out", str(tmp_path)])
     data = json.loads((tmp_path / "b.json").read_text())["training"]["data"]
-    assert data.startswith("the project's synthetic") and data.endswith("the arms distilled from t (python -m s2m.train.distill --body corpus)")
+    assert data.startswith("the project's synthetic")
+    assert data.endswith("the arms distilled from t (python -m s2m.train.distill --body corpus)")
 
 
 def test_perturbed_speech_keeps_the_rest_and_unvoiced_frames():
