@@ -87,3 +87,27 @@ def test_bad_inputs_name_the_fix(model, quick_corpus, tmp_path, capsys):
     (data / "stats.json").write_text(json.dumps(st))
     assert evaluate(["--model", str(onnx), "--data", str(data), "--out", str(tmp_path / "o")]) == 2
     assert "the test split is empty" in capsys.readouterr().err
+
+
+def test_generation_follows_the_models_own_windowing():
+    """An exported model's `io` (its hop) is what the evaluation generates with, as the app does."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from s2m.shared.generate import run_windows
+    from s2m.train.selection import NORM_MD, generate_blocks
+
+    rng = np.random.default_rng(0)
+    speech = rng.standard_normal((400, 33)).astype(np.float32)
+    block = SimpleNamespace(speech=speech, marking=np.zeros((400, 3), np.float32))
+
+    def gen(s, m):  # each window's motion a function of its own speech: the windowing shows in the output
+        return np.broadcast_to(s.mean(axis=(1, 2))[:, None, None] + 0.5, (s.shape[0], 120, 132)).astype(np.float32)
+
+    io = {"windowFrames": 120, "inferenceHop": 100}
+    post = {**NORM_MD["post"], "join": "crossfade", "overlap": 20}
+    got = generate_blocks(gen, [block], post, io=io)[0]
+    assert np.array_equal(got, run_windows(gen, speech, block.marking, {**NORM_MD, "post": post, "io": io}))
+    contract = generate_blocks(gen, [block], {**post, "overlap": 30})[0]
+    assert not np.array_equal(got, contract)

@@ -85,17 +85,26 @@ def arm_rows(d: np.ndarray, marking: np.ndarray, energy: np.ndarray | None) -> d
 
 
 def evaluate_method(
-    gen, blocks, lo, hi, perturbed: dict | None, post_cfg: dict | None = None, with_gt: bool = False
+    gen,
+    blocks,
+    lo,
+    hi,
+    perturbed: dict | None,
+    post_cfg: dict | None = None,
+    with_gt: bool = False,
+    io: dict | None = None,
 ) -> dict:
-    """A method's numbers; with_gt also the ground truth's own (fields ending in _gt; the same for every method)."""
+    """A method's numbers; with_gt also the ground truth's own (fields ending in _gt; the same for every method).
+    post_cfg / io: an exported model's post-processing and windowing (its metadata's); default the contract's."""
     span = hi - lo
-    outs = generate_blocks(gen, blocks, post_cfg)
+    hop = (io or {}).get("inferenceHop", HOP)
+    outs = generate_blocks(gen, blocks, post_cfg, io=io)
     res: dict[str, list] = {}
     P, Pg, V, Vg = [], [], [], []
     beats_cfg = BehaviorConfig()
     for y, b in zip(outs, blocks, strict=True):
         deg_hat, deg = lo + y * span, lo + b.motion * span
-        starts = post.plan_windows(b.speech.shape[0], T, HOP)
+        starts = post.plan_windows(b.speech.shape[0], T, hop)
         P.append(deg_hat), Pg.append(deg), V.append(np.diff(deg_hat, axis=0)), Vg.append(np.diff(deg, axis=0))
         for tag, d in (("", deg_hat), ("_gt", deg)) if with_gt else (("", deg_hat),):
             for k, v in block_metrics(d, b, starts, beats_cfg).items():
@@ -119,6 +128,7 @@ def evaluate_method(
                     for b, s in zip(blocks, speech, strict=True)
                 ],
                 post_cfg,
+                io=io,
             )
             out[f"change_{name}"] = speech_change(outs, alt, blocks, span)
     out["_first_block"] = (P[0], Pg[0])
@@ -175,7 +185,7 @@ def _methods(a, stats) -> tuple[dict, dict]:
         label, path = spec.split("=", 1) if "=" in spec else (None, spec)
         gen, md = onnx_method(Path(path), stats)
         label = label or md["name"]
-        methods[label], sources[label] = gen, {"model": str(path), "meta": md, "post": md["post"]}
+        methods[label], sources[label] = gen, {"model": str(path), "meta": md, "post": md["post"], "io": md["io"]}
     for spec in a.checkpoint:
         label, path = spec.split("=", 1) if "=" in spec else (Path(spec).parent.name, spec)
         if not Path(path).exists():
@@ -201,7 +211,9 @@ def _evaluate_all(methods: dict, n_models: int, blocks, stats, sources: dict, t0
     results = {}
     for i, (k, g) in enumerate(methods.items()):
         pert = perturbed if i < n_models else None
-        r = results[k] = evaluate_method(g, blocks, lo, hi, pert, sources.get(k, {}).get("post"), with_gt=i == 0)
+        r = results[k] = evaluate_method(
+            g, blocks, lo, hi, pert, sources.get(k, {}).get("post"), with_gt=i == 0, io=sources.get(k, {}).get("io")
+        )
         print(
             f"  {k}: L2 {r['l2']:.4f}, FD poses {r['fd_pose']:.0f}, FD vel {r['fd_vel']:.2f}, "
             f"arm ratio {r['energy_ratio']:.2f} ({time.time() - t0:.0f} s)"

@@ -47,7 +47,7 @@ def run(model: Path, split: str, takes: int, data: Path, sessions: Path) -> dict
     gen, md = onnx_method(model, stats)
     outs, rows = [], []
     for t in range(takes):
-        outs.append(selection.generate_blocks(gen, blocks, md["post"], take=t))
+        outs.append(selection.generate_blocks(gen, blocks, md["post"], take=t, io=md["io"]))
         sc = selection.scores(outs[-1], blocks, lo, hi)
         sc["criterion"] = selection.criterion(sc, ref)
         row = {"take": t, **{k: sc[k] for k in ROW}}

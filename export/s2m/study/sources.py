@@ -107,7 +107,7 @@ def corpus_sources(a, blocks, stats, gens, rng) -> list[ClipSource]:
         def motion(cond, seg=seg, bi=bi, n=n):
             if cond["kind"] == "model":
                 gen, md = gens[cond["id"]]
-                y = generate_blocks(gen, [seg], md["post"])[0]
+                y = generate_blocks(gen, [seg], md["post"], io=md["io"])[0]
             elif cond["reference"] == "ground-truth":
                 y = seg.motion
             elif cond["reference"] == "mean-pose":

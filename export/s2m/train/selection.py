@@ -43,11 +43,12 @@ NORM_MD = {
 }
 
 
-def generate_blocks(gen, blocks, post: dict | None = None, take: int = 0) -> list[np.ndarray]:
+def generate_blocks(gen, blocks, post: dict | None = None, take: int = 0, io: dict | None = None) -> list[np.ndarray]:
     """The app's pipeline (windows 120/90, the join, Savitzky–Golay) on each block → normalised motion [F, 132].
     post: the model's post-processing (its metadata's `post`); default the contract's (Algorithm 1). take: the noise
-    seed of a generator with a noise input (s2m.shared.generate.run_windows)."""
-    md = NORM_MD if post is None else {**NORM_MD, "post": post}
+    seed of a generator with a noise input (s2m.shared.generate.run_windows). io: the model's windowing (its
+    metadata's `io`: window and hop); default the contract's."""
+    md = {**NORM_MD, "post": post or POST, "io": io or NORM_MD["io"]}
     return [run_windows(gen, b.speech, b.marking, md, take=take) for b in blocks]
 
 
