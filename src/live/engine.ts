@@ -5,8 +5,9 @@
  * - voice activity per participant (Silero, 512-sample frames) → LiveMarker → who speaks at each frame; with one
  *   mixed stream the marking comes from held keys instead (setHeld);
  * - speech features of the mix (the conversation the model hears), incrementally (StreamingExtractor);
- * - every `tick` frames, once both are known that far, one generator window over the last WINDOW frames; its newest
- *   frames are joined on (LiveJoiner) and sent out in degrees with the marking they were generated with.
+ * - every `tick` frames (every frame for TURN_FAST_FRAMES after a change of who speaks), once both are known that
+ *   far, one generator window over the last WINDOW frames; its newest frames are joined on (LiveJoiner) and sent
+ *   out in degrees with the marking they were generated with.
  *
  * A generation still running when the next tick is due is not queued: the next one covers every frame since, so a
  * slow machine drops resolution, never falls behind (`dropped` counts catch-ups).
@@ -22,6 +23,12 @@ import { LiveMarker } from './marker';
 /** No mix rows: own streams' faces come from their own extractors (src/live/faces.ts). */
 const NO_ROWS = { frames: 0, data: new Float32Array(0) };
 const QUIET_RMS = 0.003; // −50 dBFS
+/**
+ * Frames after a change of who speaks during which a window is generated every frame instead of every `tick`: the
+ * new speaker's first pose and the listeners' turn to them (0.3–0.5 s in) are shown as soon as they are computed,
+ * up to a tick sooner; the rest of the time `tick` keeps the generator's share of a core low.
+ */
+export const TURN_FAST_FRAMES = 24;
 const LOUD_ONSET_RMS = 0.01; // −40 dBFS
 
 export interface LiveDeps {
@@ -229,7 +236,7 @@ export class LiveEngine {
   private maybeGenerate(): void {
     const n = this.known();
     const shown = n - this.ahead; // the newest frame whose lookahead has been heard
-    if (this.busy || shown - this.generated < this.opts.tick || shown < 2) return;
+    if (this.busy || shown < 2 || shown - this.generated < this.due(shown)) return;
     this.busy = true;
     void this.generateTo(n)
       .catch((e) => {
@@ -239,6 +246,14 @@ export class LiveEngine {
       .finally(() => {
         this.busy = false;
       });
+  }
+
+  /** Frames to wait for between windows: 1 within TURN_FAST_FRAMES of a change of who speaks, else `tick`. */
+  private due(shown: number): number {
+    const k = shown - 1;
+    const before = Math.max(0, k - TURN_FAST_FRAMES);
+    for (let p = 0; p < PEOPLE; p++) if (this.mark(p, k) !== this.mark(p, before)) return 1;
+    return this.opts.tick;
   }
 
   private async generateTo(n: number): Promise<void> {

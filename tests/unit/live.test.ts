@@ -5,7 +5,7 @@
 import { describe, expect, it } from 'vitest';
 import { jointOffset, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../../src/contracts';
 import { StreamingExtractor } from '../../src/features/extract';
-import { LiveEngine, type LiveFrames } from '../../src/live/engine';
+import { LiveEngine, type LiveFrames, TURN_FAST_FRAMES } from '../../src/live/engine';
 import { type LiveFace, LiveFaces } from '../../src/live/faces';
 import { LiveJoiner, liveTaus } from '../../src/live/join';
 import { CONFIRM_SECONDS, LiveMarker, ONSET_MIN_P } from '../../src/live/marker';
@@ -252,6 +252,45 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
     expect(firstOpen).toBeLessThanOrEqual(63);
     expect(Math.max(...open[0], ...open[2])).toBe(0);
     expect(Math.max(...open[1].slice(130))).toBeLessThan(0.05); // closed again after 4 s
+  });
+});
+
+describe('LiveEngine tick', () => {
+  it('generates every frame for TURN_FAST_FRAMES after a change of speaker, every `tick` frames otherwise', async () => {
+    const sr = 16000;
+    const voice = tone(sr, 180, 5);
+    // participant 1 speaks from 2 s on
+    const tracks = [0, 1, 2].map((p) => voice.map((v, i) => (p === 1 && i >= 2 * sr ? v : 0)));
+    const vad = async (_who: number, f: Float32Array) => (f.reduce((s, v) => s + v * v, 0) > 1 ? 0.9 : 0.05);
+    const ends: number[] = []; // the newest frame of each window generated
+    const e = new LiveEngine(
+      {
+        vad,
+        generate: async (_s, _m, first) => {
+          ends.push(first + WINDOW);
+          return new Float32Array(WINDOW * MOTION_DIM);
+        },
+      },
+      { streams: 3, tick: 2, motionMin: new Float32Array(MOTION_DIM), motionMax: new Float32Array(MOTION_DIM) },
+      () => {},
+      (x) => {
+        throw x;
+      },
+    );
+    for (let i = 0; i < voice.length; i += 160) {
+      e.push(tracks.map((t) => t.subarray(i, i + 160)));
+      await e.drain();
+      await new Promise((r) => setTimeout(r, 0));
+    }
+    const steps = (a: number, b: number) =>
+      ends.filter((n, j) => j > 0 && n > a && n <= b).map((n) => n - ends[ends.indexOf(n) - 1]);
+    expect(steps(20, 55).every((d) => d === 2)).toBe(true); // nobody speaks: every tick
+    const onset = ends.find((n) => n > 60)!;
+    expect(onset).toBeLessThan(66); // the turn is marked from its first frames
+    const fast = steps(onset + 2, onset + TURN_FAST_FRAMES - 2);
+    expect(fast.length).toBeGreaterThan(15);
+    expect(fast.every((d) => d === 1)).toBe(true); // the turn's first frames: every frame
+    expect(steps(onset + TURN_FAST_FRAMES + 4, 140).every((d) => d === 2)).toBe(true); // back to every tick
   });
 });
 
