@@ -255,6 +255,15 @@ describe('LiveEngine (stand-in VAD and generator)', () => {
   });
 });
 
+/** Feeds an engine its participants' tracks in 10 ms chunks, as an AudioWorklet delivers, letting each settle. */
+async function play(e: LiveEngine, tracks: Float32Array[]): Promise<void> {
+  for (let i = 0; i < tracks[0].length; i += 160) {
+    e.push(tracks.map((t) => t.subarray(i, i + 160)));
+    await e.drain();
+    await new Promise((r) => setTimeout(r, 0));
+  }
+}
+
 describe('LiveEngine tick', () => {
   it('generates every frame for TURN_FAST_FRAMES after a change of speaker, every `tick` frames otherwise', async () => {
     const sr = 16000;
@@ -277,11 +286,7 @@ describe('LiveEngine tick', () => {
         throw x;
       },
     );
-    for (let i = 0; i < voice.length; i += 160) {
-      e.push(tracks.map((t) => t.subarray(i, i + 160)));
-      await e.drain();
-      await new Promise((r) => setTimeout(r, 0));
-    }
+    await play(e, tracks);
     const steps = (a: number, b: number) =>
       ends.filter((n, j) => j > 0 && n > a && n <= b).map((n) => n - ends[ends.indexOf(n) - 1]);
     expect(steps(20, 55).every((d) => d === 2)).toBe(true); // nobody speaks: every tick
@@ -313,11 +318,7 @@ describe('LiveEngine turn-taking', () => {
         throw x;
       },
     );
-    for (let i = 0; i < voice.length; i += 160) {
-      e.push(tracks.map((t) => t.subarray(i, i + 160)));
-      await e.drain();
-      await new Promise((r) => setTimeout(r, 0));
-    }
+    await play(e, tracks);
     return (k: number, p: number) => {
       const f = got.find((g) => k >= g.first && k < g.first + g.count)!;
       return f.marking[(k - f.first) * PEOPLE + p];
