@@ -6,7 +6,7 @@ import onnxruntime as ort
 import pytest
 import torch
 
-from s2m.model import export
+from s2m.model import export, training_info
 from s2m.model.config import PRESETS, preset
 from s2m.model.s2mnet import Generator, make_generator
 from s2m.shared import contracts, meta
@@ -184,20 +184,21 @@ def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus,
     assert export.main(args) == 0
     tr = json.loads((tmp_path / "m/t.json").read_text())["training"]
     minutes = sum(c["frames"] for c in st["counts"].values()) / contracts.FPS / 60
-    assert tr["machine"] == export.describe_machine(ck["machine"])
+    assert tr["machine"] == training_info.describe_machine(ck["machine"])
     assert f"{__import__('os').cpu_count()} CPU cores" in tr["machine"]
     assert "2 sessions" in tr["data"] and f"{minutes:.0f} min in all" in tr["data"], tr["data"]
     assert st["digest"][:12] in tr["data"] and tr["samples"]["digest"] == st["digest"]
     assert "92 min" not in tr["data"] and "10 sessions" not in tr["data"]
     assert tr["steps"] == 2 and tr["wallMinutes"] is not None
-    given = export.training_info(ck, ck_path, samples, None, "a lab machine")  # what --machine passes on
+    given = training_info.training_info(ck, ck_path, samples, None, "a lab machine")  # what --machine passes on
     assert given["machine"] == "a lab machine" and given["data"] == tr["data"]
     assert not list((tmp_path / "m").glob("*.part"))
 
 
 def test_old_checkpoint_without_records_says_so():
-    assert "unstated" in export.describe_machine(None)
+    assert "unstated" in training_info.describe_machine(None)
     m = {"cpus": 16, "threads": 16, "processes": 1, "device": "cuda", "gpu": "NVIDIA H100"}
-    assert export.describe_machine(m) == "16 CPU cores (16 torch threads per process), 1 × NVIDIA H100"
+    assert training_info.describe_machine(m) == "16 CPU cores (16 torch threads per process), 1 × NVIDIA H100"
     summ = {"counts": {"train": {"frames": 1800}, "test": {"frames": 1800}}, "sessions": 3, "imported_sessions": 1}
-    assert export.describe_corpus(summ).startswith("1 imported recordings and 2 synthetic sessions; 2 min in all")
+    described = training_info.describe_corpus(summ)
+    assert described.startswith("1 imported recordings and 2 synthetic sessions; 2 min in all")
