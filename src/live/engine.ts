@@ -23,13 +23,13 @@ import { LiveMarker } from './marker';
 /** No mix rows: own streams' faces come from their own extractors (src/live/faces.ts). */
 const NO_ROWS = { frames: 0, data: new Float32Array(0) };
 const QUIET_RMS = 0.003; // −50 dBFS
+const LOUD_ONSET_RMS = 0.01; // −40 dBFS
 /**
  * Frames after a change of who speaks during which a window is generated every frame instead of every `tick`: the
  * new speaker's first pose and the listeners' turn to them (0.3–0.5 s in) are shown as soon as they are computed,
  * up to a tick sooner; the rest of the time `tick` keeps the generator's share of a core low.
  */
 export const TURN_FAST_FRAMES = 24;
-const LOUD_ONSET_RMS = 0.01; // −40 dBFS
 
 export interface LiveDeps {
   /** Speech probability of participant `who`'s next VAD frame. */

@@ -10,7 +10,6 @@ from s2m.shared import contracts
 
 T = contracts.WINDOW
 P = contracts.MARKING_DIM
-_LAYOUT = contracts.load("motion-layout")
 LOOK_JOINTS = ("gaze", "head", "neck")
 
 
@@ -48,15 +47,8 @@ def body_mask() -> torch.Tensor:
 
 def look_mask() -> torch.Tensor:
     """1 on the channels that aim a look most (eyes, head, neck: s2m.shared.geometry's chain above the torso)."""
-    m = torch.zeros(contracts.MOTION_DIM)
-    k = 0
-    for j in _LAYOUT["joints"]:
-        n = len(j["axes"])
-        if j["name"] in LOOK_JOINTS:
-            for p in range(P):
-                m[CH * p + k : CH * p + k + n] = 1.0
-        k += n
-    return m
+    look = [n.split(".")[0] in LOOK_JOINTS for n in contracts.channel_names()]
+    return torch.tensor(look * P, dtype=torch.float32)
 
 
 def snippet_targets(y: torch.Tensor, cb: torch.Tensor, snippet: int) -> torch.Tensor:
