@@ -82,6 +82,20 @@ def test_the_look_term_fits_the_look_channels_closer(quick_corpus, teacher, tmp_
     assert weighted < plain
 
 
+def test_the_moment_term_brings_the_moments_closer_to_the_corpus(quick_corpus, teacher, tmp_path):
+    """--moments weighs the per-role moments against the corpus (loss_moments, logged either way): after the same
+    steps on the same batches they are closer with it than without."""
+
+    def logged(**kw):
+        torch.manual_seed(0)
+        run = DistillRun(_cfg(quick_corpus, teacher, tmp_path / str(len(kw)), **kw))
+        return [run.train_step()["loss_moments"] for _ in range(40)]
+
+    plain, weighted = logged(), logged(moments=200.0)
+    assert plain[0] == pytest.approx(weighted[0])  # the same first batch, before any step
+    assert sum(weighted[-10:]) < 0.9 * sum(plain[-10:])  # measured 0.80; unweighted runs are identical (1.0)
+
+
 def test_a_run_writes_a_checkpoint_that_exports(quick_corpus, teacher, tmp_path):
     best = distill(_cfg(quick_corpus, teacher, tmp_path / "r", augment=0.5))
     ck = torch.load(best, weights_only=False)

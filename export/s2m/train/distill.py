@@ -47,6 +47,7 @@ from s2m.model.onnx_init import generator_state
 from s2m.model.s2mnet import make_generator
 from s2m.shared import contracts
 from s2m.train.gesture import GestureRun, GestureTrainConfig, _path, run_steps
+from s2m.train.gesture_terms import moments
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,9 @@ class DistillConfig:
     body: str = "teacher"  # non-arm channels fitted to: the teacher's motion, or the corpus's own ("corpus")
     look: float = 0.0  # weight of an extra L1 on the channels that aim a look (eyes, head, neck; as
     # s2m.train.gesture's look_l1): listeners who turn to a new speaker as soon as the corpus's do
+    moments: float = 0.0  # weight of the per-role moments against the corpus's own motion (s2m.train.gesture_terms
+    # .moments, every channel): the means and spreads the Fréchet distances compare, where the teacher's are off.
+    # Listeners' means only: with their spreads too, L2 rose to the mean pose's and listeners moved more on real speech
     init: str = ""  # start from this distillation's checkpoint (its generator; fresh optimiser, step 0)
     val_every: int = 500
     checkpoint_every: int = 250
@@ -195,7 +199,8 @@ class DistillRun(GestureRun):
         # the corpus's body: its gaze shifts land at a random lag, so a velocity fit would only flatten them
         vel = (dv[..., self.arms] if self.dcfg.body == "corpus" else dv).mean() * 10.0
         look = ((y - target).abs() * self.look).sum(-1).mean() / self.look.sum()
-        loss = fit + self.dcfg.vel * vel + self.dcfg.look * look
+        shape = moments(y, motion, marking, listen_std=False)
+        loss = fit + self.dcfg.vel * vel + self.dcfg.look * look + self.dcfg.moments * shape
         loss.backward()
         self.optG.step()
         self.step += 1
@@ -205,6 +210,7 @@ class DistillRun(GestureRun):
             "loss_fit": fit.item(),
             "loss_vel": vel.item(),
             "loss_look": look.item(),
+            "loss_moments": shape.item(),
         }
 
 
