@@ -24,6 +24,10 @@ a new adversarial run, whose fresh discriminator would move the arms too. The te
 build of the corpus: same speech features (its z-scoring must be this corpus's), its motion range mapped onto this
 corpus's.
 
+`moments` adds the corpus's per-role moments (s2m.train.gesture_terms.moments against the batch's own motion):
+a student fitted frame by frame inherits the teacher's distribution of poses, and this moves it toward the data's
+(the bundled model's Fréchet distances fell 20 % with `--moments 10`; docs/model-card.md).
+
 The run is s2m.train.gesture's: its checkpoints, validation under s2m.train.selection's criterion (the app's
 pipeline, crossfade join) and <out>/best.pt, which s2m.model.export and s2m.eval.evaluate read unchanged; the
 teacher's own validation row is printed first, as the reference. Every DistillConfig field is a flag of the same
