@@ -26,7 +26,8 @@ corpus's.
 
 `moments` adds the corpus's per-role moments (s2m.train.gesture_terms.moments against the batch's own motion):
 a student fitted frame by frame inherits the teacher's distribution of poses, and this moves it toward the data's
-(the bundled model's Fréchet distances fell 20 % with `--moments 10`; docs/model-card.md).
+(with `--moments 10` the bundled model's Fréchet distances on the test split fell from 2,321 / 18.0 to
+1,854 / 16.4; docs/model-card.md).
 
 The run is s2m.train.gesture's: its checkpoints, validation under s2m.train.selection's criterion (the app's
 pipeline, crossfade join) and <out>/best.pt, which s2m.model.export and s2m.eval.evaluate read unchanged; the
