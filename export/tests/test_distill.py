@@ -54,6 +54,13 @@ def _cfg(corpus, teacher, out, **kw):
     return DistillConfig(**base)
 
 
+def _logged(corpus, teacher, out, steps=40, **kw):
+    """The logged rows of `steps` training steps of a seeded run (the same batches for any weights)."""
+    torch.manual_seed(0)
+    run = DistillRun(_cfg(corpus, teacher, out, **kw))
+    return [run.train_step() for _ in range(steps)]
+
+
 def test_the_student_gets_closer_to_the_teacher(quick_corpus, teacher, tmp_path):
     t, name, c, _ = load_teacher(teacher)
     assert name == "conv-gan-noise" and c.noise == 8
@@ -70,28 +77,19 @@ def test_the_look_term_fits_the_look_channels_closer(quick_corpus, teacher, tmp_
     """--look adds the L1 of the eyes', head's and neck's channels: after the same steps those channels are closer
     to their target than without it, relative to the rest."""
 
-    def look_share(**kw):
-        torch.manual_seed(0)
-        run = DistillRun(_cfg(quick_corpus, teacher, tmp_path / str(len(kw)), **kw))
-        rows = [run.train_step() for _ in range(40)]
-        return rows[-1]["loss_look"] / rows[-1]["loss_fit"], rows
-
-    plain, rows = look_share()
-    weighted, _ = look_share(look=20.0)
+    rows = _logged(quick_corpus, teacher, tmp_path / "plain")
+    weighted = _logged(quick_corpus, teacher, tmp_path / "look", look=20.0)
+    share = lambda r: r[-1]["loss_look"] / r[-1]["loss_fit"]  # noqa: E731
     assert all(r["loss_look"] > 0 for r in rows)  # logged either way, weighed only when asked
-    assert weighted < plain
+    assert share(weighted) < share(rows)
 
 
 def test_the_moment_term_brings_the_moments_closer_to_the_corpus(quick_corpus, teacher, tmp_path):
     """--moments weighs the per-role moments against the corpus (loss_moments, logged either way): after the same
     steps on the same batches they are closer with it than without."""
 
-    def logged(**kw):
-        torch.manual_seed(0)
-        run = DistillRun(_cfg(quick_corpus, teacher, tmp_path / str(len(kw)), **kw))
-        return [run.train_step()["loss_moments"] for _ in range(40)]
-
-    plain, weighted = logged(), logged(moments=200.0)
+    plain = [r["loss_moments"] for r in _logged(quick_corpus, teacher, tmp_path / "plain")]
+    weighted = [r["loss_moments"] for r in _logged(quick_corpus, teacher, tmp_path / "moments", moments=200.0)]
     assert plain[0] == pytest.approx(weighted[0])  # the same first batch, before any step
     assert sum(weighted[-10:]) < 0.9 * sum(plain[-10:])  # measured 0.80; unweighted runs are identical (1.0)
 
