@@ -17,8 +17,8 @@ import numpy as np
 import soundfile as sf
 import uvicorn
 
+from s2m.study.conn import server_config
 from s2m.study.db import Store
-from s2m.study.net import server_config
 from s2m.study.server import make_app
 from s2m.study.spec import make
 
@@ -89,15 +89,17 @@ def free_port() -> int:
 
 @contextlib.contextmanager
 def serving(spec: dict, folder: Path, db_url: str, header_seconds: float | None = None, **kw):
-    """The app on a real uvicorn server in a thread, with serve's settings (s2m.study.net.server_config); yields
+    """The app on a real uvicorn server in a thread, with serve's settings (s2m.study.conn.server_config); yields
     (base URL, store)."""
     store = Store(db_url)
+    per_address, most = kw.pop("per_address", 64), kw.pop("max_connections", 2000)
     app = make_app(spec, folder, store, password=kw.pop("password", "pw"), **kw)
     store.app = app  # what a test inspects of the running app (its rate limiters)
     port = free_port()
-    server = uvicorn.Server(
-        server_config(app, host="127.0.0.1", port=port, header_seconds=header_seconds, max_connections=2000)
+    config = server_config(
+        app, host="127.0.0.1", port=port, header_seconds=header_seconds, max_connections=most, per_address=per_address
     )
+    server = uvicorn.Server(config)
     t = threading.Thread(target=server.run, daemon=True)
     t.start()
     for _ in range(200):
@@ -182,13 +184,19 @@ class Participant:
         }
         return self.http.post(f"{self.base}/api/trials", json=body, headers=self.headers())
 
+    def seen(self, store: Store) -> list[dict]:
+        """This participant's schedule as the database stores it: what the person sees on the screen (which
+        condition is on which side, what a check's note says), which the page is never sent as data."""
+        return store.participant_by_token(self.token)["schedule"]
+
     def finish(self) -> httpx.Response:
         return self.http.post(f"{self.base}/api/finish", headers=self.headers())
 
 
 def choose(trial: dict, prefer: str | None, rng: np.random.Generator, p: float = 0.7) -> str:
-    """A simulated answer: the attention check as instructed; otherwise `prefer` (a condition's token, as the page
-    sees it) with probability p (of the decided answers), undecided 10 % of the time."""
+    """A simulated answer to a trial as the researcher's database stores it (what a person sees on the screen: the
+    conditions on each side, a check's drawn instruction): the attention check as instructed; otherwise `prefer` (a
+    condition's id) with probability p (of the decided answers), undecided 10 % of the time."""
     if trial["kind"] == "attention":
         return trial["expect"]
     if trial["kind"] == "sanity" or rng.random() < 0.1:
@@ -198,3 +206,8 @@ def choose(trial: dict, prefer: str | None, rng: np.random.Generator, p: float =
     else:
         pick = trial["left"] if rng.random() < 0.5 else trial["right"]
     return "left" if pick == trial["left"] else "right"
+
+
+def as_instructed(trial: dict, otherwise: str = "left") -> str:
+    """The answer of a participant who reads an attention check's note (the stored trial's expect)."""
+    return trial["expect"] if trial["kind"] == "attention" else otherwise

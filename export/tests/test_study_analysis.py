@@ -12,13 +12,13 @@ from study_helpers import Participant, choose, server_process, serving, small_sp
 from s2m.study import analyze, stats
 
 
-def run_participants(base: str, n: int, prefer: str, seed: int = 0) -> None:
+def run_participants(base: str, store, n: int, prefer: str, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
     with httpx.Client(timeout=30) as http:
         for _ in range(n):
             p = Participant(base, http)
             assert p.start().status_code == 201
-            for t in p.state["schedule"]:
+            for t in p.seen(store):
                 assert p.answer(t["id"], choose(t, prefer, rng)).status_code == 200
             assert p.finish().json()["status"] == "completed"
 
@@ -27,7 +27,7 @@ def test_planted_preference_is_recovered_and_balance_is_exact(tmp_path):
     spec = small_spec(tmp_path / "s", trials=3)  # 6 pairs, 3 per participant: 40 participants see each pair 20 times
     # every simulated participant is on loopback: one address, so the per-address limit is off here
     with serving(spec, tmp_path / "s", f"sqlite:///{tmp_path / 'db.sqlite'}", rate_ip=None) as (base, store):
-        run_participants(base, 40, prefer=store.app.state.study.blind.token["A"])  # the page sees A's token
+        run_participants(base, store, 40, prefer="A")
         data = store.export(spec["id"])
     shown: dict = {}
     a_left: dict = {}
@@ -114,7 +114,7 @@ def test_killing_the_server_mid_study_loses_no_saved_trial(tmp_path):
     p.start()
     acked = []
     for t in p.state["schedule"][:4]:
-        if p.answer(t["id"], t.get("expect", "left")).status_code == 200:
+        if p.answer(t["id"], "left").status_code == 200:
             acked.append(t["id"])
     proc.send_signal(signal.SIGKILL)
     proc.wait()
@@ -129,11 +129,13 @@ def test_killing_the_server_mid_study_loses_no_saved_trial(tmp_path):
         proc.wait()
 
 
-def always_a(token_a: str):
+def always_a(a: str):
+    """A participant who always prefers condition a (as they see it on the screen) and reads the checks' notes."""
+
     def pick(t: dict) -> str:
         if t["kind"] == "attention":
             return t["expect"]
-        return "left" if t["left"] == token_a else "right" if t["right"] == token_a else "undecided"
+        return "left" if t["left"] == a else "right" if t["right"] == a else "undecided"
 
     return pick
 
@@ -143,11 +145,11 @@ def test_two_participants_who_always_chose_a_are_too_few(tmp_path, study_db):
     zero width, and counts each participant once in the sign test."""
     spec = small_spec(tmp_path / "s")
     with serving(spec, tmp_path / "s", study_db, rate_ip=None) as (base, store):
-        pick = always_a(store.app.state.study.blind.token["A"])
+        pick = always_a("A")
         for _ in range(2):
             p = Participant(base)
             p.start()
-            for t in p.state["schedule"]:
+            for t in p.seen(store):
                 assert p.answer(t["id"], pick(t)).status_code == 200
             assert p.finish().json()["status"] == "completed"
         data = store.export(spec["id"])

@@ -3,7 +3,7 @@ with its status and nothing stored wrongly."""
 
 import httpx
 import pytest
-from study_helpers import Participant, serving, small_spec
+from study_helpers import Participant, as_instructed, serving, small_spec
 
 PID = "0123456789abcdef01234567"
 STUDY = "a" * 24
@@ -21,12 +21,13 @@ def test_a_whole_session_resume_and_completion_code(study):
     spec, base, store = study
     p = Participant(base)
     assert p.start().status_code == 201
-    sched = p.state["schedule"]
+    sched = p.seen(store)
     assert len([t for t in sched if t["kind"] == "pair"]) == 6  # 2 contrasts × 3 clips
     assert {t["kind"] for t in sched} == {"pair", "attention", "sanity"}
+    assert [t["id"] for t in p.state["schedule"]] == [t["id"] for t in sched]
     assert "completion" not in httpx.get(f"{base}/api/study").json()  # codes are the server's
     for t in sched[:3]:
-        assert p.answer(t["id"], t.get("expect", "left")).json()["stored"] is True
+        assert p.answer(t["id"], as_instructed(t)).json()["stored"] is True
     # a reload: the page presents its token again and resumes where it was, earlier answers kept
     again = httpx.post(f"{base}/api/session", headers=p.headers(), json={})
     assert again.status_code == 200
@@ -34,7 +35,7 @@ def test_a_whole_session_resume_and_completion_code(study):
     assert st["next"] == 3 and set(st["answered"]) == {t["id"] for t in sched[:3]}
     assert p.finish().status_code == 409  # not all answered
     for t in sched[3:]:
-        assert p.answer(t["id"], t.get("expect", "right")).status_code == 200
+        assert p.answer(t["id"], as_instructed(t, "right")).status_code == 200
     done = p.finish().json()
     assert done == {"status": "completed", "code": "OKCODE", "redirect": None}
     assert p.finish().json()["code"] == "OKCODE"  # idempotent
@@ -42,10 +43,10 @@ def test_a_whole_session_resume_and_completion_code(study):
 
 
 def test_failed_attention_check_gets_the_screen_out_code(study):
-    _, base, _ = study
+    _, base, store = study
     p = Participant(base)
     p.start()
-    for t in p.state["schedule"]:
+    for t in p.seen(store):
         wrong = {"left": "right", "right": "left"}.get(t.get("expect"), "left")
         p.answer(t["id"], wrong if t["kind"] == "attention" else "left")
     assert p.finish().json()["status"] == "screened_out"

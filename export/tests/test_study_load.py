@@ -62,7 +62,7 @@ async def crowd(base: str) -> tuple[dict[str, str], list[float], float]:
         jobs = []
         for tok, sched in sessions:
             for t in sched:
-                choice = t.get("expect") or str(rng.choice(["left", "right", "undecided"]))
+                choice = str(rng.choice(["left", "right", "undecided"]))
                 jobs.append((tok, t["id"], choice))
         order = rng.permutation(len(jobs))
 
@@ -88,7 +88,8 @@ def test_a_thousand_concurrent_sessions_lose_and_duplicate_nothing(backend, tmp_
     url = sqlite if backend == "sqlite" else fresh(request.getfixturevalue("postgres_url"))
     # 20 pairs (2 contrasts × 10 clips), one trial each (no checks): 50 showings per pair; 3 requests per session
     spec = small_spec(tmp_path / "s", trials=1, attention=0, clips=10, identical=False)
-    proc, base = server_process(tmp_path / "s", url, "--ip-rate", "0")  # its own process, as deployed
+    # its own process, as deployed; every simulated participant is on loopback, one address: no per-address caps
+    proc, base = server_process(tmp_path / "s", url, "--ip-rate", "0", "--max-connections-per-address", "0")
     try:
         acked, lat, wall = asyncio.run(crowd(base))
     finally:
@@ -117,3 +118,51 @@ def test_a_thousand_concurrent_sessions_lose_and_duplicate_nothing(backend, tmp_
         f"latency p50 {np.percentile(lat_ms, 50):.0f} ms, p95 {np.percentile(lat_ms, 95):.0f} ms "
         f"({IN_FLIGHT} in flight, loopback, 2 cores shared by clients, server and database)"
     )
+
+
+@pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
+def test_kill_9_under_16_threads_of_load_loses_no_acknowledged_answer(backend, tmp_path, request):
+    """The review's replay: 16 threads answering as fast as the server takes it, the server SIGKILLed mid-way; every
+    answer it acknowledged is in the database a new server reads."""
+    import signal
+    import threading
+
+    from study_helpers import Participant
+
+    sqlite = f"sqlite:///{tmp_path / 'db.sqlite'}"
+    url = sqlite if backend == "sqlite" else fresh(request.getfixturevalue("postgres_url"))
+    small_spec(tmp_path / "s", clips=10, attention=0, identical=False)
+    proc, base = server_process(tmp_path / "s", url, "--ip-rate", "0", "--max-connections-per-address", "0")
+    acked: list[str] = []
+    lock = threading.Lock()
+
+    def participant_loop():
+        with httpx.Client(timeout=10) as http:
+            while True:
+                p = Participant(base, http)
+                try:
+                    if p.start().status_code != 201:
+                        continue
+                    for t in p.state["schedule"]:
+                        if p.answer(t["id"], "left").status_code == 200:
+                            with lock:
+                                acked.append(t["id"])
+                except httpx.HTTPError:
+                    return  # the server is gone
+
+    threads = [threading.Thread(target=participant_loop, daemon=True) for _ in range(16)]
+    for t in threads:
+        t.start()
+    time.sleep(3)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    for t in threads:
+        t.join(20)
+    with lock:
+        seen = list(acked)
+    store = study_db.Store(url)
+    with store.engine.connect() as c:
+        stored = {r[0] for r in c.execute(text("select trial from responses"))}
+    store.engine.dispose()
+    print(f"\n{backend}: {len(seen)} answers acknowledged before SIGKILL, {len(stored)} stored")
+    assert len(seen) > 50 and set(seen) <= stored

@@ -175,4 +175,6 @@ export const studyContract = studyJson as unknown as {
   scaleLabels: Record<string, string>;
   events: string[];
   tokenHeader: string;
+  /** A trial's side or note: {trial} its id, {name} the opaque name; the page adds .f32, .webm or .png. */
+  trialFile: string;
 };

@@ -22,8 +22,17 @@ type StudyPage = {
   step: string;
   trial: number;
   beeps?: number;
-  state: { total: number; schedule: { kind: string; expect?: string }[] };
+  state: { total: number; schedule: { id: string; note: string }[] };
 };
+type StoredTrial = { id: string; kind: string; expect?: string };
+
+/** What the participant sees of a trial on the screen (its kind, a check's drawn instruction), which the page is
+ * never sent: the researcher's export holds it. */
+async function seen(trial: string): Promise<StoredTrial> {
+  const r = await fetch(`${base}/admin/export.json`, { headers: { Authorization: `Basic ${btoa('r:pw')}` } });
+  const data = (await r.json()) as { participants: { schedule: StoredTrial[] }[] };
+  return data.participants.flatMap((p) => p.schedule).find((t) => t.id === trial)!;
+}
 const studyState = (page: Page) => page.evaluate(() => (window as unknown as { __study: StudyPage }).__study);
 
 async function get(
@@ -85,12 +94,12 @@ async function answerTrial(page: Page): Promise<void> {
   await page.waitForFunction(() => !document.querySelector<HTMLButtonElement>('#answers button')?.disabled, null, {
     timeout: 20_000,
   });
-  let choice = 'left';
-  if (trial.kind === 'attention') {
-    const note = await page.textContent('#trial .note'); // the instruction shown over the pair while it played
-    expect(note).toMatch(/Attention check: for this page, please answer “(Left|Right)”/);
-    choice = /“Left”/.test(note!) ? 'left' : 'right';
-  }
+  // the note image was shown over the pair while it played; what it says is the server's (a check's instruction)
+  const note = page.locator('#trial .note').first();
+  await expect(note.getAttribute('src')).resolves.toBe(`stimuli/t/${trial.id}/${trial.note}.png`);
+  await expect(note.evaluate((n: HTMLImageElement) => n.complete && n.naturalWidth)).resolves.toBe(720);
+  const stored = await seen(trial.id);
+  const choice = stored.kind === 'attention' ? stored.expect! : 'left';
   await page.click(`#answers button[data-choice="${choice}"]`);
   await page.waitForFunction((t) => {
     const st = (window as unknown as { __study: StudyPage }).__study;
@@ -143,9 +152,53 @@ describe('the participant page with the study server', () => {
     expect(lines.slice(1).map((l) => l.split(',')[head.indexOf('seeks')])).toEqual(Array(total).fill('0')); // play only
     const stimuli = urls.filter((u) => u.includes('/stimuli/'));
     expect(stimuli.some((u) => u.endsWith('.f32'))).toBe(true);
-    for (const u of stimuli) expect(u).toMatch(/\/stimuli\/c\d+\/([0-9a-f]{20}\.f32|audio\.wav)$/); // blinded names only
+    // blinded names only, each trial's own
+    for (const u of stimuli) expect(u).toMatch(/\/stimuli\/(t\/p\d+t\d+\/[0-9a-f]{24}\.(f32|png)|c\d+\/audio\.wav)$/);
     expect(Number(row.first_end_ms)).toBeGreaterThan(Number(row.first_play_ms));
     expect(Number(row.response_ms)).toBeGreaterThan(0);
+    expect(errors).toEqual([]);
+    await context.close();
+  }, 120_000);
+
+  it('a busy server is waited for, and an answer it never acknowledged is sent again after a reload', async () => {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const page = await context.newPage();
+    const errors: string[] = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(`${base}/study.html`);
+    await page.click('#agree');
+    await page.click('#begin');
+    const beeps = (await studyState(page)).beeps!;
+    await page.click('#beeps');
+    await page.click(`#beep-answers button[data-n="${beeps}"]`);
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+    const token = await page.evaluate(() => Object.entries(localStorage).find(([k]) => k.endsWith(':token'))?.[1]);
+    // the database is busy twice (503, Retry-After 1), then takes the answer
+    let busy = 0;
+    await page.route('**/api/trials', (r) =>
+      ++busy <= 2 ? r.fulfill({ status: 503, headers: { 'Retry-After': '1' }, json: { error: 'busy' } }) : r.continue(),
+    );
+    await answerTrial(page);
+    expect(busy).toBe(3);
+    expect(Object.keys((await get('/api/state', token)).state.answered)).toHaveLength(1);
+    // the connection drops for good while the next answer is sent: the page says so; the answer is kept
+    await page.unroute('**/api/trials');
+    await page.route('**/api/trials', (r) => r.abort('connectionreset'));
+    const second = (await studyState(page)).state.schedule[1].id;
+    await page.click('#play');
+    await page.waitForFunction(() => !document.querySelector<HTMLButtonElement>('#answers button')?.disabled, null, {
+      timeout: 20_000,
+    });
+    await page.click('#answers button[data-choice="right"]');
+    await page.waitForFunction(() => !document.getElementById('message')!.hidden, null, { timeout: 20_000 });
+    await expect(page.textContent('#message-text')).resolves.toMatch(/cannot be reached/);
+    expect(Object.keys((await get('/api/state', token)).state.answered)).toHaveLength(1);
+    await page.unroute('**/api/trials');
+    await page.reload(); // the kept answer goes first, then the study continues after it
+    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+    const after = (await get('/api/state', token)).state;
+    expect(after.answered[second]).toBe('right');
+    expect((await studyState(page)).trial).toBe(2);
     expect(errors).toEqual([]);
     await context.close();
   }, 120_000);

@@ -1,27 +1,31 @@
 /**
- * The study server's API (export/s2m/study/server.py): the session token in a header, never in the URL. The page
- * sees conditions only as opaque tokens (the trials' left and right, the keys of each clip's motion and videos).
+ * The study server's API (export/s2m/study/server.py): the session token in a header, never in the URL. Every trial
+ * looks alike: its two sides and its note are opaque names of its own (contracts/study.json trialFile), so
+ * the page knows no condition, no check and no expected answer; an attention check's instruction is drawn in its
+ * note image, and the server scores it. A busy server (503, 429) is waited for as it asks, and an answer not yet
+ * acknowledged is kept in this browser and sent again, after a reload too.
  */
 import { studyContract as contract } from '../../src/contracts';
 
 export interface Trial {
   id: string;
-  kind: 'pair' | 'attention' | 'sanity';
   clip: string;
+  /** The opaque names of the trial's two sides and of its note image. */
   left: string;
   right: string;
-  expect?: 'left' | 'right';
+  note: string;
 }
 export interface Clip {
   id: string;
   frames: number;
   seconds: number;
   audio: string;
-  motion: Record<string, string>;
-  /** Pre-rendered videos per condition (spec.stimuli 'webm'). */
-  video?: Record<string, string>;
   marking: { start: number; end: number; who: number }[];
 }
+
+/** The URL of a trial's side (motion .f32 or video .webm) or of its note (.png). */
+export const trialFile = (trial: Trial, name: 'left' | 'right' | 'note', ext: 'f32' | 'webm' | 'png') =>
+  `${contract.trialFile.replace('{trial}', trial.id).replace('{name}', trial[name])}.${ext}`;
 export interface Spec {
   id: string;
   title: string;
@@ -46,6 +50,7 @@ export interface State {
   total: number;
 }
 export type StudyEvent = { type: string; t: number; at?: number };
+export type Submission = { trial: string; choice: string; responseMs: number; events: StudyEvent[] };
 
 export const { scales, scaleLabels } = contract;
 
@@ -64,6 +69,16 @@ export class StudyError extends Error {
 export const isExpired = (e: unknown): e is StudyError => e instanceof StudyError && e.status === 410;
 
 const tokenKey = (study: string) => `s2m-study:${study}:token`;
+const pendingKey = (study: string) => `s2m-study:${study}:pending`;
+/** How long a busy server is waited for, in all, before the page says so (the answer stays kept). */
+const BUSY_WAIT_S = 90;
+const sleep = (ms: number) => new Promise((res) => setTimeout(res, ms));
+
+/** The seconds a 503 or 429 asks the page to wait (Retry-After), within 1–15. */
+function retryAfter(r: Response): number {
+  const s = Number(r.headers.get('Retry-After'));
+  return Number.isFinite(s) ? Math.min(15, Math.max(1, s)) : 3;
+}
 
 export class Api {
   token: string | null;
@@ -71,17 +86,29 @@ export class Api {
     this.token = localStorage.getItem(tokenKey(study));
   }
 
+  /** While the server is busy: the seconds the page waits before sending again (a status line may show it). */
+  onBusy: (seconds: number) => void = () => {};
+
   private async call<T>(method: string, path: string, body?: unknown): Promise<T> {
     const headers: Record<string, string> = { 'Content-Type': 'application/json' };
     if (this.token) headers[contract.tokenHeader] = this.token;
     let r: Response | null = null;
-    // a dropped connection is retried (every request is idempotent: an answer sent twice is stored once)
-    for (let attempt = 0; r === null; attempt++) {
+    // a dropped connection and a busy server are retried (every request is idempotent: an answer sent twice is
+    // stored once)
+    for (let attempt = 0, waited = 0; r === null; attempt++) {
       try {
         r = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
       } catch {
-        if (attempt === 3) throw new StudyError('The study server cannot be reached; check your connection.', 0);
-        await new Promise((res) => setTimeout(res, 500 * 2 ** attempt));
+        if (attempt >= 3) throw new StudyError('The study server cannot be reached; check your connection.', 0);
+        await sleep(500 * 2 ** attempt);
+        continue;
+      }
+      if ((r.status === 503 || r.status === 429) && waited < BUSY_WAIT_S) {
+        const s = retryAfter(r);
+        this.onBusy(s);
+        await sleep(1000 * s);
+        waited += s;
+        r = null;
       }
     }
     const data = (await r.json().catch(() => ({}))) as T & { error?: string };
@@ -100,11 +127,12 @@ export class Api {
     return (await r.json()) as Spec;
   }
 
-  /** A new session (Prolific parameters from the URL, or the anonymous link), or the one this browser holds. */
+  /** A new session (Prolific parameters from the URL, or the anonymous link), or the one this browser holds (an
+   * answer it kept but the server never acknowledged is sent first). */
   async session(prolific: Record<string, string> | null): Promise<State> {
     if (this.token) {
       try {
-        return (await this.call<{ state: State }>('POST', 'api/session', {})).state;
+        return await this.resend((await this.call<{ state: State }>('POST', 'api/session', {})).state);
       } catch (e) {
         if (!(e instanceof StudyError) || e.status !== 401) throw e;
         this.forget(); // a token of another study database: start afresh
@@ -116,8 +144,27 @@ export class Api {
     return r.state;
   }
 
-  answer(body: { trial: string; choice: string; responseMs: number; events: StudyEvent[] }) {
-    return this.call<{ stored: boolean; duplicate: boolean }>('POST', 'api/trials', body);
+  /** Sends an answer, kept in this browser until the server has acknowledged it. */
+  async answer(body: Submission) {
+    localStorage.setItem(pendingKey(this.study), JSON.stringify(body));
+    const r = await this.call<{ stored: boolean; duplicate: boolean }>('POST', 'api/trials', body);
+    localStorage.removeItem(pendingKey(this.study));
+    return r;
+  }
+
+  /** state with the kept, unacknowledged answer sent (if it is one of this schedule's open trials). */
+  private async resend(state: State): Promise<State> {
+    const kept = localStorage.getItem(pendingKey(this.study));
+    const body = kept ? (JSON.parse(kept) as Submission) : null;
+    const open = body !== null && state.schedule.some((t) => t.id === body.trial) && !(body.trial in state.answered);
+    if (!open) {
+      localStorage.removeItem(pendingKey(this.study));
+      return state;
+    }
+    await this.answer(body);
+    const answered = { ...state.answered, [body.trial]: body.choice };
+    const next = state.schedule.findIndex((t) => !(t.id in answered));
+    return { ...state, answered, next: next < 0 ? state.total : next };
   }
 
   /** The page is still open: the server keeps the slot (its silence starts again). */
@@ -132,5 +179,6 @@ export class Api {
   forget(): void {
     this.token = null;
     localStorage.removeItem(tokenKey(this.study));
+    localStorage.removeItem(pendingKey(this.study));
   }
 }

@@ -165,6 +165,8 @@ async function main(): Promise<void> {
   const prolific = readProlific(spec);
   await waitForViewport(spec);
   const api = new Api(spec.id);
+  api.onBusy = (s) =>
+    ($('trial-status').textContent = `The study server is busy; your answer is kept and sent again in ${s} s.`);
   await askConsent(api, spec);
   const state = await api.session(prolific);
   page.state = state;

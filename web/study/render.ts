@@ -8,7 +8,11 @@
 import { setWebmDuration } from '../../src/formats/webm';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
-import type { Spec } from './api';
+import type { Clip, Spec } from './api';
+
+/** The researcher's spec (admin/spec.json): each clip's files under the real condition ids. */
+type FullSpec = Omit<Spec, 'clips'> & { clips: (Clip & { motion: Record<string, string> })[] };
+
 import { addLife, specLife } from './life';
 
 const canvas = document.getElementById('stage') as HTMLCanvasElement;
@@ -22,7 +26,7 @@ async function render(clipId: string, condition: string): Promise<number[]> {
     throw new Error(
       `the researcher's spec needs the study password (HTTP ${r.status}): open this page with it (HTTP Basic)`,
     );
-  const spec = (await r.json()) as Spec;
+  const spec = (await r.json()) as FullSpec;
   const clip = spec.clips.find((c) => c.id === clipId);
   if (!clip) throw new Error(`no clip ${clipId}`);
   const data = new Float32Array(await (await fetch(`admin/${clip.motion[condition]}`)).arrayBuffer());

@@ -7,7 +7,7 @@ import type { MotionClip } from '../../src/motion/clip';
 import { ALL_ON, type LifeToggles } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
-import { type Clip, type StudyEvent, scaleLabels, scales, type Trial } from './api';
+import { type Clip, type StudyEvent, scaleLabels, scales, type Trial, trialFile } from './api';
 import { addLife } from './life';
 import { SeekLog } from './seeks';
 
@@ -59,13 +59,13 @@ async function showStimuli(
     vids[i].hidden = !videos;
   }
   if (videos) {
-    vids[0].src = clip.video![trial.left];
-    vids[1].src = clip.video![trial.right];
+    vids[0].src = trialFile(trial, 'left', 'webm');
+    vids[1].src = trialFile(trial, 'right', 'webm');
     return [];
   }
   const [l, r] = await Promise.all([
-    motionOf(clip.motion[trial.left], clip.frames),
-    motionOf(clip.motion[trial.right], clip.frames),
+    motionOf(trialFile(trial, 'left', 'f32'), clip.frames),
+    motionOf(trialFile(trial, 'right', 'f32'), clip.frames),
   ]);
   const [sl, sr] = theStages();
   const marking = rasterizeMarking(clip.marking, clip.frames);
@@ -85,11 +85,18 @@ function eventLog(audio: HTMLAudioElement): { events: StudyEvent[]; log: Log } {
   return { events, log };
 }
 
-/** The note an attention check shows over the pair, or null for a paired trial. */
-function attentionNote(trial: Trial): string | null {
-  return trial.kind === 'attention'
-    ? `Attention check: for this page, please answer “${scaleLabels[trial.expect!]}”.`
-    : null;
+/** Loads the trial's note image into the notes over both stages (an attention check's instruction is drawn in it;
+ * every other trial's is transparent: the page itself cannot tell them apart). */
+async function loadNote(trial: Trial, notes: HTMLImageElement[]): Promise<void> {
+  const url = trialFile(trial, 'note', 'png');
+  await Promise.all(
+    notes.map((n) => {
+      n.src = url;
+      return n.decode().catch(() => {
+        throw new Error(`a stimulus is missing (${url})`);
+      });
+    }),
+  );
 }
 
 /** Keeps the videos on the one audio clock, playing and pausing with it. */
@@ -102,12 +109,9 @@ function followAudio(vids: HTMLVideoElement[], audio: HTMLAudioElement, t: numbe
 }
 
 /** Shows the note from a quarter of the clip until 85% of it, and again once it has ended. */
-function showNote(notes: HTMLElement[], note: string | null, t: number, seconds: number, ended: () => boolean): void {
-  const show = note !== null && t > 0.25 * seconds && (t < 0.85 * seconds || ended());
-  for (const n of notes) {
-    n.hidden = !show;
-    if (show) n.textContent = note;
-  }
+function showNote(notes: HTMLElement[], t: number, seconds: number, ended: () => boolean): void {
+  const show = t > 0.25 * seconds && (t < 0.85 * seconds || ended());
+  for (const n of notes) n.hidden = !show;
 }
 
 /** Draws every frame from the audio clock; returns the function that stops it. */
@@ -116,7 +120,6 @@ function drawLoop(
   shown: Stage[],
   vids: HTMLVideoElement[],
   notes: HTMLElement[],
-  note: string | null,
   seconds: number,
 ): () => void {
   let raf = 0;
@@ -124,7 +127,7 @@ function drawLoop(
     const t = audio.currentTime;
     for (const s of shown) s.render(t);
     followAudio(vids, audio, t);
-    showNote(notes, note, t, seconds, () => audio.ended);
+    showNote(notes, t, seconds, () => audio.ended);
     raf = requestAnimationFrame(draw);
   };
   draw();
@@ -236,13 +239,13 @@ export async function runTrial(
   life: LifeToggles = ALL_ON,
 ): Promise<Answer> {
   const vids = [$<HTMLVideoElement>('left-video'), $<HTMLVideoElement>('right-video')];
-  const shown = await showStimuli(trial, clip, videos, life, vids);
+  const notes = Array.from(document.querySelectorAll<HTMLImageElement>('#trial .note'));
+  const [shown] = await Promise.all([showStimuli(trial, clip, videos, life, vids), loadNote(trial, notes)]);
   const audio = $<HTMLAudioElement>('audio');
   audio.src = clip.audio;
   const { events, log } = eventLog(audio);
   const progress: Progress = { endedAt: null };
-  const notes = Array.from(document.querySelectorAll<HTMLElement>('#trial .note'));
-  const stopDrawing = drawLoop(audio, shown, videos ? vids : [], notes, attentionNote(trial), clip.seconds);
+  const stopDrawing = drawLoop(audio, shown, videos ? vids : [], notes, clip.seconds);
   const answers = fillAnswers(scale);
   const listening = wireControls(audio, answers, log, progress);
   onShown();

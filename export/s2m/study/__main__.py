@@ -47,11 +47,20 @@ def serve_problem(a) -> str | None:
     return None
 
 
+def public_base(a) -> str:
+    """The address participants open: the first --origin, else the bound address (one the server answers to)."""
+    from s2m.study.net import bind_name
+
+    if a.origin:
+        return a.origin[0]
+    return f"http://{bind_name(a.host) or 'localhost'}:{a.port}"
+
+
 def cmd_serve(a) -> int:
     import uvicorn
 
+    from s2m.study.conn import server_config
     from s2m.study.db import Store
-    from s2m.study.net import server_config
     from s2m.study.server import make_app
 
     if (why := serve_problem(a)) is not None:
@@ -73,14 +82,25 @@ def cmd_serve(a) -> int:
         origins=tuple(a.origin),
         trusted_proxies=tuple(a.trusted_proxy),
         rate_ip=(a.ip_rate, 6 * a.ip_rate) if a.ip_rate > 0 else None,
+        rate_files=(a.file_rate, 20 * a.file_rate) if a.file_rate > 0 else None,
+        bind=a.host,
     )
     shown = "(from S2M_STUDY_PASSWORD)" if os.environ.get("S2M_STUDY_PASSWORD") else password
+    base = public_base(a)
     print(
-        f"study {spec['id']}: participants at http://{a.host}:{a.port}/study.html ; researcher at "
-        f"http://{a.host}:{a.port}/admin (user any, password {shown}); database {store.url.split('@')[-1]}",
+        f"study {spec['id']}: participants at {base}/study.html ; researcher at {base}/admin (user any, password "
+        f"{shown}); database {store.url.split('@')[-1]}",
         flush=True,
     )
-    uvicorn.Server(server_config(app, host=a.host, port=a.port, max_connections=a.max_connections)).run()
+    config = server_config(
+        app,
+        host=a.host,
+        port=a.port,
+        max_connections=a.max_connections,
+        per_address=a.max_connections_per_address,
+        trusted=tuple(a.trusted_proxy),
+    )
+    uvicorn.Server(config).run()
     return 0
 
 
@@ -149,6 +169,19 @@ def main(argv=None) -> int:
         "believed, nobody else's",
     )
     s.add_argument("--max-connections", type=int, default=1000, help="open connections before new ones get 503")
+    s.add_argument(
+        "--max-connections-per-address",
+        type=int,
+        default=64,
+        help="open connections from one address before its new ones get 503 (0: no cap, e.g. a lab behind one NAT; "
+        "a --trusted-proxy is never capped)",
+    )
+    s.add_argument(
+        "--file-rate",
+        type=float,
+        default=10,
+        help="stimulus and page-file downloads per second from one address (bursts of 20×; 0: no limit)",
+    )
     s.add_argument("--behind-proxy", action="store_true", help=argparse.SUPPRESS)
     z = sub.add_parser("analyze", help="the statistics report")
     z.add_argument("spec", type=Path)

@@ -1,11 +1,13 @@
-"""Blinding: what the participant sees of the study names no condition or model.
+"""Blinding: what the participant sees of the study names no condition or model, and tells no check from a pair.
 
-Each condition is shown under an opaque token, HMAC-SHA256 of the study's id and the condition's id under a secret
-that lives in the study folder (blind.key, made on first use, never served), so the tokens are the same in every
-server process and every restart of one study, and differ between studies. The page gets the public spec (no
-conditions, contrasts, labels, models, sources or codes; each clip's motion and videos keyed by token), schedules
-whose left and right are tokens, and stimulus URLs stimuli/<clip>/<token>.f32|.webm; the researcher's spec.json,
-database and exports keep the real ids.
+Each trial's two sides and its note are shown under opaque tokens, HMAC-SHA256 of the study's id, the trial's id
+and the side under a secret that lives in the study folder (blind.key, made on first use, never served): the same
+in every server process and restart of one study, different in every trial, so a script cannot tell which
+condition a side shows, that the two sides of the identical pair are one condition, or which trial is an
+attention check (every trial has a note image; only a check's says what to answer, s2m.study.notes). The page gets
+the public spec (no conditions, contrasts, labels, models, sources or codes, no per-condition files), schedules of
+{id, clip, left, right, note} and stimulus URLs stimuli/t/<trial>/<token>.f32|.webm|.png; the researcher's
+spec.json, database and exports keep the real ids, kinds and expected answers.
 """
 
 from __future__ import annotations
@@ -13,11 +15,13 @@ from __future__ import annotations
 import hashlib
 import hmac
 import os
+import re
 import secrets
 from pathlib import Path, PurePosixPath
 
 KEY_FILE = "blind.key"
-PUBLIC_TRIAL = ("id", "kind", "clip", "left", "right", "expect")
+SIDES = ("left", "right", "note")
+TRIAL_ID = re.compile(r"p([0-9]{1,7})t([0-9]{1,4})")  # schedule.trial_id
 
 
 def study_key(folder: Path) -> bytes:
@@ -43,45 +47,30 @@ def study_key(folder: Path) -> bytes:
 
 class Blinding:
     def __init__(self, spec: dict, key: bytes):
-        self.spec = spec
-        self.token = {
-            c["id"]: hmac.new(key, f"{spec['id']}:{c['id']}".encode(), hashlib.sha256).hexdigest()[:20]
-            for c in spec["conditions"]
+        self.spec, self.key = spec, key
+        self.clips = {clip["id"]: clip for clip in spec["clips"]}
+        self.audio = {
+            f"{clip['id']}/audio{PurePosixPath(clip['audio']).suffix}": clip["audio"] for clip in spec["clips"]
         }
-        self.files = self._files()
 
-    def _files(self) -> dict[str, str]:
-        """Public stimulus path (under stimuli/) → the file's path in the study folder."""
-        out = {}
-        for clip in self.spec["clips"]:
-            out[f"{clip['id']}/audio{PurePosixPath(clip['audio']).suffix}"] = clip["audio"]
-            for kind, ext in (("motion", ".f32"), ("video", ".webm")):
-                for cond, rel in clip.get(kind, {}).items():
-                    out[f"{clip['id']}/{self.token[cond]}{ext}"] = rel
-        return out
-
-    def _urls(self, clip: dict, kind: str, ext: str) -> dict[str, str]:
-        return {
-            self.token[c]: f"stimuli/{clip['id']}/{self.token[c]}{ext}"
-            for c in sorted(clip.get(kind, {}), key=lambda c: self.token[c])
-        }
+    def token(self, trial: str, side: str) -> str:
+        """The opaque name of one side ('left', 'right') or of the note of a trial."""
+        mac = hmac.new(self.key, f"{self.spec['id']}:{trial}:{side}".encode(), hashlib.sha256)
+        return mac.hexdigest()[:24]
 
     def public_spec(self) -> dict:
         """What the participant page may see of the spec."""
         s = self.spec
-        clips = []
-        for clip in s["clips"]:
-            c = {
+        clips = [
+            {
                 "id": clip["id"],
                 "frames": clip["frames"],
                 "seconds": clip["seconds"],
                 "audio": f"stimuli/{clip['id']}/audio{PurePosixPath(clip['audio']).suffix}",
-                "motion": self._urls(clip, "motion", ".f32"),
                 "marking": clip["marking"],
             }
-            if clip.get("video"):
-                c["video"] = self._urls(clip, "video", ".webm")
-            clips.append(c)
+            for clip in s["clips"]
+        ]
         return {
             "format": s["format"],
             "id": s["id"],
@@ -89,7 +78,7 @@ class Blinding:
             "scale": s["scale"],
             "texts": s.get("texts", {}),
             "recruitment": {"mode": s["recruitment"]["mode"]},
-            "checks": s.get("checks", {}),
+            "checks": {"audioCheck": s.get("checks", {}).get("audioCheck", False)},
             "display": s.get("display", {}),
             "stimuli": s.get("stimuli", "live"),
             "life": s.get("life", {}),
@@ -98,17 +87,36 @@ class Blinding:
         }
 
     def schedule(self, sched: list[dict]) -> list[dict]:
-        """A participant's schedule as the page sees it: conditions as tokens, no contrast or side bookkeeping."""
-        out = []
-        for t in sched:
-            p = {k: t[k] for k in PUBLIC_TRIAL if k in t}
-            p["left"], p["right"] = self.token[t["left"]], self.token[t["right"]]
-            out.append(p)
-        return out
+        """A participant's schedule as the page sees it: every trial alike, {id, clip, left, right, note}, its
+        three names opaque and its own (no kind, condition, expected answer, contrast or side bookkeeping)."""
+        return [{"id": t["id"], "clip": t["clip"], **{k: self.token(t["id"], k) for k in SIDES}} for t in sched]
+
+    def trial_file(self, sched: list[dict], trial: str, name: str) -> tuple[dict, str, str] | None:
+        """What stimuli/t/<trial>/<name> of this participant's schedule shows: (the trial as stored, the side
+        'left'|'right'|'note', the extension), or None when the name is not one of the trial's."""
+        t = next((x for x in sched if x["id"] == trial), None)
+        stem, dot, ext = name.partition(".")
+        if t is None or not dot:
+            return None
+        side = next((k for k in SIDES if hmac.compare_digest(self.token(trial, k), stem)), None)
+        if side is None or (side == "note") != (ext == "png") or ext not in ("f32", "webm", "png"):
+            return None
+        return t, side, ext
+
+    def condition_file(self, trial: dict, side: str, ext: str) -> str | None:
+        """The study folder's file of one side of a stored trial (motion .f32 or video .webm), or None."""
+        kind = {"f32": "motion", "webm": "video"}[ext]
+        return self.clips[trial["clip"]].get(kind, {}).get(trial[side])
 
     def stimulus(self, path: str) -> str | None:
-        """The study folder's file behind a public stimulus path (clip/name), or None."""
-        return self.files.get(path)
+        """The study folder's file behind a public clip path (clip/audio.ext), or None."""
+        return self.audio.get(path)
+
+
+def serial_of(trial: str) -> int | None:
+    """The participant serial a trial id names (schedule.trial_id), or None for a malformed id."""
+    m = TRIAL_ID.fullmatch(trial)
+    return int(m.group(1)) if m else None
 
 
 def heartbeat_seconds(spec: dict) -> int:

@@ -8,6 +8,11 @@ no schedule), responses (one row per participant and trial; its body as received
 server's time since the previous answer and whether that was shorter than the trial's minimum). Assignment, ends
 and releases are serialised: a lock in this process and, on PostgreSQL, a transaction-level advisory lock, so that
 several server processes on one database keep the balance.
+
+A busy database (another process holding its write lock, a lock wait on PostgreSQL, a full pool) or a full disk
+makes a call fail within BUSY_SECONDS with sqlalchemy's OperationalError or TimeoutError, or Busy: the server
+answers 503 with Retry-After (s2m.study.server), never a plain 500 after half a minute, and nothing is acknowledged
+that was not committed.
 """
 
 from __future__ import annotations
@@ -22,7 +27,14 @@ from sqlalchemy.exc import IntegrityError
 
 from s2m.study import schedule
 from s2m.study.balance import add_balance, balance_delta, balance_keys, moved, write_balance
+from s2m.study.jsonbody import well_formed
 from s2m.study.tables import COUNTING, active_by_time, assignments, balance, md, participants, responses
+
+BUSY_SECONDS = 3  # the longest a request waits for a lock (SQLite's busy timeout, PostgreSQL's lock_timeout)
+
+
+class Busy(Exception):
+    """The database could not be written within BUSY_SECONDS; try again."""
 
 
 def token_hash(token: str) -> str:
@@ -38,7 +50,7 @@ class Store:
         self.url = url
         self.sqlite = url.startswith("sqlite")
         if self.sqlite:
-            self.engine = create_engine(url, connect_args={"timeout": 30, "check_same_thread": False})
+            self.engine = create_engine(url, connect_args={"timeout": BUSY_SECONDS, "check_same_thread": False})
 
             @event.listens_for(self.engine, "connect")
             def _pragmas(conn, _):
@@ -46,11 +58,19 @@ class Store:
                 cur.execute("PRAGMA journal_mode=WAL")
                 cur.execute("PRAGMA synchronous=FULL")  # a committed trial is on disk before it is acknowledged
                 cur.execute("PRAGMA foreign_keys=ON")
-                cur.execute("PRAGMA busy_timeout=30000")
+                cur.execute(f"PRAGMA busy_timeout={1000 * BUSY_SECONDS}")
                 cur.close()
 
         else:
-            self.engine = create_engine(url, pool_size=10, max_overflow=20, pool_pre_ping=True)
+            waits = f"-c lock_timeout={1000 * BUSY_SECONDS} -c statement_timeout={2000 * BUSY_SECONDS}"
+            self.engine = create_engine(
+                url,
+                pool_size=10,
+                max_overflow=20,
+                pool_pre_ping=True,
+                pool_timeout=BUSY_SECONDS,
+                connect_args={"options": waits, "connect_timeout": BUSY_SECONDS},
+            )
         md.create_all(self.engine)
         self._upgrade()
         self.lock = threading.Lock()
@@ -78,7 +98,15 @@ class Store:
 
         Reads one balance row per item (not the study's assignments): the cost does not grow with participants."""
         now = time.time()
-        with self.lock, self.engine.begin() as c:
+        if not self.lock.acquire(timeout=BUSY_SECONDS):
+            raise Busy()
+        try:
+            return self._create(spec, now, pid=pid, mode=mode, token=token, prolific=prolific, ua=ua)
+        finally:
+            self.lock.release()
+
+    def _create(self, spec: dict, now: float, *, pid: str, mode: str, token: str, prolific, ua: str) -> dict:
+        with self.engine.begin() as c:
             self._serialise(c, spec["id"])
             if c.execute(
                 select(participants.c.id).where(participants.c.study == spec["id"], participants.c.pid == pid)
@@ -185,6 +213,20 @@ class Store:
         )
         add_balance(c, spec["id"], {**balance_delta(stale, -1), **moved("active", "expired", len(stale))})
 
+    def participant_by_pid(self, study: str, pid: str) -> dict | None:
+        with self.engine.connect() as c:
+            r = c.execute(
+                select(participants).where(participants.c.study == study, participants.c.pid == pid)
+            ).mappings()
+            return dict(r.first() or {}) or None
+
+    def schedule_of(self, study: str, serial: int) -> list[dict] | None:
+        """The schedule of a study's participant by serial (what its stimulus URLs name), or None."""
+        with self.engine.connect() as c:
+            return c.execute(
+                select(participants.c.schedule).where(participants.c.study == study, participants.c.serial == serial)
+            ).scalar()
+
     def participant_by_token(self, token: str) -> dict | None:
         with self.engine.connect() as c:
             r = c.execute(select(participants).where(participants.c.token_hash == token_hash(token))).mappings().first()
@@ -282,6 +324,9 @@ class Store:
         return {"participants": by, "answers": answers, "shown": shown}
 
     def export(self, study: str) -> dict:
+        """Every participant of the study with their answers. Text that UTF-8 cannot encode (lone surrogates, in rows
+        stored before the server made bodies well formed) is exported as U+FFFD, the database left as it is;
+        repairedAnswers counts those answers."""
         with self.engine.connect() as c:
             ps = [
                 dict(r)
@@ -296,10 +341,14 @@ class Store:
                 .order_by(responses.c.id)
             ).mappings()
             by: dict[int, list] = {}
+            repaired = 0
             for r in rs:
+                raw = json.loads(r["body"])
+                body = well_formed(raw)  # a row stored before bodies were made well formed
+                repaired += body != raw
                 by.setdefault(r["participant"], []).append(
                     {
-                        **json.loads(r["body"]),
+                        **body,
                         "savedAt": r["created"],
                         "serverMs": r["server_ms"],
                         "tooFast": r["too_fast"],
@@ -308,4 +357,4 @@ class Store:
         for p in ps:
             p.pop("token_hash", None)
             p["responses"] = by.get(p["id"], [])
-        return {"study": study, "participants": ps}
+        return {"study": study, "participants": ps, "repairedAnswers": repaired}

@@ -40,6 +40,41 @@ class Buckets:
             return ok
 
 
+class Backoff:
+    """Wrong passwords per account: after `free` failures in a row, one try per `spacing` seconds (10 a minute),
+    the next one refused unchecked (so a guess costs the wait, whatever it is); a right password clears the count,
+    and `forget` seconds of quiet forgive the failures."""
+
+    def __init__(self, free: int = 5, spacing: float = 6.0, forget: float = 900.0):
+        self.free, self.spacing, self.forget = free, spacing, forget
+        self.state: dict[str, tuple[int, float]] = {}  # account → (failures in a row, time of the last try)
+        self.lock = threading.Lock()
+        self.clock = time.monotonic
+
+    def wait(self, account: str) -> float:
+        """Seconds before this account may try again (0: now); a try counts from here."""
+        now = self.clock()
+        with self.lock:
+            fails, last = self.state.get(account, (0, 0.0))
+            if fails and now - last > self.forget:
+                fails = 0
+            left = self.spacing - (now - last) if fails >= self.free else 0.0
+            if left > 0:
+                return left
+            self.state[account] = (fails, now)
+            return 0.0
+
+    def failed(self, account: str) -> int:
+        with self.lock:
+            fails, last = self.state.get(account, (0, self.clock()))
+            self.state[account] = (fails + 1, last)
+            return fails + 1
+
+    def succeeded(self, account: str) -> None:
+        with self.lock:
+            self.state.pop(account, None)
+
+
 class BodyTooLarge(Exception):
     pass
 

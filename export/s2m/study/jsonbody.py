@@ -1,6 +1,7 @@
 """A request body as JSON, or BadBody naming what is wrong with it: every number finite and of bounded size, the
-nesting bounded (contracts/study.json "limits"), so nothing a client sends can reach the database or the export
-as NaN, Infinity, a 5,000-digit integer or a structure that exhausts the parser's stack."""
+nesting bounded (contracts/study.json "limits"), every string valid Unicode, so nothing a client sends can reach the
+database or the export as NaN, Infinity, a 5,000-digit integer, a lone UTF-16 surrogate or a structure that exhausts
+the parser's stack. Every step is linear in the body: a 64 KB body of any shape is read in milliseconds."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ import re
 
 from s2m.study.spec import study_contract
 
-_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
-_BRACKET = re.compile(r"[\[\]{}]")
+_SPECIAL = re.compile(r'["\\\[\]{}]')  # what changes the nesting scanner's state; everything else is skipped
+_SURROGATE = re.compile("[\ud800-\udfff]")
 
 
 class BadBody(ValueError):
@@ -39,16 +40,46 @@ def _bounded_int(digits: int):
 
 
 def nesting(text: str) -> int:
-    """The deepest nesting of arrays and objects in a JSON text (brackets inside strings do not count)."""
+    """The deepest nesting of arrays and objects in a JSON text (brackets inside strings do not count).
+
+    One pass over the characters that matter (quotes, backslashes, brackets): linear in the text, whatever its
+    shape (a regex that matches whole strings backtracks quadratically on a body of escaped quotes)."""
     deepest = level = 0
-    for ch in _BRACKET.findall(_STRING.sub("", text)):
-        level += 1 if ch in "[{" else -1
-        deepest = max(deepest, level)
+    in_string = False
+    escaped_at = -1  # the position of the character a backslash escapes
+    for m in _SPECIAL.finditer(text):
+        ch = m.group()
+        if in_string:
+            if m.start() == escaped_at:
+                continue  # an escaped quote or backslash is part of the string
+            if ch == "\\":
+                escaped_at = m.start() + 1
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            level += 1
+            deepest = max(deepest, level)
+        elif ch in "]}":
+            level -= 1
     return deepest
 
 
+def well_formed(value):
+    """value with every lone UTF-16 surrogate in its strings (JSON's "\\ud800", which UTF-8 cannot encode) replaced
+    by U+FFFD: the answer is kept, and the database, the CSV and the JSON export can always write it."""
+    if isinstance(value, str):
+        return _SURROGATE.sub("\ufffd", value)
+    if isinstance(value, list):
+        return [well_formed(v) for v in value]
+    if isinstance(value, dict):
+        return {well_formed(k): well_formed(v) for k, v in value.items()}
+    return value
+
+
 def parse(raw: bytes) -> object:
-    """The JSON value of raw (an empty body is {}); raises BadBody."""
+    """The JSON value of raw (an empty body is {}), its strings well formed; raises BadBody."""
     limits = study_contract()["limits"]
     if not raw:
         return {}
@@ -59,7 +90,7 @@ def parse(raw: bytes) -> object:
     if nesting(text) > limits["depth"]:
         raise BadBody(f"the request body is nested deeper than {limits['depth']} levels")
     try:
-        return json.loads(
+        value = json.loads(
             text,
             parse_constant=_no_constant,
             parse_float=_finite_float,
@@ -69,3 +100,4 @@ def parse(raw: bytes) -> object:
         raise
     except (ValueError, RecursionError) as e:
         raise BadBody(f"the request body is not valid JSON ({str(e)[:80]})") from None
+    return well_formed(value)

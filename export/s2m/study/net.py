@@ -1,5 +1,5 @@
 """The study server's network edge: which proxy's forwarded headers are believed, which host names it answers
-to, and the uvicorn settings that bound what a slow or idle client can hold (headers, bodies, connections).
+to. What a slow, idle or flooding client can hold is bounded by the connection protocol (s2m.study.conn).
 
 Forwarded headers (X-Forwarded-For, X-Forwarded-Proto) are read only when the TCP peer is a trusted proxy; the
 client is then the right-most address of X-Forwarded-For that is not itself a trusted proxy (the one the nearest
@@ -11,11 +11,6 @@ from __future__ import annotations
 import ipaddress
 import json
 from urllib.parse import urlsplit
-
-import uvicorn
-from uvicorn.protocols.http.h11_impl import H11Protocol
-
-from s2m.study.spec import study_contract
 
 LOOPBACK_NAMES = frozenset({"localhost", "127.0.0.1", "[::1]"})
 
@@ -37,7 +32,7 @@ def networks(addresses: tuple[str, ...]) -> tuple[ipaddress.IPv4Network | ipaddr
     return tuple(out)
 
 
-def _in(address: str, nets) -> bool:
+def in_networks(address: str, nets) -> bool:
     try:
         ip = ipaddress.ip_address(address.strip().strip("[]"))
     except ValueError:
@@ -49,7 +44,7 @@ def forwarded_client(xff: str, nets) -> str | None:
     """The right-most address in X-Forwarded-For that is not a trusted proxy (None when the header is empty)."""
     hops = [h.strip() for h in xff.split(",") if h.strip()]
     for h in reversed(hops):
-        if not _in(h, nets):
+        if not in_networks(h, nets):
             return h
     return hops[0] if hops else None
 
@@ -62,7 +57,7 @@ class ProxyHeaders:
 
     async def __call__(self, scope, receive, send):
         peer = scope.get("client")
-        if scope["type"] == "http" and self.nets and peer and _in(peer[0], self.nets):
+        if scope["type"] == "http" and self.nets and peer and in_networks(peer[0], self.nets):
             headers = [(k.lower(), v.decode("latin-1")) for k, v in scope["headers"]]
             xff = ",".join(v for k, v in headers if k == b"x-forwarded-for")
             proto = [v.split(",")[-1].strip().lower() for k, v in headers if k == b"x-forwarded-proto"]
@@ -90,9 +85,25 @@ def hostname(host_header: str) -> str:
     return h.rsplit(":", 1)[0].rstrip(".") if h.count(":") == 1 else h.rstrip(".")
 
 
-def allowed_hosts(origins: tuple[str, ...]) -> frozenset[str]:
-    """The host names the server answers to: loopback's, and the names of the researcher's --origin values."""
-    return LOOPBACK_NAMES | {hostname(urlsplit(o).netloc) for o in origins}
+def bind_name(bind: str | None) -> str | None:
+    """The Host name that reaches a server bound to `bind`: the address itself when it is one address (127.0.0.3,
+    ::1 as [::1]), None for a name or a wildcard (0.0.0.0, ::), which are reached by the names in --origin."""
+    if not bind:
+        return None
+    try:
+        ip = ipaddress.ip_address(bind.strip("[]"))
+    except ValueError:
+        return None
+    if ip.is_unspecified:
+        return None
+    return f"[{ip.compressed}]" if ip.version == 6 else ip.compressed
+
+
+def allowed_hosts(origins: tuple[str, ...], bind: str | None = None) -> frozenset[str]:
+    """The host names the server answers to: loopback's, the address it is bound to (an IP literal is no DNS name
+    a rebinding page could use), and the names of the researcher's --origin values."""
+    own = {n} if (n := bind_name(bind)) else set()
+    return LOOPBACK_NAMES | own | {hostname(urlsplit(o).netloc) for o in origins}
 
 
 def is_loopback(bind: str) -> bool:
@@ -135,82 +146,3 @@ class HostGuard:
             }
         )
         await send({"type": "http.response.body", "body": body})
-
-
-def deadline_protocol(header_seconds: float) -> type[H11Protocol]:
-    """uvicorn's h11 protocol, closing a connection that has not sent a whole request head within header_seconds
-    of opening (or of its previous response): idle and half-open connections do not pile up."""
-
-    class HeaderDeadline(H11Protocol):
-        timer = None
-
-        def _arm(self) -> None:
-            if self.timer is None:
-                self.timer = self.loop.call_later(header_seconds, self._expire)
-
-        def _disarm(self) -> None:
-            if self.timer is not None:
-                self.timer.cancel()
-                self.timer = None
-
-        def _waiting(self) -> bool:
-            return self.cycle is None or self.cycle.response_complete
-
-        def _expire(self) -> None:
-            self.timer = None
-            if self._waiting() and not self.transport.is_closing():
-                self.transport.close()
-
-        def connection_made(self, transport) -> None:
-            super().connection_made(transport)
-            self._arm()
-
-        def data_received(self, data: bytes) -> None:
-            if self._waiting():
-                self._arm()
-            super().data_received(data)
-            if not self._waiting():
-                self._disarm()
-
-        def on_response_complete(self) -> None:
-            super().on_response_complete()
-            if self._waiting() and not self.transport.is_closing():
-                self._arm()
-
-        def connection_lost(self, exc) -> None:
-            self._disarm()
-            super().connection_lost(exc)
-
-    return HeaderDeadline
-
-
-def server_config(
-    app,
-    *,
-    host: str,
-    port: int,
-    header_seconds: float | None = None,
-    keep_alive_seconds: int = 15,
-    max_connections: int = 1000,
-    backlog: int = 2048,
-    log_level: str = "warning",
-) -> uvicorn.Config:
-    """The uvicorn settings `serve` runs with (and the tests): request heads of at most 16 KB sent within
-    header_seconds, idle keep-alive connections closed after keep_alive_seconds, and above max_connections open
-    connections a new request is answered 503 at once. Forwarded headers are the app's (ProxyHeaders), not uvicorn's."""
-    limits = study_contract()["limits"]
-    return uvicorn.Config(
-        app,
-        host=host,
-        port=port,
-        http=deadline_protocol(header_seconds or limits["headerSeconds"]),
-        ws="none",
-        lifespan="off",
-        timeout_keep_alive=keep_alive_seconds,
-        h11_max_incomplete_event_size=16 * 1024,
-        limit_concurrency=max_connections,
-        backlog=backlog,
-        proxy_headers=False,
-        server_header=False,
-        log_level=log_level,
-    )

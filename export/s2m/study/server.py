@@ -8,32 +8,36 @@ API (JSON; the session token in the X-Study-Token header, never in a URL):
   POST /api/trials           one answer (contracts/study.json "submission"); the same body again → 200 duplicate
   POST /api/heartbeat        the open page is still there: the slot's silence starts again
   POST /api/finish           after the last trial → the completion (or screen-out) code and the redirect
-  GET  /stimuli/<clip>/<token>.f32|.webm, /stimuli/<clip>/audio.*   the stimuli under their blinded names
+  GET  /stimuli/t/<trial>/<token>.f32|.webm|.png, /stimuli/<clip>/audio.*   the stimuli under the trial's own
+                             opaque names, and each clip's audio (s2m.study.stimuli)
   GET  /admin, /admin/export.csv, /admin/export.json, /admin/status.json, /admin/spec.json, /admin/stimuli/…
-                             behind HTTP Basic (the password)
-An expired session answers 410 {error, expired, code, redirect}. Every request passes the network edge first
-(s2m.study.net): forwarded headers only from trusted proxies, and only the study's host names."""
+                             behind HTTP Basic (the password; s2m.study.admin)
+An expired session answers 410 {error, expired, code, redirect}; a busy or full database 503 with Retry-After.
+Attention checks are scored here, at /api/finish: nothing the page is sent says which trial is one or what it
+expects (s2m.study.blind, s2m.study.notes). Every request passes the network edge first (s2m.study.net):
+forwarded headers only from trusted proxies, only the study's host names, and the page's files rate-limited."""
 
 from __future__ import annotations
 
-import base64
-import hmac
+import logging
 import secrets
 import time
 from pathlib import Path
 
 from jsonschema import Draft202012Validator
+from sqlalchemy.exc import OperationalError
+from sqlalchemy.exc import TimeoutError as PoolTimeout
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.middleware import Middleware
 from starlette.requests import Request
-from starlette.responses import FileResponse, HTMLResponse, JSONResponse, PlainTextResponse, Response
+from starlette.responses import JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from s2m.study import export as export_mod
+from s2m.study.admin import Admin
 from s2m.study.blind import Blinding, study_key
-from s2m.study.db import Conflict, Store
+from s2m.study.db import Busy, Conflict, Store
 from s2m.study.guard import (
     PROLIFIC_KEYS,
     TOKEN,
@@ -47,7 +51,9 @@ from s2m.study.guard import (
 from s2m.study.jsonbody import BadBody, parse
 from s2m.study.net import HostGuard, ProxyHeaders, allowed_hosts, check_origin
 from s2m.study.spec import min_trial_ms, study_contract
+from s2m.study.stimuli import FileRate, Stimuli
 
+log = logging.getLogger("s2m.study")
 NO_STORE = {"Cache-Control": "no-store", "X-Content-Type-Options": "nosniff", "Referrer-Policy": "no-referrer"}
 
 
@@ -79,11 +85,15 @@ def answers(handler):
 
 
 class Study:
-    """One study's participant API and researcher's views on a Store."""
+    """One study's participant API on a Store."""
 
-    def __init__(self, spec, folder, store, *, password, rate_ip, rate_token, origins, body_seconds):
+    no_store = NO_STORE
+    refuse = staticmethod(error)
+    answers = staticmethod(answers)
+
+    def __init__(self, spec, folder, store, *, rate_ip, rate_token, origins, body_seconds):
         c = study_contract()
-        self.spec, self.folder, self.store, self.password, self.origins = spec, Path(folder), store, password, origins
+        self.spec, self.folder, self.store, self.origins = spec, Path(folder), store, origins
         self.cap, self.header = c["limits"]["bodyBytes"], c["tokenHeader"]
         self.body_seconds = body_seconds or c["limits"]["bodySeconds"]
         self.submission = Draft202012Validator(c["submission"])
@@ -93,6 +103,20 @@ class Study:
         self.timeout = 60 * spec["slotTimeoutMinutes"]
         self.blind = Blinding(spec, study_key(self.folder))
         self.clips = {clip["id"]: clip for clip in spec["clips"]}
+
+    async def db(self, fn, *args, **kw):
+        """fn(*args) of the Store in a worker thread; a busy or full database is a 503 with Retry-After, at once."""
+        try:
+            return await run_in_threadpool(fn, *args, **kw)
+        except (OperationalError, PoolTimeout, Busy) as e:
+            log.warning("study database busy or failing: %s", str(e).splitlines()[0][:200] if str(e) else type(e))
+            raise Problem(
+                error(
+                    503,
+                    "The study's database is busy; nothing was lost, and the page sends this again in a few seconds.",
+                    **{"Retry-After": "3"},
+                )
+            ) from None
 
     # — checks every participant request passes —
     def state(self, p: dict, answered: dict) -> dict:
@@ -140,7 +164,7 @@ class Study:
         if not token:
             raise Problem(error(401, f"The session token is missing (the {self.header} header)."))
         self.limit_address(request)
-        p = await run_in_threadpool(self.store.participant_by_token, token) if TOKEN.fullmatch(token) else None
+        p = await self.db(self.store.participant_by_token, token) if TOKEN.fullmatch(token) else None
         if p is None or p["study"] != self.spec["id"]:
             raise Problem(error(401, "The session token is not valid for this study."))
         if self.token_buckets is not None and not self.token_buckets.allow(p["id"]):
@@ -148,7 +172,7 @@ class Study:
                 error(429, "Too many requests from this participant; wait a few seconds.", **{"Retry-After": "5"})
             )
         if p["status"] == "active" and time.time() - p["last_seen"] > self.timeout:
-            await run_in_threadpool(self.store.finish, p["id"], "expired", None)
+            await self.db(self.store.finish, p["id"], "expired", None)
             p["status"] = "expired"
         if p["status"] == "expired":
             raise Problem(self.expired())
@@ -183,9 +207,7 @@ class Study:
     async def post_session(self, request: Request) -> Response:
         if request.headers.get(self.header):
             p = await self.participant(request)
-            return JSONResponse(
-                {"state": self.state(p, await run_in_threadpool(self.store.answered, p["id"]))}, headers=NO_STORE
-            )
+            return JSONResponse({"state": self.state(p, await self.db(self.store.answered, p["id"]))}, headers=NO_STORE)
         self.limit_address(request)
         body = await self.body(request)
         if not isinstance(body, dict):
@@ -193,7 +215,7 @@ class Study:
         pid, prolific = self.recruit(body.get("prolific"))
         token = secrets.token_urlsafe(32)
         try:
-            p = await run_in_threadpool(
+            p = await self.db(
                 self.store.create_participant,
                 self.spec,
                 pid=pid,
@@ -203,12 +225,25 @@ class Study:
                 ua=request.headers.get("user-agent", ""),
             )
         except Conflict:
-            return error(
-                409,
-                "This Prolific ID has already started the study in another session; continue in "
-                "the browser where you started it (your answers there are kept).",
-            )
+            return await self.known(pid)
         return JSONResponse({"token": token, "state": self.state(p, {})}, status_code=201, headers=NO_STORE)
+
+    async def known(self, pid: str) -> Response:
+        """A new session for a Prolific ID that has one already: the timed-out page if that one expired (or has
+        been silent past the timeout), else where its answers are."""
+        p = await self.db(self.store.participant_by_pid, self.spec["id"], pid)
+        if p is not None and p["status"] == "active" and time.time() - p["last_seen"] > self.timeout:
+            await self.db(self.store.finish, p["id"], "expired", None)
+            p["status"] = "expired"
+        if p is not None and p["status"] == "expired":
+            return self.expired()
+        if p is not None and p["status"] != "active":
+            return error(409, "This Prolific ID has already finished the study; thank you for taking part.")
+        return error(
+            409,
+            "This Prolific ID has already started the study in another session; continue in "
+            "the browser where you started it (your answers there are kept).",
+        )
 
     def recruit(self, prolific) -> tuple[str, dict | None]:
         """The participant id and Prolific parameters of a new session (Prolific's, checked, or an anonymous one)."""
@@ -224,9 +259,7 @@ class Study:
 
     async def get_state(self, request: Request) -> Response:
         p = await self.participant(request)
-        return JSONResponse(
-            {"state": self.state(p, await run_in_threadpool(self.store.answered, p["id"]))}, headers=NO_STORE
-        )
+        return JSONResponse({"state": self.state(p, await self.db(self.store.answered, p["id"]))}, headers=NO_STORE)
 
     async def post_trial(self, request: Request) -> Response:
         p = await self.participant(request)
@@ -244,7 +277,7 @@ class Study:
         if body["choice"] not in self.allowed:
             return error(422, f"{body['choice']!r} is not on this study's {self.spec['scale']}-level scale.")
         least = min_trial_ms(self.spec, self.clips[trial["clip"]])
-        outcome = await run_in_threadpool(self.store.save_response, p["id"], body, least)
+        outcome = await self.db(self.store.save_response, p["id"], body, least)
         if outcome == "closed":
             return error(409, "This participation is finished; no more answers are taken.")
         if outcome == "conflict":
@@ -255,13 +288,13 @@ class Study:
         p = await self.participant(request)
         self.same_origin(request)
         if p["status"] == "active":
-            await run_in_threadpool(self.store.touch, p["id"])
+            await self.db(self.store.touch, p["id"])
         return JSONResponse({"status": p["status"]}, headers=NO_STORE)
 
     async def post_finish(self, request: Request) -> Response:
         p = await self.participant(request)
         self.same_origin(request)
-        answered = await run_in_threadpool(self.store.answered, p["id"])
+        answered = await self.db(self.store.answered, p["id"])
         missing = [t["id"] for t in p["schedule"] if t["id"] not in answered]
         if missing:
             return error(409, f"{len(missing)} trial(s) are not answered yet ({', '.join(missing[:5])}).")
@@ -270,67 +303,10 @@ class Study:
             passed = all(side(answered[t["id"]]["choice"]) == t["expect"] for t in checks)
             status = "completed" if passed else "screened_out"
             code = self.spec["completion"]["success" if passed else "screenout"]
-            await run_in_threadpool(self.store.finish, p["id"], status, code)
-            p = await run_in_threadpool(self.store.participant_by_token, request.headers[self.header])
+            await self.db(self.store.finish, p["id"], status, code)
+            p = await self.db(self.store.participant_by_token, request.headers[self.header])
         redirect = self.spec["completion"].get("redirect", "").replace("{code}", p["code"] or "")
         return JSONResponse({"status": p["status"], "code": p["code"], "redirect": redirect or None}, headers=NO_STORE)
-
-    async def stimulus(self, request: Request) -> Response:
-        rel = self.blind.stimulus(f"{request.path_params['clip']}/{request.path_params['name']}")
-        if rel is None:
-            return error(404, "No such stimulus.")
-        return FileResponse(self.folder / rel)
-
-    # — the researcher's views —
-    def admin_ok(self, request: Request) -> bool:
-        auth = request.headers.get("authorization", "")
-        if not auth.startswith("Basic "):
-            return False
-        try:
-            _, _, given = base64.b64decode(auth[6:]).decode().partition(":")
-        except (ValueError, UnicodeDecodeError):
-            return False
-        return hmac.compare_digest(given.encode(), self.password.encode())
-
-    def admin(self, handler):
-        async def wrapped(request: Request) -> Response:
-            self.limit_address(request)
-            if not self.admin_ok(request):
-                return PlainTextResponse(
-                    "The researcher's pages need the study password.",
-                    status_code=401,
-                    headers={**NO_STORE, "WWW-Authenticate": 'Basic realm="s2m study"'},
-                )
-            return await handler(request)
-
-        return answers(wrapped)
-
-    async def export_json(self, request: Request) -> Response:
-        return JSONResponse(await run_in_threadpool(self.store.export, self.spec["id"]), headers=NO_STORE)
-
-    async def export_csv(self, request: Request) -> Response:
-        data = await run_in_threadpool(self.store.export, self.spec["id"])
-        return PlainTextResponse(export_mod.tidy_csv(self.spec, data), media_type="text/csv", headers=NO_STORE)
-
-    async def status(self) -> dict:
-        return export_mod.status(self.spec, await run_in_threadpool(self.store.status, self.spec["id"]))
-
-    async def status_json(self, request: Request) -> Response:
-        return JSONResponse(await self.status(), headers=NO_STORE)
-
-    async def dashboard(self, request: Request) -> Response:
-        return HTMLResponse(export_mod.dashboard_html(self.spec, await self.status()), headers=NO_STORE)
-
-    async def spec_json(self, request: Request) -> Response:
-        """The whole spec, real condition ids and all (what `npm run study -- render` reads)."""
-        return JSONResponse(self.spec, headers=NO_STORE)
-
-    async def raw_stimulus(self, request: Request) -> Response:
-        root = (self.folder / "stimuli").resolve()
-        path = (root / request.path_params["path"]).resolve()
-        if not path.is_relative_to(root) or not path.is_file():
-            return error(404, "No such stimulus.")
-        return FileResponse(path, headers=NO_STORE)
 
     def routes(self) -> list:
         a = answers
@@ -341,13 +317,6 @@ class Study:
             Route("/api/trials", a(self.post_trial), methods=["POST"]),
             Route("/api/heartbeat", a(self.post_heartbeat), methods=["POST"]),
             Route("/api/finish", a(self.post_finish), methods=["POST"]),
-            Route("/stimuli/{clip}/{name}", self.stimulus),
-            Route("/admin", self.admin(self.dashboard)),
-            Route("/admin/export.json", self.admin(self.export_json)),
-            Route("/admin/export.csv", self.admin(self.export_csv)),
-            Route("/admin/status.json", self.admin(self.status_json)),
-            Route("/admin/spec.json", self.admin(self.spec_json)),
-            Route("/admin/stimuli/{path:path}", self.admin(self.raw_stimulus)),
         ]
 
 
@@ -369,30 +338,34 @@ def make_app(
     dist: Path | None = None,
     rate_ip: tuple[float, float] | None = (20, 120),
     rate_token: tuple[float, float] | None = (10, 40),
+    rate_files: tuple[float, float] | None = (10, 200),
     origins: tuple[str, ...] = (),
     trusted_proxies: tuple[str, ...] = (),
     body_seconds: float | None = None,
+    bind: str | None = None,
 ) -> Starlette:
     """The study's ASGI app. origins: the page's public origins (scheme://host[:port]); the server answers to their
-    host names and loopback's. trusted_proxies: addresses or networks whose X-Forwarded-For/-Proto are believed.
-    body_seconds: the time a client has to send a request's whole body (contracts/study.json limits)."""
+    host names, loopback's and the address it is bound to (bind). trusted_proxies: addresses or networks whose
+    X-Forwarded-For/-Proto are believed. rate_*: (requests per second, burst) per address for the API, per session,
+    and for the stimuli and the page's files (None: no limit). body_seconds: the time a client has to send a
+    request's whole body (contracts/study.json limits)."""
     origins = tuple(check_origin(o) for o in origins)
     study = Study(
-        spec,
-        folder,
-        store,
-        password=password,
-        rate_ip=rate_ip,
-        rate_token=rate_token,
-        origins=origins,
-        body_seconds=body_seconds,
+        spec, folder, store, rate_ip=rate_ip, rate_token=rate_token, origins=origins, body_seconds=body_seconds
     )
+    admin, stimuli = Admin(study, password), Stimuli(study)
+    routes = study.routes() + [
+        Route("/" + study_contract()["trialFile"], answers(stimuli.trial_file)),
+        Route("/stimuli/{clip}/{name}", answers(stimuli.clip_audio)),
+        *(Route(path, handler) for path, handler in admin.routes()),
+    ]
     app = Starlette(
-        routes=study.routes() + (page_routes(dist) if dist is not None else []),
+        routes=routes + (page_routes(dist) if dist is not None else []),
         middleware=[
             Middleware(ProxyHeaders, trusted=tuple(trusted_proxies)),
-            Middleware(HostGuard, hosts=allowed_hosts(origins)),
+            Middleware(HostGuard, hosts=allowed_hosts(origins, bind)),
+            Middleware(FileRate, rate=rate_files),
         ],
     )
-    app.state.study = study
+    app.state.study, app.state.admin = study, admin
     return app
