@@ -5,12 +5,14 @@ an expired Prolific participant in a new browser. The network-edge attacks are i
 
 import contextlib
 import hashlib
+import io
 import json
 import threading
 import time
 
 import httpx
 import pytest
+from PIL import Image
 from sqlalchemy import text
 from study_helpers import Participant, as_instructed, serving, small_spec
 
@@ -118,7 +120,8 @@ def test_a_lone_surrogate_is_kept_as_u_fffd_and_every_export_works(tmp_path, stu
 
 def bot_view(base: str, http: httpx.Client, p: Participant) -> list[dict]:
     """Everything a script gets from the participant API for each trial: the trial's JSON, and for its sides and its
-    note the status, headers and bytes (not decoded: reading the drawn note is OCR, outside the threat model)."""
+    note the status, headers and bytes (the strategies below read them, and decode the note short of reading its
+    glyphs: template matching and OCR are outside the threat model)."""
     view = []
     for t in p.state["schedule"]:
         files = {}
@@ -130,6 +133,22 @@ def bot_view(base: str, http: httpx.Client, p: Participant) -> list[dict]:
     return view
 
 
+def chunk_lengths(png: bytes) -> list[int]:
+    """The lengths of a PNG's chunks, read from its bytes (no decoding)."""
+    out, i = [], 8
+    while i < len(png):
+        n = int.from_bytes(png[i : i + 4], "big")
+        out.append(n)
+        i += 12 + n
+    return out
+
+
+def drawn_box(png: bytes) -> tuple[int, ...]:
+    """The extent of the note's visible pixels (decoding the image, short of reading its glyphs)."""
+    img = Image.open(io.BytesIO(png))
+    return img.getchannel("A").getbbox() or (0, 0, 0, 0)
+
+
 STRATEGIES = {
     "always left": lambda v: "left",
     "tokens in order": lambda v: "left" if v["trial"]["left"] < v["trial"]["right"] else "right",
@@ -137,6 +156,9 @@ STRATEGIES = {
     "note bytes hash": lambda v: "left" if hashlib.sha256(v["files"]["note"][1]).digest()[0] & 1 else "right",
     "trial position": lambda v: "left" if int(v["trial"]["id"].rsplit("t", 1)[1]) % 2 else "right",
     "header set": lambda v: "left" if len(v["files"]["note"][0]) % 2 else "right",
+    "note chunk lengths": lambda v: "left" if sum(chunk_lengths(v["files"]["note"][1])) % 2 else "right",
+    "drawn box width": lambda v: "left" if (lambda b: b[2] - b[0])(drawn_box(v["files"]["note"][1])) % 2 else "right",
+    "drawn box place": lambda v: "left" if drawn_box(v["files"]["note"][1])[0] % 2 else "right",
 }
 
 
@@ -163,6 +185,7 @@ def test_a_script_that_reads_every_response_scores_at_chance_on_the_checks(tmp_p
             tokens = [v["trial"][k] for v in view for k in ("left", "right", "note")]
             assert len(set(tokens)) == len(tokens)  # no name repeats: the identical pair shows two
             assert {len(v["files"]["note"][1]) for v in view} == {BYTES}
+            assert len({tuple(chunk_lengths(v["files"]["note"][1])) for v in view}) == 1  # one structure for all
             heads = [{k: h for k, h in v["files"][side][0].items() if k != "date"} for v in view for side in ("note",)]
             assert all(h == heads[0] for h in heads)  # the notes' headers are alike
             for v in view:
@@ -175,8 +198,9 @@ def test_a_script_that_reads_every_response_scores_at_chance_on_the_checks(tmp_p
                 assert p.answer(v["trial"]["id"], STRATEGIES["tokens in order"](v)).status_code == 200
             screened += p.finish().json()["status"] == "screened_out"
     assert checks == 200
-    for name, n in hits.items():
-        rate = n / checks  # a blind guess between the two sides: 0.5 ± 0.035 (one standard error)
+    rates = {name: n / checks for name, n in hits.items()}
+    print("checks answered right, per strategy:", {k: round(v, 3) for k, v in rates.items()})
+    for name, rate in rates.items():  # a blind guess between the two sides: 0.5 ± 0.035 (one standard error)
         assert 0.38 < rate < 0.62, f"{name}: {rate:.2f} of the checks"
     # both checks right by chance: a quarter of the bots pass (and none of the old way's all)
     assert 0.6 < screened / 100 < 0.9, screened

@@ -5,12 +5,12 @@
  * no request of the page names a condition; the heartbeat, and a session the server expired ending on its own page.
  */
 import { type ChildProcess, execFileSync, spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { launchChromium } from './harness';
+import { launchChromium, OUT } from './harness';
 
 const py = resolve('.venv/bin/python');
 let server: ChildProcess;
@@ -96,10 +96,14 @@ async function answerTrial(page: Page): Promise<void> {
   });
   // the note image was shown over the pair while it played; what it says is the server's (a check's instruction)
   const note = page.locator('#trial .note').first();
-  await expect(note.getAttribute('src')).resolves.toBe(`stimuli/t/${trial.id}/${trial.note}.png`);
   await expect(note.evaluate((n: HTMLImageElement) => n.complete && n.naturalWidth)).resolves.toBe(720);
   const stored = await seen(trial.id);
   const choice = stored.kind === 'attention' ? stored.expect! : 'left';
+  if (stored.kind === 'attention') {
+    await expect(note.isVisible()).resolves.toBe(true); // shown again once the pair has ended
+    mkdirSync(OUT, { recursive: true });
+    await page.locator('.pair').screenshot({ path: join(OUT, 'study-attention-check.png') });
+  }
   await page.click(`#answers button[data-choice="${choice}"]`);
   await page.waitForFunction((t) => {
     const st = (window as unknown as { __study: StudyPage }).__study;

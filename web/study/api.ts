@@ -68,6 +68,10 @@ export class StudyError extends Error {
 /** The server released this participant's slot after a long silence (410): the study ends here, no reload. */
 export const isExpired = (e: unknown): e is StudyError => e instanceof StudyError && e.status === 410;
 
+/** A refusal that sending the same request again cannot change. */
+const refusedForGood = (e: unknown) =>
+  e instanceof StudyError && e.status >= 400 && e.status < 500 && ![401, 408, 429].includes(e.status);
+
 const tokenKey = (study: string) => `s2m-study:${study}:token`;
 const pendingKey = (study: string) => `s2m-study:${study}:pending`;
 /** How long a busy server is waited for, in all, before the page says so (the answer stays kept). */
@@ -89,21 +93,21 @@ export class Api {
   /** While the server is busy: the seconds the page waits before sending again (a status line may show it). */
   onBusy: (seconds: number) => void = () => {};
 
-  private async call<T>(method: string, path: string, body?: unknown): Promise<T> {
+  private async call<T>(method: string, path: string, body?: unknown, waitIfBusy = true): Promise<T> {
     const headers: Record<string, string> = { 'Content-Type': 'application/json' };
     if (this.token) headers[contract.tokenHeader] = this.token;
     let r: Response | null = null;
     // a dropped connection and a busy server are retried (every request is idempotent: an answer sent twice is
     // stored once)
-    for (let attempt = 0, waited = 0; r === null; attempt++) {
+    for (let drops = 0, waited = 0; r === null; ) {
       try {
         r = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
       } catch {
-        if (attempt >= 3) throw new StudyError('The study server cannot be reached; check your connection.', 0);
-        await sleep(500 * 2 ** attempt);
+        if (drops >= 3) throw new StudyError('The study server cannot be reached; check your connection.', 0);
+        await sleep(500 * 2 ** drops++);
         continue;
       }
-      if ((r.status === 503 || r.status === 429) && waited < BUSY_WAIT_S) {
+      if (waitIfBusy && (r.status === 503 || r.status === 429) && waited < BUSY_WAIT_S) {
         const s = retryAfter(r);
         this.onBusy(s);
         await sleep(1000 * s);
@@ -144,12 +148,18 @@ export class Api {
     return r.state;
   }
 
-  /** Sends an answer, kept in this browser until the server has acknowledged it. */
+  /** Sends an answer, kept in this browser until the server has acknowledged it or refused it for good (a 4xx
+   * other than 401, 408 and 429: sending it again would be refused again). */
   async answer(body: Submission) {
     localStorage.setItem(pendingKey(this.study), JSON.stringify(body));
-    const r = await this.call<{ stored: boolean; duplicate: boolean }>('POST', 'api/trials', body);
-    localStorage.removeItem(pendingKey(this.study));
-    return r;
+    try {
+      const r = await this.call<{ stored: boolean; duplicate: boolean }>('POST', 'api/trials', body);
+      localStorage.removeItem(pendingKey(this.study));
+      return r;
+    } catch (e) {
+      if (refusedForGood(e)) localStorage.removeItem(pendingKey(this.study));
+      throw e;
+    }
   }
 
   /** state with the kept, unacknowledged answer sent (if it is one of this schedule's open trials). */
@@ -161,15 +171,21 @@ export class Api {
       localStorage.removeItem(pendingKey(this.study));
       return state;
     }
-    await this.answer(body);
+    try {
+      await this.answer(body);
+    } catch (e) {
+      if (refusedForGood(e) && !isExpired(e)) return state; // the trial is shown again
+      throw e;
+    }
     const answered = { ...state.answered, [body.trial]: body.choice };
     const next = state.schedule.findIndex((t) => !(t.id in answered));
     return { ...state, answered, next: next < 0 ? state.total : next };
   }
 
-  /** The page is still open: the server keeps the slot (its silence starts again). */
+  /** The page is still open: the server keeps the slot (its silence starts again). A busy server is not waited
+   * for: the next beat comes soon. */
   heartbeat() {
-    return this.call<{ status: string }>('POST', 'api/heartbeat');
+    return this.call<{ status: string }>('POST', 'api/heartbeat', undefined, false);
   }
 
   finish() {

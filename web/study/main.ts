@@ -42,12 +42,18 @@ function expired(e: StudyError): void {
 
 /** Tell the server, while the page is open, that the participant is still here. */
 function keepAlive(api: Api, seconds: number): void {
+  let beating = false; // one beat at a time: a slow server does not pile them up
   const timer = setInterval(() => {
-    api.heartbeat().catch((e) => {
-      if (!isExpired(e)) return; // a missed beat is retried by the next one
-      clearInterval(timer);
-      expired(e);
-    });
+    if (beating) return;
+    beating = true;
+    api
+      .heartbeat()
+      .catch((e) => {
+        if (!isExpired(e)) return; // a missed beat is retried by the next one
+        clearInterval(timer);
+        expired(e);
+      })
+      .finally(() => (beating = false));
   }, seconds * 1000);
 }
 

@@ -13,9 +13,20 @@ import { SeekLog } from './seeks';
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
+/** A stimulus, waited for as the server asks when it is rate-limited (429) or busy (503), a few times. */
+async function stimulus(url: string): Promise<Response> {
+  for (let attempt = 0; ; attempt++) {
+    const r = await fetch(url);
+    if (r.ok) return r;
+    if ((r.status !== 429 && r.status !== 503) || attempt >= 5)
+      throw new Error(`a stimulus is missing (${url}, HTTP ${r.status})`);
+    const s = Number(r.headers.get('Retry-After'));
+    await new Promise((res) => setTimeout(res, 1000 * (Number.isFinite(s) ? Math.min(15, Math.max(1, s)) : 3)));
+  }
+}
+
 async function motionOf(url: string, frames: number): Promise<MotionClip> {
-  const r = await fetch(url);
-  if (!r.ok) throw new Error(`a stimulus is missing (${url}, HTTP ${r.status})`);
+  const r = await stimulus(url);
   const data = new Float32Array(await r.arrayBuffer());
   if (data.length !== frames * 132) throw new Error(`a stimulus is damaged (${url})`);
   return { frames, data };
@@ -89,11 +100,13 @@ function eventLog(audio: HTMLAudioElement): { events: StudyEvent[]; log: Log } {
  * every other trial's is transparent: the page itself cannot tell them apart). */
 async function loadNote(trial: Trial, notes: HTMLImageElement[]): Promise<void> {
   const url = trialFile(trial, 'note', 'png');
+  const image = URL.createObjectURL(await (await stimulus(url)).blob());
   await Promise.all(
     notes.map((n) => {
-      n.src = url;
+      if (n.src.startsWith('blob:')) URL.revokeObjectURL(n.src);
+      n.src = image;
       return n.decode().catch(() => {
-        throw new Error(`a stimulus is missing (${url})`);
+        throw new Error(`a stimulus is damaged (${url})`);
       });
     }),
   );

@@ -35,7 +35,10 @@ class Admin:
         return hmac.compare_digest(given.encode(), self.password.encode())
 
     def refused(self, request: Request) -> Response | None:
-        """Why this request may not see the researcher's pages (a response), or None."""
+        """Why this request may not see the researcher's pages (a response), or None. Only a request that sends a
+        password is a try (a browser's first request, without one, only asks for it)."""
+        if not request.headers.get("authorization"):
+            return self.challenge()
         wait = self.backoff.wait(ACCOUNT)
         if wait > 0:
             secs = math.ceil(wait)
@@ -48,10 +51,12 @@ class Admin:
         if self.password_ok(request):
             self.backoff.succeeded(ACCOUNT)
             return None
-        if request.headers.get("authorization"):
-            n = self.backoff.failed(ACCOUNT)
-            ip = request.client.host if request.client else "?"
-            log.warning("wrong study password from %s (%d in a row)", ip, n)
+        n = self.backoff.failed(ACCOUNT)
+        ip = request.client.host if request.client else "?"
+        log.warning("wrong study password from %s (%d in a row)", ip, n)
+        return self.challenge()
+
+    def challenge(self) -> Response:
         return PlainTextResponse(
             "The researcher's pages need the study password.",
             status_code=401,

@@ -2,9 +2,10 @@
 
 Each trial's two sides and its note are shown under opaque tokens, HMAC-SHA256 of the study's id, the trial's id
 and the side under a secret that lives in the study folder (blind.key, made on first use, never served): the same
-in every server process and restart of one study, different in every trial, so a script cannot tell which
-condition a side shows, that the two sides of the identical pair are one condition, or which trial is an
-attention check (every trial has a note image; only a check's says what to answer, s2m.study.notes). The page gets
+in every server process and restart of one study, different in every trial, so no name tells which condition a
+side shows, that the two sides of the identical pair are one condition, or which trial is an attention check
+(every trial has a note image; only a check's says what to answer, s2m.study.notes; comparing the files' contents
+is another matter, docs/study.md threat model). The page gets
 the public spec (no conditions, contrasts, labels, models, sources or codes, no per-condition files), schedules of
 {id, clip, left, right, note} and stimulus URLs stimuli/t/<trial>/<token>.f32|.webm|.png; the researcher's
 spec.json, database and exports keep the real ids, kinds and expected answers.

@@ -4,9 +4,10 @@
   else the connection is closed: idle and half-open connections do not pile up;
 - a head is at most HEAD_BYTES, counted on the request as parsed, however its bytes arrived (one write or many;
   h11 itself bounds only what is still incomplete): a larger one is answered 431;
-- at most per_address connections are open from one address (a trusted proxy's are not counted: it speaks for
-  many clients), and at most total in all; a connection beyond either is answered 503 with Retry-After at once
-  and closed, so one address that floods the server leaves room for everyone else.
+- at most per_address connections are open from one address (an IPv6 address counts by its /64; a trusted
+  proxy's are not counted: it speaks for many clients, and its own limits apply), and at most total in all; a
+  connection beyond either is answered 503 with Retry-After at once and closed, so one address that floods the
+  server leaves room for everyone else.
 `server_config` is the uvicorn configuration `serve` runs with, and the tests.
 """
 
@@ -19,7 +20,7 @@ import h11
 import uvicorn
 from uvicorn.protocols.http.h11_impl import H11Protocol
 
-from s2m.study.net import in_networks, networks
+from s2m.study.net import address_key, in_networks, networks
 from s2m.study.spec import study_contract
 
 HEAD_BYTES = 16 * 1024
@@ -90,13 +91,14 @@ def guarded_protocol(header_seconds: float, per_address: int, total: int, truste
         def _over_cap(self, address: str) -> str | None:
             if everyone[0] >= total:
                 return "The study server has too many open connections; try again in a few seconds."
-            if per_address and not in_networks(address, nets) and open_from[address] >= per_address:
+            trusted = in_networks(self.client[0], nets) if self.client else False
+            if per_address and not trusted and open_from[address] >= per_address:
                 return f"Too many open connections from this address (at most {per_address}); close some and retry."
             return None
 
         def connection_made(self, transport) -> None:
             super().connection_made(transport)
-            address = self.client[0] if self.client else "?"
+            address = address_key(self.client[0]) if self.client else "?"
             if (why := self._over_cap(address)) is not None:
                 transport.write(plain_response(503, "Service Unavailable", why, Retry_After="10"))
                 transport.close()

@@ -30,7 +30,7 @@ from s2m.study.balance import add_balance, balance_delta, balance_keys, moved, w
 from s2m.study.jsonbody import well_formed
 from s2m.study.tables import COUNTING, active_by_time, assignments, balance, md, participants, responses
 
-BUSY_SECONDS = 3  # the longest a request waits for a lock (SQLite's busy timeout, PostgreSQL's lock_timeout)
+BUSY_SECONDS = 3  # the longest a request waits for a lock (SQLite's busy timeout, PostgreSQL's lock_timeout, the pool)
 
 
 class Busy(Exception):
@@ -62,7 +62,7 @@ class Store:
                 cur.close()
 
         else:
-            waits = f"-c lock_timeout={1000 * BUSY_SECONDS} -c statement_timeout={2000 * BUSY_SECONDS}"
+            waits = f"-c lock_timeout={1000 * BUSY_SECONDS}"  # a lock wait, not a long export, is "busy"
             self.engine = create_engine(
                 url,
                 pool_size=10,

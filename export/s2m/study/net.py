@@ -40,6 +40,20 @@ def in_networks(address: str, nets) -> bool:
     return any(ip in n for n in nets)
 
 
+def address_key(address: str) -> str:
+    """What the per-address limits count by: an IPv4 address itself, an IPv6 address by its /64 (one subscriber's
+    allocation: an attacker holding one has as many addresses as it likes)."""
+    try:
+        ip = ipaddress.ip_address(address.strip().strip("[]"))
+    except ValueError:
+        return address
+    if ip.version == 4:
+        return str(ip)
+    if ip.ipv4_mapped is not None:
+        return str(ip.ipv4_mapped)
+    return str(ipaddress.ip_network(f"{ip}/64", strict=False))
+
+
 def forwarded_client(xff: str, nets) -> str | None:
     """The right-most address in X-Forwarded-For that is not a trusted proxy (None when the header is empty)."""
     hops = [h.strip() for h in xff.split(",") if h.strip()]

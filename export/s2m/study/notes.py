@@ -1,10 +1,15 @@
 """The note image every trial shows over its pair: an attention check's says, in drawn text, which answer to give;
 every other trial's is transparent. The instruction travels only as pixels, so a script that reads the study's API
-(its JSON, its URLs, the sizes of its files) cannot tell which answer a check expects, nor which trial is a check
-by a file's size: every note is a PNG of the same dimensions and the same byte length (an ancillary chunk pads it).
-The drawing varies per trial (phrasing, size, place, colour), seeded by the trial's note token, so the same trial
-always gets the same image and no two checks share one. Reading the drawn text (OCR) is outside what this defends
-(docs/study.md, threat model)."""
+(its JSON, its URLs, its headers, the bytes of its files without decoding the image) cannot tell a check from a
+pair nor learn the answer:
+- every note is the same PNG structure: 720 × 100 grey-with-alpha pixels stored uncompressed (the IDAT chunks'
+  lengths depend on the size only), padded to exactly BYTES by an ancillary chunk of random bytes;
+- a check's box has one size whatever its wording, and the answer's label sits in a slot as wide as the widest
+  label, so the drawn text spans the same pixels for Left as for Right (the phrasing, text size and place vary per
+  trial, seeded by the trial's note token: the same trial always gets the same image);
+- a pair's note is drawn the same way, with no ink, and discarded, so that it takes about as long to serve.
+Decoding the image and reading its glyphs (template matching, OCR) is outside what this defends (docs/study.md,
+threat model)."""
 
 from __future__ import annotations
 
@@ -18,14 +23,16 @@ from PIL import Image, ImageDraw, ImageFont
 
 from s2m.study.spec import study_contract
 
-SIZE = (720, 120)  # pixels: the note's box over each stage (web/study/study.css .note)
-BYTES = 24_000  # every note's PNG is exactly this long
-PHRASES = (
-    "Attention check: for this page, please answer “{label}”.",
-    "Attention check: please choose “{label}” on this page.",
-    "This page checks your attention: answer “{label}”.",
-    "To show you are watching, answer “{label}” here.",
+SIZE = (720, 100)  # pixels: the note's box over each stage (web/study/study.css .note)
+BOX = (680, 64)  # the drawn box of a check, the same for every wording
+BYTES = 150_000  # every note's PNG is exactly this long (uncompressed LA pixels: 144,100 bytes, and the chunks)
+PHRASES = (  # (before the answer's label, after it)
+    ("Attention check: for this page, please answer “", "”."),
+    ("Attention check: please choose “", "” on this page."),
+    ("This page checks your attention: answer “", "”."),
+    ("To show you are watching, answer “", "” here."),
 )
+SIDES = ("left", "right")
 
 
 def _chunk(kind: bytes, data: bytes) -> bytes:
@@ -42,30 +49,37 @@ def padded(png: bytes, rng: random.Random, length: int = BYTES) -> bytes:
     return png[:end] + _chunk(b"prVt", rng.randbytes(room)) + png[end:]
 
 
-def _draw(text: str, rng: random.Random) -> Image.Image:
-    img = Image.new("RGBA", SIZE, (0, 0, 0, 0))
+def _draw(phrase: tuple[str, str], label: str, rng: random.Random, ink: int) -> Image.Image:
+    """The note: the fixed box at a random place, the phrase at a random size with the label centred in a slot as
+    wide as the widest label."""
+    img = Image.new("LA", SIZE, (0, 0))
     d = ImageDraw.Draw(img)
-    font = ImageFont.load_default(size=rng.randint(24, 30))
-    left, top, right, bottom = d.textbbox((0, 0), text, font=font)
-    w, h = right - left, bottom - top
-    x = rng.randint(12, max(12, SIZE[0] - w - 12))
-    y = rng.randint(10, max(10, SIZE[1] - h - 10))
-    yellow = (242, 194 + rng.randint(-14, 14), 48 + rng.randint(-20, 20), 255)
-    d.rounded_rectangle((x - 12, y - 10, x + w + 12, y + h + 12), radius=6, fill=yellow)
-    d.text((x - left, y - top), text, font=font, fill=(17, 17, 17, 255))
+    font = ImageFont.load_default(size=rng.randint(20, 25))
+    labels = [study_contract()["scaleLabels"][s] for s in SIDES]
+    slot = max(d.textlength(t, font=font) for t in labels)
+    before, after = phrase
+    width = d.textlength(before, font=font) + slot + d.textlength(after, font=font)
+    bx = rng.randint(4, SIZE[0] - BOX[0] - 4)
+    by = rng.randint(4, SIZE[1] - BOX[1] - 4)
+    d.rounded_rectangle((bx, by, bx + BOX[0], by + BOX[1]), radius=6, fill=(rng.randint(225, 240), ink))
+    x = bx + rng.randint(8, max(8, int(BOX[0] - width) - 8))
+    y = by + BOX[1] // 2
+    d.text((x, y), before, font=font, fill=(20, ink), anchor="lm")
+    x += d.textlength(before, font=font)
+    d.text((x + slot / 2, y), label, font=font, fill=(20, ink), anchor="mm")
+    d.text((x + slot, y), after, font=font, fill=(20, ink), anchor="lm")
     return img
 
 
-@functools.lru_cache(maxsize=4096)
+@functools.lru_cache(maxsize=64)  # 10 MB at most
 def note_png(seed: str, expect: str | None) -> bytes:
     """The note of one trial: expect 'left' or 'right' for an attention check (its instruction drawn), None for
     any other trial (transparent); seed is the trial's note token."""
     rng = random.Random(seed)
+    label = study_contract()["scaleLabels"][expect or rng.choice(SIDES)]
+    img = _draw(rng.choice(PHRASES), label, rng, 255 if expect else 0)
     if expect is None:
-        img = Image.new("RGBA", SIZE, (0, 0, 0, 0))
-    else:
-        label = study_contract()["scaleLabels"][expect]
-        img = _draw(rng.choice(PHRASES).format(label=label), rng)
+        img = Image.new("LA", SIZE, (0, 0))  # drawn for the time it takes, then nothing of it kept
     out = io.BytesIO()
-    img.save(out, format="PNG", optimize=True)
+    img.save(out, format="PNG", compress_level=0)
     return padded(out.getvalue(), rng)

@@ -49,7 +49,7 @@ from s2m.study.guard import (
     read_capped,
 )
 from s2m.study.jsonbody import BadBody, parse
-from s2m.study.net import HostGuard, ProxyHeaders, allowed_hosts, check_origin
+from s2m.study.net import HostGuard, ProxyHeaders, address_key, allowed_hosts, check_origin
 from s2m.study.spec import min_trial_ms, study_contract
 from s2m.study.stimuli import FileRate, Stimuli
 
@@ -132,7 +132,7 @@ class Study:
         }
 
     def limit_address(self, request: Request) -> None:
-        ip = request.client.host if request.client else "?"
+        ip = address_key(request.client.host) if request.client else "?"
         if self.ip_buckets is not None and not self.ip_buckets.allow(ip):
             raise Problem(
                 error(429, "Too many requests from this address; wait a few seconds.", **{"Retry-After": "5"})
@@ -154,7 +154,7 @@ class Study:
                 error(408, f"The request's body did not arrive within {self.body_seconds:g} s; send it again.")
             ) from None
         try:
-            return parse(raw)
+            return await run_in_threadpool(parse, raw)  # off the event loop: other requests go on meanwhile
         except BadBody as e:
             raise Problem(error(400, f"The request body cannot be read: {e}.")) from None
 

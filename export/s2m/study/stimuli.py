@@ -14,6 +14,7 @@ from starlette.responses import FileResponse, Response
 
 from s2m.study.blind import serial_of
 from s2m.study.guard import Buckets
+from s2m.study.net import address_key
 from s2m.study.notes import note_png
 
 
@@ -78,7 +79,7 @@ class FileRate:
             self.buckets is not None
             and scope["type"] == "http"
             and not path.startswith(("/api/", "/admin"))
-            and not self.buckets.allow((scope.get("client") or ("?",))[0])
+            and not self.buckets.allow(address_key((scope.get("client") or ("?",))[0]))
         ):
             body = json.dumps({"error": "Too many downloads from this address; wait a few seconds."}).encode()
             await send(
