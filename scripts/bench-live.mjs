@@ -14,6 +14,7 @@ import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';
 import { join } from 'node:path';
+import { refreshReadme } from './readme-numbers.mjs';
 import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, serveAndLaunch } from './setup.mjs';
 
 ensureNode();
@@ -120,5 +121,6 @@ for (const k of plan) {
 await close();
 if (!only) {
   writeFileSync(join(root, out), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
+  refreshReadme();
   console.log(`wrote ${out}`);
 }

@@ -1,5 +1,6 @@
-// Lint step: the folders of src/ import each other without cycles (a folder is one concern; a cycle between two
-// means one of them owns something of the other's). Prints each cycle found and exits 1.
+// Lint step: the folders of src/, and its files, import each other without cycles (a folder is one concern; a cycle
+// between two folders or two files means one of them owns something of the other's; type-only imports count).
+// Prints each cycle found and exits 1.
 import { readdirSync, readFileSync, statSync } from 'node:fs';
 import { dirname, join, relative, resolve, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -32,6 +33,22 @@ export function folderGraph() {
   return graph;
 }
 
+/** file (relative to src/) → the src/ files it imports, type-only imports and re-exports included. */
+export function fileGraph() {
+  const all = new Set(files(src));
+  const graph = new Map();
+  for (const f of all) {
+    const deps = new Set();
+    for (const m of readFileSync(f, 'utf8').matchAll(/(?:^|\n)\s*(?:import|export)[^'"]*?from\s+['"](\.[^'"]+)['"]/g)) {
+      const target = resolve(dirname(f), m[1]).replace(/\.js$/, '');
+      const file = [target, `${target}.ts`, join(target, 'index.ts')].find((p) => all.has(p));
+      if (file) deps.add(relative(src, file));
+    }
+    graph.set(relative(src, f), deps);
+  }
+  return graph;
+}
+
 export function cycles(graph) {
   const found = [];
   const state = new Map(); // 1 = on the path, 2 = done
@@ -51,11 +68,13 @@ export function cycles(graph) {
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
-  const found = cycles(folderGraph());
-  for (const c of found) console.error(`src/ folder cycle: ${c.join(' → ')}`);
-  if (found.length) {
-    console.error('Move what one folder takes from the other into the folder that owns it (or a lower one).');
+  const folders = cycles(folderGraph());
+  const fileCycles = cycles(fileGraph());
+  for (const c of folders) console.error(`src/ folder cycle: ${c.join(' → ')}`);
+  for (const c of fileCycles) console.error(`src/ file cycle: ${c.join(' → ')}`);
+  if (folders.length || fileCycles.length) {
+    console.error('Move what one takes from the other into the one that owns it (or a lower one).');
     process.exit(1);
   }
-  console.log('src/ folders: no import cycles');
+  console.log('src/ folders and files: no import cycles');
 }

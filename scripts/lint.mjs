@@ -1,5 +1,7 @@
 // `npm run lint`: formatters and linters of both languages, read-only (CI runs it first).
-// Biome for TypeScript/JavaScript/CSS/HTML/JSON, ruff for Python, no import cycles between src/ folders;
+// Biome for TypeScript/JavaScript/CSS/HTML/JSON, ruff for Python, the Python package's layer order (no import of
+// a higher layer, no circle), the README's numbers against the files that measured them, no import cycles between
+// src/ folders or files;
 // `npm run format` applies the formatters' fixes.
 import { ensureNode, ensurePython, run } from './setup.mjs';
 
@@ -12,6 +14,10 @@ run('npx', fix ? ['biome', 'check', '--write', '.'] : ['biome', 'ci', '.']);
 console.log(`━━ ruff (${fix ? 'format and fix' : 'check'})`);
 run(ruff[0], [...ruff.slice(1), 'check', ...(fix ? ['--fix'] : []), '.']);
 run(ruff[0], [...ruff.slice(1), 'format', ...(fix ? [] : ['--check']), '.']);
-console.log('━━ src/ folder imports');
+console.log('━━ Python layers (s2m.tools.layers)');
+run(py, ['-m', 's2m.tools.layers'], { env: { ...process.env, PYTHONPATH: 'export' } });
+console.log("━━ the README's numbers (scripts/readme-numbers.mjs)");
+run(process.execPath, ['scripts/readme-numbers.mjs']);
+console.log('━━ src/ folder and file imports');
 run(process.execPath, ['scripts/folder-cycles.mjs']);
 console.log('lint clean');

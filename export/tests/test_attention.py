@@ -7,10 +7,10 @@ import numpy as np
 
 from s2m.data import behavior
 from s2m.data.attention import listener_gaze, speaker_gaze, timeline
+from s2m.eval.metrics import gaze_latency_ms, turn_changes
 from s2m.shared import contracts
 from s2m.shared.geometry import looked_at
 from s2m.shared.marking import rasterize
-from s2m.tools.live_baseline import gaze_latency_ms, turn_changes
 
 FPS = contracts.FPS
 

@@ -95,8 +95,8 @@ def test_generation_follows_the_models_own_windowing():
 
     import numpy as np
 
+    from s2m.eval.selection import NORM_MD, generate_blocks
     from s2m.shared.generate import run_windows
-    from s2m.train.selection import NORM_MD, generate_blocks
 
     rng = np.random.default_rng(0)
     speech = rng.standard_normal((400, 33)).astype(np.float32)

@@ -8,7 +8,8 @@ import torch
 
 from s2m.model import export, training_info
 from s2m.model.config import PRESETS, preset
-from s2m.model.s2mnet import Generator, make_generator
+from s2m.model.factory import make_generator
+from s2m.model.s2mnet import Generator
 from s2m.shared import contracts, meta
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`

@@ -6,7 +6,8 @@ import pytest
 import soundfile as sf
 
 from s2m.shared import audio, contracts, features, marking
-from s2m.tools.vectors import differences, freshness
+from s2m.tools.vector_files import differences
+from s2m.tools.vectors import freshness
 
 VEC = Path(__file__).resolve().parents[2] / "tests" / "vectors"
 

@@ -9,8 +9,8 @@ import torch
 from s2m.eval import arms
 from s2m.model import codebook, export
 from s2m.model.config import expected_generator_params, preset
+from s2m.model.factory import make_generator
 from s2m.model.gesture import ARM, PatchDiscriminator, arm_index, hann
-from s2m.model.s2mnet import make_generator
 from s2m.shared import contracts
 from s2m.train.gesture import GestureTrainConfig, train
 
@@ -197,7 +197,7 @@ def test_training_validates_and_resumes_exactly(quick_corpus, tmp_path, name):
 
 
 def test_criterion_ranks_a_still_model_after_a_moving_one():
-    from s2m.train.selection import criterion
+    from s2m.eval.selection import criterion
 
     ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
     base = {"l2": 0.025, "fd_pose": 60.0, "fd_vel": 6.0}
@@ -210,7 +210,7 @@ def test_criterion_ranks_a_still_model_after_a_moving_one():
 
 
 def test_criterion_penalises_listeners_who_move_like_speakers():
-    from s2m.train.selection import criterion
+    from s2m.eval.selection import criterion
 
     ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
     base = {"l2": 0.025, "fd_pose": 40.0, "fd_vel": 4.0, "energy_ratio_truth": 15.0}

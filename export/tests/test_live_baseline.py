@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from s2m.eval.metrics import gaze_latency_ms
 from s2m.shared.geometry import looked_at
-from s2m.tools.live_baseline import gaze_latency_ms
 
 
 def _yaw_to_look(p: int, q: int) -> float:
@@ -89,11 +89,11 @@ def test_live_edge_shows_each_frame_from_the_row_its_lookahead_before_the_newest
 
 
 def test_validation_scores_the_listeners_gaze_and_a_still_model_as_never_looking():
-    """s2m.train.selection's gaze score: the p95 latency of model and truth, 5 s for a turn never looked at; the
+    """s2m.eval.selection's gaze score: the p95 latency of model and truth, 5 s for a turn never looked at; the
     criterion adds |ln| of their ratio, so listeners who turn late or not at all cannot win."""
     from types import SimpleNamespace
 
-    from s2m.train import selection
+    from s2m.eval import selection
 
     lo, hi = np.full(132, -40.0, np.float32), np.full(132, 40.0, np.float32)
     marking = np.zeros((300, 3), np.float32)

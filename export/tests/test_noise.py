@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 import torch
 
+from s2m.eval.selection import NORM_MD
 from s2m.model import export
 from s2m.model.config import expected_generator_params, preset
+from s2m.model.factory import make_generator
 from s2m.model.onnx_init import generator_state
-from s2m.model.s2mnet import make_generator
 from s2m.shared import contracts, noise
 from s2m.shared.generate import onnx_generator, run_windows
-from s2m.train.selection import NORM_MD
 
 SMALL = {"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}
 

@@ -72,7 +72,7 @@ def test_the_study_host_runs_without_pytorch(tmp_path):
         "from study_helpers import small_spec\n"
         "from pathlib import Path\n"
         "import s2m.study.server, s2m.study.analyze, s2m.study.build, s2m.study.db\n"
-        "import s2m.eval.methods, s2m.train.selection, s2m.data.splits, s2m.data.bvh.writer  # what build uses\n"
+        "import s2m.eval.methods, s2m.eval.selection, s2m.data.splits, s2m.data.bvh.writer  # what build uses\n"
         "from s2m.study.__main__ import main\n"
         f"small_spec(Path({str(tmp_path / 's')!r}))\n"
         f"raise SystemExit(main(['analyze', {str(tmp_path / 's')!r}, '--simulate', '10']))\n"

@@ -229,6 +229,7 @@ def test_a_locked_database_answers_503_in_seconds_and_loses_nothing(tmp_path, st
             r = p.answer(first, "left")
             waited = time.perf_counter() - t0
             fresh = Participant(base).start()
+        print(f"\nlocked {study_db.split(':')[0]}: 503 after {waited:.2f} s")
         assert r.status_code == 503 and r.headers["Retry-After"] == "3", r.text
         assert "busy" in r.json()["error"] and waited <= 5, waited
         assert fresh.status_code == 503 and fresh.headers["content-type"] == "application/json"

@@ -152,7 +152,7 @@ def test_validation_keeps_the_best_checkpoint(quick_corpus, tmp_path):
 
 
 def test_selection_criterion_prefers_distribution_over_stillness():
-    from s2m.train.selection import criterion
+    from s2m.eval.selection import criterion
 
     ref = {"l2": 0.03, "fd_pose": 100.0, "fd_vel": 10.0}
     still = {"l2": 0.025, "fd_pose": 90.0, "fd_vel": 9.5}

@@ -32,7 +32,7 @@ const LIFE = ['mouths', 'blinks', 'breathing'] as const;
 export class S2MConversation extends HTMLElement {
   override addEventListener<K extends keyof S2MConversationEvents>(
     type: K,
-    listener: Listener<K>,
+    listener: Listener<K, S2MConversation>,
     options?: boolean | AddEventListenerOptions,
   ): void;
   override addEventListener(
@@ -345,4 +345,10 @@ export class S2MConversation extends HTMLElement {
 /** Register the element (once) under its tag. */
 export function defineS2MConversation(tag = 's2m-conversation'): void {
   if (!customElements.get(tag)) customElements.define(tag, S2MConversation);
+}
+
+declare global {
+  interface HTMLElementTagNameMap {
+    's2m-conversation': S2MConversation;
+  }
 }

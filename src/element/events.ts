@@ -1,5 +1,4 @@
-/** The element's typed events and its tag in HTMLElementTagNameMap (for TypeScript hosts). */
-import type { S2MConversation } from './conversation';
+/** The element's typed events (for TypeScript hosts); its tag in HTMLElementTagNameMap is declared with the element. */
 
 /** The element's events (detail types), for typed addEventListener in TypeScript hosts. */
 export interface S2MConversationEvents {
@@ -11,13 +10,8 @@ export interface S2MConversationEvents {
   avatars: CustomEvent<{ seats: boolean[] }>;
   error: CustomEvent<{ message: string }>;
 }
-export type Listener<K extends keyof S2MConversationEvents> = (
-  this: S2MConversation,
+/** A listener of one of the element's events; `this` is the element (T). */
+export type Listener<K extends keyof S2MConversationEvents, T extends HTMLElement = HTMLElement> = (
+  this: T,
   ev: S2MConversationEvents[K],
 ) => unknown;
-
-declare global {
-  interface HTMLElementTagNameMap {
-    's2m-conversation': S2MConversation;
-  }
-}

@@ -1,6 +1,12 @@
 /** A motion clip: 132 channels (degrees) at 30 fps, with denormalisation and sampling. */
 import { CHANNELS, FPS, MOTION_DIM } from '../contracts';
-import type { Life } from './life';
+/** Life of a whole clip: face [frames × 3 × 7], breath [frames × 3] in [0, 1], saccade [frames × 3 × 2] degrees. */
+export interface Life {
+  frames: number;
+  face: Float32Array;
+  breath: Float32Array;
+  saccade: Float32Array;
+}
 
 export interface MotionClip {
   frames: number;

@@ -6,7 +6,7 @@
  */
 import lifeJson from '../../contracts/life.json';
 import { channelIndex, FPS, featureConfig, MOTION_DIM, PEOPLE } from '../contracts';
-import type { MotionClip } from './clip';
+import type { Life, MotionClip } from './clip';
 
 export const life = lifeJson as unknown as {
   faceChannels: string[];
@@ -28,13 +28,7 @@ export interface LifeToggles {
 }
 export const ALL_ON: LifeToggles = { mouths: true, blinks: true, breathing: true };
 
-/** Life of a whole clip: face [frames × 3 × 7], breath [frames × 3] in [0, 1], saccade [frames × 3 × 2] degrees. */
-export interface Life {
-  frames: number;
-  face: Float32Array;
-  breath: Float32Array;
-  saccade: Float32Array;
-}
+export type { Life } from './clip'; // the clip carries its life: the type lives with the clip
 
 export function mulberry32(seed: number): () => number {
   let a = seed >>> 0;

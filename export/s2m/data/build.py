@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from s2m import jsonfile
 from s2m import paths
 from s2m.shared import contracts, features
 from s2m.data import portable
@@ -198,7 +199,7 @@ def _write_samples(tmp: Path, a, parts, folders, summary, imported, recipes, fme
         "features": contracts.load("features"),
         "digest": corpus_digest(folders),
     }
-    (tmp / "stats.json").write_text(json.dumps(stats, indent=1))
+    (tmp / "stats.json").write_text(jsonfile.dumps(stats, indent=1))
     return stats
 
 

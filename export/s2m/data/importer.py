@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
+from s2m import jsonfile
 from s2m import paths
 from s2m.shared import contracts, features
 from s2m.data.atomic import write_atomic
@@ -141,7 +142,7 @@ def import_session(src: Path, out: Path) -> dict:
         sf.write(tmp / "mix.wav", mix, features.SR, subtype="PCM_16")
         (tmp / "marking.csv").write_text(format_csv(segs), encoding="utf-8")
         np.save(tmp / "motion.npy", np.concatenate(parts, axis=1))
-        (tmp / "session.json").write_text(json.dumps(info, indent=1))
+        (tmp / "session.json").write_text(jsonfile.dumps(info, indent=1))
 
     write_atomic(Path(out), write)
     return info

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import soundfile as sf
 
+from s2m import jsonfile
 from s2m import paths
 from s2m.data.synth import render_session
 from s2m.shared.labels import read_labels, write_labels
@@ -73,7 +74,7 @@ def main(argv=None) -> int:
         "voices": info["voices"],
         "seed": a.seed,
     }
-    (a.out / "sample.json").write_text(json.dumps(meta, indent=1) + "\n")
+    (a.out / "sample.json").write_text(jsonfile.dumps(meta, indent=1) + "\n")
     print(f"{a.out}: {info['seconds']:.1f} s, {info['turns']} turns, speakers {sorted(q + 1 for q in speakers)}")
     return 0
 

@@ -32,6 +32,7 @@ import numpy as np
 import soundfile as sf
 from tqdm import tqdm
 
+from s2m import jsonfile
 from s2m import paths
 from s2m.data import augment, behavior, portable
 from s2m.data.atomic import write_atomic
@@ -125,8 +126,8 @@ def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> Non
         sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
     write_labels(out / "marking.csv", segs, csv=True)
     np.save(out / "motion.npy", motion)
-    (out / "events.json").write_text(json.dumps(events))
-    (out / "session.json").write_text(json.dumps(info, indent=1))
+    (out / "events.json").write_text(jsonfile.dumps(events))
+    (out / "session.json").write_text(jsonfile.dumps(info, indent=1))
 
 
 def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, augmented: bool = False) -> dict:

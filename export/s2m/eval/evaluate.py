@@ -30,8 +30,8 @@ from s2m.data.splits import SplitError, load_blocks
 from s2m.eval import arms, metrics, report
 from s2m.eval.baselines import Baselines
 from s2m.eval.methods import EvalError, checkpoint_method, onnx_method
+from s2m.eval.selection import generate_blocks
 from s2m.shared import contracts, post
-from s2m.train.selection import generate_blocks
 
 REPO = paths.repo()
 T = contracts.WINDOW

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from s2m import jsonfile
 from s2m.shared import audio, contracts, features, labels, level, life, marking
 
 OPEN = 0.1
@@ -195,7 +196,7 @@ def report(out: Path, results: dict, model: str) -> list[tuple[str, str, bool]]:
     ]
     out.mkdir(parents=True, exist_ok=True)
     (out / "README.md").write_text("\n".join(lines))
-    (out / "metrics.json").write_text(json.dumps({"model": model, "conversations": results, "pooled": p}, indent=1))
+    (out / "metrics.json").write_text(jsonfile.dumps({"model": model, "conversations": results, "pooled": p}, indent=1))
     return v
 
 

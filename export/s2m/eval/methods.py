@@ -62,7 +62,7 @@ def onnx_method(path: Path, stats: dict):
 def checkpoint_method(path: Path):
     import torch
 
-    from s2m.model.s2mnet import load_generator
+    from s2m.model.factory import load_generator
 
     torch.set_num_threads(1)  # windows are small; more threads only contend (and with a training run beside it, stall)
     ck = torch.load(path, map_location="cpu", weights_only=False)

@@ -168,3 +168,31 @@ def speech_motion_correlation(
             if r > best:
                 best, best_lag = r, lag
     return (best, best_lag) if best > -1.0 else (float("nan"), 0)  # nan: no motion (or no speech) to correlate
+
+
+def _both_look(looks: list[np.ndarray], who: int, f: int) -> bool:
+    return all(looks[q][f] == who for q in range(3) if q != who)
+
+
+def gaze_latency_ms(motion: np.ndarray, segs) -> tuple[list[float], int]:
+    """For each turn (start, end, who): milliseconds until both listeners look at the new speaker (none for a
+    turn they were already looking at), and how many turns they never looked within 5 s."""
+    fps = contracts.FPS
+    looks = [geometry.looked_at(motion, q) for q in range(3)]
+    out: list[float] = []
+    never = 0
+    for start, _end, who in segs:
+        k = int(round(start * fps))
+        if k > 0 and _both_look(looks, who, k - 1):
+            continue  # already looking at them
+        f = next((f for f in range(k, min(len(motion), k + 5 * fps)) if _both_look(looks, who, f)), None)
+        if f is None:
+            never += 1
+        else:
+            out.append((f - k) * 1000 / fps)
+    return out, never
+
+
+def turn_changes(segs) -> list:
+    """The segments where the speaker changes (a pause within one speaker's talk is not a turn)."""
+    return [s for i, s in enumerate(segs) if i == 0 or segs[i - 1][2] != s[2]]

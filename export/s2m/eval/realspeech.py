@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from s2m import jsonfile
 from s2m.data.behavior import energy_db
 from s2m.eval import arms, metrics
 from s2m.shared import features
@@ -224,7 +225,7 @@ def main(argv=None) -> int:
                 "pose_std": g["arms_pose_std_per"],
                 "corr": g.get("arms_corr_per", []),
             }
-    (a.out / "metrics.json").write_text(json.dumps({"conversations": results, "synthetic_truth": truth}, indent=1))
+    (a.out / "metrics.json").write_text(jsonfile.dumps({"conversations": results, "synthetic_truth": truth}, indent=1))
     report(a.out, results, truth, specs)
     return 0
 

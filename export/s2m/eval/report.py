@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from s2m import jsonfile
 from s2m.eval.plots import plot_runs, plot_speaker
 from s2m.shared import contracts
 
@@ -246,7 +246,7 @@ def write(
         "tolerance": TOLERANCE,
         "seconds": seconds,
     }
-    (out / "metrics.json").write_text(json.dumps(summary, indent=1))
+    (out / "metrics.json").write_text(jsonfile.dumps(summary, indent=1))
     lines = [
         f"# Evaluation on the held-out synthetic {'test' if split == 'test' else 'validation'} split",
         "",
@@ -261,7 +261,8 @@ def write(
         + "the app does (windows 120 / hop 90, each model's join — exported models as their metadata says, checkpoints "
         "the paper's Algorithm 1 — then Savitzky–Golay). Models: "
         + "; ".join(f"**{k}** ({v.get('model') or v.get('checkpoint')})" for k, v in src.items())
-        + ".",
+        + ". In `metrics.json` a number that is not defined for a row (a correlation of the mean-pose baseline, "
+        "which does not move) is `null`.",
         "",
         *goals(results, first),
         "",

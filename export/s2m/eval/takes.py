@@ -3,7 +3,7 @@
     python -m s2m.eval.takes [--model public/models/<name>.onnx] [--split test] [--takes 3] [--json out.json]
 
 For each take (noise seed) the app's pipeline on the split's blocks, then the validation criterion's scores
-(s2m.train.selection) per take, and between takes 0 and k the mean |Δ| (degrees) of the arms of whoever speaks and
+(s2m.eval.selection) per take, and between takes 0 and k the mean |Δ| (degrees) of the arms of whoever speaks and
 of the listeners, over frames with one speaker. A generator without noise gives the same motion for every take (Δ 0).
 """
 
@@ -16,13 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.data.dataset import Windows
 from s2m.data.splits import load_blocks
-from s2m.eval import metrics
+from s2m.eval import metrics, selection
 from s2m.eval.methods import onnx_method
 from s2m.model.gesture import arm_index
-from s2m.train import selection
 
 ROW = ("fd_pose", "fd_vel", "arm_speed_ratio", "arm_std_ratio", "arm_corr", "energy_ratio", "gaze_p95", "criterion")
 
@@ -95,7 +94,7 @@ def main(argv=None) -> int:
     res = run(model, a.split, a.takes, a.data, a.sessions)
     print(f"{res['model']} ({res['noise']} noise channels), {a.split} split\n\n{table(res)}")
     if a.json:
-        a.json.write_text(json.dumps(res, indent=1) + "\n")
+        a.json.write_text(jsonfile.dumps(res, indent=1) + "\n")
     return 0
 
 

@@ -208,7 +208,7 @@ class TrainConfig:
     loss: str = "ours"  # 'ours' | 'rl' (no w, ws: cGAN with reconstruction losses) | 'vanilla' (adversarial only)
     use_transform: bool = True  # False: the ablation without the transform unit
     overlap_weight: float = 0.0  # weight of the overlap-consistency term between successive windows (0: off, the paper)
-    val_every: int = 100  # steps between validation runs (0: none); best.pt keeps the best by s2m.train.selection
+    val_every: int = 100  # steps between validation runs (0: none); best.pt keeps the best by s2m.eval.selection
     seed: int = 0
     checkpoint_every: int = 200  # steps between checkpoints
     log_every: int = 10  # steps between metrics rows

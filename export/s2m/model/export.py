@@ -17,10 +17,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.data.atomic import write_atomic
+from s2m.model import metadata
 from s2m.model.config import ModelConfig, preset
-from s2m.model.s2mnet import load_generator, make_generator
+from s2m.model.factory import load_generator, make_generator
 from s2m.model.training_info import training_info
 from s2m.shared import contracts, meta
 
@@ -260,7 +261,7 @@ def _write_onnx(src: Source, name: str, join: str | None, tmp: Path) -> dict:
     if err > 1e-5:
         raise ParityError(f"onnxruntime differs from torch by {err:.2e} (> 1e-5); nothing written")
     fmean, fstd, mmin, mmax = src.stats
-    md = meta.build(
+    md = metadata.build(
         name=name,
         preset=src.preset,
         cfg=src.cfg,
@@ -283,7 +284,7 @@ def update_manifest(path: Path, roles: dict[str, str]) -> None:
     """Name a model in manifest.json for some roles ('default': the app's model; 'live': live mode's), keeping the
     others."""
     current = json.loads(path.read_text()) if path.exists() else {}
-    write_atomic(path, lambda tmp: tmp.write_text(json.dumps({**current, **roles}) + "\n"))
+    write_atomic(path, lambda tmp: tmp.write_text(jsonfile.dumps({**current, **roles}) + "\n"))
 
 
 def main(argv=None) -> int:
@@ -304,7 +305,7 @@ def main(argv=None) -> int:
     except (ParityError, ContractError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    write_atomic(json_path, lambda tmp: tmp.write_text(json.dumps(md, indent=1) + "\n", encoding="utf-8"))
+    write_atomic(json_path, lambda tmp: tmp.write_text(jsonfile.dumps(md, indent=1) + "\n", encoding="utf-8"))
     roles = [k for k, on in (("default", a.make_default), ("live", a.make_live)) if on]
     if roles:
         update_manifest(a.out / "manifest.json", {k: name for k in roles})

@@ -3,11 +3,11 @@ the checkpoint and its corpus's stats.json)."""
 
 from __future__ import annotations
 
+import csv
 import json
 from pathlib import Path
 
 from s2m.shared import contracts
-from s2m.train.runlog import wall_at
 
 
 def describe_machine(m: dict | None) -> str:
@@ -102,3 +102,13 @@ def _describe_data(config: dict, summ: dict) -> str:
             "(python -m s2m.train.distill --body corpus)"
         )
     return f"the motion of {teacher} (distilled from it, python -m s2m.train.distill) on {corpus}"
+
+
+def wall_at(log: Path, step: int) -> float | None:
+    """A run's wall time (s) up to `step`: the last `wall_s` logged at or before it in metrics.csv; None without a
+    log, its column or such a row."""
+    if not Path(log).exists():
+        return None
+    with open(log, newline="") as fh:
+        done = [float(r["wall_s"]) for r in csv.DictReader(fh) if r.get("wall_s") and int(float(r["step"])) <= step]
+    return done[-1] if done else None

@@ -12,14 +12,13 @@ the contract's tolerance of the line to q's eye midpoint.
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.shared import contracts
 
 _LAYOUT = contracts.load("motion-layout")
@@ -219,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m s2m.shared.geometry   (writes tests/vectors/gaze.json)", file=sys.stderr)
         return 2
     vector = vector_path()
-    vector.write_text(json.dumps(gaze_vector(), indent=1) + "\n")
+    vector.write_text(jsonfile.dumps(gaze_vector(), indent=1) + "\n")
     print(f"wrote {vector}")
     return 0
 

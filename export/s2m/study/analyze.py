@@ -11,10 +11,10 @@ needs, the report says so first.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
+from s2m import jsonfile
 from s2m.study import stats
 from s2m.study.export import rows as tidy_rows
 
@@ -232,5 +232,5 @@ def write(spec: dict, data: dict, out: Path, bootstrap: int = 1000) -> dict:
     res = analyze(spec, data, bootstrap)
     plot(spec, res, out / "answers.png")
     (out / "report.md").write_text(report_md(spec, res, "answers.png"), encoding="utf-8")
-    (out / "results.json").write_text(json.dumps(res, indent=1, default=float) + "\n", encoding="utf-8")
+    (out / "results.json").write_text(jsonfile.dumps(res, indent=1, default=float) + "\n", encoding="utf-8")
     return res

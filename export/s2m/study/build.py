@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.data.atomic import write_atomic
 from s2m.shared import contracts
 from s2m.study.sources import corpus_sources, marking_segments, recording_sources
@@ -217,7 +217,7 @@ def main(a) -> int:
     def write_all(tmp: Path) -> dict:
         clips = [_write_clip(tmp, k, src, conds) for k, src in enumerate(sources)]
         spec = _spec(a, a.id or out.resolve().name, conds, contrasts, clips)
-        (tmp / "spec.json").write_text(json.dumps(spec, indent=1) + "\n", encoding="utf-8")
+        (tmp / "spec.json").write_text(jsonfile.dumps(spec, indent=1) + "\n", encoding="utf-8")
         return spec
 
     spec = write_atomic(out, write_all)

@@ -92,7 +92,7 @@ def recording_sources(a, stems: dict[str, Path]) -> list[ClipSource]:
 
 def corpus_sources(a, blocks, stats, gens, rng) -> list[ClipSource]:
     from s2m.data.splits import Block
-    from s2m.train.selection import generate_blocks
+    from s2m.eval.selection import generate_blocks
 
     lo, hi = np.asarray(stats["motion_min"], np.float32), np.asarray(stats["motion_max"], np.float32)
     mean_pose = []

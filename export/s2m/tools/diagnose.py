@@ -25,13 +25,14 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.data.behavior import BehaviorConfig, find_beats
 from s2m.data.dataset import Windows
 from s2m.data.splits import load_blocks
 from s2m.eval import metrics
 from s2m.model import losses
-from s2m.model.s2mnet import Discriminator, load_generator
+from s2m.model.factory import load_generator
+from s2m.model.s2mnet import Discriminator
 from s2m.shared import contracts
 
 REPO = paths.repo()
@@ -189,7 +190,7 @@ def main(argv=None) -> int:
         out[label] = r
         print(f"## {label} (step {ck['step']})\n{json.dumps(r, indent=1)}")
     a.out.mkdir(parents=True, exist_ok=True)
-    (a.out / "diagnosis.json").write_text(json.dumps(out, indent=1))
+    (a.out / "diagnosis.json").write_text(jsonfile.dumps(out, indent=1))
     print("\n".join(markdown(out)))
     return 0
 

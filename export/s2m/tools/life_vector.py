@@ -9,8 +9,9 @@ import json
 
 import numpy as np
 
+from s2m import jsonfile
 from s2m.shared import contracts, life
-from s2m.tools.vectors import OUT, REPO, differences
+from s2m.tools.vector_files import OUT, REPO, differences
 
 VECTOR = OUT / "life.json"
 FRAMES = 240
@@ -85,7 +86,7 @@ def _as_stored(c: dict) -> dict:
 
 
 def write() -> None:
-    VECTOR.write_text(json.dumps(vector()) + "\n")
+    VECTOR.write_text(jsonfile.dumps(vector()) + "\n")
 
 
 def vector_differences() -> list[str]:

@@ -23,38 +23,12 @@ import numpy as np
 
 from s2m import paths
 from s2m.data.sessions import list_sessions, load_session
-from s2m.shared import contracts, features
+from s2m.eval.metrics import gaze_latency_ms, turn_changes
+from s2m.shared import features
 from s2m.shared.audio import load as load_audio
 from s2m.shared.generate import generate
-from s2m.shared.geometry import looked_at
 from s2m.shared.labels import read_labels
 from s2m.shared.marking import rasterize
-
-
-def _both_look(looks: list[np.ndarray], who: int, f: int) -> bool:
-    return all(looks[q][f] == who for q in range(3) if q != who)
-
-
-def gaze_latency_ms(motion: np.ndarray, segs) -> tuple[list[float], int]:
-    fps = contracts.FPS
-    looks = [looked_at(motion, q) for q in range(3)]
-    out: list[float] = []
-    never = 0
-    for start, _end, who in segs:
-        k = int(round(start * fps))
-        if k > 0 and _both_look(looks, who, k - 1):
-            continue  # already looking at them
-        f = next((f for f in range(k, min(len(motion), k + 5 * fps)) if _both_look(looks, who, f)), None)
-        if f is None:
-            never += 1
-        else:
-            out.append((f - k) * 1000 / fps)
-    return out, never
-
-
-def turn_changes(segs) -> list:
-    """The segments where the speaker changes (a pause within one speaker's talk is not a turn)."""
-    return [s for i, s in enumerate(segs) if i == 0 or segs[i - 1][2] != s[2]]
 
 
 def corpus_latency(root: Path) -> dict:

@@ -24,11 +24,11 @@ import numpy as np
 from s2m import paths
 from s2m.data.splits import load_blocks
 from s2m.eval import arms
+from s2m.eval.metrics import gaze_latency_ms, turn_changes
 from s2m.shared import contracts, noise
 from s2m.shared import meta as meta_mod
 from s2m.shared.generate import onnx_generator, run_windows
 from s2m.shared.marking import segments_from_frames
-from s2m.tools.live_baseline import gaze_latency_ms, turn_changes
 
 T = contracts.WINDOW
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import copy
 import json
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.shared import meta
 
 VECTOR = "meta-validation.json"
@@ -80,4 +80,4 @@ def differences() -> list[str]:
 
 
 def write() -> None:
-    (paths.vectors() / VECTOR).write_text(json.dumps(vector(), indent=1) + "\n")
+    (paths.vectors() / VECTOR).write_text(jsonfile.dumps(vector(), indent=1) + "\n")

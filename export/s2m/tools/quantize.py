@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from s2m import jsonfile
 from s2m.data.atomic import write_atomic
 from s2m.data.dataset import Windows
 from s2m.shared import meta as meta_mod
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
         }
     res["l2_change"] = res["int8"]["l2"] / res["float32"]["l2"] - 1
     print(json.dumps(res, indent=1))
-    (a.out / "quantization.json").write_text(json.dumps(res, indent=1))
+    (a.out / "quantization.json").write_text(jsonfile.dumps(res, indent=1))
     return 0
 
 

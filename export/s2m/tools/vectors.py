@@ -19,31 +19,14 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from s2m import paths
+from s2m import jsonfile
 from s2m.data import tts
 from s2m.shared import contracts, features, level, marking, post
 from s2m.shared.audio import resample
 from s2m.shared.labels import write_labels
+from s2m.tools.vector_files import OUT, REPO, differences
 
-REPO = paths.repo()
-OUT = REPO / "tests" / "vectors"
 SR = features.SR
-
-
-def differences(a, b, relative: float, absolute: float, path: str = "") -> list[str]:
-    """Where two JSON trees differ: structure and non-numbers exactly, numbers within absolute + relative·|b|."""
-    if isinstance(a, bool) or isinstance(b, bool) or not (isinstance(a, (int, float)) and isinstance(b, (int, float))):
-        if isinstance(a, dict) and isinstance(b, dict):
-            if a.keys() != b.keys():
-                return [f"{path}: keys {sorted(a)} vs {sorted(b)}"]
-            return [d for k in a for d in differences(a[k], b[k], relative, absolute, f"{path}.{k}")]
-        if isinstance(a, list) and isinstance(b, list):
-            if len(a) != len(b):
-                return [f"{path}: {len(a)} vs {len(b)} items"]
-            pairs = enumerate(zip(a, b, strict=True))
-            return [d for i, (x, y) in pairs for d in differences(x, y, relative, absolute, f"{path}[{i}]")]
-        return [] if a == b else [f"{path}: {a!r} vs {b!r}"]
-    return [] if abs(a - b) <= absolute + relative * abs(b) else [f"{path}: {a!r} vs {b!r}"]
 
 
 def contracts_vector_differences() -> list[str]:
@@ -100,7 +83,7 @@ def gaze_vector_differences() -> list[str]:
 def freshness() -> dict[str, list[str]]:
     """Every committed vector this package computes, recomputed here and compared within its stated tolerance:
     {vector: differences} (all empty when current)."""
-    from s2m.tools import life_vector, meta_vector  # they read this module's helpers
+    from s2m.tools import life_vector, meta_vector  # the vectors written beside this module
 
     return {
         "contracts": contracts_vector_differences(),
@@ -327,7 +310,7 @@ def resample_case() -> None:
 
 def main() -> int:
     (OUT / "features").mkdir(parents=True, exist_ok=True)
-    (OUT / "contracts.json").write_text(json.dumps(contracts_vector()) + "\n")
+    (OUT / "contracts.json").write_text(jsonfile.dumps(contracts_vector()) + "\n")
     index = {}
     for name, x in cases().items():
         x = np.asarray(x, np.float32)
@@ -336,7 +319,7 @@ def main() -> int:
         f.astype("<f4").tofile(OUT / "features" / f"{name}.f32")
         index[name] = {"samples": int(x.size), "frames": int(f.shape[0]), "voiced": int((f[:, 0] > 0).sum())}
         print(f"{name:20s} {x.size / SR:5.2f} s  {f.shape[0]:4d} frames  voiced {index[name]['voiced']}")
-    (OUT / "features" / "index.json").write_text(json.dumps(index, indent=1) + "\n")
+    (OUT / "features" / "index.json").write_text(jsonfile.dumps(index, indent=1) + "\n")
     resample_case()
     pipeline_case()
     from s2m.shared import geometry

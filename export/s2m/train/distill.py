@@ -29,7 +29,7 @@ a student fitted frame by frame inherits the teacher's distribution of poses, an
 (with `--moments 10` the bundled model's Fréchet distances on the test split fell from 2,321 / 18.0 to
 1,854 / 16.4; docs/model-card.md).
 
-The run is s2m.train.gesture's: its checkpoints, validation under s2m.train.selection's criterion (the app's
+The run is s2m.train.gesture's: its checkpoints, validation under s2m.eval.selection's criterion (the app's
 pipeline, crossfade join) and <out>/best.pt, which s2m.model.export and s2m.eval.evaluate read unchanged; the
 teacher's own validation row is printed first, as the reference. Every DistillConfig field is a flag of the same
 name.
@@ -46,10 +46,11 @@ from pathlib import Path
 
 import torch
 
+from s2m import jsonfile
 from s2m.model.config import ModelConfig
+from s2m.model.factory import make_generator
 from s2m.model.gesture import arm_index
 from s2m.model.onnx_init import generator_state
-from s2m.model.s2mnet import make_generator
 from s2m.shared import contracts
 from s2m.train.gesture import GestureRun, GestureTrainConfig, _path, run_steps
 from s2m.train.gesture_terms import moments
@@ -251,7 +252,7 @@ def teacher_row(run: DistillRun) -> None:
 def distill(cfg: DistillConfig) -> Path:
     run = DistillRun(cfg)
     run.out.mkdir(parents=True, exist_ok=True)
-    (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+    (run.out / "config.json").write_text(jsonfile.dumps(dataclasses.asdict(cfg), indent=1))
     params = sum(p.numel() for p in run.G.parameters())
     print(f"student {params:,} parameters, teacher {sum(p.numel() for p in run.teacher.parameters()):,}", flush=True)
     if run.val is not None:

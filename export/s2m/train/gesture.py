@@ -5,7 +5,7 @@
 Every GestureTrainConfig field is a flag of the same name; unknown flags are refused. Checkpoints
 (<out>/ckpt.pt, every `checkpoint_every` steps and at the end) hold the config, the data statistics, the commit,
 both optimisers and every RNG state, so --resume continues the exact run; <out>/best.pt is the best checkpoint
-on the validation split under s2m.train.selection's criterion (the app's pipeline, crossfade join); <out>/metrics.csv
+on the validation split under s2m.eval.selection's criterion (the app's pipeline, crossfade join); <out>/metrics.csv
 and
 <out>/val.csv log the run. Both formats are s2m.train.paper's, so s2m.model.export and s2m.eval.evaluate read them
 unchanged.
@@ -35,19 +35,22 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from s2m import jsonfile
 from s2m.data.atomic import write_atomic
 from s2m.data.dataset import Windows, data_summary
 from s2m.data.splits import load_blocks
+from s2m.eval import selection
 from s2m.model import codebook
 from s2m.model.config import preset as get_preset
 from s2m.model.gesture import PatchDiscriminator, arm_index
 from s2m.model.onnx_init import generator_state
+from s2m.model.training_info import wall_at
 from s2m.shared import contracts
 from s2m.shared import noise as take_noise
 from s2m.shared.meta import git_commit
-from s2m.train import checkpoint, selection
+from s2m.train import checkpoint
 from s2m.train.gesture_terms import body_mask, look_mask, moments, snippet_targets, speeds
-from s2m.train.runlog import RowLog, log_validation, wall_at
+from s2m.train.runlog import RowLog, log_validation
 
 T = contracts.WINDOW
 P = contracts.MARKING_DIM
@@ -107,7 +110,7 @@ class GestureRun:
         self.mcfg = get_preset(cfg.preset, **(json.loads(cfg.model_overrides) if cfg.model_overrides else {}))
         if self.mcfg.arch not in ("conv-gan", "tokens"):
             raise SystemExit(f"--preset {cfg.preset}: arch {self.mcfg.arch!r} trains with python -m s2m.train.paper")
-        from s2m.model.s2mnet import make_generator
+        from s2m.model.factory import make_generator
 
         self.G = make_generator(self.mcfg)
         self.D = PatchDiscriminator(self.mcfg) if self.mcfg.arch == "conv-gan" else None
@@ -340,7 +343,7 @@ def train(cfg: GestureTrainConfig, resume: bool = False) -> Path:
     if resume and (run.out / "ckpt.pt").exists():
         run.load()
     run.out.mkdir(parents=True, exist_ok=True)
-    (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+    (run.out / "config.json").write_text(jsonfile.dumps(dataclasses.asdict(cfg), indent=1))
     before = (wall_at(run.out / "metrics.csv", run.step) or 0.0) if resume else 0.0  # a resumed run's clock goes on
     wall = run_steps(
         run,

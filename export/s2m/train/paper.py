@@ -11,7 +11,7 @@ only in training. Writes <out>/metrics.csv, <out>/loss.png, checkpoints
 <out>/ckpt.pt every `checkpoint_every` steps (and at the end) with the config,
 the data statistics, the commit and all RNG states, so --resume continues the
 exact run. Every `val_every` steps the generator runs the app's pipeline on the
-validation split (s2m.train.selection): scores go to <out>/val.csv and the best
+validation split (s2m.eval.selection): scores go to <out>/val.csv and the best
 checkpoint under the selection criterion is kept as <out>/best.pt.
 
 `overlap_weight` > 0 adds an overlap-consistency term: half of each batch are
@@ -40,18 +40,20 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from s2m import paths
+from s2m import jsonfile, paths
 from s2m.data.atomic import write_atomic
 from s2m.data.dataset import Windows, data_summary
 from s2m.data.splits import SplitError, load_blocks
+from s2m.eval import selection
 from s2m.eval.plots import plot_curves
 from s2m.model import losses
 from s2m.model.config import TrainConfig, lr_factor, parse_train_args
 from s2m.model.config import preset as get_preset
-from s2m.model.s2mnet import Discriminator, make_generator
+from s2m.model.factory import make_generator
+from s2m.model.s2mnet import Discriminator
 from s2m.shared import contracts
 from s2m.shared.meta import git_commit
-from s2m.train import checkpoint, selection
+from s2m.train import checkpoint
 from s2m.train.runlog import RowLog
 
 REPO = paths.repo()
@@ -302,7 +304,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
     lead = run.rank == 0
     if lead:
         run.out.mkdir(parents=True, exist_ok=True)
-        (run.out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+        (run.out / "config.json").write_text(jsonfile.dumps(dataclasses.asdict(cfg), indent=1))
     log_path = run.out / "metrics.csv"
     t0 = time.time()
     bar = tqdm(

@@ -4,7 +4,6 @@ gesture run's val.csv."""
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 
 class RowLog:
@@ -20,16 +19,6 @@ class RowLog:
                 self.writer.writeheader()
         self.writer.writerow(row)
         self.fh.flush()
-
-
-def wall_at(log: Path, step: int) -> float | None:
-    """A run's wall time (s) up to `step`: the last `wall_s` logged at or before it in metrics.csv; None without a
-    log, its column or such a row."""
-    if not Path(log).exists():
-        return None
-    with open(log, newline="") as fh:
-        done = [float(r["wall_s"]) for r in csv.DictReader(fh) if r.get("wall_s") and int(float(r["step"])) <= step]
-    return done[-1] if done else None
 
 
 VAL_FIELDS = ["step", "l2", "fd_pose", "fd_vel", "energy_ratio", "arm_speed_ratio", "arm_std_ratio", "arm_corr"]

@@ -1,6 +1,6 @@
 """The synthetic corpus's speaking arms against one real motion-capture take, and the importer's joint-limit clipping.
 
-    python -m s2m.data.mocap_compare BVH [--sessions data/sessions] [--out FILE]
+    python -m s2m.eval.mocap_compare BVH [--sessions data/sessions] [--out FILE]
 
 BVH: one speaker's take (any rig s2m.data.bvh.to_layout reads), imported as the importer does (retargeted, angles
 unwrapped along time, clipped to the layout's joint limits), resampled to 30 fps, and treated as interlocutor 0
@@ -32,11 +32,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from s2m import paths
-from s2m.eval import arms, metrics
-from s2m.shared import contracts
 from s2m.data.bvh import JointLimitWarning, read_bvh, retarget
 from s2m.data.importer import _resample_motion
 from s2m.data.sessions import list_sessions, load_session
+from s2m.eval import arms, metrics
+from s2m.shared import contracts
 
 REPO = paths.repo()
 FPS = contracts.FPS
@@ -216,7 +216,7 @@ def report(bvh: Path, sessions: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
-        prog="python -m s2m.data.mocap_compare",
+        prog="python -m s2m.eval.mocap_compare",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -29,10 +29,10 @@ from __future__ import annotations
 import numpy as np
 
 from s2m.eval import arms, metrics
+from s2m.eval.metrics import gaze_latency_ms, turn_changes
 from s2m.shared import contracts
 from s2m.shared.generate import run_windows
 from s2m.shared.marking import segments_from_frames
-from s2m.tools.live_baseline import gaze_latency_ms, turn_changes
 
 POST = contracts.load("model-meta")["post"]
 IO = contracts.load("generator-io")

@@ -1,0 +1,30 @@
+/**
+ * The README's numbers are the measurements' own: each block between `<!-- numbers:NAME -->` markers is what
+ * scripts/readme-numbers.mjs renders from docs/results/metrics.json, docs/bench.json and docs/bench-live.json.
+ */
+import { readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+// @ts-expect-error: a plain ES module of the project's scripts, without types
+import { blocks, render } from '../../scripts/readme-numbers.mjs';
+
+const readme = readFileSync('README.md', 'utf8');
+
+describe('the README', () => {
+  it('shows exactly the numbers the evaluation and the benchmarks wrote', () => {
+    expect(render(readme)).toBe(readme);
+  });
+
+  it('would show a changed measurement (the check is not vacuous)', () => {
+    const b = blocks() as Record<string, string>;
+    const changed = render(readme, { ...b, speed: b.speed.replace(/\d[\d,]* ms \|$/m, '1 ms |') });
+    expect(changed).not.toBe(readme);
+  });
+
+  it('is short and has no history in it', () => {
+    const lines = readme.trimEnd().split('\n');
+    expect(lines.length).toBeLessThanOrEqual(120);
+    expect(readme).not.toMatch(/\|\s*now\s*\|\s*before\s*\|/i); // no "now | before" tables
+    expect(readme).not.toMatch(/\(before [^)]*\d/); // no "(before …: 400 ms)" asides
+    expect(readme).not.toMatch(/\*{3,}|\\\*\\\*/); // no footnote markers
+  });
+});
