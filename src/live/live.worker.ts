@@ -35,18 +35,19 @@ async function vadStreams(m: Extract<ToLive, { type: 'start' }>): Promise<{ stre
   return { streams: Array.from({ length: m.streams }, () => session.stream()), warm };
 }
 
-async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
-  // One mixed stream is marked by held keys: no voice-activity model to load.
-  const { streams: vads, warm: vadWarm } = m.streams === 3 ? await vadStreams(m) : { streams: [], warm: [] };
-  let vadMs = 0;
-  let audioMs = 0; // resampling and own streams' faces, in the capture's message handler
+/** The inference Worker's live port as a function: a window in, its motion out; with the generator's metadata (its
+ * lookahead and motion range), which the port sends first. */
+async function generatorPort(port: MessagePort): Promise<{
+  meta: ModelMeta;
+  generate: (speech: Float32Array, marking: Float32Array, first?: number) => Promise<Float32Array>;
+}> {
   const pending = new Map<number, { resolve: (x: Float32Array) => void; reject: (e: Error) => void }>();
   let nextId = 1;
   let model!: (meta: ModelMeta | Error) => void;
   const answering = new Promise<ModelMeta | Error>((r) => {
     model = r;
   });
-  m.generator.onmessage = (e: MessageEvent<LiveWindowReply>) => {
+  port.onmessage = (e: MessageEvent<LiveWindowReply>) => {
     const d = e.data;
     if ('meta' in d) return model(d.meta);
     if (d.id === 0 && 'error' in d) return model(new Error(d.error));
@@ -55,15 +56,24 @@ async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
     if ('error' in d) p?.reject(new Error(d.error));
     else p?.resolve(d.motion);
   };
-  const meta = await answering; // the generator's metadata: its lookahead and motion range
+  const meta = await answering;
   if (meta instanceof Error) throw meta;
   const generate = (speech: Float32Array, marking: Float32Array, first?: number) =>
     new Promise<Float32Array>((resolve, reject) => {
       const id = nextId++;
       pending.set(id, { resolve, reject });
       const request = { id, speech, marking, first } satisfies LiveWindowRequest;
-      m.generator.postMessage(request, [speech.buffer, marking.buffer]);
+      port.postMessage(request, [speech.buffer, marking.buffer]);
     });
+  return { meta, generate };
+}
+
+async function start(m: Extract<ToLive, { type: 'start' }>): Promise<void> {
+  // One mixed stream is marked by held keys: no voice-activity model to load.
+  const { streams: vads, warm: vadWarm } = m.streams === 3 ? await vadStreams(m) : { streams: [], warm: [] };
+  let vadMs = 0;
+  let audioMs = 0; // resampling and own streams' faces, in the capture's message handler
+  const { meta, generate } = await generatorPort(m.generator);
   const vad = async (who: number, frame: Float32Array) => {
     const started = performance.now();
     const p = await vads[who].step(frame);

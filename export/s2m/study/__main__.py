@@ -131,16 +131,7 @@ def cmd_build(a) -> int:
     return build.main(a)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m s2m.study", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    b = sub.add_parser("build", help="make a study spec and its stimuli")
-    from s2m.study.build import add_arguments
-
-    add_arguments(b)
-    s = sub.add_parser("serve", help="host the study")
+def add_serve_arguments(s) -> None:
     s.add_argument("spec", type=Path)
     s.add_argument("--db", help="database URL (default: SQLite in the spec's folder; postgresql://… for scale)")
     s.add_argument("--host", default="127.0.0.1")
@@ -183,6 +174,18 @@ def main(argv=None) -> int:
         help="stimulus and page-file downloads per second from one address (bursts of 20×; 0: no limit)",
     )
     s.add_argument("--behind-proxy", action="store_true", help=argparse.SUPPRESS)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m s2m.study", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    b = sub.add_parser("build", help="make a study spec and its stimuli")
+    from s2m.study.build import add_arguments
+
+    add_arguments(b)
+    add_serve_arguments(sub.add_parser("serve", help="host the study"))
     z = sub.add_parser("analyze", help="the statistics report")
     z.add_argument("spec", type=Path)
     z.add_argument("--db")

@@ -57,90 +57,98 @@ class HeadLimited(h11.Connection):
         return event
 
 
-def guarded_protocol(header_seconds: float, per_address: int, total: int, trusted=()) -> type[H11Protocol]:
-    """uvicorn's h11 protocol with the deadline, the head limit and the connection caps above."""
-    nets = networks(tuple(trusted))
-    open_from: Counter[str] = Counter()  # address → open connections (this server's, on its one event loop)
-    everyone = [0]
+class Guarded(H11Protocol):
+    """uvicorn's h11 protocol with the deadline, the head limit and the connection caps above; guarded_protocol
+    gives each server its own subclass (its limits, and the counts of its open connections)."""
 
-    class Guarded(H11Protocol):
-        timer = None
-        counted: str | None = None
+    header_seconds: float = 10.0
+    per_address: int = 64
+    total: int = 1000
+    nets: tuple = ()
+    open_from: Counter[str]  # address → open connections (this server's, on its one event loop)
+    everyone: list[int]  # [open connections in all]
+    timer = None
+    counted: str | None = None
 
-        def __init__(self, *args, **kw):
-            super().__init__(*args, **kw)
-            self.conn = HeadLimited(h11.SERVER, max_incomplete_event_size=HEAD_BYTES)
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.conn = HeadLimited(h11.SERVER, max_incomplete_event_size=HEAD_BYTES)
 
-        def _arm(self) -> None:
-            if self.timer is None:
-                self.timer = self.loop.call_later(header_seconds, self._expire)
+    def _arm(self) -> None:
+        if self.timer is None:
+            self.timer = self.loop.call_later(self.header_seconds, self._expire)
 
-        def _disarm(self) -> None:
-            if self.timer is not None:
-                self.timer.cancel()
-                self.timer = None
-
-        def _waiting(self) -> bool:
-            return self.cycle is None or self.cycle.response_complete
-
-        def _expire(self) -> None:
+    def _disarm(self) -> None:
+        if self.timer is not None:
+            self.timer.cancel()
             self.timer = None
-            if self._waiting() and not self.transport.is_closing():
-                self.transport.close()
 
-        def _over_cap(self, address: str) -> str | None:
-            if everyone[0] >= total:
-                return "The study server has too many open connections; try again in a few seconds."
-            trusted = in_networks(self.client[0], nets) if self.client else False
-            if per_address and not trusted and open_from[address] >= per_address:
-                return f"Too many open connections from this address (at most {per_address}); close some and retry."
-            return None
+    def _waiting(self) -> bool:
+        return self.cycle is None or self.cycle.response_complete
 
-        def connection_made(self, transport) -> None:
-            super().connection_made(transport)
-            address = address_key(self.client[0]) if self.client else "?"
-            if (why := self._over_cap(address)) is not None:
-                transport.write(plain_response(503, "Service Unavailable", why, Retry_After="10"))
-                transport.close()
-                return
-            self.counted = address
-            open_from[address] += 1
-            everyone[0] += 1
-            self._arm()
-
-        def data_received(self, data: bytes) -> None:
-            if self.counted is None:
-                return  # refused at connection: nothing it sends is read
-            if self._waiting():
-                self._arm()
-            super().data_received(data)
-            if not self._waiting():
-                self._disarm()
-
-        def send_400_response(self, msg: str) -> None:
-            if not self.conn.too_large:
-                super().send_400_response(msg)
-                return
-            why = f"The request's head is larger than {HEAD_BYTES} bytes; send shorter headers."
-            self.transport.write(plain_response(431, "Request Header Fields Too Large", why))
+    def _expire(self) -> None:
+        self.timer = None
+        if self._waiting() and not self.transport.is_closing():
             self.transport.close()
 
-        def on_response_complete(self) -> None:
-            super().on_response_complete()
-            if self._waiting() and not self.transport.is_closing():
-                self._arm()
+    def _over_cap(self, address: str) -> str | None:
+        if self.everyone[0] >= self.total:
+            return "The study server has too many open connections; try again in a few seconds."
+        trusted = in_networks(self.client[0], self.nets) if self.client else False
+        if self.per_address and not trusted and self.open_from[address] >= self.per_address:
+            return f"Too many open connections from this address (at most {self.per_address}); close some and retry."
+        return None
 
-        def connection_lost(self, exc) -> None:
+    def connection_made(self, transport) -> None:
+        super().connection_made(transport)
+        address = address_key(self.client[0]) if self.client else "?"
+        if (why := self._over_cap(address)) is not None:
+            transport.write(plain_response(503, "Service Unavailable", why, Retry_After="10"))
+            transport.close()
+            return
+        self.counted = address
+        self.open_from[address] += 1
+        self.everyone[0] += 1
+        self._arm()
+
+    def data_received(self, data: bytes) -> None:
+        if self.counted is None:
+            return  # refused at connection: nothing it sends is read
+        if self._waiting():
+            self._arm()
+        super().data_received(data)
+        if not self._waiting():
             self._disarm()
-            if self.counted is not None:
-                open_from[self.counted] -= 1
-                if open_from[self.counted] <= 0:
-                    del open_from[self.counted]
-                everyone[0] -= 1
-                self.counted = None
-            super().connection_lost(exc)
 
-    return Guarded
+    def send_400_response(self, msg: str) -> None:
+        if not self.conn.too_large:
+            super().send_400_response(msg)
+            return
+        why = f"The request's head is larger than {HEAD_BYTES} bytes; send shorter headers."
+        self.transport.write(plain_response(431, "Request Header Fields Too Large", why))
+        self.transport.close()
+
+    def on_response_complete(self) -> None:
+        super().on_response_complete()
+        if self._waiting() and not self.transport.is_closing():
+            self._arm()
+
+    def connection_lost(self, exc) -> None:
+        self._disarm()
+        if self.counted is not None:
+            self.open_from[self.counted] -= 1
+            if self.open_from[self.counted] <= 0:
+                del self.open_from[self.counted]
+            self.everyone[0] -= 1
+            self.counted = None
+        super().connection_lost(exc)
+
+
+def guarded_protocol(header_seconds: float, per_address: int, total: int, trusted=()) -> type[H11Protocol]:
+    """The Guarded protocol of one server: its limits, and counters of its own."""
+    limits = {"header_seconds": header_seconds, "per_address": per_address, "total": total}
+    state = {"nets": networks(tuple(trusted)), "open_from": Counter(), "everyone": [0]}
+    return type("GuardedServer", (Guarded,), {**limits, **state})
 
 
 def server_config(
