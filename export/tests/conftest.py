@@ -35,6 +35,33 @@ def quick_varied(tmp_path_factory) -> Path:
     return _quick(tmp_path_factory.mktemp("corpus-varied"), "--recipe", "varied")
 
 
+NARROW_CONV = '{"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}'  # the shipped structure, narrow
+
+
+@pytest.fixture(scope="session")
+def gesture_config():
+    """The small conv-GAN training configuration the training, distillation and export tests share: the shipped
+    structure made narrow, 2 steps of batch 8 on a corpus, a checkpoint at the end; keyword arguments override its
+    fields. Called as gesture_config(corpus, out, **overrides)."""
+    from s2m.train.gesture import GestureTrainConfig
+
+    def make(corpus: Path, out: Path, **kw):
+        base = dict(
+            data=str(corpus / "samples"),
+            sessions=str(corpus / "sessions"),
+            out=str(out),
+            model_overrides=NARROW_CONV,
+            batch=8,
+            steps=2,
+            val_every=0,
+            checkpoint_every=2,
+            log_every=1,
+        )
+        return GestureTrainConfig(**{**base, **kw})
+
+    return make
+
+
 def _pg_bin() -> Path:
     """Debian's PostgreSQL server programs (scripts/setup.mjs ensurePostgres installs them for npm test)."""
     import glob

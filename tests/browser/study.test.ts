@@ -71,7 +71,7 @@ beforeAll(async () => {
     py,
     [
       '-c',
-      `import sys; sys.path.insert(0, 'export/tests'); from study_helpers import small_spec; from pathlib import Path; small_spec(Path(sys.argv[1]), clips=2)`,
+      `import sys; sys.path.insert(0, 'export/tests/study'); from study_helpers import small_spec; from pathlib import Path; small_spec(Path(sys.argv[1]), clips=2)`,
       join(dir, 's'),
     ],
     { env: { ...process.env, PYTHONPATH: 'export' } },
@@ -280,7 +280,7 @@ describe('the participant page with the study server', () => {
       py,
       [
         '-c',
-        `import sys; sys.path.insert(0, 'export/tests'); from study_helpers import small_spec; from pathlib import Path; small_spec(Path(sys.argv[1]), clips=1, conditions=('A', 'B'), contrasts=(('A', 'B'),), attention=0, identical=False)`,
+        `import sys; sys.path.insert(0, 'export/tests/study'); from study_helpers import small_spec; from pathlib import Path; small_spec(Path(sys.argv[1]), clips=1, conditions=('A', 'B'), contrasts=(('A', 'B'),), attention=0, identical=False)`,
         folder,
       ],
       { env: { ...process.env, PYTHONPATH: 'export' } },

@@ -1,4 +1,4 @@
-/** src/formats/bvh.ts against the shared vector tests/vectors/bvh.json (export/tests/test_bvh.py checks the Python writer). */
+/** src/formats/bvh.ts against the shared vector tests/vectors/bvh.json (export/tests/data/test_bvh.py checks the Python writer). */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { CHANNELS, MOTION_DIM } from '../../src/contracts';

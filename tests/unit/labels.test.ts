@@ -1,4 +1,4 @@
-/** src/timeline/labels.ts against the shared vector tests/vectors/labels.json (export/tests/test_labels.py runs it too). */
+/** src/timeline/labels.ts against the shared vector tests/vectors/labels.json (export/tests/shared/test_labels.py runs it too). */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { formatAudacity, formatCsv, LabelError, parseLabels } from '../../src/timeline/labels';

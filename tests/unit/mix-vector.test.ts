@@ -1,4 +1,4 @@
-/** mixTracks against the shared vector tests/vectors/mix.json (export/tests/test_audio_mix.py runs it on s2m.shared.audio.mix_tracks). */
+/** mixTracks against the shared vector tests/vectors/mix.json (export/tests/shared/test_audio_mix.py runs it on s2m.shared.audio.mix_tracks). */
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { mixTracks } from '../../src/audio/wav';

@@ -205,8 +205,9 @@ def gaze_vector(seed: int = 12) -> dict:
     frames = _hand_frames(names, yaw_to) | _random_frames(seed, names, yaw_to)
     return {
         "$comment": "Made by python -m s2m.shared.geometry from contracts/geometry.json; checked by "
-        "export/tests/test_geometry.py and tests/unit/gaze.test.ts. Per frame: motion [132] degrees; per person p: "
-        "origin and dir of the gaze ray, angle to each q's eye midpoint (null for q = p), whom p looks at (-1: none).",
+        "export/tests/shared/test_geometry.py and tests/unit/gaze.test.ts. Per frame: motion [132] degrees; per "
+        "person p: origin and dir of the gaze ray, angle to each q's eye midpoint (null for q = p), whom p looks at "
+        "(-1: none).",
         "toleranceDeg": LOOK_AT_TOLERANCE_DEG,
         "frames": [_vector_case(name, f) for name, f in frames.items()],
     }

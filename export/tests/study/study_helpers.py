@@ -17,6 +17,7 @@ import numpy as np
 import soundfile as sf
 import uvicorn
 
+from s2m import paths
 from s2m.study.conn import server_config
 from s2m.study.db import Store
 from s2m.study.server import make_app
@@ -119,7 +120,7 @@ def server_process(folder: Path, db_url: str, *extra: str) -> tuple[subprocess.P
     dist = folder / "dist"
     dist.mkdir(exist_ok=True)
     (dist / "study.html").write_text("<!doctype html><title>study</title>")
-    env = {**os.environ, "S2M_STUDY_PASSWORD": "pw", "PYTHONPATH": str(Path(__file__).parents[1])}
+    env = {**os.environ, "S2M_STUDY_PASSWORD": "pw", "PYTHONPATH": str(paths.repo() / "export")}
     port = free_port()
     proc = subprocess.Popen(
         [

@@ -1,15 +1,15 @@
 """The real-speech test conversations (assets/realspeech) assemble as documented, and their measures run."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import soundfile as sf
 
+from s2m import paths
 from s2m.eval import realspeech
 from s2m.shared import features
 
-CLIPS = Path(__file__).resolve().parents[2] / "assets" / "realspeech"
+CLIPS = paths.repo() / "assets" / "realspeech"
 
 
 def test_every_conversation_assembles_with_three_marked_speakers():
@@ -49,7 +49,7 @@ def test_measures_of_a_still_motion():
 
 
 def test_another_take_is_another_sample_of_the_same_conversations(tmp_path):
-    repo = CLIPS.parents[1]
+    repo = paths.repo()
     stem = repo / "public" / "models" / json.loads((repo / "public/models/manifest.json").read_text())["default"]
     runs = {}
     for take in (0, 1):

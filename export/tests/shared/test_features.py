@@ -1,15 +1,17 @@
+"""The speech features (s2m.shared.features) against the committed vectors and on every kind of input."""
+
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import soundfile as sf
 
-from s2m.shared import audio, contracts, features, marking
+from s2m import paths
+from s2m.shared import audio, contracts, features
 from s2m.tools.vector_files import differences
 from s2m.tools.vectors import freshness
 
-VEC = Path(__file__).resolve().parents[2] / "tests" / "vectors"
+VEC = paths.vectors()
 
 
 def test_committed_vectors_reproduce():
@@ -90,33 +92,3 @@ def test_unreadable_audio_names_the_file(tmp_path):
     p.write_text("not audio")
     with pytest.raises(features.AudioError, match="notes.wav"):
         audio.load(p)
-
-
-def test_marking_raster():
-    m = marking.rasterize([(0.0, 1.0, 0), (1.0, 1.5, 2)], 60)
-    assert m[:30, 0].all() and not m[30:, 0].any()
-    assert m[30:45, 2].all() and not m[45:, 2].any()
-    assert marking.segments_from_frames(m) == [(0.0, 1.0, 0), (1.0, 1.5, 2)]
-
-
-def test_layout():
-    names = contracts.channel_names()
-    assert len(names) == 44 and names[:2] == ["gaze.yaw", "gaze.pitch"] and names[26] == "leftUpperArm.x"
-    assert contracts.MOTION_DIM == 132
-
-
-def test_python_reference_reproduces_the_committed_pipeline_case():
-    from s2m.model import export
-    from s2m.shared.generate import generate
-    from s2m.shared.labels import read_labels
-
-    d = VEC / "pipeline"
-    case = json.loads((d / "case.json").read_text())
-    x, _ = sf.read(d / "audio.wav", dtype="float32")
-    segs = read_labels(d / "labels.txt")
-    assert [list(s) for s in segs] == [[round(a, 6), round(b, 6), w] for a, b, w in case["segments"]]
-    got = generate(
-        x, marking.rasterize(segs, features.frame_count(x.size)), export.REPO / "public/models" / case["model"]
-    )
-    want = np.fromfile(d / "expected.f32", dtype="<f4").reshape(got.shape)
-    assert np.abs(got - want).max() < contracts.tolerance("pipeline")["pythonDegAbsolute"]

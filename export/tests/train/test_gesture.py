@@ -6,13 +6,14 @@ import onnx
 import pytest
 import torch
 
+from s2m import paths
 from s2m.eval import arms
 from s2m.model import codebook, export
 from s2m.model.config import expected_generator_params, preset
 from s2m.model.factory import make_generator
 from s2m.model.gesture import ARM, PatchDiscriminator, arm_index, hann
 from s2m.shared import contracts
-from s2m.train.gesture import GestureTrainConfig, train
+from s2m.train.gesture import train
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
@@ -162,28 +163,25 @@ def test_speaking_arm_measures_on_a_known_motion():
     assert rows[1]["speed2"] == 0 and rows[2]["speed2"] is None  # P3 never speaks
 
 
-def _gcfg(corpus, out, **kw):
-    base = dict(
-        data=str(corpus / "samples"),
-        sessions=str(corpus / "sessions"),
-        out=str(out),
-        model_overrides='{"conv_width": 16, "conv_layers": 2, "codebook": 8, "disc_hidden": 8}',
-        batch=8,
-        steps=6,
-        val_every=3,
-        checkpoint_every=3,
-        log_every=1,
-    )
-    base.update(kw)
-    return GestureTrainConfig(**base)
+@pytest.fixture
+def gcfg(gesture_config, quick_corpus):
+    """The shared small configuration (conftest's gesture_config) as these tests train it: with a codebook (for the
+    tokens structure), 6 steps, validated and saved every 3."""
+    codebook = '{"conv_width": 16, "conv_layers": 2, "codebook": 8, "disc_hidden": 8}'
+
+    def make(out, **kw):
+        base = {"model_overrides": codebook, "steps": 6, "val_every": 3, "checkpoint_every": 3}
+        return gesture_config(quick_corpus, out, **{**base, **kw})
+
+    return make
 
 
 @pytest.mark.parametrize("name", ["conv-gan", "tokens"])
-def test_training_validates_and_resumes_exactly(quick_corpus, tmp_path, name):
+def test_training_validates_and_resumes_exactly(gcfg, tmp_path, name):
     """6 steps straight == 3 steps + resume + 3 steps, bit for bit; best.pt holds the validation scores."""
-    train(_gcfg(quick_corpus, tmp_path / "a", preset=name))
-    train(_gcfg(quick_corpus, tmp_path / "b", preset=name, steps=3))
-    train(_gcfg(quick_corpus, tmp_path / "b", preset=name), resume=True)
+    train(gcfg(tmp_path / "a", preset=name))
+    train(gcfg(tmp_path / "b", preset=name, steps=3))
+    train(gcfg(tmp_path / "b", preset=name), resume=True)
     a = torch.load(tmp_path / "a" / "ckpt.pt", weights_only=False)
     b = torch.load(tmp_path / "b" / "ckpt.pt", weights_only=False)
     assert a["step"] == b["step"] == 6
@@ -252,12 +250,12 @@ def test_look_mask_covers_each_interlocutors_eyes_head_and_neck_only():
     assert not set(want) & set(arm_index())
 
 
-def test_look_term_weighs_only_when_asked(quick_corpus, tmp_path):
+def test_look_term_weighs_only_when_asked(gcfg, tmp_path):
     """--look_l1 adds the look channels' L1 to the generator's loss (logged as loss_look); 0 leaves it out."""
     import csv
 
     def logged(out, **kw):
-        train(_gcfg(quick_corpus, tmp_path / out, steps=2, **kw))
+        train(gcfg(tmp_path / out, steps=2, **kw))
         rows = list(csv.DictReader((tmp_path / out / "metrics.csv").open()))
         return [float(r["loss_look"]) for r in rows], [float(r["loss_g"]) for r in rows]
 
@@ -270,11 +268,10 @@ def test_look_term_weighs_only_when_asked(quick_corpus, tmp_path):
 def test_metadata_structure_vector():
     """The twin of tests/unit/model-meta.test.ts on tests/vectors/meta-structures.json."""
     import json
-    from pathlib import Path
 
     from s2m.shared import meta
 
-    repo = Path(__file__).resolve().parents[2]
+    repo = paths.repo()
     name = json.loads((repo / "public/models/manifest.json").read_text())["default"]
     base = json.loads((repo / "public/models" / f"{name}.json").read_text())
     for case in json.loads((repo / "tests/vectors/meta-structures.json").read_text())["cases"]:

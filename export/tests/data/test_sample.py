@@ -2,17 +2,17 @@
 
 import json
 from itertools import pairwise
-from pathlib import Path
 
 import pytest
 import soundfile as sf
 
+from s2m import paths
 from s2m.data import sample
 from s2m.shared.labels import read_labels
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
-SAMPLES = Path(__file__).resolve().parents[2] / "public" / "samples"
+SAMPLES = paths.repo() / "public" / "samples"
 
 
 def test_committed_sample_is_consistent():

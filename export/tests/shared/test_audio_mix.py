@@ -2,15 +2,15 @@
 mixTracks)."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from s2m import paths
 from s2m.shared.audio import mix_tracks
 from s2m.shared.contracts import SR
 
-VECTOR = json.loads((Path(__file__).resolve().parents[2] / "tests/vectors/mix.json").read_text())
+VECTOR = json.loads((paths.vectors() / "mix.json").read_text())
 
 
 @pytest.mark.parametrize("case", VECTOR["cases"], ids=[c["name"] for c in VECTOR["cases"]])

@@ -158,24 +158,13 @@ def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, caps
     assert not (tmp_path / "o.npy").exists()
 
 
-def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path):
+def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path, gesture_config):
     """Not '2 CPU cores' and '10 sessions, 92 min' whatever trained it: the machine the checkpoint records, and the
     sessions, minutes and digest of the corpus it was trained on."""
-    from s2m.train.gesture import GestureTrainConfig, train
+    from s2m.train.gesture import train
 
     samples = quick_corpus / "samples"
-    small = '{"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}'  # the shipped structure, narrow
-    cfg = GestureTrainConfig(
-        data=str(samples),
-        sessions=str(quick_corpus / "sessions"),
-        out=str(tmp_path / "run"),
-        model_overrides=small,
-        batch=8,
-        steps=2,
-        val_every=0,
-        checkpoint_every=2,
-        log_every=1,
-    )
+    cfg = gesture_config(quick_corpus, tmp_path / "run")
     ck_path = train(cfg)
     ck = torch.load(ck_path, weights_only=False)
     st = json.loads((samples / "stats.json").read_text())

@@ -2,15 +2,14 @@
 app's
 pipeline, closed mouths on silence, a DC offset and clipped speech, and the same life from the same seed."""
 
-from pathlib import Path
-
 import numpy as np
 
+from s2m import paths
 from s2m.eval import life_report
 from s2m.shared import features, life
 from s2m.shared.generate import generate
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 MODEL = REPO / "public" / "models" / "s2m-conv-gan"
 
 

@@ -1,13 +1,13 @@
 """s2m.shared.labels against the shared vector tests/vectors/labels.json (labels.test.ts runs the same cases)."""
 
 import json
-from pathlib import Path
 
 import pytest
 
+from s2m import paths
 from s2m.shared.labels import LabelError, format_audacity, format_csv, parse_labels, read_labels
 
-VECTOR = json.loads((Path(__file__).resolve().parents[2] / "tests/vectors/labels.json").read_text(encoding="utf-8"))
+VECTOR = json.loads((paths.vectors() / "labels.json").read_text(encoding="utf-8"))
 MAX_MESSAGE = 260  # an error message stays short: a quoted excerpt is at most 40 characters
 
 

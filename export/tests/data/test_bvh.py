@@ -3,15 +3,15 @@ angles along time and clips to the layout's joint limits with a count."""
 
 import json
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from s2m import paths
 from s2m.data import bvh
 from s2m.shared import contracts
 
-VECTOR = json.loads((Path(__file__).resolve().parents[2] / "tests/vectors/bvh.json").read_text())
+VECTOR = json.loads((paths.vectors() / "bvh.json").read_text())
 CH = {n: i for i, n in enumerate(contracts.channel_names())}
 
 

@@ -18,6 +18,7 @@ import pytest
 from sqlalchemy import create_engine, event, text
 from study_helpers import Participant, free_port, serving, small_spec
 
+from s2m import paths
 from s2m.study.conn import HEAD_BYTES
 
 
@@ -123,7 +124,7 @@ def serve_process(folder: Path, *args: str) -> tuple[subprocess.Popen, str]:
     dist = folder / "dist"
     dist.mkdir(exist_ok=True)
     (dist / "study.html").write_text("<!doctype html><title>study</title>")
-    env = {"S2M_STUDY_PASSWORD": "pw", "PYTHONPATH": str(Path(__file__).parents[1]), "PATH": "/usr/bin:/bin"}
+    env = {"S2M_STUDY_PASSWORD": "pw", "PYTHONPATH": str(paths.repo() / "export"), "PATH": "/usr/bin:/bin"}
     proc = subprocess.Popen(
         [sys.executable, "-m", "s2m.study", "serve", str(folder), "--dist", str(dist), *args],
         env=env,

@@ -3,13 +3,13 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 
+from s2m import paths
 from s2m.study.__main__ import main
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 
 
 def test_build_makes_every_conditions_stimuli_for_held_out_clips(quick_corpus, tmp_path):
@@ -68,7 +68,7 @@ def test_the_study_host_runs_without_pytorch(tmp_path):
         "        if name == 'torch' or name.startswith('torch.'):\n"
         "            raise ImportError('torch is not installed')\n"
         "sys.meta_path.insert(0, NoTorch())\n"
-        "sys.path.insert(0, 'tests')\n"
+        "sys.path.insert(0, 'tests/study')\n"
         "from study_helpers import small_spec\n"
         "from pathlib import Path\n"
         "import s2m.study.server, s2m.study.analyze, s2m.study.build, s2m.study.db\n"

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pytest
 
+from s2m import paths
 from s2m.data.build import corpus_digest
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = paths.repo()
 CORPUS = json.loads((REPO / "tests/vectors/corpus.json").read_text())
 
 # Other numerics than this machine's defaults: what another CPU family or a one-core container would pick.

@@ -10,26 +10,17 @@ import torch
 from s2m.model import export
 from s2m.model.gesture import arm_index
 from s2m.train.distill import DistillConfig, DistillRun, distill, load_teacher, perturb_speech
-from s2m.train.gesture import GestureTrainConfig, train
+from s2m.train.gesture import train
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
 
 @pytest.fixture(scope="module")
-def teacher(quick_corpus, tmp_path_factory):
+def teacher(quick_corpus, tmp_path_factory, gesture_config):
     """A conv-gan-noise generator trained 2 steps on the quick corpus and exported: a deterministic function of
     speech, marking and noise, with that corpus's z-scoring and motion range."""
     out = tmp_path_factory.mktemp("teacher")
-    cfg = GestureTrainConfig(
-        preset="conv-gan-noise",
-        model_overrides='{"conv_width": 16, "conv_layers": 2, "disc_hidden": 8}',
-        data=str(quick_corpus / "samples"),
-        sessions=str(quick_corpus / "sessions"),
-        out=str(out / "run"),
-        steps=2,
-        batch=4,
-        val_every=0,
-    )
+    cfg = gesture_config(quick_corpus, out / "run", preset="conv-gan-noise", batch=4)
     ckpt = train(cfg)
     export.main(["--checkpoint", str(ckpt), "--name", "t", "--out", str(out), "--data", cfg.data])
     return out / "t.onnx"
