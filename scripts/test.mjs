@@ -3,8 +3,9 @@
 // corpus. pytest leaves part of the two cores idle (databases, servers, sockets), so the TypeScript stages and the
 // browser tests' app build run beside
 // it, their output shown when each ends. Prints each stage's time and the wall time.
-// `npm run test:fast` (--fast) is the edit loop's tier: the same stages without the tests marked heavy (pytest's
-// `heavy` marker: training, corpora, load, portability), and one browser test (the embedding, end to end).
+// `npm run test:fast` (--fast) is the edit loop's tier: pytest without the tests marked heavy (training, corpora,
+// load, portability) on SQLite only, and the TypeScript checks; it installs no torch, PostgreSQL, Chromium or voices
+// (S2M_FAST=1 tells conftest: modules that need torch are left out where it is not installed).
 import { spawn } from 'node:child_process';
 import {
   ensureChromium,
@@ -38,10 +39,10 @@ const install = (name, fn) => {
   return out;
 };
 install('node modules', ensureNode);
-const py = install('Python environment', ensurePython);
-const chromium = install('Chromium', ensureChromium);
-install('PostgreSQL', ensurePostgres);
-install('corpus voices (Flite, Festival)', ensureVoices);
+const py = install('Python environment', () => ensurePython(fast ? 'test' : 'train,test'));
+const chromium = fast ? null : install('Chromium', ensureChromium);
+if (!fast) install('PostgreSQL', ensurePostgres);
+if (!fast) install('corpus voices (Flite, Festival)', ensureVoices);
 install('onnxruntime-web assets', ensureOrtAssets);
 installed = Date.now();
 
@@ -72,24 +73,29 @@ async function typescript() {
   return (
     (await stage('TypeScript typecheck', 'npx', ['tsc', '--noEmit', '-p', 'tsconfig.json'], quiet)) &&
     (await stage('TypeScript unit tests (vitest)', 'npx', ['vitest', 'run', '--config', 'vitest.config.ts'], quiet)) &&
-    (await stage('Browser tests: the app build', 'npm', ['run', 'build', '--silent'], quiet))
+    (fast || (await stage('Browser tests: the app build', 'npm', ['run', 'build', '--silent'], quiet)))
   );
 }
 
 // Two workers, each test file on one of them (its fixtures stay per file); every worker starts its own
 // PostgreSQL cluster and quick corpus.
 const [python, ts] = await Promise.all([
-  stage('Python tests (pytest)', py, [
-    ...['-m', 'pytest', '-q', '-n', '2', '--dist', 'loadfile', 'export/tests'],
-    ...(fast ? ['-m', 'not heavy'] : []),
-  ]),
+  stage(
+    'Python tests (pytest)',
+    py,
+    [...['-m', 'pytest', '-q', '-n', '2', '--dist', 'loadfile', 'export/tests'], ...(fast ? ['-m', 'not heavy'] : [])],
+    { env: fast ? { S2M_FAST: '1' } : {} },
+  ),
   typescript(),
 ]);
 if (!python || !ts) process.exit(1);
+if (fast) process.exit(0); // the fast tier stops here: no browser, no PostgreSQL, no corpus, no torch needed
 const browser = await stage(
   'Browser tests (headless Chromium)',
   'npx',
-  ['vitest', 'run', '--config', 'vitest.browser.config.ts', ...(fast ? ['tests/browser/embed.test.ts'] : [])],
-  { env: { CHROMIUM_PATH: chromium, S2M_TEST_APP_BUILT: '1' } },
+  ['vitest', 'run', '--config', 'vitest.browser.config.ts'],
+  {
+    env: { CHROMIUM_PATH: chromium, S2M_TEST_APP_BUILT: '1' },
+  },
 );
 process.exit(browser ? 0 : 1);

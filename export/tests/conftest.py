@@ -1,8 +1,39 @@
+import importlib.util
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+FAST = bool(os.environ.get("S2M_FAST"))  # npm run test:fast: no torch, PostgreSQL or corpus voices installed
+TRAIN_EXTRA = importlib.util.find_spec("torch") is not None and importlib.util.find_spec("espeakng_loader") is not None
+# Test modules that import the train extra (torch, the corpus's speech) at collection; the fast tier leaves them
+# out where it is not installed (npm test installs it and runs them all).
+NEEDS_TRAIN_EXTRA = [
+    "model/test_model.py",
+    "model/test_noise.py",
+    "model/test_export.py",
+    "train/*.py",
+    "eval/test_evaluate.py",
+    "data/test_sample.py",
+    "tools/test_portability.py",
+]
+collect_ignore_glob = NEEDS_TRAIN_EXTRA if FAST and not TRAIN_EXTRA else []
+
+
+def pytest_collection_modifyitems(config, items):
+    """The fast tier skips tests marked train_extra where that extra is not installed."""
+    if FAST and not TRAIN_EXTRA:
+        skip = pytest.mark.skip(reason="needs the train extra (torch, the corpus's voices): npm test runs it")
+        for item in items:
+            if "train_extra" in item.keywords:
+                item.add_marker(skip)
+
+
+def fast_tier_skips(what: str) -> None:
+    if FAST:
+        pytest.skip(f"the fast tier has no {what} (npm test runs this)")
 
 
 def _quick(root: Path, *recipe: str) -> Path:
@@ -26,12 +57,14 @@ def _quick(root: Path, *recipe: str) -> Path:
 @pytest.fixture(scope="session")
 def quick_corpus(tmp_path_factory) -> Path:
     """Two 40-second synthetic sessions (python -m s2m.data.synth --quick) and their samples."""
+    fast_tier_skips("synthetic corpus")
     return _quick(tmp_path_factory.mktemp("corpus"))
 
 
 @pytest.fixture(scope="session")
 def quick_varied(tmp_path_factory) -> Path:
     """The same with --recipe varied (four engines, casts, rooms and channels)."""
+    fast_tier_skips("synthetic corpus")
     return _quick(tmp_path_factory.mktemp("corpus-varied"), "--recipe", "varied")
 
 
@@ -81,6 +114,7 @@ def _pg_bin() -> Path:
 @pytest.fixture(scope="session")
 def postgres_url(tmp_path_factory):
     """A throwaway PostgreSQL server on loopback (its own cluster in a temporary folder), for the study host."""
+    fast_tier_skips("PostgreSQL")
     import os
     import pwd
     import shutil

@@ -14,6 +14,7 @@ from s2m.tools.vectors import freshness
 VEC = paths.vectors()
 
 
+@pytest.mark.train_extra  # the vectors include eSpeak NG utterances
 def test_committed_vectors_reproduce():
     """Every committed vector file is what the code computes, within contracts/tolerances.json."""
     assert len(json.loads((VEC / "features" / "index.json").read_text())) >= 10

@@ -64,22 +64,17 @@ def test_the_quadratic_body_is_refused_at_once_while_others_are_served(tmp_path)
     ids=["escaped-quotes", "backslashes", "brackets-in-a-string", "deep", "mixed"],
 )
 def test_a_64_kb_body_of_any_shape_is_read_in_linear_time(body):
-    """Quadratic parsing shows as the 64 KB body taking ≥ 16× the 16 KB one; linear parsing about 4× (the printed
-    times are the benchmark's, python -m s2m.study.bench_bodies; the 50 ms goal is checked there)."""
-
-    def seconds(raw: bytes) -> float:
-        best = float("inf")
-        for _ in range(3):
-            t0 = time.perf_counter()
-            with contextlib.suppress(ValueError):
-                parse(raw)
-            best = min(best, time.perf_counter() - t0)
-        return best
-
-    quarter = body[: len(body) // 4]
-    small, whole = seconds(quarter), seconds(body)
-    print(f"{len(quarter)} B {small * 1e3:.1f} ms, {len(body)} B {whole * 1e3:.1f} ms")
-    assert whole < 0.5 and whole < 10 * max(small, 1e-3)
+    """The review's 64 KB body took 19.8 s to parse (16 KB: 1.2 s): each shape here must take under half a second
+    at 64 KB, a bound far from the quadratic parser and far from this one's milliseconds on a busy machine (the
+    timings and the 50 ms goal are the benchmark's, python -m s2m.study.bench_bodies)."""
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        with contextlib.suppress(ValueError):
+            parse(body)
+        best = min(best, time.perf_counter() - t0)
+    print(f"{len(body)} B: {best * 1e3:.1f} ms")
+    assert best < 0.5
 
 
 # — 2: a lone surrogate broke the JSON export —

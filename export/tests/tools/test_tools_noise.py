@@ -3,6 +3,8 @@ timing (s2m.tools.bench) and the int8 quantization with its accuracy check (s2m.
 
 import json
 
+import pytest
+
 from s2m import paths
 from s2m.tools import bench, quantize
 
@@ -29,6 +31,7 @@ def test_quantized_copy_runs_and_keeps_its_accuracy(quick_corpus, tmp_path, caps
     )["sizes"].get("noise", 0)
 
 
+@pytest.mark.train_extra  # the quantization tool needs onnx
 def test_model_only_needs_no_corpus(tmp_path, capsys):
     """npm run bench quantizes on a fresh clone, where no corpus was built: --model-only writes the model alone."""
     out = tmp_path / "q"
