@@ -24,6 +24,8 @@ collect_ignore_glob = NEEDS_TRAIN_EXTRA if FAST and not TRAIN_EXTRA else []
 
 def pytest_collection_modifyitems(config, items):
     """The fast tier skips tests marked train_extra where that extra is not installed."""
+    # Why a skip here: the fast tier (npm run test:fast) installs the package without its train extra on purpose,
+    # so these tests cannot run in it; npm test installs the extra and runs every one of them (none is skipped there).
     if FAST and not TRAIN_EXTRA:
         skip = pytest.mark.skip(reason="needs the train extra (torch, the corpus's voices): npm test runs it")
         for item in items:
@@ -32,6 +34,8 @@ def pytest_collection_modifyitems(config, items):
 
 
 def fast_tier_skips(what: str) -> None:
+    """Skip in the fast tier only: it installs no PostgreSQL and builds no corpus, by design, to stay under a minute
+    and a half; npm test has both and runs the test (it never skips here)."""
     if FAST:
         pytest.skip(f"the fast tier has no {what} (npm test runs this)")
 

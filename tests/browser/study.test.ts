@@ -85,6 +85,17 @@ afterAll(async () => {
   server?.kill();
 });
 
+/** Opens the study at `url` and goes through consent, instructions and the sound check to the first trial. */
+async function toFirstTrial(page: Page, url: string): Promise<void> {
+  await page.goto(`${url}/study.html`);
+  await page.click('#agree');
+  await page.click('#begin');
+  const beeps = (await studyState(page)).beeps!;
+  await page.click('#beeps');
+  await page.click(`#beep-answers button[data-n="${beeps}"]`);
+  await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+}
+
 async function answerTrial(page: Page): Promise<void> {
   const s = await studyState(page);
   const trial = s.state.schedule[s.trial];
@@ -169,13 +180,7 @@ describe('the participant page with the study server', () => {
     const page = await context.newPage();
     const errors: string[] = [];
     page.on('pageerror', (e) => errors.push(e.message));
-    await page.goto(`${base}/study.html`);
-    await page.click('#agree');
-    await page.click('#begin');
-    const beeps = (await studyState(page)).beeps!;
-    await page.click('#beeps');
-    await page.click(`#beep-answers button[data-n="${beeps}"]`);
-    await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+    await toFirstTrial(page, base);
     const token = await page.evaluate(() => Object.entries(localStorage).find(([k]) => k.endsWith(':token'))?.[1]);
     // the database is busy twice (503, Retry-After 1), then takes the answer
     let busy = 0;
@@ -293,13 +298,7 @@ describe('the participant page with the study server', () => {
     try {
       const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
       const page = await context.newPage();
-      await page.goto(`${url}/study.html`);
-      await page.click('#agree');
-      await page.click('#begin');
-      const beeps = (await studyState(page)).beeps!;
-      await page.click('#beeps');
-      await page.click(`#beep-answers button[data-n="${beeps}"]`);
-      await page.waitForFunction(() => (window as unknown as { __study: StudyPage }).__study.step === 'trial');
+      await toFirstTrial(page, url);
       expect(await page.isVisible('#left-video')).toBe(true);
       expect(await page.isVisible('#left')).toBe(false);
       await page.click('#play');

@@ -79,7 +79,7 @@ const BUSY_WAIT_S = 90;
 const sleep = (ms: number) => new Promise((res) => setTimeout(res, ms));
 
 /** The seconds a 503 or 429 asks the page to wait (Retry-After), within 1–15. */
-function retryAfter(r: Response): number {
+export function retryAfter(r: Response): number {
   const s = Number(r.headers.get('Retry-After'));
   return Number.isFinite(s) ? Math.min(15, Math.max(1, s)) : 3;
 }

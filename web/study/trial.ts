@@ -7,7 +7,7 @@ import type { MotionClip } from '../../src/motion/clip';
 import { ALL_ON, type LifeToggles } from '../../src/motion/life';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
-import { type Clip, type StudyEvent, scaleLabels, scales, type Trial, trialFile } from './api';
+import { type Clip, retryAfter, type StudyEvent, scaleLabels, scales, type Trial, trialFile } from './api';
 import { addLife } from './life';
 import { SeekLog } from './seeks';
 
@@ -20,8 +20,7 @@ async function stimulus(url: string): Promise<Response> {
     if (r.ok) return r;
     if ((r.status !== 429 && r.status !== 503) || attempt >= 5)
       throw new Error(`a stimulus is missing (${url}, HTTP ${r.status})`);
-    const s = Number(r.headers.get('Retry-After'));
-    await new Promise((res) => setTimeout(res, 1000 * (Number.isFinite(s) ? Math.min(15, Math.max(1, s)) : 3)));
+    await new Promise((res) => setTimeout(res, 1000 * retryAfter(r)));
   }
 }
 

@@ -146,17 +146,16 @@ class HostGuard:
 
     async def refuse(self, host: str, send) -> None:
         names = ", ".join(sorted(self.hosts))
-        body = json.dumps(
-            {
-                "error": f"This study server does not answer to the host name {host[:100]!r} (it answers to {names}). "
-                "Open the study at its own address; the researcher adds a public name with --origin https://NAME."
-            }
-        ).encode()
-        await send(
-            {
-                "type": "http.response.start",
-                "status": 421,
-                "headers": [(b"content-type", b"application/json"), (b"cache-control", b"no-store")],
-            }
+        why = (
+            f"This study server does not answer to the host name {host[:100]!r} (it answers to {names}). "
+            "Open the study at its own address; the researcher adds a public name with --origin https://NAME."
         )
-        await send({"type": "http.response.body", "body": body})
+        await send_json(send, 421, why)
+
+
+async def send_json(send, status: int, message: str, **headers: str) -> None:
+    """An ASGI response {error: message} from a middleware, not cached; headers as Retry_After="5"."""
+    head = [(b"content-type", b"application/json"), (b"cache-control", b"no-store")]
+    head += [(k.replace("_", "-").lower().encode(), v.encode()) for k, v in headers.items()]
+    await send({"type": "http.response.start", "status": status, "headers": head})
+    await send({"type": "http.response.body", "body": json.dumps({"error": message}).encode()})

@@ -6,7 +6,6 @@ identical pair would show equal ones), and a note is the same size for every tri
 
 from __future__ import annotations
 
-import json
 from collections import OrderedDict
 
 from starlette.requests import Request
@@ -14,7 +13,7 @@ from starlette.responses import FileResponse, Response
 
 from s2m.study.blind import serial_of
 from s2m.study.guard import Buckets
-from s2m.study.net import address_key
+from s2m.study.net import address_key, send_json
 from s2m.study.notes import note_png
 
 
@@ -81,18 +80,6 @@ class FileRate:
             and not path.startswith(("/api/", "/admin"))
             and not self.buckets.allow(address_key((scope.get("client") or ("?",))[0]))
         ):
-            body = json.dumps({"error": "Too many downloads from this address; wait a few seconds."}).encode()
-            await send(
-                {
-                    "type": "http.response.start",
-                    "status": 429,
-                    "headers": [
-                        (b"content-type", b"application/json"),
-                        (b"retry-after", b"5"),
-                        (b"cache-control", b"no-store"),
-                    ],
-                }
-            )
-            await send({"type": "http.response.body", "body": body})
+            await send_json(send, 429, "Too many downloads from this address; wait a few seconds.", Retry_After="5")
             return
         await self.app(scope, receive, send)

@@ -1,4 +1,4 @@
-"""The outside review's attacks on what a request carries (issue 39, findings 1, 2, 4, 5, 6), each replayed through
+"""Attacks on what a request carries, each replayed through
 `serve`'s app on loopback, on SQLite and on PostgreSQL where storage is involved: a body built to make the parser
 quadratic, a lone surrogate in an answer, bots that read every participant response, admin password guessing, and
 an expired Prolific participant in a new browser. The network-edge attacks are in test_study_flood.py."""

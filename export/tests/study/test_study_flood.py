@@ -1,4 +1,4 @@
-"""The outside review's attacks on the study server's edge (issue 39, findings 3, 7, 8, 9, 10), each replayed on
+"""Attacks on the study server's edge, each replayed on
 loopback with capped counts and times: one address holding a thousand half-open connections, a bound address the
 Host check refused, a 100 KB head in one write, a locked or full database, and stimulus downloads without limit."""
 
