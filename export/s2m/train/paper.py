@@ -326,11 +326,12 @@ def train(cfg: TrainConfig, resume: bool = False) -> Path:
         finally:
             bar.close()
             run.save()
-            if lead and log_path.exists():
-                title = f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}"
-                plot_curves(log_path, run.out / "loss.png", title)
-            if run.world > 1:
+            if run.world > 1:  # every rank leaves the group together: a rank that exits while another still talks
+                torch.distributed.barrier()  # to it makes gloo abort that one (seen under load in CI)
                 torch.distributed.destroy_process_group()
+    if lead and log_path.exists():
+        title = f"{cfg.preset} · loss={cfg.loss} · transform={cfg.use_transform}"
+        plot_curves(log_path, run.out / "loss.png", title)
     if lead:
         minutes = (time.time() - t0) / 60
         print(

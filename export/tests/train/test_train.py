@@ -121,7 +121,8 @@ def _torchrun(corpus, out, steps, *extra):
     args = ["--preset", "tiny", "--data", str(corpus / "samples"), "--out", str(out), "--batch", "16"]
     args += ["--max_steps", str(steps), "--threads", "1", "--device", "cpu", "--val_every", "0", *extra]
     r = subprocess.run(cmd + args, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr[-2000:]
+    # the workers' own messages come first; torchrun's summary of who failed ends stderr
+    assert r.returncode == 0, r.stderr[:4000] + "\n…\n" + r.stderr[-1000:]
     return torch.load(out / "ckpt.pt", weights_only=False)
 
 
