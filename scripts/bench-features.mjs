@@ -31,7 +31,7 @@ for (const s of lengths) {
   );
 }
 console.log(
-  "\nWorkers = the app's path (S2MClient.extractFeatures: frames split over that many feature Workers, audio transferred, best of 3); one thread = extractFeatures on the page; F0, MFCC and the references timed alone on the page (best of 3, references once)",
+  "\nWorkers = the app's path (WorkerClient.extractFeatures: frames split over that many feature Workers, audio transferred, best of 3); one thread = extractFeatures on the page; F0, MFCC and the references timed alone on the page (best of 3, references once)",
 );
 console.log('goal: ≤ 150 ms for 214.2 s on 2 cores');
 await close();

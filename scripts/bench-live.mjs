@@ -14,7 +14,7 @@ import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { cpus, totalmem } from 'node:os';
 import { join } from 'node:path';
-import { refreshReadme } from './readme-numbers.mjs';
+import { refreshDocs } from './doc-numbers.mjs';
 import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, serveAndLaunch } from './setup.mjs';
 
 ensureNode();
@@ -121,6 +121,6 @@ for (const k of plan) {
 await close();
 if (!only) {
   writeFileSync(join(root, out), `${JSON.stringify({ machine, offline, runs }, null, 1)}\n`);
-  refreshReadme();
+  refreshDocs();
   console.log(`wrote ${out}`);
 }

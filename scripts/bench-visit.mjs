@@ -6,7 +6,7 @@
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import { join } from 'node:path';
-import { refreshReadme } from './readme-numbers.mjs';
+import { refreshDocs } from './doc-numbers.mjs';
 import { ensureChromium, ensureNode, ensureOrtAssets, root, serveAndLaunch } from './setup.mjs';
 
 ensureNode();
@@ -85,4 +85,4 @@ const file = join(root, 'docs', 'bench.json');
 const bench = existsSync(file) ? JSON.parse(readFileSync(file, 'utf8')) : {};
 writeFileSync(file, `${JSON.stringify({ ...bench, ...out }, null, 1)}\n`);
 console.log('merged into docs/bench.json');
-refreshReadme();
+refreshDocs();

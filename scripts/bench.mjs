@@ -14,7 +14,7 @@ import { copyFileSync, existsSync, mkdirSync, readFileSync, writeFileSync } from
 import { cpus, totalmem } from 'node:os';
 import { join } from 'node:path';
 import { writeBenchFiles } from './bench-report.mjs';
-import { refreshReadme } from './readme-numbers.mjs';
+import { refreshDocs } from './doc-numbers.mjs';
 import { ensureChromium, ensureNode, ensureOrtAssets, ensurePython, root, serveAndLaunch } from './setup.mjs';
 import { speechWav } from './speech.mjs';
 
@@ -266,10 +266,10 @@ if (!longOnly && !quick && !overlapOnly) {
     PAPER_MS,
   );
   console.log('\nwrote docs/bench.json and docs/bench.svg');
-  refreshReadme();
+  refreshDocs();
 } else if (overlapOnly) {
   writeFileSync(benchFile, `${JSON.stringify({ ...before, overlap214: overlap }, null, 1)}\n`);
   console.log('\nmerged overlap214 into docs/bench.json');
-  refreshReadme();
+  refreshDocs();
 }
 await close();

@@ -13,7 +13,7 @@ async function fetchF32(url: string): Promise<Float32Array> {
 }
 
 /** One client (its feature Workers) for every features() call. */
-let client: import('../src/inference/client').S2MClient | undefined;
+let client: import('../src/inference/workers').WorkerClient | undefined;
 
 /**
  * Whole-file feature extraction of the audio at url: total, and the F0 and
@@ -58,8 +58,8 @@ async function features(url: string, repeats = 3) {
     for (let k = 0; k < frames; k++) mfccInto(featureConfig, windowAt(x, frameCentre(k, 16000), w2), out, 0);
   }, 1);
   // As the app runs it: the frames split over the feature Workers (≤ 2), audio transferred to each.
-  const { S2MClient } = await import('../src/inference/client');
-  client ??= new S2MClient();
+  const { WorkerClient } = await import('../src/inference/workers');
+  client ??= new WorkerClient();
   const c = client;
   await c.extractFeatures(x.slice(0, 16000 * 5)); // warm-up (Worker start, JIT)
   const workersMs = [];
@@ -142,8 +142,8 @@ async function directVsDecoder(url: string) {
 
 /** The whole pipeline as the app runs it (Workers), stage by stage, for the audio at url. */
 async function pipeline(audioUrl: string, modelStem: string) {
-  const { S2MClient } = await import('../src/inference/client');
-  const client = new S2MClient();
+  const { WorkerClient } = await import('../src/inference/workers');
+  const client = new WorkerClient();
   const meta = await client.load(modelStem, document.baseURI);
   await client.warmUp(); // as the page does while the model loads
   await client.allWorkersLoaded(); // the second inference Worker loads after the first, before a user's recording
@@ -204,8 +204,8 @@ async function pipeline(audioUrl: string, modelStem: string) {
  * would run them). On 2 cores the features (2 Workers) and the inference (2 Workers) each use both cores already.
  */
 async function overlap(audioUrl: string, modelStem: string) {
-  const { S2MClient } = await import('../src/inference/client');
-  const client = new S2MClient();
+  const { WorkerClient } = await import('../src/inference/workers');
+  const client = new WorkerClient();
   await client.load(modelStem, document.baseURI);
   await client.warmUp();
   await client.allWorkersLoaded();

@@ -16,10 +16,9 @@ const player = document.getElementById('audio') as HTMLAudioElement;
 const status = document.getElementById('status')!;
 
 async function main(): Promise<void> {
-  // 1. the generator (ONNX + metadata) in a Worker
-  const client = new S2MClient();
-  const { default: model } = (await (await fetch('models/manifest.json')).json()) as { default: string };
-  const meta = await client.load(`models/${model}`, document.baseURI);
+  // 1. the generator (ONNX + metadata) in its Workers: models/manifest.json names it
+  const client = await S2MClient.create();
+  const meta = client.model;
   // 2. a recording and who speaks when (seconds; who = 0, 1, 2)
   const bytes = await (await fetch('samples/conversation.ogg')).arrayBuffer();
   const segments: Segment[] = parseLabels(await (await fetch('samples/conversation.txt')).text());
@@ -31,7 +30,7 @@ async function main(): Promise<void> {
   // 4. the stage, driven by the audio clock
   const stage = new Stage(canvas);
   stage.resize(canvas.clientWidth, canvas.clientHeight);
-  stage.setMotion(clip, job.marking);
+  stage.setMotion(clip); // the clip carries its marking
   player.src = URL.createObjectURL(new Blob([bytes], { type: 'audio/ogg' }));
   const frame = () => {
     stage.render(player.currentTime);

@@ -7,7 +7,8 @@
 import { FPS } from '../src/contracts';
 import { defineS2MConversation, type S2MConversation } from '../src/element/conversation';
 import { quantile } from '../src/live/quantile';
-import { describeModel, liveLookahead, type ModelMeta } from '../src/model/meta';
+import { describeModel } from '../src/model/describe';
+import { liveLookahead, type ModelMeta } from '../src/model/meta';
 import { parseLabels } from '../src/timeline/labels';
 import { type SimulatedCall, simulateCall } from './live/call';
 import { measureLatency, type Shown, turnOnsets } from './live/measure';

@@ -80,7 +80,7 @@ def gesture_config():
     """The small conv-GAN training configuration the training, distillation and export tests share: the shipped
     structure made narrow, 2 steps of batch 8 on a corpus, a checkpoint at the end; keyword arguments override its
     fields. Called as gesture_config(corpus, out, **overrides)."""
-    from s2m.train.gesture import GestureTrainConfig
+    from s2m.train.conv_gan import GestureTrainConfig
 
     def make(corpus: Path, out: Path, **kw):
         base = dict(

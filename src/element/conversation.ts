@@ -74,8 +74,12 @@ export class S2MConversation extends HTMLElement {
   private liveCalls = 0;
   private visibility: IntersectionObserver | null = null;
   private onScreen = true;
-  private readonly livePose = { frames: 1, data: new Float32Array(MOTION_DIM) };
   private readonly liveMarks = new Float32Array(PEOPLE);
+  private readonly livePose: MotionClip & { data: Float32Array<ArrayBuffer> } = {
+    frames: 1,
+    data: new Float32Array(MOTION_DIM),
+    marking: this.liveMarks,
+  };
 
   constructor() {
     super();
@@ -111,7 +115,8 @@ export class S2MConversation extends HTMLElement {
         this.stage.resize(w, Math.round((w * 9) / 16));
       const live = this.live?.pose(this.livePose.data, this.liveMarks);
       if (live) {
-        this.stage?.setMotion(this.livePose, this.liveMarks, this.live?.face() ?? null);
+        this.livePose.life = this.live?.life() ?? undefined;
+        this.stage?.setMotion(this.livePose);
         this.stage?.render(0);
       } else this.stage?.render(this.audio.currentTime);
     };
@@ -159,9 +164,7 @@ export class S2MConversation extends HTMLElement {
     try {
       const src = this.getAttribute('src');
       if (!src) throw new Error('Give the element a src attribute (the recording).');
-      const shared = await this.model();
-      const { client } = shared;
-      await shared.meta;
+      const client = await (await this.model()).client;
       const key = `${this.shared?.stem}|${src}|${this.getAttribute('labels') ?? ''}`;
       if (this.loaded !== key) {
         this.say('Decoding the recording…');
@@ -169,9 +172,9 @@ export class S2MConversation extends HTMLElement {
         this.audio.src = URL.createObjectURL(new Blob([rec.bytes]));
         if (rec.segments) this.segments = rec.segments;
         const decoded = rec.decoded;
-        this.recording = await client.prepare(decoded.mono16k, (done, total) =>
-          this.emit('progress', { stage: 'features', done, total }),
-        );
+        this.recording = await client.prepare(decoded.mono16k, {
+          onProgress: (done, total) => this.emit('progress', { stage: 'features', done, total }),
+        });
         this.loaded = key;
       }
       return await this.run();
@@ -191,7 +194,7 @@ export class S2MConversation extends HTMLElement {
     this.live?.stop();
     this.live = null;
     if (!streams) {
-      this.stage?.setMotion(this.clip, null);
+      this.stage?.setMotion(this.clip);
       return true;
     }
     try {
@@ -200,7 +203,7 @@ export class S2MConversation extends HTMLElement {
       this.say('Starting live motion…');
       const session = await LiveSession.start({
         streams,
-        client: shared.client,
+        client: await shared.client,
         model: await liveModelStem(this.getAttribute('live-model'), this.getAttribute('model'), this.assets),
         assets: this.assets,
         onStatus: (message) => {
@@ -276,8 +279,8 @@ export class S2MConversation extends HTMLElement {
     const take = this.getAttribute('take');
     const job = this.recording!.generate(this.segments, {
       take: take === null || take.trim() === '' ? 0 : Number(take),
-      onPartial: (clip, marking, done, total) => {
-        this.stage?.setMotion(clip, marking);
+      onPartial: (clip, done, total) => {
+        this.stage?.setMotion(clip);
         this.emit('progress', { stage: 'motion', done, total });
       },
       onProgress: (done, total) => this.emit('progress', { stage: 'motion', done, total }),
@@ -286,7 +289,7 @@ export class S2MConversation extends HTMLElement {
     const clip = await job.done;
     this.job = null;
     this.clip = clip;
-    this.stage?.setMotion(clip, job.marking);
+    this.stage?.setMotion(clip);
     this.say('');
     this.emit('motion', { frames: clip.frames });
     if (this.hasAttribute('autoplay')) void this.play();
@@ -306,9 +309,8 @@ export class S2MConversation extends HTMLElement {
       this.shared = { stem, s: acquire(stem, this.assets) };
       this.loaded = '';
     }
-    const { client, meta } = this.shared.s;
-    const m = await meta;
-    this.emit('ready', { model: m.name, variant: m.variant, threads: client.threads });
+    const client = await this.shared.s.client;
+    this.emit('ready', { model: client.model.name, variant: client.model.variant, threads: client.threads });
     return this.shared.s;
   }
 

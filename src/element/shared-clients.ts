@@ -1,14 +1,16 @@
 /**
- * One S2MClient (one model load, one set of Workers) per model for every <s2m-conversation> on a page; the
+ * One client (one model load, one set of Workers) per model for every <s2m-conversation> on a page; the
  * Workers end when the last element using that model leaves the DOM.
  */
 import { S2MClient } from '../inference/client';
+import { WorkerClient } from '../inference/workers';
 import type { ModelMeta } from '../model/meta';
 import { fetchMeta } from '../model/meta-fetch';
 
 export interface Shared {
-  client: S2MClient;
-  meta: Promise<ModelMeta>;
+  /** The client once its model has loaded (rejects with the load's error). */
+  client: Promise<S2MClient>;
+  workers: WorkerClient;
   users: number;
 }
 const clients = new Map<string, Shared>();
@@ -72,15 +74,14 @@ export async function liveModelMeta(
 export function acquire(stem: string, assets: string): Shared {
   let s = clients.get(stem);
   if (!s) {
-    const client = new S2MClient();
+    const workers = new WorkerClient();
     modelLoads.count++;
-    const meta = client.load(stem, assets);
-    // the feature Workers warmed on speech-like sound once the element's first work is done
-    meta.then(
-      () => client.warmUpWhenIdle(),
-      () => {},
-    );
-    s = { client, meta, users: 0 };
+    const client = workers.load(stem, assets).then((meta) => {
+      void workers.warmUpWhenIdle(); // the feature Workers warmed on speech-like sound once the first work is done
+      return S2MClient.wrap(workers, meta);
+    });
+    client.catch(() => {}); // the element reports it where it awaits the client
+    s = { client, workers, users: 0 };
     clients.set(stem, s);
   }
   s.users++;
@@ -91,6 +92,6 @@ export function release(stem: string): void {
   const s = clients.get(stem);
   if (s && --s.users === 0) {
     clients.delete(stem);
-    s.client.dispose();
+    s.workers.dispose();
   }
 }

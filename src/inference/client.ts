@@ -1,318 +1,148 @@
 /**
- * Page-side client of the feature and inference Workers: extract features,
- * stream generator windows, assemble the motion clip as windows arrive.
+ * The package's client: `await S2MClient.create()` reads the models' manifest, loads the generator into its Workers
+ * and resolves once it can generate, in the manner of onnxruntime's `InferenceSession.create`. Its Workers are the
+ * internal WorkerClient's (workers.ts); the app and the element reach it through `S2MClient.workersOf`, which the
+ * package does not export.
  */
-
-import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
-import { frameCount, sampleRange } from '../features/framing';
-import { gainFactor, recordingGainDb } from '../features/level';
-import type { FromFeatures, ToFeatures } from '../features/protocol';
-import { speechLikeSignal } from '../features/warm-signal';
+import { S2MUsageError } from '../api/usage-error';
 import type { ModelMeta } from '../model/meta';
-import type { MotionClip } from '../motion/clip';
-import { assembleMotion } from '../post/assemble';
-import { IdleWatch } from './idle';
-import { DISPOSED, DISPOSED_ID, InferencePool } from './pool';
-import type { FromInference } from './protocol';
-import { type GenerateOptions, type Generation, type Generator, Recording } from './recording';
-import { savedFor } from './saved-features';
-import type { WindowCache } from './window-cache';
+import type { PrepareOptions, Recording } from './recording';
+import { WorkerClient } from './workers';
 
-/** What a feature Worker's answers to one request go to. */
-type FeatureRequest = (m: FromFeatures) => void;
-
-/** One generation in the inference Worker: what it asked for, where its windows go, who is told. */
-interface Job {
-  id: number;
-  cache: WindowCache;
-  keys: Map<number, string>;
-  missing: number[];
-  marking: Float32Array;
-  cb: GenerateOptions;
-  /** The motion of the leading windows cached so far, and how many they are. */
-  partial: () => { clip: MotionClip; count: number };
+export interface CreateOptions {
+  /**
+   * Where `ort/`, `models/` and `vad/` are (copied there by `npx s2m-net-web-assets`): a URL, relative to the page.
+   * Default: the page's folder.
+   */
+  assets?: string | URL;
+  /**
+   * Which model: a name in `models/manifest.json` (`default`, `live`, `lite` or a file stem such as
+   * 's2m-conv-gan-lite'), or a URL stem ending in the model's name ('https://host/m/my-model' for my-model.onnx and
+   * my-model.json). Default: the manifest's `default`.
+   */
+  model?: string;
+  /** Aborting it stops the load: `create` rejects with an AbortError and the Workers end. */
+  signal?: AbortSignal;
 }
 
-/** The motion of the leading windows the cache holds, with the face and idle life on top. */
-function assemblePartial(
-  recording: Recording,
-  cache: WindowCache,
-  starts: number[],
-  keys: Map<number, string>,
-  marking: Float32Array,
-  meta: ModelMeta,
-): { clip: MotionClip; count: number } {
-  const { windows, count } = cache.leading(starts, keys);
-  const covered = Math.min(recording.frames, (count - 1) * meta.io.inferenceHop + WINDOW);
-  const clip = assembleMotion(windows, count, covered, meta);
-  clip.life = recording.lifeFor(clip, marking); // the face and idle life on top
-  return { clip, count };
-}
+/** Only create() and workersOf's wrapping may construct a client. */
+const CREATE = Symbol('S2MClient.create');
 
-/** Caches a batch of windows from the Worker. */
-function storeWindows(job: Job, m: Extract<FromInference, { type: 'windows' }>): void {
-  m.starts.forEach((s, i) => {
-    // views into the transferred batch, not copies
-    job.cache.put(s, job.keys.get(s)!, m.data.subarray(i * WINDOW * MOTION_DIM, (i + 1) * WINDOW * MOTION_DIM));
+/** The models' manifest (public/models/manifest.json): role → file stem. */
+type Manifest = Record<string, string>;
+
+async function readManifest(assets: URL, signal?: AbortSignal): Promise<Manifest> {
+  const url = new URL('models/manifest.json', assets).href;
+  const res = await fetch(url, { signal }).catch((e: Error) => {
+    if (e.name === 'AbortError') throw e;
+    throw new S2MUsageError('S2MClient.create', `${url} could not be fetched (${e.message})`, assetsFix);
   });
+  if (!res.ok) throw new S2MUsageError('S2MClient.create', `${url} answered ${res.status}`, assetsFix);
+  const manifest = (await res.json().catch(() => null)) as Manifest | null;
+  if (!manifest || typeof manifest.default !== 'string')
+    throw new S2MUsageError('S2MClient.create', `${url} is not the models' manifest (no "default")`, assetsFix);
+  return manifest;
 }
 
-export class S2MClient implements Generator {
-  meta: ModelMeta | null = null;
-  threads = 0;
-  private readonly inference = new InferencePool();
-  private readonly features: Worker[];
-  private nextId = 1;
-  private nextRecording = 1;
-  private readonly idle = new IdleWatch();
-  private idleWarm: Promise<void> | null = null;
-  private disposed = false;
-  /** The feature requests in flight, by id, per feature Worker (several calls may overlap). */
-  private readonly featureRequests: Map<number, FeatureRequest>[];
+const assetsFix =
+  'Copy the assets beside the page with `npx s2m-net-web-assets public/`, or pass create({ assets }) the URL of the folder that holds models/, ort/ and vad/.';
 
-  constructor() {
-    // Features are computed by one Worker per core (up to 2), each on its share of the frames.
-    const n = Math.max(1, Math.min(2, globalThis.navigator?.hardwareConcurrency ?? 1));
-    this.features = Array.from(
-      { length: n },
-      () => new Worker(new URL('../features/features.worker.ts', import.meta.url), { type: 'module' }),
+/** The URL stem of `model` (a manifest role, a stem in models/, or a URL stem), given the manifest. */
+function modelStem(model: string | undefined, assets: URL, manifest: Manifest | null): URL {
+  if (model?.includes('/')) return new URL(model, globalThis.document?.baseURI ?? assets);
+  const name = manifest?.[model ?? 'default'] ?? model;
+  if (!name) throw new S2MUsageError('S2MClient.create', 'no model was named and the manifest names none', assetsFix);
+  const known = new Set(Object.values(manifest ?? {}));
+  if (manifest && !known.has(name))
+    throw new S2MUsageError(
+      'S2MClient.create',
+      `the manifest has no model ${JSON.stringify(model)}`,
+      `Name one of ${[...Object.keys(manifest), ...known].map((k) => JSON.stringify(k)).join(', ')}, or pass a URL stem.`,
     );
-    this.featureRequests = this.features.map((w) => {
-      const pending = new Map<number, FeatureRequest>();
-      w.onmessage = (e: MessageEvent<FromFeatures>) => pending.get(e.data.id)?.(e.data);
-      w.onerror = (e: ErrorEvent) => {
-        const message = `The feature Worker failed (${e.message || 'no reason given'}). Reload the page and try again.`;
-        for (const request of [...pending.values()]) request({ type: 'error', id: -1, message });
-      };
-      return pending;
-    });
+  return new URL(`models/${name}`, assets);
+}
+
+export class S2MClient {
+  readonly #workers: WorkerClient;
+  readonly #model: ModelMeta;
+
+  /** Use `await S2MClient.create()`: a client exists only with its model loaded. */
+  private constructor(key: symbol, workers: WorkerClient, model: ModelMeta) {
+    if (key !== CREATE)
+      throw new S2MUsageError('new S2MClient()', 'a client is made by a factory', 'Use await S2MClient.create().');
+    this.#workers = workers;
+    this.#model = model;
   }
 
   /**
-   * Load a model (URL stem without extension, e.g. 'models/s2m-small') into every inference Worker; `threads` is then
-   * the generator threads of all of them together (one per Worker, src/inference/pool.ts).
+   * Start the Workers and load the model into them; resolves once it can generate. Rejects with an S2MUsageError
+   * naming the file and the fix when the manifest or the model is missing, with a ModelMetaError when the model's
+   * metadata or file is bad, and with an AbortError when `signal` aborts.
    */
-  async load(stem: string, baseUrl: string): Promise<ModelMeta> {
-    const abs = (p: string) => new URL(p, baseUrl).href;
-    const { meta, threads } = await this.inference.load({
-      modelUrl: abs(`${stem}.onnx`),
-      metaUrl: abs(`${stem}.json`),
-      wasmPaths: abs('ort/'),
-    });
-    this.meta = meta;
-    this.threads = threads;
-    return meta;
-  }
-
-  /** Settles once every inference Worker has the model (load resolves with the first; the others follow it). */
-  allWorkersLoaded(): Promise<void> {
-    return this.inference.allLoaded;
-  }
-
-  /**
-   * Start the feature Workers and let their code get compiled on a second of tone, so that the user's first
-   * recording is featurised at full speed (the page calls it while the model loads).
-   */
-  async warmUp(): Promise<void> {
-    const sr = featureConfig.sampleRate;
-    await this.extractFeatures(
-      Float32Array.from({ length: sr }, (_, i) => 0.1 * Math.sin((2 * Math.PI * 150 * i) / sr)),
-    );
-  }
-
-  /**
-   * Once the client has had no feature or generation work for a second (counted from this call, so that the page's
-   * next step gets its turn first): the feature Workers on 30 s of speech-like sound (src/features/warm-signal.ts),
-   * in three pieces with a quiet second before each, so that a recording opened meanwhile waits for one piece at
-   * most (~20 ms a Worker). V8 has then optimised every path of the feature code before the user's recording;
-   * without it a Worker's first ~800 frames of real speech run 2–7× slower than the rest (a second of tone compiles
-   * the code but reaches few paths). The page calls it once the model has loaded. Resolves when done (or failed, or
-   * the client disposed: it is only a warm-up).
-   */
-  warmUpWhenIdle(): Promise<void> {
-    this.idle.touch();
-    this.idleWarm ??= (async () => {
-      const sr = featureConfig.sampleRate;
-      const x = speechLikeSignal(30, sr);
-      for (let s = 0; s < 30; s += 10) {
-        await this.idle.quiet(1000);
-        if (this.disposed) return;
-        await this.extractFeatures(x.subarray(s * sr, (s + 10) * sr));
-      }
-    })().catch(() => {});
-    return this.idleWarm;
-  }
-
-  /** Make `samples` (mono, 16 kHz) ready to generate motion for: its features, computed in the Workers. */
-  async prepare(
-    samples: Float32Array,
-    onProgress?: (done: number, total: number) => void,
-    /** Features kept from an earlier visit (saved-features.ts): used when they are these samples', else extracted. */
-    saved?: unknown,
-  ): Promise<Recording> {
-    const features = savedFor(saved, samples) ?? (await this.extractFeatures(samples, onProgress));
-    return new Recording(this, this.nextRecording++, features, samples.length / featureConfig.sampleRate);
-  }
-
-  /**
-   * The features of a recording (mono, 16 kHz), computed in the Workers after scaling it to the level the model
-   * was trained at (contracts/speech-level.json); `gainDb` is the scaling applied. `useGainDb`: scale by this
-   * instead (one person's track of a conversation takes the conversation's gain: a track that is mostly silence
-   * would otherwise be lifted by its room noise).
-   */
-  extractFeatures(
-    samples: Float32Array,
-    onProgress?: (done: number, total: number) => void,
-    useGainDb?: number,
-  ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
-    return this.idle.track(this.extractInWorkers(samples, onProgress, useGainDb));
-  }
-
-  private async extractInWorkers(
-    samples: Float32Array,
-    onProgress?: (done: number, total: number) => void,
-    useGainDb?: number,
-  ): Promise<{ frames: number; data: Float32Array; ms: number; gainDb: number }> {
-    const t0 = performance.now();
-    if (this.disposed) throw new Error(DISPOSED);
-    if (samples.length === 0)
-      throw new Error('The audio is empty (0 samples). Choose a recording that has sound in it.');
-    const gain = useGainDb ?? recordingGainDb(samples);
-    const frames = frameCount(samples.length, featureConfig.sampleRate);
-    const per = Math.ceil(frames / this.features.length);
-    const done = new Array(this.features.length).fill(0);
-    const parts = await Promise.all(
-      this.features.map((w, i) => {
-        const k0 = i * per;
-        const k1 = Math.min(frames, k0 + per);
-        const id = this.nextId++;
-        const [a, b] = sampleRange(samples.length, k0, k1);
-        const pending = this.featureRequests[i];
-        return new Promise<Float32Array>((resolve, reject) => {
-          pending.set(id, (m) => {
-            if (m.type === 'progress') {
-              done[i] = m.done;
-              onProgress?.(
-                done.reduce((x, y) => x + y, 0),
-                frames,
-              );
-              return;
-            }
-            pending.delete(id);
-            if (m.type === 'features') resolve(m.data);
-            else reject(new Error(m.message));
-          });
-          // Shared audio (decodeAudio's, on a cross-origin isolated page) is read in place; else each Worker gets
-          // its own range, transferred.
-          const shared = typeof SharedArrayBuffer !== 'undefined' && samples.buffer instanceof SharedArrayBuffer;
-          const range = shared ? samples.subarray(a, b) : samples.slice(a, b);
-          const msg: ToFeatures = {
-            type: 'extract',
-            id,
-            samples: range,
-            gain: gainFactor(gain),
-            offset: a,
-            total: samples.length,
-            k0,
-            k1,
-          };
-          w.postMessage(msg, shared ? [] : [range.buffer]);
-        });
-      }),
-    );
-    const data = new Float32Array(frames * SPEECH_DIM);
-    let o = 0;
-    for (const p of parts) {
-      data.set(p, o);
-      o += p.length;
+  static async create(opts: CreateOptions = {}): Promise<S2MClient> {
+    opts.signal?.throwIfAborted();
+    const assets = new URL(String(opts.assets ?? './'), globalThis.document?.baseURI ?? globalThis.location?.href);
+    const manifest = opts.model?.includes('/') ? null : await readManifest(assets, opts.signal);
+    const stem = modelStem(opts.model, assets, manifest);
+    const workers = new WorkerClient();
+    const stop = () => workers.dispose();
+    opts.signal?.addEventListener('abort', stop, { once: true });
+    try {
+      const model = await workers.load(stem.href, assets.href);
+      opts.signal?.throwIfAborted();
+      void workers.warmUpWhenIdle(); // the feature Workers at full speed by the first long recording
+      return new S2MClient(CREATE, workers, model);
+    } catch (e) {
+      workers.dispose();
+      throw opts.signal?.aborted ? opts.signal.reason : e;
+    } finally {
+      opts.signal?.removeEventListener('abort', stop);
     }
-    return { frames, data, ms: performance.now() - t0, gainDb: gain };
   }
 
-  /** Recording.generate's work: the windows its cache lacks, in the inference Worker, assembled as they arrive. */
-  run(recording: Recording, cache: WindowCache, marking: Float32Array, cb: GenerateOptions): Generation {
-    const meta = this.meta;
-    if (!meta) throw new Error('Load a model first.');
-    const id = this.nextId++;
-    const { starts, missing, keys } = cache.plan(marking);
-    const partial = () => assemblePartial(recording, cache, starts, keys, marking, meta);
-    if (missing.length === 0) {
-      const { clip } = partial();
-      cb.onPartial?.(clip, marking, starts.length, starts.length);
-      return { id, marking, computed: 0, total: starts.length, done: Promise.resolve(clip), cancel: () => {} };
-    }
-    const done = this.idle.track(this.windowsDone({ id, cache, keys, missing, marking, cb, partial }));
-    this.inference.generate({
-      id,
-      recording: recording.id,
-      frames: recording.frames,
-      features: recording.features.data,
-      marking,
-      missing,
-      take: cb.take ?? 0,
-    });
-    return { id, marking, computed: missing.length, total: starts.length, done, cancel: () => this.cancel(id) };
+  /** The loaded model's metadata (validated): its name, variant, training data and scores. */
+  get model(): ModelMeta {
+    return this.#model;
   }
 
-  /** Resolves with the motion once the Worker has sent every missing window, showing it as it grows on the way. */
-  private windowsDone(job: Job): Promise<MotionClip> {
-    const { id, missing, marking, cb } = job;
-    let received = 0;
-    let lastPartial = -Infinity;
-    let receivedAtPartial = 0;
-    return new Promise<MotionClip>((resolve, reject) => {
-      const l = (m: FromInference) => {
-        if (!('id' in m) || (m.id !== id && !(m.type === 'error' && m.id === DISPOSED_ID))) return;
-        if (m.type === 'windows') {
-          storeWindows(job, m);
-          received += m.count;
-          const last = received === missing.length;
-          // Re-assemble for playback at most every 250 ms, once the playable part has doubled, and at the end:
-          // each assembly is O(length), so a long recording costs O(length · log windows) of copies, not O(length²).
-          if (last || (performance.now() - lastPartial > 250 && received >= 2 * receivedAtPartial)) {
-            const { clip, count } = job.partial();
-            lastPartial = performance.now();
-            receivedAtPartial = received;
-            if (count > 0) cb.onPartial?.(clip, marking, received, missing.length);
-            if (last) {
-              this.inference.unlisten(l);
-              resolve(clip);
-            }
-          } else cb.onProgress?.(received, missing.length);
-        } else if (m.type === 'cancelled') {
-          this.inference.unlisten(l);
-          reject(new DOMException('Generation cancelled', 'AbortError'));
-        } else if (m.type === 'error') {
-          this.inference.unlisten(l);
-          if (m.id === id) this.cancel(id); // the other Workers' shares are of no use now
-          reject(new Error(m.message));
-        }
-      };
-      this.inference.listen(l);
-    });
+  /** The generator threads of all the inference Workers together (one per Worker, up to 2). */
+  get threads(): number {
+    return this.#workers.threads;
+  }
+
+  /** True once dispose() has ended the Workers. */
+  get disposed(): boolean {
+    return this.#workers.isDisposed;
   }
 
   /**
-   * A port on which live mode's Worker asks for single windows (src/live/live.worker.ts): from the loaded model, or
-   * from `live`, a model URL stem of its own (live mode's causal generator), loaded beside it in the same Worker.
+   * Make `audio` (mono, 16 kHz: `decodeAudio(...).mono16k`) ready to generate motion for: its speech features,
+   * computed in the Workers. Keep the Recording: generate on it as often as the marking changes.
    */
-  livePort(live?: string): MessagePort {
-    const { port1, port2 } = new MessageChannel();
-    const urls = live ? { modelUrl: `${live}.onnx`, metaUrl: `${live}.json` } : undefined;
-    this.inference.attach(port2, urls);
-    return port1;
+  prepare(audio: Float32Array, opts: PrepareOptions = {}): Promise<Recording> {
+    if (!(audio instanceof Float32Array))
+      return Promise.reject(
+        new S2MUsageError(
+          'S2MClient.prepare',
+          `the audio is ${audio === null ? 'null' : typeof audio}, not a Float32Array`,
+          'Pass the mono 16 kHz samples: (await decodeAudio(bytes, name)).mono16k.',
+        ),
+      );
+    return this.#workers.prepare(audio, { onProgress: opts.onProgress, signal: opts.signal });
   }
 
-  /** End the Workers (every request in flight is answered with an error); the client is unusable afterwards. */
+  /** End the Workers (generations in flight reject); the client cannot be used afterwards. */
   dispose(): void {
-    this.disposed = true;
-    this.inference.dispose();
-    for (const w of this.features) w.terminate();
-    for (const pending of this.featureRequests)
-      for (const request of [...pending.values()]) request({ type: 'error', id: -1, message: DISPOSED });
+    this.#workers.dispose();
   }
 
-  cancel(id: number): void {
-    this.inference.cancel(id);
+  /** @internal The Workers behind a client (live mode borrows its inference Worker). */
+  static workersOf(client: S2MClient): WorkerClient {
+    return client.#workers;
+  }
+
+  /** @internal A client over Workers that already hold `model` (the element's shared clients). */
+  static wrap(workers: WorkerClient, model: ModelMeta): S2MClient {
+    return new S2MClient(CREATE, workers, model);
   }
 }

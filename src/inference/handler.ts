@@ -136,7 +136,7 @@ class InferenceHandler {
   /** Live mode's generator: its own (loaded once per URL, warmed up) or the loaded model. */
   private async liveModel(live: ModelUrls | undefined): Promise<{ session: GeneratorSession; meta: ModelMeta }> {
     // the model's load sets up onnxruntime (threads, WASM paths) for every session of this Worker: it goes first
-    if (!this.loading) throw new Error('Load the model first (S2MClient.load), then start live mode.');
+    if (!this.loading) throw new Error('Load the model first (S2MClient.create loads it), then start live mode.');
     await this.loading.catch(() => undefined);
     if (!live) {
       if (!this.session || !this.meta) throw new Error('The model did not load, so live mode has no generator.');

@@ -56,7 +56,7 @@ export interface LiveFrames {
   generateMs: number;
 }
 
-export interface LiveOptions {
+export interface LiveEngineOptions {
   /** 3: one stream per participant (VAD marks); 1: one mixed stream (held keys mark). */
   streams: 1 | 3;
   tick: number;
@@ -93,7 +93,7 @@ export class LiveEngine {
 
   constructor(
     private readonly deps: LiveDeps,
-    private readonly opts: LiveOptions,
+    private readonly opts: LiveEngineOptions,
     private readonly onFrames: (f: LiveFrames) => void,
     private readonly onError: (e: Error) => void,
     /** The face and idle life of each new frame, as soon as its audio is heard (src/live/faces.ts). */

@@ -11,7 +11,7 @@ export type ToLive =
       sampleRate: number;
       vadModelUrl: string;
       wasmPaths: string;
-      /** From S2MClient.livePort(): the generator; its first message is its metadata. */
+      /** From WorkerClient.livePort() (S2MClient.workersOf): the generator; its first message is its metadata. */
       generator: MessagePort;
       /** From the capture worklet: { channels: Float32Array[] } per block. */
       audio: MessagePort;

@@ -9,7 +9,7 @@
  * listens), said by `onStatus`; failures reach `onError` with a message, never as exceptions.
  */
 import { FPS, MOTION_DIM, PEOPLE } from '../contracts';
-import type { S2MClient } from '../inference/client';
+import { S2MClient } from '../inference/client';
 import { FACE_DIM, type Life } from '../motion/life';
 import { type Capture, startCapture } from './capture';
 import { DisplayDelay } from './display-delay';
@@ -20,7 +20,7 @@ import { quantile } from './quantile';
 export interface LiveOptions {
   /** One MediaStream per participant (3), or one mixed stream (1) marked with setHeld (keys 1/2/3). */
   streams: MediaStream[];
-  /** A client whose model is loaded (its Worker serves the live windows). */
+  /** The client (`await S2MClient.create()`) whose inference Worker serves the live windows. */
   client: S2MClient;
   /** URL stem of live mode's own generator (a causal one, models/manifest.json `live`), loaded in the client's
    * Worker beside its model; without it the client's model serves live mode too. */
@@ -92,7 +92,8 @@ export class LiveSession {
   /** Start live motion; rejects with a LiveError naming the problem (bad streams, no model, assets missing). */
   static async start(o: LiveOptions): Promise<LiveSession> {
     checkStreams(o.streams);
-    if (!o.client.meta) throw new LiveError('Load the model first (S2MClient.load), then start live mode.');
+    if (!(o.client instanceof S2MClient))
+      throw new LiveError('LiveSession.start needs a client: pass { client: await S2MClient.create() }.');
     let done!: (e?: Error) => void;
     const ready = new Promise<void>((res, rej) => {
       done = (e) => (e ? rej(e) : res());
@@ -101,7 +102,7 @@ export class LiveSession {
     try {
       const assets = o.assets ?? document.baseURI;
       const audio = new MessageChannel();
-      const generator = o.client.livePort(o.model);
+      const generator = S2MClient.workersOf(o.client).livePort(o.model);
       s.worker.onmessage = (e: MessageEvent<FromLive>) => s.onMessage(e.data);
       s.worker.onerror = (e) => s.fail(`Live mode's Worker failed (${e.message || 'no reason given'}).`);
       s.post(
@@ -229,7 +230,7 @@ export class LiveSession {
   }
 
   /** The newest frame of face and idle life heard, as a one-frame Life for the stage (null before any). */
-  face(): Life | null {
+  life(): Life | null {
     return this.faceFrame < 0 ? null : this.faceNow;
   }
 

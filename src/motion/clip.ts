@@ -1,5 +1,6 @@
 /** A motion clip: 132 channels (degrees) at 30 fps, with denormalisation and sampling. */
-import { CHANNELS, FPS, MOTION_DIM } from '../contracts';
+import { S2MUsageError } from '../api/usage-error';
+import { CHANNELS, FPS, MOTION_DIM, PEOPLE } from '../contracts';
 /** Life of a whole clip: face [frames × 3 × 7], breath [frames × 3] in [0, 1], saccade [frames × 3 × 2] degrees. */
 export interface Life {
   frames: number;
@@ -13,6 +14,36 @@ export interface MotionClip {
   data: Float32Array; // [frames × 132] degrees, the generator's output after post-processing
   /** Face and idle life added on top (src/motion/life.ts): mouths, blinks, breathing, saccades. */
   life?: Life;
+  /** Who speaks in each frame [frames × 3] (1 speaking, 0 listening): the marking the motion follows. */
+  marking?: Float32Array;
+}
+
+/**
+ * Throws an S2MUsageError unless `clip` is a motion clip whose data and marking fit its frames: a clip put together
+ * by hand, or given another recording's marking, is refused before it is shown.
+ */
+export function checkClip(clip: MotionClip, call = 'Stage.setMotion'): void {
+  const fix =
+    'Pass the clip a generation resolved with (await recording.generate(segments).done): it carries its marking.';
+  if (
+    typeof clip !== 'object' ||
+    !Number.isInteger(clip.frames) ||
+    clip.frames < 0 ||
+    !(clip.data instanceof Float32Array)
+  )
+    throw new S2MUsageError(call, 'this is not a motion clip ({ frames, data: Float32Array })', fix);
+  if (clip.data.length < clip.frames * MOTION_DIM)
+    throw new S2MUsageError(
+      call,
+      `the clip has ${clip.frames} frames but data for ${Math.floor(clip.data.length / MOTION_DIM)} (${MOTION_DIM} channels a frame)`,
+      fix,
+    );
+  if (clip.marking && clip.marking.length !== clip.frames * PEOPLE)
+    throw new S2MUsageError(
+      call,
+      `the clip has ${clip.frames} frames but its marking ${clip.marking.length / PEOPLE} (another recording's marking?)`,
+      fix,
+    );
 }
 
 /** Model output in [0, 1] → degrees with the per-channel range of the model metadata. */

@@ -7,7 +7,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { proceduralAvatar, type StageAvatar } from '../avatar/avatar';
 import { CHANNELS, layout, PEOPLE, seatFacingRad, seatPosition } from '../contracts';
-import { type MotionClip, sampleClip } from '../motion/clip';
+import { checkClip, type MotionClip, sampleClip } from '../motion/clip';
 import { gazeRay } from '../motion/gaze';
 import { ALL_ON, applyLife, FACE_DIM, faceAt, type Life, type LifeToggles } from '../motion/life';
 
@@ -243,11 +243,15 @@ export class Stage {
     this.invalidate();
   }
 
-  /** Show `clip` with its marking, and its face and idle life (src/motion/life.ts) when given. */
-  setMotion(clip: MotionClip | null, marking: Float32Array | null, life: Life | null = clip?.life ?? null): void {
+  /**
+   * Show `clip` (a generation's, or null: everyone at rest) with the marking and the face and idle life it carries
+   * (src/motion/life.ts). An S2MUsageError names a clip whose data or marking does not fit its frames.
+   */
+  setMotion(clip: MotionClip | null): void {
+    if (clip) checkClip(clip);
     this.clip = clip;
-    this.marking = marking;
-    this.life = clip ? life : null;
+    this.marking = clip?.marking ?? null;
+    this.life = clip?.life ?? null;
     if (!clip || clip.frames === 0) {
       // no motion: everyone back to the rest pose (not frozen in the last recording's last frame)
       this.pose.fill(0);

@@ -1,12 +1,12 @@
 /**
- * S2MClient.extractFeatures against fake feature Workers that answer when the
+ * WorkerClient.extractFeatures against fake feature Workers that answer when the
  * test says so: overlapping calls each get their own answer (request ids), in
  * whatever order the Workers reply.
  */
 import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import { SPEECH_DIM } from '../../src/contracts';
 import type { FromFeatures, ToFeatures } from '../../src/features/protocol';
-import { S2MClient } from '../../src/inference/client';
+import { WorkerClient } from '../../src/inference/workers';
 
 /** A Worker stand-in: records what it is sent; `reply` delivers a message as the real Worker would. */
 class FakeWorker {
@@ -53,9 +53,9 @@ function answer(w: FakeWorker, req: ToFeatures, fill: number): void {
 const within = <T>(p: Promise<T>, ms: number): Promise<T> =>
   Promise.race([p, new Promise<T>((_, reject) => setTimeout(() => reject(new Error(`no answer in ${ms} ms`)), ms))]);
 
-describe('S2MClient.extractFeatures', () => {
+describe('WorkerClient.extractFeatures', () => {
   it('two overlapping calls each resolve with their own features, answered in reverse order', async () => {
-    const client = new S2MClient();
+    const client = new WorkerClient();
     const w = FakeWorker.all.find((x) => x.url.includes('features'));
     if (!w) throw new Error('no feature Worker was created');
     const progress: number[][] = [];
@@ -78,7 +78,7 @@ describe('S2MClient.extractFeatures', () => {
   });
 
   it('an error rejects only its own call', async () => {
-    const client = new S2MClient();
+    const client = new WorkerClient();
     const w = FakeWorker.all.find((x) => x.url.includes('features'));
     if (!w) throw new Error('no feature Worker was created');
     const first = client.extractFeatures(new Float32Array(16000));
@@ -91,7 +91,7 @@ describe('S2MClient.extractFeatures', () => {
   });
 
   it('a Worker that fails to run rejects what it was asked', async () => {
-    const client = new S2MClient();
+    const client = new WorkerClient();
     const w = FakeWorker.all.find((x) => x.url.includes('features'));
     if (!w) throw new Error('no feature Worker was created');
     const call = client.extractFeatures(new Float32Array(16000));
@@ -100,7 +100,7 @@ describe('S2MClient.extractFeatures', () => {
   });
 });
 
-describe('S2MClient.warmUpWhenIdle', () => {
+describe('WorkerClient.warmUpWhenIdle', () => {
   afterEach(() => vi.useRealTimers());
 
   const featureWorker = () => {
@@ -111,7 +111,7 @@ describe('S2MClient.warmUpWhenIdle', () => {
 
   it('waits until the client has had no work for a second, then runs the feature Workers on 30 s in three pieces', async () => {
     vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
-    const client = new S2MClient();
+    const client = new WorkerClient();
     const w = featureWorker();
     const users = client.extractFeatures(new Float32Array(16000 * 5)); // the sample's features, still running
     let warmed = false;
@@ -139,7 +139,7 @@ describe('S2MClient.warmUpWhenIdle', () => {
 
   it("counts its quiet second from the call: the page's next step (a generation) goes first", async () => {
     vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
-    const client = new S2MClient();
+    const client = new WorkerClient();
     const w = featureWorker();
     await vi.advanceTimersByTimeAsync(5000); // the model loading, untracked
     void client.warmUpWhenIdle();
@@ -155,7 +155,7 @@ describe('S2MClient.warmUpWhenIdle', () => {
 
   it('a warm-up that fails, or whose client is disposed, resolves all the same (it is only a warm-up)', async () => {
     vi.useFakeTimers({ toFake: ['setTimeout', 'performance'] });
-    const client = new S2MClient();
+    const client = new WorkerClient();
     const w = featureWorker();
     const warm = client.warmUpWhenIdle();
     await vi.advanceTimersByTimeAsync(1100);
@@ -163,7 +163,7 @@ describe('S2MClient.warmUpWhenIdle', () => {
     w.reply({ type: 'error', id: w.received[0].id, message: 'out of memory' });
     await expect(warm).resolves.toBeUndefined();
 
-    const other = new S2MClient();
+    const other = new WorkerClient();
     const w2 = FakeWorker.all.filter((x) => x.url.includes('features')).at(-1)!;
     const warm2 = other.warmUpWhenIdle();
     other.dispose();

@@ -1,6 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { describeModel, describeScores, ModelMetaError, plainModelLine, validateMeta } from '../../src/model/meta';
+import { describeModel, describeScores, plainModelLine } from '../../src/model/describe';
+import { ModelMetaError, validateMeta } from '../../src/model/meta';
 import { bundledModel } from './bundled';
 
 describe('model description shown in the app', () => {

@@ -32,13 +32,13 @@ function startJob(
     setProgress(0, 'Generating motion…');
     return recording.generate(segments, {
       take,
-      onPartial: (c, marking, done, total) => {
+      onPartial: (c, done, total) => {
         if (!current()) return;
         if (!timing.first) {
           timing.first = performance.now() - timing.t0;
           performance.mark('s2m:first-motion');
         }
-        setClip(c, marking);
+        setClip(c, c.marking ?? null);
         showProgress(done, total);
       },
       onProgress: (done, total) => current() && showProgress(done, total),

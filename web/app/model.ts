@@ -1,5 +1,5 @@
 /** Loading the bundled model (models/manifest.json names the default) and saying what it is. */
-import { describeModel, plainModelLine } from '../../src/model/meta';
+import { describeModel, plainModelLine } from '../../src/model/describe';
 import { $, els } from './dom';
 import { refreshButtons } from './motion';
 import { client } from './services';

@@ -50,9 +50,10 @@ export function setClip(c: MotionClip | null, marking: Float32Array | null): voi
   // new motion comes with its face and idle life; a restored project's motion gets it here
   syncVoices();
   if (c && marking && state.recording && !c.life) c.life = state.recording.lifeFor(c, marking);
+  if (c) c.marking = marking ?? undefined;
   state.clip = c;
   shownMarking = marking;
-  stage.setMotion(c, marking);
+  stage.setMotion(c);
   refreshButtons();
 }
 

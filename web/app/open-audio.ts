@@ -43,11 +43,10 @@ export async function checkAudio(file: StoredFile, savedFeatures?: unknown): Pro
     performance.mark('s2m:decoded');
     setProgress(0, 'Extracting speech features…');
     const t0 = performance.now();
-    const recording = await client.prepare(
-      decoded.mono16k,
-      (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
-      savedFeatures,
-    );
+    const recording = await client.prepare(decoded.mono16k, {
+      onProgress: (d, t) => setProgress(d / t, `Extracting speech features… ${Math.round((100 * d) / t)}%`),
+      saved: savedFeatures,
+    });
     const featuresKept = !!savedFeatures && recording.features.data === (savedFeatures as SavedFeatures).data;
     performance.mark(featuresKept ? 's2m:features-kept' : 's2m:features'); // npm run bench:visit reads these marks
     return { file, decoded, recording, ms: performance.now() - t0, featuresKept };

@@ -31,9 +31,8 @@ async function applyProject(p: Project, checked: CheckedAudio | null, how: strin
     if (checked) useAudio(checked);
     else clearAudio();
     timeline.setSegments(p.segments, false);
-    const frames = state.recording?.frames;
-    if (p.motion && frames)
-      setClip({ frames: p.motion.frames, data: p.motion.data }, rasterizeMarking(p.segments, frames));
+    if (p.motion && state.recording)
+      setClip({ frames: p.motion.frames, data: p.motion.data }, rasterizeMarking(p.segments, p.motion.frames));
     else setClip(null, null);
     for (let i = 0; i < PEOPLE; i++) if (p.avatars[i].kind === 'vrm') await setAvatar(i, p.avatars[i]);
     restoreCamera(p.view.camera, p.view.orbit);

@@ -1,5 +1,5 @@
 /** The page's long-lived parts: the stage, the model client (Workers), the project store, the VAD. */
-import { S2MClient } from '../../src/inference/client';
+import { WorkerClient } from '../../src/inference/workers';
 import { ProjectStore } from '../../src/project/store';
 import { Stage } from '../../src/stage/stage';
 import { VadClient } from '../../src/vad/client';
@@ -13,5 +13,5 @@ export const store = new ProjectStore();
 export const savedWork = store.loadWithFeatures();
 savedWork.catch(() => {}); // restoreOrSample reports a failed read; this keeps it from counting as unhandled meanwhile
 export const stage = new Stage(els.stage);
-export const client = new S2MClient();
+export const client = new WorkerClient(); // the package's S2MClient wraps one; the app uses its warm-ups too
 export const vad = new VadClient(document.baseURI);

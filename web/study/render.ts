@@ -6,6 +6,7 @@
  * only the blinded names.
  */
 import { setWebmDuration } from '../../src/formats/webm';
+import type { MotionClip } from '../../src/motion/clip';
 import { rasterizeMarking } from '../../src/motion/marking';
 import { Stage } from '../../src/stage/stage';
 import type { Clip, Spec } from './api';
@@ -30,11 +31,11 @@ async function render(clipId: string, condition: string): Promise<number[]> {
   const clip = spec.clips.find((c) => c.id === clipId);
   if (!clip) throw new Error(`no clip ${clipId}`);
   const data = new Float32Array(await (await fetch(`admin/${clip.motion[condition]}`)).arrayBuffer());
-  const motion = { frames: clip.frames, data };
   const marking = rasterizeMarking(clip.marking, clip.frames);
+  const motion: MotionClip = { frames: clip.frames, data, marking };
   await addLife(`admin/${clip.audio}`, marking, [motion]); // the faces, as the participant page shows them
   stage.setLifeToggles(specLife(spec.life));
-  stage.setMotion(motion, marking);
+  stage.setMotion(motion);
   const mime = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8'].find((m) => MediaRecorder.isTypeSupported(m));
   if (!mime) throw new Error('this browser cannot record WebM (MediaRecorder with VP8/VP9)');
   // Recordings are retried: on a loaded machine MediaRecorder has been seen to hand back no WebM at all.

@@ -81,8 +81,10 @@ async function showStimuli(
   const marking = rasterizeMarking(clip.marking, clip.frames);
   await addLife(clip.audio, marking, [l, r]);
   for (const s of [sl, sr]) s.setLifeToggles(life);
-  sl.setMotion(l, marking);
-  sr.setMotion(r, marking);
+  l.marking = marking;
+  r.marking = marking;
+  sl.setMotion(l);
+  sr.setMotion(r);
   return [sl, sr];
 }
 

@@ -24,7 +24,7 @@ Rules, and where they come from:
 * The speaker averts gaze at utterance starts and looks at a listener near the
   end of the turn, at the one who speaks next (Kendon 1967); in between the
   gaze alternates between the two listeners.
-* Arms and hands (s2m.data.gestures, with its sources): the speaker's gesture
+* Arms and hands (s2m.data.gesture_rules, with its sources): the speaker's gesture
   phrases (beats on the energy peaks of their own speech, post-stroke holds,
   deictic/interactive gestures toward the addressee), everyone's rest postures
   and posture shifts, listeners' self-adaptors; the head nods lightly on
@@ -44,7 +44,7 @@ from scipy.signal import find_peaks
 
 from s2m.shared import contracts
 from s2m.shared.marking import true_runs
-from s2m.data import gestures
+from s2m.data import gesture_rules
 from s2m.data.attention import Timeline, listener_gaze, micro_saccades, speaker_gaze, timeline
 from s2m.data.smoothing import smooth
 
@@ -70,7 +70,7 @@ class BehaviorConfig:
     body_share: float = 0.12  # share taken by the torso
     beat_prominence_db: float = 6.0  # energy peak prominence that makes a beat
     beat_min_gap_s: float = 0.28
-    gestures: gestures.GestureConfig = gestures.GestureConfig()  # arms and hands (s2m.data.gestures)
+    gestures: gesture_rules.GestureConfig = gesture_rules.GestureConfig()  # arms and hands (s2m.data.gesture_rules)
 
 
 def _limits() -> tuple[np.ndarray, np.ndarray]:
@@ -145,14 +145,14 @@ def _sway_and_breath(m: np.ndarray, tl: Timeline, rng) -> None:
 
 
 def _arms(m, p: int, tl: Timeline, energy, tgt_yaw, rng, events: dict, cfg: BehaviorConfig) -> None:
-    """Arms and hands (s2m.data.gestures): rest postures, shifts, self-adaptors, gesture phrases; the speaker leans
+    """Arms and hands (s2m.data.gesture_rules): rest postures, shifts, self-adaptors, gesture phrases; the speaker leans
     in a little."""
     speaking = (tl.spk == p).astype(float)
     beats = find_beats(energy, speaking, cfg)
-    pose, pulses = gestures.arms(
+    pose, pulses = gesture_rules.arms(
         p, tl.F, speaking, beats, smooth(tgt_yaw, 0.3), tl.turn_starts, rng, events, CH, cfg.gestures
     )
-    arm_cols = gestures.arm_columns()
+    arm_cols = gesture_rules.arm_columns()
     m[:, arm_cols] += pose[:, arm_cols]
     m += pulses
     m[:, CH["spine.x"]] += smooth(speaking * 2.0, 0.6)

@@ -21,7 +21,7 @@ from s2m.data.dataset import Windows
 from s2m.data.splits import load_blocks
 from s2m.eval import metrics, selection
 from s2m.eval.methods import onnx_method
-from s2m.model.gesture import arm_index
+from s2m.model.conv_gan import arm_index
 
 ROW = ("fd_pose", "fd_vel", "arm_speed_ratio", "arm_std_ratio", "arm_corr", "energy_ratio", "gaze_p95", "criterion")
 

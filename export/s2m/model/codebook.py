@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from s2m.model.gesture import arm_index
+from s2m.model.conv_gan import arm_index
 
 MAX_SNIPPETS = 60_000  # k-means sample (drawn at random from all snippets)
 VELOCITY_WEIGHT = 4.0  # weight of the snippets' frame differences in the clustering distance

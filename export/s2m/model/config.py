@@ -55,7 +55,7 @@ from s2m.shared import contracts
 @dataclass(frozen=True)
 class ModelConfig:
     arch: str = (
-        "s2m"  # 's2m' (the paper's) | 'jin2019' (speaker + listener models) | 'conv-gan' | 'tokens' (s2m.model.gesture)
+        "s2m"  # 's2m' (the paper's) | 'jin2019' (speaker + listener models) | 'conv-gan' | 'tokens' (model.conv_gan)
     )
     speech_dim: int = contracts.SPEECH_DIM  # F0 + 32 MFCC per frame (33)
     marking_dim: int = contracts.MARKING_DIM  # one speaker-marking flag per interlocutor (3)
@@ -77,8 +77,8 @@ class ModelConfig:
     causal: bool = False  # conv trunk: causal convolutions, frame t sees speech and marking ≤ t + lookahead (live)
     noise: int = 0  # conv trunk: channels of the take's noise input (s2m.shared.noise; 0: none, a function of speech)
     disc_speech: bool = False  # the discriminator also sees the speech features (the paper: marking only)
-    conv_width: int = 128  # s2m.model.gesture trunk: channels of its convolutions
-    conv_layers: int = 8  # s2m.model.gesture trunk: dilated residual blocks at 15 fps (dilations 1, 2, 4, … 32, 1, …)
+    conv_width: int = 128  # s2m.model.conv_gan trunk: channels of its convolutions
+    conv_layers: int = 8  # s2m.model.conv_gan trunk: dilated residual blocks at 15 fps (dilations 1, 2, 4, … 32, 1, …)
     snippet: int = 10  # tokens: frames per motion snippet (even; one snippet starts every snippet/2 frames)
     codebook: int = 512  # tokens: codewords (k-means centroids of the training split's arm snippets)
 
@@ -120,7 +120,7 @@ PRESETS: dict[str, ModelConfig] = {
     "jin2019": ModelConfig(
         arch="jin2019", fc_hidden=256, fc_out=128, enc_hidden=128, transform_hidden=256, disc_hidden=128, dropout=0.2
     ),
-    # The non-regressive generators (s2m.model.gesture): a temporal-convolution trunk with an adversarial head
+    # The non-regressive generators (s2m.model.conv_gan): a temporal-convolution trunk with an adversarial head
     # (patch discriminator that sees the speech, feature matching, speed profile) or a motion-token head.
     "conv-gan": ModelConfig(arch="conv-gan", disc_hidden=128),
     # the bundled structure with a take's noise input (s2m.shared.noise): a sample of the motion for the speech

@@ -172,7 +172,7 @@ def _parser() -> argparse.ArgumentParser:
         choices=["algorithm1", "crossfade"],
         help="how the app joins windows: the paper's Algorithm 1 or the crossfade (s2m.shared.post); default "
         "Algorithm 1 "
-        "for the paper's seq2seq generators, the crossfade for the convolutional ones (s2m.model.gesture), which are "
+        "for the paper's seq2seq generators, the crossfade for the convolutional ones (s2m.model.conv_gan), which are "
         "trained and selected with it",
     )
     ap.add_argument(

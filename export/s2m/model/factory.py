@@ -6,7 +6,7 @@ from __future__ import annotations
 from torch import nn
 
 from s2m.model.config import ModelConfig
-from s2m.model.gesture import ConvGenerator, TokenGenerator
+from s2m.model.conv_gan import ConvGenerator, TokenGenerator
 from s2m.model.jin2019 import SpeakerListener
 from s2m.model.s2mnet import Generator
 from s2m.shared import contracts

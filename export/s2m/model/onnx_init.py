@@ -1,7 +1,7 @@
 """A generator's weights read back from its exported .onnx (s2m.model.export names every initializer after the
 torch parameter it came from), so that a bundled model can seed a new training run without its checkpoint:
 
-    python -m s2m.train.gesture --preset conv-gan-live --init public/models/s2m-conv-gan.onnx …
+    python -m s2m.train.conv_gan --preset conv-gan-live --init public/models/s2m-conv-gan.onnx …
 
 Every tensor of the generator's state must be in the file with the same shape; otherwise the file is refused by name
 with what is missing or different. One exception: a generator with a noise input (sizes.noise) may start from one

@@ -8,7 +8,7 @@ one right answer, the teacher's, so a student can be fitted to it by plain regre
 the mean that an L1 on the ground truth causes (docs/results/diagnosis.md). Each step draws training windows and a
 random take's noise (the distribution inference draws from), runs the teacher without gradients and fits the
 student to its motion: L1 on every channel plus `vel` × L1 on the frame-to-frame differences, these in normalised
-units per 10 frames as s2m.train.gesture's speed term (the strokes, which a smooth fit would round off; `vel` 10
+units per 10 frames as s2m.train.conv_gan's speed term (the strokes, which a smooth fit would round off; `vel` 10
 weighs a frame's step 100× a pose error). The corpus must be the teacher's (its z-scoring and motion range). The
 student's preset is the teacher's (its metadata's `preset` and `sizes`) with `model_overrides` on top.
 
@@ -18,18 +18,18 @@ speech the corpus does not have: features of other microphones, rooms and levels
 than it on real meeting recordings.
 
 With `body corpus` only the arms are the teacher's: every other channel (gaze, head, neck, torso) is fitted to the
-corpus's own motion, as s2m.train.gesture fits the body (a plain regression there too). That carries a generator's
+corpus's own motion, as s2m.train.conv_gan fits the body (a plain regression there too). That carries a generator's
 arms over to a corpus whose behaviour model changed elsewhere (e.g. how soon listeners look at a new speaker) without
 a new adversarial run, whose fresh discriminator would move the arms too. The teacher may then come from another
 build of the corpus: same speech features (its z-scoring must be this corpus's), its motion range mapped onto this
 corpus's.
 
-`moments` adds the corpus's per-role moments (s2m.train.gesture_terms.moments against the batch's own motion):
+`moments` adds the corpus's per-role moments (s2m.train.conv_gan_terms.moments against the batch's own motion):
 a student fitted frame by frame inherits the teacher's distribution of poses, and this moves it toward the data's
 (with `--moments 10` the bundled model's Fréchet distances on the test split fell from 2,321 / 18.0 to
 1,854 / 16.4; docs/model-card.md).
 
-The run is s2m.train.gesture's: its checkpoints, validation under s2m.eval.selection's criterion (the app's
+The run is s2m.train.conv_gan's: its checkpoints, validation under s2m.eval.selection's criterion (the app's
 pipeline, crossfade join) and <out>/best.pt, which s2m.model.export and s2m.eval.evaluate read unchanged; the
 teacher's own validation row is printed first, as the reference. Every DistillConfig field is a flag of the same
 name.
@@ -48,12 +48,12 @@ import torch
 
 from s2m import jsonfile
 from s2m.model.config import ModelConfig
+from s2m.model.conv_gan import arm_index
 from s2m.model.factory import make_generator
-from s2m.model.gesture import arm_index
 from s2m.model.onnx_init import generator_state
 from s2m.shared import contracts
-from s2m.train.gesture import GestureRun, GestureTrainConfig, _path, run_steps
-from s2m.train.gesture_terms import moments
+from s2m.train.conv_gan import GestureRun, GestureTrainConfig, _path, run_steps
+from s2m.train.conv_gan_terms import moments
 
 
 @dataclass(frozen=True)
@@ -70,8 +70,8 @@ class DistillConfig:
     augment: float = 0.0  # share of each batch's windows whose speech is perturbed (perturb_speech)
     body: str = "teacher"  # non-arm channels fitted to: the teacher's motion, or the corpus's own ("corpus")
     look: float = 0.0  # weight of an extra L1 on the channels that aim a look (eyes, head, neck; as
-    # s2m.train.gesture's look_l1): listeners who turn to a new speaker as soon as the corpus's do
-    moments: float = 0.0  # weight of the per-role moments against the corpus's own motion (s2m.train.gesture_terms
+    # s2m.train.conv_gan's look_l1): listeners who turn to a new speaker as soon as the corpus's do
+    moments: float = 0.0  # weight of the per-role moments against the corpus's own motion (s2m.train.conv_gan_terms
     # .moments, every channel): the means and spreads the Fréchet distances compare, where the teacher's are off.
     # Listeners' means only: with their spreads too, L2 rose to the mean pose's and listeners moved more on real speech
     init: str = ""  # start from this distillation's checkpoint (its generator; fresh optimiser, step 0)

@@ -30,7 +30,7 @@ def _ms(v: float | None) -> str:
 
 
 def log_validation(run) -> None:
-    """Validate a gesture run (s2m.train.gesture), append the scores to <out>/val.csv and say them."""
+    """Validate a gesture run (s2m.train.conv_gan), append the scores to <out>/val.csv and say them."""
     v = run.validate()
     path = run.out / "val.csv"
     new = not path.exists()

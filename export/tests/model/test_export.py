@@ -161,7 +161,7 @@ def test_generate_cli_refuses_a_mismatched_model_with_exit_code_2(tmp_path, caps
 def test_trained_metadata_comes_from_the_checkpoint_and_its_corpus(quick_corpus, tmp_path, gesture_config):
     """Not '2 CPU cores' and '10 sessions, 92 min' whatever trained it: the machine the checkpoint records, and the
     sessions, minutes and digest of the corpus it was trained on."""
-    from s2m.train.gesture import train
+    from s2m.train.conv_gan import train
 
     samples = quick_corpus / "samples"
     cfg = gesture_config(quick_corpus, tmp_path / "run")

@@ -8,9 +8,9 @@ import pytest
 import torch
 
 from s2m.model import export
-from s2m.model.gesture import arm_index
+from s2m.model.conv_gan import arm_index
+from s2m.train.conv_gan import train
 from s2m.train.distill import DistillConfig, DistillRun, distill, load_teacher, perturb_speech
-from s2m.train.gesture import train
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 

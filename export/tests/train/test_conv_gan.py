@@ -1,4 +1,4 @@
-"""The non-regressive generators (s2m.model.gesture), their training (s2m.train.gesture) and the speaking-arm
+"""The non-regressive generators (s2m.model.conv_gan), their training (s2m.train.conv_gan) and the speaking-arm
 measures."""
 
 import numpy as np
@@ -10,10 +10,10 @@ from s2m import paths
 from s2m.eval import arms
 from s2m.model import codebook, export
 from s2m.model.config import expected_generator_params, preset
+from s2m.model.conv_gan import ARM, PatchDiscriminator, arm_index, hann
 from s2m.model.factory import make_generator
-from s2m.model.gesture import ARM, PatchDiscriminator, arm_index, hann
 from s2m.shared import contracts
-from s2m.train.gesture import train
+from s2m.train.conv_gan import train
 
 pytestmark = pytest.mark.heavy  # left out of `npm run test:fast`
 
@@ -220,7 +220,7 @@ def test_criterion_penalises_listeners_who_move_like_speakers():
 def test_moment_term_compares_each_role_and_ignores_listeners_spread_when_asked():
     import torch
 
-    from s2m.train.gesture_terms import moments as _moments
+    from s2m.train.conv_gan_terms import moments as _moments
 
     torch.manual_seed(0)
     y = torch.rand(4, contracts.WINDOW, contracts.MOTION_DIM)
@@ -240,7 +240,7 @@ def test_arm_index_covers_each_interlocutors_last_18_channels():
 
 
 def test_look_mask_covers_each_interlocutors_eyes_head_and_neck_only():
-    from s2m.train.gesture_terms import look_mask
+    from s2m.train.conv_gan_terms import look_mask
 
     names = [f"{j['name']}.{a}" for j in contracts.load("motion-layout")["joints"] for a in j["axes"]]
     m = look_mask()

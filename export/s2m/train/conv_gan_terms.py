@@ -1,11 +1,11 @@
-"""The loss terms of s2m.train.gesture that compare generated windows with the ground truth's: arm speeds, the
+"""The loss terms of s2m.train.conv_gan that compare generated windows with the ground truth's: arm speeds, the
 per-role moments, the body and look masks, the token targets. Shapes: B batch, T = 120 frames, K = 132 channels."""
 
 from __future__ import annotations
 
 import torch
 
-from s2m.model.gesture import ARM, CH, arm_index
+from s2m.model.conv_gan import ARM, CH, arm_index
 from s2m.shared import contracts
 
 T = contracts.WINDOW

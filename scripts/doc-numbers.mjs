@@ -1,12 +1,14 @@
-// The README's numbers, rendered from the files that measured them: the evaluation on the held-out synthetic test
-// split (docs/results/metrics.json, `npm run evaluate`) and the benchmarks (docs/bench.json, `npm run bench` and
-// `npm run bench:visit`; docs/bench-live.json, `npm run bench:live`). Each block sits between
-// `<!-- numbers:NAME -->` and `<!-- /numbers:NAME -->` in README.md.
-//   node scripts/readme-numbers.mjs           check: exit 1 and say which block differs
-//   node scripts/readme-numbers.mjs --write   rewrite the blocks from the files
+// The numbers of README.md and docs/benchmarks.md, rendered from the files that measured them: the evaluation on
+// the held-out synthetic test split (docs/results/metrics.json, `npm run evaluate`) and the benchmarks
+// (docs/bench.json, `npm run bench` and `npm run bench:visit`; docs/bench-live.json, `npm run bench:live`;
+// docs/bench-stage.json, `npm run bench:stage`). Each block sits between `<!-- numbers:NAME -->` and
+// `<!-- /numbers:NAME -->` in its document; the text around the blocks holds no measured number.
+//   node scripts/doc-numbers.mjs           check: exit 1 and say which block differs
+//   node scripts/doc-numbers.mjs --write   rewrite the blocks from the files
 import { readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { benchBlocks } from './bench-numbers.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const read = (p) => JSON.parse(readFileSync(join(root, p), 'utf8'));
@@ -71,35 +73,44 @@ export function blocks() {
   };
 }
 
-/** README text with every block replaced by its rendering; throws when a block's markers are missing. */
-export function render(text, rendered = blocks()) {
+/** Each document's blocks: README.md's above, docs/benchmarks.md's from scripts/bench-numbers.mjs. */
+export function documents() {
+  return { 'README.md': blocks(), 'docs/benchmarks.md': benchBlocks(read) };
+}
+
+/** `text` with every block replaced by its rendering; throws when a block's markers are missing. */
+export function render(text, rendered = blocks(), doc = 'README.md') {
   let out = text;
   for (const [name, body] of Object.entries(rendered)) {
     const re = new RegExp(`(<!-- numbers:${name} -->)[\\s\\S]*?(<!-- /numbers:${name} -->)`);
-    if (!re.test(out)) throw new Error(`README.md has no <!-- numbers:${name} --> … <!-- /numbers:${name} --> block`);
+    if (!re.test(out)) throw new Error(`${doc} has no <!-- numbers:${name} --> … <!-- /numbers:${name} --> block`);
     out = out.replace(re, (_, a, b) => `${a}\n${body}\n${b}`);
   }
   return out;
 }
 
-/** Rewrites README.md's blocks from the files (the benchmarks call it after writing theirs). */
-export function refreshReadme() {
-  const path = join(root, 'README.md');
-  const text = readFileSync(path, 'utf8');
-  const fresh = render(text);
-  if (fresh !== text) {
-    writeFileSync(path, fresh);
-    console.log("README.md's numbers updated from the measurements");
+/** Rewrites every document's blocks from the files (the benchmarks call it after writing theirs). */
+export function refreshDocs() {
+  for (const [doc, rendered] of Object.entries(documents())) {
+    const path = join(root, doc);
+    const text = readFileSync(path, 'utf8');
+    const fresh = render(text, rendered, doc);
+    if (fresh !== text) {
+      writeFileSync(path, fresh);
+      console.log(`${doc}: its numbers updated from the measurements`);
+    }
   }
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
-  const text = readFileSync(join(root, 'README.md'), 'utf8');
-  if (process.argv.includes('--write')) refreshReadme();
-  else if (render(text) !== text) {
-    console.error(
-      'README.md: a numbers block differs from the measurements; run node scripts/readme-numbers.mjs --write',
+  if (process.argv.includes('--write')) refreshDocs();
+  else {
+    const stale = Object.entries(documents()).filter(
+      ([doc, rendered]) =>
+        render(readFileSync(join(root, doc), 'utf8'), rendered, doc) !== readFileSync(join(root, doc), 'utf8'),
     );
-    process.exit(1);
+    for (const [doc] of stale)
+      console.error(`${doc}: a numbers block differs from the measurements; run node scripts/doc-numbers.mjs --write`);
+    if (stale.length) process.exit(1);
   }
 }
