@@ -5,7 +5,7 @@
  */
 
 import { disposedError } from '../api/usage-error';
-import { featureConfig, MOTION_DIM, SPEECH_DIM, WINDOW } from '../contracts';
+import { featureConfig, MOTION_DIM, PEOPLE, SPEECH_DIM, WINDOW } from '../contracts';
 import { frameCount, sampleRange } from '../features/framing';
 import { gainFactor, recordingGainDb } from '../features/level';
 import type { FromFeatures, ToFeatures } from '../features/protocol';
@@ -48,7 +48,7 @@ function assemblePartial(
   const covered = Math.min(recording.frames, (count - 1) * meta.io.inferenceHop + WINDOW);
   const clip = assembleMotion(windows, count, covered, meta);
   clip.life = recording.lifeFor(clip, marking); // the face and idle life on top
-  clip.marking = marking;
+  clip.marking = marking.subarray(0, clip.frames * PEOPLE); // a partial clip's frames only
   return { clip, count };
 }
 

@@ -51,8 +51,11 @@ class FakeWorker {
     } else if (m.type === 'load') this.reply({ type: 'ready', meta: META, threads: 1, warmupMs: 1 });
     else if (m.type === 'generate' && !FakeWorker.hold) {
       const starts = m.starts ?? [];
-      const data = new Float32Array(starts.length * WINDOW * MOTION_DIM).fill(0.5);
-      this.reply({ type: 'windows', id: m.id, first: 0, count: starts.length, total: starts.length, starts, data });
+      for (const s of starts) {
+        // one window a message, as a Worker sends its first window alone
+        const data = new Float32Array(WINDOW * MOTION_DIM).fill(0.5);
+        this.reply({ type: 'windows', id: m.id, first: s, count: 1, total: starts.length, starts: [s], data });
+      }
     } else if (m.type === 'cancel') this.reply({ type: 'cancelled', id: m.id });
   }
   terminate(): void {
@@ -140,14 +143,19 @@ describe('Recording.generate', () => {
     const { recording } = await prepared();
     const partials: number[][] = [];
     const job = recording.generate([{ start: 1, end: 3, who: 1 }], {
-      onPartial: (clip, done, total) => partials.push([clip.marking?.length ?? -1, done, total]),
+      onPartial: (clip, done, total) => {
+        checkClip(clip); // a partial clip's marking covers its own frames, as the stage requires
+        partials.push([clip.frames, done, total]);
+      },
     });
     const clip = await job.done;
     expect(clip.frames).toBe(recording.frames);
     expect(clip.marking?.length).toBe(clip.frames * PEOPLE);
     expect(clip.marking?.[60 * PEOPLE + 1]).toBe(1); // frame 60 (2 s): person 2 speaks
     expect(clip.marking?.[60 * PEOPLE + 0]).toBe(0);
-    expect(partials.at(-1)).toEqual([clip.frames * PEOPLE, job.computed, job.computed]);
+    expect(partials.length).toBeGreaterThan(1); // the first window is shown before the rest
+    expect(partials[0][0]).toBeLessThan(clip.frames);
+    expect(partials.at(-1)).toEqual([clip.frames, job.computed, job.computed]);
     expect(() => checkClip(clip)).not.toThrow();
   });
 
