@@ -29,6 +29,7 @@ export const layout = layoutJson as unknown as {
   joints: JointSpec[];
   armChannels: { start: number; end: number };
   seats: { radius: number; azimuthDeg: number[] };
+  groups: { minPeople: number; maxPeople: number };
 };
 
 export interface FeatureConfig {
@@ -116,6 +117,9 @@ export const skeleton = skeletonJson as unknown as {
 
 export const FPS = layout.fps;
 export const PEOPLE = layout.interlocutors;
+/** The sizes of conversation the seats can hold (contracts/motion-layout.json groups). */
+export const MIN_PEOPLE = layout.groups.minPeople;
+export const MAX_PEOPLE = layout.groups.maxPeople;
 export const CHANNELS = layout.channelsPerInterlocutor;
 export const MOTION_DIM = PEOPLE * CHANNELS;
 export const SPEECH_DIM = featureConfig.names.length;
@@ -146,6 +150,33 @@ export function allChannelNames(): string[] {
 export function seatPosition(p: number): [number, number, number] {
   const a = (layout.seats.azimuthDeg[p] * Math.PI) / 180;
   return [layout.seats.radius * Math.sin(a), 0, layout.seats.radius * Math.cos(a)];
+}
+
+/** Throws a RangeError unless n people can be seated (contracts/motion-layout.json groups). */
+export function checkGroup(n: number): void {
+  if (!Number.isInteger(n) || n < MIN_PEOPLE || n > MAX_PEOPLE)
+    throw new RangeError(`A conversation has ${MIN_PEOPLE} to ${MAX_PEOPLE} people, not ${n}.`);
+}
+
+/** Azimuth (degrees, in (−180, 180]) of seat p in a group of n; n = 3 gives the three seats' exactly. */
+export function groupSeatAzimuthDeg(p: number, n: number): number {
+  checkGroup(n);
+  const a = 180 + ((n - 1) / 2 - p) * (360 / n);
+  return a > 180 ? a - 360 : a;
+}
+
+/** Distance (metres) of a group of n's seats from the centre: neighbours as far apart as the three seats. */
+export function groupRadius(n: number): number {
+  checkGroup(n);
+  const s = (d: number) => Math.sin((d * Math.PI) / 180);
+  return (layout.seats.radius * s(60)) / s(180 / n);
+}
+
+/** World position [x, y, z] (metres) of seat p in a group of n. */
+export function groupSeatPosition(p: number, n: number): [number, number, number] {
+  const a = (groupSeatAzimuthDeg(p, n) * Math.PI) / 180;
+  const r = groupRadius(n);
+  return [r * Math.sin(a), 0, r * Math.cos(a)];
 }
 
 /** Yaw (degrees, about +Y) that turns seat p's root from facing +Z to facing the centre. */

@@ -10,7 +10,18 @@ import * as THREE from 'three';
 import { describe, expect, it } from 'vitest';
 import { applyPose } from '../../src/avatar/driver';
 import { buildAvatar } from '../../src/avatar/rig';
-import { CHANNELS, MOTION_DIM, PEOPLE, seatFacingDeg, seatFacingRad, seatPosition } from '../../src/contracts';
+import {
+  CHANNELS,
+  groupSeatAzimuthDeg,
+  groupSeatPosition,
+  MAX_PEOPLE,
+  MIN_PEOPLE,
+  MOTION_DIM,
+  PEOPLE,
+  seatFacingDeg,
+  seatFacingRad,
+  seatPosition,
+} from '../../src/contracts';
 import { angleToDeg, gazeAngles, gazeRay, LOOK_AT_TOLERANCE_DEG, lookedAt } from '../../src/motion/gaze';
 import { movingMotion } from './motion-fixture';
 import { TOLERANCES } from './tolerances';
@@ -99,5 +110,35 @@ describe('gaze: the avatar the stage draws agrees with the definition', () => {
     const ray = { origin: [0, 0, 0] as [number, number, number], dir: [0, 0, 1] as [number, number, number] };
     expect(angleToDeg(ray, [0, 0, 2])).toBeCloseTo(0, 12);
     expect(angleToDeg(ray, [3, 0, 0])).toBeCloseTo(90, 12);
+  });
+});
+
+describe('group seats: the same numbers as the Python twin (tests/vectors/gaze.json groups)', () => {
+  const groups = (
+    JSON.parse(readFileSync('tests/vectors/gaze.json', 'utf8')) as {
+      groups: { n: number; azimuthDeg: number[]; positions: number[][] }[];
+    }
+  ).groups;
+
+  it('covers every size the seats hold', () => {
+    expect(groups.map((g) => g.n)).toEqual(
+      Array.from({ length: MAX_PEOPLE - MIN_PEOPLE + 1 }, (_, i) => i + MIN_PEOPLE),
+    );
+  });
+
+  it.each(groups.map((g) => [g.n, g] as const))('n = %i: azimuths and positions', (n, g) => {
+    for (let p = 0; p < n; p++) {
+      expect(groupSeatAzimuthDeg(p, n)).toBeCloseTo(g.azimuthDeg[p], 12);
+      groupSeatPosition(p, n).forEach((x, k) => expect(x).toBeCloseTo(g.positions[p][k], 12));
+    }
+  });
+
+  it('three people sit exactly on the three seats', () => {
+    for (let p = 0; p < 3; p++) expect(groupSeatPosition(p, 3)).toEqual(seatPosition(p));
+  });
+
+  it('a group the seats cannot hold is refused, naming the sizes', () => {
+    expect(() => groupSeatPosition(0, 9)).toThrow(/2 to 8 people, not 9/);
+    expect(() => groupSeatPosition(0, 1)).toThrow(RangeError);
   });
 });

@@ -51,6 +51,40 @@ def all_channel_names() -> list[str]:
     return [f"p{p}.{c}" for p in range(n) for c in channel_names()]
 
 
+GROUPS = load("motion-layout")["groups"]
+MIN_PEOPLE, MAX_PEOPLE = int(GROUPS["minPeople"]), int(GROUPS["maxPeople"])
+
+
+def check_group(n: int) -> None:
+    """Raises ValueError unless n people can be seated (contracts/motion-layout.json groups)."""
+    if not (isinstance(n, int) and MIN_PEOPLE <= n <= MAX_PEOPLE):
+        raise ValueError(f"a conversation has {MIN_PEOPLE} to {MAX_PEOPLE} people, not {n}")
+
+
+def group_seat_azimuths(n: int) -> list[float]:
+    """Azimuth (degrees, in (−180, 180]) of each seat of a group of n (contracts/motion-layout.json groups)."""
+    check_group(n)
+    az = [180.0 + ((n - 1) / 2 - p) * 360.0 / n for p in range(n)]
+    return [a - 360.0 if a > 180.0 else a for a in az]  # 180 + at most 180·(n − 1)/n: only the top wraps
+
+
+def group_radius(n: int) -> float:
+    """Distance (metres) of a group of n's seats from the centre: neighbours as far apart as the three seats."""
+    import math
+
+    check_group(n)
+    s = lambda d: math.sin(math.radians(d))  # noqa: E731
+    return load("motion-layout")["seats"]["radius"] * s(60.0) / s(180.0 / n)
+
+
+def group_seat_positions(n: int) -> list[tuple[float, float, float]]:
+    """World positions (x, y, z) of a group of n's seats, metres; n = 3 gives seat_positions() exactly."""
+    import math
+
+    r = group_radius(n)
+    return [(r * math.sin(math.radians(a)), 0.0, r * math.cos(math.radians(a))) for a in group_seat_azimuths(n)]
+
+
 def seat_positions() -> list[tuple[float, float, float]]:
     """World positions (x, y, z) of the three seats, metres."""
     import math

@@ -33,14 +33,15 @@ def seat_facing_deg(p: int) -> float:
     return _LAYOUT["seats"]["azimuthDeg"][p] + _GEOMETRY["seatFacingOffsetDeg"]
 
 
-def seat_yaw_table() -> np.ndarray:
-    """[3, 3] yaw (degrees) at which seat p sees seat q, relative to p's forward (to the centre)."""
-    pos = np.array(contracts.seat_positions())
-    out = np.zeros((PEOPLE, PEOPLE))
-    for p in range(PEOPLE):
+def seat_yaw_table(n: int = PEOPLE) -> np.ndarray:
+    """[n, n] yaw (degrees) at which seat p sees seat q, relative to p's forward (to the centre), in a group of n
+    (contracts/motion-layout.json groups; n = 3: the three seats)."""
+    pos = np.array(contracts.group_seat_positions(n))
+    out = np.zeros((n, n))
+    for p in range(n):
         fwd = -pos[p] / np.linalg.norm(pos[p])
         left = np.array([fwd[2], 0.0, -fwd[0]])  # local +X in world (root rotated by azimuth + 180°)
-        for q in range(PEOPLE):
+        for q in range(n):
             if p != q:
                 d = pos[q] - pos[p]
                 out[p, q] = math.degrees(math.atan2(d @ left, d @ fwd))
@@ -210,6 +211,17 @@ def gaze_vector(seed: int = 12) -> dict:
         "(-1: none).",
         "toleranceDeg": LOOK_AT_TOLERANCE_DEG,
         "frames": [_vector_case(name, f) for name, f in frames.items()],
+        "groups": [_group_case(n) for n in range(contracts.MIN_PEOPLE, contracts.MAX_PEOPLE + 1)],
+    }
+
+
+def _group_case(n: int) -> dict:
+    """A group of n's seats: azimuths, positions and the yaw at which each sees each other."""
+    return {
+        "n": n,
+        "azimuthDeg": contracts.group_seat_azimuths(n),
+        "positions": [list(p) for p in contracts.group_seat_positions(n)],
+        "yawToDeg": seat_yaw_table(n).tolist(),
     }
 
 

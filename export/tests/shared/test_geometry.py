@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from s2m.eval import metrics
 from s2m.shared import contracts, geometry
@@ -61,3 +62,25 @@ def test_seat_facing_turns_plus_z_to_the_centre():
         a = np.radians(geometry.seat_facing_deg(p))
         seat = np.array(contracts.seat_positions()[p])
         np.testing.assert_allclose([np.sin(a), 0, np.cos(a)], -seat / np.linalg.norm(seat), atol=1e-12)
+
+
+def test_groups_of_any_size_sit_on_a_circle_and_three_on_the_three_seats():
+    """Every seat of a group of n is at the group's radius, neighbours as far apart as the three seats; n = 3 is
+    the three seats bit for bit (the corpus's geometry, and so its bytes, do not change)."""
+    assert contracts.group_seat_positions(3) == contracts.seat_positions()
+    assert (geometry.seat_yaw_table(3) == geometry.seat_yaw_table()).all()
+    spacing = np.linalg.norm(np.subtract(*contracts.seat_positions()[:2]))
+    for n in range(contracts.MIN_PEOPLE, contracts.MAX_PEOPLE + 1):
+        pos = np.array(contracts.group_seat_positions(n))
+        assert np.allclose(np.linalg.norm(pos, axis=1), contracts.group_radius(n))
+        gaps = np.linalg.norm(pos - np.roll(pos, -1, axis=0), axis=1)
+        assert np.allclose(gaps if n > 2 else gaps[:1], spacing), n
+        yaw = geometry.seat_yaw_table(n)
+        assert np.allclose(yaw, -yaw[::-1, ::-1]), n  # mirror-symmetric about the seat across (p ↔ n−1−p)
+        assert (np.abs(yaw[~np.eye(n, dtype=bool)]) < 90).all()  # everyone is in front of everyone else
+
+
+def test_a_group_the_seats_cannot_hold_is_refused_by_size():
+    for n in (0, 1, 9, 2.5):
+        with pytest.raises(ValueError, match=f"2 to 8 people, not {n}"):
+            contracts.group_seat_positions(n)
