@@ -24,16 +24,18 @@ class Timeline:
 
     F: int  # frames
     t: np.ndarray  # [F] seconds
-    turns: list  # (first, end, who) frame runs of the marking
-    spk: np.ndarray  # [F] speaker, −1 in gaps
+    turns: list  # (first, end, who) frame runs of the marking (backchannels left out)
+    spk: np.ndarray  # [F] who holds the floor (in an overlap, the one who started last), −1 in gaps
     last: np.ndarray  # [F] the current or last speaker (−1 before the first turn)
     nxt: np.ndarray  # [F] the current or next speaker (−1 after the last turn)
     turn_starts: np.ndarray  # first frames of the turns
-    yaw_to: np.ndarray  # [3, 3] seat_yaw_table()
+    yaw_to: np.ndarray  # [n, n] seat_yaw_table(n)
+    n: int = 3  # people
 
 
 def timeline(marking: np.ndarray) -> Timeline:
-    F = marking.shape[0]
+    """marking [F, n]: who speaks when, backchannels left out (they do not take the floor)."""
+    F, n = marking.shape
     turns = frame_runs(marking)
     spk = np.full(F, -1)
     for a, b, p in turns:
@@ -47,7 +49,7 @@ def timeline(marking: np.ndarray) -> Timeline:
         if nxt[k] < 0:
             nxt[k] = nxt[k + 1]
     starts = np.array([a for a, _, _ in turns], int)
-    return Timeline(F, np.arange(F) / FPS, turns, spk, last, nxt, starts, seat_yaw_table())
+    return Timeline(F, np.arange(F) / FPS, turns, spk, last, nxt, starts, seat_yaw_table(n), n)
 
 
 def listener_gaze(p: int, tl: Timeline, rng, cfg) -> tuple[np.ndarray, np.ndarray]:
@@ -55,7 +57,7 @@ def listener_gaze(p: int, tl: Timeline, rng, cfg) -> tuple[np.ndarray, np.ndarra
     with aversions and glances at the other listener that a change of speaker cuts short. In the gap after their
     own turn, the one who speaks next (speaker_gaze's yielding gaze, held)."""
     F, yaw_to = tl.F, tl.yaw_to
-    others = [q for q in range(3) if q != p]
+    others = [q for q in range(tl.n) if q != p]
     tgt_yaw, tgt_pitch = np.zeros(F), np.zeros(F)
     attend = np.where(tl.last >= 0, tl.last, others[0])
     attend = np.where(attend == p, -1, attend)
@@ -93,8 +95,10 @@ def listener_gaze(p: int, tl: Timeline, rng, cfg) -> tuple[np.ndarray, np.ndarra
         if k >= F or not listening[k] or tl.spk[k] < 0:
             continue
         other = [q for q in others if q != tl.spk[k]]
+        if not other:
+            continue  # two people: no other listener to glance at
         e = min(k + int(rng.uniform(0.5, 1.4) * FPS), until[k])
-        tgt_yaw[k:e] = yaw_to[p, other[0]]
+        tgt_yaw[k:e] = yaw_to[p, other[0] if len(other) == 1 else other[int(rng.integers(len(other)))]]
     return tgt_yaw, tgt_pitch
 
 
@@ -108,7 +112,7 @@ def speaker_gaze(p: int, tl: Timeline, tgt_yaw: np.ndarray, tgt_pitch: np.ndarra
     """Overwrite the targets in p's own turns: avert at the start, alternate between the listeners, look at the next
     speaker at the end."""
     F, yaw_to = tl.F, tl.yaw_to
-    others = [q for q in range(3) if q != p]
+    others = [q for q in range(tl.n) if q != p]
     centre = float(np.mean([yaw_to[p, q] for q in others]))
     for a, b in [(a, b) for a, b, q in tl.turns if q == p]:
         k = a
@@ -117,18 +121,25 @@ def speaker_gaze(p: int, tl: Timeline, tgt_yaw: np.ndarray, tgt_pitch: np.ndarra
             tgt_yaw[a : min(b, a + n)] = centre + rng.choice([-1, 1]) * rng.uniform(14, 26)
             tgt_pitch[a : min(b, a + n)] = rng.uniform(5, 12)
             k = a + n
-        who = int(rng.integers(2))
+        who = int(rng.integers(len(others)))
         while k < b:
             n = int(rng.uniform(*cfg.speaker_dwell_s) * FPS)
             tgt_yaw[k : min(b, k + n)] = yaw_to[p, others[who]]
             tgt_pitch[k : min(b, k + n)] = rng.uniform(-2, 3)
-            who = 1 - who
+            who = _next_listener(rng, who, len(others))
             k += n
         nx = tl.nxt[min(F - 1, b)] if b < F else -1
         if nx >= 0 and nx != p:
             y0 = max(a, b - int(cfg.yield_gaze_s * FPS))
             tgt_yaw[y0:b] = yaw_to[p, nx]
             tgt_pitch[y0:b] = 0.0
+
+
+def _next_listener(rng, who: int, listeners: int) -> int:
+    """The speaker's gaze moves on to another listener: the other one of two, a random other one of more."""
+    if listeners <= 2:
+        return (listeners - 1) - who
+    return (who + 1 + int(rng.integers(listeners - 1))) % listeners
 
 
 def micro_saccades(F: int, rng) -> np.ndarray:

@@ -1,6 +1,6 @@
-"""The rule-based three-party behavior model that animates the synthetic corpus.
+"""The rule-based behavior model that animates the synthetic corpus, for groups of 2 to 8 (three in the paper's).
 
-Input: who speaks when (turns, at 30 fps) and each interlocutor's own speech
+Input: who speaks when (turns, at 30 fps; overlaps allowed) and each interlocutor's own speech
 (energy envelope). Output: the 44 channels of every interlocutor per frame, in
 the layout of contracts/motion-layout.json (degrees, Euler YXZ on the T-pose;
 x > 0 bends forward / looks down, y > 0 turns to the character's left).
@@ -31,6 +31,9 @@ Rules, and where they come from:
   emphasised peaks (Graf et al. 2002; Busso et al. 2007).
 * Back-channel nods carry into the shoulders and chest.
 * Everyone sways and breathes (postural sway ~0.1–0.3 Hz; breathing 12–18/min).
+* Overlaps (s2m.data.groups): everyone who holds a turn gestures, overlapping or not; listeners attend to the one
+  who started last; a backchannel ("mm-hm") does not take the floor: its speaker nods and stays a listener
+  (Duncan 1972; Ward & Tsukahara 2000).
 
 All joint values are clipped to the layout's joint limits.
 """
@@ -49,7 +52,6 @@ from s2m.data.attention import Timeline, listener_gaze, micro_saccades, speaker_
 from s2m.data.smoothing import smooth
 
 FPS = contracts.FPS
-PEOPLE = contracts.PEOPLE
 CHANNELS = contracts.CHANNELS
 
 
@@ -144,10 +146,10 @@ def _sway_and_breath(m: np.ndarray, tl: Timeline, rng) -> None:
     m[:, CH["head.z"]] += drift[:, 2]
 
 
-def _arms(m, p: int, tl: Timeline, energy, tgt_yaw, rng, events: dict, cfg: BehaviorConfig) -> None:
-    """Arms and hands (s2m.data.gesture_rules): rest postures, shifts, self-adaptors, gesture phrases; the speaker leans
-    in a little."""
-    speaking = (tl.spk == p).astype(float)
+def _arms(m, p: int, tl: Timeline, floor, energy, tgt_yaw, rng, events: dict, cfg: BehaviorConfig) -> None:
+    """Arms and hands (s2m.data.gesture_rules): rest postures, shifts, self-adaptors, gesture phrases in p's own turns
+    (overlapping ones too; backchannels are not turns); the speaker leans in a little."""
+    speaking = (floor[:, p] > 0.5).astype(float)
     beats = find_beats(energy, speaking, cfg)
     pose, pulses = gesture_rules.arms(
         p, tl.F, speaking, beats, smooth(tgt_yaw, 0.3), tl.turn_starts, rng, events, CH, cfg.gestures
@@ -178,41 +180,63 @@ def _nods(m, p: int, pauses: list[tuple[int, int]], F: int, rng, events: dict, c
             events["nods"].append([p, k0 / FPS])
 
 
+def _backchannel_nods(m, p: int, backchannels, F: int, rng, events: dict) -> None:
+    """p nods as they say their backchannel (a listener's "mm-hm"), a little after its onset."""
+    for q, a, _b in backchannels:
+        if q != p:
+            continue
+        k0 = a + int(rng.uniform(0.0, 0.15) * FPS)
+        amp, period = rng.uniform(5, 10), rng.uniform(0.38, 0.55) * FPS
+        kk = np.arange(F) - k0
+        shape = np.where((kk >= 0) & (kk < period), 0.5 * (1 - np.cos(2 * np.pi * kk / period)), 0.0)
+        m[:, CH["head.x"]] += amp * shape
+        m[:, CH["neck.x"]] += 0.3 * amp * shape
+        events["nods"].append([p, k0 / FPS])
+
+
 def generate(
     marking: np.ndarray,
     energies: list[np.ndarray],
     seed: int,
     cfg: BehaviorConfig = BehaviorConfig(),
     turn_pauses: list[list[tuple[int, int]]] | None = None,
+    backchannels: list[tuple[int, int, int]] = (),
 ) -> tuple[np.ndarray, dict]:
-    """marking [F, 3]; energies: per-interlocutor energy (dB) [F]; → motion [F, 132] degrees, events.
+    """marking [F, n] (overlaps allowed); energies: per-interlocutor energy (dB) [F]; → motion [F, 44·n] degrees,
+    events.
 
     turn_pauses: for each interlocutor, (start, end) frames of the pauses inside
     their turns (silences between sentences); derived from energy if omitted.
+    backchannels: (who, start, end) frames of the marked runs that are backchannels, not turns.
     The steps draw from one generator in a fixed order (per interlocutor: listener
     gaze, speaker gaze, micro-saccades, sway, arms, nods), so a seed gives one motion.
     """
     rng = np.random.default_rng(seed)
-    tl = timeline(marking)
+    n = marking.shape[1]
+    floor = np.array(marking, copy=True)
+    for q, a, b in backchannels:
+        floor[a:b, q] = 0.0
+    tl = timeline(floor)
     lo, hi = _limits()
-    motion = np.zeros((tl.F, PEOPLE, CHANNELS))
+    motion = np.zeros((tl.F, n, CHANNELS))
     events = {"beats": [], "nods": [], "phrases": []}
-    for p in range(PEOPLE):
+    for p in range(n):
         tgt_yaw, tgt_pitch = listener_gaze(p, tl, rng, cfg)
         speaker_gaze(p, tl, tgt_yaw, tgt_pitch, rng, cfg)
         micro = micro_saccades(tl.F, rng)
         m = motion[:, p, :]  # a view: the steps write into motion
         _gaze_chain(m, tgt_yaw, tgt_pitch, micro, cfg)
         _sway_and_breath(m, tl, rng)
-        _arms(m, p, tl, energies[p], tgt_yaw, rng, events, cfg)
+        _arms(m, p, tl, floor, energies[p], tgt_yaw, rng, events, cfg)
         pauses = []
-        for q in (q for q in range(PEOPLE) if q != p):
+        for q in (q for q in range(n) if q != p):
             pauses += (
                 turn_pauses[q] if turn_pauses is not None else _pauses_from_energy(energies[q], marking[:, q], cfg)
             )
         _nods(m, p, pauses, tl.F, rng, events, cfg)
+        _backchannel_nods(m, p, backchannels, tl.F, rng, events)
         np.clip(m, lo, hi, out=m)
-    return motion.reshape(tl.F, contracts.MOTION_DIM).astype(np.float32), events
+    return motion.reshape(tl.F, n * CHANNELS).astype(np.float32), events
 
 
 def _pauses_from_energy(edb: np.ndarray, marked: np.ndarray, cfg: BehaviorConfig) -> list[tuple[int, int]]:

@@ -47,6 +47,12 @@ def load_session(folder: Path) -> Session:
     audio = load_audio(folder / "mix.wav")
     frames = features.frame_count(audio.size)
     motion = np.load(folder / "motion.npy")
+    if motion.ndim == 2 and motion.shape[1] != contracts.MOTION_DIM and motion.shape[1] % contracts.CHANNELS == 0:
+        n = motion.shape[1] // contracts.CHANNELS
+        raise SessionError(
+            f"{folder} is a conversation of {n} people (python -m s2m.data.synth --recipe groups); the samples and "
+            f"the generator take three-person sessions for now: build them from another --sessions folder"
+        )
     if motion.ndim != 2 or motion.shape[1] != contracts.MOTION_DIM:
         raise SessionError(
             f"{folder / 'motion.npy'}: expected [frames, {contracts.MOTION_DIM}], got {list(motion.shape)}"

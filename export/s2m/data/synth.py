@@ -1,20 +1,25 @@
-"""Generate the synthetic three-party conversation corpus.
+"""Generate the synthetic conversation corpus.
 
     python -m s2m.data.synth [--out data/sessions] [--sessions 10] [--minutes 8 10] [--seed 0]
-                             [--recipe espeak|varied] [--quick]
+                             [--recipe espeak|varied|groups] [--quick]
 
-Each session: three interlocutors, non-overlapping turns of synthesized speech,
-and motion from the rule-based behavior model (s2m.data.behavior). Two recipes:
+Each session: interlocutors' turns of synthesized speech, and motion from the
+rule-based behavior model (s2m.data.behavior). Three recipes:
 
 * espeak (the default, the bundled model's corpus): eSpeak NG's formant voices,
   all male or all female by turns (like the paper's sessions), dry;
 * varied: four engines (s2m.data.voices: eSpeak NG, Flite, Festival, Piper),
   male, female and mixed casts, each speaker with their own pitch, tempo and
   level, and the session's room and channel (s2m.data.augment: reverberation,
-  noise, a telephone line), the mix at the level contract's target.
+  noise, a telephone line), the mix at the level contract's target;
+* groups: conversations of 2, 3, 4, 5 and 6 people by turns (GROUP_SIZES), mixed
+  casts of eSpeak NG voices, dry, with overlapping speech: overlapping changes of
+  speaker, interruptions, simultaneous starts and backchannels (s2m.data.groups,
+  with the figures it is held to).
 
-A session folder holds mix.wav, p0.wav … p2.wav (16 kHz), marking.csv,
-motion.npy [frames, 132] (degrees), events.json and session.json. Folders are
+The espeak and varied sessions are three-person, one voice at a time. A session
+folder holds mix.wav, p0.wav … p<n−1>.wav (16 kHz), marking.csv, motion.npy
+[frames, 44·n] (degrees), events.json and session.json. Folders are
 written under a temporary name and renamed when complete; existing complete
 sessions are kept (resume). Reruns with the same arguments give identical files.
 """
@@ -34,7 +39,7 @@ from tqdm import tqdm
 
 from s2m import jsonfile
 from s2m import paths
-from s2m.data import augment, behavior, portable
+from s2m.data import augment, behavior, groups, portable
 from s2m.data.atomic import write_atomic
 from s2m.data.language import sentence
 from s2m.data.voices import CASTS, ESPEAK_FEMALE, ESPEAK_MALE, Speakers, pick
@@ -46,7 +51,8 @@ from s2m.shared.marking import rasterize
 REPO = paths.repo()
 SR = features.SR
 
-RECIPES = ("espeak", "varied")
+RECIPES = ("espeak", "varied", "groups")
+GROUP_SIZES = (2, 3, 4, 5, 6)  # the groups recipe's sizes, by session index
 
 
 def _espeak_voices(rng: np.random.Generator, female: bool) -> list[dict]:
@@ -122,8 +128,8 @@ def _recorded(per: list[np.ndarray], voices: list[dict], room: augment.Room, rng
 def _write_session(out: Path, mix, per, segs, motion, events, info: dict) -> None:
     out.mkdir(parents=True)
     sf.write(out / "mix.wav", mix, SR, subtype="PCM_16")
-    for q in range(3):
-        sf.write(out / f"p{q}.wav", per[q], SR, subtype="PCM_16")
+    for q, track in enumerate(per):
+        sf.write(out / f"p{q}.wav", track, SR, subtype="PCM_16")
     write_labels(out / "marking.csv", segs, csv=True)
     np.save(out / "motion.npy", motion)
     (out / "events.json").write_text(jsonfile.dumps(events))
@@ -174,8 +180,52 @@ def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, au
     return info
 
 
+def render_group_session(idx: int, seed: int, seconds: float, n: int, out: Path) -> dict:
+    """Synthesize one session of the groups recipe into `out`: n people, overlaps, a mixed eSpeak cast, dry."""
+    rng = np.random.default_rng([seed, idx, 2])  # a stream of its own: the other recipes' sessions are unchanged
+    voices = groups.group_cast(rng, n)
+    with Speakers(voices, seed * 1000 + idx) as speakers:
+        utts = groups.speak_group(speakers, rng, n, seconds, SR)
+    dry, segs = groups.tracks_and_segments(utts, n, SR, int(0.5 * SR))
+    mix = mix_tracks(dry)
+    frames = features.frame_count(mix.size)
+    marking = rasterize(segs, frames, n)
+    energies = [behavior.energy_db(x, frames) for x in dry]
+
+    def frame(k: int) -> int:  # samples → frames
+        return int(round(k * contracts.FPS / SR))
+
+    pauses = [[(frame(a), frame(b)) for u in utts if u.who == q for a, b in u.pauses] for q in range(n)]
+    kinds = [[u.who, u.start / SR, (u.start + u.audio.size) / SR, u.kind] for u in utts]
+    back = [(u.who, frame(u.start), frame(u.start + u.audio.size)) for u in utts if u.kind == "backchannel"]
+    motion, events = behavior.generate(
+        marking, energies, seed=int(rng.integers(2**31)), turn_pauses=pauses, backchannels=back
+    )
+    events["utterances"] = kinds
+    info = {
+        "index": idx,
+        "seed": seed,
+        "seconds": mix.size / SR,
+        "frames": frames,
+        "recipe": "groups",
+        "people": n,
+        "cast": "mixed",
+        "voices": voices,
+        "room": None,
+        "turns": sum(k[3] != "backchannel" for k in kinds),
+        "overlap": groups.overlap_stats(marking, contracts.FPS),
+        "channels": [f"p{q}.{c}" for q in range(n) for c in contracts.channel_names()],
+    }
+    _write_session(out, mix, dry, segs, motion, events, info)
+    return info
+
+
 def _job(args):
-    idx, seed, seconds, cast, varied, final = args
+    idx, seed, seconds, cast, recipe, final = args
+    if recipe == "groups":
+        n = GROUP_SIZES[idx % len(GROUP_SIZES)]
+        return write_atomic(final, lambda tmp: render_group_session(idx, seed, seconds, n, tmp))
+    varied = recipe == "varied"
     return write_atomic(final, lambda tmp: render_session(idx, seed, seconds, cast, tmp, augmented=varied))
 
 
@@ -206,9 +256,8 @@ def main(argv=None) -> int:
                     f"{final} was made with --recipe {made}, not {a.recipe}: use another --out, or remove it to remake it"
                 )
             continue
-        varied = a.recipe == "varied"
-        cast = CASTS[i % 3] if varied else ("female" if i % 2 else "male")
-        jobs.append((i, a.seed, float(lengths[i]), cast, varied, final))
+        cast = {"varied": CASTS[i % 3], "groups": "mixed"}.get(a.recipe, "female" if i % 2 else "male")
+        jobs.append((i, a.seed, float(lengths[i]), cast, a.recipe, final))
     t0 = time.time()
     if jobs:
         ctx = mp.get_context("spawn")
@@ -217,7 +266,8 @@ def main(argv=None) -> int:
                 pool.imap_unordered(_job, jobs), total=len(jobs), desc="sessions", unit="session", file=sys.stdout
             ):
                 tqdm.write(
-                    f"session{info['index']:02d}: {info['seconds']:.0f} s, {info['turns']} turns, {info['cast']}, "
+                    f"session{info['index']:02d}: {info.get('people', 3)} people, {info['seconds']:.0f} s, "
+                    f"{info['turns']} turns, {info['cast']}, "
                     + " / ".join(f"{v.get('engine', 'espeak')} {v['voice']}" for v in info["voices"])
                 )
     print(f"{a.sessions} sessions in {a.out} ({len(a.sessions and jobs)} new) in {time.time() - t0:.0f} s")

@@ -90,13 +90,14 @@ def euler_yxz(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     return _rot("y", y) @ _rot("x", x) @ _rot("z", z)
 
 
-def gaze_rays(channels: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gaze of interlocutor p from p's own channels [F, 44] (degrees) → origin [F, 3] (eye midpoint, metres), unit
-    direction [F, 3], both in world space."""
+def gaze_rays(channels: np.ndarray, p: int, n: int = PEOPLE) -> tuple[np.ndarray, np.ndarray]:
+    """Gaze of interlocutor p of a group of n from p's own channels [F, 44] (degrees) → origin [F, 3] (eye midpoint,
+    metres), unit direction [F, 3], both in world space."""
     ch = np.asarray(channels, np.float64).reshape(-1, CHANNELS)  # [F, 44]
     F = ch.shape[0]
-    r = np.broadcast_to(_rot("y", np.array([seat_facing_deg(p)]))[0], (F, 3, 3))  # [F, 3, 3]
-    pos = np.broadcast_to(np.array(contracts.seat_positions()[p], np.float64), (F, 3)).copy()  # [F, 3]
+    facing = contracts.group_seat_azimuths(n)[p] + _GEOMETRY["seatFacingOffsetDeg"]
+    r = np.broadcast_to(_rot("y", np.array([facing]))[0], (F, 3, 3))  # [F, 3, 3]
+    pos = np.broadcast_to(np.array(contracts.group_seat_positions(n)[p], np.float64), (F, 3)).copy()  # [F, 3]
     for offset, at in _CHAIN:
         pos += r @ offset
         r = r @ euler_yxz(ch[:, at], ch[:, at + 1], ch[:, at + 2])
@@ -107,14 +108,17 @@ def gaze_rays(channels: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def gaze_angles(motion: np.ndarray, p: int) -> np.ndarray:
-    """motion [F, 132] degrees → [F, 3] angle (degrees) between p's gaze and each q's eye midpoint (nan for q = p)."""
-    m = np.asarray(motion, np.float64).reshape(-1, PEOPLE, CHANNELS)  # [F, 3, 44]
-    origin, d = gaze_rays(m[:, p], p)
-    out = np.full((m.shape[0], PEOPLE), np.nan)
-    for q in range(PEOPLE):
+    """motion [F, 44·n] degrees (a group of n) → [F, n] angle (degrees) between p's gaze and each q's eye midpoint
+    (nan for q = p)."""
+    motion = np.asarray(motion, np.float64)
+    n = motion.shape[-1] // CHANNELS
+    m = motion.reshape(-1, n, CHANNELS)  # [F, n, 44]
+    origin, d = gaze_rays(m[:, p], p, n)
+    out = np.full((m.shape[0], n), np.nan)
+    for q in range(n):
         if q == p:
             continue
-        v = gaze_rays(m[:, q], q)[0] - origin  # [F, 3]
+        v = gaze_rays(m[:, q], q, n)[0] - origin  # [F, 3]
         # atan2(|v × d|, v · d), not arccos: exact near 0°
         out[:, q] = np.degrees(np.arctan2(np.linalg.norm(np.cross(v, d), axis=1), (v * d).sum(axis=1)))
     return out

@@ -17,9 +17,9 @@ class MarkingError(ValueError):
     pass
 
 
-def rasterize(segments, frames: int) -> np.ndarray:
-    """segments: iterable of (start_s, end_s, who) → [frames, 3] float32."""
-    out = np.zeros((frames, contracts.MARKING_DIM), np.float32)
+def rasterize(segments, frames: int, people: int = contracts.MARKING_DIM) -> np.ndarray:
+    """segments: iterable of (start_s, end_s, who) → [frames, people] float32 (overlapping segments both marked)."""
+    out = np.zeros((frames, people), np.float32)
     for start, end, who in segments:
         k0 = max(0, math.ceil(start * contracts.FPS - 1e-9))
         k1 = min(frames, math.ceil(end * contracts.FPS - 1e-9))
