@@ -129,7 +129,8 @@ describe('group seats: the same numbers as the Python twin (tests/vectors/gaze.j
   it.each(groups.map((g) => [g.n, g] as const))('n = %i: azimuths and positions', (n, g) => {
     for (let p = 0; p < n; p++) {
       expect(groupSeatAzimuthDeg(p, n)).toBeCloseTo(g.azimuthDeg[p], 12);
-      groupSeatPosition(p, n).forEach((x, k) => expect(x).toBeCloseTo(g.positions[p][k], 12));
+      const at = groupSeatPosition(p, n);
+      for (let k = 0; k < 3; k++) expect(at[k]).toBeCloseTo(g.positions[p][k], 12);
     }
   });
 
