@@ -92,4 +92,17 @@ class GroupGenerator(nn.Module):
         return y.reshape(B, n, CH, T).permute(0, 3, 1, 2).reshape(B, T, -1)  # [B, T, 44·n]
 
 
-__all__ = ["GroupGenerator", "REL", "person_config", "relative_marking"]
+def load_checkpoint(path):
+    """A trained group generator (s2m.train.group_gan's ckpt.pt, eval mode) and the data statistics it was trained
+    with (s2m.data.group_windows.Stats)."""
+    import numpy as np
+
+    from s2m.data.group_windows import Stats
+
+    ck = torch.load(path, weights_only=False)
+    G = GroupGenerator(ModelConfig.from_dict(ck["model"]))
+    G.load_state_dict(ck["generator"])
+    return G.eval(), Stats(**{k: np.array(v) for k, v in ck["stats"].items()})
+
+
+__all__ = ["GroupGenerator", "REL", "load_checkpoint", "person_config", "relative_marking"]
