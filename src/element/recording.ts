@@ -1,6 +1,7 @@
 /** The element's src and labels attributes: fetched, decoded and parsed, each failure named with its URL. */
 import { type DecodedAudio, decodeAudio } from '../audio/decode';
-import type { Segment } from '../motion/marking';
+import { PEOPLE } from '../contracts';
+import { checkPeople, type Segment } from '../motion/marking';
 import { parseLabels } from '../timeline/labels';
 
 export async function fetchRecording(
@@ -14,5 +15,7 @@ export async function fetchRecording(
   if (!labels) return { bytes, decoded, segments: null };
   const l = await fetch(new URL(labels, document.baseURI));
   if (!l.ok) throw new Error(`The labels ${labels} could not be loaded (HTTP ${l.status}).`);
-  return { bytes, decoded, segments: parseLabels(await l.text(), labels, decoded.duration) };
+  const segments = parseLabels(await l.text(), labels, decoded.duration);
+  checkPeople(segments, PEOPLE, 'this element'); // its stage and its model are three people's
+  return { bytes, decoded, segments };
 }

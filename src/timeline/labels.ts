@@ -6,7 +6,7 @@
  * checks every line and refuses the whole file with a message naming the line,
  * so a bad file never replaces the marking the user has.
  */
-import { PEOPLE } from '../contracts';
+import { MAX_PEOPLE } from '../contracts';
 import type { Segment } from '../motion/marking';
 
 /** What kind of problem a label file has (the `code` of tests/vectors/labels.json). */
@@ -95,13 +95,14 @@ function detectFormat(lines: string[], fail: Fail): { first: number; csv: boolea
   return { first, csv };
 }
 
-/** The 0-based speaker of a CSV line's label (0, 1 or 2). */
+/** The 0-based speaker of a CSV line's label (one digit, 0 to 7: up to 8 people). */
 function csvSpeaker(label: string, i: number, fail: Fail): number {
-  if (!/^[0-2]$/.test(label)) fail(i, 'speaker', `speaker must be 0, 1 or 2 (0-based), got "${excerpt(label)}"`);
+  if (!/^[0-9]$/.test(label) || Number(label) >= MAX_PEOPLE)
+    fail(i, 'speaker', `speaker must be 0 to ${MAX_PEOPLE - 1} (0-based), got "${excerpt(label)}"`);
   return Number(label);
 }
 
-/** The 0-based speaker of an Audacity label (P1, P2, P3 or 1, 2, 3, with a few spelled-out prefixes). */
+/** The 0-based speaker of an Audacity label (P1 … P8 or 1 … 8, with a few spelled-out prefixes). */
 function audacitySpeaker(label: string, i: number, fail: Fail): number {
   const m = /^(?:p|person|speaker|spk)?[ \t]*([0-9]+)$/i.exec(label);
   const n = m ? Number(m[1]) : -1;
@@ -109,11 +110,15 @@ function audacitySpeaker(label: string, i: number, fail: Fail): number {
     fail(
       i,
       'label-zero',
-      `label "${excerpt(label)}": Audacity labels count from 1 (P1, P2, P3); ` +
+      `label "${excerpt(label)}": Audacity labels count from 1 (P1, P2, …); ` +
         'the 0-based format is CSV with the header start,end,speaker',
     );
-  if (!(n >= 1 && n <= PEOPLE))
-    fail(i, 'label', `label must name an interlocutor (P1, P2 or P3), got "${excerpt(label)}"`);
+  if (!(n >= 1 && n <= MAX_PEOPLE))
+    fail(
+      i,
+      'label',
+      `label must name one of up to ${MAX_PEOPLE} people (P1 … P${MAX_PEOPLE}), got "${excerpt(label)}"`,
+    );
   return n - 1;
 }
 
@@ -150,7 +155,7 @@ function parseLine(
       'columns',
       csv
         ? `expected "start,end,speaker", got "${excerpt(line)}"`
-        : `expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "${excerpt(line)}"`,
+        : `expected "start<TAB>end<TAB>label" (label P1 … P${MAX_PEOPLE}), got "${excerpt(line)}"`,
     );
   const start = time(cols[0]);
   const end = time(cols[1]);

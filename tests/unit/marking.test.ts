@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { checkSegments, MarkingError, overlapSeconds, rasterizeMarking } from '../../src/motion/marking';
+import { checkPeople, checkSegments, MarkingError, overlapSeconds, rasterizeMarking } from '../../src/motion/marking';
 
 describe('speaker marking', () => {
   it('rasterises start ≤ k/30 < end', () => {
@@ -25,7 +25,14 @@ describe('speaker marking', () => {
   it('refuses malformed segments with a message naming them', () => {
     expect(() => checkSegments([{ start: -1, end: 1, who: 0 }])).toThrow(/segment 1 .* starts before 0 s/);
     expect(() => checkSegments([{ start: 2, end: 1, who: 0 }])).toThrow(MarkingError);
-    expect(() => checkSegments([{ start: 0, end: 1, who: 3 }])).toThrow(/0, 1 or 2/);
+    expect(() => checkSegments([{ start: 0, end: 1, who: 3 }])).toThrow(
+      /names person 4 \(P4\), but this model animates 3/,
+    );
+    expect(() => checkSegments([{ start: 0, end: 1, who: -1 }])).toThrow(/whole number from 0/);
+    expect(() => checkPeople([{ start: 0, end: 1, who: 4 }], 3, 's2m-conv-gan')).toThrow(
+      /names 5 people \(up to P5\), but s2m-conv-gan animates 3 \(P1 … P3\)/,
+    );
+    expect(() => checkPeople([{ start: 0, end: 1, who: 2 }], 3, 's2m-conv-gan')).not.toThrow();
     expect(() => checkSegments([{ start: 12, end: 13, who: 0 }], 10)).toThrow(/after the audio ends/);
   });
   it('measures overlap between speakers', () => {

@@ -7,6 +7,7 @@ import { type DecodedAudio, decodeAudio } from '../../src/audio/decode';
 import { encodeWav, mixTracks } from '../../src/audio/wav';
 import { featureConfig, PEOPLE } from '../../src/contracts';
 import { trackVoices } from '../../src/motion/life';
+import { checkPeople } from '../../src/motion/marking';
 import { parseLabels } from '../../src/timeline/labels';
 import { persist } from './autosave';
 import { onFiles } from './dom';
@@ -22,6 +23,8 @@ async function importLabels(f: File): Promise<void> {
   if (!state.audio) return void say('Open the recording first, then import its labels.', 'error');
   try {
     const segs = parseLabels(await f.text(), f.name, state.audio.duration);
+    // validated before it replaces anything: the editor's lanes and the model are three people's
+    checkPeople(segs, PEOPLE, `the model ${client.meta?.name ?? ''}`.trim());
     timeline.setSegments(segs, true);
     say(`Imported ${segs.length} segments from ${f.name} (Undo takes it back).`);
   } catch (e) {

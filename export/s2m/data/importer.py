@@ -36,7 +36,7 @@ from s2m.data.atomic import write_atomic
 from s2m.shared.audio import load as load_audio
 from s2m.shared.audio import mix_tracks
 from s2m.shared.labels import LabelError, format_csv, read_labels
-from s2m.shared.marking import true_runs
+from s2m.shared.marking import MarkingError, check_people, true_runs
 from s2m.data.behavior import energy_db
 from s2m.data.bvh import BVHError, JointLimitWarning, read_bvh, to_layout
 from s2m.data.sessions import SessionError, check_no_overlap
@@ -131,6 +131,10 @@ def import_session(src: Path, out: Path) -> dict:
         raise SessionError(
             f"{src}: no speaker marking: add labels.txt or marking.csv, or per-interlocutor p0.wav … p2.wav"
         )
+    try:
+        check_people(segs, contracts.MARKING_DIM, "an imported session")
+    except MarkingError as e:
+        raise SessionError(f"{mpath}: {e}") from None
     check_no_overlap(segs, mpath)
     for a, b_, w in segs:
         if b_ > seconds + 0.5 or a < 0:

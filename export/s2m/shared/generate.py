@@ -24,7 +24,7 @@ from s2m.shared import contracts, features, level, noise, post
 from s2m.shared import meta as meta_mod
 from s2m.shared.audio import load as load_audio
 from s2m.shared.labels import LabelError, read_labels
-from s2m.shared.marking import rasterize
+from s2m.shared.marking import MarkingError, check_people, rasterize
 
 
 def onnx_generator(sess, md: dict):
@@ -93,8 +93,9 @@ def main(argv=None) -> int:
     frames = features.frame_count(x.size)
     try:
         segs = read_labels(a.marking, duration=x.size / features.SR)
-    except LabelError as e:
-        print(f"error: {e}", file=sys.stderr)
+        check_people(segs, contracts.MARKING_DIM, f"the model {Path(stem).name}")
+    except (LabelError, MarkingError) as e:
+        print(f"error: {a.marking}: {e}", file=sys.stderr)
         return 2
     try:
         motion = generate(x, rasterize(segs, frames), stem, a.take)

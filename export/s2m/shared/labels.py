@@ -3,12 +3,14 @@
 src/timeline/labels.ts is its TypeScript twin; both run every case of
 tests/vectors/labels.json. The rules, the same in both languages:
 
-* Audacity label track: ``start<TAB>end<TAB>label``, label ``P1``/``P2``/``P3`` or
-  ``1``/``2``/``3`` (case-insensitive, optional ``person``/``speaker``/``spk`` prefix),
-  1-based. Label 0 is an error (Audacity labels count from 1; CSV is the 0-based
-  format). Spectral-selection lines (starting with a backslash) are skipped.
+* Audacity label track: ``start<TAB>end<TAB>label``, label ``P1`` … ``P8`` or
+  ``1`` … ``8`` (case-insensitive, optional ``person``/``speaker``/``spk`` prefix),
+  1-based: a conversation has up to 8 people (contracts/motion-layout.json groups;
+  how many a model animates is checked where the labels meet it, marking.check_people).
+  Label 0 is an error (Audacity labels count from 1; CSV is the 0-based format).
+  Spectral-selection lines (starting with a backslash) are skipped.
 * CSV: the first non-blank line is the header ``start,end,speaker``; speaker is
-  exactly 0, 1 or 2.
+  exactly one digit from 0 to 7.
 * Times are finite seconds, start >= 0, end > start. With ``duration``, an end more
   than 0.05 s past it is an error, a smaller overrun is clipped to the duration,
   and a start at or past the duration is an error.
@@ -18,7 +20,7 @@ tests/vectors/labels.json. The rules, the same in both languages:
   checks them where it needs one speaker at a time).
 * Output is sorted by start, then interlocutor (a stable sort).
 * Writers: times as JavaScript's ``toFixed(6)`` with trailing zeros trimmed;
-  Audacity ``P1``..``P3`` (1-based), CSV header + 0-based speaker.
+  Audacity ``P1``..``P8`` (1-based), CSV header + 0-based speaker.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from s2m.shared.jsformat import to_fixed
 
 Segment = tuple[float, float, int]
 
-PEOPLE = contracts.MARKING_DIM
+PEOPLE = contracts.MAX_PEOPLE  # the most a label file can name
 END_SLACK_S = 0.05  # an end this far past the audio is rounding and is clipped; further is an error
 EXCERPT_CHARS = 40  # longest quoted excerpt of a bad line
 NON_PRINTABLE_SHARE = 0.1  # a file with more non-printable characters than this is not a text file
@@ -41,7 +43,7 @@ _WS = " \t\r"
 _TIME = re.compile(r"-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?")
 _WHO = re.compile(r"(?:p|person|speaker|spk)?[ \t]*([0-9]+)", re.IGNORECASE | re.ASCII)
 _CSV_HEADER = re.compile(r"start[ \t]*,[ \t]*end[ \t]*,[ \t]*speaker", re.IGNORECASE | re.ASCII)
-_SPEAKER = re.compile(r"[0-2]")
+_SPEAKER = re.compile(f"[0-{PEOPLE - 1}]")
 _LINES = re.compile(r"\r?\n")
 
 
@@ -89,10 +91,10 @@ def _check_text(text: str, name: str) -> None:
 
 
 def _who(label: str, csv: bool, fail, i: int) -> int:
-    """The interlocutor (0–2) a label names: 0-based in CSV, P1–P3 (or 1–3) in Audacity labels."""
+    """The interlocutor (0–7) a label names: 0-based in CSV, P1–P8 (or 1–8) in Audacity labels."""
     if csv:
         if not _SPEAKER.fullmatch(label):
-            fail(i, "speaker", f'speaker must be 0, 1 or 2 (0-based), got "{excerpt(label)}"')
+            fail(i, "speaker", f'speaker must be 0 to {PEOPLE - 1} (0-based), got "{excerpt(label)}"')
         return int(label)
     m = _WHO.fullmatch(label)
     n = int(m.group(1)) if m else -1
@@ -100,11 +102,11 @@ def _who(label: str, csv: bool, fail, i: int) -> int:
         fail(
             i,
             "label-zero",
-            f'label "{excerpt(label)}": Audacity labels count from 1 (P1, P2, P3); '
+            f'label "{excerpt(label)}": Audacity labels count from 1 (P1, P2, …); '
             "the 0-based format is CSV with the header start,end,speaker",
         )
     if not 1 <= n <= PEOPLE:
-        fail(i, "label", f'label must name an interlocutor (P1, P2 or P3), got "{excerpt(label)}"')
+        fail(i, "label", f'label must name one of up to {PEOPLE} people (P1 … P{PEOPLE}), got "{excerpt(label)}"')
     return n - 1
 
 
@@ -134,7 +136,7 @@ def _segment(line: str, csv: bool, duration: float | None, fail, i: int) -> Segm
             "columns",
             f'expected "start,end,speaker", got "{excerpt(line)}"'
             if csv
-            else f'expected "start<TAB>end<TAB>label" (label P1, P2 or P3), got "{excerpt(line)}"',
+            else f'expected "start<TAB>end<TAB>label" (label P1 … P{PEOPLE}), got "{excerpt(line)}"',
         )
     start, end = _time(cols[0]), _time(cols[1])
     if not (math.isfinite(start) and math.isfinite(end)):

@@ -17,6 +17,17 @@ class MarkingError(ValueError):
     pass
 
 
+def check_people(segments, people: int, who: str) -> None:
+    """Raises MarkingError when a segment names a person beyond the `people` that `who` (a model, a session)
+    animates, naming both numbers and the fix."""
+    most = max((int(w) for _, _, w in segments), default=-1) + 1
+    if most > people:
+        raise MarkingError(
+            f"the marking names {most} people (up to P{most}), but {who} animates {people} "
+            f"(P1 … P{people}): mark at most {people}, or use a model made for {most}"
+        )
+
+
 def rasterize(segments, frames: int, people: int = contracts.MARKING_DIM) -> np.ndarray:
     """segments: iterable of (start_s, end_s, who) → [frames, people] float32 (overlapping segments both marked)."""
     out = np.zeros((frames, people), np.float32)

@@ -248,7 +248,7 @@ def test_import_marks_speakers_by_voice_activity(quick_corpus, tmp_path):
         ("bad_audio", "cannot read audio"),
         ("past_end", r"marking.csv, line 3: ends at 400.00 s, past the end of the audio"),
         ("labels_zero_based", r"labels.txt, line 1: .*Audacity labels count from 1"),
-        ("csv_speaker_7", r"marking.csv, line 2: speaker must be 0, 1 or 2"),
+        ("csv_speaker_7", r"marking.csv: the marking names 8 people .* an imported session animates 3"),
     ],
 )
 def test_import_bad_input(quick_corpus, tmp_path, case, msg):

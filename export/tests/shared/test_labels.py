@@ -77,3 +77,10 @@ def test_generate_cli_names_the_label_file_and_line(tmp_path, capsys):
         generate.main([str(tmp_path / "a.wav"), "--marking", str(tmp_path / "m.txt"), "-o", str(tmp_path / "o")]) == 2
     )
     assert "m.txt, line 2: ends at 9.00 s, past the end of the audio (2.00 s)" in capsys.readouterr().err
+    (tmp_path / "m.txt").write_text("0\t1\tP1\n1\t2\tP4\n")  # a fourth person for a three-person model
+    assert (
+        generate.main([str(tmp_path / "a.wav"), "--marking", str(tmp_path / "m.txt"), "-o", str(tmp_path / "o")]) == 2
+    )
+    err = capsys.readouterr().err
+    assert "m.txt: the marking names 4 people (up to P4), but the model s2m-conv-gan animates 3" in err, err
+    assert not (tmp_path / "o.npy").exists()
