@@ -179,6 +179,26 @@ export function groupSeatPosition(p: number, n: number): [number, number, number
   return [r * Math.sin(a), 0, r * Math.cos(a)];
 }
 
+/**
+ * [n × n] yaw (degrees) at which seat p sees seat q in a group of n, relative to p's forward (to the centre); 0 on
+ * the diagonal. The group generator's seat input (twin: seat_yaw_table in export/s2m/shared/geometry.py).
+ */
+export function groupSeatYawTable(n: number): Float32Array {
+  const out = new Float32Array(n * n);
+  const pos = Array.from({ length: n }, (_, p) => groupSeatPosition(p, n));
+  for (let p = 0; p < n; p++) {
+    const len = Math.hypot(pos[p][0], pos[p][2]);
+    const fwd = [-pos[p][0] / len, -pos[p][2] / len]; // x, z
+    const left = [fwd[1], -fwd[0]]; // local +X in world (x, z)
+    for (let q = 0; q < n; q++) {
+      if (q === p) continue;
+      const d = [pos[q][0] - pos[p][0], pos[q][2] - pos[p][2]];
+      out[p * n + q] = (Math.atan2(d[0] * left[0] + d[1] * left[1], d[0] * fwd[0] + d[1] * fwd[1]) * 180) / Math.PI;
+    }
+  }
+  return out;
+}
+
 /** Yaw (degrees, about +Y) that turns seat p's root from facing +Z to facing the centre. */
 export function seatFacingDeg(p: number): number {
   return layout.seats.azimuthDeg[p] + geometry.seatFacingOffsetDeg;

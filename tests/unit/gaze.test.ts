@@ -14,6 +14,7 @@ import {
   CHANNELS,
   groupSeatAzimuthDeg,
   groupSeatPosition,
+  groupSeatYawTable,
   MAX_PEOPLE,
   MIN_PEOPLE,
   MOTION_DIM,
@@ -116,7 +117,7 @@ describe('gaze: the avatar the stage draws agrees with the definition', () => {
 describe('group seats: the same numbers as the Python twin (tests/vectors/gaze.json groups)', () => {
   const groups = (
     JSON.parse(readFileSync('tests/vectors/gaze.json', 'utf8')) as {
-      groups: { n: number; azimuthDeg: number[]; positions: number[][] }[];
+      groups: { n: number; azimuthDeg: number[]; positions: number[][]; yawToDeg: number[][] }[];
     }
   ).groups;
 
@@ -132,6 +133,11 @@ describe('group seats: the same numbers as the Python twin (tests/vectors/gaze.j
       const at = groupSeatPosition(p, n);
       for (let k = 0; k < 3; k++) expect(at[k]).toBeCloseTo(g.positions[p][k], 12);
     }
+  });
+
+  it.each(groups.map((g) => [g.n, g] as const))('n = %i: the yaw at which each sees each other', (n, g) => {
+    const yaw = groupSeatYawTable(n);
+    for (let p = 0; p < n; p++) for (let q = 0; q < n; q++) expect(yaw[p * n + q]).toBeCloseTo(g.yawToDeg[p][q], 4);
   });
 
   it('three people sit exactly on the three seats', () => {
