@@ -38,6 +38,8 @@ class Block:
     marking: np.ndarray
     turns: np.ndarray
     motion: np.ndarray
+    folder: Path | None = None  # the session it is cut from
+    first: int = 0  # its first frame in the session
 
 
 def _session(folder: Path) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -64,7 +66,8 @@ def load_blocks(roots: list[Path], test_fraction: float = 0.15, val_fraction: fl
             n, f, mk, tu, mo = _session(folder)
             for split, (a, b) in split_bounds(f.shape[0], test_fraction, val_fraction).items():
                 if b - a >= T:
-                    out[split].append(Block(f"{root.name}/{folder.name}", n, f[a:b], mk[a:b], tu[a:b], mo[a:b]))
+                    name = f"{root.name}/{folder.name}"
+                    out[split].append(Block(name, n, f[a:b], mk[a:b], tu[a:b], mo[a:b], folder, a))
     return out
 
 

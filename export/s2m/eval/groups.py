@@ -10,6 +10,7 @@ Rows per size n, each the median over the people of that size's test blocks (mod
 * gaze at the speaker: share of (listener, frame) pairs with one turn-holder where the listener looks at them
   (s2m.shared.geometry, the stage's definition);
 * backchannel ÷ turn: arm speed² during a person's backchannels (outside their turns) ÷ in their turns.
+Chance: the same measures of the ground truth half a block later under the same marking (right poses, wrong times).
 Writes DIR/groups.json (null: not measurable, e.g. no overlap in that size's test blocks) and prints the table.
 """
 
@@ -99,7 +100,20 @@ def _pool(per_block: list[dict]) -> dict:
     }
 
 
-def evaluate(checkpoint: Path, roots: list[Path]) -> dict:
+def bundled_motion(stem: Path, b: Block) -> np.ndarray:
+    """A three-person block's motion from a three-person model (the bundled one) by the reference pipeline, run on
+    its whole session (the model's windows see what they would in the app) and cut to the block."""
+    from s2m.shared.audio import load as load_audio
+    from s2m.shared.generate import generate as generate3
+
+    audio = load_audio(b.folder / "mix.wav")
+    marking = np.zeros((b.first + b.marking.shape[0] + 200, 3), np.float32)
+    marking[b.first : b.first + b.marking.shape[0]] = b.marking
+    full = generate3(audio, marking, stem)
+    return full[b.first : b.first + b.marking.shape[0]]
+
+
+def evaluate(checkpoint: Path, roots: list[Path], baseline: Path | None = None) -> dict:
     G, stats = load_checkpoint(checkpoint)
     tests = load_blocks(roots)["test"]
     out = {}
@@ -107,9 +121,22 @@ def evaluate(checkpoint: Path, roots: list[Path]) -> dict:
         blocks = [b for b in tests if b.n == n]
         model = _pool([measures(generate(G, stats, b), b) for b in blocks])
         truth = _pool([measures(b.motion, b) for b in blocks])
-        model["speakingSpeed2OverTruth"] = _ratio(model["speakingSpeed2"], truth["speakingSpeed2"])
+        # chance: the ground truth's own motion half a block later, under this marking (right poses, wrong times)
+        chance = _pool([measures(np.roll(b.motion, b.motion.shape[0] // 2, axis=0), b) for b in blocks])
+        rows = [model, chance]
+        if baseline is not None and n == 3:
+            out_b = _pool([measures(bundled_motion(baseline, b), b) for b in blocks])
+            rows.append(out_b)
+        for r in rows:
+            r["speakingSpeed2OverTruth"] = _ratio(r["speakingSpeed2"], truth["speakingSpeed2"])
         frames = sum(b.features.shape[0] for b in blocks)
-        out[str(n)] = {"blocks": len(blocks), "minutes": frames / contracts.FPS / 60, "model": model, "truth": truth}
+        out[str(n)] = {
+            "blocks": len(blocks),
+            "minutes": frames / contracts.FPS / 60,
+            "model": model,
+            "truth": truth,
+            "chance": chance,
+        } | ({"bundled": rows[2]} if len(rows) > 2 else {})
     return out
 
 
@@ -121,12 +148,13 @@ def table(res: dict) -> str:
     )
     lines = [head, "|---|---|---|---|---|---|---|"]
     for n, r in res.items():
-        m, t = r["model"], r["truth"]
+        m, t, c = r["model"], r["truth"], r["chance"]
         lines.append(
-            f"| {n} | {r['minutes']:.1f} | {f(m['speakersOverListeners'], 1)} ({f(t['speakersOverListeners'], 1)}) "
-            f"| {f(m['speakingSpeed2OverTruth'])} | {f(m['overlapOverAlone'])} ({f(t['overlapOverAlone'])}) "
-            f"| {f(m['gazeAtSpeaker'], 3)} ({f(t['gazeAtSpeaker'], 3)}) "
-            f"| {f(m['backchannelOverTurn'])} ({f(t['backchannelOverTurn'])}) |"
+            f"| {n} | {r['minutes']:.1f} | {f(m['speakersOverListeners'], 1)} ({f(t['speakersOverListeners'], 1)}; "
+            f"{f(c['speakersOverListeners'], 1)}) | {f(m['speakingSpeed2OverTruth'])} "
+            f"| {f(m['overlapOverAlone'])} ({f(t['overlapOverAlone'])}; {f(c['overlapOverAlone'])}) "
+            f"| {f(m['gazeAtSpeaker'], 3)} ({f(t['gazeAtSpeaker'], 3)}; {f(c['gazeAtSpeaker'], 3)}) "
+            f"| {f(m['backchannelOverTurn'])} ({f(t['backchannelOverTurn'])}; {f(c['backchannelOverTurn'])}) |"
         )
     return "\n".join(lines)
 
@@ -136,11 +164,15 @@ def main(argv=None) -> int:
     ap.add_argument("--checkpoint", type=Path, required=True)
     ap.add_argument("--sessions", default="data/sessions-groups", help="session roots, comma-separated")
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--baseline", type=Path, help="a three-person model's stem (the bundled one) for the n = 3 row")
     a = ap.parse_args(argv)
-    res = evaluate(a.checkpoint, [Path(r) for r in a.sessions.split(",")])
+    res = evaluate(a.checkpoint, [Path(r) for r in a.sessions.split(",")], a.baseline)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "groups.json").write_text(jsonfile.dumps(res, indent=1))
-    print("model (ground truth)\n" + table(res))
+    print("model (ground truth; chance: the ground truth half a block later)\n" + table(res))
+    if "bundled" in res.get("3", {}):
+        b = res["3"]["bundled"]
+        print("n = 3, the baseline model: " + ", ".join(f"{k} {v:.3f}" for k, v in b.items() if v is not None))
     return 0
 
 

@@ -49,6 +49,10 @@ def test_the_evaluation_reports_every_size_beside_the_ground_truth(sessions, tmp
     for r in res.values():
         assert r["blocks"] == 1 and r["truth"]["speakersOverListeners"] > 2.5  # the corpus's speakers gesture
         assert 0.0 <= r["model"]["gazeAtSpeaker"] <= 1.0
+        # chance (the ground truth at the wrong times) loses what the marking explains
+        assert r["chance"]["speakersOverListeners"] < r["truth"]["speakersOverListeners"]
+    # with two people, looking at the other one is looking at the speaker: only a larger group tells them apart
+    assert res["4"]["chance"]["gazeAtSpeaker"] < res["4"]["truth"]["gazeAtSpeaker"]
 
 
 def test_no_sessions_is_refused_with_the_command_that_makes_them(tmp_path):
