@@ -113,9 +113,9 @@ def bundled_motion(stem: Path, b: Block) -> np.ndarray:
     return full[b.first : b.first + b.marking.shape[0]]
 
 
-def evaluate(checkpoint: Path, roots: list[Path], baseline: Path | None = None) -> dict:
+def evaluate(checkpoint: Path, roots: list[Path], baseline: Path | None = None, split: str = "test") -> dict:
     G, stats = load_checkpoint(checkpoint)
-    tests = load_blocks(roots)["test"]
+    tests = load_blocks(roots)[split]
     out = {}
     for n in sorted({b.n for b in tests}):
         blocks = [b for b in tests if b.n == n]
@@ -165,8 +165,9 @@ def main(argv=None) -> int:
     ap.add_argument("--sessions", default="data/sessions-groups", help="session roots, comma-separated")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--baseline", type=Path, help="a three-person model's stem (the bundled one) for the n = 3 row")
+    ap.add_argument("--split", choices=("val", "test"), default="test", help="val: to choose a checkpoint by")
     a = ap.parse_args(argv)
-    res = evaluate(a.checkpoint, [Path(r) for r in a.sessions.split(",")], a.baseline)
+    res = evaluate(a.checkpoint, [Path(r) for r in a.sessions.split(",")], a.baseline, a.split)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "groups.json").write_text(jsonfile.dumps(res, indent=1))
     print("model (ground truth; chance: the ground truth half a block later)\n" + table(res))

@@ -50,6 +50,7 @@ class GroupTrainConfig:
     width: int = 128  # trunk channels
     layers: int = 8  # dilated residual blocks
     checkpoint_every: int = 250
+    keep_every: int = 0  # also keep <out>/ckpt-<step>.pt every this many steps (0: only the latest), to select on val
     log_every: int = 25
     threads: int = 2
     seed: int = 0
@@ -180,6 +181,8 @@ def main(argv=None) -> int:
             )
         if run.step % run.cfg.checkpoint_every == 0 or run.step == run.cfg.steps:
             run.save(out / "ckpt.pt")
+        if run.cfg.keep_every and run.step % run.cfg.keep_every == 0:
+            run.save(out / f"ckpt-{run.step}.pt")
     print(f"trained {run.step} steps in {(time.time() - t0) / 60:.1f} min → {out / 'ckpt.pt'}", file=sys.stderr)
     return 0
 
