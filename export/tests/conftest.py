@@ -14,6 +14,8 @@ NEEDS_TRAIN_EXTRA = [
     "model/test_model.py",
     "model/test_noise.py",
     "model/test_export.py",
+    "model/test_group_gan.py",
+    "data/test_groups.py",
     "train/*.py",
     "eval/test_evaluate.py",
     "data/test_sample.py",
