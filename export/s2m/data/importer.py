@@ -86,6 +86,29 @@ def _gaze_csv(path: Path, n: int, fps: float) -> np.ndarray:
     return np.stack([np.interp(t, a[:, 0], a[:, 1]), np.interp(t, a[:, 0], a[:, 2])], axis=1)
 
 
+def _marking(src: Path, seconds: float, tracks, frames: int):
+    """The recording's segments and where they came from: labels.txt, marking.csv, or the voice activity of the
+    per-person tracks; three people at most (an imported session is a three-person one)."""
+    if (src / "labels.txt").exists():
+        mpath = src / "labels.txt"
+        segs = read_labels(mpath, duration=seconds)
+    elif (src / "marking.csv").exists():
+        mpath = src / "marking.csv"
+        segs = read_labels(mpath, duration=seconds)
+    elif tracks is not None:
+        segs = vad_marking(tracks, frames)
+        mpath = src / "(voice activity)"
+    else:
+        raise SessionError(
+            f"{src}: no speaker marking: add labels.txt or marking.csv, or per-interlocutor p0.wav … p2.wav"
+        )
+    try:
+        check_people(segs, contracts.MARKING_DIM, "an imported session")
+    except MarkingError as e:
+        raise SessionError(f"{mpath}: {e}") from None
+    return segs, mpath
+
+
 def import_session(src: Path, out: Path) -> dict:
     src = Path(src)
     bvhs = [src / f"p{p}.bvh" for p in range(3)]
@@ -118,23 +141,7 @@ def import_session(src: Path, out: Path) -> dict:
                 f"{b}: motion lasts {dur:.2f} s but the audio {seconds:.2f} s; trim them to the same span"
             )
         parts.append(_resample_motion(m, fps_in, frames))
-    if (src / "labels.txt").exists():
-        mpath = src / "labels.txt"
-        segs = read_labels(mpath, duration=seconds)
-    elif (src / "marking.csv").exists():
-        mpath = src / "marking.csv"
-        segs = read_labels(mpath, duration=seconds)
-    elif tracks is not None:
-        segs = vad_marking(tracks, frames)
-        mpath = src / "(voice activity)"
-    else:
-        raise SessionError(
-            f"{src}: no speaker marking: add labels.txt or marking.csv, or per-interlocutor p0.wav … p2.wav"
-        )
-    try:
-        check_people(segs, contracts.MARKING_DIM, "an imported session")
-    except MarkingError as e:
-        raise SessionError(f"{mpath}: {e}") from None
+    segs, mpath = _marking(src, seconds, tracks, frames)
     check_no_overlap(segs, mpath)
     for a, b_, w in segs:
         if b_ > seconds + 0.5 or a < 0:

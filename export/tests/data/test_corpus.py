@@ -282,12 +282,12 @@ def test_import_cli_names_the_label_file_and_line(quick_corpus, tmp_path, capsys
     from s2m.data.importer import main
 
     def mutate(src):
-        (src / "labels.txt").write_text("0\t5\tP1\n6\t8\tP7\n")
+        (src / "labels.txt").write_text("0\t5\tP1\n6\t8\tP9\n")
 
     src, _ = _import_folder(quick_corpus, tmp_path, mutate=mutate)
     assert main([str(src), "--out", str(tmp_path / "out")]) == 2
     out = capsys.readouterr().err
-    assert out.startswith("error: ") and "labels.txt, line 2: label must name an interlocutor" in out
+    assert out.startswith("error: ") and "labels.txt, line 2: label must name one of up to 8 people" in out
     assert "Traceback" not in out and not (tmp_path / "out").exists()
 
 
