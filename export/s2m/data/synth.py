@@ -117,6 +117,11 @@ def _speak(plan: list[dict], speakers: Speakers, rng, seconds: float):
     return tracks, segs, pauses
 
 
+def frame(samples: int) -> int:
+    """A sample index at 16 kHz → the nearest motion frame (30 fps)."""
+    return int(round(samples * contracts.FPS / SR))
+
+
 def _recorded(per: list[np.ndarray], voices: list[dict], room: augment.Room, rng) -> tuple[list, np.ndarray]:
     """Each speaker at their own level, and the mix their room and channel make of them, at the level contract's
     target (what the app feeds the model)."""
@@ -159,9 +164,6 @@ def render_session(idx: int, seed: int, seconds: float, cast: str, out: Path, au
     # the behaviour model hears each talker before their level, room and channel
     energies = [behavior.energy_db(x, frames) for x in dry]
 
-    def frame(n: int) -> int:  # samples → frames
-        return int(round(n * contracts.FPS / SR))
-
     turn_pauses = [[(frame(a), frame(b)) for a, b in pp] for pp in pauses]
     motion, events = behavior.generate(marking, energies, seed=int(rng.integers(2**31)), turn_pauses=turn_pauses)
     info = {
@@ -191,9 +193,6 @@ def render_group_session(idx: int, seed: int, seconds: float, n: int, out: Path)
     frames = features.frame_count(mix.size)
     marking = rasterize(segs, frames, n)
     energies = [behavior.energy_db(x, frames) for x in dry]
-
-    def frame(k: int) -> int:  # samples → frames
-        return int(round(k * contracts.FPS / SR))
 
     pauses = [[(frame(a), frame(b)) for u in utts if u.who == q for a, b in u.pauses] for q in range(n)]
     kinds = [[u.who, u.start / SR, (u.start + u.audio.size) / SR, u.kind] for u in utts]
