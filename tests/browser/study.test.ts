@@ -6,6 +6,7 @@
  */
 import { type ChildProcess, execFileSync, spawn } from 'node:child_process';
 import { mkdirSync, mkdtempSync, readFileSync, statSync } from 'node:fs';
+import { type AddressInfo, createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
@@ -43,9 +44,18 @@ async function get(
   return r.json();
 }
 
+/** A port the OS has just given out and taken back: free, unlike a random pick (which once hit one in use). */
+async function freePort(): Promise<number> {
+  const srv = createServer();
+  await new Promise<void>((r) => srv.listen(0, '127.0.0.1', r));
+  const { port } = srv.address() as AddressInfo;
+  await new Promise((r) => srv.close(r));
+  return port;
+}
+
 /** `python -m s2m.study serve` on a free port; resolves once it answers (a first run compiles the package: slow). */
 async function startServer(folder: string): Promise<{ url: string; proc: ChildProcess }> {
-  const port = 20000 + Math.floor(Math.random() * 20000);
+  const port = await freePort();
   const proc = spawn(py, ['-m', 's2m.study', 'serve', folder, '--port', String(port), '--dist', 'dist'], {
     env: { ...process.env, PYTHONPATH: 'export', S2M_STUDY_PASSWORD: 'pw' },
     stdio: 'inherit',
